@@ -1,0 +1,175 @@
+// grasp synth | dataset | split | gt
+#include <cmath>
+#include <iostream>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/app_util.h"
+#include "detect/image_io.h"
+#include "detect/predictions.h"
+#include "detect/split.h"
+#include "detect/synth.h"
+
+namespace grasp::app {
+
+void AddSynth(CLI::App& app, std::vector<Command>& cmds) {
+  struct Opts {
+    std::string out;
+    int count = 10;
+    uint64_t seed = 0;
+    int first_id = 5000;
+    double opening_mm = 27.5;
+    int min_objects = 1, max_objects = 3;
+    double tilt_deg = 10;
+    std::string depth_format = "tiff";
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand("synth", "Render synthetic tabletop RGB-D scenes with exact grasp labels");
+  sub->add_option("--out", o->out, "Output folder (Cornell layout plus scene.json)")->required();
+  sub->add_option("--count", o->count, "Number of scenes")->check(CLI::Range(1, 4965));
+  sub->add_option("--seed", o->seed, "Random seed");
+  sub->add_option("--first-id", o->first_id, "Id of the first scene (pcdXXXX; Cornell uses 0000-1034)");
+  sub->add_option("--gripper-opening-mm", o->opening_mm, "Gripper's maximum opening (Dobot Magician kit: 27.5)");
+  sub->add_option("--min-objects", o->min_objects, "Fewest objects per scene")->check(CLI::Range(1, 8));
+  sub->add_option("--max-objects", o->max_objects, "Most objects per scene")->check(CLI::Range(1, 8));
+  sub->add_option("--tilt-deg", o->tilt_deg, "Largest camera tilt from straight down");
+  sub->add_option("--depth-format", o->depth_format, "tiff (float32 metres) or png (16-bit millimetres)")
+      ->check(CLI::IsMember({"tiff", "png"}));
+  cmds.push_back({sub, [o]() {
+                    SynthOptions opt;
+                    opt.gripper.max_opening_m = o->opening_mm / 1000;
+                    opt.min_objects = o->min_objects;
+                    opt.max_objects = o->max_objects;
+                    opt.camera_tilt_max_deg = o->tilt_deg;
+                    opt.depth_format = o->depth_format;
+                    const SynthSummary s = WriteSynthDataset(o->out, o->count, o->seed, opt, o->first_id);
+                    std::cout << "wrote " << s.scenes << " scenes to " << o->out << ": " << s.objects
+                              << " objects (" << s.graspable_objects << " graspable), " << s.positives
+                              << " positive and " << s.negatives << " negative rectangles\n";
+                    return 0;
+                  }});
+}
+
+void AddDataset(CLI::App& app, std::vector<Command>& cmds) {
+  struct Opts {
+    std::string dir, json;
+    bool check_images = false;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand("dataset", "Load a dataset and report what it holds and what was skipped");
+  sub->add_option("--dataset", o->dir, "Dataset folder (Cornell layout, synthetic scenes, or Jacquard)")->required();
+  sub->add_flag("--check-images", o->check_images, "Also decode every colour and depth image");
+  sub->add_option("--json", o->json, "Write the per-sample counts as JSON");
+  cmds.push_back({sub, [o]() {
+                    Dataset ds = LoadDataset(o->dir);
+                    PrintWarnings(ds.warnings, 1000);
+                    int bad_images = 0;
+                    nlohmann::json samples = nlohmann::json::array();
+                    for (const Sample& s : ds.samples) {
+                      nlohmann::json j = {{"id", s.id}, {"object_id", s.object_id},
+                                          {"positives", s.positives.size()}, {"negatives", s.negatives.size()}};
+                      if (o->check_images) {
+                        try {
+                          const cv::Mat rgb = ReadColor(s.rgb_path);
+                          const cv::Mat d = LoadSampleDepth(s);
+                          if (rgb.size() != d.size())
+                            throw InputError(s.depth_path.string() + ": depth is " + std::to_string(d.cols) + "x" +
+                                             std::to_string(d.rows) + " but the colour image is " +
+                                             std::to_string(rgb.cols) + "x" + std::to_string(rgb.rows));
+                          j["valid_depth_fraction"] = cv::countNonZero(d > 0) / static_cast<double>(d.total());
+                        } catch (const InputError& e) {
+                          std::cerr << "error: " << e.what() << "\n";
+                          ++bad_images;
+                        }
+                      }
+                      samples.push_back(j);
+                    }
+                    std::cout << "dataset " << ds.root.string() << " (" << ds.format << ", depth "
+                              << ToString(ds.depth_kind) << ")\n"
+                              << "  complete samples:   " << ds.samples.size() << "\n"
+                              << "  incomplete samples: " << ds.incomplete.size() << "\n"
+                              << "  rectangles read:    " << ds.rects_read << "\n"
+                              << "  rectangles skipped: " << ds.rects_skipped << "\n"
+                              << "  warnings:           " << ds.warnings.size() << "\n";
+                    std::map<int, int> per_object;
+                    for (const Sample& s : ds.samples) ++per_object[s.object_id];
+                    std::cout << "  objects:            " << per_object.size()
+                              << (per_object.count(-1) ? " (some samples without object id)" : "") << "\n";
+                    if (o->check_images)
+                      std::cout << "  images decoded:     " << ds.samples.size() - bad_images << " of "
+                                << ds.samples.size() << "\n";
+                    if (!o->json.empty()) {
+                      nlohmann::json j = {{"dataset", ds.root.string()},        {"format", ds.format},
+                                          {"depth_kind", ToString(ds.depth_kind)}, {"rects_read", ds.rects_read},
+                                          {"rects_skipped", ds.rects_skipped}, {"samples", samples},
+                                          {"incomplete", ds.incomplete.size()}};
+                      WriteFileAtomic(o->json, j.dump(1) + "\n");
+                    }
+                    return bad_images ? 2 : 0;
+                  }});
+}
+
+void AddSplit(CLI::App& app, std::vector<Command>& cmds) {
+  struct Opts {
+    std::string dir, out, kind = "image";
+    int folds = 5;
+    uint64_t seed = 0;
+    double val = 0.2;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand("split", "Make a k-fold split (image- or object-wise) and save it as JSON");
+  sub->add_option("--dataset", o->dir, "Dataset folder")->required();
+  sub->add_option("--split", o->kind, "image or object")->check(CLI::IsMember({"image", "object"}));
+  sub->add_option("--folds", o->folds, "Number of folds");
+  sub->add_option("--seed", o->seed, "Seed of the shuffle");
+  sub->add_option("--val-fraction", o->val, "Share of each training part held out for model selection");
+  sub->add_option("--out", o->out, "Split file to write")->required();
+  cmds.push_back({sub, [o]() {
+                    Dataset ds = LoadDatasetVerbose(o->dir);
+                    SplitOptions so;
+                    so.kind = SplitKindFromString(o->kind);
+                    so.k = o->folds;
+                    so.seed = o->seed;
+                    so.val_fraction = o->val;
+                    const Split s = MakeSplit(ds, so);
+                    SaveSplit(o->out, s);
+                    for (const Fold& f : s.folds)
+                      std::cout << "fold " << f.index << ": test " << f.test.size() << ", train " << f.train.size()
+                                << ", val " << f.val.size() << "\n";
+                    std::cout << "wrote " << o->out << "\n";
+                    return 0;
+                  }});
+}
+
+void AddGroundTruth(CLI::App& app, std::vector<Command>& cmds) {
+  struct Opts {
+    std::string dir, out;
+    double rotate_deg = 0;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand("gt", "Write a dataset's positive rectangles as a predictions file");
+  sub->add_option("--dataset", o->dir, "Dataset folder")->required();
+  sub->add_option("--rotate", o->rotate_deg, "Turn every rectangle about its centre by this many degrees");
+  sub->add_option("--out", o->out, "Predictions file to write")->required();
+  cmds.push_back({sub, [o]() {
+                    Dataset ds = LoadDatasetVerbose(o->dir);
+                    Predictions p;
+                    for (const Sample& s : ds.samples) {
+                      ImagePredictions ip;
+                      ip.id = s.id;
+                      for (const auto& g : s.positives) {
+                        PredictedGrasp pg;
+                        pg.rect = g.rect;
+                        pg.rect.theta = WrapAngle(g.rect.theta + o->rotate_deg * M_PI / 180);
+                        ip.grasps.push_back(pg);
+                      }
+                      p.images.push_back(std::move(ip));
+                    }
+                    SavePredictions(o->out, p);
+                    std::cout << "wrote " << p.images.size() << " images to " << o->out << "\n";
+                    return 0;
+                  }});
+}
+
+}  // namespace grasp::app

@@ -1,0 +1,181 @@
+// grasp detect | demo
+#include <chrono>
+#include <iostream>
+#include <regex>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/app_util.h"
+#include "detect/depth_blob_detector.h"
+#include "detect/eval.h"
+#include "detect/image_io.h"
+#include "detect/overlay.h"
+#include "detect/predictions.h"
+#include "detect/synth.h"
+
+namespace grasp::app {
+
+namespace {
+
+std::string IdFromRgbPath(const std::filesystem::path& rgb) {
+  const std::string stem = rgb.stem().string();
+  static const std::regex kCornell(R"((pcd\d{4})r)");
+  std::smatch m;
+  if (std::regex_match(stem, m, kCornell)) return m[1].str();
+  return stem;
+}
+
+ImagePredictions DetectOne(const std::string& id, const cv::Mat& depth, const DepthBlobOptions& opt) {
+  ImagePredictions ip;
+  ip.id = id;
+  const DepthBlobResult r = DetectDepthBlobs(depth, opt);
+  for (const auto& g : r.grasps) {
+    PredictedGrasp pg;
+    pg.rect = g;
+    ip.grasps.push_back(pg);
+  }
+  return ip;
+}
+
+// Detects on every sample of a dataset; samples whose depth cannot be read are reported and get an empty list.
+Predictions DetectDataset(const Dataset& ds, const DepthBlobOptions& opt, std::vector<Warning>* warnings) {
+  Predictions p;
+  for (const Sample& s : ds.samples) {
+    try {
+      p.images.push_back(DetectOne(s.id, LoadSampleDepth(s), opt));
+    } catch (const InputError& e) {
+      warnings->push_back({"", 0, std::string(e.what()) + " (no prediction for " + s.id + ")"});
+      p.images.push_back({s.id, {}, nlohmann::json::object()});
+    }
+  }
+  return p;
+}
+
+}  // namespace
+
+void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
+  struct Opts {
+    std::string method = "depth-blob", rgb, depth, dir, out, overlay, overlay_dir, id, intrinsics;
+    double opening_mm = 0;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand("detect", "Propose grasp rectangles on an RGB-D image or a whole dataset");
+  sub->add_option("--method", o->method, "depth-blob: learning-free baseline from depth")
+      ->check(CLI::IsMember({"depth-blob"}));
+  sub->add_option("--rgb", o->rgb, "Colour image (with --depth)");
+  sub->add_option("--depth", o->depth, "Depth image: .tiff float metres or .png 16-bit millimetres");
+  sub->add_option("--id", o->id, "Image id in the output (default: from the colour file's name)");
+  sub->add_option("--dataset", o->dir, "Detect on every sample of a dataset instead");
+  sub->add_option("--out", o->out, "Predictions file to write")->required();
+  sub->add_option("--overlay", o->overlay, "Overlay PNG (single image)");
+  sub->add_option("--overlay-dir", o->overlay_dir, "Folder for overlays (dataset)");
+  sub->add_option("--intrinsics", o->intrinsics, "Camera intrinsics JSON (with --gripper-opening-mm)");
+  sub->add_option("--gripper-opening-mm", o->opening_mm, "Rank objects wider than the gripper last");
+  cmds.push_back({sub, [o]() {
+                    DepthBlobOptions opt;
+                    if (o->opening_mm > 0) {
+                      if (o->intrinsics.empty()) throw InputError("--gripper-opening-mm needs --intrinsics");
+                      opt.focal_px = LoadIntrinsics(o->intrinsics).fx;
+                      opt.gripper_max_opening_m = o->opening_mm / 1000;
+                    }
+                    Predictions p;
+                    std::vector<Warning> warnings;
+                    if (!o->dir.empty()) {
+                      if (!o->rgb.empty() || !o->depth.empty())
+                        throw InputError("give either --dataset or --rgb with --depth, not both");
+                      Dataset ds = LoadDatasetVerbose(o->dir);
+                      p = DetectDataset(ds, opt, &warnings);
+                      if (!o->overlay_dir.empty())
+                        for (const Sample& s : ds.samples) {
+                          std::vector<GraspRect> rects;
+                          for (const auto& g : p.Find(s.id)->grasps) rects.push_back(g.rect);
+                          WriteImageAtomic(std::filesystem::path(o->overlay_dir) / (s.id + "_overlay.png"),
+                                           DrawOverlay(ReadColor(s.rgb_path), {}, rects));
+                        }
+                    } else {
+                      if (o->rgb.empty() || o->depth.empty())
+                        throw InputError("--rgb and --depth are both required (or give --dataset)");
+                      const cv::Mat rgb = ReadColor(o->rgb);
+                      const cv::Mat depth = ReadDepth(o->depth);
+                      if (rgb.size() != depth.size())
+                        throw InputError(o->depth + ": depth size differs from " + o->rgb + "'s");
+                      p.images.push_back(DetectOne(o->id.empty() ? IdFromRgbPath(o->rgb) : o->id, depth, opt));
+                      if (!o->overlay.empty()) {
+                        std::vector<GraspRect> rects;
+                        for (const auto& g : p.images[0].grasps) rects.push_back(g.rect);
+                        WriteImageAtomic(o->overlay, DrawOverlay(rgb, {}, rects));
+                      }
+                    }
+                    PrintWarnings(warnings);
+                    SavePredictions(o->out, p);
+                    size_t n = 0;
+                    for (const auto& im : p.images) n += im.grasps.size();
+                    std::cout << "wrote " << n << " grasps for " << p.images.size() << " images to " << o->out << "\n";
+                    return 0;
+                  }});
+}
+
+void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
+  struct Opts {
+    std::string out = "grasp_demo";
+    std::string dir;
+    int count = 6;
+    uint64_t seed = 0;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand(
+      "demo", "The main job: generate RGB-D scenes, detect grasps, score them and draw overlays (no arguments needed)");
+  sub->add_option("--out", o->out, "Output folder");
+  sub->add_option("--dataset", o->dir, "Run on this dataset instead of freshly generated scenes");
+  sub->add_option("--count", o->count, "Scenes to generate")->check(CLI::Range(1, 1000));
+  sub->add_option("--seed", o->seed, "Seed of the generated scenes");
+  cmds.push_back({sub, [o]() {
+                    namespace fs = std::filesystem;
+                    const auto t0 = std::chrono::steady_clock::now();
+                    const fs::path out = o->out;
+                    fs::path data = o->dir;
+                    std::cout << "grasp demo -> " << fs::absolute(out).string() << "\n";
+                    if (data.empty()) {
+                      data = out / "scenes";
+                      const SynthSummary s = WriteSynthDataset(data, o->count, o->seed, SynthOptions{});
+                      std::cout << "[1/4] synth: " << s.scenes << " scenes, " << s.objects << " objects ("
+                                << s.graspable_objects << " graspable by a " << SynthOptions{}.gripper.max_opening_m * 1000
+                                << " mm gripper), " << s.positives << " labelled grasps -> " << data.string() << "\n";
+                    } else {
+                      std::cout << "[1/4] dataset: " << data.string() << "\n";
+                    }
+                    Dataset ds = LoadDatasetVerbose(data, true);
+                    PrintWarnings(ds.warnings, 5);
+                    std::vector<Warning> warnings;
+                    DepthBlobOptions dopt;
+                    if (o->dir.empty()) {  // our own scenes: the camera and the gripper are known
+                      dopt.focal_px = SynthOptions{}.intrinsics.fx;
+                      dopt.gripper_max_opening_m = SynthOptions{}.gripper.max_opening_m;
+                    }
+                    const Predictions p = DetectDataset(ds, dopt, &warnings);
+                    PrintWarnings(warnings);
+                    SavePredictions(out / "predictions.json", p);
+                    std::cout << "[2/4] detect (depth-blob baseline; the REM model replaces it once trained): "
+                              << p.images.size() << " images -> " << (out / "predictions.json").string() << "\n";
+                    const EvalReport r = Evaluate(ds, p, EvalOptions{});
+                    WriteFileAtomic(out / "eval.json", ToJson(r).dump(1) + "\n");
+                    std::cout << "[3/4] eval (Cornell rectangle metric, top-1):\n" << FormatEvalTable(r);
+                    int n = 0;
+                    for (const Sample& s : ds.samples) {
+                      std::vector<GraspRect> rects;
+                      if (const auto* ip = p.Find(s.id))
+                        for (const auto& g : ip->grasps) rects.push_back(g.rect);
+                      WriteImageAtomic(out / "overlays" / (s.id + "_overlay.png"),
+                                       DrawOverlay(ReadColor(s.rgb_path), s.positives, rects));
+                      ++n;
+                    }
+                    std::cout << "[4/4] draw: " << n << " overlays (ground truth blue, candidates black, best "
+                              << "green/red) -> " << (out / "overlays").string() << "\n";
+                    const double secs =
+                        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                    std::cout << "done in " << secs << " s\n";
+                    return 0;
+                  }});
+}
+
+}  // namespace grasp::app

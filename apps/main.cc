@@ -1,0 +1,33 @@
+// grasp: the toolkit's one command. Each subcommand parses its options, calls the libraries and writes files.
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/app_util.h"
+#include "detect/io_util.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"grasp: detect, refine and execute robotic grasps from RGB-D images"};
+  app.require_subcommand(1);
+  std::vector<grasp::app::Command> cmds;
+  grasp::app::AddDemo(app, cmds);
+  grasp::app::AddSynth(app, cmds);
+  grasp::app::AddDataset(app, cmds);
+  grasp::app::AddSplit(app, cmds);
+  grasp::app::AddGroundTruth(app, cmds);
+  grasp::app::AddDetect(app, cmds);
+  grasp::app::AddEval(app, cmds);
+  grasp::app::AddDraw(app, cmds);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    for (auto& c : cmds)
+      if (c.sub->parsed()) return c.run();
+  } catch (const grasp::InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

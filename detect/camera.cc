@@ -1,0 +1,70 @@
+#include "detect/camera.h"
+
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+#include "detect/io_util.h"
+
+namespace grasp {
+
+void Intrinsics::Check(const std::string& where) const {
+  auto bad = [&](const std::string& what) { throw InputError(where + ": " + what); };
+  if (!(std::isfinite(fx) && fx > 0)) bad("fx must be a positive number");
+  if (!(std::isfinite(fy) && fy > 0)) bad("fy must be a positive number");
+  if (!std::isfinite(cx) || !std::isfinite(cy)) bad("cx and cy must be finite");
+  if (width <= 0 || height <= 0) bad("width and height must be positive");
+}
+
+Eigen::Vector2d Intrinsics::Project(const Eigen::Vector3d& p) const {
+  return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy};
+}
+
+Eigen::Vector3d Intrinsics::BackProject(double u, double v, double z) const {
+  return {(u - cx) / fx * z, (v - cy) / fy * z, z};
+}
+
+Eigen::Vector3d Intrinsics::Ray(double u, double v) const { return BackProject(u, v, 1.0).normalized(); }
+
+double Intrinsics::RangeToZ(double u, double v, double range_m) const { return range_m * Ray(u, v).z(); }
+
+Intrinsics Intrinsics::RealSenseD435() {
+  // D435 colour sensor at 640x480: about 69 x 42 degrees field of view.
+  return {615.0, 615.0, 320.0, 240.0, 640, 480};
+}
+
+Intrinsics Intrinsics::NominalKinect() { return {585.6, 585.6, 320.0, 240.0, 640, 480}; }
+
+nlohmann::json ToJson(const Intrinsics& k) {
+  return {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"width", k.width}, {"height", k.height}};
+}
+
+Intrinsics IntrinsicsFromJson(const nlohmann::json& j, const std::string& where) {
+  if (!j.is_object()) throw InputError(where + ": intrinsics must be a JSON object");
+  Intrinsics k;
+  auto num = [&](const char* key) -> double {
+    if (!j.contains(key) || !j[key].is_number())
+      throw InputError(where + ": intrinsics field \"" + key + "\" is missing or not a number");
+    return j[key].get<double>();
+  };
+  k.fx = num("fx");
+  k.fy = num("fy");
+  k.cx = num("cx");
+  k.cy = num("cy");
+  k.width = static_cast<int>(num("width"));
+  k.height = static_cast<int>(num("height"));
+  k.Check(where);
+  return k;
+}
+
+Intrinsics LoadIntrinsics(const std::filesystem::path& path) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadTextFile(path));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(path.string() + ": not valid JSON: " + e.what());
+  }
+  return IntrinsicsFromJson(j, path.string());
+}
+
+}  // namespace grasp

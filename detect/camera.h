@@ -1,0 +1,39 @@
+// Pinhole camera intrinsics (no distortion) and the JSON object every `--intrinsics` file holds:
+//   {"fx": ..., "fy": ..., "cx": ..., "cy": ..., "width": ..., "height": ...}   (pixels)
+// Camera frame: OpenCV convention, x right, y down, z forward, metres.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
+
+namespace grasp {
+
+struct Intrinsics {
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  int width = 0, height = 0;
+
+  // Throws InputError naming `where` when a value is not usable (non-positive focal length or size, ...).
+  void Check(const std::string& where = "intrinsics") const;
+  Eigen::Vector2d Project(const Eigen::Vector3d& p_in_camera) const;
+  // Point at z-depth `z_m` through pixel (u, v).
+  Eigen::Vector3d BackProject(double u, double v, double z_m) const;
+  // Unit ray through pixel (u, v).
+  Eigen::Vector3d Ray(double u, double v) const;
+  // Converts a Euclidean range along the pixel's ray to z-depth.
+  double RangeToZ(double u, double v, double range_m) const;
+
+  // A RealSense D435 colour stream at 640x480 (nominal values).
+  static Intrinsics RealSenseD435();
+  // Nominal Kinect v1 at 640x480, as commonly assumed for Cornell (no intrinsics were published; approximate).
+  static Intrinsics NominalKinect();
+};
+
+nlohmann::json ToJson(const Intrinsics& k);
+// Reads the intrinsics object; `where` names the source in errors.
+Intrinsics IntrinsicsFromJson(const nlohmann::json& j, const std::string& where);
+Intrinsics LoadIntrinsics(const std::filesystem::path& path);
+
+}  // namespace grasp

@@ -1,0 +1,406 @@
+#include "detect/dataset.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "detect/polygon.h"
+
+namespace grasp {
+
+namespace fs = std::filesystem;
+
+const Sample* Dataset::Find(const std::string& id) const {
+  auto it = std::lower_bound(samples.begin(), samples.end(), id,
+                             [](const Sample& s, const std::string& v) { return s.id < v; });
+  return it != samples.end() && it->id == id ? &*it : nullptr;
+}
+
+namespace {
+
+// Splits on whitespace (or on `sep` when given).
+std::vector<std::string> Tokens(const std::string& line, char sep = 0) {
+  std::vector<std::string> out;
+  if (sep == 0) {
+    std::istringstream is(line);
+    std::string t;
+    while (is >> t) out.push_back(t);
+  } else {
+    std::string cur;
+    for (char c : line) {
+      if (c == sep) {
+        out.push_back(cur);
+        cur.clear();
+      } else if (c != '\r' && c != '\n') {
+        cur += c;
+      }
+    }
+    out.push_back(cur);
+    for (auto& t : out) {  // trim
+      t.erase(0, t.find_first_not_of(" \t"));
+      t.erase(t.find_last_not_of(" \t") + 1);
+    }
+  }
+  return out;
+}
+
+// Parses a whole token as a double; false for garbage. NaN and infinity parse (and are reported by the caller).
+bool ParseDouble(const std::string& t, double* v) {
+  if (t.empty()) return false;
+  char* end = nullptr;
+  *v = std::strtod(t.c_str(), &end);
+  return end == t.c_str() + t.size();
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::string cur;
+  for (char c : text) {
+    if (c == '\n') {
+      lines.push_back(cur);
+      cur.clear();
+    } else if (c != '\r') {
+      cur += c;
+    }
+  }
+  if (!cur.empty()) lines.push_back(cur);
+  return lines;
+}
+
+bool LooksBinary(const std::string& text) {
+  return std::any_of(text.begin(), text.end(), [](char c) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    return u == 0 || (u < 32 && u != '\n' && u != '\r' && u != '\t');
+  });
+}
+
+}  // namespace
+
+RectFileResult ReadCornellRectFile(const fs::path& path) {
+  RectFileResult res;
+  const std::string text = ReadTextFile(path);
+  const std::string file = path.string();
+  if (LooksBinary(text)) {
+    res.warnings.push_back({file, 0, "not a text file of \"x y\" lines; no rectangle read"});
+    res.skipped = 1;
+    return res;
+  }
+  const std::vector<std::string> lines = Lines(text);
+  // Collect (line number, tokens) for non-blank lines; blank lines are ignored like Cornell's own tools do.
+  struct Row {
+    int line;
+    std::vector<std::string> tok;
+  };
+  std::vector<Row> rows;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    auto tok = Tokens(lines[i]);
+    if (!tok.empty()) rows.push_back({static_cast<int>(i + 1), tok});
+  }
+  if (rows.empty()) {
+    res.warnings.push_back({file, 0, "file is empty; no rectangle read"});
+    return res;
+  }
+  const size_t full = rows.size() / 4 * 4;
+  for (size_t i = 0; i < full; i += 4) {
+    Corners c;
+    std::string problem;
+    int bad_line = rows[i].line;
+    for (int k = 0; k < 4 && problem.empty(); ++k) {
+      const Row& r = rows[i + k];
+      double x = 0, y = 0;
+      if (r.tok.size() != 2 || !ParseDouble(r.tok[0], &x) || !ParseDouble(r.tok[1], &y)) {
+        problem = "expected two numbers \"x y\"";
+        bad_line = r.line;
+      } else if (!std::isfinite(x) || !std::isfinite(y)) {
+        problem = "coordinate is NaN or infinite";
+        bad_line = r.line;
+      } else {
+        c[k] = Vec2(x, y);
+      }
+    }
+    if (problem.empty()) {
+      const double area = std::fabs(SignedArea(ToPolygon(c)));
+      if (!(area > 1e-6)) problem = "degenerate rectangle (zero area)";
+    }
+    if (!problem.empty()) {
+      res.warnings.push_back({file, bad_line,
+                              problem + "; rectangle of lines " + std::to_string(rows[i].line) + "-" +
+                                  std::to_string(rows[i + 3].line) + " skipped"});
+      ++res.skipped;
+      continue;
+    }
+    res.rects.push_back(MakeLabelled(c, rows[i].line));
+  }
+  if (full != rows.size()) {
+    res.warnings.push_back({file, rows[full].line,
+                            "truncated: " + std::to_string(rows.size() - full) +
+                                " line(s) left over after the last complete rectangle; partial rectangle skipped"});
+    ++res.skipped;
+  }
+  return res;
+}
+
+void WriteCornellRectFile(const fs::path& path, const std::vector<LabelledGrasp>& rects) {
+  std::ostringstream os;
+  os.precision(10);
+  for (const auto& r : rects)
+    for (const Vec2& p : r.corners) os << p.x() << " " << p.y() << "\n";
+  WriteFileAtomic(path, os.str());
+}
+
+std::map<int, int> ReadCornellObjectIds(const fs::path& path, std::vector<Warning>* warnings) {
+  std::map<int, int> ids;
+  const std::vector<std::string> lines = Lines(ReadTextFile(path));
+  for (size_t i = 0; i < lines.size(); ++i) {
+    auto tok = Tokens(lines[i]);
+    if (tok.empty()) continue;
+    double img = 0, obj = 0;
+    if (tok.size() < 2 || !ParseDouble(tok[0], &img) || !ParseDouble(tok[1], &obj) || !std::isfinite(img) ||
+        !std::isfinite(obj)) {
+      if (warnings)
+        warnings->push_back({path.string(), static_cast<int>(i + 1), "expected \"imageId objectId ...\"; skipped"});
+      continue;
+    }
+    const int im = static_cast<int>(img), ob = static_cast<int>(obj);
+    auto [it, inserted] = ids.emplace(im, ob);
+    if (!inserted && it->second != ob)
+      throw InputError(path.string() + ":" + std::to_string(i + 1) + ": image " + std::to_string(im) +
+                       " is listed with object " + std::to_string(it->second) + " and with object " +
+                       std::to_string(ob));
+  }
+  return ids;
+}
+
+cv::Mat ReadCornellPointCloudAsRange(const fs::path& path, int width, int height) {
+  const std::vector<std::string> lines = Lines(ReadTextFile(path));
+  cv::Mat range(height, width, CV_32F, cv::Scalar(0));
+  bool in_data = false;
+  int points = 0;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    auto tok = Tokens(lines[i]);
+    if (tok.empty() || tok[0][0] == '#') continue;
+    if (!in_data) {
+      if (tok[0] == "DATA") {
+        if (tok.size() < 2 || tok[1] != "ascii")
+          throw InputError(path.string() + ":" + std::to_string(i + 1) + ": only ASCII point clouds are supported");
+        in_data = true;
+      }
+      continue;
+    }
+    double x, y, z, index;
+    if (tok.size() < 4 || !ParseDouble(tok[0], &x) || !ParseDouble(tok[1], &y) || !ParseDouble(tok[2], &z) ||
+        !ParseDouble(tok.back(), &index))
+      throw InputError(path.string() + ":" + std::to_string(i + 1) + ": expected \"x y z rgb index\"");
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) continue;  // a hole
+    const long idx = static_cast<long>(index);
+    if (idx < 0 || idx >= static_cast<long>(width) * height)
+      throw InputError(path.string() + ":" + std::to_string(i + 1) + ": pixel index " + std::to_string(idx) +
+                       " outside a " + std::to_string(width) + "x" + std::to_string(height) + " image");
+    range.at<float>(static_cast<int>(idx / width), static_cast<int>(idx % width)) =
+        static_cast<float>(std::sqrt(x * x + y * y + z * z) * 1e-3);
+    ++points;
+  }
+  if (!in_data) throw InputError(path.string() + ": no DATA line; not a PCD point cloud");
+  if (points == 0) throw InputError(path.string() + ": point cloud holds no valid point");
+  return range;
+}
+
+cv::Mat LoadSampleDepth(const Sample& s) {
+  if (!s.depth_path.empty()) return ReadDepth(s.depth_path);
+  if (!s.cloud_path.empty()) return ReadCornellPointCloudAsRange(s.cloud_path);
+  throw InputError("sample " + s.id + ": no depth image or point cloud");
+}
+
+namespace {
+
+void Finish(Dataset& ds, std::map<std::string, Sample>& by_id) {
+  for (auto& [id, s] : by_id) {
+    if (!s.complete()) {
+      std::string what;
+      if (!s.has_rgb()) what += " colour image";
+      if (!s.has_depth()) what += " depth image";
+      if (s.positives.empty()) what += " positive rectangle";
+      const fs::path where = !s.pos_path.empty() ? s.pos_path : (!s.rgb_path.empty() ? s.rgb_path : ds.root);
+      ds.warnings.push_back({where.string(), 0, "sample " + id + " incomplete (missing:" + what + "); not used"});
+      ds.incomplete.push_back(std::move(s));
+    } else {
+      ds.samples.push_back(std::move(s));
+    }
+  }
+}
+
+}  // namespace
+
+Dataset LoadCornell(const fs::path& dir, const CornellOptions& opt) {
+  if (!fs::is_directory(dir)) throw InputError(dir.string() + ": dataset folder does not exist");
+  Dataset ds;
+  ds.format = "cornell";
+  ds.root = dir;
+  static const std::regex kName(R"(pcd(\d{4})(r\.png|d\.tiff|d\.tif|d\.png|cpos\.txt|cneg\.txt|\.txt))");
+  std::map<std::string, Sample> by_id;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir, fs::directory_options::follow_directory_symlink))
+    if (e.is_regular_file()) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  for (const fs::path& p : files) {
+    std::smatch m;
+    const std::string name = p.filename().string();
+    if (!std::regex_match(name, m, kName)) continue;
+    const std::string id = "pcd" + m[1].str();
+    Sample& s = by_id[id];
+    s.id = id;
+    const std::string kind = m[2].str();
+    if (kind == "r.png") {
+      s.rgb_path = p;
+    } else if (kind == "d.tiff" || kind == "d.tif") {
+      s.depth_path = p;
+    } else if (kind == "d.png") {
+      if (s.depth_path.empty()) s.depth_path = p;  // the TIFF wins when both exist
+    } else if (kind == ".txt") {
+      s.cloud_path = p;
+    } else {
+      RectFileResult r = ReadCornellRectFile(p);
+      ds.warnings.insert(ds.warnings.end(), r.warnings.begin(), r.warnings.end());
+      ds.rects_read += static_cast<int>(r.rects.size());
+      ds.rects_skipped += r.skipped;
+      if (kind == "cpos.txt") {
+        s.pos_path = p;
+        s.positives = std::move(r.rects);
+      } else {
+        s.neg_path = p;
+        s.negatives = std::move(r.rects);
+      }
+    }
+  }
+  if (by_id.empty()) throw InputError(dir.string() + ": no pcdXXXX files found (Cornell layout expected)");
+
+  // Depth kind: scene.json (synthetic scenes) declares it; Cornell's own data is a range image.
+  ds.depth_kind = DepthKind::kRange;
+  const fs::path scene = dir / "scene.json";
+  if (fs::exists(scene)) {
+    try {
+      auto j = nlohmann::json::parse(ReadTextFile(scene));
+      ds.depth_kind = DepthKindFromString(j.at("depth_kind").get<std::string>());
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(scene.string() + ": cannot read \"depth_kind\": " + e.what());
+    }
+  }
+  if (opt.depth_kind) ds.depth_kind = *opt.depth_kind;
+
+  // Object ids.
+  std::optional<fs::path> zpath = opt.object_ids_path;
+  if (!zpath) {
+    if (fs::exists(dir / "z.txt")) zpath = dir / "z.txt";
+    else if (fs::exists(dir.parent_path() / "z.txt")) zpath = dir.parent_path() / "z.txt";
+  }
+  if (zpath) {
+    const auto ids = ReadCornellObjectIds(*zpath, &ds.warnings);
+    for (auto& [id, s] : by_id) {
+      auto it = ids.find(std::stoi(id.substr(3)));
+      if (it != ids.end()) s.object_id = it->second;
+    }
+  }
+  Finish(ds, by_id);
+  if (zpath) {
+    for (const Sample& s : ds.samples)
+      if (s.object_id < 0)
+        ds.warnings.push_back({zpath->string(), 0, "no object id for " + s.id + "; object-wise splits will refuse"});
+  }
+  return ds;
+}
+
+RectFileResult ReadJacquardGraspFile(const fs::path& path) {
+  RectFileResult res;
+  const std::string text = ReadTextFile(path);
+  if (LooksBinary(text)) {
+    res.warnings.push_back({path.string(), 0, "not a text file of \"x;y;theta;w;h\" lines; no grasp read"});
+    res.skipped = 1;
+    return res;
+  }
+  const auto lines = Lines(text);
+  for (size_t i = 0; i < lines.size(); ++i) {
+    if (Tokens(lines[i]).empty()) continue;
+    auto tok = Tokens(lines[i], ';');
+    double v[5];
+    bool ok = tok.size() == 5;
+    for (int k = 0; ok && k < 5; ++k) ok = ParseDouble(tok[k], &v[k]) && std::isfinite(v[k]);
+    if (ok && !(v[3] > 0 && v[4] > 0)) ok = false;
+    if (!ok) {
+      res.warnings.push_back({path.string(), static_cast<int>(i + 1),
+                              "expected \"x;y;theta;w;h\" with finite numbers and positive sizes; skipped"});
+      ++res.skipped;
+      continue;
+    }
+    GraspRect r;
+    r.x = v[0];
+    r.y = v[1];
+    r.theta = WrapAngle(-v[2] * M_PI / 180.0);  // Jacquard: clockwise on screen; ours: counter-clockwise
+    r.w = v[3];
+    r.h = v[4];
+    LabelledGrasp g = MakeLabelled(r);
+    g.line = static_cast<int>(i + 1);
+    res.rects.push_back(g);
+  }
+  if (res.rects.empty() && res.skipped == 0) res.warnings.push_back({path.string(), 0, "file is empty"});
+  return res;
+}
+
+Dataset LoadJacquard(const fs::path& dir) {
+  if (!fs::is_directory(dir)) throw InputError(dir.string() + ": dataset folder does not exist");
+  Dataset ds;
+  ds.format = "jacquard";
+  ds.root = dir;
+  ds.depth_kind = DepthKind::kZ;
+  static const std::regex kName(R"((\d+_[^/]+)_(RGB\.png|perfect_depth\.tiff|grasps\.txt))");
+  std::map<std::string, Sample> by_id;
+  std::map<std::string, int> object_index;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir, fs::directory_options::follow_directory_symlink))
+    if (e.is_regular_file()) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  for (const fs::path& p : files) {
+    std::smatch m;
+    const std::string name = p.filename().string();
+    if (!std::regex_match(name, m, kName)) continue;
+    const std::string id = m[1].str();
+    Sample& s = by_id[id];
+    s.id = id;
+    const std::string object = id.substr(id.find('_') + 1);
+    auto it = object_index.emplace(object, static_cast<int>(object_index.size())).first;
+    s.object_id = it->second;
+    const std::string kind = m[2].str();
+    if (kind == "RGB.png") {
+      s.rgb_path = p;
+    } else if (kind == "perfect_depth.tiff") {
+      s.depth_path = p;
+    } else {
+      RectFileResult r = ReadJacquardGraspFile(p);
+      ds.warnings.insert(ds.warnings.end(), r.warnings.begin(), r.warnings.end());
+      ds.rects_read += static_cast<int>(r.rects.size());
+      ds.rects_skipped += r.skipped;
+      s.pos_path = p;
+      s.positives = std::move(r.rects);
+    }
+  }
+  if (by_id.empty()) throw InputError(dir.string() + ": no Jacquard files (*_RGB.png, *_grasps.txt) found");
+  Finish(ds, by_id);
+  return ds;
+}
+
+Dataset LoadDataset(const fs::path& dir) {
+  if (!fs::is_directory(dir)) throw InputError(dir.string() + ": dataset folder does not exist");
+  for (const auto& e : fs::recursive_directory_iterator(dir, fs::directory_options::follow_directory_symlink)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("pcd", 0) == 0) return LoadCornell(dir);
+    if (n.size() > 8 && n.compare(n.size() - 8, 8, "_RGB.png") == 0) return LoadJacquard(dir);
+  }
+  throw InputError(dir.string() + ": neither Cornell (pcdXXXX*) nor Jacquard (*_RGB.png) files found");
+}
+
+}  // namespace grasp

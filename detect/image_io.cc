@@ -1,0 +1,117 @@
+#include "detect/image_io.h"
+
+#include <cmath>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "detect/io_util.h"
+
+namespace grasp {
+
+std::string ToString(DepthKind k) {
+  switch (k) {
+    case DepthKind::kZ: return "z";
+    case DepthKind::kRange: return "range";
+    default: return "unknown";
+  }
+}
+
+DepthKind DepthKindFromString(const std::string& s) {
+  if (s == "z") return DepthKind::kZ;
+  if (s == "range") return DepthKind::kRange;
+  if (s == "unknown") return DepthKind::kUnknown;
+  throw InputError("depth kind \"" + s + "\" is not one of z, range, unknown");
+}
+
+namespace {
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+cv::Mat DecodeFile(const std::filesystem::path& path, int flags) {
+  const std::string bytes = ReadTextFile(path);
+  if (bytes.empty()) throw InputError(path.string() + ": file is empty");
+  std::vector<uchar> buf(bytes.begin(), bytes.end());
+  cv::Mat img;
+  try {
+    img = cv::imdecode(buf, flags);
+  } catch (const cv::Exception& e) {
+    throw InputError(path.string() + ": cannot decode image: " + e.what());
+  }
+  if (img.empty()) throw InputError(path.string() + ": cannot decode image (truncated or not an image)");
+  return img;
+}
+
+}  // namespace
+
+cv::Mat ReadDepth(const std::filesystem::path& path) {
+  const std::string ext = Lower(path.extension().string());
+  if (ext != ".tif" && ext != ".tiff" && ext != ".png")
+    throw InputError(path.string() + ": unsupported depth format (expected .tiff float metres or .png 16-bit mm)");
+  cv::Mat raw = DecodeFile(path, cv::IMREAD_UNCHANGED);
+  if (raw.channels() != 1)
+    throw InputError(path.string() + ": depth must have one channel, found " + std::to_string(raw.channels()));
+  cv::Mat depth;
+  if (ext == ".png") {
+    if (raw.depth() != CV_16U) throw InputError(path.string() + ": depth PNG must be 16-bit (millimetres)");
+    raw.convertTo(depth, CV_32F, 1e-3);
+  } else {
+    if (raw.depth() == CV_32F) {
+      depth = raw;
+    } else if (raw.depth() == CV_64F) {
+      raw.convertTo(depth, CV_32F);
+    } else if (raw.depth() == CV_16U) {
+      raw.convertTo(depth, CV_32F, 1e-3);  // integer TIFFs are millimetres, as from RealSense tools
+    } else {
+      throw InputError(path.string() + ": depth TIFF must be float32 metres or 16-bit millimetres");
+    }
+  }
+  for (int r = 0; r < depth.rows; ++r) {
+    float* p = depth.ptr<float>(r);
+    for (int c = 0; c < depth.cols; ++c)
+      if (!std::isfinite(p[c]) || p[c] < 0) p[c] = 0.f;
+  }
+  return depth;
+}
+
+void WriteImageAtomic(const std::filesystem::path& path, const cv::Mat& image) {
+  std::vector<uchar> buf;
+  std::vector<int> params;
+  const std::string ext = Lower(path.extension().string());
+  if (ext == ".tif" || ext == ".tiff") params = {cv::IMWRITE_TIFF_COMPRESSION, 5 /* LZW */};
+  bool ok = false;
+  try {
+    ok = cv::imencode(ext, image, buf, params);
+  } catch (const cv::Exception& e) {
+    throw InputError(path.string() + ": cannot encode image: " + e.what());
+  }
+  if (!ok) throw InputError(path.string() + ": cannot encode image");
+  WriteFileAtomic(path, std::string(buf.begin(), buf.end()));
+}
+
+void WriteDepth(const std::filesystem::path& path, const cv::Mat& depth_m) {
+  CV_Assert(depth_m.type() == CV_32F);
+  const std::string ext = Lower(path.extension().string());
+  if (ext == ".png") {
+    double mx = 0;
+    cv::Mat finite = depth_m == depth_m;  // false at NaN
+    cv::minMaxLoc(depth_m, nullptr, &mx, nullptr, nullptr, finite);
+    if (mx * 1000.0 > 65535.0) throw InputError(path.string() + ": depth above 65.535 m cannot be stored in mm");
+    cv::Mat clean = depth_m.clone();
+    cv::patchNaNs(clean, 0);  // NaN is a hole; 0 in the RealSense convention
+    cv::Mat mm;
+    clean.convertTo(mm, CV_16U, 1000.0);
+    WriteImageAtomic(path, mm);
+  } else if (ext == ".tif" || ext == ".tiff") {
+    WriteImageAtomic(path, depth_m);
+  } else {
+    throw InputError(path.string() + ": depth must be written as .tiff or .png");
+  }
+}
+
+cv::Mat ReadColor(const std::filesystem::path& path) { return DecodeFile(path, cv::IMREAD_COLOR); }
+
+}  // namespace grasp

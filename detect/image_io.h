@@ -1,0 +1,36 @@
+// Image and depth I/O.
+//
+// Depth in memory is always CV_32F in metres, with 0 meaning "no measurement" (the RealSense convention for holes;
+// NaN, infinite and negative values read from a file become 0). On disk it is either a float32 TIFF in metres
+// (Cornell's d.tiff as rendered by GG-CNN, Jacquard's perfect_depth.tiff, our synthetic scenes) or a 16-bit PNG in
+// millimetres (RealSense convention, 0 = hole).
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+namespace grasp {
+
+// What a depth value measures.
+enum class DepthKind {
+  kZ,        // z-depth along the optical axis (RealSense, synthetic scenes)
+  kRange,    // Euclidean distance from the camera centre along the pixel's ray (Cornell's d.tiff)
+  kUnknown,
+};
+std::string ToString(DepthKind k);
+DepthKind DepthKindFromString(const std::string& s);  // "z", "range", "unknown"; throws on anything else
+
+// Reads a depth image (.tif/.tiff float metres, or .png 16-bit millimetres). Throws InputError naming the file when
+// it is missing, empty, truncated, not decodable or of an unexpected type.
+cv::Mat ReadDepth(const std::filesystem::path& path);
+// Writes depth atomically: .tiff as float32 metres, .png as 16-bit millimetres (values above 65.535 m throw).
+void WriteDepth(const std::filesystem::path& path, const cv::Mat& depth_m);
+
+// Reads a colour image as 8-bit BGR; throws InputError naming the file on failure.
+cv::Mat ReadColor(const std::filesystem::path& path);
+// Encodes by extension and writes atomically.
+void WriteImageAtomic(const std::filesystem::path& path, const cv::Mat& image);
+
+}  // namespace grasp

@@ -1,0 +1,40 @@
+// The predictions format, shared by every stage that emits rectangles:
+//   {"images": [{"id": "pcd0100", "grasps": [{"x":..,"y":..,"theta":..,"w":..,"h":..,"score":..}, ...]}, ...]}
+// Pixels of the original image; theta in radians, the closing direction's angle from +x, counter-clockwise on
+// screen (theta = atan2(-dy, dx) with y down); w along theta; grasps ranked best first. Extra fields on an image or
+// a grasp (a refiner's "grasp3d", a detector's "candidate") are kept as they are when a file is read and written.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "detect/grasp_rect.h"
+
+namespace grasp {
+
+struct PredictedGrasp {
+  GraspRect rect;
+  nlohmann::json extra = nlohmann::json::object();  // any other fields of the grasp object
+};
+
+struct ImagePredictions {
+  std::string id;
+  std::vector<PredictedGrasp> grasps;
+  nlohmann::json extra = nlohmann::json::object();
+};
+
+struct Predictions {
+  std::vector<ImagePredictions> images;
+  const ImagePredictions* Find(const std::string& id) const;
+};
+
+// Throws InputError naming `where` and the JSON path (images[3].grasps[0].theta) of the first bad value.
+Predictions PredictionsFromJson(const nlohmann::json& j, const std::string& where);
+nlohmann::json ToJson(const Predictions& p);
+Predictions LoadPredictions(const std::filesystem::path& path);
+void SavePredictions(const std::filesystem::path& path, const Predictions& p);
+
+}  // namespace grasp

@@ -1,0 +1,31 @@
+include(GoogleTest)
+
+# Tests find the real recorded data through GRASP_SHARED_DATA (environment at run time, set by .ci/run; the CMake
+# cache value of the same name is the fallback).
+function(grasp_test name)
+  add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE detect_core GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE GRASP_SHARED_DATA_DEFAULT="${GRASP_SHARED_DATA}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+grasp_test(grasp_rect_test grasp_rect_test.cc)
+grasp_test(polygon_test polygon_test.cc)
+grasp_test(metric_test metric_test.cc)
+grasp_test(dataset_test dataset_test.cc)
+grasp_test(split_test split_test.cc)
+grasp_test(eval_test eval_test.cc)
+grasp_test(predictions_test predictions_test.cc)
+grasp_test(synth_test synth_test.cc)
+grasp_test(depth_blob_detector_test depth_blob_detector_test.cc)
+grasp_test(rgbd_encoding_test rgbd_encoding_test.cc)
+
+if(GRASP_WITH_TORCH)
+  grasp_test(darknet_test net/darknet_test.cc)
+  target_link_libraries(darknet_test PRIVATE detect_net)
+endif()
+
+# End-to-end tests of the grasp command, including agreement with the independent scorer in ../shared/tools.
+add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:grasp> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_end_to_end PROPERTIES ENVIRONMENT "GRASP_SHARED_DATA_DEFAULT=${GRASP_SHARED_DATA}")

@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# End-to-end tests of the grasp command. Usage: cli_test.sh PATH/TO/grasp
+# Needs the shared data (GRASP_SHARED_DATA, else the build's default) for the scorer agreement.
+set -euo pipefail
+GRASP=$1
+SRC=${2:-}
+DATA=${GRASP_SHARED_DATA:-${GRASP_SHARED_DATA_DEFAULT:-}}
+TOOLS=$DATA/../tools
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0; fail=0
+ok() { echo "ok: $1"; pass=$((pass + 1)); }
+bad() { echo "FAIL: $1"; fail=$((fail + 1)); }
+
+# 1. grasp eval agrees exactly with the independent scorer (pins the angle and width convention).
+if [ -d "$DATA/cornell/01" ] && [ -f "$TOOLS/score.py" ]; then
+  for rot in 0 15 45 90; do
+    python3 "$TOOLS/gt_predictions.py" "$DATA/cornell/01" --rotate "$rot" > "$T/gt$rot.json"
+    python3 "$TOOLS/score.py" "$DATA/cornell/01" "$T/gt$rot.json" > "$T/ref$rot.json"
+    "$GRASP" eval --dataset "$DATA/cornell/01" --predictions "$T/gt$rot.json" --json "$T/ours$rot.json" > /dev/null 2>&1
+    if python3 - "$T/ref$rot.json" "$T/ours$rot.json" <<'PY'
+import json, sys
+ref = json.load(open(sys.argv[1])); ours = json.load(open(sys.argv[2]))
+f = ours["folds"][0]
+assert ref["n"] == f["n"], (ref["n"], f["n"])
+assert ref["missing"] == f["missing"]
+for k, v in ref["acc"].items():
+    assert abs(v - f["accuracy"][k]) == 0.0, (k, v, f["accuracy"][k])
+print(sys.argv[1], ref["acc"], "==", {k: f["accuracy"][k] for k in ref["acc"]})
+PY
+    then ok "eval agrees with score.py at rotation $rot"; else bad "eval disagrees with score.py at rotation $rot"; fi
+  done
+  # Our own gt command writes the same rectangles (up to float printing) and scores 100 %.
+  "$GRASP" gt --dataset "$DATA/cornell/01" --out "$T/own_gt.json" > /dev/null 2>&1
+  python3 "$TOOLS/score.py" "$DATA/cornell/01" "$T/own_gt.json" | grep -q '"0.25": 1.0, "0.30": 1.0, "0.35": 1.0' \
+    && ok "score.py gives 100 % to grasp gt" || bad "score.py does not give 100 % to grasp gt"
+else
+  if [ -n "${CI:-}" ]; then bad "shared data or tools missing in CI ($DATA)"; else echo "skip: shared data not found"; fi
+fi
+
+# 2. Folds run one by one and merged equal the whole study.
+"$GRASP" synth --out "$T/scenes" --count 12 --seed 3 > /dev/null
+"$GRASP" gt --dataset "$T/scenes" --rotate 20 --out "$T/p.json" > /dev/null 2>&1
+"$GRASP" split --dataset "$T/scenes" --split image --folds 3 --seed 0 --out "$T/split.json" > /dev/null 2>&1
+"$GRASP" eval --dataset "$T/scenes" --predictions "$T/p.json" --split-file "$T/split.json" --json "$T/whole.json" > /dev/null 2>&1
+for k in 0 1 2; do
+  "$GRASP" eval --dataset "$T/scenes" --predictions "$T/p.json" --split-file "$T/split.json" --fold $k \
+    --json "$T/fold$k.json" > /dev/null 2>&1
+done
+"$GRASP" eval --merge "$T/fold2.json" "$T/fold0.json" "$T/fold1.json" --json "$T/merged.json" > "$T/merged.txt" 2>&1
+if cmp -s "$T/whole.json" "$T/merged.json"; then ok "merged per-fold reports equal the whole study"; else bad "merge differs"; diff "$T/whole.json" "$T/merged.json" || true; fi
+grep -q "mean ± std" "$T/merged.txt" && ok "merge prints the table" || bad "merge printed no table"
+
+# 3. Bad input: clean errors naming the file, non-zero exit, nothing half-written.
+printf '{"images": [{"id": "pcd5000", "grasps": [{"x": 1,' > "$T/trunc.json"
+if "$GRASP" eval --dataset "$T/scenes" --predictions "$T/trunc.json" --json "$T/never.json" 2> "$T/err.txt"; then
+  bad "truncated predictions accepted"
+else
+  grep -q "trunc.json" "$T/err.txt" && [ ! -e "$T/never.json" ] && ok "truncated predictions: error names the file" \
+    || bad "truncated predictions: unclear error"
+fi
+if "$GRASP" eval --dataset "$T/no_such_dir" --predictions "$T/p.json" 2> "$T/err.txt"; then bad "missing dataset accepted"
+else grep -q "no_such_dir" "$T/err.txt" && ok "missing dataset: error names the folder" || bad "missing dataset: unclear error"; fi
+if "$GRASP" detect --rgb "$T/scenes/pcd5000r.png" --depth "$T/trunc.json" --out "$T/d.json" 2> "$T/err.txt"; then
+  bad "bad depth accepted"
+else grep -q "trunc.json" "$T/err.txt" && ok "bad depth: error names the file" || bad "bad depth: unclear error"; fi
+
+# 4. Detection on one frame writes predictions and an overlay.
+"$GRASP" detect --rgb "$T/scenes/pcd5000r.png" --depth "$T/scenes/pcd5000d.tiff" --out "$T/one.json" \
+  --overlay "$T/one.png" > /dev/null
+python3 -c "import json,sys; p=json.load(open('$T/one.json')); assert p['images'][0]['id']=='pcd5000' and p['images'][0]['grasps']" \
+  && [ -s "$T/one.png" ] && ok "detect on one frame" || bad "detect on one frame"
+
+# 5. The main job runs with no arguments.
+(cd "$T" && "$GRASP" demo > demo.txt 2>&1) && [ -s "$T/grasp_demo/eval.json" ] && [ -s "$T/grasp_demo/overlays/pcd5000_overlay.png" ] \
+  && ok "grasp demo" || { bad "grasp demo"; cat "$T/demo.txt"; }
+
+# 6. The shipped scenes load cleanly and are what their documented command makes.
+if [ -n "$SRC" ]; then
+  "$GRASP" dataset --dataset "$SRC/data/scenes" --check-images > "$T/ds.txt" 2>&1 \
+    && grep -q "rectangles skipped: 0" "$T/ds.txt" && grep -q "complete samples:   3" "$T/ds.txt" \
+    && ok "shipped scenes load" || { bad "shipped scenes"; cat "$T/ds.txt"; }
+  "$GRASP" synth --out "$T/regen" --count 3 --seed 1 --depth-format png > /dev/null
+  same=1
+  for f in scene.json z.txt pcd5000cpos.txt pcd5001cneg.txt pcd5002d.png pcd5002r.png; do
+    cmp -s "$T/regen/$f" "$SRC/data/scenes/$f" || { same=0; echo "differs: $f"; }
+  done
+  [ $same -eq 1 ] && ok "shipped scenes are reproduced by their command" || bad "shipped scenes not reproduced"
+fi
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]

@@ -1,0 +1,76 @@
+#include "detect/predictions.h"
+
+#include <gtest/gtest.h>
+
+#include "detect/io_util.h"
+#include "tests/test_util.h"
+
+namespace grasp {
+namespace {
+
+using test::TempDir;
+
+TEST(Predictions, RoundTripKeepsExtraFields) {
+  TempDir t;
+  const std::string text = R"({"images": [{"id": "pcd0100", "camera": "k1", "grasps": [
+      {"x": 1.5, "y": 2, "theta": 3.5, "w": 40, "h": 20, "score": 0.9, "grasp3d": {"opening_mm": 21.5}},
+      {"x": 5, "y": 6, "theta": 0.1, "w": 30, "h": 15}]}, {"id": "pcd0101", "grasps": []}]})";
+  const Predictions p = PredictionsFromJson(nlohmann::json::parse(text), "p.json");
+  ASSERT_EQ(p.images.size(), 2u);
+  EXPECT_NEAR(p.images[0].grasps[0].rect.theta, 3.5 - M_PI, 1e-12);  // wrapped into [0, pi)
+  EXPECT_EQ(p.images[0].grasps[1].rect.score, 1.0);                  // default score
+  SavePredictions(t / "out.json", p);
+  const Predictions q = LoadPredictions(t / "out.json");
+  EXPECT_EQ(q.images[0].grasps[0].extra["grasp3d"]["opening_mm"], 21.5);
+  EXPECT_EQ(q.images[0].extra["camera"], "k1");
+  EXPECT_TRUE(q.images[1].grasps.empty());
+}
+
+TEST(Predictions, ErrorsNameTheFileAndThePath) {
+  const auto expect_error = [](const std::string& text, const std::string& part) {
+    try {
+      PredictionsFromJson(nlohmann::json::parse(text), "p.json");
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("p.json"), std::string::npos) << e.what();
+    }
+  };
+  expect_error(R"({"imgs": []})", "images");
+  expect_error(R"({"images": [{"grasps": []}]})", "images[0]");
+  expect_error(R"({"images": [{"id": "a", "grasps": [{"x": 1, "y": 2, "w": 3, "h": 4}]}]})",
+               "images[0].grasps[0]: missing \"theta\"");
+  expect_error(R"({"images": [{"id": "a", "grasps": [{"x": 1, "y": "2", "theta": 0, "w": 3, "h": 4}]}]})",
+               "images[0].grasps[0].y");
+  expect_error(R"({"images": [{"id": "a", "grasps": [{"x": 1, "y": 2, "theta": 0, "w": -3, "h": 4}]}]})",
+               "positive");
+  expect_error(R"({"images": [{"id": "a"}, {"id": "a"}]})", "twice");
+  TempDir t;
+  WriteFileAtomic(t / "trunc.json", R"({"images": [{"id": "a", "grasps": [{"x": 1,)");
+  try {
+    LoadPredictions(t / "trunc.json");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("trunc.json"), std::string::npos);
+  }
+}
+
+TEST(AtomicWrite, LeavesNoTemporaryAndReplacesWhole) {
+  TempDir t;
+  WriteFileAtomic(t / "sub/a.txt", "first");
+  WriteFileAtomic(t / "sub/a.txt", "second");
+  EXPECT_EQ(ReadTextFile(t / "sub/a.txt"), "second");
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(t / "sub")) {
+    (void)e;
+    ++files;
+  }
+  EXPECT_EQ(files, 1);
+  // A target whose folder cannot be created fails loudly and leaves the old file alone.
+  WriteFileAtomic(t / "blocker", "x");
+  EXPECT_THROW(WriteFileAtomic(t / "blocker/inner.txt", "y"), InputError);
+  EXPECT_EQ(ReadTextFile(t / "blocker"), "x");
+}
+
+}  // namespace
+}  // namespace grasp
