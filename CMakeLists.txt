@@ -41,6 +41,8 @@ endif()
 add_compile_options(-Wall -Wextra)
 
 add_subdirectory(detect)
+add_subdirectory(refine)
+add_subdirectory(calibrate)
 add_subdirectory(apps)
 
 if(GRASP_BUILD_TESTS)

@@ -21,6 +21,11 @@ grasp_test(synth_test synth_test.cc)
 grasp_test(depth_blob_detector_test depth_blob_detector_test.cc)
 grasp_test(rgbd_encoding_test rgbd_encoding_test.cc)
 
+grasp_test(depth_geometry_test refine/depth_geometry_test.cc)
+target_link_libraries(depth_geometry_test PRIVATE refine)
+grasp_test(dobot_kinematics_test calibrate/dobot_kinematics_test.cc)
+target_link_libraries(dobot_kinematics_test PRIVATE calibrate)
+
 if(GRASP_WITH_TORCH)
   grasp_test(darknet_test net/darknet_test.cc)
   target_link_libraries(darknet_test PRIVATE detect_net)

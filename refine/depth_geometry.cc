@@ -1,0 +1,234 @@
+#include "refine/depth_geometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <Eigen/Dense>
+#include <opencv2/imgproc.hpp>
+
+#include "detect/io_util.h"
+
+namespace grasp::refine {
+
+cv::Mat ToZDepth(const cv::Mat& depth_m, DepthKind kind, const Intrinsics& K) {
+  CV_Assert(depth_m.type() == CV_32F);
+  if (kind == DepthKind::kZ) return depth_m;
+  if (kind == DepthKind::kUnknown) throw InputError("depth kind unknown: say whether the depth is z or range");
+  if (depth_m.cols != K.width || depth_m.rows != K.height)
+    throw InputError("intrinsics are for " + std::to_string(K.width) + "x" + std::to_string(K.height) +
+                     " but the depth image is " + std::to_string(depth_m.cols) + "x" + std::to_string(depth_m.rows));
+  cv::Mat z(depth_m.size(), CV_32F);
+  for (int v = 0; v < depth_m.rows; ++v)
+    for (int u = 0; u < depth_m.cols; ++u) {
+      const float r = depth_m.at<float>(v, u);
+      z.at<float>(v, u) = r > 0 ? static_cast<float>(K.RangeToZ(u, v, r)) : 0.f;
+    }
+  return z;
+}
+
+cv::Mat FillHoles(const cv::Mat& depth_m, cv::Mat* hole_mask) {
+  CV_Assert(depth_m.type() == CV_32F);
+  const int W = depth_m.cols, H = depth_m.rows;
+  if (cv::countNonZero(depth_m > 0) == 0) throw InputError("FillHoles: the depth image holds no valid pixel");
+  cv::Mat out = depth_m.clone();
+  // For each hole, the nearest valid value in each of the four directions (0 when none).
+  cv::Mat left(H, W, CV_32F, cv::Scalar(0)), right = left.clone(), up = left.clone(), down = left.clone();
+  for (int v = 0; v < H; ++v) {
+    float last = 0;
+    for (int u = 0; u < W; ++u) {
+      const float d = depth_m.at<float>(v, u);
+      if (d > 0) last = d;
+      left.at<float>(v, u) = last;
+    }
+    last = 0;
+    for (int u = W - 1; u >= 0; --u) {
+      const float d = depth_m.at<float>(v, u);
+      if (d > 0) last = d;
+      right.at<float>(v, u) = last;
+    }
+  }
+  for (int u = 0; u < W; ++u) {
+    float last = 0;
+    for (int v = 0; v < H; ++v) {
+      const float d = depth_m.at<float>(v, u);
+      if (d > 0) last = d;
+      up.at<float>(v, u) = last;
+    }
+    last = 0;
+    for (int v = H - 1; v >= 0; --v) {
+      const float d = depth_m.at<float>(v, u);
+      if (d > 0) last = d;
+      down.at<float>(v, u) = last;
+    }
+  }
+  if (hole_mask) *hole_mask = cv::Mat::zeros(H, W, CV_8U);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      if (depth_m.at<float>(v, u) > 0) continue;
+      // The row's pair decides when it has both sides (stereo shadows run along rows); else any direction.
+      const float l = left.at<float>(v, u), r = right.at<float>(v, u);
+      float fill = (l > 0 && r > 0) ? std::max(l, r) : 0.f;
+      if (fill == 0) fill = std::max({l, r, up.at<float>(v, u), down.at<float>(v, u)});
+      out.at<float>(v, u) = fill;
+      if (hole_mask) hole_mask->at<uchar>(v, u) = 255;
+    }
+  return out;
+}
+
+cv::Mat SmoothDepth(const cv::Mat& depth_m, double sigma_space_px, double sigma_range_m) {
+  CV_Assert(depth_m.type() == CV_32F);
+  if (!(sigma_space_px > 0 && sigma_range_m > 0)) throw InputError("SmoothDepth: sigmas must be positive");
+  cv::Mat out;
+  const int d = static_cast<int>(std::ceil(2.5 * sigma_space_px)) * 2 + 1;
+  cv::bilateralFilter(depth_m, out, d, sigma_range_m, sigma_space_px);
+  out.setTo(0, depth_m <= 0);  // holes stay holes
+  return out;
+}
+
+cv::Mat ComputeNormals(const cv::Mat& z, const Intrinsics& K, int radius_px, double max_jump_m) {
+  CV_Assert(z.type() == CV_32F);
+  if (radius_px < 1 || !(max_jump_m > 0)) throw InputError("ComputeNormals: radius and jump must be positive");
+  cv::Mat n(z.size(), CV_32FC3, cv::Scalar(0, 0, 0));
+  // Back-project once.
+  std::vector<Eigen::Vector3d> P(z.total());
+  for (int v = 0; v < z.rows; ++v)
+    for (int u = 0; u < z.cols; ++u) P[v * z.cols + u] = K.BackProject(u, v, z.at<float>(v, u));
+  const int min_points = (radius_px + 1) * (radius_px + 1);
+  for (int v = radius_px; v + radius_px < z.rows; ++v)
+    for (int u = radius_px; u + radius_px < z.cols; ++u) {
+      const float zc = z.at<float>(v, u);
+      if (zc <= 0) continue;
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
+      int k = 0;
+      for (int dv = -radius_px; dv <= radius_px; ++dv)
+        for (int du = -radius_px; du <= radius_px; ++du) {
+          const float zz = z.at<float>(v + dv, u + du);
+          if (zz <= 0 || std::fabs(zz - zc) > max_jump_m) continue;  // across a depth edge: another surface
+          const Eigen::Vector3d& p = P[(v + dv) * z.cols + u + du];
+          sum += p;
+          sq += p * p.transpose();
+          ++k;
+        }
+      if (k < min_points) continue;
+      const Eigen::Vector3d mean = sum / k;
+      const Eigen::Matrix3d C = sq / k - mean * mean.transpose();
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+      // A line-like neighbourhood (second eigenvalue tiny) has no defined normal.
+      if (!(es.eigenvalues()[1] > 1e-12)) continue;
+      Eigen::Vector3d nn = es.eigenvectors().col(0);
+      if (nn.dot(P[v * z.cols + u]) > 0) nn = -nn;  // towards the camera
+      n.at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(nn.x()), static_cast<float>(nn.y()),
+                                        static_cast<float>(nn.z()));
+    }
+  return n;
+}
+
+cv::Mat DepthEdges(const cv::Mat& z, double min_jump_m, double relative_jump) {
+  CV_Assert(z.type() == CV_32F);
+  cv::Mat e = cv::Mat::zeros(z.size(), CV_8U);
+  const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
+  for (int v = 0; v < z.rows; ++v)
+    for (int u = 0; u < z.cols; ++u) {
+      const float d = z.at<float>(v, u);
+      if (d <= 0) continue;
+      for (int k = 0; k < 4; ++k) {
+        const int uu = u + du[k], vv = v + dv[k];
+        if (uu < 0 || vv < 0 || uu >= z.cols || vv >= z.rows) continue;
+        const float o = z.at<float>(vv, uu);
+        if (o <= 0) continue;
+        // This pixel is nearer than its neighbour by more than the jump: it is on an object's boundary.
+        if (o - d > std::max(min_jump_m, relative_jump * d)) {
+          e.at<uchar>(v, u) = 255;
+          break;
+        }
+      }
+    }
+  return e;
+}
+
+cv::Mat EdgeDistance(const cv::Mat& edges) {
+  CV_Assert(edges.type() == CV_8U);
+  cv::Mat inv = edges == 0, dist;
+  cv::distanceTransform(inv, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  return dist;
+}
+
+TablePlaneResult FitTablePlane(const cv::Mat& z, const Intrinsics& K, const TablePlaneOptions& opt) {
+  CV_Assert(z.type() == CV_32F);
+  if (!(opt.inlier_tolerance_m > 0) || opt.iterations < 1 || opt.stride_px < 1)
+    throw InputError("FitTablePlane: tolerance, iterations and stride must be positive");
+  std::vector<Eigen::Vector3d> pts;
+  for (int v = 0; v < z.rows; v += opt.stride_px)
+    for (int u = 0; u < z.cols; u += opt.stride_px)
+      if (z.at<float>(v, u) > 0) pts.push_back(K.BackProject(u, v, z.at<float>(v, u)));
+  if (pts.size() < 50) throw InputError("FitTablePlane: fewer than 50 valid depth samples");
+  std::mt19937_64 rng(opt.seed);
+  std::uniform_int_distribution<size_t> pick(0, pts.size() - 1);
+  const auto count = [&](const Plane& p) {
+    size_t n = 0;
+    for (const auto& q : pts) n += std::fabs(p.SignedDistance(q)) < opt.inlier_tolerance_m;
+    return n;
+  };
+  Plane best;
+  size_t best_n = 0;
+  for (int it = 0; it < opt.iterations; ++it) {
+    const Eigen::Vector3d a = pts[pick(rng)], b = pts[pick(rng)], c = pts[pick(rng)];
+    Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.norm() < 1e-9) continue;
+    n.normalize();
+    Plane p{n, -n.dot(a)};
+    const size_t k = count(p);
+    if (k > best_n) {
+      best_n = k;
+      best = p;
+    }
+  }
+  TablePlaneResult res;
+  // Least squares on the inliers (smallest singular vector of the centred points), twice.
+  for (int refine = 0; refine < 2; ++refine) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    std::vector<Eigen::Vector3d> in;
+    for (const auto& q : pts)
+      if (std::fabs(best.SignedDistance(q)) < opt.inlier_tolerance_m) in.push_back(q);
+    if (in.size() < 3) break;
+    for (const auto& q : in) mean += q;
+    mean /= static_cast<double>(in.size());
+    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+    for (const auto& q : in) C += (q - mean) * (q - mean).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+    Eigen::Vector3d n = es.eigenvectors().col(0);
+    if (n.dot(mean) > 0) n = -n;  // towards the camera (at the origin)
+    best = Plane{n, -n.dot(mean)};
+  }
+  double ss = 0;
+  size_t k = 0;
+  for (const auto& q : pts) {
+    const double d = best.SignedDistance(q);
+    if (std::fabs(d) < opt.inlier_tolerance_m) {
+      ss += d * d;
+      ++k;
+    }
+  }
+  res.plane = best;
+  res.inlier_fraction = static_cast<double>(k) / pts.size();
+  res.rms_m = k ? std::sqrt(ss / k) : 0;
+  if (res.inlier_fraction < 0.2)
+    throw InputError("FitTablePlane: only " + std::to_string(static_cast<int>(100 * res.inlier_fraction)) +
+                     " % of the depth lies on one plane; no table in view?");
+  return res;
+}
+
+cv::Mat HeightAboveTable(const cv::Mat& z, const Intrinsics& K, const Plane& table) {
+  CV_Assert(z.type() == CV_32F);
+  cv::Mat h = cv::Mat::zeros(z.size(), CV_32F);
+  for (int v = 0; v < z.rows; ++v)
+    for (int u = 0; u < z.cols; ++u) {
+      const float d = z.at<float>(v, u);
+      if (d > 0) h.at<float>(v, u) = static_cast<float>(table.SignedDistance(K.BackProject(u, v, d)));
+    }
+  return h;
+}
+
+}  // namespace grasp::refine

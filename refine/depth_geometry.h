@@ -1,0 +1,70 @@
+// Depth geometry for grasp refinement: hole filling, edge-preserving smoothing, surface normals, depth edges and
+// their distance transform, and the table plane with every pixel's height above it.
+//
+// Input depth is CV_32F metres, 0 = no measurement (detect/image_io.h). Geometry needs z-depth: a range image
+// (Cornell) is converted with the intrinsics first (ToZDepth); for Cornell, whose intrinsics were never published,
+// the nominal Kinect intrinsics make the result approximate.
+#pragma once
+
+#include <optional>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "detect/camera.h"
+#include "detect/image_io.h"
+
+namespace grasp::refine {
+
+// Converts a range image to z-depth through each pixel's ray (a z-depth image is returned unchanged).
+cv::Mat ToZDepth(const cv::Mat& depth_m, DepthKind kind, const Intrinsics& K);
+
+// Fills holes (0) from the farther of the nearest valid pixels to the left and right on the row and above and below
+// in the column: holes in a stereo camera's depth are mostly shadows cast on the background, so the background's
+// depth is the better guess than an average across the edge. Returns the filled depth; `hole_mask` (CV_8U, 255 at
+// filled pixels) is set when given. Throws InputError when the image holds no valid pixel.
+cv::Mat FillHoles(const cv::Mat& depth_m, cv::Mat* hole_mask = nullptr);
+
+// Edge-preserving smoothing: a bilateral filter whose range sigma is in metres (depth steps larger than a few sigma
+// are kept sharp).
+cv::Mat SmoothDepth(const cv::Mat& depth_m, double sigma_space_px = 2.0, double sigma_range_m = 0.004);
+
+// Unit surface normals (CV_32FC3, camera frame, pointing towards the camera): the least-squares plane through the
+// back-projected points of a (2 radius + 1)^2 window, leaving out neighbours more than max_jump_m away in depth
+// (another surface across an edge). (0, 0, 0) where too few points remain or they lie on a line.
+cv::Mat ComputeNormals(const cv::Mat& z_depth_m, const Intrinsics& K, int radius_px = 3, double max_jump_m = 0.01);
+
+// Depth edges: pixels where the depth jumps to a neighbour by more than max(min_jump_m, relative_jump * z).
+// Returns CV_8U (255 on the nearer side of each jump, where an object's boundary is).
+cv::Mat DepthEdges(const cv::Mat& z_depth_m, double min_jump_m = 0.006, double relative_jump = 0.01);
+// Distance in pixels to the nearest edge pixel (CV_32F; exact Euclidean distance transform).
+cv::Mat EdgeDistance(const cv::Mat& edges);
+
+struct Plane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // unit, pointing towards the camera
+  double offset = 0;                                  // normal . p + offset = 0 on the plane
+  double SignedDistance(const Eigen::Vector3d& p) const { return normal.dot(p) + offset; }
+};
+
+struct TablePlaneOptions {
+  double inlier_tolerance_m = 0.004;
+  int iterations = 300;
+  int stride_px = 4;  // sample every stride-th pixel
+  uint64_t seed = 1;
+};
+
+struct TablePlaneResult {
+  Plane plane;
+  double inlier_fraction = 0;  // of the sampled valid pixels
+  double rms_m = 0;            // of the inliers' distances
+};
+
+// Robust plane fit (RANSAC over 3-point planes, then least squares on the inliers) to the back-projected points.
+// The table is the dominant plane in a tabletop view. Throws InputError when fewer than 20 % of the valid pixels
+// lie on one plane (no table in view): a height map would then be meaningless.
+TablePlaneResult FitTablePlane(const cv::Mat& z_depth_m, const Intrinsics& K, const TablePlaneOptions& opt = {});
+
+// Height of every pixel's point above the plane (CV_32F metres, positive towards the camera; 0 at holes).
+cv::Mat HeightAboveTable(const cv::Mat& z_depth_m, const Intrinsics& K, const Plane& table);
+
+}  // namespace grasp::refine

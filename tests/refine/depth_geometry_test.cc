@@ -1,0 +1,166 @@
+#include "refine/depth_geometry.h"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "detect/io_util.h"
+#include "detect/synth.h"
+
+namespace grasp::refine {
+namespace {
+
+using Eigen::Vector3d;
+
+struct BoxScene {
+  SynthScene scene;
+  RenderedScene r;
+  double box_height = 0.03;
+};
+
+// A 60 x 18 x 30 mm box under a camera 0.5 m up, tilted by 8 degrees, with the sensor model's noise and holes.
+BoxScene MakeBoxScene() {
+  BoxScene b;
+  SynthScene& s = b.scene;
+  s.id = "pcd5000";
+  s.seed = 9;
+  s.intrinsics = Intrinsics::RealSenseD435();
+  Eigen::Matrix3d down;
+  down.col(0) = Vector3d(1, 0, 0);
+  down.col(1) = Vector3d(0, -1, 0);
+  down.col(2) = Vector3d(0, 0, -1);
+  s.table_from_camera.linear() = Eigen::AngleAxisd(8 * M_PI / 180, Vector3d(1, 1, 0).normalized()) * down;
+  s.table_from_camera.translation() = Vector3d(0.02, -0.01, 0.5);
+  SynthObject o;
+  o.kind = "box";
+  Primitive p;
+  p.size_m = Vector3d(0.06, 0.018, b.box_height);
+  p.table_from_primitive.linear() = Eigen::AngleAxisd(0.7, Vector3d::UnitZ()).toRotationMatrix();
+  p.table_from_primitive.translation() = Vector3d(0.03, -0.04, b.box_height / 2);
+  o.primitives.push_back(p);
+  s.objects.push_back(o);
+  b.r = RenderScene(s, SynthOptions{});
+  return b;
+}
+
+double Deg(const Vector3d& a, const Vector3d& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180 / M_PI;
+}
+
+TEST(DepthGeometry, TablePlaneAndHeights) {
+  const BoxScene b = MakeBoxScene();
+  const Intrinsics& K = b.scene.intrinsics;
+  const TablePlaneResult t = FitTablePlane(b.r.depth_m, K);
+  const Vector3d up_in_camera = b.scene.table_from_camera.linear().transpose() * Vector3d::UnitZ();
+  EXPECT_LT(Deg(t.plane.normal, up_in_camera), 0.2);
+  // The camera is 0.5 m above the table: the plane passes 0.5 m from the camera centre.
+  EXPECT_NEAR(t.plane.offset, 0.5, 0.001);
+  EXPECT_GT(t.inlier_fraction, 0.8);
+  EXPECT_LT(t.rms_m, 0.0015);
+  const cv::Mat h = HeightAboveTable(b.r.depth_m, K, t.plane);
+  std::vector<float> top;
+  for (int v = 0; v < h.rows; ++v)
+    for (int u = 0; u < h.cols; ++u)
+      if (b.r.object_index.at<int>(v, u) == 0 && b.r.depth_m.at<float>(v, u) > 0 &&
+          std::fabs(b.r.depth_true_m.at<float>(v, u) - b.r.depth_true_m.at<float>(240, 320)) < 1 &&
+          h.at<float>(v, u) > 0.02)
+        top.push_back(h.at<float>(v, u));
+  ASSERT_GT(top.size(), 300u);
+  std::nth_element(top.begin(), top.begin() + top.size() / 2, top.end());
+  EXPECT_NEAR(top[top.size() / 2], b.box_height, 0.001);
+}
+
+TEST(DepthGeometry, NoTableIsAnError) {
+  cv::Mat z(120, 160, CV_32F);
+  cv::randu(z, 0.3, 1.5);  // no plane holds 20 % of these points
+  EXPECT_THROW(FitTablePlane(z, Intrinsics{150, 150, 80, 60, 160, 120}), InputError);
+}
+
+TEST(DepthGeometry, HoleFillingNeitherCrashesNorBiases) {
+  const BoxScene b = MakeBoxScene();
+  cv::Mat holes;
+  const cv::Mat filled = FillHoles(b.r.depth_m, &holes);
+  EXPECT_EQ(cv::countNonZero(filled <= 0), 0);
+  const int n_holes = cv::countNonZero(holes);
+  ASSERT_GT(n_holes, 500);  // the sensor model leaves shadows and dropouts
+  // Filled values are near the truth: the median error stays at the noise level.
+  std::vector<float> err;
+  for (int v = 0; v < holes.rows; ++v)
+    for (int u = 0; u < holes.cols; ++u)
+      if (holes.at<uchar>(v, u)) err.push_back(filled.at<float>(v, u) - b.r.depth_true_m.at<float>(v, u));
+  std::vector<float> abs_err(err.size());
+  std::transform(err.begin(), err.end(), abs_err.begin(), [](float e) { return std::fabs(e); });
+  std::nth_element(abs_err.begin(), abs_err.begin() + abs_err.size() / 2, abs_err.end());
+  EXPECT_LT(abs_err[abs_err.size() / 2], 0.002);
+  double mean = 0;
+  for (float e : err) mean += e;
+  mean /= err.size();
+  EXPECT_LT(std::fabs(mean), 0.003);  // no systematic bias
+  // An image without any valid pixel is refused, not filled with zeros.
+  EXPECT_THROW(FillHoles(cv::Mat::zeros(10, 10, CV_32F)), InputError);
+}
+
+TEST(DepthGeometry, NormalsOfTableAndBoxTop) {
+  const BoxScene b = MakeBoxScene();
+  const Intrinsics& K = b.scene.intrinsics;
+  const cv::Mat z = SmoothDepth(FillHoles(b.r.depth_m), 2.0, 0.004);
+  const cv::Mat n = ComputeNormals(z, K);
+  const Vector3d up = b.scene.table_from_camera.linear().transpose() * Vector3d::UnitZ();
+  std::vector<double> table_err, top_err;
+  for (int v = 5; v < n.rows - 5; v += 3)
+    for (int u = 5; u < n.cols - 5; u += 3) {
+      const cv::Vec3f c = n.at<cv::Vec3f>(v, u);
+      const Vector3d nn(c[0], c[1], c[2]);
+      if (nn.norm() < 0.5) continue;
+      // Away from the box's outline by a few pixels on both sides.
+      bool interior = true;
+      for (int dv = -4; dv <= 4 && interior; dv += 4)
+        for (int du = -4; du <= 4 && interior; du += 4)
+          interior = b.r.object_index.at<int>(v + dv, u + du) == b.r.object_index.at<int>(v, u);
+      if (!interior) continue;
+      (b.r.object_index.at<int>(v, u) < 0 ? table_err : top_err).push_back(Deg(nn, up));
+    }
+  ASSERT_GT(top_err.size(), 20u);
+  std::nth_element(table_err.begin(), table_err.begin() + table_err.size() / 2, table_err.end());
+  std::nth_element(top_err.begin(), top_err.begin() + top_err.size() / 2, top_err.end());
+  // Noise-limited: 1 mm depth noise over a 7 x 7 window (about 6 mm across) leaves a few degrees.
+  EXPECT_LT(table_err[table_err.size() / 2], 3.5);
+  EXPECT_LT(top_err[top_err.size() / 2], 4.5);
+}
+
+TEST(DepthGeometry, EdgesOutlineTheBoxAndDistanceIsExact) {
+  const BoxScene b = MakeBoxScene();
+  const cv::Mat e = DepthEdges(b.r.depth_true_m);
+  int on_box = 0, total = 0;
+  for (int v = 0; v < e.rows; ++v)
+    for (int u = 0; u < e.cols; ++u)
+      if (e.at<uchar>(v, u)) {
+        ++total;
+        on_box += b.r.object_index.at<int>(v, u) == 0;
+      }
+  EXPECT_GT(total, 80);     // the box's outline against the table is about 150 px long
+  EXPECT_EQ(on_box, total);  // every edge pixel is on the nearer side: the box
+  cv::Mat one = cv::Mat::zeros(50, 50, CV_8U);
+  one.at<uchar>(20, 10) = 255;
+  const cv::Mat d = EdgeDistance(one);
+  EXPECT_FLOAT_EQ(d.at<float>(20, 10), 0.f);
+  EXPECT_NEAR(d.at<float>(20, 30), 20.f, 1e-3);
+  EXPECT_NEAR(d.at<float>(24, 13), 5.f, 1e-3);
+}
+
+TEST(DepthGeometry, RangeToZ) {
+  const Intrinsics K = Intrinsics::NominalKinect();
+  cv::Mat z(K.height, K.width, CV_32F, cv::Scalar(0.8f)), range(z.size(), CV_32F);
+  for (int v = 0; v < z.rows; ++v)
+    for (int u = 0; u < z.cols; ++u) range.at<float>(v, u) = static_cast<float>(K.BackProject(u, v, 0.8).norm());
+  range.at<float>(3, 3) = 0;
+  const cv::Mat back = ToZDepth(range, DepthKind::kRange, K);
+  EXPECT_NEAR(back.at<float>(0, 0), 0.8f, 1e-6);
+  EXPECT_NEAR(back.at<float>(479, 639), 0.8f, 1e-6);
+  EXPECT_EQ(back.at<float>(3, 3), 0.f);
+  EXPECT_THROW(ToZDepth(range, DepthKind::kUnknown, K), InputError);
+}
+
+}  // namespace
+}  // namespace grasp::refine
