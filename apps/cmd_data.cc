@@ -154,18 +154,7 @@ void AddGroundTruth(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--out", o->out, "Predictions file to write")->required();
   cmds.push_back({sub, [o]() {
                     Dataset ds = LoadDatasetVerbose(o->dir);
-                    Predictions p;
-                    for (const Sample& s : ds.samples) {
-                      ImagePredictions ip;
-                      ip.id = s.id;
-                      for (const auto& g : s.positives) {
-                        PredictedGrasp pg;
-                        pg.rect = g.rect;
-                        pg.rect.theta = WrapAngle(g.rect.theta + o->rotate_deg * M_PI / 180);
-                        ip.grasps.push_back(pg);
-                      }
-                      p.images.push_back(std::move(ip));
-                    }
+                    const Predictions p = GroundTruthPredictions(ds, o->rotate_deg * M_PI / 180);
                     SavePredictions(o->out, p);
                     std::cout << "wrote " << p.images.size() << " images to " << o->out << "\n";
                     return 0;

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "detect/io_util.h"
+#include "detect/json_io.h"
 
 namespace grasp {
 
@@ -58,12 +59,7 @@ Intrinsics IntrinsicsFromJson(const nlohmann::json& j, const std::string& where)
 }
 
 Intrinsics LoadIntrinsics(const std::filesystem::path& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadTextFile(path));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path.string() + ": not valid JSON: " + e.what());
-  }
+  const nlohmann::json j = ReadJsonFile(path);
   return IntrinsicsFromJson(j, path.string());
 }
 

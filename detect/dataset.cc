@@ -219,6 +219,15 @@ cv::Mat LoadSampleDepth(const Sample& s) {
 
 namespace {
 
+// Every regular file below `dir`, sorted, so that loading does not depend on the file system's order.
+std::vector<fs::path> SortedFiles(const fs::path& dir) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir, fs::directory_options::follow_directory_symlink))
+    if (e.is_regular_file()) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
 void Finish(Dataset& ds, std::map<std::string, Sample>& by_id) {
   for (auto& [id, s] : by_id) {
     if (!s.complete()) {
@@ -244,10 +253,7 @@ Dataset LoadCornell(const fs::path& dir, const CornellOptions& opt) {
   ds.root = dir;
   static const std::regex kName(R"(pcd(\d{4})(r\.png|d\.tiff|d\.tif|d\.png|cpos\.txt|cneg\.txt|\.txt))");
   std::map<std::string, Sample> by_id;
-  std::vector<fs::path> files;
-  for (const auto& e : fs::recursive_directory_iterator(dir, fs::directory_options::follow_directory_symlink))
-    if (e.is_regular_file()) files.push_back(e.path());
-  std::sort(files.begin(), files.end());
+  const std::vector<fs::path> files = SortedFiles(dir);
   for (const fs::path& p : files) {
     std::smatch m;
     const std::string name = p.filename().string();
@@ -360,10 +366,7 @@ Dataset LoadJacquard(const fs::path& dir) {
   static const std::regex kName(R"((\d+_[^/]+)_(RGB\.png|perfect_depth\.tiff|grasps\.txt))");
   std::map<std::string, Sample> by_id;
   std::map<std::string, int> object_index;
-  std::vector<fs::path> files;
-  for (const auto& e : fs::recursive_directory_iterator(dir, fs::directory_options::follow_directory_symlink))
-    if (e.is_regular_file()) files.push_back(e.path());
-  std::sort(files.begin(), files.end());
+  const std::vector<fs::path> files = SortedFiles(dir);
   for (const fs::path& p : files) {
     std::smatch m;
     const std::string name = p.filename().string();

@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "detect/json_io.h"
+
 namespace grasp {
 
 std::string ThresholdKey(double t) {
@@ -165,12 +167,7 @@ EvalReport EvalReportFromJson(const nlohmann::json& j, const std::string& where)
 }
 
 EvalReport LoadEvalReport(const std::filesystem::path& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadTextFile(path));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path.string() + ": not valid JSON: " + e.what());
-  }
+  const nlohmann::json j = ReadJsonFile(path);
   return EvalReportFromJson(j, path.string());
 }
 

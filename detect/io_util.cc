@@ -1,4 +1,5 @@
 #include "detect/io_util.h"
+#include "detect/json_io.h"
 
 #include <cstdio>
 #include <fstream>
@@ -24,6 +25,15 @@ std::string ReadTextFile(const std::filesystem::path& path) {
   ss << in.rdbuf();
   if (in.bad()) throw InputError(path.string() + ": read error");
   return ss.str();
+}
+
+nlohmann::json ReadJsonFile(const std::filesystem::path& path) {
+  const std::string text = ReadTextFile(path);
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(path.string() + ": not valid JSON: " + e.what());
+  }
 }
 
 void WriteFileAtomic(const std::filesystem::path& path, const std::string& contents) {

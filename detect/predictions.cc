@@ -3,7 +3,9 @@
 #include <cmath>
 #include <set>
 
+#include "detect/dataset.h"
 #include "detect/io_util.h"
+#include "detect/json_io.h"
 
 namespace grasp {
 
@@ -11,6 +13,22 @@ const ImagePredictions* Predictions::Find(const std::string& id) const {
   for (const auto& im : images)
     if (im.id == id) return &im;
   return nullptr;
+}
+
+Predictions GroundTruthPredictions(const Dataset& ds, double rotate_rad) {
+  Predictions p;
+  for (const Sample& s : ds.samples) {
+    ImagePredictions ip;
+    ip.id = s.id;
+    for (const auto& g : s.positives) {
+      PredictedGrasp pg;
+      pg.rect = g.rect;
+      pg.rect.theta = WrapAngle(g.rect.theta + rotate_rad);
+      ip.grasps.push_back(pg);
+    }
+    p.images.push_back(std::move(ip));
+  }
+  return p;
 }
 
 Predictions PredictionsFromJson(const nlohmann::json& j, const std::string& where) {
@@ -83,12 +101,7 @@ nlohmann::json ToJson(const Predictions& p) {
 }
 
 Predictions LoadPredictions(const std::filesystem::path& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadTextFile(path));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path.string() + ": not valid JSON: " + e.what());
-  }
+  const nlohmann::json j = ReadJsonFile(path);
   return PredictionsFromJson(j, path.string());
 }
 

@@ -31,6 +31,11 @@ struct Predictions {
   const ImagePredictions* Find(const std::string& id) const;
 };
 
+// A dataset's positive rectangles as predictions (each turned about its centre by rotate_rad), for checking a
+// scorer or an upper bound.
+struct Dataset;
+Predictions GroundTruthPredictions(const Dataset& ds, double rotate_rad = 0);
+
 // Throws InputError naming `where` and the JSON path (images[3].grasps[0].theta) of the first bad value.
 Predictions PredictionsFromJson(const nlohmann::json& j, const std::string& where);
 nlohmann::json ToJson(const Predictions& p);

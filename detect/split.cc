@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "detect/json_io.h"
+
 namespace grasp {
 
 std::string ToString(SplitKind k) { return k == SplitKind::kImage ? "image" : "object"; }
@@ -213,12 +215,7 @@ Split SplitFromJson(const nlohmann::json& j, const std::string& where) {
 void SaveSplit(const std::filesystem::path& path, const Split& s) { WriteFileAtomic(path, ToJson(s).dump(1) + "\n"); }
 
 Split LoadSplit(const std::filesystem::path& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadTextFile(path));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path.string() + ": not valid JSON: " + e.what());
-  }
+  const nlohmann::json j = ReadJsonFile(path);
   return SplitFromJson(j, path.string());
 }
 

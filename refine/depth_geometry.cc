@@ -32,36 +32,25 @@ cv::Mat FillHoles(const cv::Mat& depth_m, cv::Mat* hole_mask) {
   const int W = depth_m.cols, H = depth_m.rows;
   if (cv::countNonZero(depth_m > 0) == 0) throw InputError("FillHoles: the depth image holds no valid pixel");
   cv::Mat out = depth_m.clone();
-  // For each hole, the nearest valid value in each of the four directions (0 when none).
-  cv::Mat left(H, W, CV_32F, cv::Scalar(0)), right = left.clone(), up = left.clone(), down = left.clone();
-  for (int v = 0; v < H; ++v) {
-    float last = 0;
-    for (int u = 0; u < W; ++u) {
-      const float d = depth_m.at<float>(v, u);
-      if (d > 0) last = d;
-      left.at<float>(v, u) = last;
+  // For each hole, the nearest valid value in each of the four directions (0 when none): one running scan along
+  // every row (or column), forwards or backwards.
+  const auto nearest = [&](bool along_rows, bool forward) {
+    cv::Mat out_dir(H, W, CV_32F, cv::Scalar(0));
+    const int lines = along_rows ? H : W, len = along_rows ? W : H;
+    for (int a = 0; a < lines; ++a) {
+      float last = 0;
+      for (int i = 0; i < len; ++i) {
+        const int b = forward ? i : len - 1 - i;
+        const int u = along_rows ? b : a, v = along_rows ? a : b;
+        const float d = depth_m.at<float>(v, u);
+        if (d > 0) last = d;
+        out_dir.at<float>(v, u) = last;
+      }
     }
-    last = 0;
-    for (int u = W - 1; u >= 0; --u) {
-      const float d = depth_m.at<float>(v, u);
-      if (d > 0) last = d;
-      right.at<float>(v, u) = last;
-    }
-  }
-  for (int u = 0; u < W; ++u) {
-    float last = 0;
-    for (int v = 0; v < H; ++v) {
-      const float d = depth_m.at<float>(v, u);
-      if (d > 0) last = d;
-      up.at<float>(v, u) = last;
-    }
-    last = 0;
-    for (int v = H - 1; v >= 0; --v) {
-      const float d = depth_m.at<float>(v, u);
-      if (d > 0) last = d;
-      down.at<float>(v, u) = last;
-    }
-  }
+    return out_dir;
+  };
+  const cv::Mat left = nearest(true, true), right = nearest(true, false);
+  const cv::Mat up = nearest(false, true), down = nearest(false, false);
   if (hole_mask) *hole_mask = cv::Mat::zeros(H, W, CV_8U);
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {

@@ -40,7 +40,9 @@ TEST(CornellReal, EveryCompleteSampleLoads) {
   for (const Sample& s : ds.samples) {
     EXPECT_FALSE(s.positives.empty()) << s.id;
     // pcd0154cneg.txt is an empty file in the real data; it is reported, not fatal.
-    if (s.id != "pcd0154") EXPECT_FALSE(s.negatives.empty()) << s.id;
+    if (s.id != "pcd0154") {
+      EXPECT_FALSE(s.negatives.empty()) << s.id;
+    }
     EXPECT_GE(s.object_id, 26) << s.id;
     EXPECT_LE(s.object_id, 51) << s.id;
     objects.insert(s.object_id);

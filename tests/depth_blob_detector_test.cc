@@ -6,6 +6,7 @@
 
 #include "detect/io_util.h"
 #include "detect/synth.h"
+#include "tests/synth_fixtures.h"
 #include "tests/test_util.h"
 
 namespace grasp {
@@ -14,24 +15,9 @@ namespace {
 using Eigen::Vector3d;
 
 TEST(DepthBlob, FindsABoxAndClosesAcrossItsNarrowSide) {
-  SynthScene s;
-  s.id = "pcd5000";
-  s.intrinsics = Intrinsics::RealSenseD435();
-  Eigen::Matrix3d R;
-  R.col(0) = Vector3d(1, 0, 0);
-  R.col(1) = Vector3d(0, -1, 0);
-  R.col(2) = Vector3d(0, 0, -1);
-  s.table_from_camera.linear() = Eigen::AngleAxisd(0.1, Vector3d::UnitX()).toRotationMatrix() * R;  // tilted
-  s.table_from_camera.translation() = Vector3d(0, 0, 0.5);
-  SynthObject o;
-  o.kind = "box";
-  Primitive p;
-  p.size_m = Vector3d(0.07, 0.018, 0.025);
+  SynthScene s = test::CameraAboveTable(0.5, 0.1);  // tilted
   const double yaw = 0.6;
-  p.table_from_primitive.linear() = Eigen::AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix();
-  p.table_from_primitive.translation() = Vector3d(0.01, -0.02, 0.0125);
-  o.primitives.push_back(p);
-  s.objects.push_back(o);
+  s.objects.push_back(test::BoxOnTable(0.07, 0.018, 0.025, yaw, 0.01, -0.02));
   SynthOptions opt;
   s.seed = 3;
   const RenderedScene r = RenderScene(s, opt);

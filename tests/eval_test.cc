@@ -14,19 +14,7 @@ using test::SharedData;
 using test::TempDir;
 
 Predictions GroundTruthAsPredictions(const Dataset& ds, double rotate = 0) {
-  Predictions p;
-  for (const Sample& s : ds.samples) {
-    ImagePredictions ip;
-    ip.id = s.id;
-    for (const auto& g : s.positives) {
-      PredictedGrasp pg;
-      pg.rect = g.rect;
-      pg.rect.theta = WrapAngle(pg.rect.theta + rotate);
-      ip.grasps.push_back(pg);
-    }
-    p.images.push_back(ip);
-  }
-  return p;
+  return GroundTruthPredictions(ds, rotate);
 }
 
 Dataset SmallDataset(int n) {

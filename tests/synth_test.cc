@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "detect/dataset.h"
+#include "tests/synth_fixtures.h"
 #include "tests/test_util.h"
 
 namespace grasp {
@@ -14,32 +15,9 @@ namespace {
 using Eigen::Vector3d;
 using test::TempDir;
 
-// A camera 0.5 m straight above the table origin, looking down.
-SynthScene TopDownScene() {
-  SynthScene s;
-  s.id = "pcd5000";
-  s.intrinsics = Intrinsics::RealSenseD435();
-  Eigen::Matrix3d R;
-  R.col(0) = Vector3d(1, 0, 0);
-  R.col(1) = Vector3d(0, -1, 0);
-  R.col(2) = Vector3d(0, 0, -1);
-  s.table_from_camera.linear() = R;
-  s.table_from_camera.translation() = Vector3d(0, 0, 0.5);
-  return s;
-}
+SynthScene TopDownScene() { return test::CameraAboveTable(); }
 
-SynthObject BoxObject(double l, double w, double h, double yaw, int id) {
-  SynthObject o;
-  o.object_id = id;
-  o.kind = "box";
-  Primitive p;
-  p.type = Primitive::Type::kBox;
-  p.size_m = Vector3d(l, w, h);
-  p.table_from_primitive.linear() = Eigen::AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix();
-  p.table_from_primitive.translation() = Vector3d(0, 0, h / 2);
-  o.primitives.push_back(p);
-  return o;
-}
+SynthObject BoxObject(double l, double w, double h, double yaw, int id) { return test::BoxOnTable(l, w, h, yaw, 0, 0, id); }
 
 TEST(Synth, BoxFamilyIsAcrossItsWidth) {
   SynthScene s = TopDownScene();

@@ -7,6 +7,7 @@
 
 #include "detect/io_util.h"
 #include "detect/synth.h"
+#include "tests/synth_fixtures.h"
 
 namespace grasp::refine {
 namespace {
@@ -22,24 +23,10 @@ struct BoxScene {
 // A 60 x 18 x 30 mm box under a camera 0.5 m up, tilted by 8 degrees, with the sensor model's noise and holes.
 BoxScene MakeBoxScene() {
   BoxScene b;
-  SynthScene& s = b.scene;
-  s.id = "pcd5000";
-  s.seed = 9;
-  s.intrinsics = Intrinsics::RealSenseD435();
-  Eigen::Matrix3d down;
-  down.col(0) = Vector3d(1, 0, 0);
-  down.col(1) = Vector3d(0, -1, 0);
-  down.col(2) = Vector3d(0, 0, -1);
-  s.table_from_camera.linear() = Eigen::AngleAxisd(8 * M_PI / 180, Vector3d(1, 1, 0).normalized()) * down;
-  s.table_from_camera.translation() = Vector3d(0.02, -0.01, 0.5);
-  SynthObject o;
-  o.kind = "box";
-  Primitive p;
-  p.size_m = Vector3d(0.06, 0.018, b.box_height);
-  p.table_from_primitive.linear() = Eigen::AngleAxisd(0.7, Vector3d::UnitZ()).toRotationMatrix();
-  p.table_from_primitive.translation() = Vector3d(0.03, -0.04, b.box_height / 2);
-  o.primitives.push_back(p);
-  s.objects.push_back(o);
+  b.scene = test::CameraAboveTable(0.5, 8 * M_PI / 180, Vector3d(1, 1, 0), 0.02, -0.01);
+  b.scene.seed = 9;
+  b.scene.objects.push_back(test::BoxOnTable(0.06, 0.018, b.box_height, 0.7, 0.03, -0.04));
+  const SynthScene& s = b.scene;
   b.r = RenderScene(s, SynthOptions{});
   return b;
 }

@@ -1,0 +1,41 @@
+// Hand-built synthetic scenes for tests: a camera above the table and boxes with known geometry.
+#pragma once
+
+#include <Eigen/Geometry>
+
+#include "detect/synth.h"
+
+namespace grasp::test {
+
+// A camera `height_m` above the table point (x, y), looking straight down and then tilted by `tilt_rad` about
+// `tilt_axis` (table frame).
+inline SynthScene CameraAboveTable(double height_m = 0.5, double tilt_rad = 0,
+                                   const Eigen::Vector3d& tilt_axis = Eigen::Vector3d::UnitX(), double x = 0,
+                                   double y = 0) {
+  SynthScene s;
+  s.id = "pcd5000";
+  s.intrinsics = Intrinsics::RealSenseD435();
+  Eigen::Matrix3d down;
+  down.col(0) = Eigen::Vector3d(1, 0, 0);
+  down.col(1) = Eigen::Vector3d(0, -1, 0);
+  down.col(2) = Eigen::Vector3d(0, 0, -1);
+  s.table_from_camera.linear() = Eigen::AngleAxisd(tilt_rad, tilt_axis.normalized()).toRotationMatrix() * down;
+  s.table_from_camera.translation() = Eigen::Vector3d(x, y, height_m);
+  return s;
+}
+
+// A box of size l x w x h resting on the table at (x, y), turned by `yaw` about the vertical.
+inline SynthObject BoxOnTable(double l, double w, double h, double yaw, double x = 0, double y = 0, int id = 1) {
+  SynthObject o;
+  o.object_id = id;
+  o.kind = "box";
+  Primitive p;
+  p.type = Primitive::Type::kBox;
+  p.size_m = Eigen::Vector3d(l, w, h);
+  p.table_from_primitive.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  p.table_from_primitive.translation() = Eigen::Vector3d(x, y, h / 2);
+  o.primitives.push_back(p);
+  return o;
+}
+
+}  // namespace grasp::test
