@@ -33,6 +33,8 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(NLopt REQUIRED)
 if(GRASP_WITH_TORCH)
   # Found here so its imported targets are visible to detect/net and tests alike.
   find_package(Torch REQUIRED)

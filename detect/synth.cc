@@ -102,10 +102,7 @@ void SynthOptions::Check() const {
   if (!(camera_tilt_max_deg >= 0 && camera_tilt_max_deg < 45)) throw InputError("synth: tilt must be in [0, 45) deg");
   if (min_objects < 1 || max_objects < min_objects || max_objects > 8)
     throw InputError("synth: object count range must satisfy 1 <= min <= max <= 8");
-  if (!(gripper.max_opening_m > 0.005 && gripper.max_opening_m < 0.5))
-    throw InputError("synth: --gripper-opening-mm must be between 5 and 500");
-  if (!(gripper.finger_width_m > 0 && gripper.plate_size_m > 0 && gripper.clearance_m >= 0))
-    throw InputError("synth: gripper finger width, plate size must be positive and clearance non-negative");
+  gripper.Check("synth gripper");
   if (depth_format != "tiff" && depth_format != "png")
     throw InputError("synth: --depth-format must be tiff or png (got " + depth_format + ")");
 }
@@ -273,7 +270,7 @@ void AddLinearFamilies(const std::vector<SynthObject>& objects, const Primitive&
     const double opening = op.width + 2 * g.clearance_m;
     if (opening > g.max_opening_m) continue;  // wider than the gripper: no family
     const double label_opening = std::min(g.max_opening_m, op.width + 2 * std::max(g.clearance_m, 0.006));
-    const double grasp_h = std::max(top - g.finger_depth_m, top / 2);
+    const double grasp_h = g.GraspHeight(top);
     const double half = op.length / 2 - g.plate_size_m / 2;
     if (half < 0) continue;
     const int n = 41;
@@ -324,7 +321,7 @@ void ComputeGraspFamilies(std::vector<SynthObject>* objects, const GripperModel&
         const double width = 2 * prim.radius_m;
         if (width + 2 * g.clearance_m > g.max_opening_m) continue;
         const double top = TopHeight(prim);
-        const double grasp_h = std::max(top - g.finger_depth_m, top / 2);
+        const double grasp_h = g.GraspHeight(top);
         Vector3d c = prim.table_from_primitive.translation();
         c.z() = grasp_h;
         // Keep the family when at least one closing direction is free.
@@ -746,9 +743,7 @@ SynthSummary WriteSynthDataset(const std::filesystem::path& out_dir, int count, 
       {"depth_holes", "0"},
       {"frames", "table: z up, table surface z = 0; camera: OpenCV (x right, y down, z forward); metres"},
       {"intrinsics", ToJson(opt.intrinsics)},
-      {"gripper", {{"max_opening_m", g.max_opening_m}, {"finger_width_m", g.finger_width_m},
-                   {"plate_size_m", g.plate_size_m}, {"clearance_m", g.clearance_m},
-                   {"finger_depth_m", g.finger_depth_m}}},
+      {"gripper", ToJson(g)},
       {"seed", seed},
       {"first_id", first_id},
       {"scenes", scenes}};

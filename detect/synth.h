@@ -23,6 +23,7 @@
 #include <opencv2/core.hpp>
 
 #include "detect/camera.h"
+#include "detect/gripper.h"
 #include "detect/metric.h"
 
 namespace grasp {
@@ -55,14 +56,6 @@ struct SynthObject {
   Eigen::Vector3d albedo = Eigen::Vector3d::Ones();  // RGB in [0, 1]
   std::vector<GraspFamily> families;
   bool graspable() const { return !families.empty(); }
-};
-
-struct GripperModel {
-  double max_opening_m = 0.0275;  // Dobot Magician gripper kit (configurable)
-  double finger_width_m = 0.010;  // jaw thickness along the closing axis
-  double plate_size_m = 0.015;    // jaw extent across the closing axis (the rectangle's h)
-  double clearance_m = 0.004;     // free space wanted on each side of the object when open
-  double finger_depth_m = 0.015;  // how far below the top surface the fingers close (at most half the height)
 };
 
 struct SynthOptions {

@@ -1,4 +1,4 @@
-# refine: depth geometry and optimisation-based grasp refinement. Torch-free.
-add_library(refine depth_geometry.cc)
+# refine: depth geometry and optimisation-based grasp refinement (Ceres, NLopt). Torch-free.
+add_library(refine depth_geometry.cc height_map.cc refiner.cc)
 target_include_directories(refine PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(refine PUBLIC detect_core)
+target_link_libraries(refine PUBLIC detect_core Ceres::ceres NLopt::nlopt)

@@ -23,6 +23,8 @@ grasp_test(rgbd_encoding_test rgbd_encoding_test.cc)
 
 grasp_test(depth_geometry_test refine/depth_geometry_test.cc)
 target_link_libraries(depth_geometry_test PRIVATE refine)
+grasp_test(refiner_test refine/refiner_test.cc)
+target_link_libraries(refiner_test PRIVATE refine)
 grasp_test(dobot_kinematics_test calibrate/dobot_kinematics_test.cc)
 target_link_libraries(dobot_kinematics_test PRIVATE calibrate)
 

@@ -1,0 +1,55 @@
+#include "detect/gripper.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+#include "detect/io_util.h"
+#include "detect/json_io.h"
+
+namespace grasp {
+
+void GripperModel::Check(const std::string& where) const {
+  const auto positive = [&](const char* key, double v) {
+    if (!(std::isfinite(v) && v > 0)) throw InputError(where + ": " + key + " must be a positive number of metres");
+  };
+  positive("max_opening_m", max_opening_m);
+  positive("finger_width_m", finger_width_m);
+  positive("plate_size_m", plate_size_m);
+  positive("finger_length_m", finger_length_m);
+  positive("finger_depth_m", finger_depth_m);
+  if (!(clearance_m >= 0)) throw InputError(where + ": clearance_m must be >= 0");
+  if (max_opening_m > 0.5) throw InputError(where + ": max_opening_m above 0.5 m: metres expected, not mm?");
+  if (finger_depth_m > finger_length_m)
+    throw InputError(where + ": finger_depth_m cannot exceed finger_length_m");
+}
+
+double GripperModel::GraspHeight(double top_m) const { return std::max(top_m - finger_depth_m, top_m / 2); }
+
+nlohmann::json ToJson(const GripperModel& g) {
+  return {{"max_opening_m", g.max_opening_m},     {"finger_width_m", g.finger_width_m},
+          {"plate_size_m", g.plate_size_m},       {"finger_length_m", g.finger_length_m},
+          {"clearance_m", g.clearance_m},         {"finger_depth_m", g.finger_depth_m}};
+}
+
+GripperModel GripperFromJson(const nlohmann::json& j, const std::string& where) {
+  if (!j.is_object()) throw InputError(where + ": the gripper must be a JSON object");
+  GripperModel g;
+  double* fields[] = {&g.max_opening_m, &g.finger_width_m, &g.plate_size_m,
+                      &g.finger_length_m, &g.clearance_m, &g.finger_depth_m};
+  const char* keys[] = {"max_opening_m", "finger_width_m", "plate_size_m",
+                        "finger_length_m", "clearance_m", "finger_depth_m"};
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const auto k = std::find_if(std::begin(keys), std::end(keys), [&](const char* s) { return it.key() == s; });
+    if (k == std::end(keys)) throw InputError(where + ": unknown gripper key \"" + it.key() + "\"");
+    if (!it.value().is_number()) throw InputError(where + ": " + it.key() + " must be a number");
+    *fields[k - std::begin(keys)] = it.value().get<double>();
+  }
+  g.Check(where);
+  return g;
+}
+
+GripperModel LoadGripper(const std::filesystem::path& path) { return GripperFromJson(ReadJsonFile(path), path.string()); }
+
+}  // namespace grasp

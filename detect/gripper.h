@@ -1,0 +1,33 @@
+// A parallel-jaw gripper's geometry, shared by the synthetic labels and the refiner.
+//
+// Default: the Dobot Magician's gripper kit, a pneumatic open/close gripper: it opens fully and closes until the
+// jaws meet the object, so its opening is checked against the object, never commanded. The values are nominal
+// (the kit's stroke about 27.5 mm; fingers measured off the kit's drawings are not published): every one is
+// configuration (`--gripper FILE.json` with any of these keys).
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
+
+namespace grasp {
+
+struct GripperModel {
+  double max_opening_m = 0.0275;   // distance between the jaws' inner faces when open
+  double finger_width_m = 0.010;   // a jaw's thickness along the closing axis
+  double plate_size_m = 0.015;     // a jaw's extent across the closing axis (the rectangle's h)
+  double finger_length_m = 0.025;  // how far the fingers reach below the gripper's body
+  double clearance_m = 0.004;      // free space wanted on each side of the object when open
+  double finger_depth_m = 0.015;   // how far below the object's top the fingers close (at most half its height)
+  void Check(const std::string& where = "gripper") const;  // throws InputError naming the bad key
+  // The height above the table at which the fingers close on an object whose top is at `top_m`.
+  double GraspHeight(double top_m) const;
+};
+
+nlohmann::json ToJson(const GripperModel& g);
+// Keys missing from the object keep their defaults; unknown keys are an error (a typo would go unnoticed).
+GripperModel GripperFromJson(const nlohmann::json& j, const std::string& where);
+GripperModel LoadGripper(const std::filesystem::path& path);
+
+}  // namespace grasp

@@ -1,0 +1,184 @@
+#include "refine/height_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <opencv2/imgproc.hpp>
+
+#include "detect/io_util.h"
+
+namespace grasp::refine {
+
+void HeightMapOptions::Check() const {
+  if (!(resolution_m > 0 && resolution_m < 0.01)) throw InputError("height map: resolution_m must be in (0, 0.01)");
+  if (!(object_min_height_m > 0)) throw InputError("height map: object_min_height_m must be positive");
+  if (!(max_extent_m > 0.05)) throw InputError("height map: max_extent_m must exceed 0.05");
+}
+
+Eigen::Isometry3d CameraFromTable(const Plane& table) {
+  const Eigen::Vector3d z = table.normal.normalized();
+  // Origin: the foot of the camera centre (0, 0, 0) on the plane.
+  const Eigen::Vector3d origin = -table.offset * z;
+  Eigen::Vector3d x = Eigen::Vector3d::UnitX() - z * z.x();
+  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitY() - z * z.y();
+  x.normalize();
+  const Eigen::Vector3d y = z.cross(x);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear().col(0) = x;
+  T.linear().col(1) = y;
+  T.linear().col(2) = z;
+  T.translation() = origin;
+  return T;
+}
+
+bool HeightMap::Contains(double X, double Y, double margin) const {
+  return X >= x0 + margin && Y >= y0 + margin && X <= x0 + (cols - 1) * res - margin &&
+         Y <= y0 + (rows - 1) * res - margin;
+}
+
+double HeightMap::HeightAt(double X, double Y) const {
+  const int c = static_cast<int>(std::lround((X - x0) / res)), r = static_cast<int>(std::lround((Y - y0) / res));
+  if (r < 0 || c < 0 || r >= rows || c >= cols) return 0;
+  return height[static_cast<size_t>(r) * cols + c];
+}
+
+void HeightMap::BuildInterpolators() {
+  height_grid_ = std::make_unique<Grid1>(height.data(), 0, rows, 0, cols);
+  sdf_grid_ = std::make_unique<Grid1>(sdf.data(), 0, rows, 0, cols);
+  grad_grid_ = std::make_unique<Grid2>(sdf_grad.data(), 0, rows, 0, cols);
+  height_interp_ = std::make_unique<ceres::BiCubicInterpolator<Grid1>>(*height_grid_);
+  sdf_interp_ = std::make_unique<ceres::BiCubicInterpolator<Grid1>>(*sdf_grid_);
+  grad_interp_ = std::make_unique<ceres::BiCubicInterpolator<Grid2>>(*grad_grid_);
+}
+
+std::unique_ptr<HeightMap> BuildHeightMap(const cv::Mat& z, const Intrinsics& K, const Plane& table,
+                                          double table_sigma_m, const HeightMapOptions& opt) {
+  opt.Check();
+  CV_Assert(z.type() == CV_32F);
+  auto map = std::make_unique<HeightMap>();
+  HeightMap& m = *map;
+  m.camera_from_table = CameraFromTable(table);
+  const Eigen::Isometry3d table_from_camera = m.camera_from_table.inverse();
+  // Table points of every pixel, and the extent they cover.
+  std::vector<Eigen::Vector3d> pts(z.total());
+  std::vector<float> footprint(z.total(), 0.f);
+  double xmin = 1e9, xmax = -1e9, ymin = 1e9, ymax = -1e9;
+  const double half = opt.max_extent_m / 2;
+  for (int v = 0; v < z.rows; ++v)
+    for (int u = 0; u < z.cols; ++u) {
+      const float d = z.at<float>(v, u);
+      if (d <= 0) continue;
+      const Eigen::Vector3d p = table_from_camera * K.BackProject(u, v, d);
+      if (std::fabs(p.x()) > half || std::fabs(p.y()) > half) continue;
+      const size_t i = static_cast<size_t>(v) * z.cols + u;
+      pts[i] = p;
+      footprint[i] = static_cast<float>(d / std::min(K.fx, K.fy));
+      xmin = std::min(xmin, p.x());
+      xmax = std::max(xmax, p.x());
+      ymin = std::min(ymin, p.y());
+      ymax = std::max(ymax, p.y());
+    }
+  if (!(xmax > xmin && ymax > ymin)) throw InputError("height map: no valid depth on the table");
+  m.res = opt.resolution_m;
+  m.x0 = xmin;
+  m.y0 = ymin;
+  m.cols = static_cast<int>(std::ceil((xmax - xmin) / m.res)) + 1;
+  m.rows = static_cast<int>(std::ceil((ymax - ymin) / m.res)) + 1;
+  const double kEmpty = -std::numeric_limits<double>::infinity();
+  m.height.assign(static_cast<size_t>(m.rows) * m.cols, kEmpty);
+  // Each pixel's point goes into its nearest cell (spreading it over its footprint would grow every object by half
+  // a pixel a side).
+  for (size_t i = 0; i < pts.size(); ++i) {
+    if (footprint[i] <= 0) continue;
+    const Eigen::Vector3d& p = pts[i];
+    const int r = std::clamp(static_cast<int>(std::lround((p.y() - m.y0) / m.res)), 0, m.rows - 1);
+    const int c = std::clamp(static_cast<int>(std::lround((p.x() - m.x0) / m.res)), 0, m.cols - 1);
+    double& h = m.height[static_cast<size_t>(r) * m.cols + c];
+    h = std::max(h, p.z());
+  }
+  // Sampling gaps (cells between pixels' points, most of their neighbours observed): the median of the observed
+  // neighbours, which keeps an edge where it is.
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<std::pair<size_t, double>> filled;
+    for (int r = 1; r + 1 < m.rows; ++r)
+      for (int c = 1; c + 1 < m.cols; ++c) {
+        const size_t i = static_cast<size_t>(r) * m.cols + c;
+        if (m.height[i] != kEmpty) continue;
+        double v[8];
+        int n = 0;
+        for (int dr = -1; dr <= 1; ++dr)
+          for (int dc = -1; dc <= 1; ++dc) {
+            if (dr == 0 && dc == 0) continue;
+            const double h = m.height[i + dr * m.cols + dc];
+            if (h != kEmpty) v[n++] = h;
+          }
+        if (n < 4) continue;
+        std::nth_element(v, v + n / 2, v + n);
+        filled.push_back({i, v[n / 2]});
+      }
+    for (const auto& [i, h] : filled) m.height[i] = h;
+  }
+  // Unobserved regions (the table behind a tall object's top edge): the lowest observed height within
+  // kFillRadiusCells, a grey erosion restricted to them. Objects are taken to have vertical walls, so the hidden
+  // strip is table; a front grown from the object side would move the wall into it.
+  constexpr int kFillRadiusCells = 32;
+  {
+    cv::Mat h(m.rows, m.cols, CV_32F);
+    for (int r = 0; r < m.rows; ++r)
+      for (int c = 0; c < m.cols; ++c) {
+        const double v = m.height[static_cast<size_t>(r) * m.cols + c];
+        h.at<float>(r, c) = v == kEmpty ? std::numeric_limits<float>::infinity() : static_cast<float>(v);
+      }
+    cv::Mat lowest;
+    const int k = 2 * kFillRadiusCells + 1;
+    cv::erode(h, lowest, cv::getStructuringElement(cv::MORPH_RECT, {k, k}), {-1, -1}, 1, cv::BORDER_CONSTANT,
+              cv::Scalar(std::numeric_limits<float>::infinity()));
+    for (int r = 0; r < m.rows; ++r)
+      for (int c = 0; c < m.cols; ++c) {
+        double& v = m.height[static_cast<size_t>(r) * m.cols + c];
+        const float lo = lowest.at<float>(r, c);
+        if (v == kEmpty && std::isfinite(lo)) v = lo;
+      }
+  }
+  for (double& h : m.height)
+    if (h == kEmpty) h = 0;
+  // Object mask and its signed distance field (cell centres: the boundary lies half a cell from each side).
+  m.object_threshold_m = std::max(opt.object_min_height_m, 4 * table_sigma_m);
+  cv::Mat inside(m.rows, m.cols, CV_8U), outside(m.rows, m.cols, CV_8U);
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c) {
+      const bool obj = m.height[static_cast<size_t>(r) * m.cols + c] > m.object_threshold_m;
+      inside.at<uchar>(r, c) = obj ? 255 : 0;
+      outside.at<uchar>(r, c) = obj ? 0 : 255;
+    }
+  cv::Mat d_out, d_in;
+  cv::distanceTransform(outside, d_out, cv::DIST_L2, cv::DIST_MASK_PRECISE);  // outside cells: to the object
+  cv::distanceTransform(inside, d_in, cv::DIST_L2, cv::DIST_MASK_PRECISE);    // inside cells: to the outside
+  m.sdf.resize(m.height.size());
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c) {
+      const float o = d_out.at<float>(r, c), in = d_in.at<float>(r, c);
+      m.sdf[static_cast<size_t>(r) * m.cols + c] = (o > 0 ? (o - 0.5) : -(in - 0.5)) * m.res;
+    }
+  // The distance field of a pixelated outline has staircase ripples whose gradients point along the grid; a
+  // Gaussian of about a millimetre removes them and leaves the field linear near straight walls.
+  {
+    cv::Mat f(m.rows, m.cols, CV_64F, m.sdf.data());
+    const double sigma_cells = std::max(1.0, 0.001 / m.res);
+    const int k = 2 * static_cast<int>(std::ceil(3 * sigma_cells)) + 1;
+    cv::GaussianBlur(f, f, cv::Size(k, k), sigma_cells, sigma_cells, cv::BORDER_REPLICATE);
+  }
+  // Central differences of the SDF: the boundary's outward normal (unit length near the boundary).
+  m.sdf_grad.assign(2 * m.height.size(), 0.0);
+  for (int r = 1; r + 1 < m.rows; ++r)
+    for (int c = 1; c + 1 < m.cols; ++c) {
+      const size_t i = static_cast<size_t>(r) * m.cols + c;
+      m.sdf_grad[2 * i] = (m.sdf[i + 1] - m.sdf[i - 1]) / (2 * m.res);
+      m.sdf_grad[2 * i + 1] = (m.sdf[i + m.cols] - m.sdf[i - m.cols]) / (2 * m.res);
+    }
+  m.BuildInterpolators();
+  return map;
+}
+
+}  // namespace grasp::refine

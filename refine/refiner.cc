@@ -1,0 +1,362 @@
+#include "refine/refiner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <ceres/ceres.h>
+#include <nlopt.hpp>
+
+#include "detect/io_util.h"
+#include "refine/residuals.h"
+
+namespace grasp::refine {
+
+namespace {
+constexpr double kSigmaEdgeM = 0.0005;   // edge residual scale
+constexpr double kInsideWeight = 3.0;    // a jaw cutting into the object costs three times one resting outside
+constexpr double kSigmaSin = 0.02;       // alignment scale (sin of the contact angle, about 1 degree)
+constexpr double kSigmaCone = 0.02;      // outside the friction cone
+constexpr double kSigmaClearM = 0.001;   // clearance scale
+constexpr double kClearMarginM = 0.001;  // fingers close this far above what lies under their path
+constexpr double kMinHalfOpeningM = 0.0005;
+}  // namespace
+
+void RefineOptions::Check() const {
+  gripper.Check("refine gripper");
+  if (!(friction_mu > 0)) throw InputError("refine: friction_mu must be positive");
+  if (!(sigma_center_px > 0 && sigma_angle_deg > 0 && sigma_opening_frac > 0))
+    throw InputError("refine: the input's sigmas must be positive");
+  if (!(global_box_sigmas > 0) || global_evaluations < 0 || max_iterations < 1 || edge_samples < 1)
+    throw InputError("refine: search box, evaluations, iterations and samples must be positive");
+  if (gripper.max_opening_m <= 2 * gripper.clearance_m)
+    throw InputError("refine gripper: max_opening_m must exceed twice clearance_m");
+  height_map.Check();
+}
+
+PreparedScene PrepareScene(const cv::Mat& depth_m, DepthKind kind, const Intrinsics& K, const RefineOptions& opt,
+                           bool approximate_intrinsics) {
+  opt.Check();
+  K.Check();
+  if (depth_m.cols != K.width || depth_m.rows != K.height)
+    throw InputError("depth image is " + std::to_string(depth_m.cols) + "x" + std::to_string(depth_m.rows) +
+                     " but the intrinsics are for " + std::to_string(K.width) + "x" + std::to_string(K.height));
+  PreparedScene s;
+  s.K = K;
+  s.depth_kind = kind;
+  s.approximate = approximate_intrinsics;
+  const cv::Mat z = ToZDepth(depth_m, kind, K);
+  s.z_filled = FillHoles(z);
+  s.table = FitTablePlane(z, K, opt.table);
+  s.map = BuildHeightMap(s.z_filled, K, s.table.plane, s.table.rms_m, opt.height_map);
+  return s;
+}
+
+std::optional<std::array<double, 4>> LiftRect(const PreparedScene& scene, const GraspRect& rect) {
+  const cv::Mat& z = scene.z_filled;
+  const int u = static_cast<int>(std::lround(rect.x)), v = static_cast<int>(std::lround(rect.y));
+  if (u < 0 || v < 0 || u >= z.cols || v >= z.rows) return std::nullopt;
+  const double d = z.at<float>(v, u);
+  if (!(d > 0)) return std::nullopt;
+  const Vec2 a = rect.ClosingAxis() * (rect.w / 2);
+  const auto to_table = [&](double px, double py) {
+    return scene.map->CameraToTable(scene.K.BackProject(px, py, d));
+  };
+  const Eigen::Vector3d c = to_table(rect.x, rect.y);
+  const Eigen::Vector3d e1 = to_table(rect.x + a.x(), rect.y + a.y()), e0 = to_table(rect.x - a.x(), rect.y - a.y());
+  const Eigen::Vector3d axis = e1 - e0;
+  return std::array<double, 4>{c.x(), c.y(), std::atan2(axis.y(), axis.x()), 0.5 * axis.head<2>().norm()};
+}
+
+std::optional<std::pair<double, double>> ObjectExtent(const HeightMap& map, double X, double Y, double phi,
+                                                      double reach) {
+  const double ux = std::cos(phi), uy = std::sin(phi), step = map.res / 2;
+  const double thr = map.object_threshold_m;
+  const auto h = [&](double t) { return map.Height(X + t * ux, Y + t * uy); };
+  const auto cross = [&](double t_in, double t_out) {  // refine the crossing of thr between two samples
+    const double a = h(t_in) - thr, b = h(t_out) - thr;
+    return a == b ? t_in : t_in + (t_out - t_in) * a / (a - b);
+  };
+  if (h(0) > thr) {  // on the object: march out both ways to where it ends
+    double tp = 0, tm = 0;
+    while (tp < reach && h(tp + step) > thr) tp += step;
+    while (tm > -reach && h(tm - step) > thr) tm -= step;
+    if (tp >= reach || tm <= -reach) return std::pair<double, double>{tm, tp};  // reaches past the search
+    return std::pair<double, double>{cross(tm, tm - step), cross(tp, tp + step)};
+  }
+  // Off the object: march in from the open jaws.
+  double tp = reach, tm = -reach;
+  while (tp > 0 && h(tp) <= thr) tp -= step;
+  while (tm < 0 && h(tm) <= thr) tm += step;
+  if (tp <= 0 || tm >= 0) return std::nullopt;
+  return std::pair<double, double>{cross(tm, tm - step), cross(tp, tp + step)};
+}
+
+namespace {
+
+struct Costs {
+  double edge = 0, antipodal = 0, clearance = 0, prior = 0;
+  double Total() const { return edge + antipodal + clearance + prior; }
+};
+
+// The refiner's problem: residual functors, their robust losses and the same cost evaluated in plain doubles for
+// the derivative-free global step.
+class GraspProblem {
+ public:
+  GraspProblem(const HeightMap* map, const RefineOptions& opt, const double* prior_x, double sigma_c,
+               double sigma_phi, double sigma_s)
+      : opt_(opt),
+        edge_{JawEdgeResidual(map, 1, opt.gripper.plate_size_m, opt.edge_samples, kSigmaEdgeM, kInsideWeight),
+              JawEdgeResidual(map, -1, opt.gripper.plate_size_m, opt.edge_samples, kSigmaEdgeM, kInsideWeight)},
+        anti_{AntipodalResidual(map, 1, opt.friction_mu, kSigmaSin, kSigmaCone, opt.normal_window_m,
+                                opt.normal_samples),
+              AntipodalResidual(map, -1, opt.friction_mu, kSigmaSin, kSigmaCone, opt.normal_window_m,
+                                opt.normal_samples)},
+        clear_{ClearanceResidual(map, 1, opt.gripper, kClearMarginM, kSigmaClearM),
+               ClearanceResidual(map, -1, opt.gripper, kClearMarginM, kSigmaClearM)},
+        prior_(prior_x, sigma_c, sigma_phi, sigma_s),
+        prior_x_{prior_x[0], prior_x[1], prior_x[2], prior_x[3]},
+        prior_sigma_{sigma_c, sigma_phi, sigma_s},
+        edge_loss_(1.0),
+        anti_loss_(1.0) {}
+
+  Costs Evaluate(const double* x) const {
+    Costs c;
+    double rho[3];
+    for (int s = 0; s < 2; ++s) {
+      double r[ClearanceResidual::kNum];
+      edge_[s](x, r);
+      edge_loss_.Evaluate(r[0] * r[0], rho);
+      c.edge += 0.5 * rho[0];
+      anti_[s](x, r);
+      anti_loss_.Evaluate(r[0] * r[0] + r[1] * r[1], rho);
+      c.antipodal += 0.5 * rho[0];
+      clear_[s](x, r);
+      for (int k = 0; k < ClearanceResidual::kNum; ++k) c.clearance += 0.5 * r[k] * r[k];
+    }
+    double r[4];
+    const double* p[1] = {x};
+    prior_.Evaluate(p, r, nullptr);
+    for (double v : r) c.prior += 0.5 * v * v;
+    return c;
+  }
+
+  // Builds the Ceres problem over x (owned by the caller).
+  void AddTo(ceres::Problem* problem, double* x, const double* lo, const double* hi) const {
+    for (int s = 0; s < 2; ++s) {
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<JawEdgeResidual, 1, 4>(new JawEdgeResidual(edge_[s])),
+                                new ceres::HuberLoss(1.0), x);
+      problem->AddResidualBlock(
+          new ceres::AutoDiffCostFunction<AntipodalResidual, 2, 4>(new AntipodalResidual(anti_[s])),
+          new ceres::CauchyLoss(1.0), x);
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<ClearanceResidual, ClearanceResidual::kNum, 4>(
+                                    new ClearanceResidual(clear_[s])),
+                                nullptr, x);
+    }
+    problem->AddResidualBlock(new PriorResidual(prior_x_, prior_sigma_[0], prior_sigma_[1], prior_sigma_[2]), nullptr, x);
+    for (int i = 0; i < 4; ++i) {
+      problem->SetParameterLowerBound(x, i, lo[i]);
+      problem->SetParameterUpperBound(x, i, hi[i]);
+    }
+  }
+
+ private:
+  const RefineOptions& opt_;
+  JawEdgeResidual edge_[2];
+  AntipodalResidual anti_[2];
+  ClearanceResidual clear_[2];
+  PriorResidual prior_;
+  double prior_x_[4], prior_sigma_[3];
+  ceres::HuberLoss edge_loss_;
+  ceres::CauchyLoss anti_loss_;
+};
+
+}  // namespace
+
+GraspQuality EvaluateGrasp(const PreparedScene& scene, const double* x, const RefineOptions& opt) {
+  const HeightMap& m = *scene.map;
+  GraspQuality q;
+  const double ux = std::cos(x[2]), uy = std::sin(x[2]);
+  double worst_angle = 0, worst_edge = 0;
+  bool faces_out = true;
+  for (double side : {1.0, -1.0}) {
+    const AntipodalResidual contact(&m, side, opt.friction_mu, kSigmaSin, kSigmaCone, opt.normal_window_m,
+                                    opt.normal_samples);
+    double sin_a, cos_a;
+    contact.Angles(x, &sin_a, &cos_a);
+    faces_out = faces_out && cos_a > 0;
+    worst_angle = std::max(worst_angle, cos_a > 0 ? std::asin(std::min(1.0, std::fabs(sin_a))) : M_PI / 2);
+    const JawEdgeResidual edge(&m, side, opt.gripper.plate_size_m, opt.edge_samples, 1.0, 1.0);
+    double r;
+    edge(x, &r);  // with unit scale and weight this is the jaw's softmin distance itself
+    worst_edge = std::max(worst_edge, std::fabs(r));
+  }
+  // Smallest margin under the fingers' path (same samples as the clearance residual).
+  const double top = m.Height(x[0], x[1]);
+  const double zg = opt.gripper.GraspHeight(top);
+  double margin = 1e9;
+  for (double side : {1.0, -1.0}) {
+    const double sx = side * ux, sy = side * uy, vx = -sy, vy = sx;
+    const double outer = 0.5 * opt.gripper.max_opening_m + opt.gripper.finger_width_m;
+    for (int j = 0; j < 12; ++j) {
+      const double d = x[3] + 0.0008 + (outer - x[3] - 0.0008) * j / 11.0;
+      for (int k = 0; k < 5; ++k) {
+        const double t = opt.gripper.plate_size_m * (k / 4.0 - 0.5);
+        margin = std::min(margin, zg - m.Height(x[0] + d * sx + t * vx, x[1] + d * sy + t * vy));
+      }
+    }
+  }
+  q.antipodal_angle_deg = worst_angle * 180 / M_PI;
+  q.edge_distance_mm = worst_edge * 1000;
+  q.clearance_mm = margin * 1000;
+  q.force_closure = faces_out && worst_angle < std::atan(opt.friction_mu) && margin >= 0 && worst_edge < 0.0015;
+  return q;
+}
+
+RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const RefineOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  opt.Check();
+  RefinedGrasp out;
+  out.rect = input;
+  const HeightMap& map = *scene.map;
+  const auto lifted = LiftRect(scene, input);
+  if (!lifted) {
+    out.report.infeasible_reason = "the rectangle's centre is outside the image or has no depth";
+    return out;
+  }
+  double x[4] = {(*lifted)[0], (*lifted)[1], (*lifted)[2], (*lifted)[3]};
+  // Metres per pixel at the candidate, for the pixel-valued uncertainty.
+  const double z_c = scene.z_filled.at<float>(static_cast<int>(std::lround(input.y)), static_cast<int>(std::lround(input.x)));
+  const double m_per_px = z_c / std::min(scene.K.fx, scene.K.fy);
+  const double sigma_c = opt.sigma_center_px * m_per_px;
+  const double sigma_phi = opt.sigma_angle_deg * M_PI / 180;
+  const double sigma_s = std::max(opt.sigma_opening_frac * x[3], 0.003);
+  const double s_max = 0.5 * opt.gripper.max_opening_m - opt.gripper.clearance_m;
+  const double prior_x[4] = {x[0], x[1], x[2], std::clamp(x[3], kMinHalfOpeningM, s_max)};
+  // Start the half opening at the object's measured extent along the input line when there is one.
+  const double reach = 0.5 * opt.gripper.max_opening_m + opt.gripper.finger_width_m;
+  if (const auto ext = ObjectExtent(map, x[0], x[1], x[2], std::max(reach, 2 * x[3])))
+    x[3] = 0.5 * (ext->second - ext->first);
+  x[3] = std::clamp(x[3], kMinHalfOpeningM, s_max);
+  const double k = opt.global_box_sigmas;
+  double lo[4] = {x[0] - k * sigma_c, x[1] - k * sigma_c, x[2] - std::min(k * sigma_phi, M_PI / 2), kMinHalfOpeningM};
+  double hi[4] = {x[0] + k * sigma_c, x[1] + k * sigma_c, x[2] + std::min(k * sigma_phi, M_PI / 2), s_max};
+  for (int i = 0; i < 2; ++i) {  // stay on the map
+    lo[i] = std::max(lo[i], i == 0 ? map.x0 + 0.01 : map.y0 + 0.01);
+    hi[i] = std::min(hi[i], i == 0 ? map.x0 + (map.cols - 1) * map.res - 0.01 : map.y0 + (map.rows - 1) * map.res - 0.01);
+    x[i] = std::clamp(x[i], lo[i], hi[i]);
+  }
+  GraspProblem problem(&map, opt, prior_x, sigma_c, sigma_phi, sigma_s);
+  out.report.cost_initial = problem.Evaluate(x).Total();
+
+  // Global step: DIRECT-L over the box, started knowing the input point's cost.
+  double best[4] = {x[0], x[1], x[2], x[3]};
+  double best_cost = out.report.cost_initial;
+  if (opt.global_evaluations > 0) {
+    nlopt::opt glob(nlopt::GN_DIRECT_L, 4);
+    glob.set_lower_bounds(std::vector<double>(lo, lo + 4));
+    glob.set_upper_bounds(std::vector<double>(hi, hi + 4));
+    glob.set_maxeval(opt.global_evaluations);
+    struct Ctx {
+      const GraspProblem* p;
+      int evals;
+    } ctx{&problem, 0};
+    glob.set_min_objective(
+        [](unsigned, const double* v, double*, void* data) {
+          auto* c = static_cast<Ctx*>(data);
+          ++c->evals;
+          return c->p->Evaluate(v).Total();
+        },
+        &ctx);
+    std::vector<double> v(x, x + 4);
+    double f = 0;
+    try {
+      glob.optimize(v, f);
+    } catch (const nlopt::roundoff_limited&) {
+      // DIRECT stops on round-off; the best point so far is still valid.
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string("refine: the global step failed: ") + e.what());
+    }
+    out.report.global_evaluations = ctx.evals;
+    if (f < best_cost) {
+      best_cost = f;
+      std::copy(v.begin(), v.end(), best);
+    }
+  }
+  out.report.cost_global = best_cost;
+  std::copy(best, best + 4, x);
+
+  // Local solve.
+  ceres::Problem cp;
+  problem.AddTo(&cp, x, lo, hi);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = opt.max_iterations;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  so.function_tolerance = 1e-9;
+  so.parameter_tolerance = 1e-10;
+  ceres::Solver::Summary sum;
+  ceres::Solve(so, &cp, &sum);
+  out.report.converged = sum.termination_type == ceres::CONVERGENCE;
+  out.report.iterations = static_cast<int>(sum.iterations.size()) - 1;
+  const Costs fc = problem.Evaluate(x);
+  out.report.cost_final = fc.Total();
+  out.report.shares = {{"edge", fc.edge}, {"antipodal", fc.antipodal}, {"clearance", fc.clearance}, {"prior", fc.prior}};
+  std::sort(out.report.shares.begin(), out.report.shares.end(),
+            [](const ResidualShare& a, const ResidualShare& b) { return a.cost > b.cost; });
+  out.report.dominant = out.report.shares.front().name;
+  std::copy(x, x + 4, out.table_params);
+
+  // Feasibility: the object's extent along the final closing line must fit between the open jaws.
+  const auto ext = ObjectExtent(map, x[0], x[1], x[2], 0.2);
+  char buf[200];
+  if (!ext) {
+    out.report.infeasible_reason = "no object between the jaws";
+  } else {
+    const double width = ext->second - ext->first;
+    if (ext->second >= 0.2 || ext->first <= -0.2 || width + 2 * opt.gripper.clearance_m > opt.gripper.max_opening_m) {
+      std::snprintf(buf, sizeof buf,
+                    "the object is %.1f mm wide along the closing axis; the gripper opens %.1f mm (with %.1f mm "
+                    "clearance a side)",
+                    width * 1000, opt.gripper.max_opening_m * 1000, opt.gripper.clearance_m * 1000);
+      out.report.infeasible_reason = buf;
+    } else {
+      out.report.feasible = true;
+    }
+  }
+  out.quality = EvaluateGrasp(scene, x, opt);
+  out.quality.force_closure = out.quality.force_closure && out.report.feasible;
+
+  // 3-D grasp in the camera frame.
+  const double ux = std::cos(x[2]), uy = std::sin(x[2]);
+  const double top = map.Height(x[0], x[1]);
+  const double zg = opt.gripper.GraspHeight(top);
+  const Eigen::Vector3d c_t(x[0], x[1], zg);
+  const Eigen::Vector3d u_t(ux, uy, 0);
+  Grasp3D& g = out.grasp3d;
+  g.contact1_m = map.TableToCamera(c_t + x[3] * u_t);
+  g.contact2_m = map.TableToCamera(c_t - x[3] * u_t);
+  g.center_m = 0.5 * (g.contact1_m + g.contact2_m);
+  g.closing_axis = (map.camera_from_table.linear() * u_t).normalized();
+  g.approach = (map.camera_from_table.linear() * Eigen::Vector3d(0, 0, -1)).normalized();
+  g.opening_mm = 2 * x[3] * 1000;
+  g.approach_depth_mm = (top - zg) * 1000;
+  g.grasp_height_mm = zg * 1000;
+
+  // Refined rectangle: the centre seen at the object's top, the opening the gripper uses (contacts plus clearance).
+  const auto project = [&](const Eigen::Vector3d& p_t) { return scene.K.Project(map.TableToCamera(p_t)); };
+  const Eigen::Vector3d top_c(x[0], x[1], top);
+  const double half_open = x[3] + opt.gripper.clearance_m;
+  const Eigen::Vector2d pc = project(top_c), pa = project(top_c + half_open * u_t), pb = project(top_c - half_open * u_t);
+  const Eigen::Vector2d d = pa - pb;
+  out.rect.x = pc.x();
+  out.rect.y = pc.y();
+  out.rect.theta = WrapAngle(std::atan2(-d.y(), d.x()));
+  out.rect.w = d.norm();
+  out.rect.h = input.h;
+  out.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace grasp::refine

@@ -1,0 +1,114 @@
+// The grasp refiner: a candidate rectangle in, a refined rectangle and a 3-D grasp with its quality out.
+//
+//   1. Per image (PrepareScene): z-depth, holes filled, the table plane, the orthographic height map and the
+//      object outline's signed distance field (height_map.h).
+//   2. Per candidate (Refine): the rectangle lifted onto the table (centre, closing axis, half opening); an NLopt
+//      global step, bounded and derivative-free (DIRECT-L), over (X, Y, phi, s) within the input's uncertainty; a
+//      Ceres local solve of the residuals in residuals.h from the best point found; a report; the 3-D grasp.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "detect/camera.h"
+#include "detect/grasp_rect.h"
+#include "detect/gripper.h"
+#include "detect/image_io.h"
+#include "refine/height_map.h"
+
+namespace grasp::refine {
+
+struct RefineOptions {
+  GripperModel gripper;
+  double friction_mu = 0.5;
+  // The input's uncertainty (a detector's typical errors): centre in pixels, angle in degrees, opening as a fraction.
+  double sigma_center_px = 6.0;
+  double sigma_angle_deg = 12.0;
+  double sigma_opening_frac = 0.2;
+  double global_box_sigmas = 2.5;  // the global step searches +- this many sigmas
+  int global_evaluations = 300;    // 0 disables the global step
+  int max_iterations = 50;
+  int edge_samples = 11;
+  // The contact normal is measured over a window along the jaw longer than the plate: a face's direction is a
+  // property of the whole face, and an outline sampled by pixels needs the length to average its staircase.
+  double normal_window_m = 0.045;
+  int normal_samples = 19;
+  HeightMapOptions height_map;
+  TablePlaneOptions table;
+  void Check() const;
+};
+
+// Everything per image that the candidates share.
+struct PreparedScene {
+  Intrinsics K;
+  DepthKind depth_kind = DepthKind::kZ;
+  cv::Mat z_filled;  // CV_32F z-depth, holes filled
+  TablePlaneResult table;
+  std::unique_ptr<HeightMap> map;
+  bool approximate = false;  // range depth without its own intrinsics (Cornell): metric results are approximate
+};
+
+// Throws InputError for an unusable depth image (no valid pixel, no table plane, size not matching K).
+PreparedScene PrepareScene(const cv::Mat& depth_m, DepthKind kind, const Intrinsics& K, const RefineOptions& opt,
+                           bool approximate_intrinsics = false);
+
+struct ResidualShare {
+  std::string name;  // "edge", "antipodal", "clearance", "prior"
+  double cost = 0;
+};
+
+struct RefineReport {
+  bool converged = false;     // Ceres reached a convergence criterion
+  bool feasible = false;      // the object fits the gripper along the final closing axis
+  std::string infeasible_reason;
+  double cost_initial = 0;    // total cost at the input
+  double cost_global = 0;     // after the global step
+  double cost_final = 0;      // after the local solve
+  int iterations = 0;         // Ceres iterations
+  int global_evaluations = 0;
+  std::vector<ResidualShare> shares;  // at the solution, largest first
+  std::string dominant;               // name of the largest share
+  double seconds = 0;
+};
+
+struct Grasp3D {
+  Eigen::Vector3d center_m, contact1_m, contact2_m;  // camera frame (OpenCV), metres
+  Eigen::Vector3d closing_axis, approach;            // unit vectors, camera frame; approach points into the table
+  double opening_mm = 0;                             // contact separation: what the jaws close to
+  double approach_depth_mm = 0;                      // how far below the object's top the fingers close
+  double grasp_height_mm = 0;                        // closing height above the table
+};
+
+struct GraspQuality {
+  double antipodal_angle_deg = 0;  // the larger angle between a contact normal and the closing axis
+  double edge_distance_mm = 0;     // the larger |sdf| at the contacts
+  double clearance_mm = 0;         // the smallest free margin below the fingers' path (negative: a collision)
+  bool force_closure = false;      // both contacts inside the friction cone, fingers free, object fits
+};
+
+struct RefinedGrasp {
+  GraspRect rect;  // refined rectangle in the original image's pixels
+  Grasp3D grasp3d;
+  GraspQuality quality;
+  RefineReport report;
+  double table_params[4] = {0, 0, 0, 0};  // (X, Y, phi, s) in the height map's table frame
+};
+
+// Lifts an image rectangle onto the table: (X, Y, phi, s0) with s0 half the rectangle's opening.
+std::optional<std::array<double, 4>> LiftRect(const PreparedScene& scene, const GraspRect& rect);
+
+RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const RefineOptions& opt);
+
+// Quality of a table-frame grasp (X, Y, phi, s) on the scene's height map (used for reporting and by the bench).
+GraspQuality EvaluateGrasp(const PreparedScene& scene, const double* x, const RefineOptions& opt);
+// The object's extent along the closing line through (X, Y) at angle phi, found by marching in from the open jaws;
+// nullopt when the line meets no object.
+std::optional<std::pair<double, double>> ObjectExtent(const HeightMap& map, double X, double Y, double phi,
+                                                      double reach_m);
+
+}  // namespace grasp::refine

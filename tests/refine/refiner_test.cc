@@ -1,0 +1,177 @@
+#include "refine/refiner.h"
+
+#include <cmath>
+#include <random>
+
+#include <ceres/gradient_checker.h>
+#include <opencv2/imgproc.hpp>
+#include <gtest/gtest.h>
+
+#include "detect/io_util.h"
+#include "detect/synth.h"
+#include "refine/residuals.h"
+#include "tests/synth_fixtures.h"
+
+namespace grasp::refine {
+namespace {
+
+using Eigen::Vector3d;
+
+struct Rendered {
+  SynthScene scene;
+  RenderedScene r;
+};
+
+Rendered Render(SynthScene s, uint64_t seed) {
+  s.seed = seed;
+  Rendered out{s, RenderScene(s, SynthOptions{})};
+  return out;
+}
+
+// The image rectangle of a grasp on the scene (table frame of the scene), perturbed in pixels and degrees.
+GraspRect Perturbed(const SynthScene& s, const Vector3d& center_t, const Vector3d& axis_t, double opening_m,
+                    std::mt19937_64& rng, double sc_px = 6, double sa_deg = 12, double sw = 0.2) {
+  GraspRect r = ProjectGrasp(s, center_t, axis_t, opening_m, 0.015);
+  std::normal_distribution<double> n(0, 1);
+  r.x += sc_px * n(rng);
+  r.y += sc_px * n(rng);
+  r.theta = WrapAngle(r.theta + sa_deg * M_PI / 180 * n(rng));
+  r.w *= std::max(0.3, 1 + sw * n(rng));
+  return r;
+}
+
+TEST(Refiner, PerturbedBoxGraspConvergesToItsAntipodalFamily) {
+  RefineOptions opt;
+  std::mt19937_64 rng(21);
+  int tested = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    const double yaw = 0.3 + 0.9 * trial;
+    SynthScene s = test::CameraAboveTable(0.5, 0.12, Vector3d(1, 0.3, 0));
+    s.objects.push_back(test::BoxOnTable(0.07, 0.016, 0.03, yaw, 0.01, 0.02));
+    const Rendered R = Render(s, 40 + trial);
+    const PreparedScene ps = PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, opt);
+    const Eigen::Matrix3d Rb = s.objects[0].primitives[0].table_from_primitive.linear();
+    const Vector3d across = Rb.col(1), along = Rb.col(0);
+    const Vector3d centre = s.objects[0].primitives[0].table_from_primitive.translation() + Vector3d(0, 0, 0.015);
+    const Vector3d start = centre + along * 0.01 * (trial % 3 - 1);
+    const GraspRect in = Perturbed(s, start, across, 0.028, rng);
+    const RefinedGrasp g = Refine(ps, in, opt);
+    ASSERT_TRUE(g.report.feasible) << g.report.infeasible_reason;
+    EXPECT_TRUE(g.quality.force_closure) << "trial " << trial;
+    // Closing axis against the face normal, in the scene's table frame.
+    const Eigen::Isometry3d& T = s.table_from_camera;
+    const Vector3d axis_t = T.linear() * g.grasp3d.closing_axis;
+    const double angle = std::acos(std::min(1.0, std::fabs(axis_t.normalized().dot(across)))) * 180 / M_PI;
+    EXPECT_LT(angle, 1.0) << "trial " << trial;
+    // Centre on the mid-plane between the faces, in pixels at the object's distance.
+    const Vector3d c_t = T * g.grasp3d.center_m;
+    const double off_m = std::fabs((c_t - centre).dot(across));
+    const double px = off_m * s.intrinsics.fx / g.grasp3d.center_m.z();
+    EXPECT_LT(px, 1.0) << "trial " << trial;
+    EXPECT_NEAR(g.grasp3d.opening_mm, 16.0, 1.0) << "trial " << trial;
+    ++tested;
+  }
+  EXPECT_EQ(tested, 6);
+}
+
+SynthObject UprightCylinder(double radius, double height, double x, double y) {
+  SynthObject o;
+  o.kind = "cylinder_upright";
+  Primitive p;
+  p.type = Primitive::Type::kCylinder;
+  p.radius_m = radius;
+  p.length_m = height;
+  p.table_from_primitive.translation() = Vector3d(x, y, height / 2);
+  o.primitives.push_back(p);
+  return o;
+}
+
+TEST(Refiner, CylinderOpeningEqualsDiameter) {
+  RefineOptions opt;
+  std::mt19937_64 rng(5);
+  for (double diameter : {0.012, 0.018}) {
+    SynthScene s = test::CameraAboveTable(0.5, 0.05);
+    s.objects.push_back(UprightCylinder(diameter / 2, 0.05, -0.02, 0.01));
+    const Rendered R = Render(s, 7);
+    const PreparedScene ps = PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, opt);
+    for (int k = 0; k < 3; ++k) {
+      const double a = 0.4 + k;
+      const GraspRect in = Perturbed(s, Vector3d(-0.02, 0.01, 0.05), Vector3d(std::cos(a), std::sin(a), 0), 0.026, rng);
+      const RefinedGrasp g = Refine(ps, in, opt);
+      ASSERT_TRUE(g.report.feasible) << g.report.infeasible_reason;
+      EXPECT_NEAR(g.grasp3d.opening_mm, diameter * 1000, 1.0) << "diameter " << diameter << " start " << k;
+      EXPECT_TRUE(g.quality.force_closure);
+    }
+  }
+}
+
+TEST(Refiner, ObjectWiderThanTheGripperIsInfeasible) {
+  RefineOptions opt;
+  SynthScene s = test::CameraAboveTable(0.5, 0.0);
+  s.objects.push_back(test::BoxOnTable(0.08, 0.045, 0.03, 0.2));
+  const Rendered R = Render(s, 3);
+  const PreparedScene ps = PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, opt);
+  const Eigen::Matrix3d Rb = s.objects[0].primitives[0].table_from_primitive.linear();
+  const GraspRect in = ProjectGrasp(s, Vector3d(0, 0, 0.03), Rb.col(1), 0.05, 0.015);
+  const RefinedGrasp g = Refine(ps, in, opt);
+  EXPECT_FALSE(g.report.feasible);
+  EXPECT_FALSE(g.quality.force_closure);
+  EXPECT_NE(g.report.infeasible_reason.find("wide"), std::string::npos) << g.report.infeasible_reason;
+}
+
+TEST(Refiner, HolesInTheDepthNeitherCrashNorBias) {
+  RefineOptions opt;
+  SynthScene s = test::CameraAboveTable(0.5, 0.1);
+  s.objects.push_back(test::BoxOnTable(0.07, 0.016, 0.03, 0.8, 0.0, 0.0));
+  const Rendered R = Render(s, 11);
+  cv::Mat holey = R.r.depth_m.clone();
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int v = 0; v < holey.rows; ++v)
+    for (int c = 0; c < holey.cols; ++c)
+      if (u(rng) < 0.15) holey.at<float>(v, c) = 0;  // 15 % random dropouts
+  cv::circle(holey, {330, 250}, 6, cv::Scalar(0), -1);  // and a hole on the object
+  holey.at<float>(0, 0) = std::nanf("");
+  const Eigen::Matrix3d Rb = s.objects[0].primitives[0].table_from_primitive.linear();
+  const GraspRect in = ProjectGrasp(s, Vector3d(0.004, 0.003, 0.03), Rb.col(1), 0.026, 0.015);
+  const RefinedGrasp clean = Refine(PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, opt), in, opt);
+  const RefinedGrasp holes = Refine(PrepareScene(holey, DepthKind::kZ, s.intrinsics, opt), in, opt);
+  ASSERT_TRUE(holes.report.feasible);
+  EXPECT_NEAR(holes.grasp3d.opening_mm, clean.grasp3d.opening_mm, 0.5);
+  EXPECT_LT((holes.grasp3d.center_m - clean.grasp3d.center_m).norm(), 0.0008);
+  EXPECT_NEAR(holes.grasp3d.opening_mm, 16.0, 1.0);
+  // All holes: a clear error, not a number.
+  EXPECT_THROW(PrepareScene(cv::Mat::zeros(480, 640, CV_32F), DepthKind::kZ, s.intrinsics, opt), InputError);
+}
+
+TEST(Residuals, GradientCheckerPassesForEveryResidual) {
+  RefineOptions opt;
+  SynthScene s = test::CameraAboveTable(0.5, 0.1);
+  s.objects.push_back(test::BoxOnTable(0.07, 0.016, 0.03, 0.8));
+  const Rendered R = Render(s, 1);
+  const PreparedScene ps = PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, opt);
+  const HeightMap* m = ps.map.get();
+  const auto lifted = LiftRect(ps, ProjectGrasp(s, Vector3d(0.002, 0.001, 0.03),
+                                                Vector3d(-std::sin(0.75), std::cos(0.75), 0), 0.02, 0.015));
+  ASSERT_TRUE(lifted.has_value());
+  double x[4] = {(*lifted)[0], (*lifted)[1], (*lifted)[2], 0.0075};
+  const double* params[] = {x};
+  std::vector<std::unique_ptr<ceres::CostFunction>> fns;
+  fns.emplace_back(JawEdgeResidual::Create(m, 1, 0.015, 7, 0.0005, 3));
+  fns.emplace_back(JawEdgeResidual::Create(m, -1, 0.015, 7, 0.0005, 3));
+  fns.emplace_back(AntipodalResidual::Create(m, 1, 0.5, 0.1, 0.02));
+  fns.emplace_back(AntipodalResidual::Create(m, -1, 0.5, 0.1, 0.02));
+  fns.emplace_back(ClearanceResidual::Create(m, 1, opt.gripper, 0.001, 0.001));
+  const double x0[4] = {x[0] + 0.001, x[1], x[2] + 0.1, 0.009};
+  fns.emplace_back(new PriorResidual(x0, 0.003, 0.2, 0.003));  // the hand-written Jacobian
+  ceres::NumericDiffOptions nd;
+  nd.relative_step_size = 1e-6;
+  for (size_t i = 0; i < fns.size(); ++i) {
+    ceres::GradientChecker checker(fns[i].get(), static_cast<const std::vector<const ceres::Manifold*>*>(nullptr), nd);
+    ceres::GradientChecker::ProbeResults res;
+    EXPECT_TRUE(checker.Probe(params, 1e-4, &res)) << "residual " << i << ": " << res.error_log;
+  }
+}
+
+}  // namespace
+}  // namespace grasp::refine
