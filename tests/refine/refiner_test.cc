@@ -144,32 +144,73 @@ TEST(Refiner, HolesInTheDepthNeitherCrashNorBias) {
   EXPECT_THROW(PrepareScene(cv::Mat::zeros(480, 640, CV_32F), DepthKind::kZ, s.intrinsics, opt), InputError);
 }
 
-TEST(Residuals, GradientCheckerPassesForEveryResidual) {
+// The autodiff residuals against central differences with small absolute steps. (ceres::GradientChecker's Ridders
+// extrapolation assumes a smooth function; bicubic interpolation is only C1, so its second derivative jumps at
+// every cell boundary and Ridders' estimates disagree by up to 10 % there. Central differences over 10 nm do not
+// straddle a cell boundary.)
+TEST(Residuals, AutodiffMatchesCentralDifferences) {
   RefineOptions opt;
   SynthScene s = test::CameraAboveTable(0.5, 0.1);
   s.objects.push_back(test::BoxOnTable(0.07, 0.016, 0.03, 0.8));
   const Rendered R = Render(s, 1);
   const PreparedScene ps = PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, opt);
   const HeightMap* m = ps.map.get();
-  const auto lifted = LiftRect(ps, ProjectGrasp(s, Vector3d(0.002, 0.001, 0.03),
-                                                Vector3d(-std::sin(0.75), std::cos(0.75), 0), 0.02, 0.015));
-  ASSERT_TRUE(lifted.has_value());
-  double x[4] = {(*lifted)[0], (*lifted)[1], (*lifted)[2], 0.0075};
-  const double* params[] = {x};
   std::vector<std::unique_ptr<ceres::CostFunction>> fns;
-  fns.emplace_back(JawEdgeResidual::Create(m, 1, 0.015, 7, 0.0005, 3));
-  fns.emplace_back(JawEdgeResidual::Create(m, -1, 0.015, 7, 0.0005, 3));
-  fns.emplace_back(AntipodalResidual::Create(m, 1, 0.5, 0.1, 0.02));
-  fns.emplace_back(AntipodalResidual::Create(m, -1, 0.5, 0.1, 0.02));
+  fns.emplace_back(JawEdgeResidual::Create(m, 1, 0.015, 11, 0.0005, 3));
+  fns.emplace_back(JawEdgeResidual::Create(m, -1, 0.015, 11, 0.0005, 3));
+  fns.emplace_back(AntipodalResidual::Create(m, 1, 0.5, 0.02, 0.02, 0.045, 19));
+  fns.emplace_back(AntipodalResidual::Create(m, -1, 0.5, 0.02, 0.02, 0.045, 19));
   fns.emplace_back(ClearanceResidual::Create(m, 1, opt.gripper, 0.001, 0.001));
-  const double x0[4] = {x[0] + 0.001, x[1], x[2] + 0.1, 0.009};
-  fns.emplace_back(new PriorResidual(x0, 0.003, 0.2, 0.003));  // the hand-written Jacobian
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const auto lifted = LiftRect(ps, ProjectGrasp(s, Vector3d(0, 0, 0.03), Vector3d(-std::sin(0.8), std::cos(0.8), 0),
+                                                0.02, 0.015));
+  ASSERT_TRUE(lifted.has_value());
+  int checked = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    double x[4] = {(*lifted)[0] + 0.002 * u(rng), (*lifted)[1] + 0.002 * u(rng), (*lifted)[2] + 0.2 * u(rng),
+                   0.0085 + 0.002 * u(rng)};
+    for (const auto& f : fns) {
+      const int n = f->num_residuals();
+      std::vector<double> r(n), rp(n), rm(n), J(4 * n);
+      double* jac[] = {J.data()};
+      const double* p[] = {x};
+      ASSERT_TRUE(f->Evaluate(p, r.data(), jac));
+      for (int j = 0; j < 4; ++j) {
+        const double h = j == 2 ? 1e-7 : 1e-8;
+        double xp[4] = {x[0], x[1], x[2], x[3]}, xm[4] = {x[0], x[1], x[2], x[3]};
+        xp[j] += h;
+        xm[j] -= h;
+        const double* pp[] = {xp};
+        const double* pm[] = {xm};
+        f->Evaluate(pp, rp.data(), nullptr);
+        f->Evaluate(pm, rm.data(), nullptr);
+        for (int i = 0; i < n; ++i) {
+          const double num = (rp[i] - rm[i]) / (2 * h), ad = J[i * 4 + j];
+          EXPECT_NEAR(ad, num, 1e-4 * std::max(1.0, std::fabs(num)) + 1e-3) << "residual row " << i << " param " << j;
+          ++checked;
+        }
+      }
+    }
+  }
+  EXPECT_GT(checked, 500);
+}
+
+// The prior is the residual with a hand-written Jacobian: ceres::GradientChecker must accept it.
+TEST(Residuals, GradientCheckerPassesForTheHandWrittenPrior) {
+  const double x0[4] = {0.01, -0.02, 0.3, 0.009};
+  PriorResidual prior(x0, 0.003, 0.2, 0.003);
   ceres::NumericDiffOptions nd;
-  nd.relative_step_size = 1e-6;
-  for (size_t i = 0; i < fns.size(); ++i) {
-    ceres::GradientChecker checker(fns[i].get(), static_cast<const std::vector<const ceres::Manifold*>*>(nullptr), nd);
+  nd.ridders_relative_initial_step_size = 1e-4;  // stay clear of the wrap's jumps at +-pi/2
+  ceres::GradientChecker checker(&prior, static_cast<const std::vector<const ceres::Manifold*>*>(nullptr), nd);
+  for (double dphi : {0.1, 1.2, -1.4, 3.0}) {  // also across the pi wrap's far side
+    double x[4] = {0.012, -0.018, 0.3 + dphi, 0.0075};
+    const double* params[] = {x};
     ceres::GradientChecker::ProbeResults res;
-    EXPECT_TRUE(checker.Probe(params, 1e-4, &res)) << "residual " << i << ": " << res.error_log;
+    EXPECT_TRUE(checker.Probe(params, 1e-6, &res)) << res.error_log;
+    double r[4];
+    prior.Evaluate(params, r, nullptr);
+    EXPECT_LE(std::fabs(r[2] * 0.2), M_PI / 2 + 1e-12);  // wrapped: a grasp turned by pi is the same grasp
   }
 }
 
