@@ -27,6 +27,9 @@ void AddEval(CLI::App& app, std::vector<Command>& cmds);
 void AddDraw(CLI::App& app, std::vector<Command>& cmds);
 void AddDetect(CLI::App& app, std::vector<Command>& cmds);
 void AddDemo(CLI::App& app, std::vector<Command>& cmds);
+void AddRefine(CLI::App& app, std::vector<Command>& cmds);
+// `grasp bench ...`: benchmarks that print JSON.
+void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds);
 
 // Prints a dataset's warnings (at most `max_shown`, then a count) to stderr.
 void PrintWarnings(const std::vector<Warning>& warnings, size_t max_shown = 20);

@@ -18,6 +18,10 @@ int main(int argc, char** argv) {
   grasp::app::AddDetect(app, cmds);
   grasp::app::AddEval(app, cmds);
   grasp::app::AddDraw(app, cmds);
+  grasp::app::AddRefine(app, cmds);
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks (JSON on standard output)");
+  bench->require_subcommand(1);
+  grasp::app::AddBenchRefine(*bench, cmds);
   CLI11_PARSE(app, argc, argv);
   try {
     for (auto& c : cmds)

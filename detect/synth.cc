@@ -227,26 +227,6 @@ double TopHeight(const Primitive& p) {
   return cz + axial * p.length_m / 2 + std::sqrt(std::max(0.0, 1 - axial * axial)) * p.radius_m;
 }
 
-// True when both jaws, placed around `center` along `axis` for an opening `opening`, are free of every primitive
-// (of all objects) from the grasp height up to above the top.
-bool JawsFree(const std::vector<SynthObject>& objects, const Vector3d& center, const Vector3d& axis, double opening,
-              double grasp_height, double top, const GripperModel& g) {
-  const Vector3d across = Vector3d::UnitZ().cross(axis).normalized();
-  for (double side : {-1.0, 1.0}) {
-    const Vector3d jaw = center + side * axis * (opening / 2 + g.finger_width_m / 2);
-    for (double a : {-0.5, 0.0, 0.5})
-      for (double b : {-0.5, -0.25, 0.0, 0.25, 0.5})
-        for (double z : {grasp_height, 0.5 * (grasp_height + top), top + 0.002}) {
-          Vector3d p = jaw + a * g.finger_width_m * axis + b * g.plate_size_m * across;
-          p.z() = z;
-          for (const auto& o : objects)
-            for (const auto& prim : o.primitives)
-              if (prim.Contains(p, 0.0005)) return false;
-        }
-  }
-  return true;
-}
-
 // Families of a flat-lying box or lying cylinder primitive `prim` of object `oi`.
 void AddLinearFamilies(const std::vector<SynthObject>& objects, const Primitive& prim, const GripperModel& g,
                        std::vector<GraspFamily>* out) {
@@ -310,6 +290,24 @@ void AddLinearFamilies(const std::vector<SynthObject>& objects, const Primitive&
 }
 
 }  // namespace
+
+bool JawsFree(const std::vector<SynthObject>& objects, const Vector3d& center, const Vector3d& axis, double opening,
+              double grasp_height, double top, const GripperModel& g) {
+  const Vector3d across = Vector3d::UnitZ().cross(axis).normalized();
+  for (double side : {-1.0, 1.0}) {
+    const Vector3d jaw = center + side * axis * (opening / 2 + g.finger_width_m / 2);
+    for (double a : {-0.5, 0.0, 0.5})
+      for (double b : {-0.5, -0.25, 0.0, 0.25, 0.5})
+        for (double z : {grasp_height, 0.5 * (grasp_height + top), top + 0.002}) {
+          Vector3d p = jaw + a * g.finger_width_m * axis + b * g.plate_size_m * across;
+          p.z() = z;
+          for (const auto& o : objects)
+            for (const auto& prim : o.primitives)
+              if (prim.Contains(p, 0.0005)) return false;
+        }
+  }
+  return true;
+}
 
 void ComputeGraspFamilies(std::vector<SynthObject>* objects, const GripperModel& g) {
   for (auto& o : *objects) {

@@ -96,6 +96,11 @@ struct RenderedScene {
 // object in the list). Used by GenerateScene and by hand-built scenes in tests.
 void ComputeGraspFamilies(std::vector<SynthObject>* objects, const GripperModel& g);
 
+// True when both jaws, placed around `center` along `axis` (horizontal, table frame) for an opening `opening_m`,
+// are free of every primitive from the grasp height up to just above `top_m`.
+bool JawsFree(const std::vector<SynthObject>& objects, const Eigen::Vector3d& center, const Eigen::Vector3d& axis,
+              double opening_m, double grasp_height_m, double top_m, const GripperModel& g);
+
 // Samples a scene with at least one graspable object (throws if none after many tries).
 SynthScene GenerateScene(const std::string& id, uint64_t seed, int first_object_id, const SynthOptions& opt);
 RenderedScene RenderScene(const SynthScene& scene, const SynthOptions& opt);

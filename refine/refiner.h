@@ -31,7 +31,7 @@ struct RefineOptions {
   double sigma_angle_deg = 12.0;
   double sigma_opening_frac = 0.2;
   double global_box_sigmas = 2.5;  // the global step searches +- this many sigmas
-  int global_evaluations = 300;    // 0 disables the global step
+  int global_evaluations = 150;    // 0 disables the global step
   int max_iterations = 50;
   int edge_samples = 11;
   // The contact normal is measured over a window along the jaw longer than the plate: a face's direction is a

@@ -1,0 +1,315 @@
+// grasp refine | bench refine
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <random>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core/utility.hpp>
+
+#include "apps/app_util.h"
+#include "detect/image_io.h"
+#include "detect/overlay.h"
+#include "detect/predictions.h"
+#include "detect/synth.h"
+#include "refine/antipodal_baseline.h"
+#include "refine/grasp_truth.h"
+#include "refine/refiner.h"
+
+namespace grasp::app {
+
+namespace {
+
+using refine::PreparedScene;
+using refine::RefinedGrasp;
+using refine::RefineOptions;
+
+nlohmann::json Vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+nlohmann::json Grasp3dJson(const RefinedGrasp& g, bool approximate) {
+  const auto& q = g.quality;
+  const auto& r = g.report;
+  nlohmann::json j = {
+      {"center_m", Vec3(g.grasp3d.center_m)},
+      {"contacts_m", {Vec3(g.grasp3d.contact1_m), Vec3(g.grasp3d.contact2_m)}},
+      {"closing_axis", Vec3(g.grasp3d.closing_axis)},
+      {"approach", Vec3(g.grasp3d.approach)},
+      {"opening_mm", g.grasp3d.opening_mm},
+      {"approach_depth_mm", g.grasp3d.approach_depth_mm},
+      {"grasp_height_mm", g.grasp3d.grasp_height_mm},
+      {"quality",
+       {{"antipodal_angle_deg", q.antipodal_angle_deg},
+        {"edge_distance_mm", q.edge_distance_mm},
+        {"clearance_mm", q.clearance_mm}}},
+      {"force_closure", q.force_closure},
+      {"feasible", r.feasible},
+      {"approximate", approximate}};
+  if (!r.feasible) j["infeasible_reason"] = r.infeasible_reason;
+  return j;
+}
+
+nlohmann::json ReportJson(const RefinedGrasp& g) {
+  const auto& r = g.report;
+  nlohmann::json shares = nlohmann::json::object();
+  for (const auto& s : r.shares) shares[s.name] = s.cost;
+  return {{"converged", r.converged},     {"cost_initial", r.cost_initial}, {"cost_global", r.cost_global},
+          {"cost_final", r.cost_final},   {"iterations", r.iterations},     {"global_evaluations", r.global_evaluations},
+          {"dominant", r.dominant},       {"costs", shares},                {"ms", r.seconds * 1000}};
+}
+
+// Refines every grasp of one image's list in place and returns the refined rectangles (for overlays).
+std::vector<GraspRect> RefineImage(const PreparedScene& scene, ImagePredictions* im, const RefineOptions& opt) {
+  std::vector<GraspRect> rects;
+  for (auto& g : im->grasps) {
+    const GraspRect in = g.rect;
+    const RefinedGrasp r = refine::Refine(scene, in, opt);
+    g.extra["input"] = {{"x", in.x}, {"y", in.y}, {"theta", in.theta}, {"w", in.w}, {"h", in.h}};
+    g.extra["grasp3d"] = Grasp3dJson(r, scene.approximate);
+    g.extra["refine_report"] = ReportJson(r);
+    g.rect = r.rect;
+    g.rect.score = in.score;
+    rects.push_back(g.rect);
+  }
+  return rects;
+}
+
+}  // namespace
+
+void AddRefine(CLI::App& app, std::vector<Command>& cmds) {
+  struct Opts {
+    std::string rgb, depth, intrinsics, in, out, overlay, overlay_dir, dir, gripper, depth_kind = "z";
+    double mu = 0.5;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand(
+      "refine", "Refine grasp rectangles against the depth (Ceres + NLopt) and lift them to 3-D grasps in millimetres");
+  sub->add_option("--rgb", o->rgb, "Colour image (for the overlay; with --depth)");
+  sub->add_option("--depth", o->depth, "Depth image: .tiff float metres or .png 16-bit millimetres");
+  sub->add_option("--depth-kind", o->depth_kind, "z (along the optical axis) or range (Euclidean)")
+      ->check(CLI::IsMember({"z", "range"}));
+  sub->add_option("--intrinsics", o->intrinsics, "Camera intrinsics JSON {fx, fy, cx, cy, width, height}");
+  sub->add_option("--dataset", o->dir, "Refine every image of a dataset instead (depth kind and intrinsics from it)");
+  sub->add_option("--in", o->in, "Predictions to refine")->required();
+  sub->add_option("--out", o->out, "Refined predictions (the input's format plus grasp3d)")->required();
+  sub->add_option("--overlay", o->overlay, "Overlay PNG (single image)");
+  sub->add_option("--overlay-dir", o->overlay_dir, "Folder of overlays (dataset)");
+  sub->add_option("--gripper", o->gripper, "Gripper geometry JSON (default: the Dobot Magician gripper kit)");
+  sub->add_option("--mu", o->mu, "Friction coefficient of the friction-cone test");
+  cmds.push_back({sub, [o]() {
+                    RefineOptions opt;
+                    opt.friction_mu = o->mu;
+                    if (!o->gripper.empty()) opt.gripper = LoadGripper(o->gripper);
+                    Predictions p = LoadPredictions(o->in);
+                    size_t total = 0, closures = 0;
+                    if (!o->dir.empty()) {
+                      Dataset ds = LoadDatasetVerbose(o->dir);
+                      Intrinsics K;
+                      bool approximate = false;
+                      if (!o->intrinsics.empty()) {
+                        K = LoadIntrinsics(o->intrinsics);
+                      } else if (std::filesystem::exists(ds.root / "intrinsics.json")) {
+                        K = LoadIntrinsics(ds.root / "intrinsics.json");
+                      } else {
+                        K = Intrinsics::NominalKinect();
+                        approximate = true;
+                        std::cerr << "note: no intrinsics given or found; using nominal Kinect intrinsics (fx = "
+                                  << K.fx << "): metric results are approximate\n";
+                      }
+                      if (ds.depth_kind == DepthKind::kRange) approximate = true;
+                      for (auto& im : p.images) {
+                        const Sample* s = ds.Find(im.id);
+                        if (!s) throw InputError(o->in + ": image " + im.id + " is not in " + o->dir);
+                        const PreparedScene scene =
+                            refine::PrepareScene(LoadSampleDepth(*s), ds.depth_kind, K, opt, approximate);
+                        const auto rects = RefineImage(scene, &im, opt);
+                        for (const auto& g : im.grasps) closures += g.extra["grasp3d"]["force_closure"].get<bool>();
+                        total += rects.size();
+                        if (!o->overlay_dir.empty())
+                          WriteImageAtomic(std::filesystem::path(o->overlay_dir) / (im.id + "_refined.png"),
+                                           DrawOverlay(ReadColor(s->rgb_path), s->positives, rects));
+                      }
+                    } else {
+                      if (o->depth.empty() || o->intrinsics.empty())
+                        throw InputError("--depth and --intrinsics are required (or give --dataset)");
+                      if (p.images.size() != 1)
+                        throw InputError(o->in + ": with --depth the predictions must hold exactly one image (found " +
+                                         std::to_string(p.images.size()) + ")");
+                      const Intrinsics K = LoadIntrinsics(o->intrinsics);
+                      const cv::Mat depth = ReadDepth(o->depth);
+                      const DepthKind kind = DepthKindFromString(o->depth_kind);
+                      const PreparedScene scene = refine::PrepareScene(depth, kind, K, opt, kind == DepthKind::kRange);
+                      const auto rects = RefineImage(scene, &p.images[0], opt);
+                      for (const auto& g : p.images[0].grasps) closures += g.extra["grasp3d"]["force_closure"].get<bool>();
+                      total += rects.size();
+                      if (!o->overlay.empty()) {
+                        if (o->rgb.empty()) throw InputError("--overlay needs --rgb");
+                        WriteImageAtomic(o->overlay, DrawOverlay(ReadColor(o->rgb), {}, rects));
+                      }
+                    }
+                    SavePredictions(o->out, p);
+                    std::cout << "refined " << total << " grasps (" << closures << " in force closure) -> " << o->out
+                              << "\n";
+                    return 0;
+                  }});
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// grasp bench refine
+
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// A perturbed image rectangle's grasp in the scene's table frame: its centre pixel's ray met at the object's top,
+// the closing direction from the rectangle's axis there.
+refine::TableGrasp LiftToScene(const SynthScene& s, const GraspRect& r, double height, double opening_m) {
+  const Eigen::Isometry3d& T = s.table_from_camera;
+  const auto on_plane = [&](double u, double v) {
+    const Eigen::Vector3d d = T.linear() * s.intrinsics.Ray(u, v);
+    const Eigen::Vector3d o = T.translation();
+    return Eigen::Vector3d(o + d * ((height - o.z()) / d.z()));
+  };
+  const Vec2 a = r.ClosingAxis();
+  const Eigen::Vector3d c = on_plane(r.x, r.y), e = on_plane(r.x + 10 * a.x(), r.y + 10 * a.y());
+  refine::TableGrasp g;
+  g.center = c;
+  g.axis = (e - c).normalized();
+  g.opening_m = opening_m;
+  return g;
+}
+
+struct MethodStats {
+  std::vector<double> center_px, angle_deg, width_mm, ms;
+  int fc_before = 0, fc_after = 0, n = 0;
+  nlohmann::json Json(const std::vector<double>& ms_image) const {
+    return {{"center_err_px_median", Median(center_px)},
+            {"angle_err_deg_median", Median(angle_deg)},
+            {"width_err_mm_median", Median(width_mm)},
+            {"force_closure_before", n ? static_cast<double>(fc_before) / n : 0.0},
+            {"force_closure_after", n ? static_cast<double>(fc_after) / n : 0.0},
+            {"ms_per_candidate_median", Median(ms)},
+            {"ms_per_image_median", Median(ms_image)},
+            {"candidates", n}};
+  }
+};
+
+}  // namespace
+
+void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds) {
+  struct Opts {
+    int scenes = 20;
+    uint64_t seed = 0;
+    bool json = false;
+    std::string out;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = bench.add_subcommand(
+      "refine", "Refiner against the Dex-Net 2.0 antipodal baseline on synthetic scenes with exact geometry");
+  sub->add_option("--scenes", o->scenes, "Number of synthetic scenes")->check(CLI::Range(1, 2000));
+  sub->add_option("--seed", o->seed, "Seed of the scenes and of the perturbations");
+  sub->add_flag("--json", o->json, "Print JSON (the default prints it too)");
+  sub->add_option("--out", o->out, "Also write the JSON here");
+  cmds.push_back({sub, [o]() {
+                    cv::setNumThreads(1);  // one core, as the target is stated
+                    const SynthOptions so;
+                    RefineOptions ro;
+                    ro.gripper = so.gripper;
+                    refine::AntipodalBaselineOptions bo;
+                    std::mt19937_64 rng(o->seed * 7919 + 1);
+                    std::normal_distribution<double> n(0, 1);
+                    MethodStats ref, base;
+                    std::vector<double> ms_image_ref, ms_image_base;
+                    using clock = std::chrono::steady_clock;
+                    const auto ms_since = [](clock::time_point t) {
+                      return std::chrono::duration<double, std::milli>(clock::now() - t).count();
+                    };
+                    for (int i = 0; i < o->scenes; ++i) {
+                      const SynthScene s = GenerateScene("pcd" + std::to_string(5000 + i), o->seed * 1000003 + i, 100, so);
+                      const RenderedScene r = RenderScene(s, so);
+                      auto t0 = clock::now();
+                      const PreparedScene ps = refine::PrepareScene(r.depth_m, DepthKind::kZ, s.intrinsics, ro);
+                      ms_image_ref.push_back(ms_since(t0));
+                      t0 = clock::now();
+                      const auto bp = refine::PrepareAntipodalBaseline(ps.z_filled, s.intrinsics, bo);
+                      ms_image_base.push_back(ms_since(t0));
+                      for (const auto& obj : s.objects)
+                        for (const auto& fam : obj.families) {
+                          // A ground-truth grasp of the family, then a detector's errors.
+                          const double t = std::uniform_real_distribution<double>(0, 1)(rng);
+                          Eigen::Vector3d c = fam.center_from_m + t * (fam.center_to_m - fam.center_from_m);
+                          Eigen::Vector3d axis = fam.closing_axis;
+                          if (fam.type == GraspFamily::Type::kRevolute) {
+                            const double a = std::uniform_real_distribution<double>(0, M_PI)(rng);
+                            axis = Eigen::Vector3d(std::cos(a), std::sin(a), 0);
+                          }
+                          Eigen::Vector3d top_c = c;
+                          top_c.z() = fam.top_height_m;
+                          GraspRect in = ProjectGrasp(s, top_c, axis, fam.opening_m, so.gripper.plate_size_m);
+                          in.x += 6 * n(rng);
+                          in.y += 6 * n(rng);
+                          in.theta = WrapAngle(in.theta + 12 * M_PI / 180 * n(rng));
+                          in.w *= std::max(0.3, 1 + 0.2 * n(rng));
+                          const double zg = so.gripper.GraspHeight(fam.top_height_m);
+                          // Before: the perturbed grasp as it stands, closed from the full opening.
+                          const refine::TableGrasp before = LiftToScene(s, in, zg, in.w);
+                          const bool fc_before =
+                              refine::ExactForceClosure(s, before, so.gripper, ro.friction_mu).force_closure;
+                          const auto score = [&](MethodStats* m, const refine::TableGrasp& g, double ms) {
+                            const auto fe = refine::NearestFamily(s, g);
+                            const Eigen::Vector3d cam = s.table_from_camera.inverse() * g.center;
+                            m->center_px.push_back(fe->center_m * s.intrinsics.fx / cam.z());
+                            m->angle_deg.push_back(fe->angle_rad * 180 / M_PI);
+                            m->width_mm.push_back(fe->width_m * 1000);
+                            m->ms.push_back(ms);
+                            m->fc_before += fc_before;
+                            m->fc_after += refine::ExactForceClosure(s, g, so.gripper, ro.friction_mu).force_closure;
+                            ++m->n;
+                          };
+                          // The refiner.
+                          t0 = clock::now();
+                          const RefinedGrasp rg = refine::Refine(ps, in, ro);
+                          const double ms_ref = ms_since(t0);
+                          refine::TableGrasp g;
+                          g.center = s.table_from_camera * rg.grasp3d.center_m;
+                          g.axis = s.table_from_camera.linear() * rg.grasp3d.closing_axis;
+                          g.opening_m = rg.grasp3d.opening_mm / 1000;
+                          score(&ref, g, ms_ref);
+                          if (std::getenv("GRASP_BENCH_DEBUG")) {
+                            const auto ex = refine::ExactForceClosure(s, g, so.gripper, ro.friction_mu);
+                            const auto fe = refine::NearestFamily(s, g);
+                            std::cerr << s.id << " " << obj.kind << (fam.type == GraspFamily::Type::kRevolute ? " rev" : " par")
+                                      << " w " << fam.width_m * 1000 << " fc " << ex.force_closure << " (" << ex.why
+                                      << ") exact width " << ex.width_m * 1000 << " a1 " << ex.angle1_rad * 57.3 << " a2 "
+                                      << ex.angle2_rad * 57.3 << " | ours open " << rg.grasp3d.opening_mm << " fc "
+                                      << rg.quality.force_closure << " feas " << rg.report.feasible << " "
+                                      << rg.report.infeasible_reason << " c_err_mm " << fe->center_m * 1000 << " ang "
+                                      << fe->angle_rad * 57.3 << " z " << g.center.z() * 1000 << "\n";
+                          }
+                          // The baseline, on the same input.
+                          t0 = clock::now();
+                          bo.seed = rng();
+                          const auto br = refine::RunAntipodalBaseline(bp, in, so.gripper, bo);
+                          const double ms_base = ms_since(t0);
+                          refine::TableGrasp gb = LiftToScene(s, br.rect, zg, br.opening_mm / 1000);
+                          score(&base, gb, ms_base);
+                        }
+                    }
+                    nlohmann::json j = {{"scenes", o->scenes},
+                                        {"seed", o->seed},
+                                        {"perturbation", {{"center_px", 6}, {"angle_deg", 12}, {"opening_frac", 0.2}}},
+                                        {"refiner", ref.Json(ms_image_ref)},
+                                        {"baseline", base.Json(ms_image_base)}};
+                    j["speedup_per_candidate"] = Median(base.ms) / Median(ref.ms);
+                    const std::string text = j.dump(1);
+                    std::cout << text << "\n";
+                    if (!o->out.empty()) WriteFileAtomic(o->out, text + "\n");
+                    return 0;
+                  }});
+}
+
+}  // namespace grasp::app

@@ -1,0 +1,55 @@
+// The baseline the refiner is compared against: Dex-Net 2.0's antipodal grasp sampler on a depth image (Mahler et
+// al., RSS 2017, Sec. V-A and its open implementation's AntipodalDepthImageGraspSampler), as far as the published
+// description goes, given the same input as the refiner:
+//   per image: Gaussian blur of the depth; depth gradients (Sobel); edge pixels where the gradient is steep;
+//              2-D surface normals from the gradient direction;
+//   per grasp: cross-entropy-method iterations seeded around the input grasp: sample (centre, angle) from a
+//              Gaussian, find each sample's contacts as the first edge pixels met when closing from the gripper's
+//              full width, keep the samples whose contact normals pass the friction-cone test, score them by how
+//              well the normals align, refit the Gaussian to the elite; the best grasp seen is the answer.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+
+#include <opencv2/core.hpp>
+
+#include "detect/camera.h"
+#include "detect/grasp_rect.h"
+#include "detect/gripper.h"
+
+namespace grasp::refine {
+
+struct AntipodalBaselineOptions {
+  double blur_sigma_px = 1.0;
+  double edge_gradient_m_per_px = 0.002;  // a depth step steeper than this is an edge
+  double friction_mu = 0.5;
+  int samples = 50;
+  int elite = 10;
+  int iterations = 3;
+  double sigma_center_px = 6.0, sigma_angle_deg = 12.0;
+  uint64_t seed = 0;
+};
+
+struct AntipodalBaselinePrepared {
+  Intrinsics K;
+  cv::Mat z;             // filled z-depth, CV_32F
+  cv::Mat gx, gy;        // blurred depth gradients (m / px)
+  cv::Mat edges;         // CV_8U
+};
+
+AntipodalBaselinePrepared PrepareAntipodalBaseline(const cv::Mat& z_filled, const Intrinsics& K,
+                                                   const AntipodalBaselineOptions& opt);
+
+struct AntipodalBaselineResult {
+  bool found = false;          // a sample passed the friction-cone test
+  GraspRect rect;              // centre at the contacts' midpoint, w the contact distance in pixels
+  Eigen::Vector2d contact1, contact2;  // pixels
+  double opening_mm = 0;       // contact distance in metres from back-projected contacts
+  double angle1_rad = 0, angle2_rad = 0;
+};
+
+AntipodalBaselineResult RunAntipodalBaseline(const AntipodalBaselinePrepared& p, const GraspRect& input,
+                                             const GripperModel& gripper, const AntipodalBaselineOptions& opt);
+
+}  // namespace grasp::refine
