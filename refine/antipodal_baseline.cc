@@ -25,109 +25,142 @@ AntipodalBaselinePrepared PrepareAntipodalBaseline(const cv::Mat& z, const Intri
 
 namespace {
 
-struct Sample {
-  double x, y, theta;
-  double score = -1e9;
-  bool valid = false;
+// An antipodal pair of edge pixels: a grasp candidate.
+struct Pair {
   Eigen::Vector2d c1, c2;
-  double a1 = 0, a2 = 0;
+  double x = 0, y = 0, theta = 0;  // midpoint and closing angle (ours: counter-clockwise on screen)
+  double a1 = 0, a2 = 0;           // contact normals against the line
+  double quality = 0;              // -(a1 + a2): the better aligned, the higher
 };
-
-// Contacts for a grasp line: from each end of the gripper's full width, march inwards to the first edge pixel.
-void Evaluate(const AntipodalBaselinePrepared& p, const GripperModel& g, double mu, Sample* s) {
-  const int W = p.z.cols, H = p.z.rows;
-  const int cu = std::clamp(static_cast<int>(std::lround(s->x)), 0, W - 1);
-  const int cv_ = std::clamp(static_cast<int>(std::lround(s->y)), 0, H - 1);
-  const double half_px = 0.5 * g.max_opening_m * p.K.fx / std::max(1e-3f, p.z.at<float>(cv_, cu));
-  const Eigen::Vector2d u(std::cos(s->theta), -std::sin(s->theta));  // closing direction in pixels (y down)
-  const Eigen::Vector2d c(s->x, s->y);
-  const auto march = [&](double side, Eigen::Vector2d* hit, Eigen::Vector2d* normal) {
-    for (double t = half_px; t > 0; t -= 0.5) {
-      const Eigen::Vector2d q = c + side * t * u;
-      const int qu = static_cast<int>(std::lround(q.x())), qv = static_cast<int>(std::lround(q.y()));
-      if (qu < 0 || qv < 0 || qu >= W || qv >= H) continue;
-      if (p.edges.at<uchar>(qv, qu)) {
-        *hit = q;
-        *normal = Eigen::Vector2d(p.gx.at<float>(qv, qu), p.gy.at<float>(qv, qu)).normalized();  // outward
-        return true;
-      }
-    }
-    return false;
-  };
-  Eigen::Vector2d n1, n2;
-  s->valid = false;
-  if (!march(1, &s->c1, &n1) || !march(-1, &s->c2, &n2)) return;
-  s->a1 = std::acos(std::clamp(n1.dot(u), -1.0, 1.0));
-  s->a2 = std::acos(std::clamp(n2.dot(-u), -1.0, 1.0));
-  const double cone = std::atan(mu);
-  s->valid = s->a1 < cone && s->a2 < cone;
-  s->score = -(s->a1 + s->a2);
-}
 
 }  // namespace
 
 AntipodalBaselineResult RunAntipodalBaseline(const AntipodalBaselinePrepared& p, const GraspRect& input,
                                              const GripperModel& gripper, const AntipodalBaselineOptions& opt) {
   std::mt19937_64 rng(opt.seed);
-  std::normal_distribution<double> n(0, 1);
-  double mean[3] = {input.x, input.y, input.theta};
-  double sd[3] = {opt.sigma_center_px, opt.sigma_center_px, opt.sigma_angle_deg * M_PI / 180};
-  Sample best;
-  {
-    Sample s{input.x, input.y, input.theta};
-    Evaluate(p, gripper, opt.friction_mu, &s);
-    if (s.valid) best = s;
-  }
-  for (int it = 0; it < opt.iterations; ++it) {
-    std::vector<Sample> pop;
-    for (int k = 0; k < opt.samples; ++k) {
-      Sample s{mean[0] + sd[0] * n(rng), mean[1] + sd[1] * n(rng), mean[2] + sd[2] * n(rng)};
-      Evaluate(p, gripper, opt.friction_mu, &s);
-      pop.push_back(s);
+  const int W = p.z.cols, H = p.z.rows;
+  const int cu = std::clamp(static_cast<int>(std::lround(input.x)), 0, W - 1);
+  const int cv_ = std::clamp(static_cast<int>(std::lround(input.y)), 0, H - 1);
+  const double px_per_m = p.K.fx / std::max(1e-3f, p.z.at<float>(cv_, cu));
+  const double max_w = gripper.max_opening_m * px_per_m, min_w = 0.002 * px_per_m;
+  // 1. Edge pixels with their outward normals in the region the input's uncertainty reaches.
+  const double radius = 0.5 * max_w + 2.5 * opt.sigma_center_px;
+  struct Edge {
+    Eigen::Vector2d p, n;
+  };
+  std::vector<Edge> edges;
+  for (int v = std::max(0, static_cast<int>(input.y - radius)); v <= std::min(H - 1, static_cast<int>(input.y + radius)); ++v)
+    for (int u = std::max(0, static_cast<int>(input.x - radius)); u <= std::min(W - 1, static_cast<int>(input.x + radius)); ++u) {
+      if (!p.edges.at<uchar>(v, u)) continue;
+      if (std::hypot(u - input.x, v - input.y) > radius) continue;
+      const Eigen::Vector2d g(p.gx.at<float>(v, u), p.gy.at<float>(v, u));
+      edges.push_back({Eigen::Vector2d(u, v), g.normalized()});
     }
-    std::sort(pop.begin(), pop.end(), [](const Sample& a, const Sample& b) {
-      return a.valid != b.valid ? a.valid : a.score > b.score;
-    });
-    if (pop.front().valid && (!best.valid || pop.front().score > best.score)) best = pop.front();
-    // Refit to the elite (valid samples first).
-    const int e = std::max(2, std::min(opt.elite, static_cast<int>(pop.size())));
-    for (int d = 0; d < 3; ++d) {
-      double m = 0, v = 0;
-      for (int k = 0; k < e; ++k) m += (d == 0 ? pop[k].x : d == 1 ? pop[k].y : pop[k].theta);
-      m /= e;
-      for (int k = 0; k < e; ++k) {
-        const double x = (d == 0 ? pop[k].x : d == 1 ? pop[k].y : pop[k].theta) - m;
-        v += x * x;
-      }
-      mean[d] = m;
-      sd[d] = std::max(std::sqrt(v / e), d == 2 ? 0.005 : 0.3);
-    }
+  if (edges.size() > static_cast<size_t>(opt.max_edge_pixels)) {  // a uniform subsample, as Dex-Net's sampler does
+    std::shuffle(edges.begin(), edges.end(), rng);
+    edges.resize(opt.max_edge_pixels);
   }
+  // 2. Every pair within the gripper's width whose normals both pass the friction-cone test.
+  const double cone = std::atan(opt.friction_mu);
+  std::vector<Pair> pairs;
+  for (size_t i = 0; i < edges.size(); ++i)
+    for (size_t j = i + 1; j < edges.size(); ++j) {
+      const Eigen::Vector2d d = edges[j].p - edges[i].p;
+      const double len = d.norm();
+      if (len < min_w || len > max_w) continue;
+      const Eigen::Vector2d line = d / len;
+      // The jaw at p_i pushes along +line, so its outward normal should point along -line; p_j's along +line.
+      const double a1 = std::acos(std::clamp(edges[i].n.dot(-line), -1.0, 1.0));
+      const double a2 = std::acos(std::clamp(edges[j].n.dot(line), -1.0, 1.0));
+      if (a1 > cone || a2 > cone) continue;
+      Pair pr;
+      pr.c1 = edges[i].p;
+      pr.c2 = edges[j].p;
+      const Eigen::Vector2d mid = 0.5 * (pr.c1 + pr.c2);
+      pr.x = mid.x();
+      pr.y = mid.y();
+      pr.theta = WrapAngle(std::atan2(-d.y(), d.x()));
+      pr.a1 = a1;
+      pr.a2 = a2;
+      pr.quality = -(a1 + a2);
+      pairs.push_back(pr);
+    }
   AntipodalBaselineResult r;
-  r.found = best.valid;
-  if (!best.valid) {
-    r.rect = input;
-    return r;
-  }
-  const Eigen::Vector2d mid = 0.5 * (best.c1 + best.c2), d = best.c1 - best.c2;
   r.rect = input;
-  r.rect.x = mid.x();
-  r.rect.y = mid.y();
-  r.rect.theta = WrapAngle(std::atan2(-d.y(), d.x()));
+  if (pairs.empty()) return r;
+  // 3. Cross-entropy method seeded around the input: the initial population drawn from the antipodal pairs with
+  //    a Gaussian weight around the input grasp; elites refit the Gaussian; new samples snap to the nearest pair.
+  const double sa = opt.sigma_angle_deg * M_PI / 180;
+  std::vector<double> weight(pairs.size());
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    const double dx = (pairs[k].x - input.x) / opt.sigma_center_px, dy = (pairs[k].y - input.y) / opt.sigma_center_px;
+    const double da = AngleDiffModPi(pairs[k].theta, input.theta) / sa;
+    weight[k] = std::exp(-0.5 * (dx * dx + dy * dy + da * da)) + 1e-12;
+  }
+  std::discrete_distribution<size_t> draw(weight.begin(), weight.end());
+  std::vector<size_t> pop;
+  for (int k = 0; k < opt.initial_samples; ++k) pop.push_back(draw(rng));
+  const auto nearest = [&](double x, double y, double th) {
+    size_t best = 0;
+    double bd = 1e18;
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      const double dx = pairs[k].x - x, dy = pairs[k].y - y;
+      const double da = AngleDiffModPi(pairs[k].theta, th) / sa * opt.sigma_center_px;
+      const double d = dx * dx + dy * dy + da * da;
+      if (d < bd) {
+        bd = d;
+        best = k;
+      }
+    }
+    return best;
+  };
+  size_t best = pop.front();
+  std::normal_distribution<double> n(0, 1);
+  for (int it = 0; it < opt.iterations; ++it) {
+    std::sort(pop.begin(), pop.end(), [&](size_t a, size_t b) { return pairs[a].quality > pairs[b].quality; });
+    if (pairs[pop.front()].quality > pairs[best].quality) best = pop.front();
+    const int e = std::max(2, static_cast<int>(pop.size() * opt.elite_fraction));
+    double m[3] = {0, 0, 0}, v[3] = {0, 0, 0};
+    const double th0 = pairs[pop.front()].theta;  // angles averaged around the best, modulo pi
+    const auto rel = [&](size_t k) { return std::remainder(pairs[k].theta - th0, M_PI); };
+    for (int k = 0; k < e; ++k) {
+      m[0] += pairs[pop[k]].x;
+      m[1] += pairs[pop[k]].y;
+      m[2] += rel(pop[k]);
+    }
+    for (double& x : m) x /= e;
+    for (int k = 0; k < e; ++k) {
+      v[0] += std::pow(pairs[pop[k]].x - m[0], 2);
+      v[1] += std::pow(pairs[pop[k]].y - m[1], 2);
+      v[2] += std::pow(rel(pop[k]) - m[2], 2);
+    }
+    const double s[3] = {std::sqrt(v[0] / e) + 0.3, std::sqrt(v[1] / e) + 0.3, std::sqrt(v[2] / e) + 0.01};
+    pop.clear();
+    for (int k = 0; k < opt.resamples; ++k)
+      pop.push_back(nearest(m[0] + s[0] * n(rng), m[1] + s[1] * n(rng), th0 + m[2] + s[2] * n(rng)));
+  }
+  for (size_t k : pop)
+    if (pairs[k].quality > pairs[best].quality) best = k;
+  const Pair& b = pairs[best];
+  r.found = true;
+  const Eigen::Vector2d d = b.c2 - b.c1;
+  r.rect.x = b.x;
+  r.rect.y = b.y;
+  r.rect.theta = b.theta;
   r.rect.w = d.norm();
-  r.contact1 = best.c1;
-  r.contact2 = best.c2;
-  r.angle1_rad = best.a1;
-  r.angle2_rad = best.a2;
+  r.contact1 = b.c1;
+  r.contact2 = b.c2;
+  r.angle1_rad = b.a1;
+  r.angle2_rad = b.a2;
   // Contact separation in metres: back-project both contacts at the depth a pixel inside each (on the object).
   const auto depth_at = [&](const Eigen::Vector2d& q, const Eigen::Vector2d& inward) {
     const Eigen::Vector2d s = q + 1.5 * inward.normalized();
-    const int u = std::clamp(static_cast<int>(std::lround(s.x())), 0, p.z.cols - 1);
-    const int v = std::clamp(static_cast<int>(std::lround(s.y())), 0, p.z.rows - 1);
+    const int u = std::clamp(static_cast<int>(std::lround(s.x())), 0, W - 1);
+    const int v = std::clamp(static_cast<int>(std::lround(s.y())), 0, H - 1);
     return static_cast<double>(p.z.at<float>(v, u));
   };
-  const double z1 = depth_at(best.c1, -d), z2 = depth_at(best.c2, d);
-  r.opening_mm = (p.K.BackProject(best.c1.x(), best.c1.y(), z1) - p.K.BackProject(best.c2.x(), best.c2.y(), z2)).norm() * 1000;
+  const double z1 = depth_at(b.c1, d), z2 = depth_at(b.c2, -d);
+  r.opening_mm = (p.K.BackProject(b.c1.x(), b.c1.y(), z1) - p.K.BackProject(b.c2.x(), b.c2.y(), z2)).norm() * 1000;
   return r;
 }
 

@@ -3,10 +3,13 @@
 // description goes, given the same input as the refiner:
 //   per image: Gaussian blur of the depth; depth gradients (Sobel); edge pixels where the gradient is steep;
 //              2-D surface normals from the gradient direction;
-//   per grasp: cross-entropy-method iterations seeded around the input grasp: sample (centre, angle) from a
-//              Gaussian, find each sample's contacts as the first edge pixels met when closing from the gripper's
-//              full width, keep the samples whose contact normals pass the friction-cone test, score them by how
-//              well the normals align, refit the Gaussian to the elite; the best grasp seen is the answer.
+//   per grasp: the edge pixels within reach of the input (its uncertainty plus the gripper's width), uniformly
+//              subsampled to at most max_edge_pixels; every pair of them closer than the gripper's width whose
+//              normals both pass the friction-cone test is an antipodal candidate; then cross-entropy-method
+//              iterations seeded around the input grasp: an initial population drawn from the candidates with a
+//              Gaussian weight around the input, the elite fraction refits a Gaussian over (centre, angle), new
+//              samples from it snap to their nearest candidate. Dex-Net ranks with its GQ-CNN; with no network
+//              here, candidates are ranked by how well their normals align (the sum of the two contact angles).
 #pragma once
 
 #include <cstdint>
@@ -24,9 +27,11 @@ struct AntipodalBaselineOptions {
   double blur_sigma_px = 1.0;
   double edge_gradient_m_per_px = 0.002;  // a depth step steeper than this is an edge
   double friction_mu = 0.5;
-  int samples = 50;
-  int elite = 10;
-  int iterations = 3;
+  int max_edge_pixels = 1000;
+  int initial_samples = 100;   // Dex-Net 2.0's CEM: 100 initial samples,
+  int resamples = 50;          // 50 per iteration,
+  double elite_fraction = 0.25;  // the top 25 % refit,
+  int iterations = 3;          // 3 iterations
   double sigma_center_px = 6.0, sigma_angle_deg = 12.0;
   uint64_t seed = 0;
 };

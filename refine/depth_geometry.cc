@@ -55,9 +55,13 @@ cv::Mat FillHoles(const cv::Mat& depth_m, cv::Mat* hole_mask) {
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       if (depth_m.at<float>(v, u) > 0) continue;
-      // The row's pair decides when it has both sides (stereo shadows run along rows); else any direction.
+      // The row's pair decides when it has both sides (stereo shadows run along rows); else any direction. A hole
+      // whose two sides agree lies inside one surface (a dropout) and takes their mean; one between a near and a
+      // far side is a shadow at an edge and takes the far side, the background it hides.
       const float l = left.at<float>(v, u), r = right.at<float>(v, u);
-      float fill = (l > 0 && r > 0) ? std::max(l, r) : 0.f;
+      float fill = 0.f;
+      if (l > 0 && r > 0)
+        fill = std::fabs(l - r) < std::max(0.006f, 0.01f * std::min(l, r)) ? 0.5f * (l + r) : std::max(l, r);
       if (fill == 0) fill = std::max({l, r, up.at<float>(v, u), down.at<float>(v, u)});
       out.at<float>(v, u) = fill;
       if (hole_mask) hole_mask->at<uchar>(v, u) = 255;

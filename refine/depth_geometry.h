@@ -19,9 +19,10 @@ namespace grasp::refine {
 // Converts a range image to z-depth through each pixel's ray (a z-depth image is returned unchanged).
 cv::Mat ToZDepth(const cv::Mat& depth_m, DepthKind kind, const Intrinsics& K);
 
-// Fills holes (0) from the farther of the nearest valid pixels to the left and right on the row and above and below
-// in the column: holes in a stereo camera's depth are mostly shadows cast on the background, so the background's
-// depth is the better guess than an average across the edge. Returns the filled depth; `hole_mask` (CV_8U, 255 at
+// Fills holes (0) from the nearest valid pixels to the left and right on the row (else above and below in the
+// column): where the two sides agree the hole is a dropout inside one surface and takes their mean; where they
+// differ it is a stereo shadow at an edge and takes the farther side, the background it hides (an average across
+// the edge would invent a surface that is not there). Returns the filled depth; `hole_mask` (CV_8U, 255 at
 // filled pixels) is set when given. Throws InputError when the image holds no valid pixel.
 cv::Mat FillHoles(const cv::Mat& depth_m, cv::Mat* hole_mask = nullptr);
 

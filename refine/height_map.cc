@@ -87,15 +87,27 @@ std::unique_ptr<HeightMap> BuildHeightMap(const cv::Mat& z, const Intrinsics& K,
   m.rows = static_cast<int>(std::ceil((ymax - ymin) / m.res)) + 1;
   const double kEmpty = -std::numeric_limits<double>::infinity();
   m.height.assign(static_cast<size_t>(m.rows) * m.cols, kEmpty);
-  // Each pixel's point goes into its nearest cell (spreading it over its footprint would grow every object by half
-  // a pixel a side).
+  // Each pixel's point covers the cells within its footprint (the pixel's size on the surface), keeping the
+  // highest. On average this puts an outline half a pixel beyond the last pixel on the object, which is where the
+  // true outline lies between that pixel and the next one, off it.
   for (size_t i = 0; i < pts.size(); ++i) {
     if (footprint[i] <= 0) continue;
     const Eigen::Vector3d& p = pts[i];
-    const int r = std::clamp(static_cast<int>(std::lround((p.y() - m.y0) / m.res)), 0, m.rows - 1);
-    const int c = std::clamp(static_cast<int>(std::lround((p.x() - m.x0) / m.res)), 0, m.cols - 1);
-    double& h = m.height[static_cast<size_t>(r) * m.cols + c];
-    h = std::max(h, p.z());
+    const double r0 = (p.y() - m.y0) / m.res, c0 = (p.x() - m.x0) / m.res;
+    const double hw = 0.5 * footprint[i] / m.res;  // the pixel's half footprint in cells
+    const int rl = std::max(0, static_cast<int>(std::ceil(r0 - hw))), rh = std::min(m.rows - 1, static_cast<int>(r0 + hw));
+    const int cl = std::max(0, static_cast<int>(std::ceil(c0 - hw))), ch = std::min(m.cols - 1, static_cast<int>(c0 + hw));
+    const auto put = [&](int r, int c) {
+      double& h = m.height[static_cast<size_t>(r) * m.cols + c];
+      h = std::max(h, p.z());
+    };
+    if (rl > rh || cl > ch) {  // footprint within one cell: the nearest cell
+      put(std::clamp(static_cast<int>(std::lround(r0)), 0, m.rows - 1),
+          std::clamp(static_cast<int>(std::lround(c0)), 0, m.cols - 1));
+      continue;
+    }
+    for (int r = rl; r <= rh; ++r)
+      for (int c = cl; c <= ch; ++c) put(r, c);
   }
   // Sampling gaps (cells between pixels' points, most of their neighbours observed): the median of the observed
   // neighbours, which keeps an edge where it is.

@@ -70,24 +70,25 @@ std::optional<std::array<double, 4>> LiftRect(const PreparedScene& scene, const 
 
 std::optional<std::pair<double, double>> ObjectExtent(const HeightMap& map, double X, double Y, double phi,
                                                       double reach) {
-  const double ux = std::cos(phi), uy = std::sin(phi), step = map.res / 2;
-  const double thr = map.object_threshold_m;
-  const auto h = [&](double t) { return map.Height(X + t * ux, Y + t * uy); };
-  const auto cross = [&](double t_in, double t_out) {  // refine the crossing of thr between two samples
-    const double a = h(t_in) - thr, b = h(t_out) - thr;
+  // The outline is the zero level of the signed distance field (the same the residuals see); one-cell steps, the
+  // crossing interpolated between them.
+  const double ux = std::cos(phi), uy = std::sin(phi), step = map.res;
+  const auto f = [&](double t) { return map.Sdf(X + t * ux, Y + t * uy); };
+  const auto cross = [&](double t_in, double t_out) {  // linear interpolation of the zero between two samples
+    const double a = f(t_in), b = f(t_out);
     return a == b ? t_in : t_in + (t_out - t_in) * a / (a - b);
   };
-  if (h(0) > thr) {  // on the object: march out both ways to where it ends
+  if (f(0) < 0) {  // on the object: march out both ways to where it ends
     double tp = 0, tm = 0;
-    while (tp < reach && h(tp + step) > thr) tp += step;
-    while (tm > -reach && h(tm - step) > thr) tm -= step;
+    while (tp < reach && f(tp + step) < 0) tp += step;
+    while (tm > -reach && f(tm - step) < 0) tm -= step;
     if (tp >= reach || tm <= -reach) return std::pair<double, double>{tm, tp};  // reaches past the search
     return std::pair<double, double>{cross(tm, tm - step), cross(tp, tp + step)};
   }
   // Off the object: march in from the open jaws.
   double tp = reach, tm = -reach;
-  while (tp > 0 && h(tp) <= thr) tp -= step;
-  while (tm < 0 && h(tm) <= thr) tm += step;
+  while (tp > 0 && f(tp) >= 0) tp -= step;
+  while (tm < 0 && f(tm) >= 0) tm += step;
   if (tp <= 0 || tm >= 0) return std::nullopt;
   return std::pair<double, double>{cross(tm, tm - step), cross(tp, tp + step)};
 }
@@ -126,7 +127,7 @@ class GraspProblem {
     for (int s = 0; s < 2; ++s) {
       double r[ClearanceResidual::kNum];
       edge_[s](x, r);
-      edge_loss_.Evaluate(r[0] * r[0], rho);
+      edge_loss_.Evaluate(r[0] * r[0] + r[1] * r[1], rho);
       c.edge += 0.5 * rho[0];
       anti_[s](x, r);
       anti_loss_.Evaluate(r[0] * r[0] + r[1] * r[1], rho);
@@ -144,7 +145,7 @@ class GraspProblem {
   // Builds the Ceres problem over x (owned by the caller).
   void AddTo(ceres::Problem* problem, double* x, const double* lo, const double* hi) const {
     for (int s = 0; s < 2; ++s) {
-      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<JawEdgeResidual, 1, 4>(new JawEdgeResidual(edge_[s])),
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<JawEdgeResidual, 2, 4>(new JawEdgeResidual(edge_[s])),
                                 new ceres::HuberLoss(1.0), x);
       problem->AddResidualBlock(
           new ceres::AutoDiffCostFunction<AntipodalResidual, 2, 4>(new AntipodalResidual(anti_[s])),
@@ -187,9 +188,9 @@ GraspQuality EvaluateGrasp(const PreparedScene& scene, const double* x, const Re
     faces_out = faces_out && cos_a > 0;
     worst_angle = std::max(worst_angle, cos_a > 0 ? std::asin(std::min(1.0, std::fabs(sin_a))) : M_PI / 2);
     const JawEdgeResidual edge(&m, side, opt.gripper.plate_size_m, opt.edge_samples, 1.0, 1.0);
-    double r;
-    edge(x, &r);  // with unit scale and weight this is the jaw's softmin distance itself
-    worst_edge = std::max(worst_edge, std::fabs(r));
+    double r[2];
+    edge(x, r);  // with unit scale and weight r[0] is the jaw's softmin distance itself
+    worst_edge = std::max(worst_edge, std::fabs(r[0]));
   }
   // Smallest margin under the fingers' path (same samples as the clearance residual).
   const double top = m.Height(x[0], x[1]);
@@ -235,8 +236,13 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   const double prior_x[4] = {x[0], x[1], x[2], std::clamp(x[3], kMinHalfOpeningM, s_max)};
   // Start the half opening at the object's measured extent along the input line when there is one.
   const double reach = 0.5 * opt.gripper.max_opening_m + opt.gripper.finger_width_m;
-  if (const auto ext = ObjectExtent(map, x[0], x[1], x[2], std::max(reach, 2 * x[3])))
+  // and the centre at the middle of that extent (the contacts' midpoint on the input's closing line).
+  if (const auto ext = ObjectExtent(map, x[0], x[1], x[2], std::max(reach, 2 * x[3]))) {
+    const double mid = 0.5 * (ext->second + ext->first);
+    x[0] += mid * std::cos(x[2]);
+    x[1] += mid * std::sin(x[2]);
     x[3] = 0.5 * (ext->second - ext->first);
+  }
   x[3] = std::clamp(x[3], kMinHalfOpeningM, s_max);
   const double k = opt.global_box_sigmas;
   double lo[4] = {x[0] - k * sigma_c, x[1] - k * sigma_c, x[2] - std::min(k * sigma_phi, M_PI / 2), kMinHalfOpeningM};
@@ -249,26 +255,38 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   GraspProblem problem(&map, opt, prior_x, sigma_c, sigma_phi, sigma_s);
   out.report.cost_initial = problem.Evaluate(x).Total();
 
-  // Global step: DIRECT-L over the box, started knowing the input point's cost.
+  // Global step: DIRECT-L over (X, Y, phi) in the box; for each, the half opening that just clears the object
+  // along that closing line (marching the outline from the open jaws), so the search needs no fourth dimension
+  // and every point it tries is a grasp that touches.
   double best[4] = {x[0], x[1], x[2], x[3]};
   double best_cost = out.report.cost_initial;
   if (opt.global_evaluations > 0) {
-    nlopt::opt glob(nlopt::GN_DIRECT_L, 4);
-    glob.set_lower_bounds(std::vector<double>(lo, lo + 4));
-    glob.set_upper_bounds(std::vector<double>(hi, hi + 4));
+    nlopt::opt glob(nlopt::GN_DIRECT_L, 3);
+    glob.set_lower_bounds(std::vector<double>(lo, lo + 3));
+    glob.set_upper_bounds(std::vector<double>(hi, hi + 3));
     glob.set_maxeval(opt.global_evaluations);
     struct Ctx {
       const GraspProblem* p;
+      const HeightMap* map;
+      double s_fallback, s_lo, s_hi, reach;
       int evals;
-    } ctx{&problem, 0};
+    } ctx{&problem, &map, x[3], lo[3], hi[3], reach, 0};
+    const auto half_opening = [](const Ctx& c, const double* v) {
+      const auto ext = ObjectExtent(*c.map, v[0], v[1], v[2], c.reach);
+      const double s = ext ? std::max(-ext->first, ext->second) : c.s_fallback;
+      return std::clamp(s, c.s_lo, c.s_hi);
+    };
     glob.set_min_objective(
         [](unsigned, const double* v, double*, void* data) {
           auto* c = static_cast<Ctx*>(data);
           ++c->evals;
-          return c->p->Evaluate(v).Total();
+          const auto ext = ObjectExtent(*c->map, v[0], v[1], v[2], c->reach);
+          const double s = std::clamp(ext ? std::max(-ext->first, ext->second) : c->s_fallback, c->s_lo, c->s_hi);
+          const double p[4] = {v[0], v[1], v[2], s};
+          return c->p->Evaluate(p).Total();
         },
         &ctx);
-    std::vector<double> v(x, x + 4);
+    std::vector<double> v(x, x + 3);
     double f = 0;
     try {
       glob.optimize(v, f);
@@ -280,7 +298,10 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
     out.report.global_evaluations = ctx.evals;
     if (f < best_cost) {
       best_cost = f;
-      std::copy(v.begin(), v.end(), best);
+      best[0] = v[0];
+      best[1] = v[1];
+      best[2] = v[2];
+      best[3] = half_opening(ctx, v.data());
     }
   }
   out.report.cost_global = best_cost;
@@ -308,8 +329,20 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   out.report.dominant = out.report.shares.front().name;
   std::copy(x, x + 4, out.table_params);
 
+  const double ux = std::cos(x[2]), uy = std::sin(x[2]);
+  const double top = map.Height(x[0], x[1]);
+  const double zg = opt.gripper.GraspHeight(top);
+  const Eigen::Vector3d c_t(x[0], x[1], zg);
+  const Eigen::Vector3d u_t(ux, uy, 0);
+  // The contacts are where each plate touches (t* along it), not necessarily in the plates' middles: on a cylinder
+  // met off its axis the touching points are both off by the same amount, and their midpoint is the axis.
+  const Eigen::Vector3d v_t(-uy, ux, 0);
+  const double t1 = JawEdgeResidual(&map, 1, opt.gripper.plate_size_m, opt.edge_samples, 1, 1).ContactOffset(x);
+  const double t2 = JawEdgeResidual(&map, -1, opt.gripper.plate_size_m, opt.edge_samples, 1, 1).ContactOffset(x);
+  const Eigen::Vector3d p1 = c_t + x[3] * u_t + t1 * v_t, p2 = c_t - x[3] * u_t + t2 * v_t;
   // Feasibility: the object's extent along the final closing line must fit between the open jaws.
-  const auto ext = ObjectExtent(map, x[0], x[1], x[2], 0.2);
+  const Eigen::Vector3d mid_line = 0.5 * (p1 + p2);  // the contacts' line, which the jaws close along
+  const auto ext = ObjectExtent(map, mid_line.x(), mid_line.y(), x[2], 0.2);
   char buf[200];
   if (!ext) {
     out.report.infeasible_reason = "no object between the jaws";
@@ -329,14 +362,9 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   out.quality.force_closure = out.quality.force_closure && out.report.feasible;
 
   // 3-D grasp in the camera frame.
-  const double ux = std::cos(x[2]), uy = std::sin(x[2]);
-  const double top = map.Height(x[0], x[1]);
-  const double zg = opt.gripper.GraspHeight(top);
-  const Eigen::Vector3d c_t(x[0], x[1], zg);
-  const Eigen::Vector3d u_t(ux, uy, 0);
   Grasp3D& g = out.grasp3d;
-  g.contact1_m = map.TableToCamera(c_t + x[3] * u_t);
-  g.contact2_m = map.TableToCamera(c_t - x[3] * u_t);
+  g.contact1_m = map.TableToCamera(p1);
+  g.contact2_m = map.TableToCamera(p2);
   g.center_m = 0.5 * (g.contact1_m + g.contact2_m);
   g.closing_axis = (map.camera_from_table.linear() * u_t).normalized();
   g.approach = (map.camera_from_table.linear() * Eigen::Vector3d(0, 0, -1)).normalized();
@@ -346,7 +374,8 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
 
   // Refined rectangle: the centre seen at the object's top, the opening the gripper uses (contacts plus clearance).
   const auto project = [&](const Eigen::Vector3d& p_t) { return scene.K.Project(map.TableToCamera(p_t)); };
-  const Eigen::Vector3d top_c(x[0], x[1], top);
+  const Eigen::Vector3d mid = 0.5 * (p1 + p2);
+  const Eigen::Vector3d top_c(mid.x(), mid.y(), top);
   const double half_open = x[3] + opt.gripper.clearance_m;
   const Eigen::Vector2d pc = project(top_c), pa = project(top_c + half_open * u_t), pb = project(top_c - half_open * u_t);
   const Eigen::Vector2d d = pa - pb;

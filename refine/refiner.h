@@ -3,7 +3,8 @@
 //   1. Per image (PrepareScene): z-depth, holes filled, the table plane, the orthographic height map and the
 //      object outline's signed distance field (height_map.h).
 //   2. Per candidate (Refine): the rectangle lifted onto the table (centre, closing axis, half opening); an NLopt
-//      global step, bounded and derivative-free (DIRECT-L), over (X, Y, phi, s) within the input's uncertainty; a
+//      global step, bounded and derivative-free (DIRECT-L), over the centre and angle within the input's
+//      uncertainty, each point's opening the one that just clears the object along its closing line; a
 //      Ceres local solve of the residuals in residuals.h from the best point found; a report; the 3-D grasp.
 #pragma once
 
@@ -31,13 +32,13 @@ struct RefineOptions {
   double sigma_angle_deg = 12.0;
   double sigma_opening_frac = 0.2;
   double global_box_sigmas = 2.5;  // the global step searches +- this many sigmas
-  int global_evaluations = 150;    // 0 disables the global step
+  int global_evaluations = 100;    // 0 disables the global step
   int max_iterations = 50;
   int edge_samples = 11;
   // The contact normal is measured over a window along the jaw longer than the plate: a face's direction is a
   // property of the whole face, and an outline sampled by pixels needs the length to average its staircase.
   double normal_window_m = 0.045;
-  int normal_samples = 19;
+  int normal_samples = 13;
   HeightMapOptions height_map;
   TablePlaneOptions table;
   void Check() const;

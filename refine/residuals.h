@@ -30,7 +30,10 @@ T SoftHinge(const T& x, double sharpness) {  // ~ max(0, x), error below log(2) 
 //   r = w(m) m / sigma_edge,   m = softmin_k sdf(c + side s u + t_k v),   t_k in [-plate/2, plate/2],
 //   softmin_k x_k = -tau log( (1/K) sum_k exp(-x_k / tau) ),
 //   w(m) = 1 for m >= 0 (the jaw rests outside: preferred), inside_weight for m < 0 (it would cut into the object).
-// For a flat face every sample sits on the face; for a curved one the tangent point decides.
+// For a flat face every sample sits on the face; for a curved one the tangent point decides. A second residual
+// keeps the touching point near the plate's middle, where the jaw grips without a torque:
+//   r1 = t* / sigma_t,   t* = sum_k w_k t_k / sum_k w_k,   w_k = exp(-(sdf_k - min_j sdf_j) / tau),
+// with sigma_t a quarter of the plate (on a flat face t* = 0 wherever the jaw sits).
 struct JawEdgeResidual {
   static constexpr int kMaxSamples = 32;
   JawEdgeResidual(const HeightMap* map, double side, double plate_m, int samples, double sigma_m, double inside_weight)
@@ -54,16 +57,30 @@ struct JawEdgeResidual {
       d[k] = map_->Sdf(T(x[0] + side_ * x[3] * ux + t * vx), T(x[1] + side_ * x[3] * uy + t * vy));
       if (d[k] < lo) lo = d[k];
     }
-    T sum(0.0);
-    for (int k = 0; k < samples_; ++k) sum += exp(-(d[k] - lo) / tau);
+    T sum(0.0), sum_t(0.0);
+    for (int k = 0; k < samples_; ++k) {
+      const T w = exp(-(d[k] - lo) / tau);
+      sum += w;
+      sum_t += w * Plate(k);
+    }
     const T m = lo - tau * log(sum / static_cast<double>(samples_));
     r[0] = (m < 0.0 ? inside_weight_ : 1.0) * m / sigma_;
+    r[1] = (sum_t / sum) / (0.25 * plate_);
     return true;
+  }
+
+  double Plate(int k) const { return samples_ == 1 ? 0.0 : plate_ * (static_cast<double>(k) / (samples_ - 1) - 0.5); }
+
+  // Where along the plate the jaw touches (t*, metres from the plate's middle), for reporting the contacts.
+  double ContactOffset(const double* x) const {
+    double r[2];
+    (*this)(x, r);
+    return r[1] * 0.25 * plate_;
   }
 
   static ceres::CostFunction* Create(const HeightMap* map, double side, double plate_m, int samples, double sigma_m,
                                      double inside_weight) {
-    return new ceres::AutoDiffCostFunction<JawEdgeResidual, 1, 4>(
+    return new ceres::AutoDiffCostFunction<JawEdgeResidual, 2, 4>(
         new JawEdgeResidual(map, side, plate_m, samples, sigma_m, inside_weight));
   }
 
