@@ -28,6 +28,20 @@ void AddDraw(CLI::App& app, std::vector<Command>& cmds);
 void AddDetect(CLI::App& app, std::vector<Command>& cmds);
 void AddDemo(CLI::App& app, std::vector<Command>& cmds);
 void AddRefine(CLI::App& app, std::vector<Command>& cmds);
+}  // namespace grasp::app
+namespace grasp::refine {
+struct RefineOptions;
+}
+namespace grasp {
+struct Predictions;
+}
+namespace grasp::app {
+// Refines every image's list of `p` in place against the dataset's depth (intrinsics from the file, else the
+// dataset's intrinsics.json, else nominal Kinect and flagged approximate); overlays when a folder is given.
+// Returns (grasps refined, grasps in force closure).
+std::pair<size_t, size_t> RefineDataset(const Dataset& ds, const std::string& intrinsics_path,
+                                        const refine::RefineOptions& opt, Predictions* p,
+                                        const std::string& overlay_dir);
 // `grasp bench ...`: benchmarks that print JSON.
 void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds);
 

@@ -1,4 +1,5 @@
 // grasp detect | demo
+#include <algorithm>
 #include <chrono>
 #include <iostream>
 #include <regex>
@@ -12,6 +13,7 @@
 #include "detect/overlay.h"
 #include "detect/predictions.h"
 #include "detect/synth.h"
+#include "refine/refiner.h"
 
 namespace grasp::app {
 
@@ -138,11 +140,11 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
                     if (data.empty()) {
                       data = out / "scenes";
                       const SynthSummary s = WriteSynthDataset(data, o->count, o->seed, SynthOptions{});
-                      std::cout << "[1/4] synth: " << s.scenes << " scenes, " << s.objects << " objects ("
+                      std::cout << "[1/5] synth: " << s.scenes << " scenes, " << s.objects << " objects ("
                                 << s.graspable_objects << " graspable by a " << SynthOptions{}.gripper.max_opening_m * 1000
                                 << " mm gripper), " << s.positives << " labelled grasps -> " << data.string() << "\n";
                     } else {
-                      std::cout << "[1/4] dataset: " << data.string() << "\n";
+                      std::cout << "[1/5] dataset: " << data.string() << "\n";
                     }
                     Dataset ds = LoadDatasetVerbose(data, true);
                     PrintWarnings(ds.warnings, 5);
@@ -155,21 +157,36 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
                     const Predictions p = DetectDataset(ds, dopt, &warnings);
                     PrintWarnings(warnings);
                     SavePredictions(out / "predictions.json", p);
-                    std::cout << "[2/4] detect (depth-blob baseline; the REM model replaces it once trained): "
+                    std::cout << "[2/5] detect (depth-blob baseline; the REM model replaces it once trained): "
                               << p.images.size() << " images -> " << (out / "predictions.json").string() << "\n";
+                    Predictions refined = p;
+                    refine::RefineOptions ropt;
+                    const auto counts = RefineDataset(ds, "", ropt, &refined, "");
+                    // What an arm should try first: grasps in force closure ahead of the rest, order kept within.
+                    for (auto& im : refined.images)
+                      std::stable_partition(im.grasps.begin(), im.grasps.end(), [](const PredictedGrasp& g) {
+                        return g.extra.value("grasp3d", nlohmann::json::object()).value("force_closure", false);
+                      });
+                    SavePredictions(out / "refined.json", refined);
+                    std::cout << "[3/5] refine (Ceres + NLopt against the depth): " << counts.first << " grasps, "
+                              << counts.second << " in force closure for the " << ropt.gripper.max_opening_m * 1000
+                              << " mm gripper -> " << (out / "refined.json").string() << "\n";
                     const EvalReport r = Evaluate(ds, p, EvalOptions{});
+                    const EvalReport rr = Evaluate(ds, refined, EvalOptions{});
                     WriteFileAtomic(out / "eval.json", ToJson(r).dump(1) + "\n");
-                    std::cout << "[3/4] eval (Cornell rectangle metric, top-1):\n" << FormatEvalTable(r);
+                    WriteFileAtomic(out / "eval_refined.json", ToJson(rr).dump(1) + "\n");
+                    std::cout << "[4/5] eval (Cornell rectangle metric, top-1), detected:\n" << FormatEvalTable(r)
+                              << "      after refinement:\n" << FormatEvalTable(rr);
                     int n = 0;
                     for (const Sample& s : ds.samples) {
                       std::vector<GraspRect> rects;
-                      if (const auto* ip = p.Find(s.id))
+                      if (const auto* ip = refined.Find(s.id))
                         for (const auto& g : ip->grasps) rects.push_back(g.rect);
                       WriteImageAtomic(out / "overlays" / (s.id + "_overlay.png"),
                                        DrawOverlay(ReadColor(s.rgb_path), s.positives, rects));
                       ++n;
                     }
-                    std::cout << "[4/4] draw: " << n << " overlays (ground truth blue, candidates black, best "
+                    std::cout << "[5/5] draw: " << n << " overlays of the refined grasps (ground truth blue, candidates black, best "
                               << "green/red) -> " << (out / "overlays").string() << "\n";
                     const double secs =
                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

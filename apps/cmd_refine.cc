@@ -76,6 +76,47 @@ std::vector<GraspRect> RefineImage(const PreparedScene& scene, ImagePredictions*
 
 }  // namespace
 
+std::pair<size_t, size_t> RefineDataset(const Dataset& ds, const std::string& intrinsics_path,
+                                        const refine::RefineOptions& opt, Predictions* p,
+                                        const std::string& overlay_dir) {
+  size_t total = 0, closures = 0;
+  Intrinsics K;
+  bool approximate = false;
+  if (!intrinsics_path.empty()) {
+    K = LoadIntrinsics(intrinsics_path);
+  } else if (std::filesystem::exists(ds.root / "intrinsics.json")) {
+    K = LoadIntrinsics(ds.root / "intrinsics.json");
+  } else {
+    K = Intrinsics::NominalKinect();
+    approximate = true;
+    std::cerr << "note: no intrinsics given or found; using nominal Kinect intrinsics (fx = " << K.fx
+              << "): metric results are approximate\n";
+  }
+  if (ds.depth_kind == DepthKind::kRange) approximate = true;
+  for (auto& im : p->images) {
+    const Sample* s = ds.Find(im.id);
+    if (!s) throw InputError("predictions: image " + im.id + " is not in " + ds.root.string());
+    PreparedScene scene;
+    try {
+      scene = refine::PrepareScene(LoadSampleDepth(*s), ds.depth_kind, K, opt, approximate);
+    } catch (const InputError& e) {  // this image's grasps are reported, the others go on
+      std::cerr << "warning: " << im.id << ": " << e.what() << "; its grasps are not refined\n";
+      for (auto& g : im.grasps)
+        g.extra["grasp3d"] = {{"feasible", false}, {"force_closure", false},
+                              {"infeasible_reason", std::string("depth unusable: ") + e.what()}};
+      total += im.grasps.size();
+      continue;
+    }
+    const auto rects = RefineImage(scene, &im, opt);
+    for (const auto& g : im.grasps) closures += g.extra["grasp3d"]["force_closure"].get<bool>();
+    total += rects.size();
+    if (!overlay_dir.empty())
+      WriteImageAtomic(std::filesystem::path(overlay_dir) / (im.id + "_refined.png"),
+                       DrawOverlay(ReadColor(s->rgb_path), s->positives, rects));
+  }
+  return {total, closures};
+}
+
 void AddRefine(CLI::App& app, std::vector<Command>& cmds) {
   struct Opts {
     std::string rgb, depth, intrinsics, in, out, overlay, overlay_dir, dir, gripper, depth_kind = "z";
@@ -104,31 +145,9 @@ void AddRefine(CLI::App& app, std::vector<Command>& cmds) {
                     size_t total = 0, closures = 0;
                     if (!o->dir.empty()) {
                       Dataset ds = LoadDatasetVerbose(o->dir);
-                      Intrinsics K;
-                      bool approximate = false;
-                      if (!o->intrinsics.empty()) {
-                        K = LoadIntrinsics(o->intrinsics);
-                      } else if (std::filesystem::exists(ds.root / "intrinsics.json")) {
-                        K = LoadIntrinsics(ds.root / "intrinsics.json");
-                      } else {
-                        K = Intrinsics::NominalKinect();
-                        approximate = true;
-                        std::cerr << "note: no intrinsics given or found; using nominal Kinect intrinsics (fx = "
-                                  << K.fx << "): metric results are approximate\n";
-                      }
-                      if (ds.depth_kind == DepthKind::kRange) approximate = true;
-                      for (auto& im : p.images) {
-                        const Sample* s = ds.Find(im.id);
-                        if (!s) throw InputError(o->in + ": image " + im.id + " is not in " + o->dir);
-                        const PreparedScene scene =
-                            refine::PrepareScene(LoadSampleDepth(*s), ds.depth_kind, K, opt, approximate);
-                        const auto rects = RefineImage(scene, &im, opt);
-                        for (const auto& g : im.grasps) closures += g.extra["grasp3d"]["force_closure"].get<bool>();
-                        total += rects.size();
-                        if (!o->overlay_dir.empty())
-                          WriteImageAtomic(std::filesystem::path(o->overlay_dir) / (im.id + "_refined.png"),
-                                           DrawOverlay(ReadColor(s->rgb_path), s->positives, rects));
-                      }
+                      const auto counts = RefineDataset(ds, o->intrinsics, opt, &p, o->overlay_dir);
+                      total += counts.first;
+                      closures += counts.second;
                     } else {
                       if (o->depth.empty() || o->intrinsics.empty())
                         throw InputError("--depth and --intrinsics are required (or give --dataset)");

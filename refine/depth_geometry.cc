@@ -152,9 +152,11 @@ TablePlaneResult FitTablePlane(const cv::Mat& z, const Intrinsics& K, const Tabl
   CV_Assert(z.type() == CV_32F);
   if (!(opt.inlier_tolerance_m > 0) || opt.iterations < 1 || opt.stride_px < 1)
     throw InputError("FitTablePlane: tolerance, iterations and stride must be positive");
+  if (!(opt.roi_fraction > 0 && opt.roi_fraction <= 1)) throw InputError("FitTablePlane: roi_fraction in (0, 1]");
   std::vector<Eigen::Vector3d> pts;
-  for (int v = 0; v < z.rows; v += opt.stride_px)
-    for (int u = 0; u < z.cols; u += opt.stride_px)
+  const int u0 = static_cast<int>(z.cols * (1 - opt.roi_fraction) / 2), v0 = static_cast<int>(z.rows * (1 - opt.roi_fraction) / 2);
+  for (int v = v0; v < z.rows - v0; v += opt.stride_px)
+    for (int u = u0; u < z.cols - u0; u += opt.stride_px)
       if (z.at<float>(v, u) > 0) pts.push_back(K.BackProject(u, v, z.at<float>(v, u)));
   if (pts.size() < 50) throw InputError("FitTablePlane: fewer than 50 valid depth samples");
   std::mt19937_64 rng(opt.seed);

@@ -52,6 +52,9 @@ struct TablePlaneOptions {
   int iterations = 300;
   int stride_px = 4;  // sample every stride-th pixel
   uint64_t seed = 1;
+  // Sample only the central part of the image (this fraction of its width and height): where a range image with
+  // approximate intrinsics (Cornell) bends the table, the part under the objects is still nearly flat.
+  double roi_fraction = 1.0;
 };
 
 struct TablePlaneResult {

@@ -63,6 +63,10 @@ std::unique_ptr<HeightMap> BuildHeightMap(const cv::Mat& z, const Intrinsics& K,
   // Table points of every pixel, and the extent they cover.
   std::vector<Eigen::Vector3d> pts(z.total());
   std::vector<float> footprint(z.total(), 0.f);
+  // The map covers at most max_extent_m around the view's middle (the table point seen at the image centre; a
+  // tilted camera's foot can be far from what it looks at).
+  const float zc = z.at<float>(z.rows / 2, z.cols / 2);
+  const Eigen::Vector3d mid = table_from_camera * K.BackProject(z.cols / 2.0, z.rows / 2.0, zc > 0 ? zc : 1.0);
   double xmin = 1e9, xmax = -1e9, ymin = 1e9, ymax = -1e9;
   const double half = opt.max_extent_m / 2;
   for (int v = 0; v < z.rows; ++v)
@@ -70,7 +74,7 @@ std::unique_ptr<HeightMap> BuildHeightMap(const cv::Mat& z, const Intrinsics& K,
       const float d = z.at<float>(v, u);
       if (d <= 0) continue;
       const Eigen::Vector3d p = table_from_camera * K.BackProject(u, v, d);
-      if (std::fabs(p.x()) > half || std::fabs(p.y()) > half) continue;
+      if (std::fabs(p.x() - mid.x()) > half || std::fabs(p.y() - mid.y()) > half) continue;
       const size_t i = static_cast<size_t>(v) * z.cols + u;
       pts[i] = p;
       footprint[i] = static_cast<float>(d / std::min(K.fx, K.fy));

@@ -47,7 +47,12 @@ PreparedScene PrepareScene(const cv::Mat& depth_m, DepthKind kind, const Intrins
   s.approximate = approximate_intrinsics;
   const cv::Mat z = ToZDepth(depth_m, kind, K);
   s.z_filled = FillHoles(z);
-  s.table = FitTablePlane(z, K, opt.table);
+  TablePlaneOptions table = opt.table;
+  if (approximate_intrinsics) {  // a range image through nominal intrinsics: fit the flat middle, more loosely
+    table.roi_fraction = std::min(table.roi_fraction, 0.5);
+    table.inlier_tolerance_m = std::max(table.inlier_tolerance_m, 0.006);
+  }
+  s.table = FitTablePlane(z, K, table);
   s.map = BuildHeightMap(s.z_filled, K, s.table.plane, s.table.rms_m, opt.height_map);
   return s;
 }
@@ -226,6 +231,10 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
     return out;
   }
   double x[4] = {(*lifted)[0], (*lifted)[1], (*lifted)[2], (*lifted)[3]};
+  if (!map.Contains(x[0], x[1], 0.02)) {
+    out.report.infeasible_reason = "the rectangle's centre lies outside the table's height map";
+    return out;
+  }
   // Metres per pixel at the candidate, for the pixel-valued uncertainty.
   const double z_c = scene.z_filled.at<float>(static_cast<int>(std::lround(input.y)), static_cast<int>(std::lround(input.x)));
   const double m_per_px = z_c / std::min(scene.K.fx, scene.K.fy);
@@ -250,6 +259,7 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   for (int i = 0; i < 2; ++i) {  // stay on the map
     lo[i] = std::max(lo[i], i == 0 ? map.x0 + 0.01 : map.y0 + 0.01);
     hi[i] = std::min(hi[i], i == 0 ? map.x0 + (map.cols - 1) * map.res - 0.01 : map.y0 + (map.rows - 1) * map.res - 0.01);
+    if (lo[i] > hi[i]) lo[i] = hi[i] = std::clamp(x[i], hi[i], lo[i]);
     x[i] = std::clamp(x[i], lo[i], hi[i]);
   }
   GraspProblem problem(&map, opt, prior_x, sigma_c, sigma_phi, sigma_s);
@@ -383,7 +393,10 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   out.rect.y = pc.y();
   out.rect.theta = WrapAngle(std::atan2(-d.y(), d.x()));
   out.rect.w = d.norm();
-  out.rect.h = input.h;
+  // h: the gripper's plate as seen at the object's top (the rectangle is the gripper's footprint).
+  const Eigen::Vector3d v_top(-uy, ux, 0);
+  out.rect.h = (project(top_c + 0.5 * opt.gripper.plate_size_m * v_top) -
+                project(top_c - 0.5 * opt.gripper.plate_size_m * v_top)).norm();
   out.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

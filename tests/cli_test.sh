@@ -71,11 +71,42 @@ else grep -q "trunc.json" "$T/err.txt" && ok "bad depth: error names the file" |
 python3 -c "import json,sys; p=json.load(open('$T/one.json')); assert p['images'][0]['id']=='pcd5000' and p['images'][0]['grasps']" \
   && [ -s "$T/one.png" ] && ok "detect on one frame" || bad "detect on one frame"
 
-# 5. The main job runs with no arguments.
-(cd "$T" && "$GRASP" demo > demo.txt 2>&1) && [ -s "$T/grasp_demo/eval.json" ] && [ -s "$T/grasp_demo/overlays/pcd5000_overlay.png" ] \
-  && ok "grasp demo" || { bad "grasp demo"; cat "$T/demo.txt"; }
+# 5. Refinement of one frame writes 3-D grasps; the bench prints its JSON keys.
+"$GRASP" gt --dataset "$T/scenes" --out "$T/gt_all.json" > /dev/null 2>&1
+python3 - "$T/gt_all.json" "$T/gt_one.json" <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))
+json.dump({"images": [im for im in p["images"] if im["id"] == "pcd5001"]}, open(sys.argv[2], "w"))
+PY
+if "$GRASP" refine --rgb "$T/scenes/pcd5001r.png" --depth "$T/scenes/pcd5001d.tiff" --intrinsics "$T/scenes/intrinsics.json" \
+    --in "$T/gt_one.json" --out "$T/refined.json" --overlay "$T/refined.png" > "$T/refine.txt" 2>&1 \
+  && python3 - "$T/refined.json" <<'PY'
+import json, sys
+g = json.load(open(sys.argv[1]))["images"][0]["grasps"]
+assert g, "no grasp"
+for x in g:
+    d = x["grasp3d"]
+    for k in ("center_m", "contacts_m", "closing_axis", "approach", "opening_mm", "quality", "force_closure"):
+        assert k in d, k
+    assert len(d["contacts_m"]) == 2 and abs(sum(v * v for v in d["approach"]) - 1) < 1e-9
+# labelled grasps of graspable objects on exact synthetic scenes: most pass
+assert sum(x["grasp3d"]["force_closure"] for x in g) >= 0.8 * len(g), [x["grasp3d"]["force_closure"] for x in g]
+PY
+then ok "refine writes 3-D grasps in force closure"; else bad "refine"; cat "$T/refine.txt"; fi
+"$GRASP" bench refine --scenes 2 > "$T/bench.json" 2> /dev/null && python3 - "$T/bench.json" <<'PY' && ok "bench refine JSON" || bad "bench refine JSON"
+import json, sys
+j = json.load(open(sys.argv[1]))
+for m in ("refiner", "baseline"):
+    for k in ("center_err_px_median", "angle_err_deg_median", "width_err_mm_median", "force_closure_before",
+              "force_closure_after", "ms_per_candidate_median", "ms_per_image_median"):
+        assert k in j[m], (m, k)
+PY
 
-# 6. The shipped scenes load cleanly and are what their documented command makes.
+# 6. The main job runs with no arguments.
+(cd "$T" && "$GRASP" demo > demo.txt 2>&1) && [ -s "$T/grasp_demo/eval.json" ] && [ -s "$T/grasp_demo/overlays/pcd5000_overlay.png" ] \
+  && [ -s "$T/grasp_demo/refined.json" ] && ok "grasp demo" || { bad "grasp demo"; cat "$T/demo.txt"; }
+
+# 7. The shipped scenes load cleanly and are what their documented command makes.
 if [ -n "$SRC" ]; then
   "$GRASP" dataset --dataset "$SRC/data/scenes" --check-images > "$T/ds.txt" 2>&1 \
     && grep -q "rectangles skipped: 0" "$T/ds.txt" && grep -q "complete samples:   3" "$T/ds.txt" \
