@@ -203,12 +203,13 @@ refine::TableGrasp LiftToScene(const SynthScene& s, const GraspRect& r, double h
 }
 
 struct MethodStats {
-  std::vector<double> center_px, angle_deg, width_mm, ms;
+  std::vector<double> center_px, angle_deg, width_mm, width_signed_mm, ms;
   int fc_before = 0, fc_after = 0, n = 0;
   nlohmann::json Json(const std::vector<double>& ms_image) const {
     return {{"center_err_px_median", Median(center_px)},
             {"angle_err_deg_median", Median(angle_deg)},
             {"width_err_mm_median", Median(width_mm)},
+            {"width_bias_mm_median", Median(width_signed_mm)},
             {"force_closure_before", n ? static_cast<double>(fc_before) / n : 0.0},
             {"force_closure_after", n ? static_cast<double>(fc_after) / n : 0.0},
             {"ms_per_candidate_median", Median(ms)},
@@ -284,6 +285,7 @@ void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds) {
                             m->center_px.push_back(fe->center_m * s.intrinsics.fx / cam.z());
                             m->angle_deg.push_back(fe->angle_rad * 180 / M_PI);
                             m->width_mm.push_back(fe->width_m * 1000);
+                            m->width_signed_mm.push_back((g.opening_m - s.objects[fe->object].families[fe->family].width_m) * 1000);
                             m->ms.push_back(ms);
                             m->fc_before += fc_before;
                             m->fc_after += refine::ExactForceClosure(s, g, so.gripper, ro.friction_mu).force_closure;

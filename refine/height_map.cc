@@ -91,14 +91,16 @@ std::unique_ptr<HeightMap> BuildHeightMap(const cv::Mat& z, const Intrinsics& K,
   m.rows = static_cast<int>(std::ceil((ymax - ymin) / m.res)) + 1;
   const double kEmpty = -std::numeric_limits<double>::infinity();
   m.height.assign(static_cast<size_t>(m.rows) * m.cols, kEmpty);
-  // Each pixel's point covers the cells within its footprint (the pixel's size on the surface), keeping the
-  // highest. On average this puts an outline half a pixel beyond the last pixel on the object, which is where the
-  // true outline lies between that pixel and the next one, off it.
+  // Each pixel's point covers the cells within half its footprint (the pixel's size on the surface), keeping the
+  // highest; the gaps left between pixels are filled below.
+  // Half the footprint: with cells finer than a pixel that is the nearest cell for most points, which measured the
+  // widths of synthetic objects without bias (the full footprint made them 0.4 mm too wide).
+  constexpr double kFootprintScale = 0.5;
   for (size_t i = 0; i < pts.size(); ++i) {
     if (footprint[i] <= 0) continue;
     const Eigen::Vector3d& p = pts[i];
     const double r0 = (p.y() - m.y0) / m.res, c0 = (p.x() - m.x0) / m.res;
-    const double hw = 0.5 * footprint[i] / m.res;  // the pixel's half footprint in cells
+    const double hw = 0.5 * kFootprintScale * footprint[i] / m.res;  // the pixel's half footprint in cells
     const int rl = std::max(0, static_cast<int>(std::ceil(r0 - hw))), rh = std::min(m.rows - 1, static_cast<int>(r0 + hw));
     const int cl = std::max(0, static_cast<int>(std::ceil(c0 - hw))), ch = std::min(m.cols - 1, static_cast<int>(c0 + hw));
     const auto put = [&](int r, int c) {

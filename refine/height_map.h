@@ -6,7 +6,7 @@
 // plane, x along the camera's x projected onto the plane. Cell (row r, col c) has its centre at
 // X = x0 + c * res, Y = y0 + r * res.
 //
-// Each depth pixel's point covers the cells of its footprint, keeping the highest. Gaps between pixels take the median of
+// Each depth pixel's point covers the cells within half its footprint, keeping the highest. Gaps between pixels take the median of
 // their observed neighbours; wider unobserved regions (the table behind a tall object's top edge) take the lowest
 // of their observed neighbours: objects are taken to have vertical walls, so their outline is their top face's.
 // The signed distance field is smoothed by a Gaussian of about 1 mm so that its gradient is the outline's normal.

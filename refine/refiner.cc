@@ -54,6 +54,7 @@ PreparedScene PrepareScene(const cv::Mat& depth_m, DepthKind kind, const Intrins
   }
   s.table = FitTablePlane(z, K, table);
   s.map = BuildHeightMap(s.z_filled, K, s.table.plane, s.table.rms_m, opt.height_map);
+  s.height_m = HeightAboveTable(s.z_filled, K, s.table.plane);
   return s;
 }
 
@@ -61,16 +62,31 @@ std::optional<std::array<double, 4>> LiftRect(const PreparedScene& scene, const 
   const cv::Mat& z = scene.z_filled;
   const int u = static_cast<int>(std::lround(rect.x)), v = static_cast<int>(std::lround(rect.y));
   if (u < 0 || v < 0 || u >= z.cols || v >= z.rows) return std::nullopt;
-  const double d = z.at<float>(v, u);
-  if (!(d > 0)) return std::nullopt;
-  const Vec2 a = rect.ClosingAxis() * (rect.w / 2);
-  const auto to_table = [&](double px, double py) {
-    return scene.map->CameraToTable(scene.K.BackProject(px, py, d));
+  // The tallest surface inside the rectangle.
+  const Vec2 a = rect.ClosingAxis() * (rect.w / 2), b = rect.PlateAxis() * (rect.h / 2);
+  double top = 0;
+  for (int i = -4; i <= 4; ++i)
+    for (int j = -2; j <= 2; ++j) {
+      const Vec2 q = rect.Center() + a * (i / 4.0) + b * (j / 2.0);
+      const int qu = static_cast<int>(std::lround(q.x())), qv = static_cast<int>(std::lround(q.y()));
+      if (qu < 0 || qv < 0 || qu >= z.cols || qv >= z.rows) continue;
+      top = std::max(top, static_cast<double>(scene.height_m.at<float>(qv, qu)));
+    }
+  const HeightMap& m = *scene.map;
+  const Eigen::Isometry3d table_from_camera = m.camera_from_table.inverse();
+  const auto at_height = [&](double px, double py) -> std::optional<Eigen::Vector3d> {
+    const Eigen::Vector3d o = table_from_camera.translation();
+    const Eigen::Vector3d d = table_from_camera.linear() * scene.K.Ray(px, py);
+    if (std::fabs(d.z()) < 1e-9) return std::nullopt;
+    const double t = (top - o.z()) / d.z();
+    if (!(t > 0)) return std::nullopt;
+    return Eigen::Vector3d(o + t * d);
   };
-  const Eigen::Vector3d c = to_table(rect.x, rect.y);
-  const Eigen::Vector3d e1 = to_table(rect.x + a.x(), rect.y + a.y()), e0 = to_table(rect.x - a.x(), rect.y - a.y());
-  const Eigen::Vector3d axis = e1 - e0;
-  return std::array<double, 4>{c.x(), c.y(), std::atan2(axis.y(), axis.x()), 0.5 * axis.head<2>().norm()};
+  const auto c = at_height(rect.x, rect.y), e1 = at_height(rect.x + a.x(), rect.y + a.y()),
+             e0 = at_height(rect.x - a.x(), rect.y - a.y());
+  if (!c || !e1 || !e0) return std::nullopt;
+  const Eigen::Vector3d axis = *e1 - *e0;
+  return std::array<double, 4>{c->x(), c->y(), std::atan2(axis.y(), axis.x()), 0.5 * axis.head<2>().norm()};
 }
 
 std::optional<std::pair<double, double>> ObjectExtent(const HeightMap& map, double X, double Y, double phi,

@@ -49,6 +49,7 @@ struct PreparedScene {
   Intrinsics K;
   DepthKind depth_kind = DepthKind::kZ;
   cv::Mat z_filled;  // CV_32F z-depth, holes filled
+  cv::Mat height_m;  // CV_32F height of each pixel's point above the table
   TablePlaneResult table;
   std::unique_ptr<HeightMap> map;
   bool approximate = false;  // range depth without its own intrinsics (Cornell): metric results are approximate
@@ -100,7 +101,10 @@ struct RefinedGrasp {
   double table_params[4] = {0, 0, 0, 0};  // (X, Y, phi, s) in the height map's table frame
 };
 
-// Lifts an image rectangle onto the table: (X, Y, phi, s0) with s0 half the rectangle's opening.
+// Lifts an image rectangle onto the table: (X, Y, phi, s0) with s0 half the rectangle's opening. The centre's ray is
+// met at the height of the tallest surface inside the rectangle (an object's top, where the jaws close around it),
+// not at the surface the centre pixel happens to see: a tall object seen obliquely is far from the table point
+// behind it.
 std::optional<std::array<double, 4>> LiftRect(const PreparedScene& scene, const GraspRect& rect);
 
 RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const RefineOptions& opt);
