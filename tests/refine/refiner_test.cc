@@ -137,9 +137,19 @@ TEST(Refiner, HolesInTheDepthNeitherCrashNorBias) {
   const RefinedGrasp clean = Refine(PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, opt), in, opt);
   const RefinedGrasp holes = Refine(PrepareScene(holey, DepthKind::kZ, s.intrinsics, opt), in, opt);
   ASSERT_TRUE(holes.report.feasible);
+  ASSERT_TRUE(clean.report.feasible);
+  EXPECT_TRUE(holes.quality.force_closure);
   EXPECT_NEAR(holes.grasp3d.opening_mm, clean.grasp3d.opening_mm, 0.5);
-  EXPECT_LT((holes.grasp3d.center_m - clean.grasp3d.center_m).norm(), 0.0008);
   EXPECT_NEAR(holes.grasp3d.opening_mm, 16.0, 1.0);
+  // Same grasp family: on the box's mid-plane (sliding along the box is the same grasp), the same closing axis.
+  const Eigen::Isometry3d& T = s.table_from_camera;
+  const Vector3d across = Rb.col(1), centre = s.objects[0].primitives[0].table_from_primitive.translation();
+  for (const RefinedGrasp* g : {&clean, &holes}) {
+    const double off_px = std::fabs((T * g->grasp3d.center_m - centre).dot(across)) * s.intrinsics.fx /
+                          g->grasp3d.center_m.z();
+    EXPECT_LT(off_px, 1.0);
+    EXPECT_LT(std::acos(std::min(1.0, std::fabs((T.linear() * g->grasp3d.closing_axis).dot(across)))) * 180 / M_PI, 1.0);
+  }
   // All holes: a clear error, not a number.
   EXPECT_THROW(PrepareScene(cv::Mat::zeros(480, 640, CV_32F), DepthKind::kZ, s.intrinsics, opt), InputError);
 }
