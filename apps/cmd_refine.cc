@@ -53,7 +53,7 @@ nlohmann::json ReportJson(const RefinedGrasp& g) {
   const auto& r = g.report;
   nlohmann::json shares = nlohmann::json::object();
   for (const auto& s : r.shares) shares[s.name] = s.cost;
-  return {{"converged", r.converged},     {"cost_initial", r.cost_initial}, {"cost_global", r.cost_global},
+  return {{"refined", r.refined},           {"converged", r.converged},     {"cost_initial", r.cost_initial}, {"cost_global", r.cost_global},
           {"cost_final", r.cost_final},   {"iterations", r.iterations},     {"global_evaluations", r.global_evaluations},
           {"dominant", r.dominant},       {"costs", shares},                {"ms", r.seconds * 1000}};
 }

@@ -235,6 +235,97 @@ GraspQuality EvaluateGrasp(const PreparedScene& scene, const double* x, const Re
   return q;
 }
 
+// Everything that follows from a table-frame grasp x: feasibility, quality, the 3-D grasp and the rectangle.
+void Describe(const PreparedScene& scene, const RefineOptions& opt, const double* x, RefinedGrasp* out) {
+  std::copy(x, x + 4, out->table_params);
+  const HeightMap& map = *scene.map;
+  out->report.feasible = false;
+  out->report.infeasible_reason.clear();
+
+  const double ux = std::cos(x[2]), uy = std::sin(x[2]);
+  const double top = map.Height(x[0], x[1]);
+  const double zg = opt.gripper.GraspHeight(top);
+  const Eigen::Vector3d c_t(x[0], x[1], zg);
+  const Eigen::Vector3d u_t(ux, uy, 0);
+  // The contacts are where each plate touches (t* along it), not necessarily in the plates' middles: on a cylinder
+  // met off its axis the touching points are both off by the same amount, and their midpoint is the axis.
+  const Eigen::Vector3d v_t(-uy, ux, 0);
+  const double t1 = JawEdgeResidual(&map, 1, opt.gripper.plate_size_m, opt.edge_samples, 1, 1).ContactOffset(x);
+  const double t2 = JawEdgeResidual(&map, -1, opt.gripper.plate_size_m, opt.edge_samples, 1, 1).ContactOffset(x);
+  const Eigen::Vector3d p1 = c_t + x[3] * u_t + t1 * v_t, p2 = c_t - x[3] * u_t + t2 * v_t;
+  // Feasibility: the object's extent along the final closing line must fit between the open jaws.
+  const Eigen::Vector3d mid_line = 0.5 * (p1 + p2);  // the contacts' line, which the jaws close along
+  const auto ext = ObjectExtent(map, mid_line.x(), mid_line.y(), x[2], 0.2);
+  char buf[200];
+  if (!ext) {
+    out->report.infeasible_reason = "no object between the jaws";
+  } else {
+    const double width = ext->second - ext->first;
+    if (ext->second >= 0.2 || ext->first <= -0.2 || width + 2 * opt.gripper.clearance_m > opt.gripper.max_opening_m) {
+      std::snprintf(buf, sizeof buf,
+                    "the object is %.1f mm wide along the closing axis; the gripper opens %.1f mm (with %.1f mm "
+                    "clearance a side)",
+                    width * 1000, opt.gripper.max_opening_m * 1000, opt.gripper.clearance_m * 1000);
+      out->report.infeasible_reason = buf;
+    } else {
+      out->report.feasible = true;
+    }
+  }
+  out->quality = EvaluateGrasp(scene, x, opt);
+  out->quality.force_closure = out->quality.force_closure && out->report.feasible;
+
+  // 3-D grasp in the camera frame.
+  Grasp3D& g = out->grasp3d;
+  g.contact1_m = map.TableToCamera(p1);
+  g.contact2_m = map.TableToCamera(p2);
+  g.center_m = 0.5 * (g.contact1_m + g.contact2_m);
+  g.closing_axis = (map.camera_from_table.linear() * u_t).normalized();
+  g.approach = (map.camera_from_table.linear() * Eigen::Vector3d(0, 0, -1)).normalized();
+  g.opening_mm = 2 * x[3] * 1000;
+  g.approach_depth_mm = (top - zg) * 1000;
+  g.grasp_height_mm = zg * 1000;
+
+  // Refined rectangle: the centre seen at the object's top, the opening the gripper uses (contacts plus clearance).
+  const auto project = [&](const Eigen::Vector3d& p_t) { return scene.K.Project(map.TableToCamera(p_t)); };
+  const Eigen::Vector3d mid = 0.5 * (p1 + p2);
+  const Eigen::Vector3d top_c(mid.x(), mid.y(), top);
+  const double half_open = x[3] + opt.gripper.clearance_m;
+  const Eigen::Vector2d pc = project(top_c), pa = project(top_c + half_open * u_t), pb = project(top_c - half_open * u_t);
+  const Eigen::Vector2d d = pa - pb;
+  out->rect.x = pc.x();
+  out->rect.y = pc.y();
+  out->rect.theta = WrapAngle(std::atan2(-d.y(), d.x()));
+  out->rect.w = d.norm();
+  // h: the gripper's plate as seen at the object's top (the rectangle is the gripper's footprint).
+  const Eigen::Vector3d v_top(-uy, ux, 0);
+  out->rect.h = (project(top_c + 0.5 * opt.gripper.plate_size_m * v_top) -
+                project(top_c - 0.5 * opt.gripper.plate_size_m * v_top)).norm();
+}
+
+RefinedGrasp MeasureInput(const PreparedScene& scene, const GraspRect& input, const RefineOptions& opt) {
+  opt.Check();
+  RefinedGrasp out;
+  out.rect = input;
+  const auto lifted = LiftRect(scene, input);
+  if (!lifted || !scene.map->Contains((*lifted)[0], (*lifted)[1], 0.02)) {
+    out.report.infeasible_reason = "the rectangle's centre is outside the image or the table's height map";
+    return out;
+  }
+  double x[4] = {(*lifted)[0], (*lifted)[1], (*lifted)[2], (*lifted)[3]};
+  const double s_max = 0.5 * opt.gripper.max_opening_m - opt.gripper.clearance_m;
+  const double reach = 0.5 * opt.gripper.max_opening_m + opt.gripper.finger_width_m;
+  if (const auto ext = ObjectExtent(*scene.map, x[0], x[1], x[2], std::max(reach, 2 * x[3]))) {
+    const double mid = 0.5 * (ext->second + ext->first);
+    x[0] += mid * std::cos(x[2]);
+    x[1] += mid * std::sin(x[2]);
+    x[3] = 0.5 * (ext->second - ext->first);
+  }
+  x[3] = std::clamp(x[3], kMinHalfOpeningM, s_max);
+  Describe(scene, opt, x, &out);
+  out.rect = input;
+  return out;
+}
+
 RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const RefineOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   opt.Check();
@@ -269,6 +360,7 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
     x[3] = 0.5 * (ext->second - ext->first);
   }
   x[3] = std::clamp(x[3], kMinHalfOpeningM, s_max);
+  const double start[4] = {x[0], x[1], x[2], x[3]};  // the input as measured: its closing line, the object's extent
   const double k = opt.global_box_sigmas;
   double lo[4] = {x[0] - k * sigma_c, x[1] - k * sigma_c, x[2] - std::min(k * sigma_phi, M_PI / 2), kMinHalfOpeningM};
   double hi[4] = {x[0] + k * sigma_c, x[1] + k * sigma_c, x[2] + std::min(k * sigma_phi, M_PI / 2), s_max};
@@ -353,66 +445,19 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   std::sort(out.report.shares.begin(), out.report.shares.end(),
             [](const ResidualShare& a, const ResidualShare& b) { return a.cost > b.cost; });
   out.report.dominant = out.report.shares.front().name;
-  std::copy(x, x + 4, out.table_params);
-
-  const double ux = std::cos(x[2]), uy = std::sin(x[2]);
-  const double top = map.Height(x[0], x[1]);
-  const double zg = opt.gripper.GraspHeight(top);
-  const Eigen::Vector3d c_t(x[0], x[1], zg);
-  const Eigen::Vector3d u_t(ux, uy, 0);
-  // The contacts are where each plate touches (t* along it), not necessarily in the plates' middles: on a cylinder
-  // met off its axis the touching points are both off by the same amount, and their midpoint is the axis.
-  const Eigen::Vector3d v_t(-uy, ux, 0);
-  const double t1 = JawEdgeResidual(&map, 1, opt.gripper.plate_size_m, opt.edge_samples, 1, 1).ContactOffset(x);
-  const double t2 = JawEdgeResidual(&map, -1, opt.gripper.plate_size_m, opt.edge_samples, 1, 1).ContactOffset(x);
-  const Eigen::Vector3d p1 = c_t + x[3] * u_t + t1 * v_t, p2 = c_t - x[3] * u_t + t2 * v_t;
-  // Feasibility: the object's extent along the final closing line must fit between the open jaws.
-  const Eigen::Vector3d mid_line = 0.5 * (p1 + p2);  // the contacts' line, which the jaws close along
-  const auto ext = ObjectExtent(map, mid_line.x(), mid_line.y(), x[2], 0.2);
-  char buf[200];
-  if (!ext) {
-    out.report.infeasible_reason = "no object between the jaws";
-  } else {
-    const double width = ext->second - ext->first;
-    if (ext->second >= 0.2 || ext->first <= -0.2 || width + 2 * opt.gripper.clearance_m > opt.gripper.max_opening_m) {
-      std::snprintf(buf, sizeof buf,
-                    "the object is %.1f mm wide along the closing axis; the gripper opens %.1f mm (with %.1f mm "
-                    "clearance a side)",
-                    width * 1000, opt.gripper.max_opening_m * 1000, opt.gripper.clearance_m * 1000);
-      out.report.infeasible_reason = buf;
-    } else {
-      out.report.feasible = true;
-    }
+  Describe(scene, opt, x, &out);
+  out.report.refined = true;
+  // A refinement that ends without force closure replaces the input only when it is still a feasible grasp and
+  // the input, measured as it stands (its closing line onto the object's extent), is no better; otherwise the
+  // input is returned as it stands, with its verdict and the solver's report, so that refinement never trades a
+  // good grasp for a doubtful one.
+  if (!out.quality.force_closure) {
+    RefinedGrasp kept = out;
+    Describe(scene, opt, start, &kept);
+    kept.rect = input;
+    kept.report.refined = false;
+    if (kept.quality.force_closure || !out.report.feasible) out = kept;
   }
-  out.quality = EvaluateGrasp(scene, x, opt);
-  out.quality.force_closure = out.quality.force_closure && out.report.feasible;
-
-  // 3-D grasp in the camera frame.
-  Grasp3D& g = out.grasp3d;
-  g.contact1_m = map.TableToCamera(p1);
-  g.contact2_m = map.TableToCamera(p2);
-  g.center_m = 0.5 * (g.contact1_m + g.contact2_m);
-  g.closing_axis = (map.camera_from_table.linear() * u_t).normalized();
-  g.approach = (map.camera_from_table.linear() * Eigen::Vector3d(0, 0, -1)).normalized();
-  g.opening_mm = 2 * x[3] * 1000;
-  g.approach_depth_mm = (top - zg) * 1000;
-  g.grasp_height_mm = zg * 1000;
-
-  // Refined rectangle: the centre seen at the object's top, the opening the gripper uses (contacts plus clearance).
-  const auto project = [&](const Eigen::Vector3d& p_t) { return scene.K.Project(map.TableToCamera(p_t)); };
-  const Eigen::Vector3d mid = 0.5 * (p1 + p2);
-  const Eigen::Vector3d top_c(mid.x(), mid.y(), top);
-  const double half_open = x[3] + opt.gripper.clearance_m;
-  const Eigen::Vector2d pc = project(top_c), pa = project(top_c + half_open * u_t), pb = project(top_c - half_open * u_t);
-  const Eigen::Vector2d d = pa - pb;
-  out.rect.x = pc.x();
-  out.rect.y = pc.y();
-  out.rect.theta = WrapAngle(std::atan2(-d.y(), d.x()));
-  out.rect.w = d.norm();
-  // h: the gripper's plate as seen at the object's top (the rectangle is the gripper's footprint).
-  const Eigen::Vector3d v_top(-uy, ux, 0);
-  out.rect.h = (project(top_c + 0.5 * opt.gripper.plate_size_m * v_top) -
-                project(top_c - 0.5 * opt.gripper.plate_size_m * v_top)).norm();
   out.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

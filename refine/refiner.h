@@ -65,6 +65,8 @@ struct ResidualShare {
 };
 
 struct RefineReport {
+  bool refined = false;       // the refined grasp replaced the input (it ends in force closure); when false the
+                              // input is returned as it stands, measured, with its verdict
   bool converged = false;     // Ceres reached a convergence criterion
   bool feasible = false;      // the object fits the gripper along the final closing axis
   std::string infeasible_reason;
@@ -108,6 +110,9 @@ struct RefinedGrasp {
 std::optional<std::array<double, 4>> LiftRect(const PreparedScene& scene, const GraspRect& rect);
 
 RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const RefineOptions& opt);
+// The input as it stands, measured without optimising: the jaws close along its line onto the object's extent
+// there. Its quality and verdict are what "before refinement" means in reports.
+RefinedGrasp MeasureInput(const PreparedScene& scene, const GraspRect& input, const RefineOptions& opt);
 
 // Quality of a table-frame grasp (X, Y, phi, s) on the scene's height map (used for reporting and by the bench).
 GraspQuality EvaluateGrasp(const PreparedScene& scene, const double* x, const RefineOptions& opt);
