@@ -220,6 +220,91 @@ struct MethodStats {
 
 }  // namespace
 
+void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds) {
+  struct Opts {
+    std::string dir, gripper, intrinsics, out, overlay_dir;
+    int overlays = 4;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = bench.add_subcommand(
+      "refine-dataset", "Refine a dataset's labelled positive rectangles: antipodal test before and after, movement, "
+                        "and how many still pass the rectangle metric against the labels");
+  sub->add_option("--dataset", o->dir, "Dataset folder (Cornell layout)")->required();
+  sub->add_option("--gripper", o->gripper, "Gripper geometry JSON");
+  sub->add_option("--intrinsics", o->intrinsics, "Camera intrinsics JSON (default: the dataset's, else nominal Kinect)");
+  sub->add_option("--overlay-dir", o->overlay_dir, "Write overlays of the first few images here");
+  sub->add_option("--overlays", o->overlays, "How many overlays");
+  sub->add_option("--out", o->out, "Also write the JSON here");
+  cmds.push_back({sub, [o]() {
+                    RefineOptions opt;
+                    if (!o->gripper.empty()) opt.gripper = LoadGripper(o->gripper);
+                    Dataset ds = LoadDatasetVerbose(o->dir);
+                    Intrinsics K = Intrinsics::NominalKinect();
+                    bool approximate = ds.depth_kind != DepthKind::kZ;
+                    if (!o->intrinsics.empty()) K = LoadIntrinsics(o->intrinsics);
+                    else if (std::filesystem::exists(ds.root / "intrinsics.json")) K = LoadIntrinsics(ds.root / "intrinsics.json");
+                    else approximate = true;
+                    int n = 0, fc_before = 0, fc_after = 0, refined = 0, metric_before = 0, metric_after = 0, skipped = 0;
+                    std::vector<double> move_px, move_deg;
+                    MetricOptions mo;
+                    int drawn = 0;
+                    for (const Sample& s : ds.samples) {
+                      PreparedScene scene;
+                      try {
+                        scene = refine::PrepareScene(LoadSampleDepth(s), ds.depth_kind, K, opt, approximate);
+                      } catch (const InputError& e) {
+                        std::cerr << "warning: " << s.id << ": " << e.what() << "\n";
+                        skipped += static_cast<int>(s.positives.size());
+                        continue;
+                      }
+                      std::vector<GraspRect> rects;
+                      for (const auto& g : s.positives) {
+                        const RefinedGrasp before = refine::MeasureInput(scene, g.rect, opt);
+                        const RefinedGrasp after = refine::Refine(scene, g.rect, opt);
+                        ++n;
+                        fc_before += before.quality.force_closure && before.report.feasible;
+                        fc_after += after.quality.force_closure;
+                        metric_before += IsCorrectGrasp(g.rect, s.positives, mo);
+                        metric_after += IsCorrectGrasp(after.rect, s.positives, mo);
+                        if (after.report.refined) {
+                          ++refined;
+                          move_px.push_back(std::hypot(after.rect.x - g.rect.x, after.rect.y - g.rect.y));
+                          move_deg.push_back(AngleDiffModPi(after.rect.theta, g.rect.theta) * 180 / M_PI);
+                        }
+                        rects.push_back(after.rect);
+                      }
+                      if (!o->overlay_dir.empty() && drawn < o->overlays) {
+                        WriteImageAtomic(std::filesystem::path(o->overlay_dir) / (s.id + "_refined.png"),
+                                         DrawOverlay(ReadColor(s.rgb_path), s.positives, rects, false));
+                        ++drawn;
+                      }
+                    }
+                    const auto p90 = [](std::vector<double> v) {
+                      if (v.empty()) return std::nan("");
+                      std::sort(v.begin(), v.end());
+                      return v[static_cast<size_t>(0.9 * (v.size() - 1))];
+                    };
+                    nlohmann::json j = {{"dataset", o->dir},
+                                        {"approximate_geometry", approximate},
+                                        {"gripper", ToJson(opt.gripper)},
+                                        {"rectangles", n},
+                                        {"skipped_unusable_depth", skipped},
+                                        {"force_closure_before", n ? static_cast<double>(fc_before) / n : 0.0},
+                                        {"force_closure_after", n ? static_cast<double>(fc_after) / n : 0.0},
+                                        {"refined_fraction", n ? static_cast<double>(refined) / n : 0.0},
+                                        {"move_px_median", Median(move_px)},
+                                        {"move_px_p90", p90(move_px)},
+                                        {"move_deg_median", Median(move_deg)},
+                                        {"move_deg_p90", p90(move_deg)},
+                                        {"metric_0.25_before", n ? static_cast<double>(metric_before) / n : 0.0},
+                                        {"metric_0.25_after", n ? static_cast<double>(metric_after) / n : 0.0}};
+                    const std::string text = j.dump(1);
+                    std::cout << text << "\n";
+                    if (!o->out.empty()) WriteFileAtomic(o->out, text + "\n");
+                    return 0;
+                  }});
+}
+
 void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds) {
   struct Opts {
     int scenes = 20;

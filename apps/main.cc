@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks (JSON on standard output)");
   bench->require_subcommand(1);
   grasp::app::AddBenchRefine(*bench, cmds);
+  grasp::app::AddBenchRefineDataset(*bench, cmds);
   CLI11_PARSE(app, argc, argv);
   try {
     for (auto& c : cmds)

@@ -456,7 +456,8 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
     Describe(scene, opt, start, &kept);
     kept.rect = input;
     kept.report.refined = false;
-    if (kept.quality.force_closure || !out.report.feasible) out = kept;
+    // On approximate geometry (a range image through nominal intrinsics) only a verified grasp may replace one.
+    if (kept.quality.force_closure || !out.report.feasible || scene.approximate) out = kept;
   }
   out.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
