@@ -235,6 +235,20 @@ GraspQuality EvaluateGrasp(const PreparedScene& scene, const double* x, const Re
   return q;
 }
 
+// Closes the jaws along x's line: the half opening becomes the object's extent there and the centre its middle
+// (the contacts' midpoint), when the line meets an object; the half opening is kept within the gripper's range.
+void CloseOntoObject(const HeightMap& map, const RefineOptions& opt, double* x) {
+  const double s_max = 0.5 * opt.gripper.max_opening_m - opt.gripper.clearance_m;
+  const double reach = 0.5 * opt.gripper.max_opening_m + opt.gripper.finger_width_m;
+  if (const auto ext = ObjectExtent(map, x[0], x[1], x[2], std::max(reach, 2 * x[3]))) {
+    const double mid = 0.5 * (ext->second + ext->first);
+    x[0] += mid * std::cos(x[2]);
+    x[1] += mid * std::sin(x[2]);
+    x[3] = 0.5 * (ext->second - ext->first);
+  }
+  x[3] = std::clamp(x[3], kMinHalfOpeningM, s_max);
+}
+
 // Everything that follows from a table-frame grasp x: feasibility, quality, the 3-D grasp and the rectangle.
 void Describe(const PreparedScene& scene, const RefineOptions& opt, const double* x, RefinedGrasp* out) {
   std::copy(x, x + 4, out->table_params);
@@ -312,15 +326,7 @@ RefinedGrasp MeasureInput(const PreparedScene& scene, const GraspRect& input, co
     return out;
   }
   double x[4] = {(*lifted)[0], (*lifted)[1], (*lifted)[2], (*lifted)[3]};
-  const double s_max = 0.5 * opt.gripper.max_opening_m - opt.gripper.clearance_m;
-  const double reach = 0.5 * opt.gripper.max_opening_m + opt.gripper.finger_width_m;
-  if (const auto ext = ObjectExtent(*scene.map, x[0], x[1], x[2], std::max(reach, 2 * x[3]))) {
-    const double mid = 0.5 * (ext->second + ext->first);
-    x[0] += mid * std::cos(x[2]);
-    x[1] += mid * std::sin(x[2]);
-    x[3] = 0.5 * (ext->second - ext->first);
-  }
-  x[3] = std::clamp(x[3], kMinHalfOpeningM, s_max);
+  CloseOntoObject(*scene.map, opt, x);
   Describe(scene, opt, x, &out);
   out.rect = input;
   return out;
@@ -350,16 +356,8 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   const double sigma_s = std::max(opt.sigma_opening_frac * x[3], 0.003);
   const double s_max = 0.5 * opt.gripper.max_opening_m - opt.gripper.clearance_m;
   const double prior_x[4] = {x[0], x[1], x[2], std::clamp(x[3], kMinHalfOpeningM, s_max)};
-  // Start the half opening at the object's measured extent along the input line when there is one.
   const double reach = 0.5 * opt.gripper.max_opening_m + opt.gripper.finger_width_m;
-  // and the centre at the middle of that extent (the contacts' midpoint on the input's closing line).
-  if (const auto ext = ObjectExtent(map, x[0], x[1], x[2], std::max(reach, 2 * x[3]))) {
-    const double mid = 0.5 * (ext->second + ext->first);
-    x[0] += mid * std::cos(x[2]);
-    x[1] += mid * std::sin(x[2]);
-    x[3] = 0.5 * (ext->second - ext->first);
-  }
-  x[3] = std::clamp(x[3], kMinHalfOpeningM, s_max);
+  CloseOntoObject(map, opt, x);
   const double start[4] = {x[0], x[1], x[2], x[3]};  // the input as measured: its closing line, the object's extent
   const double k = opt.global_box_sigmas;
   double lo[4] = {x[0] - k * sigma_c, x[1] - k * sigma_c, x[2] - std::min(k * sigma_phi, M_PI / 2), kMinHalfOpeningM};
