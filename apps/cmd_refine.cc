@@ -258,6 +258,7 @@ void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds) {
                         continue;
                       }
                       std::vector<GraspRect> rects;
+                      std::vector<Corners> moved;
                       for (const auto& g : s.positives) {
                         const RefinedGrasp before = refine::MeasureInput(scene, g.rect, opt);
                         const RefinedGrasp after = refine::Refine(scene, g.rect, opt);
@@ -272,10 +273,14 @@ void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds) {
                           move_deg.push_back(AngleDiffModPi(after.rect.theta, g.rect.theta) * 180 / M_PI);
                         }
                         rects.push_back(after.rect);
+                        if (after.report.refined) moved.push_back(ToCorners(after.rect));
                       }
-                      if (!o->overlay_dir.empty() && drawn < o->overlays) {
-                        WriteImageAtomic(std::filesystem::path(o->overlay_dir) / (s.id + "_refined.png"),
-                                         DrawOverlay(ReadColor(s.rgb_path), s.positives, rects, false));
+                      // Overlays of images where something was refined: labels in blue, the refined rectangles with
+                      // their opening edges in green and plates in red.
+                      if (!o->overlay_dir.empty() && drawn < o->overlays && !moved.empty()) {
+                        cv::Mat img = DrawOverlay(ReadColor(s.rgb_path), s.positives, {}, false);
+                        for (const auto& c : moved) DrawRect(img, c, {0, 200, 0}, {0, 0, 255}, 2);
+                        WriteImageAtomic(std::filesystem::path(o->overlay_dir) / (s.id + "_refined.png"), img);
                         ++drawn;
                       }
                     }
