@@ -31,6 +31,8 @@ target_link_libraries(dobot_kinematics_test PRIVATE calibrate)
 if(GRASP_WITH_TORCH)
   grasp_test(darknet_test net/darknet_test.cc)
   target_link_libraries(darknet_test PRIVATE detect_net)
+  grasp_test(rotation_conv_test net/rotation_conv_test.cc)
+  target_link_libraries(rotation_conv_test PRIVATE detect_net)
 endif()
 
 # End-to-end tests of the grasp command, including agreement with the independent scorer in ../shared/tools.
