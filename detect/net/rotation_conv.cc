@@ -59,7 +59,7 @@ torch::Tensor RotationConv2dImpl::forward(const torch::Tensor& x) {
 
 torch::Tensor RotationActivation(const torch::Tensor& responses, const torch::Tensor& angle_logits) {
   const torch::Tensor p = torch::softmax(angle_logits, 1).unsqueeze(2);  // N x 4 x 1 x H x W
-  return (responses * p).sum(1);
+  return (responses * p).sum(1) / 4.0;  // the paper's d_l = sum_i d_l^i (.) theta_m^i / 4
 }
 
 torch::Tensor RotationMean(const torch::Tensor& responses) { return responses.mean(1); }

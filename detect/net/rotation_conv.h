@@ -7,7 +7,7 @@
 // the one base kernel through M_a. Output: N x 4 x C_out x H x W (the four orientations' responses).
 //
 // RotationActivation weights the four responses by the softmax of a four-way angle class (the intermediate head's
-// prediction over {0, 45, 90, 135} degrees) and sums them: sum_a p_a R_a. Switching rotation activation off gives
+// prediction over {0, 45, 90, 135} degrees) and aggregates them as the paper does: sum_a p_a R_a / 4. Switching rotation activation off gives
 // the plain mean of the four (the ablation "rotation convolution without rotation activation").
 //
 // Angles turn counter-clockwise as seen on screen (image y down), like the grasp angle.
