@@ -33,6 +33,8 @@ if(GRASP_WITH_TORCH)
   target_link_libraries(darknet_test PRIVATE detect_net)
   grasp_test(rotation_conv_test net/rotation_conv_test.cc)
   target_link_libraries(rotation_conv_test PRIVATE detect_net)
+  grasp_test(grasp_net_test net/grasp_net_test.cc)
+  target_link_libraries(grasp_net_test PRIVATE detect_net)
 endif()
 
 # End-to-end tests of the grasp command, including agreement with the independent scorer in ../shared/tools.
