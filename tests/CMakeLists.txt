@@ -20,6 +20,7 @@ grasp_test(predictions_test predictions_test.cc)
 grasp_test(synth_test synth_test.cc)
 grasp_test(depth_blob_detector_test depth_blob_detector_test.cc)
 grasp_test(rgbd_encoding_test rgbd_encoding_test.cc)
+grasp_test(nms_test nms_test.cc)
 
 grasp_test(depth_geometry_test refine/depth_geometry_test.cc)
 target_link_libraries(depth_geometry_test PRIVATE refine)
