@@ -45,6 +45,7 @@ std::pair<size_t, size_t> RefineDataset(const Dataset& ds, const std::string& in
 // `grasp bench ...`: benchmarks that print JSON.
 void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds);
 void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds);
+void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds);
 
 // Prints a dataset's warnings (at most `max_shown`, then a count) to stderr.
 void PrintWarnings(const std::vector<Warning>& warnings, size_t max_shown = 20);

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   bench->require_subcommand(1);
   grasp::app::AddBenchRefine(*bench, cmds);
   grasp::app::AddBenchRefineDataset(*bench, cmds);
+  grasp::app::AddBenchDetect(*bench, cmds);
   CLI11_PARSE(app, argc, argv);
   try {
     for (auto& c : cmds)

@@ -19,6 +19,33 @@ void GraspNetConfig::Check() const {
   if (rem_channels < 8) throw std::invalid_argument("rem_channels must be at least 8");
 }
 
+double GraspNetGflop(const GraspNetConfig& cfg, int size) {
+  cfg.Check();
+  const auto& specs = DarkNet19Specs();
+  double flop = 0;
+  int c = 3, s = size;
+  const auto conv = [&](int k, int cin, int cout, int hw) { flop += 2.0 * k * k * cin * cout * hw * hw; };
+  for (size_t i = 0; i + 1 < specs.size(); ++i) {
+    const int out = ScaledChannels(specs[i].channels, cfg.width);
+    conv(specs[i].kernel, c, out, s);
+    if (specs[i].pool_after) s /= 2;
+    c = out;
+  }
+  const int A = cfg.anchors, out_final = A * (5 + AngleOutputs(cfg.angle_head));
+  if (cfg.rem) {
+    const int r = ScaledChannels(cfg.rem_channels, cfg.width), dec = std::max(8, r / 4);
+    conv(5, c, 4 * r, s);   // the four turned kernels
+    conv(1, r, A * 9, s);   // intermediate head
+    conv(1, A * 9, dec, s); // decompression
+    conv(1, r + dec, out_final, s);
+  } else {
+    const int out = ScaledChannels(specs.back().channels, cfg.width);
+    conv(specs.back().kernel, c, out, s);
+    conv(1, out, out_final, s);
+  }
+  return flop / 1e9;
+}
+
 GraspNetImpl::GraspNetImpl(const GraspNetConfig& cfg) : cfg_(cfg) {
   cfg_.Check();
   const auto& specs = DarkNet19Specs();

@@ -42,6 +42,10 @@ struct GraspNetOutput {
   torch::Tensor intermediate;  // N x A x 9 x S x S (REM only; undefined otherwise)
 };
 
+// Floating-point operations of one forward pass (multiply-adds counted as 2), convolutions only, for an input of
+// size x size pixels (batch 1). Counted from the layer table, not measured.
+double GraspNetGflop(const GraspNetConfig& cfg, int size);
+
 class GraspNetImpl : public torch::nn::Module {
  public:
   explicit GraspNetImpl(const GraspNetConfig& cfg);

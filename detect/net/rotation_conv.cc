@@ -51,7 +51,17 @@ torch::Tensor RotationConv2dImpl::RotatedKernels() const {
 }
 
 torch::Tensor RotationConv2dImpl::forward(const torch::Tensor& x) {
-  const torch::Tensor w = RotatedKernels().reshape({4 * out_, in_, k_, k_});
+  torch::Tensor w;
+  if (is_training() || torch::GradMode::is_enabled()) {
+    w = RotatedKernels().reshape({4 * out_, in_, k_, k_});
+  } else {
+    const int64_t version = weight_._version();
+    if (!cached_.defined() || cached_version_ != version) {
+      cached_ = RotatedKernels().reshape({4 * out_, in_, k_, k_}).detach();
+      cached_version_ = version;
+    }
+    w = cached_;
+  }
   const torch::Tensor b = bias_.repeat({4});
   const torch::Tensor y = torch::conv2d(x, w, b, /*stride=*/1, /*padding=*/k_ / 2);
   return y.reshape({x.size(0), 4, out_, y.size(2), y.size(3)});

@@ -35,6 +35,10 @@ class RotationConv2dImpl : public torch::nn::Module {
   torch::Tensor weight_;     // C_out x C_in x k x k
   torch::Tensor bias_;       // C_out
   torch::Tensor rotations_;  // buffer: 4 x k^2 x k^2
+  // Out of training the turned kernels are computed once and reused until the base kernel changes (its version
+  // counter moves with every in-place update, an optimiser step or a load).
+  torch::Tensor cached_;
+  int64_t cached_version_ = -1;
 };
 TORCH_MODULE(RotationConv2d);
 

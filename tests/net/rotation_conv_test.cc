@@ -51,6 +51,19 @@ TEST(RotationConv, KernelTurnsAreExactAtRightAnglesAndCloseAtFortyFive) {
   EXPECT_EQ(compared, 13);  // the taps within 2 of the centre in the turned frame
 }
 
+TEST(RotationConv, CachedKernelsFollowTheBaseKernel) {
+  RotationConv2d rc(2, 3, 5);
+  rc->eval();
+  torch::NoGradGuard ng;
+  const torch::Tensor x = torch::randn({1, 2, 9, 9});
+  const torch::Tensor a = rc->forward(x);
+  EXPECT_TRUE(torch::equal(a, rc->forward(x)));  // the cache gives the same answer
+  rc->base_weight().mul_(2.0);                   // an in-place change, as an optimiser step or a load makes
+  const torch::Tensor b = rc->forward(x);
+  // Doubling the kernel doubles the response less the bias (zero here): the cache was refreshed.
+  EXPECT_LT((b - 2 * a).abs().max().item<float>(), 1e-5);
+}
+
 TEST(RotationConv, GradientsReachTheBaseKernel) {
   RotationConv2d rc(2, 3, 5);
   const torch::Tensor x = torch::randn({1, 2, 9, 9});

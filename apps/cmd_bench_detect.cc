@@ -1,0 +1,76 @@
+// grasp bench detect: the detector's latency at batch 1 on this machine's cores.
+#include <algorithm>
+#include <chrono>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/app_util.h"
+#include "detect/net/grasp_net.h"
+
+namespace grasp::app {
+
+void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds) {
+  struct Opts {
+    int runs = 30, warmup = 5, size = 320, threads = 2, rem_channels = 256;
+    std::string out;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = bench.add_subcommand(
+      "detect", "Latency at batch 1 (median of --runs after warm-up), FLOPs and GFLOP/s of the detector networks");
+  sub->add_option("--runs", o->runs, "Timed forward passes")->check(CLI::Range(30, 10000));
+  sub->add_option("--size", o->size, "Input size in pixels (square)")->check(CLI::Range(64, 1024));
+  sub->add_option("--threads", o->threads, "Intra-op threads (OMP_NUM_THREADS=2 on the target machine)");
+  sub->add_option("--rem-channels", o->rem_channels, "REM width of the full networks");
+  sub->add_flag("--json", o->json, "Print JSON (the default prints it too)");
+  sub->add_option("--out", o->out, "Also write the JSON here");
+  cmds.push_back({sub, [o]() {
+                    torch::set_num_threads(o->threads);
+                    torch::NoGradGuard ng;
+                    const auto measure = [&](const net::GraspNetConfig& cfg) {
+                      net::GraspNet model(cfg);
+                      model->eval();
+                      const torch::Tensor x = torch::rand({1, 3, o->size, o->size});
+                      for (int i = 0; i < o->warmup; ++i) model->forward(x);
+                      std::vector<double> ms;
+                      for (int i = 0; i < o->runs; ++i) {
+                        const auto t0 = std::chrono::steady_clock::now();
+                        model->forward(x);
+                        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+                      }
+                      std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
+                      const double med = ms[ms.size() / 2];
+                      const double gflop = net::GraspNetGflop(cfg, o->size);
+                      int64_t params = 0;
+                      for (const auto& p : model->parameters()) params += p.numel();
+                      return nlohmann::json{{"latency_ms_median", med},
+                                            {"gflop", gflop},
+                                            {"gflops_per_s", gflop / (med / 1000)},
+                                            {"parameters", params},
+                                            {"width", cfg.width},
+                                            {"rem", cfg.rem},
+                                            {"rem_channels", cfg.rem ? cfg.rem_channels : 0}};
+                    };
+                    net::GraspNetConfig full_rem;
+                    full_rem.rem_channels = o->rem_channels;
+                    net::GraspNetConfig full_plain = full_rem;
+                    full_plain.rem = false;
+                    nlohmann::json j = {{"input", {{"size", o->size}, {"batch", 1}}},
+                                        {"threads", o->threads},
+                                        {"runs", o->runs},
+                                        {"full_rem", measure(full_rem)},
+                                        {"full_plain", measure(full_plain)}};
+                    // No model is shipped yet (issue 3): the key is present and says so instead of a number.
+                    j["shipped"] = {{"latency_ms_median", nullptr}, {"gflop", nullptr}, {"gflops_per_s", nullptr},
+                                    {"note", "no trained model ships in data/models yet"}};
+                    j["rem_over_plain"] = j["full_rem"]["latency_ms_median"].get<double>() /
+                                          j["full_plain"]["latency_ms_median"].get<double>();
+                    const std::string text = j.dump(1);
+                    std::cout << text << "\n";
+                    if (!o->out.empty()) WriteFileAtomic(o->out, text + "\n");
+                    return 0;
+                  }});
+}
+
+}  // namespace grasp::app
