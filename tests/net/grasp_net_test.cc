@@ -26,7 +26,9 @@ TEST(GraspNet, OutputsForEveryHeadAnchorsAndRem) {
         const GraspNetOutput out = net->forward(torch::rand({2, 3, 160, 160}));
         EXPECT_EQ(out.final.sizes(), (std::vector<int64_t>{2, anchors, 5 + AngleOutputs(head), 5, 5}));
         EXPECT_EQ(out.intermediate.defined(), rem);
-        if (rem) EXPECT_EQ(out.intermediate.sizes(), (std::vector<int64_t>{2, anchors, 9, 5, 5}));
+        if (rem) {
+          EXPECT_EQ(out.intermediate.sizes(), (std::vector<int64_t>{2, anchors, 9, 5, 5}));
+        }
       }
 }
 
