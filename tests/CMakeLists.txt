@@ -2,10 +2,12 @@ include(GoogleTest)
 
 # Tests find the real recorded data through GRASP_SHARED_DATA (environment at run time, set by .ci/run; the CMake
 # cache value of the same name is the fallback).
+# grasp_test(name source... [LIBS lib...]): one GoogleTest executable, its tests registered with CTest.
 function(grasp_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(T "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE detect_core GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE detect_core ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE GRASP_SHARED_DATA_DEFAULT="${GRASP_SHARED_DATA}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
@@ -22,20 +24,14 @@ grasp_test(depth_blob_detector_test depth_blob_detector_test.cc)
 grasp_test(rgbd_encoding_test rgbd_encoding_test.cc)
 grasp_test(nms_test nms_test.cc)
 
-grasp_test(depth_geometry_test refine/depth_geometry_test.cc)
-target_link_libraries(depth_geometry_test PRIVATE refine)
-grasp_test(refiner_test refine/refiner_test.cc)
-target_link_libraries(refiner_test PRIVATE refine)
-grasp_test(dobot_kinematics_test calibrate/dobot_kinematics_test.cc)
-target_link_libraries(dobot_kinematics_test PRIVATE calibrate)
+grasp_test(depth_geometry_test refine/depth_geometry_test.cc LIBS refine)
+grasp_test(refiner_test refine/refiner_test.cc LIBS refine)
+grasp_test(dobot_kinematics_test calibrate/dobot_kinematics_test.cc LIBS calibrate)
 
 if(GRASP_WITH_TORCH)
-  grasp_test(darknet_test net/darknet_test.cc)
-  target_link_libraries(darknet_test PRIVATE detect_net)
-  grasp_test(rotation_conv_test net/rotation_conv_test.cc)
-  target_link_libraries(rotation_conv_test PRIVATE detect_net)
-  grasp_test(grasp_net_test net/grasp_net_test.cc)
-  target_link_libraries(grasp_net_test PRIVATE detect_net)
+  grasp_test(darknet_test net/darknet_test.cc LIBS detect_net)
+  grasp_test(rotation_conv_test net/rotation_conv_test.cc LIBS detect_net)
+  grasp_test(grasp_net_test net/grasp_net_test.cc LIBS detect_net)
 endif()
 
 # End-to-end tests of the grasp command, including agreement with the independent scorer in ../shared/tools.
