@@ -58,8 +58,10 @@ nlohmann::json ReportJson(const RefinedGrasp& g) {
           {"dominant", r.dominant},       {"costs", shares},                {"ms", r.seconds * 1000}};
 }
 
-// Refines every grasp of one image's list in place and returns the refined rectangles (for overlays).
-std::vector<GraspRect> RefineImage(const PreparedScene& scene, ImagePredictions* im, const RefineOptions& opt) {
+// Refines every grasp of one image's list in place; returns the refined rectangles (for overlays) and adds the
+// number in force closure to *closures.
+std::vector<GraspRect> RefineImage(const PreparedScene& scene, ImagePredictions* im, const RefineOptions& opt,
+                                   size_t* closures) {
   std::vector<GraspRect> rects;
   for (auto& g : im->grasps) {
     const GraspRect in = g.rect;
@@ -70,29 +72,37 @@ std::vector<GraspRect> RefineImage(const PreparedScene& scene, ImagePredictions*
     g.rect = r.rect;
     g.rect.score = in.score;
     rects.push_back(g.rect);
+    *closures += r.quality.force_closure;
   }
   return rects;
 }
 
 }  // namespace
 
-std::pair<size_t, size_t> RefineDataset(const Dataset& ds, const std::string& intrinsics_path,
-                                        const refine::RefineOptions& opt, Predictions* p,
-                                        const std::string& overlay_dir) {
-  size_t total = 0, closures = 0;
+// The intrinsics for a dataset's depth: the given file, else the dataset's intrinsics.json, else nominal Kinect
+// intrinsics (announced on stderr). *approximate is set when they are nominal or the depth is not z-depth.
+static Intrinsics DatasetIntrinsics(const Dataset& ds, const std::string& path, bool* approximate) {
   Intrinsics K;
-  bool approximate = false;
-  if (!intrinsics_path.empty()) {
-    K = LoadIntrinsics(intrinsics_path);
+  *approximate = ds.depth_kind != DepthKind::kZ;
+  if (!path.empty()) {
+    K = LoadIntrinsics(path);
   } else if (std::filesystem::exists(ds.root / "intrinsics.json")) {
     K = LoadIntrinsics(ds.root / "intrinsics.json");
   } else {
     K = Intrinsics::NominalKinect();
-    approximate = true;
+    *approximate = true;
     std::cerr << "note: no intrinsics given or found; using nominal Kinect intrinsics (fx = " << K.fx
               << "): metric results are approximate\n";
   }
-  if (ds.depth_kind == DepthKind::kRange) approximate = true;
+  return K;
+}
+
+std::pair<size_t, size_t> RefineDataset(const Dataset& ds, const std::string& intrinsics_path,
+                                        const refine::RefineOptions& opt, Predictions* p,
+                                        const std::string& overlay_dir) {
+  size_t total = 0, closures = 0;
+  bool approximate = false;
+  const Intrinsics K = DatasetIntrinsics(ds, intrinsics_path, &approximate);
   for (auto& im : p->images) {
     const Sample* s = ds.Find(im.id);
     if (!s) throw InputError("predictions: image " + im.id + " is not in " + ds.root.string());
@@ -107,8 +117,7 @@ std::pair<size_t, size_t> RefineDataset(const Dataset& ds, const std::string& in
       total += im.grasps.size();
       continue;
     }
-    const auto rects = RefineImage(scene, &im, opt);
-    for (const auto& g : im.grasps) closures += g.extra["grasp3d"]["force_closure"].get<bool>();
+    const auto rects = RefineImage(scene, &im, opt, &closures);
     total += rects.size();
     if (!overlay_dir.empty())
       WriteImageAtomic(std::filesystem::path(overlay_dir) / (im.id + "_refined.png"),
@@ -158,8 +167,7 @@ void AddRefine(CLI::App& app, std::vector<Command>& cmds) {
                       const cv::Mat depth = ReadDepth(o->depth);
                       const DepthKind kind = DepthKindFromString(o->depth_kind);
                       const PreparedScene scene = refine::PrepareScene(depth, kind, K, opt, kind == DepthKind::kRange);
-                      const auto rects = RefineImage(scene, &p.images[0], opt);
-                      for (const auto& g : p.images[0].grasps) closures += g.extra["grasp3d"]["force_closure"].get<bool>();
+                      const auto rects = RefineImage(scene, &p.images[0], opt, &closures);
                       total += rects.size();
                       if (!o->overlay.empty()) {
                         if (o->rgb.empty()) throw InputError("--overlay needs --rgb");
@@ -239,11 +247,8 @@ void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds) {
                     RefineOptions opt;
                     if (!o->gripper.empty()) opt.gripper = LoadGripper(o->gripper);
                     Dataset ds = LoadDatasetVerbose(o->dir);
-                    Intrinsics K = Intrinsics::NominalKinect();
-                    bool approximate = ds.depth_kind != DepthKind::kZ;
-                    if (!o->intrinsics.empty()) K = LoadIntrinsics(o->intrinsics);
-                    else if (std::filesystem::exists(ds.root / "intrinsics.json")) K = LoadIntrinsics(ds.root / "intrinsics.json");
-                    else approximate = true;
+                    bool approximate = false;
+                    const Intrinsics K = DatasetIntrinsics(ds, o->intrinsics, &approximate);
                     int n = 0, fc_before = 0, fc_after = 0, refined = 0, metric_before = 0, metric_after = 0, skipped = 0;
                     std::vector<double> move_px, move_deg;
                     MetricOptions mo;

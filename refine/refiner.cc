@@ -127,8 +127,7 @@ class GraspProblem {
  public:
   GraspProblem(const HeightMap* map, const RefineOptions& opt, const double* prior_x, double sigma_c,
                double sigma_phi, double sigma_s)
-      : opt_(opt),
-        edge_{JawEdgeResidual(map, 1, opt.gripper.plate_size_m, opt.edge_samples, kSigmaEdgeM, kInsideWeight),
+      : edge_{JawEdgeResidual(map, 1, opt.gripper.plate_size_m, opt.edge_samples, kSigmaEdgeM, kInsideWeight),
               JawEdgeResidual(map, -1, opt.gripper.plate_size_m, opt.edge_samples, kSigmaEdgeM, kInsideWeight)},
         anti_{AntipodalResidual(map, 1, opt.friction_mu, kSigmaSin, kSigmaCone, opt.normal_window_m,
                                 opt.normal_samples),
@@ -183,7 +182,6 @@ class GraspProblem {
   }
 
  private:
-  const RefineOptions& opt_;
   JawEdgeResidual edge_[2];
   AntipodalResidual anti_[2];
   ClearanceResidual clear_[2];
@@ -235,10 +233,15 @@ GraspQuality EvaluateGrasp(const PreparedScene& scene, const double* x, const Re
   return q;
 }
 
+namespace {
+
+// The largest half contact separation the gripper takes with its clearance on both sides.
+double MaxHalfOpening(const RefineOptions& opt) { return 0.5 * opt.gripper.max_opening_m - opt.gripper.clearance_m; }
+
 // Closes the jaws along x's line: the half opening becomes the object's extent there and the centre its middle
 // (the contacts' midpoint), when the line meets an object; the half opening is kept within the gripper's range.
 void CloseOntoObject(const HeightMap& map, const RefineOptions& opt, double* x) {
-  const double s_max = 0.5 * opt.gripper.max_opening_m - opt.gripper.clearance_m;
+  const double s_max = MaxHalfOpening(opt);
   const double reach = 0.5 * opt.gripper.max_opening_m + opt.gripper.finger_width_m;
   if (const auto ext = ObjectExtent(map, x[0], x[1], x[2], std::max(reach, 2 * x[3]))) {
     const double mid = 0.5 * (ext->second + ext->first);
@@ -316,6 +319,8 @@ void Describe(const PreparedScene& scene, const RefineOptions& opt, const double
                 project(top_c - 0.5 * opt.gripper.plate_size_m * v_top)).norm();
 }
 
+}  // namespace
+
 RefinedGrasp MeasureInput(const PreparedScene& scene, const GraspRect& input, const RefineOptions& opt) {
   opt.Check();
   RefinedGrasp out;
@@ -354,7 +359,7 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   const double sigma_c = opt.sigma_center_px * m_per_px;
   const double sigma_phi = opt.sigma_angle_deg * M_PI / 180;
   const double sigma_s = std::max(opt.sigma_opening_frac * x[3], 0.003);
-  const double s_max = 0.5 * opt.gripper.max_opening_m - opt.gripper.clearance_m;
+  const double s_max = MaxHalfOpening(opt);
   const double prior_x[4] = {x[0], x[1], x[2], std::clamp(x[3], kMinHalfOpeningM, s_max)};
   const double reach = 0.5 * opt.gripper.max_opening_m + opt.gripper.finger_width_m;
   CloseOntoObject(map, opt, x);

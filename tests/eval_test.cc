@@ -119,9 +119,8 @@ TEST(Eval, PerFoldReportsMergeToTheWholeStudy) {
   eo.only_fold = 0;
   WriteFileAtomic(t / "other.json", ToJson(Evaluate(ds, p, eo)).dump());
   std::vector<std::filesystem::path> mixed = {parts[0], t / "other.json"};
-  if (IdentityOf(other).fingerprint != IdentityOf(split).fingerprint) {
-    EXPECT_THROW(MergeEvalReports(mixed), InputError);
-  }
+  ASSERT_NE(IdentityOf(other).fingerprint, IdentityOf(split).fingerprint);
+  EXPECT_THROW(MergeEvalReports(mixed), InputError);
   // Fold k out of range.
   eo.split = &split;
   eo.only_fold = 9;
