@@ -1,0 +1,117 @@
+// The calibration result file (`grasp-calibration/1`): what `grasp calibrate` writes and `grasp plan` reads.
+//
+//   {"format": "grasp-calibration/1",
+//    "setup": "eye_to_hand" | "eye_in_hand",
+//    "base_from_camera": [[4x4]], "flange_from_marker": [[4x4]]          (eye_to_hand)
+//    "flange_from_camera": [[4x4]], "base_from_marker": [[4x4]]          (eye_in_hand)
+//    "intrinsics": {"fx","fy","cx","cy","width","height"}, "distortion": [k1, k2, p1, p2, k3],
+//    "table_plane_in_base": {"normal": [nx, ny, nz], "offset_m": d}      (optional; n.p + d = 0, unit n)
+//    "stddev": {"<parameter>": value, ...}   (metres and degrees; only parameters the data determines)
+//    "rms_px": ..., "rms_mm": ... (optional),
+//    "loo": {"rms_px": ..., "rms_mm": ..., "per_view": [{"view", "rms_px", "rms_mm"}]}   (optional)
+//    "observability": {"observable": bool, "fixed": [facts used], "unobservable": [words], "eigenvalues": [...]},
+//    "arm": {"kind": "dobot_magician", "geometry": {...DobotGeometry...}} | {"kind": "generic_6dof"}
+//    "solver": {...free-form report...}}
+//
+// Matrices are 4x4 row-major, metres, named target_from_source. The base frame of a Dobot Magician is the
+// firmware's (x, y, z) frame in metres; its flange frame sits at the tool point the firmware reports (x, y, z)
+// and is turned by r about the base's z axis: base_from_flange = Translation(x, y, z) * Rz(r).
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include "calibrate/dobot_kinematics.h"
+#include "detect/camera.h"
+
+namespace grasp::calib {
+
+enum class HandEyeSetup { kEyeToHand, kEyeInHand };
+std::string ToString(HandEyeSetup s);
+HandEyeSetup HandEyeSetupFromString(const std::string& s, const std::string& where);
+
+// A plane n.p + d = 0 with unit normal n, in the base frame (metres).
+struct Plane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double offset_m = 0;
+  double SignedDistance(const Eigen::Vector3d& p) const { return normal.dot(p) + offset_m; }
+};
+
+struct LeaveOneOutView {
+  std::string view;
+  double rms_px = 0;
+  double rms_mm = 0;
+};
+
+struct LeaveOneOut {
+  double rms_px = 0;  // over every corner of every left-out view, predicted by a solve without that view
+  double rms_mm = 0;  // the same residuals in the marker's plane (metres -> millimetres)
+  std::vector<LeaveOneOutView> per_view;
+};
+
+struct Observability {
+  bool observable = true;
+  std::vector<std::string> fixed;         // facts supplied to make it observable ("marker z on the flange = ...")
+  std::vector<std::string> unobservable;  // directions in words, empty when observable
+  std::vector<double> eigenvalues;        // of the information matrix J^T J at the solution, ascending
+  double condition = 0;                   // largest / smallest eigenvalue of the free parameters
+};
+
+struct ArmDescription {
+  std::string kind = "generic_6dof";  // "dobot_magician" | "generic_6dof"
+  std::optional<DobotGeometry> dobot;  // present for "dobot_magician"
+};
+
+struct HandEyeCalibration {
+  HandEyeSetup setup = HandEyeSetup::kEyeToHand;
+  // eye_to_hand: camera fixed in the base frame, marker on the flange.
+  Eigen::Isometry3d base_from_camera = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d flange_from_marker = Eigen::Isometry3d::Identity();
+  // eye_in_hand: camera on the flange, marker fixed in the base frame.
+  Eigen::Isometry3d flange_from_camera = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d base_from_marker = Eigen::Isometry3d::Identity();
+
+  Intrinsics intrinsics;
+  std::array<double, 5> distortion{0, 0, 0, 0, 0};  // OpenCV plumb bob k1 k2 p1 p2 k3
+  std::optional<Plane> table_plane_in_base;
+
+  std::map<std::string, double> stddev;  // parameter name -> standard deviation (m or deg, named in the key)
+  double rms_px = 0;
+  std::optional<double> rms_mm;
+  std::optional<LeaveOneOut> loo;
+  Observability observability;
+  ArmDescription arm;
+  nlohmann::json solver = nlohmann::json::object();  // free-form solver report
+
+  // The camera in the base frame. For eye_in_hand it moves with the arm: pass the flange pose at the time of the
+  // image. For eye_to_hand `base_from_flange` is ignored.
+  Eigen::Isometry3d BaseFromCamera(const Eigen::Isometry3d& base_from_flange = Eigen::Isometry3d::Identity()) const;
+};
+
+// Dobot pose as the firmware reports it (mm, deg) -> base_from_flange (metres), and back.
+Eigen::Isometry3d BaseFromFlange(const DobotPose& p);
+
+nlohmann::json MatrixToJson(const Eigen::Isometry3d& t);
+// Reads a 4x4 row-major rigid transform; throws InputError naming `where` when it is not one.
+Eigen::Isometry3d MatrixFromJson(const nlohmann::json& j, const std::string& where);
+
+nlohmann::json DobotGeometryToJson(const DobotGeometry& g);
+DobotGeometry DobotGeometryFromJson(const nlohmann::json& j, const std::string& where);
+
+nlohmann::json ToJson(const HandEyeCalibration& c);
+HandEyeCalibration CalibrationFromJson(const nlohmann::json& j, const std::string& where);
+
+// Throws InputError naming the file (and field) on a missing file, bad JSON, a wrong format tag, a missing or
+// non-rigid transform, or an unobservable calibration (one with "observable": false is never usable).
+HandEyeCalibration LoadCalibration(const std::filesystem::path& path);
+// Atomic write.
+void SaveCalibration(const HandEyeCalibration& c, const std::filesystem::path& path);
+
+}  // namespace grasp::calib

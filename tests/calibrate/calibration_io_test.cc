@@ -1,0 +1,104 @@
+#include "calibrate/calibration_io.h"
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "detect/io_util.h"
+#include "tests/test_util.h"
+
+namespace grasp::calib {
+namespace {
+
+Eigen::Isometry3d SomePose(double yaw, Eigen::Vector3d t) {
+  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+  p.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  p.translation() = t;
+  return p;
+}
+
+TEST(CalibrationIo, RoundTripEyeToHand) {
+  HandEyeCalibration c;
+  c.setup = HandEyeSetup::kEyeToHand;
+  c.base_from_camera = SomePose(0.3, {0.25, -0.02, 0.55});
+  c.flange_from_marker = SomePose(0.0, {0.01, 0.0, -0.03});
+  c.intrinsics = Intrinsics::RealSenseD435();
+  c.distortion = {0.1, -0.2, 0.001, 0.002, 0.05};
+  c.table_plane_in_base = Plane{Eigen::Vector3d(0, 0, 1), 0.08};
+  c.stddev["base_from_camera.tz_m"] = 0.0004;
+  c.rms_px = 0.31;
+  c.loo = LeaveOneOut{0.35, 0.2, {{"000", 0.3, 0.1}}};
+  c.observability.fixed = {"marker z on the flange = -0.030 m"};
+  c.arm.kind = "dobot_magician";
+  c.arm.dobot = DobotGeometry{};
+  c.arm.dobot->tool_offset_z_mm = 12;
+  test::TempDir dir;
+  SaveCalibration(c, dir / "c.json");
+  const HandEyeCalibration r = LoadCalibration(dir / "c.json");
+  EXPECT_EQ(r.setup, HandEyeSetup::kEyeToHand);
+  EXPECT_TRUE(r.base_from_camera.isApprox(c.base_from_camera, 1e-12));
+  EXPECT_TRUE(r.flange_from_marker.isApprox(c.flange_from_marker, 1e-12));
+  EXPECT_DOUBLE_EQ(r.intrinsics.fx, c.intrinsics.fx);
+  EXPECT_EQ(r.intrinsics.width, 640);
+  EXPECT_DOUBLE_EQ(r.distortion[4], 0.05);
+  ASSERT_TRUE(r.table_plane_in_base);
+  EXPECT_DOUBLE_EQ(r.table_plane_in_base->offset_m, 0.08);
+  EXPECT_DOUBLE_EQ(r.stddev.at("base_from_camera.tz_m"), 0.0004);
+  ASSERT_TRUE(r.loo);
+  EXPECT_DOUBLE_EQ(r.loo->rms_mm, 0.2);
+  ASSERT_EQ(r.loo->per_view.size(), 1u);
+  EXPECT_EQ(r.arm.kind, "dobot_magician");
+  ASSERT_TRUE(r.arm.dobot);
+  EXPECT_DOUBLE_EQ(r.arm.dobot->tool_offset_z_mm, 12);
+  EXPECT_TRUE(r.BaseFromCamera().isApprox(c.base_from_camera));
+}
+
+TEST(CalibrationIo, EyeInHandCameraFollowsFlange) {
+  HandEyeCalibration c;
+  c.setup = HandEyeSetup::kEyeInHand;
+  c.flange_from_camera = SomePose(0.1, {0, 0.05, 0.02});
+  c.base_from_marker = SomePose(0.2, {0.5, 0, 0});
+  c.intrinsics = Intrinsics::RealSenseD435();
+  test::TempDir dir;
+  SaveCalibration(c, dir / "c.json");
+  const auto r = LoadCalibration(dir / "c.json");
+  const Eigen::Isometry3d flange = BaseFromFlange({200, 10, 30, 45});
+  EXPECT_TRUE(r.BaseFromCamera(flange).isApprox(flange * c.flange_from_camera, 1e-12));
+  EXPECT_NEAR(flange.translation().x(), 0.2, 1e-15);
+}
+
+TEST(CalibrationIo, RejectsBadFiles) {
+  test::TempDir dir;
+  auto write = [&](const std::string& s) {
+    WriteFileAtomic(dir / "c.json", s);
+    return dir / "c.json";
+  };
+  EXPECT_THROW(LoadCalibration(dir / "missing.json"), InputError);
+  EXPECT_THROW(LoadCalibration(write("{\"format\": \"other\"}")), InputError);
+  HandEyeCalibration c;
+  c.intrinsics = Intrinsics::RealSenseD435();
+  nlohmann::json j = ToJson(c);
+  j["base_from_camera"][0][0] = 2.0;  // not a rotation
+  try {
+    LoadCalibration(write(j.dump()));
+    FAIL() << "a non-rigid matrix was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("base_from_camera"), std::string::npos) << e.what();
+  }
+  j = ToJson(c);
+  j["observability"]["observable"] = false;
+  j["observability"]["unobservable"] = {"camera z and marker z are not separately observable"};
+  try {
+    LoadCalibration(write(j.dump()));
+    FAIL() << "an unobservable calibration was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("camera z"), std::string::npos) << e.what();
+  }
+  j = ToJson(c);
+  j.erase("flange_from_marker");
+  EXPECT_THROW(LoadCalibration(write(j.dump())), InputError);
+}
+
+}  // namespace
+}  // namespace grasp::calib
