@@ -23,6 +23,7 @@ grasp_test(synth_test synth_test.cc)
 grasp_test(depth_blob_detector_test depth_blob_detector_test.cc)
 grasp_test(rgbd_encoding_test rgbd_encoding_test.cc)
 grasp_test(nms_test nms_test.cc)
+grasp_test(augment_test augment_test.cc)
 
 grasp_test(depth_geometry_test refine/depth_geometry_test.cc LIBS refine)
 grasp_test(refiner_test refine/refiner_test.cc LIBS refine)
@@ -34,6 +35,7 @@ if(GRASP_WITH_TORCH)
   grasp_test(darknet_test net/darknet_test.cc LIBS detect_net)
   grasp_test(rotation_conv_test net/rotation_conv_test.cc LIBS detect_net)
   grasp_test(grasp_net_test net/grasp_net_test.cc LIBS detect_net)
+  grasp_test(trainer_test net/trainer_test.cc LIBS detect_net)
 endif()
 
 # End-to-end tests of the grasp command, including agreement with the independent scorer in ../shared/tools.

@@ -1,0 +1,318 @@
+#include "detect/net/trainer.h"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "detect/image_io.h"
+#include "detect/io_util.h"
+#include "detect/json_io.h"
+#include "detect/net/darknet.h"
+#include "detect/plot.h"
+
+namespace grasp::net {
+
+void TrainConfig::Check() const {
+  try {
+    net.Check();
+  } catch (const std::invalid_argument& e) {
+    throw InputError(std::string("net: ") + e.what());
+  }
+  augment.Check();
+  if (!(encoding.depth_span_m > 0)) throw InputError("encoding.depth_span_m must be positive");
+  if (train.epochs < 1) throw InputError("train.epochs must be at least 1");
+  if (train.batch < 1) throw InputError("train.batch must be at least 1");
+  if (train.views_per_sample < 1) throw InputError("train.views_per_sample must be at least 1");
+  if (!(train.lr > 0)) throw InputError("train.lr must be positive");
+  if (!(train.weight_decay >= 0)) throw InputError("train.weight_decay must be >= 0");
+  if (train.warmup_epochs < 0) throw InputError("train.warmup_epochs must be >= 0");
+  if (train.threads < 1) throw InputError("train.threads must be at least 1");
+  if (synth_count < 0) throw InputError("data.synth_count must be >= 0");
+  if (augment.input_px % 32 != 0) throw InputError("augment.input_px must be a multiple of 32 (the network's stride)");
+}
+
+nlohmann::json ToJson(const TrainConfig& c) {
+  const AugmentOptions& a = c.augment;
+  const LossWeights& l = c.loss;
+  const TrainOptions& t = c.train;
+  return {{"schema", "grasp-train/1"},
+          {"net", ToJson(c.net)},
+          {"augment",
+           {{"crop_px", a.crop_px}, {"input_px", a.input_px}, {"max_shift_px", a.max_shift_px},
+            {"rotate_deg", a.rotate_deg}, {"scale_min", a.scale_min}, {"scale_max", a.scale_max},
+            {"flip", a.flip}, {"depth_noise", a.depth_noise}}},
+          {"encoding", {{"depth_span_m", c.encoding.depth_span_m}}},
+          {"loss",
+           {{"coord", l.coord}, {"angle", l.angle}, {"confidence", l.confidence}, {"no_object", l.no_object},
+            {"ignore_iou", l.ignore_iou}, {"intermediate", l.intermediate}}},
+          {"train",
+           {{"epochs", t.epochs}, {"batch", t.batch}, {"views_per_sample", t.views_per_sample}, {"lr", t.lr},
+            {"weight_decay", t.weight_decay}, {"warmup_epochs", t.warmup_epochs}, {"seed", t.seed},
+            {"threads", t.threads}}},
+          {"data", {{"synth_count", c.synth_count}, {"synth_seed", c.synth_seed}}}};
+}
+
+TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& where) {
+  const JsonFields f(j, where, {"schema", "net", "augment", "encoding", "loss", "train", "data"});
+  if (j.contains("schema") && j.at("schema") != "grasp-train/1")
+    throw InputError(where + ": schema must be \"grasp-train/1\"");
+  TrainConfig c;
+  c.net = GraspNetConfigFromJson(f.Sub("net"), f.Where("net"));
+  {
+    const JsonFields a(f.Sub("augment"), f.Where("augment"),
+                       {"crop_px", "input_px", "max_shift_px", "rotate_deg", "scale_min", "scale_max", "flip",
+                        "depth_noise"});
+    AugmentOptions& o = c.augment;
+    a.Get("crop_px", &o.crop_px), a.Get("input_px", &o.input_px), a.Get("max_shift_px", &o.max_shift_px);
+    a.Get("rotate_deg", &o.rotate_deg), a.Get("scale_min", &o.scale_min), a.Get("scale_max", &o.scale_max);
+    a.Get("flip", &o.flip), a.Get("depth_noise", &o.depth_noise);
+  }
+  JsonFields(f.Sub("encoding"), f.Where("encoding"), {"depth_span_m"}).Get("depth_span_m", &c.encoding.depth_span_m);
+  {
+    const JsonFields l(f.Sub("loss"), f.Where("loss"),
+                       {"coord", "angle", "confidence", "no_object", "ignore_iou", "intermediate"});
+    LossWeights& o = c.loss;
+    l.Get("coord", &o.coord), l.Get("angle", &o.angle), l.Get("confidence", &o.confidence);
+    l.Get("no_object", &o.no_object), l.Get("ignore_iou", &o.ignore_iou), l.Get("intermediate", &o.intermediate);
+  }
+  {
+    const JsonFields t(f.Sub("train"), f.Where("train"),
+                       {"epochs", "batch", "views_per_sample", "lr", "weight_decay", "warmup_epochs", "seed",
+                        "threads"});
+    TrainOptions& o = c.train;
+    t.Get("epochs", &o.epochs), t.Get("batch", &o.batch), t.Get("views_per_sample", &o.views_per_sample);
+    t.Get("lr", &o.lr), t.Get("weight_decay", &o.weight_decay), t.Get("warmup_epochs", &o.warmup_epochs);
+    t.Get("seed", &o.seed), t.Get("threads", &o.threads);
+  }
+  {
+    const JsonFields d(f.Sub("data"), f.Where("data"), {"synth_count", "synth_seed"});
+    d.Get("synth_count", &c.synth_count), d.Get("synth_seed", &c.synth_seed);
+  }
+  try {
+    c.Check();
+  } catch (const InputError& e) {
+    throw InputError(where + ": " + e.what());
+  }
+  return c;
+}
+
+TrainConfig LoadTrainConfig(const std::filesystem::path& path) {
+  return TrainConfigFromJson(ReadJsonFile(path), path.string());
+}
+
+TrainSample EncodeSample(const Sample& s, const RgbdEncodingOptions& enc) {
+  TrainSample t;
+  t.id = s.id;
+  const cv::Mat bgr = ReadColor(s.rgb_path);
+  const cv::Mat depth = LoadSampleDepth(s);
+  if (bgr.size() != depth.size()) throw InputError(s.depth_path.string() + ": depth size differs from the colour's");
+  EncodeRgbd(bgr, depth, enc).convertTo(t.encoded, CV_8UC3, 255.0);
+  t.labelled = s.positives;
+  for (const LabelledGrasp& g : s.positives) t.positives.push_back(g.rect);
+  return t;
+}
+
+std::array<double, 3> TopOneAccuracy(Detector& det, const std::vector<TrainSample>& samples) {
+  static const double kThresholds[3] = {0.25, 0.30, 0.35};
+  std::array<double, 3> acc{0, 0, 0};
+  if (samples.empty()) return {-1, -1, -1};
+  for (const TrainSample& s : samples) {
+    const Detection d = det.DetectEncoded(s.encoded);
+    for (int t = 0; t < 3; ++t) {
+      MetricOptions mo;
+      mo.iou_threshold = kThresholds[t];
+      acc[t] += IsCorrectGrasp(d.ranked.front(), s.labelled, mo);
+    }
+  }
+  for (double& a : acc) a /= samples.size();
+  return acc;
+}
+
+void WriteTrainLog(const std::filesystem::path& run_dir, const std::vector<EpochLog>& log) {
+  std::ostringstream csv;
+  csv << "epoch,loss,coord,confidence,no_object,angle,intermediate,lr,seconds,val_acc_025,val_acc_030,val_acc_035\n";
+  PlotSeries s{"val IoU 0.25", {}, {}};
+  for (const EpochLog& e : log) {
+    csv << e.epoch << ',' << e.loss << ',' << e.coord << ',' << e.confidence << ',' << e.no_object << ','
+        << e.angle << ',' << e.intermediate << ',' << e.lr << ',' << e.seconds;
+    for (double a : e.val_accuracy) csv << ',' << (a < 0 ? std::string() : std::to_string(a));
+    csv << '\n';
+    if (e.val_accuracy[0] >= 0) s.x.push_back(e.epoch), s.y.push_back(100 * e.val_accuracy[0]);
+  }
+  WriteFileAtomic(run_dir / "log.csv", csv.str());
+  if (!s.x.empty()) {
+    PlotOptions po;
+    po.title = "validation top-1 accuracy";
+    WriteImageAtomic(run_dir / "val_accuracy.png", DrawLinePlot({s}, po));
+  }
+}
+
+namespace {
+
+nlohmann::json LogToJson(const std::vector<EpochLog>& log) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const EpochLog& e : log)
+    a.push_back({e.epoch, e.loss, e.coord, e.confidence, e.no_object, e.angle, e.intermediate, e.lr, e.seconds,
+                 e.val_accuracy[0], e.val_accuracy[1], e.val_accuracy[2]});
+  return a;
+}
+
+std::vector<EpochLog> LogFromJson(const nlohmann::json& a) {
+  std::vector<EpochLog> log;
+  for (const auto& r : a) {
+    EpochLog e;
+    e.epoch = r[0], e.loss = r[1], e.coord = r[2], e.confidence = r[3], e.no_object = r[4], e.angle = r[5];
+    e.intermediate = r[6], e.lr = r[7], e.seconds = r[8];
+    e.val_accuracy = {r[9].get<double>(), r[10].get<double>(), r[11].get<double>()};
+    log.push_back(e);
+  }
+  return log;
+}
+
+double LearningRate(const TrainOptions& t, double epoch_progress) {
+  if (t.warmup_epochs > 0 && epoch_progress < t.warmup_epochs)
+    return t.lr * (0.1 + 0.9 * epoch_progress / t.warmup_epochs);
+  const double span = std::max(1, t.epochs - t.warmup_epochs);
+  const double p = std::clamp((epoch_progress - t.warmup_epochs) / span, 0.0, 1.0);
+  return t.lr * 0.5 * (1 + std::cos(M_PI * p));
+}
+
+void SaveCheckpoint(const std::filesystem::path& path, GraspNet& model, torch::optim::Adam& opt, int epoch,
+                    const std::mt19937_64& rng, const std::vector<EpochLog>& log, int best_epoch, double best_val) {
+  torch::serialize::OutputArchive ar;
+  torch::serialize::OutputArchive m, o;
+  model->save(m);
+  opt.save(o);
+  ar.write("model", m);
+  ar.write("optimizer", o);
+  std::ostringstream r;
+  r << rng;
+  const nlohmann::json state = {{"epoch", epoch}, {"rng", r.str()}, {"log", LogToJson(log)},
+                                {"best_epoch", best_epoch}, {"best_val", best_val}};
+  ar.write("state", c10::IValue(state.dump()));
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  ar.save_to(tmp.string());
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace
+
+TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train, const std::vector<TrainSample>& val,
+                  const std::filesystem::path& run_dir, bool resume,
+                  const std::function<void(const TrainProgress&)>& progress) {
+  cfg.Check();
+  if (train.empty()) throw InputError("training set is empty");
+  std::filesystem::create_directories(run_dir);
+  const std::filesystem::path ckpt = run_dir / "last.pt", cfg_path = run_dir / "config.json";
+  const nlohmann::json cfg_json = ToJson(cfg);
+  torch::set_num_threads(cfg.train.threads);
+  torch::manual_seed(cfg.train.seed);
+  GraspNet model(cfg.net);
+  torch::optim::Adam opt(model->parameters(),
+                         torch::optim::AdamOptions(cfg.train.lr).weight_decay(cfg.train.weight_decay));
+  std::mt19937_64 rng(cfg.train.seed);
+  TrainResult res;
+  int start_epoch = 0;
+  if (std::filesystem::exists(ckpt)) {
+    if (!resume) throw InputError(ckpt.string() + ": the run folder already holds a checkpoint (use --resume)");
+    const nlohmann::json was = ReadJsonFile(cfg_path);
+    if (was != cfg_json)
+      throw InputError(cfg_path.string() + ": the run was started with a different config; resume needs the same");
+    torch::serialize::InputArchive ar, m, o;
+    try {
+      ar.load_from(ckpt.string());
+      ar.read("model", m);
+      ar.read("optimizer", o);
+      model->load(m);
+      opt.load(o);
+    } catch (const c10::Error& e) {
+      throw InputError(ckpt.string() + ": unreadable checkpoint (" +
+                       std::string(e.what_without_backtrace()).substr(0, 200) + ")");
+    }
+    c10::IValue v;
+    ar.read("state", v);
+    const nlohmann::json state = nlohmann::json::parse(v.toStringRef());
+    start_epoch = state.at("epoch");
+    std::istringstream r(state.at("rng").get<std::string>());
+    r >> rng;
+    res.log = LogFromJson(state.at("log"));
+    res.best_epoch = state.at("best_epoch");
+    res.best_val_accuracy = state.at("best_val");
+  } else {
+    WriteFileAtomic(cfg_path, cfg_json.dump(2) + "\n");
+  }
+  res.best_model = run_dir / "best.pt";
+  const ModelMeta meta = cfg.Meta();
+  const double stride = 32;
+  const size_t views = train.size() * cfg.train.views_per_sample;
+  const int steps = static_cast<int>((views + cfg.train.batch - 1) / cfg.train.batch);
+  const auto t_run = std::chrono::steady_clock::now();
+  int images_done = 0;
+  for (int epoch = start_epoch; epoch < cfg.train.epochs; ++epoch) {
+    const auto t0 = std::chrono::steady_clock::now();
+    model->train();
+    std::vector<size_t> order(views);
+    for (size_t i = 0; i < views; ++i) order[i] = i % train.size();
+    std::shuffle(order.begin(), order.end(), rng);
+    EpochLog e;
+    e.epoch = epoch + 1;
+    for (int step = 0; step < steps; ++step) {
+      const double lr = LearningRate(cfg.train, epoch + static_cast<double>(step) / steps);
+      for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+      std::vector<cv::Mat> images;
+      std::vector<std::vector<GraspRect>> truth;
+      for (size_t k = step * cfg.train.batch; k < std::min(views, static_cast<size_t>(step + 1) * cfg.train.batch);
+           ++k) {
+        TrainingView v = MakeTrainingView(train[order[k]].encoded, train[order[k]].positives, cfg.augment, &rng);
+        images.push_back(v.image);
+        truth.push_back(std::move(v.rects));
+      }
+      const GraspNetOutput out = model->forward(EncodedToTensor(images));
+      const LossParts parts = GraspLoss(out, truth, cfg.net, stride, cfg.loss);
+      opt.zero_grad();
+      parts.total.backward();
+      opt.step();
+      const double w = 1.0 / (step + 1);
+      e.loss += (parts.total.item<double>() - e.loss) * w;
+      e.coord += (parts.coord - e.coord) * w, e.confidence += (parts.confidence - e.confidence) * w;
+      e.no_object += (parts.no_object - e.no_object) * w, e.angle += (parts.angle - e.angle) * w;
+      e.intermediate += (parts.intermediate - e.intermediate) * w;
+      e.lr = lr;
+      images_done += static_cast<int>(images.size());
+      if (progress) {
+        TrainProgress p;
+        p.epoch = epoch + 1, p.epochs = cfg.train.epochs, p.step = step + 1, p.steps = steps, p.loss = e.loss;
+        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_run).count();
+        p.images_per_s = images_done / std::max(el, 1e-9);
+        const double left = static_cast<double>(cfg.train.epochs - epoch) * views - (step + 1.0) * cfg.train.batch;
+        p.eta_s = std::max(0.0, left) / std::max(p.images_per_s, 1e-9);
+        progress(p);
+      }
+    }
+    model->eval();
+    if (!val.empty()) {
+      Detector det(model, meta);
+      e.val_accuracy = TopOneAccuracy(det, val);
+    }
+    e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    res.log.push_back(e);
+    const bool better = val.empty() ? true : e.val_accuracy[0] > res.best_val_accuracy;
+    if (better) {
+      res.best_epoch = e.epoch;
+      res.best_val_accuracy = e.val_accuracy[0];
+      SaveModel(res.best_model, model, meta);
+    }
+    SaveCheckpoint(ckpt, model, opt, epoch + 1, rng, res.log, res.best_epoch, res.best_val_accuracy);
+    WriteTrainLog(run_dir, res.log);
+    if (progress) {
+      TrainProgress p;
+      p.epoch = epoch + 1, p.epochs = cfg.train.epochs, p.step = steps, p.steps = steps, p.loss = e.loss;
+      p.finished = &res.log.back();
+      progress(p);
+    }
+  }
+  return res;
+}
+
+}  // namespace grasp::net

@@ -1,0 +1,114 @@
+// Training the detector: its config file, the loop with checkpoints and resume, validation per epoch, and top-1
+// scoring of a model on labelled frames.
+//
+// Config file ("grasp-train/1", JSON; every key optional, unknown keys rejected):
+//   {"schema": "grasp-train/1",
+//    "net": {"width": 0.25, "anchors": 1, "angle_head": "cls", "rem": true, "rotation_activation": true,
+//            "rem_channels": 256},
+//    "augment": {"crop_px": 360, "input_px": 320, "max_shift_px": 80, "rotate_deg": 180, "scale_min": 0.9,
+//                "scale_max": 1.1, "flip": true, "depth_noise": 0.01},
+//    "encoding": {"depth_span_m": 0.10},
+//    "loss": {"coord": 1, "angle": 1, "confidence": 5, "no_object": 1, "ignore_iou": 0.6, "intermediate": 0.5},
+//    "train": {"epochs": 60, "batch": 8, "views_per_sample": 4, "lr": 0.001, "weight_decay": 0.0005,
+//              "warmup_epochs": 2, "seed": 0, "threads": 2},
+//    "data": {"synth_count": 0, "synth_seed": 1}}
+// The learning rate warms up linearly over warmup_epochs, then follows a cosine to zero (Adam with decoupled
+// weight decay left to the optimiser's L2 term). One epoch draws views_per_sample random views of each training
+// sample. "data" names what the command adds to the real training images: synth_count synthetic scenes from
+// `grasp synth` with synth_seed (the library takes samples; the command makes them).
+//
+// Run folder: config.json (the config as run), last.pt (checkpoint: model, optimiser, epoch, random state, log),
+// best.pt (the model file of the epoch with the best validation accuracy at IoU 0.25, ties to the earlier; the last
+// epoch when there is no validation part), log.csv (one row per epoch), val_accuracy.png (the curve).
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "detect/augment.h"
+#include "detect/dataset.h"
+#include "detect/metric.h"
+#include "detect/net/detector.h"
+#include "detect/net/grasp_loss.h"
+#include "detect/net/grasp_net.h"
+#include "detect/rgbd_encoding.h"
+
+namespace grasp::net {
+
+struct TrainOptions {
+  int epochs = 60;
+  int batch = 8;
+  int views_per_sample = 4;
+  double lr = 1e-3;
+  double weight_decay = 5e-4;
+  int warmup_epochs = 2;
+  uint64_t seed = 0;
+  int threads = 2;
+};
+
+struct TrainConfig {
+  GraspNetConfig net;
+  AugmentOptions augment;
+  RgbdEncodingOptions encoding;
+  LossWeights loss;
+  TrainOptions train;
+  int synth_count = 0;
+  uint64_t synth_seed = 1;
+  void Check() const;  // throws InputError naming the field
+  ModelMeta Meta() const { return {net, augment, encoding}; }
+};
+nlohmann::json ToJson(const TrainConfig& c);
+// Throws InputError naming `where` and the key.
+TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& where);
+TrainConfig LoadTrainConfig(const std::filesystem::path& path);
+
+// One labelled frame, encoded once (CV_8UC3: R, G and the encoded depth times 255).
+struct TrainSample {
+  std::string id;
+  cv::Mat encoded;
+  std::vector<GraspRect> positives;      // for the loss
+  std::vector<LabelledGrasp> labelled;   // for the metric (exact corners)
+};
+TrainSample EncodeSample(const Sample& s, const RgbdEncodingOptions& enc);
+
+struct EpochLog {
+  int epoch = 0;  // 1-based
+  double loss = 0, coord = 0, confidence = 0, no_object = 0, angle = 0, intermediate = 0;
+  double lr = 0, seconds = 0;
+  std::array<double, 3> val_accuracy{-1, -1, -1};  // at IoU 0.25, 0.30, 0.35; -1 without a validation part
+};
+
+struct TrainProgress {
+  int epoch = 0, epochs = 0, step = 0, steps = 0;
+  double loss = 0;        // running mean over the epoch so far
+  double images_per_s = 0;
+  double eta_s = 0;       // for the whole run
+  const EpochLog* finished = nullptr;  // set once per epoch, after validation
+};
+
+struct TrainResult {
+  std::vector<EpochLog> log;
+  int best_epoch = 0;
+  double best_val_accuracy = -1;
+  std::filesystem::path best_model;
+};
+
+// Trains into `run_dir`. With `resume` and a last.pt there, continues from it (the config must equal the run's
+// config.json, else InputError); without `resume` an existing run folder with a checkpoint is refused.
+TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train, const std::vector<TrainSample>& val,
+                  const std::filesystem::path& run_dir, bool resume,
+                  const std::function<void(const TrainProgress&)>& progress = {});
+
+// Top-1 accuracy on whole frames at each IoU threshold (0.25, 0.30, 0.35), angle within 30 degrees.
+std::array<double, 3> TopOneAccuracy(Detector& det, const std::vector<TrainSample>& samples);
+
+// Writes log.csv and val_accuracy.png for a run's log (done by Train after every epoch).
+void WriteTrainLog(const std::filesystem::path& run_dir, const std::vector<EpochLog>& log);
+
+}  // namespace grasp::net

@@ -1,0 +1,232 @@
+#include "detect/net/trainer.h"
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "detect/io_util.h"
+#include "detect/net/darknet.h"
+#include "tests/test_util.h"
+
+namespace grasp::net {
+namespace {
+
+GraspNetConfig Tiny(AngleHead head = AngleHead::kCls, bool rem = true) {
+  GraspNetConfig c;
+  c.width = 0.125;
+  c.angle_head = head;
+  c.rem = rem;
+  c.rem_channels = 64;
+  return c;
+}
+
+// A fixed batch of two 64 x 64 inputs (grid 2 x 2) with three ground truths.
+struct TinyBatch {
+  torch::Tensor x;
+  std::vector<std::vector<GraspRect>> truth;
+};
+TinyBatch MakeBatch() {
+  torch::manual_seed(11);
+  TinyBatch b;
+  b.x = torch::rand({2, 3, 64, 64});
+  b.truth = {{{10, 12, 0.5, 50, 20, 1}, {45, 40, 2.0, 40, 15, 1}}, {{30, 20, 1.2, 70, 25, 1}}};
+  return b;
+}
+
+class OverfitTest : public ::testing::TestWithParam<std::pair<AngleHead, bool>> {};
+
+TEST_P(OverfitTest, LossFallsByNinetyPercentOnAFixedBatch) {
+  torch::set_num_threads(2);
+  torch::manual_seed(0);
+  const GraspNetConfig cfg = Tiny(GetParam().first, GetParam().second);
+  GraspNet model(cfg);
+  model->train();
+  torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(1e-2));
+  const TinyBatch b = MakeBatch();
+  double first = 0, last = 0;
+  for (int step = 0; step < 120; ++step) {
+    const LossParts p = GraspLoss(model->forward(b.x), b.truth, cfg, 32);
+    if (step == 0) first = p.total.item<double>();
+    last = p.total.item<double>();
+    EXPECT_EQ(p.assigned, 3);
+    opt.zero_grad();
+    p.total.backward();
+    opt.step();
+  }
+  EXPECT_LT(last, 0.1 * first) << "first " << first << " last " << last;
+}
+
+INSTANTIATE_TEST_SUITE_P(Heads, OverfitTest,
+                         ::testing::Values(std::make_pair(AngleHead::kCls, true), std::make_pair(AngleHead::kReg, false),
+                                           std::make_pair(AngleHead::kRot, false)));
+
+TEST(GraspLoss, DecodedTruthHasNoCoordinateOrAngleError) {
+  // Set the head's outputs by hand so that the decoded rectangle equals the ground truth: coordinate terms vanish
+  // and z^g is 1.
+  const GraspNetConfig cfg = Tiny(AngleHead::kReg, false);
+  const GraspRect g{40, 20, M_PI / 3, 1.99 * 32 * std::exp(0.2), 1.99 * 32 * std::exp(-0.1), 1};
+  torch::Tensor f = torch::full({1, 1, 6, 2, 2}, -20.0);
+  auto logit = [](double p) { return std::log(p / (1 - p)); };
+  // Cell (i, j) = (1, 0): x = 40 / 32 = 1.25 -> sigmoid 0.25; y = 20 / 32 = 0.625.
+  f[0][0][0][0][1] = logit(0.25);
+  f[0][0][1][0][1] = logit(0.625);
+  f[0][0][2][0][1] = 0.2;
+  f[0][0][3][0][1] = -0.1;
+  f[0][0][4][0][1] = 20.0;  // z = 1
+  f[0][0][5][0][1] = logit(1.0 / 3.0);  // theta = pi * sigmoid = pi / 3
+  GraspNetOutput out;
+  out.final = f;
+  const LossParts p = GraspLoss(out, {{g}}, cfg, 32);
+  EXPECT_LT(p.coord, 1e-8);
+  EXPECT_LT(p.angle, 1e-8);
+  EXPECT_LT(p.confidence, 1e-6);  // z = 1 = IoU
+  EXPECT_LT(p.no_object, 1e-6);   // every other z is sigmoid(-20)
+  const std::vector<GraspRect> d = DecodeGrasps(out, 0, cfg, 32);
+  ASSERT_EQ(d.size(), 4u);
+  const GraspRect& best = *std::max_element(d.begin(), d.end(), [](auto& a, auto& b) { return a.score < b.score; });
+  EXPECT_NEAR(best.x, g.x, 1e-3);
+  EXPECT_NEAR(best.y, g.y, 1e-3);
+  EXPECT_NEAR(best.w, g.w, 1e-3);
+  EXPECT_NEAR(best.theta, g.theta, 1e-5);
+}
+
+TEST(Model, SavedAndReloadedGivesIdenticalOutputs) {
+  test::TempDir tmp;
+  torch::manual_seed(5);
+  ModelMeta meta;
+  meta.net = Tiny();
+  GraspNet model(meta.net);
+  // A few training steps so batch-norm statistics are not the defaults.
+  model->train();
+  const TinyBatch b = MakeBatch();
+  for (int i = 0; i < 3; ++i) model->forward(b.x);
+  model->eval();
+  SaveModel(tmp / "m.pt", model, meta);
+  ModelMeta back;
+  GraspNet loaded = LoadModel(tmp / "m.pt", &back);
+  loaded->eval();
+  EXPECT_EQ(ToJson(back), ToJson(meta));
+  torch::NoGradGuard ng;
+  const GraspNetOutput a = model->forward(b.x), c = loaded->forward(b.x);
+  EXPECT_TRUE(torch::equal(a.final, c.final));
+  EXPECT_TRUE(torch::equal(a.intermediate, c.intermediate));
+}
+
+TEST(Model, CorruptedTruncatedOrMismatchedFilesGiveClearErrors) {
+  test::TempDir tmp;
+  ModelMeta meta;
+  meta.net = Tiny();
+  GraspNet model(meta.net);
+  SaveModel(tmp / "m.pt", model, meta);
+  const auto expect_error = [](const std::filesystem::path& p, const std::string& part) {
+    ModelMeta m;
+    try {
+      LoadModel(p, &m);
+      ADD_FAILURE() << p << " loaded";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+    }
+  };
+  expect_error(tmp / "missing.pt", "not found");
+  {
+    std::ifstream in(tmp / "m.pt", std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    std::ofstream(tmp / "half.pt", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+    std::ofstream(tmp / "junk.pt", std::ios::binary) << "this is not a model";
+  }
+  expect_error(tmp / "half.pt", "model archive");
+  expect_error(tmp / "junk.pt", "model archive");
+  // A model archive whose parameters belong to another configuration.
+  ModelMeta other = meta;
+  other.net.width = 0.25;
+  GraspNet wide(other.net);
+  torch::serialize::OutputArchive ar;
+  wide->save(ar);
+  ar.write("grasp_config", c10::IValue(ToJson(meta).dump()));
+  ar.save_to((tmp / "mismatch.pt").string());
+  expect_error(tmp / "mismatch.pt", "do not fit");
+}
+
+TEST(TrainConfig, RoundTripsAndRejectsUnknownKeysAndBadValues) {
+  TrainConfig c;
+  c.net.angle_head = AngleHead::kRot;
+  c.train.epochs = 7;
+  const TrainConfig back = TrainConfigFromJson(ToJson(c), "cfg");
+  EXPECT_EQ(ToJson(back), ToJson(c));
+  nlohmann::json j = ToJson(c);
+  j["train"]["epochs_"] = 3;
+  EXPECT_THROW(TrainConfigFromJson(j, "cfg"), InputError);
+  j = ToJson(c);
+  j["net"]["angle_head"] = "polar";
+  EXPECT_THROW(TrainConfigFromJson(j, "cfg"), InputError);
+  j = ToJson(c);
+  j["augment"]["input_px"] = 300;
+  try {
+    TrainConfigFromJson(j, "cfg.json");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("input_px"), std::string::npos) << e.what();
+  }
+}
+
+// Frames for the loop test: one object-like bright bar per frame, its grasp across it.
+std::vector<TrainSample> BarSamples(int n, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<TrainSample> out;
+  for (int i = 0; i < n; ++i) {
+    TrainSample s;
+    s.id = "bar" + std::to_string(i);
+    s.encoded = cv::Mat(480, 640, CV_8UC3, cv::Scalar(60, 60, 128));
+    GraspRect bar{280 + 80 * u(rng), 200 + 80 * u(rng), M_PI * u(rng), 120, 30, 1};
+    std::vector<cv::Point> pts;
+    for (const Vec2& p : ToCorners(bar)) pts.emplace_back(int(p.x()), int(p.y()));
+    cv::fillConvexPoly(s.encoded, pts, cv::Scalar(200, 200, 230));
+    GraspRect g = bar;  // across the bar: closing along the bar's short side
+    g.theta = WrapAngle(bar.theta + M_PI / 2), g.w = 45, g.h = 20;
+    s.positives = {g};
+    s.labelled = {MakeLabelled(g)};
+    out.push_back(s);
+  }
+  return out;
+}
+
+TEST(Train, WritesItsRunFolderAndResumesWhereItStopped) {
+  test::TempDir tmp;
+  TrainConfig cfg;
+  cfg.net = Tiny();
+  cfg.augment.crop_px = 360, cfg.augment.input_px = 96;
+  cfg.train.epochs = 2, cfg.train.batch = 4, cfg.train.views_per_sample = 1, cfg.train.warmup_epochs = 0;
+  const auto train = BarSamples(4, 1), val = BarSamples(2, 2);
+  int progress_calls = 0, finished = 0;
+  const TrainResult r = Train(cfg, train, val, tmp.path(), false, [&](const TrainProgress& p) {
+    ++progress_calls;
+    finished += p.finished != nullptr;
+    EXPECT_GE(p.eta_s, 0);
+  });
+  EXPECT_EQ(r.log.size(), 2u);
+  EXPECT_EQ(finished, 2);
+  EXPECT_GE(progress_calls, 4);
+  for (const char* f : {"config.json", "last.pt", "best.pt", "log.csv", "val_accuracy.png"})
+    EXPECT_TRUE(std::filesystem::exists(tmp / f)) << f;
+  EXPECT_GE(r.log[0].val_accuracy[0], 0.0);
+  // Without --resume an existing run is refused; with it, a longer run continues from epoch 2.
+  cfg.train.epochs = 3;
+  EXPECT_THROW(Train(cfg, train, val, tmp.path(), false), InputError);
+  EXPECT_THROW(Train(cfg, train, val, tmp.path(), true), InputError);  // config differs (epochs)
+  cfg.train.epochs = 2;
+  const TrainResult again = Train(cfg, train, val, tmp.path(), true);
+  EXPECT_EQ(again.log.size(), 2u);  // nothing left to do
+  EXPECT_EQ(again.log[1].loss, r.log[1].loss);
+  // The best model loads and detects on a whole frame, always giving at least one grasp.
+  Detector det = Detector::Load(r.best_model);
+  const Detection d = det.DetectEncoded(train[0].encoded);
+  ASSERT_FALSE(d.ranked.empty());
+  EXPECT_GE(d.ranked[0].x, 0);
+  EXPECT_LT(d.ranked[0].x, 640);
+}
+
+}  // namespace
+}  // namespace grasp::net
