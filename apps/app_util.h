@@ -7,6 +7,8 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Geometry>
+#include <nlohmann/json_fwd.hpp>
 
 #include "detect/dataset.h"
 #include "detect/io_util.h"
@@ -51,6 +53,25 @@ void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds);
 void PrintWarnings(const std::vector<Warning>& warnings, size_t max_shown = 20);
 // Loads a dataset, printing its warnings and a one-line summary to stderr.
 Dataset LoadDatasetVerbose(const std::filesystem::path& dir, bool quiet = false);
+
+// `grasp plan` (apps/cmd_plan.cc): refined grasps -> Dobot joint targets (grasp-targets/1) with an eye-to-hand
+// calibration. PlanOptionsFor takes the arm's geometry and the table plane from the calibration where it has them;
+// PlanTargets plans every grasp of every image (`where` names the input in errors); FormatPlanSummary is a few
+// lines for a person.
+}  // namespace grasp::app
+namespace grasp::calib {
+struct HandEyeCalibration;
+struct PlanOptions;
+}  // namespace grasp::calib
+namespace grasp::app {
+void AddPlan(CLI::App& app, std::vector<Command>& cmds);
+calib::PlanOptions PlanOptionsFor(const calib::HandEyeCalibration& cal);
+nlohmann::json PlanTargets(const Predictions& refined, const calib::HandEyeCalibration& cal,
+                           const calib::PlanOptions& opt, bool require_force_closure, const std::string& where);
+std::string FormatPlanSummary(const nlohmann::json& targets, size_t max_images);
+// Where a calibrated camera sits over the arm's table (table frame: z up, surface z = 0): the calibration's table
+// plane, else the plane z = table_z_mm of the base frame. For synthetic scenes seen by that camera.
+Eigen::Isometry3d TableFromCamera(const calib::HandEyeCalibration& cal, double table_z_mm);
 
 // Where the project's shipped data lives (data/ in the source tree, or GRASP_DATA_DIR).
 std::filesystem::path ShippedDataDir();

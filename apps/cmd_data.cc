@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/app_util.h"
+#include "calibrate/calibration_io.h"
 #include "detect/image_io.h"
 #include "detect/predictions.h"
 #include "detect/split.h"
@@ -23,6 +24,8 @@ void AddSynth(CLI::App& app, std::vector<Command>& cmds) {
     int min_objects = 1, max_objects = 3;
     double tilt_deg = 10;
     std::string depth_format = "tiff";
+    std::string calibration;
+    double table_z_mm = -50;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand("synth", "Render synthetic tabletop RGB-D scenes with exact grasp labels");
@@ -36,8 +39,19 @@ void AddSynth(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--tilt-deg", o->tilt_deg, "Largest camera tilt from straight down");
   sub->add_option("--depth-format", o->depth_format, "tiff (float32 metres) or png (16-bit millimetres)")
       ->check(CLI::IsMember({"tiff", "png"}));
+  sub->add_option("--calibration", o->calibration,
+                  "See every scene from this eye-to-hand calibration's camera (its pose and intrinsics) over the "
+                  "arm's table");
+  sub->add_option("--table-z-mm", o->table_z_mm,
+                  "With --calibration: the table's height in the arm's base frame (unless the calibration has a "
+                  "table plane)");
   cmds.push_back({sub, [o]() {
                     SynthOptions opt;
+                    if (!o->calibration.empty()) {
+                      const calib::HandEyeCalibration cal = calib::LoadCalibration(o->calibration);
+                      opt.intrinsics = cal.intrinsics;
+                      opt.table_from_camera = TableFromCamera(cal, o->table_z_mm);
+                    }
                     opt.gripper.max_opening_m = o->opening_mm / 1000;
                     opt.min_objects = o->min_objects;
                     opt.max_objects = o->max_objects;

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   grasp::app::AddEval(app, cmds);
   grasp::app::AddDraw(app, cmds);
   grasp::app::AddRefine(app, cmds);
+  grasp::app::AddPlan(app, cmds);
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks (JSON on standard output)");
   bench->require_subcommand(1);
   grasp::app::AddBenchRefine(*bench, cmds);

@@ -200,7 +200,14 @@ GraspPlan PlanGrasp(const GraspPoseInCamera& grasp, const Eigen::Isometry3d& bas
     for (int k = 0; k < 2; ++k) {
       const double r = plan.yaw_choices_deg[k];
       try {
-        for (double h : heights) InverseKinematics({c.x(), c.y(), c.z() + h, r}, opt.arm);
+        for (double h : heights) {
+          try {
+            InverseKinematics({c.x(), c.y(), c.z() + h, r}, opt.arm);
+          } catch (const InputError& e) {
+            throw InputError((h == 0 ? std::string("at the grasp: ") : "on the way up, " + Fmt(h) + " mm above the grasp: ") +
+                             e.what());
+          }
+        }
         const auto make = [&](const std::string& name, const std::string& grip, const Eigen::Vector3d& p) {
           Waypoint wp;
           wp.name = name;

@@ -48,7 +48,7 @@ struct GraspPoseInCamera {
 // The region the tool and the fingers may occupy, in the base frame (a cylinder sector about the base's axis).
 struct Workspace {
   double radius_min_mm = 100;  // keep away from the arm's own base
-  double radius_max_mm = 340;  // the Dobot Magician's reach with the 60 mm end offset
+  double radius_max_mm = 360;  // the Dobot Magician's reach (342 mm at J2 = 90 deg) plus the open fingers' extent
   double z_min_mm = -150;
   double z_max_mm = 200;
   void Check() const;

@@ -100,6 +100,10 @@ void SynthOptions::Check() const {
   if (!(camera_height_min_m > 0.1 && camera_height_max_m >= camera_height_min_m))
     throw InputError("synth: camera height range must be above 0.1 m and ordered");
   if (!(camera_tilt_max_deg >= 0 && camera_tilt_max_deg < 45)) throw InputError("synth: tilt must be in [0, 45) deg");
+  if (table_from_camera &&
+      !(table_from_camera->matrix().allFinite() && table_from_camera->translation().z() > 0.1 &&
+        table_from_camera->linear().col(2).z() < -std::cos(45 * M_PI / 180)))
+    throw InputError("synth: the fixed camera pose must be above the table (z > 0.1 m) looking down (within 45 deg)");
   if (min_objects < 1 || max_objects < min_objects || max_objects > 8)
     throw InputError("synth: object count range must satisfy 1 <= min <= max <= 8");
   gripper.Check("synth gripper");
@@ -365,11 +369,12 @@ SynthScene GenerateScene(const std::string& id, uint64_t seed, int first_object_
                               AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix() * down;
     s.table_from_camera.linear() = R;
     s.table_from_camera.translation() = Vector3d(Uniform(rng, -0.05, 0.05), Uniform(rng, -0.05, 0.05), height);
+    if (opt.table_from_camera) s.table_from_camera = *opt.table_from_camera;  // the draws above keep the stream
     // Where the optical axis meets the table: objects go around it.
-    const Vector3d o = s.table_from_camera.translation(), d = R.col(2);
+    const Vector3d o = s.table_from_camera.translation(), d = s.table_from_camera.linear().col(2);
     const Vector3d centre = o + (-o.z() / d.z()) * d;
-    const double half_w = 0.5 * height * opt.intrinsics.width / opt.intrinsics.fx;
-    const double half_h = 0.5 * height * opt.intrinsics.height / opt.intrinsics.fy;
+    const double half_w = 0.5 * o.z() * opt.intrinsics.width / opt.intrinsics.fx;
+    const double half_h = 0.5 * o.z() * opt.intrinsics.height / opt.intrinsics.fy;
     const double spread = std::min(half_w, half_h) * 0.6;
 
     const int n = UniformInt(rng, opt.min_objects, opt.max_objects);

@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -62,6 +63,9 @@ struct SynthOptions {
   Intrinsics intrinsics = Intrinsics::RealSenseD435();
   double camera_height_min_m = 0.45, camera_height_max_m = 0.55;
   double camera_tilt_max_deg = 10.0;
+  // When set, every scene is seen from this camera pose (a calibrated camera fixed above an arm's table) instead
+  // of a random one; the objects are still placed around where its optical axis meets the table.
+  std::optional<Eigen::Isometry3d> table_from_camera;
   int min_objects = 1, max_objects = 3;
   GripperModel gripper;
   // Depth sensor model (D435-like): per-pixel noise sigma = a + b z^2, stereo shadows left of occluding edges for a

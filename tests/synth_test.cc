@@ -154,5 +154,30 @@ TEST(Synth, DatasetOnDiskIsCornellLayoutAndRepeatable) {
   EXPECT_THROW(WriteSynthDataset(a.path(), 1, 0, SynthOptions{}, 100), InputError);  // would collide with Cornell
 }
 
+TEST(Synth, AFixedCameraPoseIsUsedForEveryScene) {
+  SynthOptions opt;
+  Eigen::Isometry3d T = test::CameraAboveTable(0.5, 3 * M_PI / 180, Vector3d::UnitY(), 0.24, 0.0).table_from_camera;
+  opt.table_from_camera = T;
+  for (uint64_t seed : {1, 2, 3}) {
+    const SynthScene s = GenerateScene("pcd5000", seed, 100, opt);
+    EXPECT_TRUE(s.table_from_camera.isApprox(T, 1e-15));
+    ASSERT_FALSE(s.objects.empty());
+    // Objects around where the optical axis meets the table, all in view.
+    const Vector3d o = T.translation(), d = T.linear().col(2);
+    const Vector3d hit = o + (-o.z() / d.z()) * d;
+    for (const auto& ob : s.objects) {
+      const Vector3d c = ob.primitives[0].table_from_primitive.translation();
+      EXPECT_LT((c - hit).head<2>().norm(), 0.15);
+      const Eigen::Vector2d uv = opt.intrinsics.Project(T.inverse() * c);
+      EXPECT_GT(uv.x(), 0);
+      EXPECT_LT(uv.x(), opt.intrinsics.width);
+    }
+  }
+  // A camera under the table or looking sideways is refused.
+  T.translation().z() = -0.1;
+  opt.table_from_camera = T;
+  EXPECT_THROW(opt.Check(), InputError);
+}
+
 }  // namespace
 }  // namespace grasp
