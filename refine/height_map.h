@@ -12,7 +12,10 @@
 // The signed distance field is smoothed by a Gaussian of about 1 mm so that its gradient is the outline's normal.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -50,27 +53,101 @@ class HeightMap {
     *c = (X - x0) / res;
     *r = (Y - y0) / res;
   }
+  // Lookups. Jets (autodiff) go through ceres::BiCubicInterpolator; plain doubles (the derivative-free global
+  // step, outline marching, quality reports, Ceres' cost-only evaluations) through PlainBicubic below, the same
+  // interpolant evaluated in one pass without the derivatives Ceres computes alongside.
   template <typename T>
   T Height(const T& X, const T& Y) const {
     T r, c, f;
     ToGrid(X, Y, &r, &c);
-    height_interp_->Evaluate(r, c, &f);
+    if constexpr (std::is_same_v<T, double>)
+      PlainBicubic<1>(height.data(), r, c, &f);
+    else
+      height_interp_->Evaluate(r, c, &f);
     return f;
   }
   template <typename T>
   T Sdf(const T& X, const T& Y) const {
     T r, c, f;
     ToGrid(X, Y, &r, &c);
-    sdf_interp_->Evaluate(r, c, &f);
+    if constexpr (std::is_same_v<T, double>)
+      PlainBicubic<1>(sdf.data(), r, c, &f);
+    else
+      sdf_interp_->Evaluate(r, c, &f);
     return f;
   }
   template <typename T>
   void SdfGradient(const T& X, const T& Y, T* gx, T* gy) const {
     T r, c, f[2];
     ToGrid(X, Y, &r, &c);
-    grad_interp_->Evaluate(r, c, f);
+    if constexpr (std::is_same_v<T, double>)
+      PlainBicubic<2>(sdf_grad.data(), r, c, f);
+    else
+      grad_interp_->Evaluate(r, c, f);
     *gx = f[0];
     *gy = f[1];
+  }
+
+  // The bicubic interpolant of ceres::BiCubicInterpolator over a row-major grid of N interleaved channels: Ceres'
+  // cubic Hermite (Catmull-Rom) spline along the rows, then along the column, borders clamped. A Catmull-Rom
+  // spline through p0..p3 at x in [0, 1) is sum_k w_k(x) p_k with
+  //   w0 = (-x^3 + 2x^2 - x) / 2,  w1 = (3x^3 - 5x^2 + 2) / 2,  w2 = (-3x^3 + 4x^2 + x) / 2,  w3 = (x^3 - x^2) / 2,
+  // so the 4 x 4 patch is weighted by wr_i wc_j; equal to Ceres' value up to rounding (height_map_test checks).
+  template <int N>
+  void PlainBicubic(const double* data, double r, double c, double* f) const {
+    ApplyStencil<N>(data, Stencil(r, c), f);
+  }
+  // Where a bicubic lookup at (r, c) reads and with which weights; shared by grids of the same size.
+  struct BicubicStencil {
+    double wr[4], wc[4];
+    size_t row[4];  // cell index of each row's start
+    int col[4];
+  };
+  BicubicStencil Stencil(double r, double c) const {
+    BicubicStencil s;
+    const double rf = std::floor(r), cf = std::floor(c);
+    CatmullRomWeights(r - rf, s.wr);
+    CatmullRomWeights(c - cf, s.wc);
+    const int row = static_cast<int>(rf), col = static_cast<int>(cf);
+    for (int k = 0; k < 4; ++k) {
+      s.row[k] = static_cast<size_t>(std::clamp(row - 1 + k, 0, rows - 1)) * cols;
+      s.col[k] = std::clamp(col - 1 + k, 0, cols - 1);
+    }
+    return s;
+  }
+  template <int N>
+  static void ApplyStencil(const double* data, const BicubicStencil& s, double* f) {
+    for (int n = 0; n < N; ++n) f[n] = 0;
+    for (int i = 0; i < 4; ++i) {
+      const double* line = data + s.row[i] * N;
+      for (int n = 0; n < N; ++n)
+        f[n] += s.wr[i] * (s.wc[0] * line[N * s.col[0] + n] + s.wc[1] * line[N * s.col[1] + n] +
+                           s.wc[2] * line[N * s.col[2] + n] + s.wc[3] * line[N * s.col[3] + n]);
+    }
+  }
+  static void CatmullRomWeights(double x, double* w) {
+    const double x2 = x * x, x3 = x2 * x;
+    w[0] = 0.5 * (-x3 + 2 * x2 - x);
+    w[1] = 0.5 * (3 * x3 - 5 * x2 + 2);
+    w[2] = 0.5 * (-3 * x3 + 4 * x2 + x);
+    w[3] = 0.5 * (x3 - x2);
+  }
+
+  // Sdf and SdfGradient at one point (for plain doubles one stencil serves both grids).
+  template <typename T>
+  void SdfAndGradient(const T& X, const T& Y, T* d, T* gx, T* gy) const {
+    if constexpr (std::is_same_v<T, double>) {
+      double r, c, g[2];
+      ToGrid(X, Y, &r, &c);
+      const BicubicStencil s = Stencil(r, c);
+      ApplyStencil<1>(sdf.data(), s, d);
+      ApplyStencil<2>(sdf_grad.data(), s, g);
+      *gx = g[0];
+      *gy = g[1];
+    } else {
+      *d = Sdf(X, Y);
+      SdfGradient(X, Y, gx, gy);
+    }
   }
   bool Contains(double X, double Y, double margin_m = 0) const;
   // Nearest-cell height (no interpolation), 0 outside the map.

@@ -91,25 +91,44 @@ std::optional<std::array<double, 4>> LiftRect(const PreparedScene& scene, const 
 
 std::optional<std::pair<double, double>> ObjectExtent(const HeightMap& map, double X, double Y, double phi,
                                                       double reach) {
-  // The outline is the zero level of the signed distance field (the same the residuals see); one-cell steps, the
-  // crossing interpolated between them.
+  // The outline is the zero level of the signed distance field (the same the residuals see), sampled every cell
+  // along the line, the crossing interpolated between the two samples around it. The march skips the samples that
+  // cannot change sign: a distance field changes by at most its distance over that distance, so from a sample
+  // with |sdf| = d the next floor(kSafe d / step) samples keep its sign (kSafe < 1 allows for the interpolant's
+  // overshoot). That finds the same samples as stepping every cell, with a few lookups instead of a hundred.
+  constexpr double kSafe = 0.7;
   const double ux = std::cos(phi), uy = std::sin(phi), step = map.res;
   const auto f = [&](double t) { return map.Sdf(X + t * ux, Y + t * uy); };
+  const auto skip = [&](double value) { return std::max(1, static_cast<int>(kSafe * std::fabs(value) / step)); };
   const auto cross = [&](double t_in, double t_out) {  // linear interpolation of the zero between two samples
     const double a = f(t_in), b = f(t_out);
     return a == b ? t_in : t_in + (t_out - t_in) * a / (a - b);
   };
-  if (f(0) < 0) {  // on the object: march out both ways to where it ends
-    double tp = 0, tm = 0;
-    while (tp < reach && f(tp + step) < 0) tp += step;
-    while (tm > -reach && f(tm - step) < 0) tm -= step;
+  if (f(0) < 0) {  // on the object: march out both ways to the last sample inside
+    const auto out = [&](double dir) {
+      double t = 0;
+      while (std::fabs(t) < reach) {
+        const double next = f(t + dir * step);
+        if (next >= 0) break;
+        for (int k = skip(next); k > 0 && std::fabs(t) < reach; --k) t += dir * step;
+      }
+      return t;
+    };
+    const double tp = out(1), tm = out(-1);
     if (tp >= reach || tm <= -reach) return std::pair<double, double>{tm, tp};  // reaches past the search
     return std::pair<double, double>{cross(tm, tm - step), cross(tp, tp + step)};
   }
-  // Off the object: march in from the open jaws.
-  double tp = reach, tm = -reach;
-  while (tp > 0 && f(tp) >= 0) tp -= step;
-  while (tm < 0 && f(tm) >= 0) tm += step;
+  // Off the object: march in from the open jaws to the first sample inside.
+  const auto in = [&](double dir) {
+    double t = dir * reach;
+    while (dir * t > 0) {
+      const double v = f(t);
+      if (v < 0) break;
+      for (int k = skip(v); k > 0 && dir * t > 0; --k) t -= dir * step;
+    }
+    return t;
+  };
+  const double tp = in(1), tm = in(-1);
   if (tp <= 0 || tm >= 0) return std::nullopt;
   return std::pair<double, double>{cross(tm, tm - step), cross(tp, tp + step)};
 }
@@ -438,6 +457,10 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   so.logging_type = ceres::SILENT;
   so.function_tolerance = 1e-9;
   so.parameter_tolerance = 1e-10;
+  // With bounds Ceres follows each successful trust-region step with a projected Armijo line search; quadratic
+  // interpolation needs only the cost at its trial points (Ceres' default, cubic, differentiates every trial,
+  // which was half of the local solve's time) and measured as well on the bench.
+  so.line_search_interpolation_type = ceres::QUADRATIC;
   ceres::Solver::Summary sum;
   ceres::Solve(so, &cp, &sum);
   out.report.converged = sum.termination_type == ceres::CONVERGENCE;

@@ -22,6 +22,9 @@ T SoftHinge(const T& x, double sharpness) {  // ~ max(0, x), error below log(2) 
   using std::exp;
   using std::log;
   if (x * sharpness > 30.0) return x;
+  // Far below the hinge log(1 + e) = e to double precision (and skips a logarithm); further down it is 0.
+  if (x * sharpness < -40.0) return T(0.0) * x;
+  if (x * sharpness < -30.0) return exp(x * sharpness) / sharpness;
   return log(T(1.0) + exp(x * sharpness)) / sharpness;
 }
 
@@ -129,9 +132,8 @@ struct AntipodalResidual {
     for (int k = 0; k < samples_; ++k) {
       const double t = samples_ == 1 ? 0.0 : plate_ * (static_cast<double>(k) / (samples_ - 1) - 0.5);
       const T px = x[0] + x[3] * ux + t * vx, py = x[1] + x[3] * uy + t * vy;
-      d[k] = map_->Sdf(px, py);
       T gx, gy;
-      map_->SdfGradient(px, py, &gx, &gy);
+      map_->SdfAndGradient(px, py, &d[k], &gx, &gy);
       const T norm = sqrt(gx * gx + gy * gy + 1e-12);
       nx[k] = gx / norm;
       ny[k] = gy / norm;

@@ -27,6 +27,7 @@ grasp_test(augment_test augment_test.cc)
 
 grasp_test(depth_geometry_test refine/depth_geometry_test.cc LIBS refine)
 grasp_test(refiner_test refine/refiner_test.cc LIBS refine)
+grasp_test(height_map_test refine/height_map_test.cc LIBS refine)
 grasp_test(dobot_kinematics_test calibrate/dobot_kinematics_test.cc LIBS calibrate)
 grasp_test(grasp_to_joints_test calibrate/grasp_to_joints_test.cc LIBS calibrate)
 grasp_test(calibration_io_test calibrate/calibration_io_test.cc LIBS calibrate)

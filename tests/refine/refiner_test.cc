@@ -119,6 +119,56 @@ TEST(Refiner, ObjectWiderThanTheGripperIsInfeasible) {
   EXPECT_NE(g.report.infeasible_reason.find("wide"), std::string::npos) << g.report.infeasible_reason;
 }
 
+// ObjectExtent skips the samples whose sign cannot change; it must find what marching every cell finds.
+std::optional<std::pair<double, double>> ExtentCellByCell(const HeightMap& map, double X, double Y, double phi,
+                                                          double reach) {
+  const double ux = std::cos(phi), uy = std::sin(phi), step = map.res;
+  const auto f = [&](double t) { return map.Sdf(X + t * ux, Y + t * uy); };
+  const auto cross = [&](double t_in, double t_out) {
+    const double a = f(t_in), b = f(t_out);
+    return a == b ? t_in : t_in + (t_out - t_in) * a / (a - b);
+  };
+  if (f(0) < 0) {
+    double tp = 0, tm = 0;
+    while (tp < reach && f(tp + step) < 0) tp += step;
+    while (tm > -reach && f(tm - step) < 0) tm -= step;
+    if (tp >= reach || tm <= -reach) return std::pair<double, double>{tm, tp};
+    return std::pair<double, double>{cross(tm, tm - step), cross(tp, tp + step)};
+  }
+  double tp = reach, tm = -reach;
+  while (tp > 0 && f(tp) >= 0) tp -= step;
+  while (tm < 0 && f(tm) >= 0) tm += step;
+  if (tp <= 0 || tm >= 0) return std::nullopt;
+  return std::pair<double, double>{cross(tm, tm - step), cross(tp, tp + step)};
+}
+
+TEST(Refiner, ObjectExtentFindsWhatACellByCellMarchFinds) {
+  RefineOptions opt;
+  SynthScene s = test::CameraAboveTable(0.5, 0.1);
+  s.objects.push_back(test::BoxOnTable(0.07, 0.02, 0.03, 0.6, 0.0, 0.0));
+  s.objects.push_back(UprightCylinder(0.008, 0.05, 0.05, 0.03));
+  const Rendered R = Render(s, 11);
+  const PreparedScene ps = PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, opt);
+  const HeightMap& m = *ps.map;
+  // Lines through points around the objects (the table frame's origin is the camera's foot, not the scene's).
+  const Vector3d box_t = m.CameraToTable(s.table_from_camera.inverse() * Vector3d(0, 0, 0.03));
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> off(-0.04, 0.04), ang(0, M_PI), reach(0.02, 0.08);
+  int hits = 0, inside = 0;
+  for (int k = 0; k < 1000; ++k) {
+    const double X = box_t.x() + off(rng), Y = box_t.y() + off(rng), phi = ang(rng), r = reach(rng);
+    const auto a = ObjectExtent(m, X, Y, phi, r), b = ExtentCellByCell(m, X, Y, phi, r);
+    ASSERT_EQ(a.has_value(), b.has_value()) << k;
+    if (!a) continue;
+    ++hits;
+    inside += m.Sdf(X, Y) < 0;
+    EXPECT_NEAR(a->first, b->first, 1e-12) << k;
+    EXPECT_NEAR(a->second, b->second, 1e-12) << k;
+  }
+  EXPECT_GT(hits, 100);
+  EXPECT_GT(inside, 5);
+}
+
 TEST(Refiner, HolesInTheDepthNeitherCrashNorBias) {
   RefineOptions opt;
   SynthScene s = test::CameraAboveTable(0.5, 0.1);

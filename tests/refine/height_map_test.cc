@@ -1,0 +1,79 @@
+#include "refine/height_map.h"
+
+#include <algorithm>
+#include <random>
+
+#include <ceres/jet.h>
+#include <gtest/gtest.h>
+
+#include "detect/synth.h"
+#include "refine/refiner.h"
+#include "tests/synth_fixtures.h"
+
+namespace grasp::refine {
+namespace {
+
+// A height map of a box on the table, seen from above and a little tilted.
+std::unique_ptr<HeightMap> BoxMap() {
+  SynthScene s = test::CameraAboveTable(0.5, 0.1);
+  s.objects.push_back(test::BoxOnTable(0.07, 0.02, 0.03, 0.6));
+  s.seed = 3;
+  const RenderedScene r = RenderScene(s, SynthOptions{});
+  RefineOptions opt;
+  PreparedScene ps = PrepareScene(r.depth_m, DepthKind::kZ, s.intrinsics, opt);
+  return std::move(ps.map);
+}
+
+// The plain-double lookups evaluate the interpolant of ceres::BiCubicInterpolator (which the Jet lookups use):
+// inside the map, on its border cells and beyond it (clamped).
+TEST(HeightMap, PlainLookupsEqualCeresBicubic) {
+  const auto map = BoxMap();
+  const HeightMap& m = *map;
+  const HeightMap::Grid1 hg(m.height.data(), 0, m.rows, 0, m.cols), sg(m.sdf.data(), 0, m.rows, 0, m.cols);
+  const HeightMap::Grid2 gg(m.sdf_grad.data(), 0, m.rows, 0, m.cols);
+  const ceres::BiCubicInterpolator<HeightMap::Grid1> hi(hg), si(sg);
+  const ceres::BiCubicInterpolator<HeightMap::Grid2> gi(gg);
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> rr(-3, m.rows + 2), cc(-3, m.cols + 2);
+  // Half the samples around the object (its deepest cell), half anywhere.
+  const size_t deepest = std::min_element(m.sdf.begin(), m.sdf.end()) - m.sdf.begin();
+  const double r0 = static_cast<double>(deepest / m.cols), c0 = static_cast<double>(deepest % m.cols);
+  std::uniform_real_distribution<double> near_r(r0 - 60, r0 + 60), near_c(c0 - 60, c0 + 60);
+  int on_object = 0;
+  for (int k = 0; k < 4000; ++k) {
+    const double r = k % 2 ? rr(rng) : near_r(rng), c = k % 2 ? cc(rng) : near_c(rng);
+    const double X = m.x0 + c * m.res, Y = m.y0 + r * m.res;
+    double h, d, g[2];
+    hi.Evaluate(r, c, &h);
+    si.Evaluate(r, c, &d);
+    gi.Evaluate(r, c, g);
+    EXPECT_NEAR(m.Height(X, Y), h, 1e-12);
+    EXPECT_NEAR(m.Sdf(X, Y), d, 1e-12);
+    double gx, gy, d2, gx2, gy2;
+    m.SdfGradient(X, Y, &gx, &gy);
+    EXPECT_NEAR(gx, g[0], 1e-9);
+    EXPECT_NEAR(gy, g[1], 1e-9);
+    m.SdfAndGradient(X, Y, &d2, &gx2, &gy2);
+    EXPECT_EQ(d2, m.Sdf(X, Y));
+    EXPECT_EQ(gx2, gx);
+    EXPECT_EQ(gy2, gy);
+    on_object += d < 0;
+  }
+  EXPECT_GT(on_object, 100);  // the samples cover the object, its outline and the table
+}
+
+// Jets keep their derivatives through the Ceres interpolator; their values agree with the plain path.
+TEST(HeightMap, JetLookupsAgreeWithPlainLookups) {
+  const auto map = BoxMap();
+  const HeightMap& m = *map;
+  using J = ceres::Jet<double, 2>;
+  const double X = m.x0 + m.cols / 2.0 * m.res + 0.0003, Y = m.y0 + m.rows / 2.0 * m.res - 0.0007;
+  const J d = m.Sdf(J(X, 0), J(Y, 1));
+  EXPECT_NEAR(d.a, m.Sdf(X, Y), 1e-12);
+  const double e = 1e-7;
+  EXPECT_NEAR(d.v[0], (m.Sdf(X + e, Y) - m.Sdf(X - e, Y)) / (2 * e), 1e-5);
+  EXPECT_NEAR(d.v[1], (m.Sdf(X, Y + e) - m.Sdf(X, Y - e)) / (2 * e), 1e-5);
+}
+
+}  // namespace
+}  // namespace grasp::refine
