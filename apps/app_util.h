@@ -30,12 +30,16 @@ void AddDraw(CLI::App& app, std::vector<Command>& cmds);
 void AddDetect(CLI::App& app, std::vector<Command>& cmds);
 void AddDemo(CLI::App& app, std::vector<Command>& cmds);
 void AddRefine(CLI::App& app, std::vector<Command>& cmds);
+void AddTrain(CLI::App& app, std::vector<Command>& cmds);
+void AddStudy(CLI::App& app, std::vector<Command>& cmds);
+void AddStudyReport(CLI::App& app, std::vector<Command>& cmds);
 }  // namespace grasp::app
 namespace grasp::refine {
 struct RefineOptions;
 }
 namespace grasp {
 struct Predictions;
+struct ImagePredictions;
 }
 namespace grasp::app {
 // Refines every image's list of `p` in place against the dataset's depth (intrinsics from the file, else the
@@ -48,6 +52,12 @@ std::pair<size_t, size_t> RefineDataset(const Dataset& ds, const std::string& in
 void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds);
 void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds);
 void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds);
+
+// The REM model's detections (cmd_train.cc, the app's one torch translation unit): whole frames, ranked after NMS,
+// the best always present, each grasp marked "candidate" when its confidence reaches `threshold`.
+Predictions DetectDatasetWithModel(const std::string& model_path, const Dataset& ds, double threshold);
+ImagePredictions DetectImageWithModel(const std::string& model_path, const std::string& id, const cv::Mat& bgr,
+                                      const cv::Mat& depth_m, double threshold);
 
 // Prints a dataset's warnings (at most `max_shown`, then a count) to stderr.
 void PrintWarnings(const std::vector<Warning>& warnings, size_t max_shown = 20);

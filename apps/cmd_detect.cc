@@ -57,12 +57,16 @@ Predictions DetectDataset(const Dataset& ds, const DepthBlobOptions& opt, std::v
 
 void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
   struct Opts {
-    std::string method = "depth-blob", rgb, depth, dir, out, overlay, overlay_dir, id, intrinsics;
-    double opening_mm = 0;
+    std::string method = "depth-blob", rgb, depth, dir, out, overlay, overlay_dir, id, intrinsics, model;
+    double opening_mm = 0, threshold = 0.25;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand("detect", "Propose grasp rectangles on an RGB-D image or a whole dataset");
-  sub->add_option("--method", o->method, "depth-blob: learning-free baseline from depth")
+  sub->add_option("--model", o->model,
+                  "REM model file (grasp train's best.pt, or data/models/...): the whole frame is searched");
+  sub->add_option("--threshold", o->threshold, "With --model: confidence from which a grasp is a candidate")
+      ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--method", o->method, "Without --model: depth-blob, the learning-free baseline from depth")
       ->check(CLI::IsMember({"depth-blob"}));
   sub->add_option("--rgb", o->rgb, "Colour image (with --depth)");
   sub->add_option("--depth", o->depth, "Depth image: .tiff float metres or .png 16-bit millimetres");
@@ -86,7 +90,8 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
                       if (!o->rgb.empty() || !o->depth.empty())
                         throw InputError("give either --dataset or --rgb with --depth, not both");
                       Dataset ds = LoadDatasetVerbose(o->dir);
-                      p = DetectDataset(ds, opt, &warnings);
+                      p = o->model.empty() ? DetectDataset(ds, opt, &warnings)
+                                           : DetectDatasetWithModel(o->model, ds, o->threshold);
                       if (!o->overlay_dir.empty())
                         for (const Sample& s : ds.samples) {
                           std::vector<GraspRect> rects;
@@ -101,7 +106,9 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
                       const cv::Mat depth = ReadDepth(o->depth);
                       if (rgb.size() != depth.size())
                         throw InputError(o->depth + ": depth size differs from " + o->rgb + "'s");
-                      p.images.push_back(DetectOne(o->id.empty() ? IdFromRgbPath(o->rgb) : o->id, depth, opt));
+                      const std::string id = o->id.empty() ? IdFromRgbPath(o->rgb) : o->id;
+                      p.images.push_back(o->model.empty() ? DetectOne(id, depth, opt)
+                                                          : DetectImageWithModel(o->model, id, rgb, depth, o->threshold));
                       if (!o->overlay.empty()) {
                         std::vector<GraspRect> rects;
                         for (const auto& g : p.images[0].grasps) rects.push_back(g.rect);

@@ -1,12 +1,18 @@
 // grasp: the toolkit's one command. Each subcommand parses its options, calls the libraries and writes files.
 #include <iostream>
 
+#include <malloc.h>
+
 #include <CLI/CLI.hpp>
 
 #include "apps/app_util.h"
 #include "detect/io_util.h"
 
 int main(int argc, char** argv) {
+  // libtorch allocates and frees tensors of a few MB at every layer; glibc would map and unmap each one (a page
+  // fault per page, every step). Keeping freed memory in the heap halved a training epoch's wall time here.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   CLI::App app{"grasp: detect, refine and execute robotic grasps from RGB-D images"};
   app.require_subcommand(1);
   std::vector<grasp::app::Command> cmds;
@@ -19,6 +25,9 @@ int main(int argc, char** argv) {
   grasp::app::AddEval(app, cmds);
   grasp::app::AddDraw(app, cmds);
   grasp::app::AddRefine(app, cmds);
+  grasp::app::AddTrain(app, cmds);
+  grasp::app::AddStudy(app, cmds);
+  grasp::app::AddStudyReport(app, cmds);
   grasp::app::AddPlan(app, cmds);
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks (JSON on standard output)");
   bench->require_subcommand(1);
