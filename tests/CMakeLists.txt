@@ -30,6 +30,7 @@ grasp_test(refiner_test refine/refiner_test.cc LIBS refine)
 grasp_test(height_map_test refine/height_map_test.cc LIBS refine)
 grasp_test(dobot_kinematics_test calibrate/dobot_kinematics_test.cc LIBS calibrate)
 grasp_test(grasp_to_joints_test calibrate/grasp_to_joints_test.cc LIBS calibrate)
+grasp_test(plan_end_to_end_test calibrate/plan_end_to_end_test.cc LIBS refine calibrate)
 grasp_test(calibration_io_test calibrate/calibration_io_test.cc LIBS calibrate)
 
 if(GRASP_WITH_TORCH)
