@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/app_util.h"
+#include "calibrate/calibration_io.h"
+#include "calibrate/grasp_to_joints.h"
 #include "detect/depth_blob_detector.h"
 #include "detect/eval.h"
 #include "detect/image_io.h"
@@ -130,6 +132,8 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
     std::string dir;
     int count = 6;
     uint64_t seed = 0;
+    std::string calibration;
+    double table_z_mm = -50;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
@@ -138,33 +142,51 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--dataset", o->dir, "Run on this dataset instead of freshly generated scenes");
   sub->add_option("--count", o->count, "Scenes to generate")->check(CLI::Range(1, 1000));
   sub->add_option("--seed", o->seed, "Seed of the generated scenes");
+  sub->add_option("--calibration", o->calibration,
+                  "Eye-to-hand calibration of the camera over the Dobot (default: the shipped example, "
+                  "data/calibration/dobot_eye_to_hand.json); generated scenes are seen from its camera");
+  sub->add_option("--table-z-mm", o->table_z_mm, "Height of the generated scenes' table in the arm's base frame");
   cmds.push_back({sub, [o]() {
                     namespace fs = std::filesystem;
                     const auto t0 = std::chrono::steady_clock::now();
                     const fs::path out = o->out;
                     fs::path data = o->dir;
                     std::cout << "grasp demo -> " << fs::absolute(out).string() << "\n";
+                    // The camera over the arm: generated scenes are what it sees; a dataset from another camera is
+                    // planned only with a calibration given for it.
+                    const bool plan = o->dir.empty() || !o->calibration.empty();
+                    const std::string cal_path = !o->calibration.empty()
+                                                     ? o->calibration
+                                                     : (ShippedDataDir() / "calibration" / "dobot_eye_to_hand.json").string();
+                    calib::HandEyeCalibration cal;
+                    SynthOptions so;
+                    if (plan) {
+                      cal = calib::LoadCalibration(cal_path);
+                      so.intrinsics = cal.intrinsics;
+                      so.table_from_camera = TableFromCamera(cal, o->table_z_mm);
+                    }
                     if (data.empty()) {
                       data = out / "scenes";
-                      const SynthSummary s = WriteSynthDataset(data, o->count, o->seed, SynthOptions{});
-                      std::cout << "[1/5] synth: " << s.scenes << " scenes, " << s.objects << " objects ("
-                                << s.graspable_objects << " graspable by a " << SynthOptions{}.gripper.max_opening_m * 1000
-                                << " mm gripper), " << s.positives << " labelled grasps -> " << data.string() << "\n";
+                      const SynthSummary s = WriteSynthDataset(data, o->count, o->seed, so);
+                      std::cout << "[1/6] synth: " << s.scenes << " scenes seen by the calibrated camera over the arm's table, "
+                                << s.objects << " objects (" << s.graspable_objects << " graspable by a "
+                                << so.gripper.max_opening_m * 1000 << " mm gripper), " << s.positives
+                                << " labelled grasps -> " << data.string() << "\n";
                     } else {
-                      std::cout << "[1/5] dataset: " << data.string() << "\n";
+                      std::cout << "[1/6] dataset: " << data.string() << "\n";
                     }
                     Dataset ds = LoadDatasetVerbose(data, true);
                     PrintWarnings(ds.warnings, 5);
                     std::vector<Warning> warnings;
                     DepthBlobOptions dopt;
                     if (o->dir.empty()) {  // our own scenes: the camera and the gripper are known
-                      dopt.focal_px = SynthOptions{}.intrinsics.fx;
-                      dopt.gripper_max_opening_m = SynthOptions{}.gripper.max_opening_m;
+                      dopt.focal_px = so.intrinsics.fx;
+                      dopt.gripper_max_opening_m = so.gripper.max_opening_m;
                     }
                     const Predictions p = DetectDataset(ds, dopt, &warnings);
                     PrintWarnings(warnings);
                     SavePredictions(out / "predictions.json", p);
-                    std::cout << "[2/5] detect (depth-blob baseline; the REM model replaces it once trained): "
+                    std::cout << "[2/6] detect (depth-blob baseline; the REM model replaces it once trained): "
                               << p.images.size() << " images -> " << (out / "predictions.json").string() << "\n";
                     Predictions refined = p;
                     refine::RefineOptions ropt;
@@ -175,14 +197,27 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
                         return g.extra.value("grasp3d", nlohmann::json::object()).value("force_closure", false);
                       });
                     SavePredictions(out / "refined.json", refined);
-                    std::cout << "[3/5] refine (Ceres + NLopt against the depth): " << counts.first << " grasps, "
+                    std::cout << "[3/6] refine (Ceres + NLopt against the depth): " << counts.first << " grasps, "
                               << counts.second << " in force closure for the " << ropt.gripper.max_opening_m * 1000
                               << " mm gripper -> " << (out / "refined.json").string() << "\n";
+                    if (plan) {
+                      calib::PlanOptions popt = PlanOptionsFor(cal);
+                      popt.gripper = ropt.gripper;
+                      nlohmann::json t = PlanTargets(refined, cal, popt, true, (out / "refined.json").string());
+                      t["calibration"] = cal_path;
+                      t["refined"] = (out / "refined.json").string();
+                      WriteFileAtomic(out / "targets.json", t.dump(1) + "\n");
+                      std::cout << "[4/6] plan (Dobot Magician joint targets through " << cal_path << "): "
+                                << FormatPlanSummary(t, 6) << "      -> " << (out / "targets.json").string() << "\n";
+                    } else {
+                      std::cout << "[4/6] plan: skipped (the dataset's camera is not the calibrated one; give "
+                                   "--calibration for it)\n";
+                    }
                     const EvalReport r = Evaluate(ds, p, EvalOptions{});
                     const EvalReport rr = Evaluate(ds, refined, EvalOptions{});
                     WriteFileAtomic(out / "eval.json", ToJson(r).dump(1) + "\n");
                     WriteFileAtomic(out / "eval_refined.json", ToJson(rr).dump(1) + "\n");
-                    std::cout << "[4/5] eval (Cornell rectangle metric, top-1), detected:\n" << FormatEvalTable(r)
+                    std::cout << "[5/6] eval (Cornell rectangle metric, top-1), detected:\n" << FormatEvalTable(r)
                               << "      after refinement:\n" << FormatEvalTable(rr);
                     int n = 0;
                     for (const Sample& s : ds.samples) {
@@ -193,7 +228,7 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
                                        DrawOverlay(ReadColor(s.rgb_path), s.positives, rects));
                       ++n;
                     }
-                    std::cout << "[5/5] draw: " << n << " overlays of the refined grasps (ground truth blue, candidates black, best "
+                    std::cout << "[6/6] draw: " << n << " overlays of the refined grasps (ground truth blue, candidates black, best "
                               << "green/red) -> " << (out / "overlays").string() << "\n";
                     const double secs =
                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
