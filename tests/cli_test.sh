@@ -104,7 +104,18 @@ PY
 
 # 6. The main job runs with no arguments.
 (cd "$T" && "$GRASP" demo > demo.txt 2>&1) && [ -s "$T/grasp_demo/eval.json" ] && [ -s "$T/grasp_demo/overlays/pcd5000_overlay.png" ] \
-  && [ -s "$T/grasp_demo/refined.json" ] && ok "grasp demo" || { bad "grasp demo"; cat "$T/demo.txt"; }
+  && [ -s "$T/grasp_demo/refined.json" ] && [ -s "$T/grasp_demo/targets.json" ] && grep -q "\[4/6\] plan" "$T/demo.txt" \
+  && ok "grasp demo" || { bad "grasp demo"; cat "$T/demo.txt"; }
+python3 - "$T/grasp_demo/targets.json" <<'PY' && ok "demo targets: every grasp planned or rejected with reasons" || bad "demo targets"
+import json, sys
+t = json.load(open(sys.argv[1]))
+assert t["format"] == "grasp-targets/1" and t["summary"]["planned"] >= 1, t["summary"]
+for im in t["images"]:
+    for g in im["grasps"]:
+        assert (g["status"] == "planned") == (not g["reasons"]) and all(r["message"] for r in g["reasons"]), g
+        if g["status"] == "planned":
+            assert len(g["waypoints"]) == 3 and all(k in g["waypoints"][1] for k in ("x_mm", "r_deg", "j1_deg", "j4_deg"))
+PY
 
 # 7. The shipped scenes load cleanly and are what their documented command makes.
 if [ -n "$SRC" ]; then
