@@ -221,12 +221,13 @@ GraspPlan PlanGrasp(const GraspPoseInCamera& grasp, const Eigen::Isometry3d& bas
         margin[k] = INFINITY;
         for (const auto& wp : found[k])
           margin[k] = std::min({margin[k], wp.joints.j4_deg - L.j4_min, L.j4_max - wp.joints.j4_deg});
+        margin[k] = std::max(margin[k], 0.0);  // within the limits' tolerance: reachable
       } catch (const InputError& e) {
         errors[k] = e.what();
       }
     }
     if (margin[0] < 0 && margin[1] < 0) {
-      if (errors[0] == errors[1] || errors[1].empty())
+      if (errors[0] == errors[1])
         reject("unreachable", errors[0]);
       else
         reject("unreachable", "with r = " + Fmt(plan.yaw_choices_deg[0]) + " deg: " + errors[0] + "; with r = " +
