@@ -1,6 +1,8 @@
 #include "apps/app_util.h"
 
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 
 namespace grasp::app {
 
@@ -19,6 +21,18 @@ Dataset LoadDatasetVerbose(const std::filesystem::path& dir, bool quiet) {
               << " skipped; depth kind " << ToString(ds.depth_kind) << "\n";
   }
   return ds;
+}
+
+long PeakResidentKb() {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmHWM:", 0) == 0) {
+      std::istringstream v(line.substr(6));
+      long kb = 0;
+      v >> kb;
+      return kb;
+    }
+  return 0;
 }
 
 std::filesystem::path ShippedDataDir() {

@@ -59,6 +59,9 @@ Predictions DetectDatasetWithModel(const std::string& model_path, const Dataset&
 ImagePredictions DetectImageWithModel(const std::string& model_path, const std::string& id, const cv::Mat& bgr,
                                       const cv::Mat& depth_m, double threshold);
 
+// This process's peak resident memory (VmHWM in /proc/self/status), in kB; 0 where it cannot be read.
+long PeakResidentKb();
+
 // Prints a dataset's warnings (at most `max_shown`, then a count) to stderr.
 void PrintWarnings(const std::vector<Warning>& warnings, size_t max_shown = 20);
 // Loads a dataset, printing its warnings and a one-line summary to stderr.

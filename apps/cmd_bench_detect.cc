@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/app_util.h"
+#include "detect/net/detector.h"
 #include "detect/net/grasp_net.h"
 
 namespace grasp::app {
@@ -13,7 +14,7 @@ namespace grasp::app {
 void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds) {
   struct Opts {
     int runs = 30, warmup = 5, size = 320, threads = 2, rem_channels = 256;
-    std::string out;
+    std::string out, model = (ShippedDataDir() / "models" / "rem" / "model.pt").string();
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
@@ -25,11 +26,11 @@ void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds) {
   sub->add_option("--rem-channels", o->rem_channels, "REM width of the full networks");
   sub->add_flag("--json", o->json, "Print JSON (the default prints it too)");
   sub->add_option("--out", o->out, "Also write the JSON here");
+  sub->add_option("--model", o->model, "The shipped model measured under \"shipped\"");
   cmds.push_back({sub, [o]() {
                     torch::set_num_threads(o->threads);
                     torch::NoGradGuard ng;
-                    const auto measure = [&](const net::GraspNetConfig& cfg) {
-                      net::GraspNet model(cfg);
+                    const auto measure = [&](const net::GraspNetConfig& cfg, net::GraspNet model) {
                       model->eval();
                       const torch::Tensor x = torch::rand({1, 3, o->size, o->size});
                       for (int i = 0; i < o->warmup; ++i) model->forward(x);
@@ -59,11 +60,17 @@ void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds) {
                     nlohmann::json j = {{"input", {{"size", o->size}, {"batch", 1}}},
                                         {"threads", o->threads},
                                         {"runs", o->runs},
-                                        {"full_rem", measure(full_rem)},
-                                        {"full_plain", measure(full_plain)}};
-                    // No model is shipped yet (issue 3): the key is present and says so instead of a number.
-                    j["shipped"] = {{"latency_ms_median", nullptr}, {"gflop", nullptr}, {"gflops_per_s", nullptr},
-                                    {"note", "no trained model ships in data/models yet"}};
+                                        {"full_rem", measure(full_rem, net::GraspNet(full_rem))},
+                                        {"full_plain", measure(full_plain, net::GraspNet(full_plain))}};
+                    if (std::filesystem::exists(o->model)) {
+                      net::ModelMeta meta;
+                      net::GraspNet shipped = net::LoadModel(o->model, &meta);
+                      j["shipped"] = measure(meta.net, shipped);
+                      j["shipped"]["model"] = o->model;
+                    } else {  // the key is present and says why there is no number
+                      j["shipped"] = {{"latency_ms_median", nullptr}, {"gflop", nullptr}, {"gflops_per_s", nullptr},
+                                      {"note", "no model file at " + o->model}};
+                    }
                     j["rem_over_plain"] = j["full_rem"]["latency_ms_median"].get<double>() /
                                           j["full_plain"]["latency_ms_median"].get<double>();
                     const std::string text = j.dump(1);

@@ -122,6 +122,8 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
                     size_t n = 0;
                     for (const auto& im : p.images) n += im.grasps.size();
                     std::cout << "wrote " << n << " grasps for " << p.images.size() << " images to " << o->out << "\n";
+                    if (const long kb = PeakResidentKb(); kb > 0)
+                      std::cout << "peak resident memory " << kb / 1024 << " MB\n";
                     return 0;
                   }});
 }
@@ -129,7 +131,7 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
 void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
   struct Opts {
     std::string out = "grasp_demo";
-    std::string dir;
+    std::string dir, model;
     int count = 6;
     uint64_t seed = 0;
     std::string calibration;
@@ -140,6 +142,7 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
       "demo", "The main job: generate RGB-D scenes, detect grasps, score them and draw overlays (no arguments needed)");
   sub->add_option("--out", o->out, "Output folder");
   sub->add_option("--dataset", o->dir, "Run on this dataset instead of freshly generated scenes");
+  sub->add_option("--model", o->model, "REM model file (default: the shipped data/models/rem/model.pt)");
   sub->add_option("--count", o->count, "Scenes to generate")->check(CLI::Range(1, 1000));
   sub->add_option("--seed", o->seed, "Seed of the generated scenes");
   sub->add_option("--calibration", o->calibration,
@@ -183,11 +186,19 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
                       dopt.focal_px = so.intrinsics.fx;
                       dopt.gripper_max_opening_m = so.gripper.max_opening_m;
                     }
-                    const Predictions p = DetectDataset(ds, dopt, &warnings);
+                    // The shipped REM model when it is there (a source checkout always has it), else the baseline.
+                    const fs::path model = o->model.empty() ? ShippedDataDir() / "models" / "rem" / "model.pt"
+                                                            : fs::path(o->model);
+                    const bool use_model = fs::exists(model);
+                    const Predictions p = use_model ? DetectDatasetWithModel(model.string(), ds, 0.25)
+                                                    : DetectDataset(ds, dopt, &warnings);
                     PrintWarnings(warnings);
                     SavePredictions(out / "predictions.json", p);
-                    std::cout << "[2/6] detect (depth-blob baseline; the REM model replaces it once trained): "
-                              << p.images.size() << " images -> " << (out / "predictions.json").string() << "\n";
+                    std::cout << "[2/6] detect ("
+                              << (use_model ? "REM model " + model.string()
+                                            : std::string("depth-blob baseline: no model at ") + model.string())
+                              << "): " << p.images.size() << " images -> " << (out / "predictions.json").string()
+                              << "\n";
                     Predictions refined = p;
                     refine::RefineOptions ropt;
                     const auto counts = RefineDataset(ds, "", ropt, &refined, "");

@@ -1,6 +1,8 @@
 // grasp train | study | study-report, and the REM model's side of grasp detect. The only app file that includes
 // libtorch headers (through detect/net); the rest of apps/ reaches the model through app_util.h.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
@@ -194,6 +196,8 @@ void AddTrain(CLI::App& app, std::vector<Command>& cmds) {
     std::string config, split, out;
     std::vector<std::string> datasets;
     int fold = -1;
+    double val_fraction = 0.2;
+    uint64_t val_seed = 0;
     bool resume = false;
   };
   auto o = std::make_shared<Opts>();
@@ -204,6 +208,10 @@ void AddTrain(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--fold", o->fold, "Fold of --split");
   sub->add_option("--out", o->out, "Run folder")->required();
   sub->add_flag("--resume", o->resume, "Continue from the run folder's checkpoint");
+  sub->add_option("--val-fraction", o->val_fraction,
+                  "Without --split: share of the (first) dataset's samples held out to choose the epoch")
+      ->check(CLI::Range(0.0, 0.9));
+  sub->add_option("--val-seed", o->val_seed, "Seed of that hold-out");
   cmds.push_back({sub, [o]() {
                     const net::TrainConfig cfg = net::LoadTrainConfig(o->config);
                     if (!o->split.empty() && o->datasets.size() != 1)
@@ -212,8 +220,23 @@ void AddTrain(CLI::App& app, std::vector<Command>& cmds) {
                     for (const std::string& d : o->datasets) {
                       const Dataset ds = LoadDatasetVerbose(d);
                       if (o->split.empty()) {
-                        const auto t = Encode(ds, AllIds(ds), cfg.encoding);
+                        // A seeded hold-out of the first dataset for model selection; the rest trains.
+                        const std::vector<std::string> ids = AllIds(ds);
+                        const size_t n_val = val.empty() && &d == &o->datasets.front()
+                                                 ? static_cast<size_t>(std::lround(o->val_fraction * ids.size()))
+                                                 : 0;
+                        const std::vector<size_t> perm = SeededPermutation(ids.size(), o->val_seed);
+                        std::vector<std::string> tr, va;
+                        for (size_t i = 0; i < perm.size(); ++i) (i < n_val ? va : tr).push_back(ids[perm[i]]);
+                        std::sort(va.begin(), va.end());
+                        const auto t = Encode(ds, tr, cfg.encoding), v = Encode(ds, va, cfg.encoding);
                         train.insert(train.end(), t.begin(), t.end());
+                        val.insert(val.end(), v.begin(), v.end());
+                        if (!va.empty()) {
+                          nlohmann::json j = va;
+                          fs::create_directories(o->out);
+                          WriteFileAtomic(fs::path(o->out) / "val_ids.json", j.dump() + "\n");
+                        }
                         continue;
                       }
                       const Split split = LoadSplit(o->split);

@@ -43,3 +43,6 @@ endif()
 # End-to-end tests of the grasp command, including agreement with the independent scorer in ../shared/tools.
 add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:grasp> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_end_to_end PROPERTIES ENVIRONMENT "GRASP_SHARED_DATA_DEFAULT=${GRASP_SHARED_DATA}")
+if(GRASP_WITH_TORCH)
+  add_test(NAME cli_detector COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_detector_test.sh $<TARGET_FILE:grasp> ${PROJECT_SOURCE_DIR})
+endif()

@@ -309,6 +309,9 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
       TrainProgress p;
       p.epoch = epoch + 1, p.epochs = cfg.train.epochs, p.step = steps, p.steps = steps, p.loss = e.loss;
       p.finished = &res.log.back();
+      double mean_s = 0;
+      for (const EpochLog& l : res.log) mean_s += l.seconds / res.log.size();
+      p.eta_s = mean_s * (cfg.train.epochs - epoch - 1);
       progress(p);
     }
   }
