@@ -130,5 +130,27 @@ if [ -n "$SRC" ]; then
   [ $same -eq 1 ] && ok "shipped scenes are reproduced by their command" || bad "shipped scenes not reproduced"
 fi
 
+# 8. grasp plan: bad input gets a clear error naming the file (and the JSON path), and nothing is written.
+if [ -n "$SRC" ]; then
+  CAL="$SRC/data/calibration/dobot_eye_to_hand.json"
+  if "$GRASP" plan --calibration "$T/no_such.json" --in "$T/refined.json" --out "$T/never.json" 2> "$T/err.txt"; then
+    bad "plan accepted a missing calibration"
+  else grep -q "no_such.json" "$T/err.txt" && [ ! -e "$T/never.json" ] && ok "plan: missing calibration named" || bad "plan: unclear error"; fi
+  python3 - "$CAL" "$T/eih.json" "$T/refined.json" "$T/bad_refined.json" <<'PY'
+import json, sys
+c = json.load(open(sys.argv[1])); c["setup"] = "eye_in_hand"
+c["flange_from_camera"] = c["base_from_camera"]; c["base_from_marker"] = c["flange_from_marker"]
+json.dump(c, open(sys.argv[2], "w"))
+r = json.load(open(sys.argv[3])); r["images"][0]["grasps"][0]["grasp3d"]["center_m"] = "here"
+json.dump(r, open(sys.argv[4], "w"))
+PY
+  if "$GRASP" plan --calibration "$T/eih.json" --in "$T/refined.json" --out "$T/never.json" 2> "$T/err.txt"; then
+    bad "plan accepted an eye-in-hand calibration"
+  else grep -q "eye-to-hand" "$T/err.txt" && [ ! -e "$T/never.json" ] && ok "plan: eye-in-hand refused" || bad "plan: eye-in-hand unclear"; fi
+  rc=0; "$GRASP" plan --calibration "$CAL" --in "$T/bad_refined.json" --out "$T/never.json" 2> "$T/err.txt" || rc=$?
+  [ $rc -eq 2 ] && grep -q "bad_refined.json: images\[0\].grasps\[0\].grasp3d.center_m" "$T/err.txt" && [ ! -e "$T/never.json" ] \
+    && ok "plan: malformed grasp3d named by its JSON path" || { bad "plan: malformed grasp3d (rc $rc)"; cat "$T/err.txt"; }
+fi
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
