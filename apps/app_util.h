@@ -52,6 +52,10 @@ std::pair<size_t, size_t> RefineDataset(const Dataset& ds, const std::string& in
 void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds);
 void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds);
 void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds);
+// `grasp calibrate [verify|plan|import]`, `grasp synth-recording`, `grasp bench calibrate` (apps/cmd_calibrate.cc).
+void AddCalibrate(CLI::App& app, std::vector<Command>& cmds);
+void AddSynthRecording(CLI::App& app, std::vector<Command>& cmds);
+void AddBenchCalibrate(CLI::App& bench, std::vector<Command>& cmds);
 
 // The REM model's detections (cmd_train.cc, the app's one torch translation unit): whole frames, ranked after NMS,
 // the best always present, each grasp marked "candidate" when its confidence reaches `threshold`.

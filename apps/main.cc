@@ -29,11 +29,14 @@ int main(int argc, char** argv) {
   grasp::app::AddStudy(app, cmds);
   grasp::app::AddStudyReport(app, cmds);
   grasp::app::AddPlan(app, cmds);
+  grasp::app::AddCalibrate(app, cmds);
+  grasp::app::AddSynthRecording(app, cmds);
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks (JSON on standard output)");
   bench->require_subcommand(1);
   grasp::app::AddBenchRefine(*bench, cmds);
   grasp::app::AddBenchRefineDataset(*bench, cmds);
   grasp::app::AddBenchDetect(*bench, cmds);
+  grasp::app::AddBenchCalibrate(*bench, cmds);
   CLI11_PARSE(app, argc, argv);
   try {
     for (auto& c : cmds)

@@ -32,6 +32,9 @@ grasp_test(dobot_kinematics_test calibrate/dobot_kinematics_test.cc LIBS calibra
 grasp_test(grasp_to_joints_test calibrate/grasp_to_joints_test.cc LIBS calibrate)
 grasp_test(plan_end_to_end_test calibrate/plan_end_to_end_test.cc LIBS refine calibrate)
 grasp_test(calibration_io_test calibrate/calibration_io_test.cc LIBS calibrate)
+grasp_test(hand_eye_test calibrate/hand_eye_test.cc LIBS calibrate)
+grasp_test(observability_test calibrate/observability_test.cc LIBS calibrate)
+grasp_test(synth_recording_test calibrate/synth_recording_test.cc LIBS calibrate)
 
 if(GRASP_WITH_TORCH)
   grasp_test(darknet_test net/darknet_test.cc LIBS detect_net)
