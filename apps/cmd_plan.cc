@@ -152,6 +152,9 @@ nlohmann::json PlanTargets(const Predictions& refined, const calib::HandEyeCalib
           reasons.push_back({"refiner_infeasible", "the refiner: " + g.value("infeasible_reason", std::string("infeasible"))});
         else if (require_force_closure && !g.value("force_closure", false))
           reasons.push_back({"not_force_closure", "the refiner found no force closure for this grasp"});
+        if (g.value("approximate", false))
+          reasons.push_back({"approximate_geometry", "refined on nominal intrinsics (range depth without its own): its "
+                                                     "metric position is not trustworthy enough to move an arm"});
         if (g.contains("center_m")) {
           GraspPoseInCamera pose;
           pose.center_m = ReadVec3(g, "center_m", at);
