@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "apps/app_util.h"
 #include "detect/image_io.h"
@@ -79,21 +80,66 @@ std::vector<GraspRect> RefineImage(const PreparedScene& scene, ImagePredictions*
 
 }  // namespace
 
-// The intrinsics for a dataset's depth: the given file, else the dataset's intrinsics.json, else nominal Kinect
-// intrinsics (announced on stderr). *approximate is set when they are nominal or the depth is not z-depth.
-static Intrinsics DatasetIntrinsics(const Dataset& ds, const std::string& path, bool* approximate) {
+// The intrinsics for a dataset's depth: the given file, else the dataset's intrinsics.json, else, for range depth
+// (Cornell, whose intrinsics were never published), with range_model "table" the effective intrinsics that make
+// the table planar, estimated from up to eight of its images (refine/depth_geometry.h), or with "nominal" the
+// nominal Kinect intrinsics. Both are announced on stderr; *approximate is set unless the intrinsics came with the
+// data as z-depth. *info (when given) receives where they came from and, when estimated, how flat the table became.
+static Intrinsics DatasetIntrinsics(const Dataset& ds, const std::string& path, const std::string& range_model,
+                                    bool* approximate, nlohmann::json* info = nullptr) {
   Intrinsics K;
   *approximate = ds.depth_kind != DepthKind::kZ;
+  nlohmann::json j;
+  if (range_model != "table" && range_model != "nominal")
+    throw InputError("--range-model must be table or nominal (got " + range_model + ")");
   if (!path.empty()) {
     K = LoadIntrinsics(path);
+    j["source"] = path;
   } else if (std::filesystem::exists(ds.root / "intrinsics.json")) {
     K = LoadIntrinsics(ds.root / "intrinsics.json");
+    j["source"] = (ds.root / "intrinsics.json").string();
+  } else if (ds.depth_kind == DepthKind::kRange && range_model == "table" && !ds.samples.empty()) {
+    *approximate = true;
+    std::vector<cv::Mat> images;
+    const size_t n = std::min<size_t>(8, ds.samples.size());
+    for (size_t i = 0; i < n; ++i) images.push_back(LoadSampleDepth(ds.samples[i * ds.samples.size() / n]));
+    const refine::DatasetRangeIntrinsics est = refine::EstimateDatasetRangeIntrinsics(images, Intrinsics::NominalKinect());
+    K = est.K;
+    std::vector<double> before, after, within_before, within_after;
+    for (const auto& f : est.fits) {
+      before.push_back(f.median_residual_before_m * 1000);
+      after.push_back(f.median_residual_after_m * 1000);
+      within_before.push_back(f.within_before);
+      within_after.push_back(f.within_after);
+    }
+    const auto median = [](std::vector<double> v) {
+      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+      return v[v.size() / 2];
+    };
+    j["source"] = "estimated: the effective intrinsics under which the table is planar (approximate geometry)";
+    j["images_fitted"] = est.fits.size();
+    j["images_used"] = est.used;
+    j["table_residual_mm_median_nominal"] = median(before);
+    j["table_residual_mm_median_estimated"] = median(after);
+    j["table_within_5mm_nominal"] = median(within_before);
+    j["table_within_5mm_estimated"] = median(within_after);
+    std::cerr << "note: no intrinsics given or found; estimated the range image's effective intrinsics from the "
+                 "table's planarity over "
+              << est.used << " of " << est.fits.size() << " images: f = " << K.fx << ", cx = " << K.cx
+              << ", cy = " << K.cy << " (table residual median " << median(before) << " mm with nominal Kinect "
+              << "intrinsics, " << median(after) << " mm with these): geometry and metric results are approximate\n";
   } else {
     K = Intrinsics::NominalKinect();
     *approximate = true;
+    j["source"] = "nominal Kinect (approximate geometry)";
     std::cerr << "note: no intrinsics given or found; using nominal Kinect intrinsics (fx = " << K.fx
               << "): metric results are approximate\n";
   }
+  j["fx"] = K.fx;
+  j["fy"] = K.fy;
+  j["cx"] = K.cx;
+  j["cy"] = K.cy;
+  if (info) *info = j;
   return K;
 }
 
@@ -102,7 +148,7 @@ std::pair<size_t, size_t> RefineDataset(const Dataset& ds, const std::string& in
                                         const std::string& overlay_dir) {
   size_t total = 0, closures = 0;
   bool approximate = false;
-  const Intrinsics K = DatasetIntrinsics(ds, intrinsics_path, &approximate);
+  const Intrinsics K = DatasetIntrinsics(ds, intrinsics_path, "table", &approximate);
   for (auto& im : p->images) {
     const Sample* s = ds.Find(im.id);
     if (!s) throw InputError("predictions: image " + im.id + " is not in " + ds.root.string());
@@ -228,9 +274,50 @@ struct MethodStats {
 
 }  // namespace
 
+namespace {
+
+// Height above the table as a colour map (0 to 80 mm, viridis; at or below the table dark), for overlays that
+// show the geometry the refiner works on without the colour image.
+cv::Mat HeightImage(const cv::Mat& height_m) {
+  cv::Mat h8;
+  height_m.convertTo(h8, CV_8U, 255.0 / 0.08);  // saturates below 0 and above 80 mm
+  cv::Mat bgr;
+  cv::applyColorMap(h8, bgr, cv::COLORMAP_VIRIDIS);
+  bgr.setTo(cv::Scalar(20, 20, 20), height_m <= 0.002);
+  return bgr;
+}
+
+// The part of `img` around the labelled rectangles, `margin` pixels wider on each side, at least 300 px wide,
+// with a legend strip below it.
+cv::Mat CropAround(const cv::Mat& img, const std::vector<LabelledGrasp>& labels, int margin) {
+  double x0 = img.cols, y0 = img.rows, x1 = 0, y1 = 0;
+  for (const auto& g : labels)
+    for (const auto& p : ToCorners(g.rect)) {
+      x0 = std::min(x0, p.x());
+      y0 = std::min(y0, p.y());
+      x1 = std::max(x1, p.x());
+      y1 = std::max(y1, p.y());
+    }
+  if (labels.empty()) x0 = y0 = 0, x1 = img.cols, y1 = img.rows;
+  const double grow = std::max(0.0, (300 - (x1 - x0 + 2 * margin)) / 2);
+  const int l = std::clamp(static_cast<int>(x0 - margin - grow), 0, img.cols - 1);
+  const int t = std::clamp(static_cast<int>(y0) - margin, 0, img.rows - 1);
+  const int r = std::clamp(static_cast<int>(x1 + margin + grow), l + 1, img.cols);
+  const int b = std::clamp(static_cast<int>(y1) + margin, t + 1, img.rows);
+  cv::Mat out(b - t + 36, r - l, img.type(), cv::Scalar(0, 0, 0));
+  img(cv::Rect(l, t, r - l, b - t)).copyTo(out(cv::Rect(0, 0, r - l, b - t)));
+  cv::putText(out, "height above table, 0-80 mm", {4, b - t + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {255, 255, 255}, 1,
+              cv::LINE_AA);
+  cv::putText(out, "approximate geometry (Cornell range image)", {4, b - t + 30}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+              {255, 255, 255}, 1, cv::LINE_AA);
+  return out;
+}
+
+}  // namespace
+
 void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds) {
   struct Opts {
-    std::string dir, gripper, intrinsics, out, overlay_dir;
+    std::string dir, gripper, intrinsics, out, overlay_dir, range_model = "table", overlay_background = "rgb";
     int overlays = 4;
   };
   auto o = std::make_shared<Opts>();
@@ -240,7 +327,15 @@ void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds) {
   sub->add_option("--dataset", o->dir, "Dataset folder (Cornell layout)")->required();
   sub->add_option("--gripper", o->gripper, "Gripper geometry JSON");
   sub->add_option("--intrinsics", o->intrinsics, "Camera intrinsics JSON (default: the dataset's, else nominal Kinect)");
+  sub->add_option("--range-model", o->range_model,
+                  "Without intrinsics, read range depth through the intrinsics that flatten the table (table) or "
+                  "the nominal Kinect ones (nominal)")
+      ->check(CLI::IsMember({"table", "nominal"}));
   sub->add_option("--overlay-dir", o->overlay_dir, "Write overlays of the first few images here");
+  sub->add_option("--overlay-background", o->overlay_background,
+                  "Draw overlays on the colour image (rgb) or on a colour map of the height above the table, "
+                  "cropped around the labels (height)")
+      ->check(CLI::IsMember({"rgb", "height"}));
   sub->add_option("--overlays", o->overlays, "How many overlays");
   sub->add_option("--out", o->out, "Also write the JSON here");
   cmds.push_back({sub, [o]() {
@@ -248,7 +343,8 @@ void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds) {
                     if (!o->gripper.empty()) opt.gripper = LoadGripper(o->gripper);
                     Dataset ds = LoadDatasetVerbose(o->dir);
                     bool approximate = false;
-                    const Intrinsics K = DatasetIntrinsics(ds, o->intrinsics, &approximate);
+                    nlohmann::json intrinsics_info;
+                    const Intrinsics K = DatasetIntrinsics(ds, o->intrinsics, o->range_model, &approximate, &intrinsics_info);
                     int n = 0, fc_before = 0, fc_after = 0, refined = 0, metric_before = 0, metric_after = 0, skipped = 0;
                     std::vector<double> move_px, move_deg;
                     MetricOptions mo;
@@ -282,9 +378,14 @@ void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds) {
                       }
                       // Overlays of images where something was refined: labels in blue, the refined rectangles with
                       // their opening edges in green and plates in red.
+                      // With --overlay-background height they are drawn on a colour map of the height above the
+                      // table (derived from the depth alone), cropped around the labels.
                       if (!o->overlay_dir.empty() && drawn < o->overlays && !moved.empty()) {
-                        cv::Mat img = DrawOverlay(ReadColor(s.rgb_path), s.positives, {}, false);
+                        const bool height = o->overlay_background == "height";
+                        cv::Mat img = DrawOverlay(height ? HeightImage(scene.height_m) : ReadColor(s.rgb_path),
+                                                  s.positives, {}, false);
                         for (const auto& c : moved) DrawRect(img, c, {0, 200, 0}, {0, 0, 255}, 2);
+                        if (height) img = CropAround(img, s.positives, 40);
                         WriteImageAtomic(std::filesystem::path(o->overlay_dir) / (s.id + "_refined.png"), img);
                         ++drawn;
                       }
@@ -296,6 +397,7 @@ void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds) {
                     };
                     nlohmann::json j = {{"dataset", o->dir},
                                         {"approximate_geometry", approximate},
+                                        {"intrinsics", intrinsics_info},
                                         {"gripper", ToJson(opt.gripper)},
                                         {"rectangles", n},
                                         {"skipped_unusable_depth", skipped},

@@ -5,6 +5,7 @@
 #include <random>
 
 #include <Eigen/Dense>
+#include <ceres/ceres.h>
 #include <opencv2/imgproc.hpp>
 
 #include "detect/io_util.h"
@@ -213,6 +214,148 @@ TablePlaneResult FitTablePlane(const cv::Mat& z, const Intrinsics& K, const Tabl
     throw InputError("FitTablePlane: only " + std::to_string(static_cast<int>(100 * res.inlier_fraction)) +
                      " % of the depth lies on one plane; no table in view?");
   return res;
+}
+
+namespace {
+
+// Range residual of one pixel against a table plane seen through intrinsics (f, cx, cy) (depth_geometry.h):
+//   e = r_obs - r_plane(u, v),   r_plane = -d / (n . ray(u, v)),
+//   ray = (x, y, 1) / sqrt(x^2 + y^2 + 1),  x = (u - cx) / f,  y = (v - cy) / f,
+// with the plane's normal kept as n = (a, b, -1) (a table in view faces the camera, so n's z is not 0) and its
+// offset d; parameters k = (f, cx, cy) and q = (a, b, d).
+struct RangePlaneResidual {
+  double u, v, r;
+  template <typename T>
+  bool operator()(const T* const k, const T* const q, T* e) const {
+    using std::sqrt;
+    const T x = (T(u) - k[1]) / k[0], y = (T(v) - k[2]) / k[0];
+    const T n_dot_ray = (q[0] * x + q[1] * y - T(1.0)) / sqrt(x * x + y * y + T(1.0));
+    e[0] = T(r) + q[2] / n_dot_ray;
+    return true;
+  }
+};
+
+double PlaneRange(const double* k, const double* q, double u, double v) {
+  double e;
+  RangePlaneResidual{u, v, 0.0}(k, q, &e);
+  return -e;
+}
+
+}  // namespace
+
+void RangeIntrinsicsOptions::Check() const {
+  if (stride_px < 1 || !(loss_scale_m > 0) || max_iterations < 1 || !(within_m > 0))
+    throw InputError("range intrinsics: stride, loss scale, iterations and within_m must be positive");
+  if (!(min_focal_px > 0 && max_focal_px > min_focal_px))
+    throw InputError("range intrinsics: the focal range must be positive and ordered");
+}
+
+RangeIntrinsicsFit FitRangeIntrinsics(const cv::Mat& range_m, const Intrinsics& start,
+                                      const RangeIntrinsicsOptions& opt) {
+  CV_Assert(range_m.type() == CV_32F);
+  opt.Check();
+  start.Check();
+  if (range_m.cols != start.width || range_m.rows != start.height)
+    throw InputError("range intrinsics: the image is " + std::to_string(range_m.cols) + "x" +
+                     std::to_string(range_m.rows) + " but the starting intrinsics are for " +
+                     std::to_string(start.width) + "x" + std::to_string(start.height));
+  // The starting plane: a robust fit through the starting intrinsics on the central half, where a bent table is
+  // still nearly flat.
+  TablePlaneOptions po;
+  po.roi_fraction = 0.5;
+  po.inlier_tolerance_m = 0.006;
+  const TablePlaneResult t0 = FitTablePlane(ToZDepth(range_m, DepthKind::kRange, start), start, po);
+  double k[3] = {std::sqrt(start.fx * start.fy), start.cx, start.cy};
+  const Eigen::Vector3d& n = t0.plane.normal;
+  if (std::fabs(n.z()) < 1e-6) throw InputError("range intrinsics: the table plane is seen edge-on");
+  double q[3] = {n.x() / -n.z(), n.y() / -n.z(), t0.plane.offset / -n.z()};
+
+  struct Sample {
+    double u, v, r;
+  };
+  std::vector<Sample> samples;
+  for (int v = 0; v < range_m.rows; v += opt.stride_px)
+    for (int u = 0; u < range_m.cols; u += opt.stride_px) {
+      const float r = range_m.at<float>(v, u);
+      if (r > 0 && std::isfinite(r)) samples.push_back({double(u), double(v), double(r)});
+    }
+  if (samples.size() < 100) throw InputError("range intrinsics: fewer than 100 valid depth samples");
+  const auto stats = [&](double* median, double* within) {
+    std::vector<double> e;
+    e.reserve(samples.size());
+    size_t in = 0;
+    for (const auto& s : samples) {
+      e.push_back(std::fabs(s.r - PlaneRange(k, q, s.u, s.v)));
+      in += e.back() < opt.within_m;
+    }
+    std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+    *median = e[e.size() / 2];
+    *within = static_cast<double>(in) / samples.size();
+  };
+  RangeIntrinsicsFit fit;
+  stats(&fit.median_residual_before_m, &fit.within_before);
+
+  ceres::Problem problem;
+  for (const auto& s : samples)
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RangePlaneResidual, 1, 3, 3>(
+                                 new RangePlaneResidual{s.u, s.v, s.r}),
+                             new ceres::CauchyLoss(opt.loss_scale_m), k, q);
+  problem.SetParameterLowerBound(k, 0, opt.min_focal_px);
+  problem.SetParameterUpperBound(k, 0, opt.max_focal_px);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = opt.max_iterations;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary sum;
+  ceres::Solve(so, &problem, &sum);
+  fit.converged = sum.termination_type == ceres::CONVERGENCE && std::isfinite(k[0] + k[1] + k[2] + q[0] + q[1] + q[2]);
+  stats(&fit.median_residual_after_m, &fit.within_after);
+
+  fit.K = start;
+  fit.K.fx = fit.K.fy = k[0];
+  fit.K.cx = k[1];
+  fit.K.cy = k[2];
+  // n . p + d = 0 with n = (a, b, -1), scaled to a unit normal that points towards the camera: the camera centre
+  // (the origin) is then on the plane's positive side, n . 0 + d = d > 0.
+  Eigen::Vector3d nn(q[0], q[1], -1.0);
+  double d = q[2];
+  const double len = nn.norm();
+  nn /= len;
+  d /= len;
+  if (d < 0) {
+    nn = -nn;
+    d = -d;
+  }
+  fit.table = Plane{nn, d};
+  return fit;
+}
+
+DatasetRangeIntrinsics EstimateDatasetRangeIntrinsics(const std::vector<cv::Mat>& range_images,
+                                                      const Intrinsics& start, const RangeIntrinsicsOptions& opt) {
+  if (range_images.empty()) throw InputError("range intrinsics: no images to estimate from");
+  DatasetRangeIntrinsics out;
+  std::vector<double> f, cx, cy;
+  for (const cv::Mat& im : range_images) {
+    out.fits.push_back(FitRangeIntrinsics(im, start, opt));
+    const RangeIntrinsicsFit& g = out.fits.back();
+    if (!g.Improved()) continue;
+    f.push_back(g.K.fx);
+    cx.push_back(g.K.cx);
+    cy.push_back(g.K.cy);
+  }
+  out.used = static_cast<int>(f.size());
+  if (f.empty())
+    throw InputError("range intrinsics: no image's fit flattened its table; the intrinsics cannot be determined");
+  const auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  out.K = start;
+  out.K.fx = out.K.fy = median(f);
+  out.K.cx = median(cx);
+  out.K.cy = median(cy);
+  return out;
 }
 
 cv::Mat HeightAboveTable(const cv::Mat& z, const Intrinsics& K, const Plane& table) {

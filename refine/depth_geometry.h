@@ -7,6 +7,7 @@
 #pragma once
 
 #include <optional>
+#include <vector>
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
@@ -67,6 +68,47 @@ struct TablePlaneResult {
 // The table is the dominant plane in a tabletop view. Throws InputError when fewer than 20 % of the valid pixels
 // lie on one plane (no table in view): a height map would then be meaningless.
 TablePlaneResult FitTablePlane(const cv::Mat& z_depth_m, const Intrinsics& K, const TablePlaneOptions& opt = {});
+
+// Effective intrinsics of a range image whose camera's intrinsics were never published (Cornell): the focal length
+// (fx = fy) and principal point under which the back-projected table is a plane. A range image's pixel holds
+// r = |p|, p = r ray(u, v), ray(u, v) = (x, y, 1) / |(x, y, 1)|, x = (u - cx) / f, y = (v - cy) / f; a table plane
+// n . p + d = 0 then predicts r(u, v) = -d / (n . ray(u, v)). Through wrong intrinsics the table bends (Cornell's
+// nominal Kinect values leave centimetres); fitting (f, cx, cy) with the plane straightens it. Objects on the table
+// are outliers (a Cauchy loss). The result is an effective model for the geometry, not a calibration: it says how
+// the range image must be read for its table to be flat, and the metric results on it stay approximate.
+struct RangeIntrinsicsOptions {
+  int stride_px = 6;            // sample every stride-th pixel
+  double loss_scale_m = 0.003;  // Cauchy scale of the range residual
+  int max_iterations = 200;
+  double min_focal_px = 100, max_focal_px = 5000;
+  double within_m = 0.005;      // a sample fits the plane when its residual is below this
+  void Check() const;
+};
+
+struct RangeIntrinsicsFit {
+  Intrinsics K;                 // the effective intrinsics (fx = fy)
+  Plane table;                  // the table in the camera frame of K
+  bool converged = false;
+  double median_residual_before_m = 0, median_residual_after_m = 0;  // |r - r_plane| over the samples
+  double within_before = 0, within_after = 0;                        // fraction of samples within within_m
+  bool Improved() const { return converged && within_after > within_before; }
+};
+
+// One range image: starts from `start` and a robust plane fit through it (the central half of the image).
+// Throws InputError when the image holds too few valid pixels or no plane to start from.
+RangeIntrinsicsFit FitRangeIntrinsics(const cv::Mat& range_m, const Intrinsics& start,
+                                      const RangeIntrinsicsOptions& opt = {});
+
+struct DatasetRangeIntrinsics {
+  Intrinsics K;                          // per-parameter median over the images whose fit improved the table
+  std::vector<RangeIntrinsicsFit> fits;  // per image, in input order
+  int used = 0;                          // how many of them the median is over
+};
+
+// A dataset's range images from one fixed camera: each fitted alone, the intrinsics their median. Throws
+// InputError when no image's fit flattens its table (the intrinsics cannot be determined from these images).
+DatasetRangeIntrinsics EstimateDatasetRangeIntrinsics(const std::vector<cv::Mat>& range_images,
+                                                      const Intrinsics& start, const RangeIntrinsicsOptions& opt = {});
 
 // Height of every pixel's point above the plane (CV_32F metres, positive towards the camera; 0 at holes).
 cv::Mat HeightAboveTable(const cv::Mat& z_depth_m, const Intrinsics& K, const Plane& table);

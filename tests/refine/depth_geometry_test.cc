@@ -149,5 +149,53 @@ TEST(DepthGeometry, RangeToZ) {
   EXPECT_THROW(ToZDepth(range, DepthKind::kUnknown, K), InputError);
 }
 
+// A range image of a tilted table with objects, rendered through intrinsics that differ from the starting ones by
+// 15 % in focal length and 30 px in principal point: the fit finds the intrinsics that flatten the table.
+cv::Mat RangeImage(const SynthScene& s, const cv::Mat& z) {
+  cv::Mat r(z.size(), CV_32F, cv::Scalar(0));
+  for (int v = 0; v < z.rows; ++v)
+    for (int u = 0; u < z.cols; ++u)
+      if (z.at<float>(v, u) > 0)
+        r.at<float>(v, u) = static_cast<float>(s.intrinsics.BackProject(u, v, z.at<float>(v, u)).norm());
+  return r;
+}
+
+TEST(DepthGeometry, RangeIntrinsicsFlattenTheTable) {
+  std::vector<cv::Mat> images;
+  SynthScene s;
+  for (int k = 0; k < 3; ++k) {
+    s = test::CameraAboveTable(0.7, (25 + 5 * k) * M_PI / 180, Vector3d(1, 0.2 * k, 0));
+    s.intrinsics = Intrinsics{520, 520, 350, 220, 640, 480};
+    s.seed = 30 + k;
+    s.objects.push_back(test::BoxOnTable(0.06, 0.03, 0.04, 0.3 * k, 0.0, 0.25));
+    images.push_back(RangeImage(s, RenderScene(s, SynthOptions{}).depth_m));
+  }
+  const Intrinsics start{600, 600, 320, 240, 640, 480};
+  const RangeIntrinsicsFit one = FitRangeIntrinsics(images[0], start);
+  EXPECT_TRUE(one.Improved());
+  EXPECT_GT(one.within_after, 0.9);
+  EXPECT_LT(one.median_residual_after_m, 0.002);
+  EXPECT_GT(one.median_residual_before_m, 2 * one.median_residual_after_m);
+  EXPECT_NEAR(one.K.fx, 520, 10);
+  EXPECT_NEAR(one.K.cx, 350, 10);
+  EXPECT_NEAR(one.K.cy, 220, 10);
+  // The table the fit returns is the scene's: 0.7 m from the camera along its up direction.
+  const Vector3d up_in_camera = s.table_from_camera.linear().transpose() * Vector3d::UnitZ();
+  const DatasetRangeIntrinsics all = EstimateDatasetRangeIntrinsics(images, start);
+  EXPECT_EQ(all.used, 3);
+  EXPECT_NEAR(all.K.fx, 520, 8);
+  EXPECT_NEAR(all.K.cx, 350, 8);
+  EXPECT_NEAR(all.K.cy, 220, 8);
+  EXPECT_LT(Deg(all.fits[2].table.normal, up_in_camera), 1.0);
+  EXPECT_NEAR(all.fits[2].table.offset, 0.7, 0.01);
+}
+
+TEST(DepthGeometry, RangeIntrinsicsWithoutATableAreAnError) {
+  cv::Mat noise(480, 640, CV_32F);
+  cv::randu(noise, 0.5, 2.0);
+  EXPECT_THROW(FitRangeIntrinsics(noise, Intrinsics::NominalKinect()), InputError);
+  EXPECT_THROW(EstimateDatasetRangeIntrinsics({}, Intrinsics::NominalKinect()), InputError);
+}
+
 }  // namespace
 }  // namespace grasp::refine
