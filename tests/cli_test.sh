@@ -152,5 +152,71 @@ PY
     && ok "plan: malformed grasp3d named by its JSON path" || { bad "plan: malformed grasp3d (rc $rc)"; cat "$T/err.txt"; }
 fi
 
+# 9. Calibrated chain end to end: a synthetic Dobot recording and its calibration; scenes seen from the recording's
+#    TRUE camera over a table at z = -50 mm; labelled grasps refined and planned with the SOLVED calibration land
+#    within 2 mm of the true grasp points (the scenes' exact geometry mapped with the true transform).
+cat > "$T/true_cal.py" <<'PY'
+import json, sys
+rec = json.load(open(sys.argv[1])); cal = json.load(open(sys.argv[2]))
+cal["base_from_camera"] = rec["truth"]["base_from_camera"]
+json.dump(cal, open(sys.argv[3], "w"))
+PY
+cat > "$T/check_targets.py" <<'PY'
+import json, sys
+scenes = {s["id"]: s for s in json.load(open(sys.argv[1]))["scenes"]}
+t = json.load(open(sys.argv[2]))
+assert t["format"] == "grasp-targets/1"
+def seg(p, a, b):
+    d = [b[i] - a[i] for i in range(3)]; n = sum(x * x for x in d)
+    u = 0 if n == 0 else max(0, min(1, sum((p[i] - a[i]) * d[i] for i in range(3)) / n))
+    return sum((p[i] - a[i] - u * d[i]) ** 2 for i in range(3)) ** 0.5
+def base(c, h):  # table frame -> base frame: the table at z = -50 mm, axes along the base's
+    return [c[0] * 1000, c[1] * 1000, h * 1000 - 50]
+worst, planned, total = 0, 0, 0
+for im in t["images"]:
+    fams = [f for o in scenes[im["id"]]["objects"] for f in o["families"]]
+    for g in im["grasps"]:
+        total += 1
+        assert (g["status"] == "planned") == (not g["reasons"]), g
+        if g["status"] != "planned":
+            continue
+        planned += 1
+        assert [x["name"] for x in g["waypoints"]] == ["pre_grasp", "grasp", "lift"]
+        w = g["waypoints"][1]
+        p = [w["x_mm"], w["y_mm"], w["z_mm"]]
+        worst = max(worst, min(seg(p, base(f.get("center_from_m", f.get("center_m")), f["grasp_height_m"]),
+                                   base(f.get("center_to_m", f.get("center_m")), f["grasp_height_m"])) for f in fams))
+assert planned >= total // 2, (planned, total)
+assert worst < 2.0, worst
+print("planned %d of %d labelled grasps, worst %.2f mm from the true grasp" % (planned, total, worst))
+PY
+if "$GRASP" synth-recording --seed 13 --out "$T/rec.json" > /dev/null 2>&1 \
+  && "$GRASP" calibrate --recording "$T/rec.json" --out "$T/solved.json" > /dev/null 2>&1 \
+  && python3 "$T/true_cal.py" "$T/rec.json" "$T/solved.json" "$T/true.json" \
+  && "$GRASP" synth --calibration "$T/true.json" --table-z-mm -50 --out "$T/cs" --count 4 --seed 5 > /dev/null \
+  && "$GRASP" gt --dataset "$T/cs" --out "$T/cs_gt.json" > /dev/null 2>&1 \
+  && "$GRASP" refine --dataset "$T/cs" --in "$T/cs_gt.json" --out "$T/cs_ref.json" > /dev/null 2>&1 \
+  && "$GRASP" plan --calibration "$T/solved.json" --in "$T/cs_ref.json" --out "$T/cs_targets.json" > "$T/plan.txt" 2>&1 \
+  && python3 "$T/check_targets.py" "$T/cs/scene.json" "$T/cs_targets.json"; then
+  ok "calibrated chain: planned grasps within 2 mm of the truth"
+else
+  bad "calibrated chain"; cat "$T/plan.txt" 2>/dev/null || true
+fi
+# The shipped example calibration is what its documented command makes (data/README.md).
+if [ -n "$SRC" ]; then
+  "$GRASP" synth-recording --seed 13 --out "$T/rec13.json" > /dev/null 2>&1
+  "$GRASP" calibrate --recording "$SRC/data/calibration/dobot_recording.json" --out "$T/cal13.json" > /dev/null 2>&1
+  python3 - "$T/rec13.json" "$SRC/data/calibration/dobot_recording.json" "$T/cal13.json" \
+    "$SRC/data/calibration/dobot_eye_to_hand.json" <<'PY' && ok "shipped calibration is reproduced by its command" \
+    || bad "shipped calibration not reproduced (regenerate it with the command in data/README.md)"
+import json, sys
+a, b, c, d = (json.load(open(x)) for x in sys.argv[1:])
+assert a["truth"] == b["truth"] and a["views"] == b["views"]
+for i in range(4):
+    for j in range(4):
+        assert abs(c["base_from_camera"][i][j] - d["base_from_camera"][i][j]) < 1e-6, (i, j)
+PY
+fi
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
