@@ -35,6 +35,7 @@ grasp_test(calibration_io_test calibrate/calibration_io_test.cc LIBS calibrate)
 grasp_test(hand_eye_test calibrate/hand_eye_test.cc LIBS calibrate)
 grasp_test(observability_test calibrate/observability_test.cc LIBS calibrate)
 grasp_test(synth_recording_test calibrate/synth_recording_test.cc LIBS calibrate)
+grasp_test(importers_test calibrate/importers_test.cc LIBS calibrate)
 
 if(GRASP_WITH_TORCH)
   grasp_test(darknet_test net/darknet_test.cc LIBS detect_net)

@@ -1,0 +1,216 @@
+#include "calibrate/importers.h"
+
+#include <algorithm>
+#include <cmath>
+#include <regex>
+#include <sstream>
+
+#include <opencv2/core/persistence.hpp>
+
+#include "detect/io_util.h"
+
+namespace grasp::calib {
+
+namespace {
+
+// The numbers of a YAML flow list "key: [a, b, ...]" inside the block that starts at `block` (or at top level).
+std::vector<double> YamlList(const std::string& text, const std::string& block, const std::string& key,
+                             const std::string& where) {
+  size_t pos = 0;
+  if (!block.empty()) {
+    pos = text.find(block + ":");
+    if (pos == std::string::npos) throw InputError(where + ": no \"" + block + "\" block");
+  }
+  const size_t k = text.find(key + ":", pos);
+  if (k == std::string::npos) throw InputError(where + ": no \"" + key + "\" under \"" + block + "\"");
+  const size_t open = text.find('[', k), close = text.find(']', open);
+  if (open == std::string::npos || close == std::string::npos) throw InputError(where + ": \"" + key + "\" is not a [list]");
+  std::string inner = text.substr(open + 1, close - open - 1);
+  std::replace(inner.begin(), inner.end(), ',', ' ');
+  std::istringstream is(inner);
+  std::vector<double> v;
+  std::string tok;
+  while (is >> tok) {
+    try {
+      v.push_back(std::stod(tok));
+    } catch (const std::exception&) {
+      throw InputError(where + ": \"" + tok + "\" in \"" + key + "\" is not a number");
+    }
+  }
+  return v;
+}
+
+double YamlScalar(const std::string& text, const std::string& key, const std::string& where) {
+  const std::regex re("(^|\\n)\\s*" + key + ":\\s*([-+0-9.eE]+)");
+  std::smatch m;
+  if (!std::regex_search(text, m, re)) throw InputError(where + ": no \"" + key + "\"");
+  return std::stod(m[2].str());
+}
+
+double XmlValue(const std::string& text, const std::string& tag, const std::string& where) {
+  const std::regex re("<" + tag + ">\\s*([-+0-9.eE]+)\\s*</" + tag + ">");
+  std::smatch m;
+  if (!std::regex_search(text, m, re)) throw InputError(where + ": no <" + tag + ">");
+  return std::stod(m[1].str());
+}
+
+std::vector<double> Numbers(const std::string& text) {
+  std::string t = text;
+  std::replace(t.begin(), t.end(), ',', ' ');
+  std::istringstream is(t);
+  std::vector<double> v;
+  double x;
+  while (is >> x) v.push_back(x);
+  return v;
+}
+
+}  // namespace
+
+CameraModel ReadRosCameraInfo(const std::filesystem::path& yaml) {
+  const std::string w = yaml.string();
+  const std::string text = ReadTextFile(yaml);
+  CameraModel c;
+  c.intrinsics.width = static_cast<int>(YamlScalar(text, "image_width", w));
+  c.intrinsics.height = static_cast<int>(YamlScalar(text, "image_height", w));
+  const auto k = YamlList(text, "camera_matrix", "data", w);
+  if (k.size() != 9) throw InputError(w + ": camera_matrix.data needs 9 numbers");
+  c.intrinsics.fx = k[0], c.intrinsics.cx = k[2], c.intrinsics.fy = k[4], c.intrinsics.cy = k[5];
+  const auto d = YamlList(text, "distortion_coefficients", "data", w);
+  if (d.size() < 4 || (d.size() > 5 && d.size() != 8)) throw InputError(w + ": distortion_coefficients needs 4, 5 or 8 numbers");
+  for (size_t i = 0; i < std::min<size_t>(5, d.size()); ++i) c.distortion[i] = d[i];
+  c.intrinsics.Check(w);
+  return c;
+}
+
+CameraModel ReadOpenCvCamera(const std::filesystem::path& file) {
+  const std::string w = file.string();
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(file.string(), cv::FileStorage::READ)) throw InputError(w + ": cannot open as an OpenCV camera file");
+  } catch (const cv::Exception& e) {
+    throw InputError(w + ": not an OpenCV YAML/XML file (" + std::string(e.what()) + ")");
+  }
+  cv::Mat k, d;
+  fs["camera_matrix"] >> k;
+  fs["distortion_coefficients"] >> d;
+  if (k.empty() || k.total() != 9) throw InputError(w + ": no 3x3 camera_matrix");
+  k.convertTo(k, CV_64F);
+  CameraModel c;
+  c.intrinsics.fx = k.at<double>(0, 0), c.intrinsics.cx = k.at<double>(0, 2);
+  c.intrinsics.fy = k.at<double>(1, 1), c.intrinsics.cy = k.at<double>(1, 2);
+  int width = 0, height = 0;
+  fs["image_width"] >> width;
+  fs["image_height"] >> height;
+  c.intrinsics.width = width, c.intrinsics.height = height;
+  if (!d.empty()) {
+    d.convertTo(d, CV_64F);
+    for (size_t i = 0; i < std::min<size_t>(5, d.total()); ++i) c.distortion[i] = d.at<double>(static_cast<int>(i));
+  }
+  c.intrinsics.Check(w);
+  return c;
+}
+
+CameraModel ReadVispCamera(const std::filesystem::path& xml) {
+  const std::string w = xml.string();
+  const std::string text = ReadTextFile(xml);
+  CameraModel c;
+  c.intrinsics.width = static_cast<int>(XmlValue(text, "image_width", w));
+  c.intrinsics.height = static_cast<int>(XmlValue(text, "image_height", w));
+  c.intrinsics.fx = XmlValue(text, "px", w);
+  c.intrinsics.fy = XmlValue(text, "py", w);
+  c.intrinsics.cx = XmlValue(text, "u0", w);
+  c.intrinsics.cy = XmlValue(text, "v0", w);
+  // ViSP's perspectiveProjWithDistortion: distorted = undistorted (1 + kud r^2), the plumb bob's k1.
+  if (text.find("<kud>") != std::string::npos) c.distortion[0] = XmlValue(text, "kud", w);
+  c.intrinsics.Check(w);
+  return c;
+}
+
+Eigen::Isometry3d ReadVispPose(const std::filesystem::path& yaml) {
+  const std::string w = yaml.string();
+  const std::string text = ReadTextFile(yaml);
+  const size_t d = text.find("data:");
+  if (d == std::string::npos) throw InputError(w + ": no \"data:\"");
+  std::string rest = text.substr(d + 5);
+  for (char& ch : rest)
+    if (ch == '[' || ch == ']') ch = ' ';
+  // Lines "  - [0.33]": drop the list dashes that start an item.
+  std::string cleaned;
+  std::istringstream lines(rest);
+  std::string line;
+  while (std::getline(lines, line)) {
+    const size_t p = line.find_first_not_of(" \t");
+    if (p != std::string::npos && line[p] == '-' && p + 1 < line.size() && line[p + 1] == ' ') line[p] = ' ';
+    cleaned += line + "\n";
+  }
+  const auto v = Numbers(cleaned);
+  if (v.size() != 6) throw InputError(w + ": expected 6 numbers [tx ty tz thetaux thetauy thetauz], got " + std::to_string(v.size()));
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d tu(v[3], v[4], v[5]);
+  if (tu.norm() > 1e-15) t.linear() = Eigen::AngleAxisd(tu.norm(), tu.normalized()).toRotationMatrix();
+  t.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  return t;
+}
+
+Eigen::Isometry3d ReadMatrixText(const std::filesystem::path& file) {
+  const std::string w = file.string();
+  const auto v = Numbers(ReadTextFile(file));
+  if (v.size() != 16) throw InputError(w + ": expected a 4x4 matrix (16 numbers), got " + std::to_string(v.size()));
+  nlohmann::json j = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) j.push_back({v[4 * r], v[4 * r + 1], v[4 * r + 2], v[4 * r + 3]});
+  return MatrixFromJson(j, w);
+}
+
+Recording ImportKoide(const std::filesystem::path& dir, const CameraModel& camera, const MarkerSpec& marker) {
+  if (!std::filesystem::is_directory(dir)) throw InputError(dir.string() + ": not a folder");
+  std::vector<std::string> stems;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    const std::regex re("^([0-9]+)(_pose)?\\.csv$");
+    std::smatch m;
+    if (std::regex_match(name, m, re)) stems.push_back(m[1].str() + "|" + name);
+  }
+  std::sort(stems.begin(), stems.end());
+  if (stems.empty()) throw InputError(dir.string() + ": no NNN_pose.csv or NNN.csv pose files");
+  Recording r;
+  r.setup = HandEyeSetup::kEyeInHand;
+  r.marker = marker;
+  r.camera = camera;
+  r.arm.kind = "generic_6dof";
+  r.folder = dir;
+  for (const auto& s : stems) {
+    const std::string id = s.substr(0, s.find('|')), file = s.substr(s.find('|') + 1);
+    RecordingView v;
+    v.name = id;
+    v.base_from_flange = ReadMatrixText(dir / file);
+    v.image = id + "_image.jpg";
+    if (!std::filesystem::exists(dir / v.image)) throw InputError((dir / file).string() + ": its image " + v.image + " is missing");
+    r.views.push_back(v);
+  }
+  return r;
+}
+
+Recording ImportVisp(const std::filesystem::path& dir, const CameraModel& camera, const MarkerSpec& marker,
+                     HandEyeSetup setup) {
+  if (!std::filesystem::is_directory(dir)) throw InputError(dir.string() + ": not a folder");
+  Recording r;
+  r.setup = setup;
+  r.marker = marker;
+  r.camera = camera;
+  r.arm.kind = "generic_6dof";
+  r.folder = dir;
+  for (int i = 1; i < 1000; ++i) {
+    const std::string pose = "franka_pose_rPe_" + std::to_string(i) + ".yaml";
+    if (!std::filesystem::exists(dir / pose)) break;
+    RecordingView v;
+    v.name = std::to_string(i);
+    v.base_from_flange = ReadVispPose(dir / pose);
+    v.image = "franka_image-" + std::to_string(i) + ".png";
+    if (!std::filesystem::exists(dir / v.image)) throw InputError((dir / pose).string() + ": its image " + v.image + " is missing");
+    r.views.push_back(v);
+  }
+  if (r.views.empty()) throw InputError(dir.string() + ": no franka_pose_rPe_N.yaml files");
+  return r;
+}
+
+}  // namespace grasp::calib

@@ -1,0 +1,30 @@
+// Importers for the real recordings' own formats (../shared/data/handeye) into a Recording (grasp-recording/1).
+//   ROS camera_info YAML (image_width/height, camera_matrix.data, distortion_coefficients.data, plumb_bob)
+//   OpenCV camera YAML/XML (cv::FileStorage: camera_matrix, distortion_coefficients, image_width, image_height)
+//   ViSP camera XML (px, py, u0, v0, kud) and pose YAML (data: [tx, ty, tz (m), theta-u (rad)])
+//   koide3/st_handeye_graph: NNN_pose.csv or NNN.csv (4x4 hand pose in the base frame, metres) + NNN_image.jpg
+// Every importer throws InputError naming the file (and line) it cannot read.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "calibrate/recording.h"
+
+namespace grasp::calib {
+
+CameraModel ReadRosCameraInfo(const std::filesystem::path& yaml);
+CameraModel ReadOpenCvCamera(const std::filesystem::path& file);
+CameraModel ReadVispCamera(const std::filesystem::path& xml);
+// [tx ty tz thetaux thetauy thetauz] -> the transform it describes (ViSP's vpPoseVector).
+Eigen::Isometry3d ReadVispPose(const std::filesystem::path& yaml);
+// A 4x4 matrix written as 4 lines of 4 numbers (spaces or commas).
+Eigen::Isometry3d ReadMatrixText(const std::filesystem::path& file);
+
+// koide3's layout: every NNN_pose.csv (or NNN.csv) with its NNN_image.jpg in `dir`, eye-in-hand.
+Recording ImportKoide(const std::filesystem::path& dir, const CameraModel& camera, const MarkerSpec& marker);
+// ViSP's layout: franka_pose_rPe_N.yaml with franka_image-N.png, `setup` eye_in_hand or eye_to_hand.
+Recording ImportVisp(const std::filesystem::path& dir, const CameraModel& camera, const MarkerSpec& marker,
+                     HandEyeSetup setup);
+
+}  // namespace grasp::calib

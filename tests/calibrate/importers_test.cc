@@ -1,0 +1,119 @@
+#include "calibrate/importers.h"
+
+#include <gtest/gtest.h>
+
+#include "calibrate/hand_eye.h"
+#include "detect/io_util.h"
+#include "tests/test_util.h"
+
+namespace grasp::calib {
+namespace {
+
+const std::filesystem::path kHe = "handeye";
+
+TEST(Importers, SmallFilesAndErrors) {
+  test::TempDir dir;
+  WriteFileAtomic(dir / "info.yaml",
+                  "image_width: 640\nimage_height: 480\ncamera_matrix:\n  rows: 3\n  cols: 3\n  data: [600, 0, 320, 0, "
+                  "601, 240, 0, 0, 1]\ndistortion_model: plumb_bob\ndistortion_coefficients:\n  rows: 1\n  cols: 5\n"
+                  "  data: [0.1, -0.2, 0.001, 0.002, 0.03]\n");
+  const CameraModel c = ReadRosCameraInfo(dir / "info.yaml");
+  EXPECT_DOUBLE_EQ(c.intrinsics.fy, 601);
+  EXPECT_DOUBLE_EQ(c.distortion[4], 0.03);
+  WriteFileAtomic(dir / "pose.yaml", "rows: 6\ncols: 1\ndata:\n  - [0.1]\n  - [-0.2]\n  - [0.3]\n  - [0]\n  - [0]\n  - [1.5707963267948966]\n");
+  const Eigen::Isometry3d p = ReadVispPose(dir / "pose.yaml");
+  EXPECT_NEAR(p.translation().y(), -0.2, 1e-15);
+  EXPECT_NEAR(p.linear()(1, 0), 1.0, 1e-12);  // a quarter turn about z
+  WriteFileAtomic(dir / "bad.yaml", "image_width: 640\n");
+  EXPECT_THROW(ReadRosCameraInfo(dir / "bad.yaml"), InputError);
+  WriteFileAtomic(dir / "m.csv", "1 0 0\n0 1 0 0\n");
+  EXPECT_THROW(ReadMatrixText(dir / "m.csv"), InputError);
+  EXPECT_THROW(ImportKoide(dir / "missing", c, MarkerSpec{}), InputError);
+}
+
+struct RealCase {
+  const char* name;
+  std::filesystem::path dir;
+  Recording rec;
+};
+
+// Leave-one-out residuals of ours and of every OpenCV method on the same views; ours must be no worse than the
+// best OpenCV method by more than 5 % + 0.05 px (and the same in millimetres + 0.05 mm).
+void CompareWithOpenCv(Recording rec, const std::string& name, int min_views) {
+  const auto failed = DetectCorners(&rec);
+  const HandEyeProblem p = ProblemFromRecording(rec);
+  ASSERT_GE(p.NumViews(), min_views) << name << ": marker found in too few views";
+  HandEyeOptions o;
+  o.leave_one_out = true;
+  o.model_arm_noise = false;  // the real arms' repeatability is not known here
+  const HandEyeReport ours = SolveHandEye(p, o);
+  ASSERT_TRUE(ours.success) << name << ": " << ours.message;
+  ASSERT_TRUE(ours.loo);
+  double best_px = INFINITY, best_mm = INFINITY;
+  std::string best;
+  for (const auto& m : OpenCvMethods()) {
+    const LeaveOneOut l = LeaveOneOutResiduals(p, [&](const HandEyeProblem& q) {
+      return SolveOpenCv(q, m, CameraFromMarkerPnP(q));
+    });
+    if (std::isfinite(l.rms_px) && l.rms_px < best_px) best_px = l.rms_px, best_mm = l.rms_mm, best = m;
+  }
+  ASSERT_TRUE(std::isfinite(best_px)) << name;
+  std::cout << name << ": " << p.NumViews() << " views, ours LOO " << ours.loo->rms_px << " px / " << ours.loo->rms_mm
+            << " mm; best OpenCV (" << best << ") " << best_px << " px / " << best_mm << " mm\n";
+  EXPECT_LE(ours.loo->rms_px, best_px * 1.05 + 0.05) << name;
+  EXPECT_LE(ours.loo->rms_mm, best_mm * 1.05 + 0.05) << name;
+}
+
+TEST(ImportersReal, KoideChessboardEyeInHand) {
+  REQUIRE_SHARED_DATA(kHe / "koide_st_handeye_graph");
+  const auto base = test::SharedData() / kHe / "koide_st_handeye_graph/calibration_data";
+  MarkerSpec m;
+  m.kind = MarkerKind::kChessboard;
+  m.cols = 9;
+  m.rows = 11;
+  m.square_m = 0.0202;
+  const Recording r = ImportKoide(base / "calib_b", ReadRosCameraInfo(base / "camera_info.yaml"), m);
+  EXPECT_GE(r.views.size(), 15u);
+  CompareWithOpenCv(r, "koide calib_b (chessboard, eye-in-hand)", 10);
+}
+
+TEST(ImportersReal, KoideCharucoEyeInHand) {
+  REQUIRE_SHARED_DATA(kHe / "koide_st_handeye_graph");
+  const auto base = test::SharedData() / kHe / "koide_st_handeye_graph/calibration_data";
+  MarkerSpec m;
+  m.kind = MarkerKind::kCharuco;
+  m.cols = 5;
+  m.rows = 7;
+  m.square_m = 0.024;
+  m.marker_m = 0.018;
+  m.dictionary = "DICT_4X4_250";
+  const Recording r = ImportKoide(base / "20231006", ReadRosCameraInfo(base / "20231006_camera_info.yaml"), m);
+  CompareWithOpenCv(r, "koide 20231006 (ChArUco, eye-in-hand)", 4);
+}
+
+TEST(ImportersReal, VispChessboardEyeInHand) {
+  REQUIRE_SHARED_DATA(kHe / "visp_franka");
+  const auto dir = test::SharedData() / kHe / "visp_franka/apps/calibration/hand-eye/data-eye-in-hand";
+  MarkerSpec m;
+  m.kind = MarkerKind::kChessboard;
+  m.cols = 9;
+  m.rows = 6;
+  m.square_m = 0.0236;
+  const Recording r = ImportVisp(dir, ReadVispCamera(dir / "franka_camera.xml"), m, HandEyeSetup::kEyeInHand);
+  EXPECT_EQ(r.views.size(), 8u);
+  CompareWithOpenCv(r, "visp franka (chessboard, eye-in-hand)", 6);
+}
+
+TEST(ImportersReal, VispAprilTagEyeToHand) {
+  REQUIRE_SHARED_DATA(kHe / "visp_franka");
+  const auto dir = test::SharedData() / kHe / "visp_franka/apps/calibration/hand-eye/data-eye-to-hand";
+  MarkerSpec m;
+  m.kind = MarkerKind::kAprilTag;
+  m.square_m = 0.048;
+  m.dictionary = "DICT_APRILTAG_36h11";
+  const Recording r = ImportVisp(dir, ReadVispCamera(dir / "franka_camera.xml"), m, HandEyeSetup::kEyeToHand);
+  CompareWithOpenCv(r, "visp franka (AprilTag, eye-to-hand)", 6);
+}
+
+}  // namespace
+}  // namespace grasp::calib
