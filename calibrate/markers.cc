@@ -328,21 +328,25 @@ TargetImage RenderTarget(const MarkerSpec& spec, double px_per_m) {
     board->draw(cv::Size(w, h), inner, 0, 1);
     out.image = cv::Mat(h + 2 * margin, w + 2 * margin, CV_8U, cv::Scalar(255));
     inner.copyTo(out.image(cv::Rect(margin, margin, w, h)));
-    // The drawing's own axes: find the corners in the flat image and fit the homography to the marker frame, so
-    // whatever way OpenCV's drawing orients the board, the mapping is measured, not assumed.
+    // The drawing fills the inner image exactly (square pixels, edges between pixel rows: -0.5). Whether OpenCV's
+    // drawing runs the board's y down or up the image is read back from a detection of the flat drawing; the
+    // mapping itself is exact geometry.
     CameraModel flat;
     flat.intrinsics = {px_per_m, px_per_m, 0, 0, out.image.cols, out.image.rows};
     const CornerObservation obs = DetectMarker(out.image, spec, flat);
-    if (obs.size() < 4) throw InputError("render target: the drawn ChArUco board could not be read back");
-    std::vector<cv::Point2d> src, dst;
+    if (obs.size() < 2) throw InputError("render target: the drawn ChArUco board could not be read back");
+    const double s = px_per_m, m0 = margin - 0.5;
+    Eigen::Matrix3d down, up;
+    down << s, 0, m0, 0, s, m0, 0, 0, 1;
+    up << s, 0, m0, 0, -s, m0 + h, 0, 0, 1;
+    double err_down = 0, err_up = 0;
     for (size_t i = 0; i < obs.size(); ++i) {
       const Eigen::Vector3d p = spec.CornerInMarker(obs.ids[i]);
-      src.emplace_back(p.x(), p.y());
-      dst.emplace_back(obs.pixels[i].x(), obs.pixels[i].y());
+      const Eigen::Vector3d q(p.x(), p.y(), 1);
+      err_down += ((down * q).hnormalized() - obs.pixels[i]).norm();
+      err_up += ((up * q).hnormalized() - obs.pixels[i]).norm();
     }
-    const cv::Mat hm = cv::findHomography(src, dst, 0);
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) out.image_from_marker(a, b) = hm.at<double>(a, b);
+    out.image_from_marker = err_down <= err_up ? down : up;
     return out;
   }
   double w_m = 0, h_m = 0, x0 = 0, y0 = 0;

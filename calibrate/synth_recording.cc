@@ -44,7 +44,11 @@ void SynthRecordingOptions::Check() const {
 cv::Mat RenderMarkerView(const MarkerSpec& spec, const Intrinsics& k, const Eigen::Isometry3d& camera_from_marker,
                          double noise_grey, uint64_t seed) {
   // Pixels per metre of the drawn target: finer than the camera sees it, so that warping only averages.
-  const TargetImage target = RenderTarget(spec, 20000.0);
+  return RenderMarkerView(RenderTarget(spec, kTargetPxPerM), k, camera_from_marker, noise_grey, seed);
+}
+
+cv::Mat RenderMarkerView(const TargetImage& target, const Intrinsics& k, const Eigen::Isometry3d& camera_from_marker,
+                         double noise_grey, uint64_t seed) {
   Eigen::Matrix3d kk;
   kk << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1;
   Eigen::Matrix3d plane;  // marker (x, y, 1) on z = 0 -> camera pixel
@@ -113,6 +117,8 @@ SynthRecording MakeSynthRecording(const SynthRecordingOptions& o) {
   const double line_r = u(-90, 90);
   const int margin_px = 8;
   const std::vector<int> ids = o.marker.CornerIds();
+  std::optional<TargetImage> target;
+  if (!o.image_dir.empty()) target = RenderTarget(o.marker, kTargetPxPerM);
   int attempts = 0;
   while (static_cast<int>(out.true_base_from_flange.size()) < o.num_poses) {
     if (++attempts > 200000)
@@ -180,7 +186,7 @@ SynthRecording MakeSynthRecording(const SynthRecordingOptions& o) {
       v.joints = joints;
     }
     if (!o.image_dir.empty()) {
-      const cv::Mat img = RenderMarkerView(o.marker, o.intrinsics, camera_from_marker, o.image_noise_grey,
+      const cv::Mat img = RenderMarkerView(*target, o.intrinsics, camera_from_marker, o.image_noise_grey,
                                            o.seed * 1000003 + idx);
       std::filesystem::create_directories(o.image_dir);
       const std::filesystem::path p = o.image_dir / (v.name + ".png");

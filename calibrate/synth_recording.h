@@ -56,5 +56,10 @@ SynthRecording MakeSynthRecording(const SynthRecordingOptions& options);
 // plane's homography, a light blur (the optics) and Gaussian pixel noise. No distortion.
 cv::Mat RenderMarkerView(const MarkerSpec& spec, const Intrinsics& k, const Eigen::Isometry3d& camera_from_marker,
                          double noise_grey, uint64_t seed);
+// The same from a target drawn once (RenderTarget), for many views.
+cv::Mat RenderMarkerView(const TargetImage& target, const Intrinsics& k, const Eigen::Isometry3d& camera_from_marker,
+                         double noise_grey, uint64_t seed);
+// The resolution targets are drawn at for rendering (pixels per metre).
+constexpr double kTargetPxPerM = 20000.0;
 
 }  // namespace grasp::calib

@@ -36,6 +36,8 @@ grasp_test(hand_eye_test calibrate/hand_eye_test.cc LIBS calibrate)
 grasp_test(observability_test calibrate/observability_test.cc LIBS calibrate)
 grasp_test(synth_recording_test calibrate/synth_recording_test.cc LIBS calibrate)
 grasp_test(importers_test calibrate/importers_test.cc LIBS calibrate)
+grasp_test(markers_test calibrate/markers_test.cc LIBS calibrate)
+grasp_test(recording_test calibrate/recording_test.cc LIBS calibrate)
 
 if(GRASP_WITH_TORCH)
   grasp_test(darknet_test net/darknet_test.cc LIBS detect_net)
