@@ -38,6 +38,7 @@ grasp_test(synth_recording_test calibrate/synth_recording_test.cc LIBS calibrate
 grasp_test(importers_test calibrate/importers_test.cc LIBS calibrate)
 grasp_test(markers_test calibrate/markers_test.cc LIBS calibrate)
 grasp_test(recording_test calibrate/recording_test.cc LIBS calibrate)
+grasp_test(calibration_plan_test calibrate/calibration_plan_test.cc LIBS calibrate)
 
 if(GRASP_WITH_TORCH)
   grasp_test(darknet_test net/darknet_test.cc LIBS detect_net)

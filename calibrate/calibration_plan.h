@@ -1,0 +1,43 @@
+// Planning a calibration: the next K Dobot poses that add the most information to a hand-eye problem.
+//
+// Each candidate is a joint vector within the arm's limits. Its value is the D-optimality of the information
+// matrix (log det of J^T J over the calibration's free parameters) once the view it would give is added: the
+// corners it would show, predicted with the current estimate, and their Jacobian (central differences in the
+// tangent coordinates of C and M). A pose from which the camera would not see the whole marker, face on, is worth
+// nothing. NLopt's DIRECT-L searches the joint box for one pose at a time (greedy: each chosen pose joins the
+// problem before the next is searched).
+#pragma once
+
+#include <vector>
+
+#include "calibrate/dobot_kinematics.h"
+#include "calibrate/hand_eye.h"
+
+namespace grasp::calib {
+
+struct PlanCalibrationOptions {
+  int count = 5;              // poses to propose
+  int max_evaluations = 600;  // NLopt evaluations per pose
+  double corner_sigma_px = 0.5;
+  int margin_px = 10;         // the marker's corners must be this far inside the image
+  void Check() const;
+};
+
+struct PlannedPose {
+  DobotJoints joints;
+  DobotPose pose;
+  double log_det_after = 0;  // D-optimality once this pose is added
+  double min_eigenvalue_after = 0;
+};
+
+struct CalibrationPlan {
+  double log_det_before = 0, min_eigenvalue_before = 0;
+  std::vector<PlannedPose> poses;
+};
+
+// `p` (eye_to_hand, a Dobot) with its current estimate `e` (from SolveHandEye). Throws InputError for an
+// eye_in_hand problem or bad options.
+CalibrationPlan PlanCalibration(const HandEyeProblem& p, const HandEyeEstimate& e, const DobotGeometry& arm,
+                                const PlanCalibrationOptions& options = {});
+
+}  // namespace grasp::calib

@@ -1,0 +1,61 @@
+#include "calibrate/calibration_plan.h"
+
+#include <gtest/gtest.h>
+
+#include "calibrate/synth_recording.h"
+#include "detect/io_util.h"
+
+namespace grasp::calib {
+namespace {
+
+TEST(CalibrationPlan, ProposedPosesAreReachableVisibleAndAddInformation) {
+  SynthRecordingOptions so;
+  so.num_poses = 6;
+  so.seed = 11;
+  const SynthRecording s = MakeSynthRecording(so);
+  const HandEyeProblem p = ProblemFromRecording(s.recording);
+  const HandEyeReport r = SolveHandEye(p);
+  ASSERT_TRUE(r.success) << r.message;
+  PlanCalibrationOptions o;
+  o.count = 3;
+  o.max_evaluations = 300;
+  const CalibrationPlan plan = PlanCalibration(p, r.estimate, so.dobot, o);
+  ASSERT_EQ(plan.poses.size(), 3u);
+  double prev = plan.log_det_before;
+  for (const auto& pp : plan.poses) {
+    EXPECT_NO_THROW(CheckJointLimits(pp.joints, so.dobot));
+    EXPECT_GT(pp.log_det_after, prev);
+    prev = pp.log_det_after;
+    // Seen by the true camera too (the estimate is close to the truth).
+    const Eigen::Isometry3d cm = s.base_from_camera.inverse() * BaseFromFlange(pp.pose) * s.flange_from_marker;
+    for (int id : p.marker.CornerIds()) {
+      const Eigen::Vector2d u = p.camera.Project(cm * p.marker.CornerInMarker(id));
+      EXPECT_GT(u.x(), 0);
+      EXPECT_LT(u.x(), 640);
+      EXPECT_GT(u.y(), 0);
+      EXPECT_LT(u.y(), 480);
+    }
+  }
+  // Planned poses are worth more than random ones: the same number of random views adds less.
+  SynthRecordingOptions more = so;
+  more.num_poses = 9;
+  const HandEyeProblem pr = ProblemFromRecording(MakeSynthRecording(more).recording);
+  const CalibrationPlan base = PlanCalibration(pr, r.estimate, so.dobot, {1, 20, 0.5, 10});
+  EXPECT_GT(plan.poses.back().log_det_after, base.log_det_before);
+}
+
+TEST(CalibrationPlan, RejectsEyeInHandAndBadOptions) {
+  SynthRecordingOptions so;
+  so.num_poses = 4;
+  const SynthRecording s = MakeSynthRecording(so);
+  HandEyeProblem p = ProblemFromRecording(s.recording);
+  HandEyeEstimate e{s.base_from_camera, s.flange_from_marker};
+  PlanCalibrationOptions o;
+  o.count = 0;
+  EXPECT_THROW(PlanCalibration(p, e, so.dobot, o), InputError);
+  p.setup = HandEyeSetup::kEyeInHand;
+  EXPECT_THROW(PlanCalibration(p, e, so.dobot), InputError);
+}
+
+}  // namespace
+}  // namespace grasp::calib
