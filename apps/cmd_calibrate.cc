@@ -11,6 +11,8 @@
 
 #include "apps/app_util.h"
 #include "calibrate/calibration_io.h"
+#include "calibrate/calibration_plan.h"
+#include "calibrate/importers.h"
 #include "calibrate/hand_eye.h"
 #include "calibrate/recording.h"
 #include "calibrate/synth_recording.h"
@@ -166,6 +168,88 @@ void AddCalibrate(CLI::App& app, std::vector<Command>& cmds) {
                                               {"max_px", worst}};
                     if (!vo->json.empty()) WriteFileAtomic(vo->json, j.dump(2) + "\n");
                     std::cout << j.dump(2) << "\n";
+                    return 0;
+                  }});
+
+  // plan
+  struct POpts {
+    std::string recording, calibration, out;
+    int count = 5;
+  };
+  auto po = std::make_shared<POpts>();
+  CLI::App* plan = cal->add_subcommand(
+      "plan", "Propose the next Dobot poses that add the most information to a recording (D-optimal, joint limits)");
+  plan->add_option("--recording", po->recording, "Recording so far (eye_to_hand, Dobot)")->required();
+  plan->add_option("--calibration", po->calibration, "Current calibration (else solved from the recording)");
+  plan->add_option("--count", po->count, "Poses to propose")->check(CLI::Range(1, 100));
+  plan->add_option("--out", po->out, "Write the plan (JSON) here");
+  cmds.push_back({plan, [po]() {
+                    const Recording r = LoadRecordingWithCorners(po->recording);
+                    const HandEyeProblem p = ProblemFromRecording(r);
+                    HandEyeEstimate e;
+                    if (!po->calibration.empty()) {
+                      const HandEyeCalibration c = LoadCalibration(po->calibration);
+                      e.c = c.base_from_camera;
+                      e.m = c.flange_from_marker;
+                    } else {
+                      HandEyeOptions ho;
+                      ho.compute_covariance = false;
+                      const HandEyeReport rep = SolveHandEye(p, ho);
+                      if (!rep.success) throw InputError(po->recording + ": " + rep.message);
+                      e = rep.estimate;
+                    }
+                    PlanCalibrationOptions opt;
+                    opt.count = po->count;
+                    const CalibrationPlan pl = PlanCalibration(p, e, r.arm.dobot.value_or(DobotGeometry{}), opt);
+                    nlohmann::json poses = nlohmann::json::array();
+                    for (const auto& q : pl.poses)
+                      poses.push_back({{"joints_deg", {q.joints.j1_deg, q.joints.j2_deg, q.joints.j3_deg, q.joints.j4_deg}},
+                                       {"dobot", {{"x_mm", q.pose.x_mm}, {"y_mm", q.pose.y_mm}, {"z_mm", q.pose.z_mm},
+                                                  {"r_deg", q.pose.r_deg}}},
+                                       {"log_det_after", q.log_det_after},
+                                       {"min_eigenvalue_after", q.min_eigenvalue_after}});
+                    const nlohmann::json j = {{"criterion", "D-optimal (log det of the information)"},
+                                              {"log_det_before", pl.log_det_before},
+                                              {"min_eigenvalue_before", pl.min_eigenvalue_before},
+                                              {"poses", poses}};
+                    if (!po->out.empty()) WriteFileAtomic(po->out, j.dump(2) + "\n");
+                    std::cout << j.dump(2) << "\n";
+                    return 0;
+                  }});
+
+  // import
+  struct IOpts {
+    std::string format, dir, camera, camera_format = "ros", marker, setup = "eye_in_hand", out;
+  };
+  auto io = std::make_shared<IOpts>();
+  CLI::App* imp = cal->add_subcommand("import", "Convert a recording in another tool's layout to grasp-recording/1");
+  imp->add_option("--format", io->format, "koide | visp")->required()->check(CLI::IsMember({"koide", "visp"}));
+  imp->add_option("--dir", io->dir, "The recording's folder")->required();
+  imp->add_option("--camera", io->camera, "Intrinsics file")->required();
+  imp->add_option("--camera-format", io->camera_format, "ros (camera_info YAML) | opencv | visp (XML)")
+      ->check(CLI::IsMember({"ros", "opencv", "visp"}));
+  imp->add_option("--marker", io->marker, "Marker description (JSON object, as in a recording's \"marker\")")
+      ->required();
+  imp->add_option("--setup", io->setup, "eye_in_hand | eye_to_hand (visp)");
+  imp->add_option("--out", io->out, "Recording to write")->required();
+  cmds.push_back({imp, [io]() {
+                    const CameraModel cam = io->camera_format == "ros"      ? ReadRosCameraInfo(io->camera)
+                                            : io->camera_format == "opencv" ? ReadOpenCvCamera(io->camera)
+                                                                            : ReadVispCamera(io->camera);
+                    nlohmann::json mj;
+                    try {
+                      mj = nlohmann::json::parse(io->marker);
+                    } catch (const std::exception& e) {
+                      throw InputError("--marker: not JSON (" + std::string(e.what()) + ")");
+                    }
+                    const MarkerSpec m = MarkerSpecFromJson(mj, "--marker");
+                    Recording r = io->format == "koide"
+                                      ? ImportKoide(io->dir, cam, m)
+                                      : ImportVisp(io->dir, cam, m, HandEyeSetupFromString(io->setup, "--setup"));
+                    // Image paths absolute, so the recording can live anywhere.
+                    for (auto& v : r.views) v.image = std::filesystem::absolute(r.Resolve(v.image)).string();
+                    SaveRecording(r, io->out);
+                    std::cerr << "wrote " << io->out << " (" << r.views.size() << " views)\n";
                     return 0;
                   }});
 

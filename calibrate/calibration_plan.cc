@@ -15,12 +15,11 @@ namespace {
 // rotation about the flange axes, 9-11 M translation) by h.
 HandEyeEstimate Perturb(const HandEyeEstimate& e, int k, double h) {
   HandEyeEstimate out = e;
-  Eigen::Vector3d d = Eigen::Vector3d::Zero();
-  d[k % 3] = h;
-  if (k < 3) out.c.linear() = Eigen::AngleAxisd(h, d.normalized()).toRotationMatrix() * e.c.linear();
-  else if (k < 6) out.c.translation() += d;
-  else if (k < 9) out.m.linear() = Eigen::AngleAxisd(h, d.normalized()).toRotationMatrix() * e.m.linear();
-  else out.m.translation() += d;
+  const Eigen::Vector3d axis = Eigen::Vector3d::Unit(k % 3);
+  if (k < 3) out.c.linear() = Eigen::AngleAxisd(h, axis).toRotationMatrix() * e.c.linear();
+  else if (k < 6) out.c.translation() += h * axis;
+  else if (k < 9) out.m.linear() = Eigen::AngleAxisd(h, axis).toRotationMatrix() * e.m.linear();
+  else out.m.translation() += h * axis;
   return out;
 }
 

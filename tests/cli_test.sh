@@ -218,5 +218,28 @@ for i in range(4):
 PY
 fi
 
+# 10. Hand-eye: a 4-axis recording without the marker's height is refused with exit 2, naming the directions, and
+# writes nothing; with it, verify and plan run on the result.
+"$GRASP" synth-recording --seed 21 --poses 12 --no-height --out "$T/noh.json" > /dev/null 2>&1
+set +e
+"$GRASP" calibrate --recording "$T/noh.json" --out "$T/noh_cal.json" > /dev/null 2> "$T/noh.err"
+rc=$?
+set -e
+if [ "$rc" -eq 2 ] && grep -q "camera z in the base and marker z on the flange are not separately observable" "$T/noh.err" \
+  && [ ! -e "$T/noh_cal.json" ]; then ok "unobservable 4-axis recording refused (exit 2, directions named)"
+else bad "unobservable recording: exit $rc"; cat "$T/noh.err"; fi
+if "$GRASP" synth-recording --seed 21 --poses 12 --out "$T/h.json" > /dev/null 2>&1 \
+  && "$GRASP" calibrate --recording "$T/h.json" --out "$T/h_cal.json" > /dev/null 2>&1 \
+  && "$GRASP" calibrate verify --recording "$T/h.json" --calibration "$T/h_cal.json" --json "$T/h_ver.json" > /dev/null \
+  && "$GRASP" calibrate plan --recording "$T/h.json" --calibration "$T/h_cal.json" --count 2 --out "$T/h_plan.json" > /dev/null \
+  && python3 - "$T/h_ver.json" "$T/h_plan.json" "$T/h_cal.json" <<'PY'
+import json, sys
+v, p, c = (json.load(open(x)) for x in sys.argv[1:])
+assert 0 < v["rms_px"] < 1.5, v["rms_px"]
+assert len(p["poses"]) == 2 and p["poses"][1]["log_det_after"] > p["log_det_before"]
+assert c["observability"]["observable"] and c["loo"]["rms_px"] > 0 and "base_from_camera.tz_m" in c["stddev"]
+PY
+then ok "calibrate, verify and plan"; else bad "calibrate, verify and plan"; fi
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

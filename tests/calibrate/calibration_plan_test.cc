@@ -21,6 +21,7 @@ TEST(CalibrationPlan, ProposedPosesAreReachableVisibleAndAddInformation) {
   o.max_evaluations = 300;
   const CalibrationPlan plan = PlanCalibration(p, r.estimate, so.dobot, o);
   ASSERT_EQ(plan.poses.size(), 3u);
+  EXPECT_GT(plan.min_eigenvalue_before, 1.0);  // the recording so far determines every free parameter
   double prev = plan.log_det_before;
   for (const auto& pp : plan.poses) {
     EXPECT_NO_THROW(CheckJointLimits(pp.joints, so.dobot));
