@@ -223,9 +223,11 @@ void AddCalibrate(CLI::App& app, std::vector<Command>& cmds) {
   };
   auto io = std::make_shared<IOpts>();
   CLI::App* imp = cal->add_subcommand("import", "Convert a recording in another tool's layout to grasp-recording/1");
-  imp->add_option("--format", io->format, "koide | visp")->required()->check(CLI::IsMember({"koide", "visp"}));
+  imp->add_option("--format", io->format, "koide | visp | open3dv (decompressed; intrinsics from its param.txt)")
+      ->required()
+      ->check(CLI::IsMember({"koide", "visp", "open3dv"}));
   imp->add_option("--dir", io->dir, "The recording's folder")->required();
-  imp->add_option("--camera", io->camera, "Intrinsics file")->required();
+  imp->add_option("--camera", io->camera, "Intrinsics file (koide, visp)");
   imp->add_option("--camera-format", io->camera_format, "ros (camera_info YAML) | opencv | visp (XML)")
       ->check(CLI::IsMember({"ros", "opencv", "visp"}));
   imp->add_option("--marker", io->marker, "Marker description (JSON object, as in a recording's \"marker\")")
@@ -233,6 +235,22 @@ void AddCalibrate(CLI::App& app, std::vector<Command>& cmds) {
   imp->add_option("--setup", io->setup, "eye_in_hand | eye_to_hand (visp)");
   imp->add_option("--out", io->out, "Recording to write")->required();
   cmds.push_back({imp, [io]() {
+                    if (io->format != "open3dv" && io->camera.empty())
+                      throw InputError("grasp calibrate import: --camera is required for --format " + io->format);
+                    nlohmann::json mj0;
+                    if (io->format == "open3dv") {
+                      try {
+                        mj0 = nlohmann::json::parse(io->marker);
+                      } catch (const std::exception& e) {
+                        throw InputError("--marker: not JSON (" + std::string(e.what()) + ")");
+                      }
+                      Recording r = ImportOpen3dv(io->dir, MarkerSpecFromJson(mj0, "--marker"),
+                                                  HandEyeSetupFromString(io->setup, "--setup"));
+                      for (auto& v : r.views) v.image = std::filesystem::absolute(r.Resolve(v.image)).string();
+                      SaveRecording(r, io->out);
+                      std::cerr << "wrote " << io->out << " (" << r.views.size() << " views)\n";
+                      return 0;
+                    }
                     const CameraModel cam = io->camera_format == "ros"      ? ReadRosCameraInfo(io->camera)
                                             : io->camera_format == "opencv" ? ReadOpenCvCamera(io->camera)
                                                                             : ReadVispCamera(io->camera);

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include <opencv2/core/persistence.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "detect/io_util.h"
 
@@ -210,6 +211,56 @@ Recording ImportVisp(const std::filesystem::path& dir, const CameraModel& camera
     r.views.push_back(v);
   }
   if (r.views.empty()) throw InputError(dir.string() + ": no franka_pose_rPe_N.yaml files");
+  return r;
+}
+
+CameraModel ReadOpen3dvParams(const std::filesystem::path& param_txt, int width, int height) {
+  const std::string w = param_txt.string();
+  const auto v = Numbers(ReadTextFile(param_txt));
+  if (v.size() < 14) throw InputError(w + ": expected fx 0 cx 0 fy cy 0 0 1 k1 k2 p1 p2 k3 (14 numbers), got " +
+                                      std::to_string(v.size()));
+  CameraModel c;
+  c.intrinsics = {v[0], v[4], v[2], v[5], width, height};
+  for (int i = 0; i < 5; ++i) c.distortion[i] = v[9 + i];
+  c.intrinsics.Check(w);
+  return c;
+}
+
+Eigen::Isometry3d ReadOpen3dvPose(const std::filesystem::path& pose_txt) {
+  const std::string w = pose_txt.string();
+  const auto v = Numbers(ReadTextFile(pose_txt));
+  if (v.size() != 6) throw InputError(w + ": expected Rx Ry Rz (deg) X Y Z (mm), 6 numbers, got " + std::to_string(v.size()));
+  const double d = M_PI / 180;
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = (Eigen::AngleAxisd(v[2] * d, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(v[1] * d, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(v[0] * d, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  t.translation() = Eigen::Vector3d(v[3], v[4], v[5]) * 1e-3;
+  return t;
+}
+
+Recording ImportOpen3dv(const std::filesystem::path& dir, const MarkerSpec& marker, HandEyeSetup setup) {
+  if (!std::filesystem::is_directory(dir)) throw InputError(dir.string() + ": not a folder");
+  Recording r;
+  r.setup = setup;
+  r.marker = marker;
+  r.arm.kind = "generic_6dof";
+  r.folder = dir;
+  for (int i = 0; i < 1000; ++i) {
+    const std::string pose = "pos" + std::to_string(i) + ".txt";
+    if (!std::filesystem::exists(dir / pose)) break;
+    RecordingView v;
+    v.name = std::to_string(i);
+    v.base_from_flange = ReadOpen3dvPose(dir / pose);
+    v.image = "pos" + std::to_string(i) + ".bmp";
+    if (!std::filesystem::exists(dir / v.image))
+      throw InputError((dir / pose).string() + ": its image " + v.image + " is missing (decompress the .bmp.gz)");
+    r.views.push_back(v);
+  }
+  if (r.views.empty()) throw InputError(dir.string() + ": no posN.txt files");
+  const cv::Mat first = cv::imread((dir / r.views[0].image).string(), cv::IMREAD_GRAYSCALE);
+  if (first.empty()) throw InputError((dir / r.views[0].image).string() + ": cannot read the image");
+  r.camera = ReadOpen3dvParams(dir / "param.txt", first.cols, first.rows);
   return r;
 }
 

@@ -27,4 +27,12 @@ Recording ImportKoide(const std::filesystem::path& dir, const CameraModel& camer
 Recording ImportVisp(const std::filesystem::path& dir, const CameraModel& camera, const MarkerSpec& marker,
                      HandEyeSetup setup);
 
+// Open3DV's layout (EyeInHand_calibration): posN.bmp images (decompress the .gz files first), posN.txt poses
+// (Rx, Ry, Rz in degrees, extrinsic x-y-z, then X, Y, Z in millimetres: base_from_flange = T · Rz Ry Rx) and
+// param.txt intrinsics (fx 0 cx 0 fy cy 0 0 1 k1 k2 p1 p2 k3; of a stereo pair, the first camera). The image size
+// is read from the first image.
+Recording ImportOpen3dv(const std::filesystem::path& dir, const MarkerSpec& marker, HandEyeSetup setup);
+CameraModel ReadOpen3dvParams(const std::filesystem::path& param_txt, int width, int height);
+Eigen::Isometry3d ReadOpen3dvPose(const std::filesystem::path& pose_txt);
+
 }  // namespace grasp::calib

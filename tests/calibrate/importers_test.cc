@@ -115,5 +115,48 @@ TEST(ImportersReal, VispAprilTagEyeToHand) {
   CompareWithOpenCv(r, "visp franka (AprilTag, eye-to-hand)", 6);
 }
 
+// Open3DV's gzipped layout, decompressed into a temporary folder (never into the shared data).
+std::filesystem::path Gunzipped(const std::filesystem::path& src, const test::TempDir& dir) {
+  for (const auto& e : std::filesystem::directory_iterator(src)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() > 7 && name.substr(name.size() - 7) == ".bmp.gz") {
+      const std::string cmd = "gzip -dc '" + e.path().string() + "' > '" +
+                              (dir.path() / name.substr(0, name.size() - 3)).string() + "'";
+      if (std::system(cmd.c_str()) != 0) ADD_FAILURE() << cmd;
+    } else if (name.size() > 4 && name.substr(name.size() - 4) == ".txt") {
+      std::filesystem::copy_file(e.path(), dir.path() / name);
+    }
+  }
+  return dir.path();
+}
+
+TEST(ImportersReal, Open3dvCircleGridEyeToHand) {
+  REQUIRE_SHARED_DATA(kHe / "open3dv_yaskawa");
+  test::TempDir tmp;
+  const auto dir = Gunzipped(test::SharedData() / kHe / "open3dv_yaskawa/input_EyeToHand", tmp);
+  MarkerSpec m;
+  m.kind = MarkerKind::kCirclesAsymmetric;
+  m.cols = 7;
+  m.rows = 11;
+  m.square_m = 0.020;  // the 40 mm of the source is the distance between neighbours in a row (2 s)
+  const Recording r = ImportOpen3dv(dir, m, HandEyeSetup::kEyeToHand);
+  EXPECT_EQ(r.views.size(), 5u);
+  CompareWithOpenCv(r, "open3dv yaskawa (asymmetric circle grid, eye-to-hand)", 4);
+}
+
+TEST(ImportersReal, Open3dvCircleGridEyeInHand) {
+  REQUIRE_SHARED_DATA(kHe / "open3dv_yaskawa");
+  test::TempDir tmp;
+  const auto dir = Gunzipped(test::SharedData() / kHe / "open3dv_yaskawa/input_EyeInHand", tmp);
+  MarkerSpec m;
+  m.kind = MarkerKind::kCirclesAsymmetric;
+  m.cols = 7;
+  m.rows = 11;
+  m.square_m = 0.010;  // 20 mm between neighbours in a row
+  const Recording r = ImportOpen3dv(dir, m, HandEyeSetup::kEyeInHand);
+  EXPECT_EQ(r.views.size(), 8u);
+  CompareWithOpenCv(r, "open3dv yaskawa (asymmetric circle grid, eye-in-hand)", 6);
+}
+
 }  // namespace
 }  // namespace grasp::calib
