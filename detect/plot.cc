@@ -67,7 +67,10 @@ cv::Mat DrawLinePlot(const std::vector<PlotSeries>& series, const PlotOptions& o
   cv::putText(img, opt.x_label, cv::Point(area.x + area.width / 2 - 30, opt.height - 12), font, 0.55, black, 1,
               cv::LINE_AA);
   cv::putText(img, opt.y_label, cv::Point(5, top - 12), font, 0.55, black, 1, cv::LINE_AA);
-  cv::putText(img, opt.title, cv::Point(left + 100, top - 12), font, 0.6, black, 1, cv::LINE_AA);
+  int base = 0;
+  const cv::Size ts = cv::getTextSize(opt.title, font, 0.6, 1, &base);
+  cv::putText(img, opt.title, cv::Point(std::max(left + 120, area.x + (area.width - ts.width) / 2), top - 12), font,
+              0.6, black, 1, cv::LINE_AA);
 
   static const cv::Scalar kColours[] = {{200, 80, 30}, {40, 40, 220}, {40, 160, 40}, {180, 40, 180},
                                         {0, 140, 220}, {120, 120, 0}, {90, 90, 90},  {0, 0, 0}};
