@@ -11,6 +11,8 @@
 #include <gtest/gtest.h>
 
 #include "calibrate/grasp_to_joints.h"
+#include "calibrate/hand_eye.h"
+#include "calibrate/synth_recording.h"
 #include "detect/synth.h"
 #include "refine/refiner.h"
 
@@ -76,10 +78,13 @@ SynthScene SceneSeenFrom(const Eigen::Isometry3d& base_from_camera, const SynthO
   s.seed = 11;
   s.intrinsics = so.intrinsics;
   s.table_from_camera = BaseFromTable().inverse() * base_from_camera;
-  // Objects placed in the table frame (base frame shifted down to the table), in front of the arm.
-  s.objects.push_back(Box(0.060, 0.016, 0.030, 25 * kDeg, {0.25, 0.05}, 1));
-  s.objects.push_back(UprightCylinder(0.008, 0.040, {0.20, -0.03}, 2));
-  s.objects.push_back(Box(0.045, 0.012, 0.020, -70 * kDeg, {0.29, -0.04}, 3));
+  // Objects placed in the table frame (the base frame shifted down to the table), around where the optical axis
+  // meets the table: in front of the arm.
+  const Eigen::Vector3d o = s.table_from_camera.translation(), d = s.table_from_camera.linear().col(2);
+  const Eigen::Vector2d hit = (o + (-o.z() / d.z()) * d).head<2>();
+  s.objects.push_back(Box(0.060, 0.016, 0.030, 25 * kDeg, hit + Eigen::Vector2d(0.01, 0.03), 1));
+  s.objects.push_back(UprightCylinder(0.008, 0.040, hit + Eigen::Vector2d(-0.04, -0.05), 2));
+  s.objects.push_back(Box(0.045, 0.012, 0.020, -70 * kDeg, hit + Eigen::Vector2d(0.05, -0.06), 3));
   ComputeGraspFamilies(&s.objects, so.gripper);
   return s;
 }
@@ -126,10 +131,13 @@ double ToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen
   return (p - (a + t * d)).norm();
 }
 
-TEST(PlanEndToEnd, RefinedAndPlannedGraspsLandWithinTwoMillimetresOfTheTruth) {
+// The scene seen from `truth`, its labelled grasps refined and planned through `calibrated`; every planned grasp
+// point within 2 mm of the true grasp. Returns the worst distance from the true grasp and from the labelled point.
+void CheckChain(const Eigen::Isometry3d& truth, const Eigen::Isometry3d& calibrated, double* worst_out,
+                double* worst_from_label_out) {
   const SynthOptions so;
-  const Eigen::Isometry3d base_from_camera = TrueBaseFromCamera();
-  const SynthScene s = SceneSeenFrom(base_from_camera, so);
+  const Eigen::Isometry3d& base_from_camera = calibrated;
+  const SynthScene s = SceneSeenFrom(truth, so);
   const RenderedScene r = RenderScene(s, so);
   refine::RefineOptions ro;
   ro.gripper = so.gripper;
@@ -184,9 +192,35 @@ TEST(PlanEndToEnd, RefinedAndPlannedGraspsLandWithinTwoMillimetresOfTheTruth) {
     }
   }
   EXPECT_EQ(planned, static_cast<int>(labels.size()));
-  RecordProperty("labels", static_cast<int>(labels.size()));
+  *worst_out = worst;
+  *worst_from_label_out = worst_from_label;
+}
+
+TEST(PlanEndToEnd, RefinedAndPlannedGraspsLandWithinTwoMillimetresOfTheTruth) {
+  double worst = 0, from_label = 0;
+  CheckChain(TrueBaseFromCamera(), TrueBaseFromCamera(), &worst, &from_label);
   RecordProperty("worst_error_mm", std::to_string(worst));
-  RecordProperty("worst_from_label_mm", std::to_string(worst_from_label));
+  RecordProperty("worst_from_label_mm", std::to_string(from_label));
+}
+
+// The calibration solved from a synthetic Dobot recording (20 poses, 0.3 px corners, 0.2 mm / 0.05 deg arm noise,
+// the marker's height given) of a camera; the scene seen from that camera's true pose, planned with the solution.
+TEST(PlanEndToEnd, WithTheCalibrationSolvedFromASyntheticRecordingOfTheSameCamera) {
+  calib::SynthRecordingOptions ro;
+  ro.seed = 13;  // the shipped example calibration's recording
+  const calib::SynthRecording sr = calib::MakeSynthRecording(ro);
+  const calib::HandEyeReport rep = calib::SolveHandEye(calib::ProblemFromRecording(sr.recording));
+  ASSERT_TRUE(rep.success) << rep.message;
+  const double cal_mm = calib::TranslationErrorMm(rep.estimate.c, sr.base_from_camera);
+  const double cal_deg = calib::RotationErrorDeg(rep.estimate.c, sr.base_from_camera);
+  EXPECT_LT(cal_mm, 1.0);
+  EXPECT_LT(cal_deg, 0.1);
+  double worst = 0, from_label = 0;
+  CheckChain(sr.base_from_camera, rep.estimate.c, &worst, &from_label);
+  RecordProperty("calibration_error_mm", std::to_string(cal_mm));
+  RecordProperty("calibration_error_deg", std::to_string(cal_deg));
+  RecordProperty("worst_error_mm", std::to_string(worst));
+  RecordProperty("worst_from_label_mm", std::to_string(from_label));
 }
 
 // The same chain with a calibration that is off by a known amount moves the planned point by that amount: the
