@@ -34,18 +34,15 @@ nlohmann::json ToJson(const GripperModel& g) {
 }
 
 GripperModel GripperFromJson(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) throw InputError(where + ": the gripper must be a JSON object");
+  const JsonFields f(j, where + ": gripper", {"max_opening_m", "finger_width_m", "plate_size_m", "finger_length_m",
+                                              "clearance_m", "finger_depth_m"});
   GripperModel g;
-  double* fields[] = {&g.max_opening_m, &g.finger_width_m, &g.plate_size_m,
-                      &g.finger_length_m, &g.clearance_m, &g.finger_depth_m};
-  const char* keys[] = {"max_opening_m", "finger_width_m", "plate_size_m",
-                        "finger_length_m", "clearance_m", "finger_depth_m"};
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    const auto k = std::find_if(std::begin(keys), std::end(keys), [&](const char* s) { return it.key() == s; });
-    if (k == std::end(keys)) throw InputError(where + ": unknown gripper key \"" + it.key() + "\"");
-    if (!it.value().is_number()) throw InputError(where + ": " + it.key() + " must be a number");
-    *fields[k - std::begin(keys)] = it.value().get<double>();
-  }
+  f.Get("max_opening_m", &g.max_opening_m);
+  f.Get("finger_width_m", &g.finger_width_m);
+  f.Get("plate_size_m", &g.plate_size_m);
+  f.Get("finger_length_m", &g.finger_length_m);
+  f.Get("clearance_m", &g.clearance_m);
+  f.Get("finger_depth_m", &g.finger_depth_m);
   g.Check(where);
   return g;
 }

@@ -24,6 +24,7 @@ grasp_test(depth_blob_detector_test depth_blob_detector_test.cc)
 grasp_test(rgbd_encoding_test rgbd_encoding_test.cc)
 grasp_test(nms_test nms_test.cc)
 grasp_test(augment_test augment_test.cc)
+grasp_test(gripper_test gripper_test.cc)
 
 grasp_test(depth_geometry_test refine/depth_geometry_test.cc LIBS refine)
 grasp_test(refiner_test refine/refiner_test.cc LIBS refine)
