@@ -81,12 +81,10 @@ InformationAnalysis AnalyseInformationMatrix(const Eigen::MatrixXd& information,
     if (v.norm() < 1e-12) continue;
     v.normalize();
     NullDirection d;
-    std::vector<int> order(n);
-    for (int i = 0; i < n; ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return std::abs(v[a]) > std::abs(v[b]); });
+    // The parameters involved, in the problem's order (deterministic words whatever the eigen-solver's signs).
     std::vector<std::string> words;
-    for (int i : order) {
-      if (std::abs(v[i]) < 0.15) break;
+    for (int i = 0; i < n; ++i) {
+      if (std::abs(v[i]) < 0.15) continue;
       d.parameters.push_back(i);
       d.weights.push_back(v[i]);
       words.push_back(names[i].words);

@@ -52,7 +52,7 @@ InformationAnalysis AnalyseInformationMatrix(const Eigen::MatrixXd& information,
                                              const std::vector<ParameterName>& names,
                                              const ObservabilityOptions& options = {});
 
-// Words for a null direction, from its components (the largest first): "A and B are not separately observable
+// Words for a null direction, from its components (in the problem's order): "A and B are not separately observable
 // (they move together)", "A is not observable", "A, B and C are not separately observable".
 std::string DescribeNullDirection(const std::vector<std::string>& names, const std::vector<double>& weights);
 
