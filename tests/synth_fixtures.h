@@ -38,4 +38,18 @@ inline SynthObject BoxOnTable(double l, double w, double h, double yaw, double x
   return o;
 }
 
+// An upright cylinder of `radius` and `height` standing on the table at (x, y).
+inline SynthObject UprightCylinderOnTable(double radius, double height, double x = 0, double y = 0, int id = 0) {
+  SynthObject o;
+  o.object_id = id;
+  o.kind = "cylinder_upright";
+  Primitive p;
+  p.type = Primitive::Type::kCylinder;
+  p.radius_m = radius;
+  p.length_m = height;
+  p.table_from_primitive.translation() = Eigen::Vector3d(x, y, height / 2);
+  o.primitives.push_back(p);
+  return o;
+}
+
 }  // namespace grasp::test

@@ -15,6 +15,7 @@
 #include "calibrate/synth_recording.h"
 #include "detect/synth.h"
 #include "refine/refiner.h"
+#include "tests/synth_fixtures.h"
 
 namespace grasp {
 namespace {
@@ -45,32 +46,6 @@ Eigen::Isometry3d BaseFromTable() {
   return T;
 }
 
-SynthObject Box(double l, double w, double h, double yaw, const Eigen::Vector2d& xy, int id) {
-  SynthObject o;
-  o.object_id = id;
-  o.kind = "box";
-  Primitive p;
-  p.type = Primitive::Type::kBox;
-  p.size_m = Eigen::Vector3d(l, w, h);
-  p.table_from_primitive.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  p.table_from_primitive.translation() = Eigen::Vector3d(xy.x(), xy.y(), h / 2);
-  o.primitives.push_back(p);
-  return o;
-}
-
-SynthObject UprightCylinder(double r, double h, const Eigen::Vector2d& xy, int id) {
-  SynthObject o;
-  o.object_id = id;
-  o.kind = "cylinder_upright";
-  Primitive p;
-  p.type = Primitive::Type::kCylinder;
-  p.radius_m = r;
-  p.length_m = h;
-  p.table_from_primitive.translation() = Eigen::Vector3d(xy.x(), xy.y(), h / 2);
-  o.primitives.push_back(p);
-  return o;
-}
-
 // The scene as the camera at base_from_camera sees the table.
 SynthScene SceneSeenFrom(const Eigen::Isometry3d& base_from_camera, const SynthOptions& so) {
   SynthScene s;
@@ -82,9 +57,9 @@ SynthScene SceneSeenFrom(const Eigen::Isometry3d& base_from_camera, const SynthO
   // meets the table: in front of the arm.
   const Eigen::Vector3d o = s.table_from_camera.translation(), d = s.table_from_camera.linear().col(2);
   const Eigen::Vector2d hit = (o + (-o.z() / d.z()) * d).head<2>();
-  s.objects.push_back(Box(0.060, 0.016, 0.030, 25 * kDeg, hit + Eigen::Vector2d(0.01, 0.03), 1));
-  s.objects.push_back(UprightCylinder(0.008, 0.040, hit + Eigen::Vector2d(-0.04, -0.05), 2));
-  s.objects.push_back(Box(0.045, 0.012, 0.020, -70 * kDeg, hit + Eigen::Vector2d(0.05, -0.06), 3));
+  s.objects.push_back(test::BoxOnTable(0.060, 0.016, 0.030, 25 * kDeg, hit.x() + 0.01, hit.y() + 0.03, 1));
+  s.objects.push_back(test::UprightCylinderOnTable(0.008, 0.040, hit.x() - 0.04, hit.y() - 0.05, 2));
+  s.objects.push_back(test::BoxOnTable(0.045, 0.012, 0.020, -70 * kDeg, hit.x() + 0.05, hit.y() - 0.06, 3));
   ComputeGraspFamilies(&s.objects, so.gripper);
   return s;
 }

@@ -74,24 +74,12 @@ TEST(Refiner, PerturbedBoxGraspConvergesToItsAntipodalFamily) {
   EXPECT_EQ(tested, 6);
 }
 
-SynthObject UprightCylinder(double radius, double height, double x, double y) {
-  SynthObject o;
-  o.kind = "cylinder_upright";
-  Primitive p;
-  p.type = Primitive::Type::kCylinder;
-  p.radius_m = radius;
-  p.length_m = height;
-  p.table_from_primitive.translation() = Vector3d(x, y, height / 2);
-  o.primitives.push_back(p);
-  return o;
-}
-
 TEST(Refiner, CylinderOpeningEqualsDiameter) {
   RefineOptions opt;
   std::mt19937_64 rng(5);
   for (double diameter : {0.012, 0.018}) {
     SynthScene s = test::CameraAboveTable(0.5, 0.05);
-    s.objects.push_back(UprightCylinder(diameter / 2, 0.05, -0.02, 0.01));
+    s.objects.push_back(test::UprightCylinderOnTable(diameter / 2, 0.05, -0.02, 0.01));
     const Rendered R = Render(s, 7);
     const PreparedScene ps = PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, opt);
     for (int k = 0; k < 3; ++k) {
@@ -146,7 +134,7 @@ TEST(Refiner, ObjectExtentFindsWhatACellByCellMarchFinds) {
   RefineOptions opt;
   SynthScene s = test::CameraAboveTable(0.5, 0.1);
   s.objects.push_back(test::BoxOnTable(0.07, 0.02, 0.03, 0.6, 0.0, 0.0));
-  s.objects.push_back(UprightCylinder(0.008, 0.05, 0.05, 0.03));
+  s.objects.push_back(test::UprightCylinderOnTable(0.008, 0.05, 0.05, 0.03));
   const Rendered R = Render(s, 11);
   const PreparedScene ps = PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, opt);
   const HeightMap& m = *ps.map;
