@@ -16,6 +16,8 @@ void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds) {
     int runs = 30, warmup = 5, size = 320, threads = 2, rem_channels = 256;
     std::string out, model = (ShippedDataDir() / "models" / "rem" / "model.pt").string();
     bool json = false;
+    std::vector<double> sweep_widths;
+    std::vector<int> sweep_sizes;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = bench.add_subcommand(
@@ -27,12 +29,22 @@ void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds) {
   sub->add_flag("--json", o->json, "Print JSON (the default prints it too)");
   sub->add_option("--out", o->out, "Also write the JSON here");
   sub->add_option("--model", o->model, "The shipped model measured under \"shipped\"");
+  sub->add_option("--sweep-widths", o->sweep_widths,
+                  "Also time the shipped model's network (untrained weights) at these width multipliers...")
+      ->delimiter(',')
+      ->check(CLI::Range(0.05, 2.0));
+  sub->add_option("--sweep-sizes", o->sweep_sizes, "...and these input sizes (multiples of 32; default --size)")
+      ->delimiter(',')
+      ->check(CLI::Range(64, 1024));
   cmds.push_back({sub, [o]() {
                     torch::set_num_threads(o->threads);
                     torch::NoGradGuard ng;
-                    const auto measure = [&](const net::GraspNetConfig& cfg, net::GraspNet model) {
+                    for (int s : o->sweep_sizes)
+                      if (s % 32 != 0)
+                        throw InputError("--sweep-sizes: " + std::to_string(s) + " is not a multiple of 32");
+                    const auto measure = [&](const net::GraspNetConfig& cfg, net::GraspNet model, int size) {
                       model->eval();
-                      const torch::Tensor x = torch::rand({1, 3, o->size, o->size});
+                      const torch::Tensor x = torch::rand({1, 3, size, size});
                       for (int i = 0; i < o->warmup; ++i) model->forward(x);
                       std::vector<double> ms;
                       for (int i = 0; i < o->runs; ++i) {
@@ -42,7 +54,7 @@ void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds) {
                       }
                       std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
                       const double med = ms[ms.size() / 2];
-                      const double gflop = net::GraspNetGflop(cfg, o->size);
+                      const double gflop = net::GraspNetGflop(cfg, size);
                       int64_t params = 0;
                       for (const auto& p : model->parameters()) params += p.numel();
                       return nlohmann::json{{"latency_ms_median", med},
@@ -60,16 +72,31 @@ void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds) {
                     nlohmann::json j = {{"input", {{"size", o->size}, {"batch", 1}}},
                                         {"threads", o->threads},
                                         {"runs", o->runs},
-                                        {"full_rem", measure(full_rem, net::GraspNet(full_rem))},
-                                        {"full_plain", measure(full_plain, net::GraspNet(full_plain))}};
+                                        {"full_rem", measure(full_rem, net::GraspNet(full_rem), o->size)},
+                                        {"full_plain", measure(full_plain, net::GraspNet(full_plain), o->size)}};
+                    net::GraspNetConfig family;  // what the sweep varies: the shipped network's width and input
                     if (std::filesystem::exists(o->model)) {
                       net::ModelMeta meta;
                       net::GraspNet shipped = net::LoadModel(o->model, &meta);
-                      j["shipped"] = measure(meta.net, shipped);
+                      family = meta.net;
+                      j["shipped"] = measure(meta.net, shipped, o->size);
                       j["shipped"]["model"] = o->model;
                     } else {  // the key is present and says why there is no number
                       j["shipped"] = {{"latency_ms_median", nullptr}, {"gflop", nullptr}, {"gflops_per_s", nullptr},
                                       {"note", "no model file at " + o->model}};
+                    }
+                    if (!o->sweep_widths.empty()) {
+                      const std::vector<int> sizes = o->sweep_sizes.empty() ? std::vector<int>{o->size}
+                                                                            : o->sweep_sizes;
+                      j["sweep"] = nlohmann::json::array();
+                      for (double w : o->sweep_widths)
+                        for (int size : sizes) {
+                          net::GraspNetConfig c = family;
+                          c.width = w;
+                          nlohmann::json r = measure(c, net::GraspNet(c), size);
+                          r["size"] = size;
+                          j["sweep"].push_back(r);
+                        }
                     }
                     j["rem_over_plain"] = j["full_rem"]["latency_ms_median"].get<double>() /
                                           j["full_plain"]["latency_ms_median"].get<double>();

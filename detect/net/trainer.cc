@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "detect/image_io.h"
@@ -28,6 +29,7 @@ void TrainConfig::Check() const {
   if (!(train.weight_decay >= 0)) throw InputError("train.weight_decay must be >= 0");
   if (train.warmup_epochs < 0) throw InputError("train.warmup_epochs must be >= 0");
   if (train.threads < 1) throw InputError("train.threads must be at least 1");
+  if (!(train.ema >= 0 && train.ema < 1)) throw InputError("train.ema must be in [0, 1)");
   if (synth_count < 0) throw InputError("data.synth_count must be >= 0");
   if (augment.input_px % 32 != 0) throw InputError("augment.input_px must be a multiple of 32 (the network's stride)");
 }
@@ -36,7 +38,7 @@ nlohmann::json ToJson(const TrainConfig& c) {
   const AugmentOptions& a = c.augment;
   const LossWeights& l = c.loss;
   const TrainOptions& t = c.train;
-  return {{"schema", "grasp-train/1"},
+  nlohmann::json j = {{"schema", "grasp-train/1"},
           {"net", ToJson(c.net)},
           {"augment",
            {{"crop_px", a.crop_px}, {"input_px", a.input_px}, {"max_shift_px", a.max_shift_px},
@@ -51,6 +53,10 @@ nlohmann::json ToJson(const TrainConfig& c) {
             {"weight_decay", t.weight_decay}, {"warmup_epochs", t.warmup_epochs}, {"seed", t.seed},
             {"threads", t.threads}}},
           {"data", {{"synth_count", c.synth_count}, {"synth_seed", c.synth_seed}}}};
+  // Written only when on, so that run folders started before the key existed still resume (their config.json
+  // must equal this).
+  if (t.ema > 0) j["train"]["ema"] = t.ema;
+  return j;
 }
 
 TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& where) {
@@ -79,11 +85,11 @@ TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& wher
   {
     const JsonFields t(f.Sub("train"), f.Where("train"),
                        {"epochs", "batch", "views_per_sample", "lr", "weight_decay", "warmup_epochs", "seed",
-                        "threads"});
+                        "threads", "ema"});
     TrainOptions& o = c.train;
     t.Get("epochs", &o.epochs), t.Get("batch", &o.batch), t.Get("views_per_sample", &o.views_per_sample);
     t.Get("lr", &o.lr), t.Get("weight_decay", &o.weight_decay), t.Get("warmup_epochs", &o.warmup_epochs);
-    t.Get("seed", &o.seed), t.Get("threads", &o.threads);
+    t.Get("seed", &o.seed), t.Get("threads", &o.threads), t.Get("ema", &o.ema);
   }
   {
     const JsonFields d(f.Sub("data"), f.Where("data"), {"synth_count", "synth_seed"});
@@ -178,14 +184,34 @@ double LearningRate(const TrainOptions& t, double epoch_progress) {
   return t.lr * 0.5 * (1 + std::cos(M_PI * p));
 }
 
-void SaveCheckpoint(const std::filesystem::path& path, GraspNet& model, torch::optim::Adam& opt, int epoch,
-                    const std::mt19937_64& rng, const std::vector<EpochLog>& log, int best_epoch, double best_val) {
+// ema += (1 - decay) (model - ema) for every parameter and floating-point buffer; integer buffers are copied.
+void UpdateAverage(GraspNet& ema, GraspNet& model, double decay) {
+  torch::NoGradGuard no_grad;
+  const auto ep = ema->named_parameters(true), mp = model->named_parameters(true);
+  for (const auto& kv : mp) ep[kv.key()].mul_(decay).add_(kv.value().detach(), 1 - decay);
+  const auto eb = ema->named_buffers(true), mb = model->named_buffers(true);
+  for (const auto& kv : mb) {
+    torch::Tensor e = eb[kv.key()];
+    if (e.is_floating_point())
+      e.mul_(decay).add_(kv.value(), 1 - decay);
+    else
+      e.copy_(kv.value());
+  }
+}
+
+void SaveCheckpoint(const std::filesystem::path& path, GraspNet& model, GraspNet* ema, torch::optim::Adam& opt,
+                    int epoch, const std::mt19937_64& rng, const std::vector<EpochLog>& log, int best_epoch,
+                    double best_val) {
   torch::serialize::OutputArchive ar;
-  torch::serialize::OutputArchive m, o;
+  torch::serialize::OutputArchive m, o, a;
   model->save(m);
   opt.save(o);
   ar.write("model", m);
   ar.write("optimizer", o);
+  if (ema) {
+    (*ema)->save(a);
+    ar.write("ema", a);
+  }
   std::ostringstream r;
   r << rng;
   const nlohmann::json state = {{"epoch", epoch}, {"rng", r.str()}, {"log", LogToJson(log)},
@@ -211,6 +237,13 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
   GraspNet model(cfg.net);
   torch::optim::Adam opt(model->parameters(),
                          torch::optim::AdamOptions(cfg.train.lr).weight_decay(cfg.train.weight_decay));
+  // The weight average (train.ema): starts as the initial weights, never trained directly, always in eval mode.
+  std::optional<GraspNet> ema;
+  if (cfg.train.ema > 0) {
+    ema.emplace(cfg.net);
+    UpdateAverage(*ema, model, 0.0);
+    (*ema)->eval();
+  }
   std::mt19937_64 rng(cfg.train.seed);
   TrainResult res;
   int start_epoch = 0;
@@ -226,6 +259,11 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
       ar.read("optimizer", o);
       model->load(m);
       opt.load(o);
+      if (ema) {
+        torch::serialize::InputArchive a;
+        ar.read("ema", a);
+        (*ema)->load(a);
+      }
     } catch (const c10::Error& e) {
       throw InputError(ckpt.string() + ": unreadable checkpoint (" +
                        std::string(e.what_without_backtrace()).substr(0, 200) + ")");
@@ -273,6 +311,10 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
       opt.zero_grad();
       parts.total.backward();
       opt.step();
+      if (ema) {
+        const double n = static_cast<double>(epoch) * steps + step;
+        UpdateAverage(*ema, model, std::min(cfg.train.ema, (1 + n) / (10 + n)));
+      }
       const double w = 1.0 / (step + 1);
       e.loss += (parts.total.item<double>() - e.loss) * w;
       e.coord += (parts.coord - e.coord) * w, e.confidence += (parts.confidence - e.confidence) * w;
@@ -291,8 +333,9 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
       }
     }
     model->eval();
+    GraspNet& judged = ema ? *ema : model;  // the weights that are validated and saved
     if (!val.empty()) {
-      Detector det(model, meta);
+      Detector det(judged, meta);
       e.val_accuracy = TopOneAccuracy(det, val);
     }
     e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -301,9 +344,9 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
     if (better) {
       res.best_epoch = e.epoch;
       res.best_val_accuracy = e.val_accuracy[0];
-      SaveModel(res.best_model, model, meta);
+      SaveModel(res.best_model, judged, meta);
     }
-    SaveCheckpoint(ckpt, model, opt, epoch + 1, rng, res.log, res.best_epoch, res.best_val_accuracy);
+    SaveCheckpoint(ckpt, model, ema ? &*ema : nullptr, opt, epoch + 1, rng, res.log, res.best_epoch, res.best_val_accuracy);
     WriteTrainLog(run_dir, res.log);
     if (progress) {
       TrainProgress p;

@@ -10,11 +10,13 @@
 //    "encoding": {"depth_span_m": 0.10},
 //    "loss": {"coord": 1, "angle": 1, "confidence": 5, "no_object": 1, "ignore_iou": 0.6, "intermediate": 0.5},
 //    "train": {"epochs": 60, "batch": 8, "views_per_sample": 4, "lr": 0.001, "weight_decay": 0.0005,
-//              "warmup_epochs": 2, "seed": 0, "threads": 2},
+//              "warmup_epochs": 2, "seed": 0, "threads": 2, "ema": 0},
 //    "data": {"synth_count": 0, "synth_seed": 1}}
 // The learning rate warms up linearly over warmup_epochs, then follows a cosine to zero (Adam with decoupled
 // weight decay left to the optimiser's L2 term). One epoch draws views_per_sample random views of each training
-// sample. "data" names what the command adds to the real training images: synth_count synthetic scenes from
+// sample. "ema" > 0 keeps an exponential moving average of the weights and BatchNorm statistics (decay per step
+// min(ema, (1 + n) / (10 + n)) after n steps, as timm's ModelEma); validation, best.pt and the final model then use
+// the average, which moves less between epochs than the raw weights (0: off, the raw weights). "data" names what the command adds to the real training images: synth_count synthetic scenes from
 // `grasp synth` with synth_seed (the library takes samples; the command makes them).
 //
 // Run folder: config.json (the config as run), last.pt (checkpoint: model, optimiser, epoch, random state, log),
@@ -50,6 +52,7 @@ struct TrainOptions {
   int warmup_epochs = 2;
   uint64_t seed = 0;
   int threads = 2;
+  double ema = 0;  // decay of the weight average per step; 0 = off
 };
 
 struct TrainConfig {

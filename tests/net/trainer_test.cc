@@ -162,6 +162,14 @@ TEST(TrainConfig, RoundTripsAndRejectsUnknownKeysAndBadValues) {
   j["net"]["angle_head"] = "polar";
   EXPECT_THROW(TrainConfigFromJson(j, "cfg"), InputError);
   j = ToJson(c);
+  EXPECT_FALSE(j["train"].contains("ema"));  // off: not written, so older run folders still resume
+  c.train.ema = 0.99;
+  EXPECT_EQ(TrainConfigFromJson(ToJson(c), "cfg").train.ema, 0.99);
+  j = ToJson(c);
+  j["train"]["ema"] = 1.0;
+  EXPECT_THROW(TrainConfigFromJson(j, "cfg"), InputError);
+  c.train.ema = 0;
+  j = ToJson(c);
   j["augment"]["input_px"] = 300;
   try {
     TrainConfigFromJson(j, "cfg.json");
@@ -226,6 +234,41 @@ TEST(Train, WritesItsRunFolderAndResumesWhereItStopped) {
   ASSERT_FALSE(d.ranked.empty());
   EXPECT_GE(d.ranked[0].x, 0);
   EXPECT_LT(d.ranked[0].x, 640);
+}
+
+// With a weight average, an interrupted run resumes to the same model as an uninterrupted one (the average is part
+// of the checkpoint), and what is saved is the average, not the raw weights. No validation part: best.pt is the
+// last epoch's.
+TEST(Train, WeightAverageIsCheckpointedAndIsWhatGetsSaved) {
+  test::TempDir whole, cut, raw_dir;
+  TrainConfig cfg;
+  cfg.net = Tiny();
+  cfg.augment.crop_px = 360, cfg.augment.input_px = 96;
+  cfg.train.epochs = 2, cfg.train.batch = 2, cfg.train.views_per_sample = 4, cfg.train.warmup_epochs = 0;
+  cfg.train.threads = 1;
+  cfg.train.ema = 0.9;  // 8 steps an epoch: decay 0.1 ... 0.6, so the average lags the weights visibly
+  const auto train = BarSamples(4, 1);
+  const TrainResult a = Train(cfg, train, {}, whole.path(), false);
+  struct Stop {};
+  EXPECT_THROW(Train(cfg, train, {}, cut.path(), false,
+                     [](const TrainProgress& p) {
+                       if (p.finished) throw Stop{};
+                     }),
+               Stop);
+  const TrainResult b = Train(cfg, train, {}, cut.path(), true);
+  ASSERT_EQ(b.log.size(), 2u);
+  cfg.train.ema = 0;
+  const TrainResult d = Train(cfg, train, {}, raw_dir.path(), false);
+  EXPECT_NEAR(b.log[1].loss, a.log[1].loss, 1e-4 * std::abs(a.log[1].loss));
+  EXPECT_NEAR(d.log[1].loss, a.log[1].loss, 1e-4 * std::abs(a.log[1].loss));  // the average does not train
+  Detector avg = Detector::Load(a.best_model), resumed = Detector::Load(b.best_model), raw = Detector::Load(d.best_model);
+  torch::NoGradGuard ng;
+  const torch::Tensor x = torch::rand({1, 3, 96, 96});
+  const torch::Tensor ya = avg.model()->forward(x).final;
+  const float resumed_diff = (resumed.model()->forward(x).final - ya).abs().max().item<float>();
+  const float raw_diff = (raw.model()->forward(x).final - ya).abs().max().item<float>();
+  EXPECT_LT(resumed_diff, 1e-3 * ya.abs().max().item<float>());
+  EXPECT_GT(raw_diff, 100 * resumed_diff + 1e-4);
 }
 
 }  // namespace
