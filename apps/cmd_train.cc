@@ -382,15 +382,20 @@ void AddStudyReport(CLI::App& app, std::vector<Command>& cmds) {
                       PlotSeries mean{j.value("title", s), {}, {}};
                       std::vector<int> count;
                       for (const FoldScore& f : r.folds) {
-                        const PlotSeries c = ValidationCurve(
-                            fs::path(s) / ("fold_" + std::to_string(f.fold)) / "log.csv", "");
+                        const fs::path log = fs::path(s) / ("fold_" + std::to_string(f.fold)) / "log.csv";
+                        if (!fs::exists(log)) {  // a study committed without its runs: its row, no curve
+                          std::cerr << "note: " << log.string() << " not there: fold " << f.fold
+                                    << " is left out of the mean validation curve\n";
+                          continue;
+                        }
+                        const PlotSeries c = ValidationCurve(log, "");
                         for (size_t e = 0; e < c.y.size(); ++e) {
                           if (mean.y.size() <= e) mean.x.push_back(c.x[e]), mean.y.push_back(0), count.push_back(0);
                           mean.y[e] += c.y[e], ++count[e];
                         }
                       }
                       for (size_t e = 0; e < mean.y.size(); ++e) mean.y[e] /= std::max(1, count[e]);
-                      curves.push_back(mean);
+                      if (!mean.y.empty()) curves.push_back(mean);
                     }
                     WriteFileAtomic(o->out, md.str());
                     if (!o->plot.empty()) {

@@ -74,13 +74,17 @@ cv::Mat DrawLinePlot(const std::vector<PlotSeries>& series, const PlotOptions& o
 
   static const cv::Scalar kColours[] = {{200, 80, 30}, {40, 40, 220}, {40, 160, 40}, {180, 40, 180},
                                         {0, 140, 220}, {120, 120, 0}, {90, 90, 90},  {0, 0, 0}};
+  int legend_w = 0;  // the legend sits in the top right corner, as wide as its longest label
+  for (const PlotSeries& s : series)
+    legend_w = std::max(legend_w, cv::getTextSize(s.label, font, 0.45, 1, &base).width);
+  const int legend_x = std::max(area.x + 5, area.x + area.width - legend_w - 45);
   for (size_t k = 0; k < series.size(); ++k) {
     const cv::Scalar c = kColours[k % 8];
     const PlotSeries& s = series[k];
     for (size_t i = 1; i < s.x.size(); ++i)
       cv::line(img, px(s.x[i - 1], std::clamp(s.y[i - 1], y0, y1)), px(s.x[i], std::clamp(s.y[i], y0, y1)), c, 2,
                cv::LINE_AA);
-    const cv::Point l(area.x + area.width - 220, area.y + 20 + 20 * static_cast<int>(k));
+    const cv::Point l(legend_x, area.y + 20 + 20 * static_cast<int>(k));
     cv::line(img, l, l + cv::Point(25, 0), c, 2, cv::LINE_AA);
     cv::putText(img, s.label, l + cv::Point(32, 5), font, 0.45, black, 1, cv::LINE_AA);
   }
