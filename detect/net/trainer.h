@@ -16,8 +16,9 @@
 // weight decay left to the optimiser's L2 term). One epoch draws views_per_sample random views of each training
 // sample. "ema" > 0 keeps an exponential moving average of the weights and BatchNorm statistics (decay per step
 // min(ema, (1 + n) / (10 + n)) after n steps, as timm's ModelEma); validation, best.pt and the final model then use
-// the average, which moves less between epochs than the raw weights (0: off, the raw weights). "data" names what the command adds to the real training images: synth_count synthetic scenes from
-// `grasp synth` with synth_seed (the library takes samples; the command makes them).
+// the average, which moves less between epochs than the raw weights (0: off, the raw weights). "data" names what
+// the command adds to the real training images: synth_count synthetic scenes from `grasp synth` with synth_seed
+// (the library takes samples; the command makes them).
 //
 // Run folder: config.json (the config as run), last.pt (checkpoint: model, optimiser, epoch, random state, log),
 // best.pt (the model file of the epoch with the best validation accuracy at IoU 0.25, ties to the earlier; the last
