@@ -45,6 +45,7 @@ add_compile_options(-Wall -Wextra)
 add_subdirectory(detect)
 add_subdirectory(refine)
 add_subdirectory(calibrate)
+add_subdirectory(arm)
 add_subdirectory(apps)
 
 if(GRASP_BUILD_TESTS)

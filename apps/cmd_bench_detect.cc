@@ -1,6 +1,7 @@
 // grasp bench detect: the detector's latency at batch 1 on this machine's cores.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -65,6 +66,37 @@ void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds) {
                                             {"rem", cfg.rem},
                                             {"rem_channels", cfg.rem ? cfg.rem_channels : 0}};
                     };
+                    // Two networks timed in interleaved pairs (A B, then B A, alternating, so that a load that
+                    // comes and goes hits both alike): the median of the per-pair ratios A / B and its spread.
+                    const auto paired = [&](net::GraspNet a, net::GraspNet b, int size) {
+                      a->eval(), b->eval();
+                      const torch::Tensor x = torch::rand({1, 3, size, size});
+                      for (int i = 0; i < o->warmup; ++i) a->forward(x), b->forward(x);
+                      const auto time = [&](net::GraspNet& m) {
+                        const auto t0 = std::chrono::steady_clock::now();
+                        m->forward(x);
+                        return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                            .count();
+                      };
+                      std::vector<double> ratio;
+                      for (int i = 0; i < o->runs; ++i) {
+                        double ta, tb;
+                        if (i % 2 == 0) ta = time(a), tb = time(b);
+                        else tb = time(b), ta = time(a);
+                        ratio.push_back(ta / tb);
+                      }
+                      std::sort(ratio.begin(), ratio.end());
+                      const auto q = [&](double f) { return ratio[static_cast<size_t>(f * (ratio.size() - 1) + 0.5)]; };
+                      const double med = q(0.5);
+                      std::vector<double> dev;
+                      for (double r : ratio) dev.push_back(std::fabs(r - med));
+                      std::sort(dev.begin(), dev.end());
+                      return nlohmann::json{{"median", med},
+                                            {"p10", q(0.1)},
+                                            {"p90", q(0.9)},
+                                            {"mad", dev[dev.size() / 2]},
+                                            {"pairs", ratio.size()}};
+                    };
                     net::GraspNetConfig full_rem;
                     full_rem.rem_channels = o->rem_channels;
                     net::GraspNetConfig full_plain = full_rem;
@@ -74,6 +106,8 @@ void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds) {
                                         {"runs", o->runs},
                                         {"full_rem", measure(full_rem, net::GraspNet(full_rem), o->size)},
                                         {"full_plain", measure(full_plain, net::GraspNet(full_plain), o->size)}};
+                    j["rem_over_plain_paired"] =
+                        paired(net::GraspNet(full_rem), net::GraspNet(full_plain), o->size);
                     net::GraspNetConfig family;  // what the sweep varies: the shipped network's width and input
                     if (std::filesystem::exists(o->model)) {
                       net::ModelMeta meta;
@@ -81,6 +115,11 @@ void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds) {
                       family = meta.net;
                       j["shipped"] = measure(meta.net, shipped, o->size);
                       j["shipped"]["model"] = o->model;
+                      if (meta.net.rem) {  // the shipped network against itself without the REM, paired
+                        net::GraspNetConfig plain = meta.net;
+                        plain.rem = false;
+                        j["shipped_rem_over_plain_paired"] = paired(shipped, net::GraspNet(plain), o->size);
+                      }
                     } else {  // the key is present and says why there is no number
                       j["shipped"] = {{"latency_ms_median", nullptr}, {"gflop", nullptr}, {"gflops_per_s", nullptr},
                                       {"note", "no model file at " + o->model}};
@@ -98,6 +137,8 @@ void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds) {
                           j["sweep"].push_back(r);
                         }
                     }
+                    // The ratio of two medians timed one after the other: moves with the machine's load; the
+                    // paired median above is the one to trust on a shared machine.
                     j["rem_over_plain"] = j["full_rem"]["latency_ms_median"].get<double>() /
                                           j["full_plain"]["latency_ms_median"].get<double>();
                     const std::string text = j.dump(1);

@@ -72,7 +72,7 @@ void AddDataset(CLI::App& app, std::vector<Command>& cmds) {
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand("dataset", "Load a dataset and report what it holds and what was skipped");
-  sub->add_option("--dataset", o->dir, "Dataset folder (Cornell layout, synthetic scenes, or Jacquard)")->required();
+  sub->add_option("--dataset", o->dir, "Dataset folder (Cornell layout, synthetic scenes, the Cornell supplement, or Jacquard)")->required();
   sub->add_flag("--check-images", o->check_images, "Also decode every colour and depth image");
   sub->add_option("--json", o->json, "Write the per-sample counts as JSON");
   cmds.push_back({sub, [o]() {
@@ -86,6 +86,12 @@ void AddDataset(CLI::App& app, std::vector<Command>& cmds) {
                       if (o->check_images) {
                         try {
                           const cv::Mat rgb = ReadColor(s.rgb_path);
+                          if (s.rgb_only) {  // no depth to check; the share of the view that shows no image
+                            j["no_image_fraction"] =
+                                cv::countNonZero(NoImageMask(rgb)) / static_cast<double>(rgb.total());
+                            samples.push_back(j);
+                            continue;
+                          }
                           const cv::Mat d = LoadSampleDepth(s);
                           if (rgb.size() != d.size())
                             throw InputError(s.depth_path.string() + ": depth is " + std::to_string(d.cols) + "x" +
@@ -100,7 +106,9 @@ void AddDataset(CLI::App& app, std::vector<Command>& cmds) {
                       samples.push_back(j);
                     }
                     std::cout << "dataset " << ds.root.string() << " (" << ds.format << ", depth "
-                              << ToString(ds.depth_kind) << ")\n"
+                              << (ds.format == "cornell_supplement" ? std::string("none: RGB only")
+                                                                    : ToString(ds.depth_kind))
+                              << ")\n"
                               << "  complete samples:   " << ds.samples.size() << "\n"
                               << "  incomplete samples: " << ds.incomplete.size() << "\n"
                               << "  rectangles read:    " << ds.rects_read << "\n"

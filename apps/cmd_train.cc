@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
+#include <set>
 #include <sstream>
 
 #include <unistd.h>
@@ -94,6 +95,31 @@ std::vector<net::TrainSample> SynthSamples(const net::TrainConfig& cfg, const fs
   return Encode(ds, AllIds(ds), cfg.encoding);
 }
 
+// Every sample of the datasets a config lists (data.datasets), added to each run's training images.
+std::vector<net::TrainSample> ConfigDatasetSamples(const net::TrainConfig& cfg) {
+  std::vector<net::TrainSample> out;
+  for (const net::ExtraDataset& e : cfg.datasets) {
+    const fs::path dir = cfg.Resolve(e.path);
+    const Dataset ds = LoadDatasetOfKind(dir, e.kind);
+    PrintWarnings(ds.warnings, 5);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto enc = Encode(ds, AllIds(ds), cfg.encoding);
+    std::cerr << dir.string() << " (" << ds.format << "): " << enc.size() << " training images added ("
+              << std::fixed << std::setprecision(1)
+              << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s to encode)\n";
+    out.insert(out.end(), enc.begin(), enc.end());
+  }
+  return out;
+}
+
+// Synthetic scenes and the config's datasets: what every run of a config trains on besides its real images.
+std::vector<net::TrainSample> AddedSamples(const net::TrainConfig& cfg, const fs::path& dir) {
+  std::vector<net::TrainSample> a = SynthSamples(cfg, dir);
+  std::vector<net::TrainSample> b = ConfigDatasetSamples(cfg);
+  a.insert(a.end(), std::make_move_iterator(b.begin()), std::make_move_iterator(b.end()));
+  return a;
+}
+
 ImagePredictions ToImagePredictions(const std::string& id, const net::Detection& d, double threshold) {
   ImagePredictions ip;
   ip.id = id;
@@ -117,7 +143,7 @@ FoldRun RunFold(const net::TrainConfig& cfg, const Dataset& ds, const Fold& fold
   std::vector<net::TrainSample> train = Encode(ds, fold.train, cfg.encoding);
   train.insert(train.end(), synth.begin(), synth.end());
   const std::vector<net::TrainSample> val = Encode(ds, fold.val, cfg.encoding);
-  std::cerr << label << fold.train.size() << " training images (+" << synth.size() << " synthetic), " << fold.val.size()
+  std::cerr << label << fold.train.size() << " training images (+" << synth.size() << " synthetic or from the config's datasets), " << fold.val.size()
             << " validation, " << fold.test.size() << " test\n";
   FoldRun r;
   r.result = net::Train(cfg, train, val, dir, resume, ProgressPrinter(label));
@@ -198,6 +224,7 @@ void AddTrain(CLI::App& app, std::vector<Command>& cmds) {
     int fold = -1;
     double val_fraction = 0.2;
     uint64_t val_seed = 0;
+    std::string val_by = "image";
     bool resume = false;
   };
   auto o = std::make_shared<Opts>();
@@ -212,6 +239,8 @@ void AddTrain(CLI::App& app, std::vector<Command>& cmds) {
                   "Without --split: share of the (first) dataset's samples held out to choose the epoch")
       ->check(CLI::Range(0.0, 0.9));
   sub->add_option("--val-seed", o->val_seed, "Seed of that hold-out");
+  sub->add_option("--val-by", o->val_by, "Hold out images (image) or whole objects (object)")
+      ->check(CLI::IsMember({"image", "object"}));
   cmds.push_back({sub, [o]() {
                     const net::TrainConfig cfg = net::LoadTrainConfig(o->config);
                     if (!o->split.empty() && o->datasets.size() != 1)
@@ -222,12 +251,31 @@ void AddTrain(CLI::App& app, std::vector<Command>& cmds) {
                       if (o->split.empty()) {
                         // A seeded hold-out of the first dataset for model selection; the rest trains.
                         const std::vector<std::string> ids = AllIds(ds);
-                        const size_t n_val = val.empty() && &d == &o->datasets.front()
-                                                 ? static_cast<size_t>(std::lround(o->val_fraction * ids.size()))
-                                                 : 0;
-                        const std::vector<size_t> perm = SeededPermutation(ids.size(), o->val_seed);
+                        const bool first = val.empty() && &d == &o->datasets.front();
                         std::vector<std::string> tr, va;
-                        for (size_t i = 0; i < perm.size(); ++i) (i < n_val ? va : tr).push_back(ids[perm[i]]);
+                        if (o->val_by == "object") {
+                          // Whole objects held out (several views or images of one object never straddle).
+                          std::vector<int> objects;
+                          for (const Sample& s : ds.samples) {
+                            if (s.object_id < 0)
+                              throw InputError(ds.root.string() + ": --val-by object needs object ids; " + s.id +
+                                               " has none");
+                            objects.push_back(s.object_id);
+                          }
+                          std::sort(objects.begin(), objects.end());
+                          objects.erase(std::unique(objects.begin(), objects.end()), objects.end());
+                          const size_t n_obj =
+                              first ? static_cast<size_t>(std::lround(o->val_fraction * objects.size())) : 0;
+                          const std::vector<size_t> perm = SeededPermutation(objects.size(), o->val_seed);
+                          std::set<int> held;
+                          for (size_t i = 0; i < n_obj; ++i) held.insert(objects[perm[i]]);
+                          for (const Sample& s : ds.samples) (held.count(s.object_id) ? va : tr).push_back(s.id);
+                        } else {
+                          const size_t n_val =
+                              first ? static_cast<size_t>(std::lround(o->val_fraction * ids.size())) : 0;
+                          const std::vector<size_t> perm = SeededPermutation(ids.size(), o->val_seed);
+                          for (size_t i = 0; i < perm.size(); ++i) (i < n_val ? va : tr).push_back(ids[perm[i]]);
+                        }
                         std::sort(va.begin(), va.end());
                         const auto t = Encode(ds, tr, cfg.encoding), v = Encode(ds, va, cfg.encoding);
                         train.insert(train.end(), t.begin(), t.end());
@@ -247,7 +295,7 @@ void AddTrain(CLI::App& app, std::vector<Command>& cmds) {
                       train = Encode(ds, f.train, cfg.encoding);
                       val = Encode(ds, f.val, cfg.encoding);
                     }
-                    const auto synth = SynthSamples(cfg, o->out);
+                    const auto synth = AddedSamples(cfg, o->out);
                     train.insert(train.end(), synth.begin(), synth.end());
                     std::cerr << train.size() << " training images, " << val.size() << " validation\n";
                     const net::TrainResult r = net::Train(cfg, train, val, o->out, o->resume, ProgressPrinter(""));
@@ -299,7 +347,7 @@ void AddStudy(CLI::App& app, std::vector<Command>& cmds) {
                     } else {
                       SaveSplit(out / "split.json", split);
                     }
-                    const auto synth = SynthSamples(cfg, out);
+                    const auto synth = AddedSamples(cfg, out);
                     for (const Fold& f : split.folds) {
                       if (o->fold >= 0 && f.index != o->fold) continue;
                       const fs::path dir = out / ("fold_" + std::to_string(f.index));

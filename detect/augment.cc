@@ -12,6 +12,7 @@ void AugmentOptions::Check() const {
   if (crop_px < 32) throw InputError("augment.crop_px must be at least 32 (got " + std::to_string(crop_px) + ")");
   if (input_px < 32) throw InputError("augment.input_px must be at least 32 (got " + std::to_string(input_px) + ")");
   if (!(max_shift_px >= 0)) throw InputError("augment.max_shift_px must be >= 0");
+  if (!(depth_dropout >= 0 && depth_dropout <= 1)) throw InputError("augment.depth_dropout must be in [0, 1]");
   if (!(rotate_deg >= 0 && rotate_deg <= 180)) throw InputError("augment.rotate_deg must be in [0, 180]");
   if (!(scale_min > 0 && scale_max >= scale_min)) throw InputError("augment.scale_min/scale_max: need 0 < min <= max");
   if (!(depth_noise >= 0)) throw InputError("augment.depth_noise must be >= 0");
@@ -54,10 +55,14 @@ cv::Matx23d ViewMap(double cx, double cy, double angle_rad, double scale, bool f
 }
 
 TrainingView Render(const cv::Mat& encoded, const std::vector<GraspRect>& rects, const cv::Matx23d& a,
-                    const AugmentOptions& opt) {
+                    const AugmentOptions& opt, bool fill_no_image = false) {
   TrainingView v;
-  cv::warpAffine(ToFloat(encoded), v.image, cv::Mat(a), cv::Size(opt.input_px, opt.input_px), cv::INTER_LINEAR,
-                 cv::BORDER_REPLICATE);
+  if (fill_no_image)
+    cv::warpAffine(ToFloat(encoded), v.image, cv::Mat(a), cv::Size(opt.input_px, opt.input_px), cv::INTER_LINEAR,
+                   cv::BORDER_CONSTANT, cv::Scalar(0, 0, kNoImageDepth));
+  else
+    cv::warpAffine(ToFloat(encoded), v.image, cv::Mat(a), cv::Size(opt.input_px, opt.input_px), cv::INTER_LINEAR,
+                   cv::BORDER_REPLICATE);
   for (const GraspRect& r : rects) {
     const GraspRect t = TransformRect(r, a);
     if (t.x >= 0 && t.y >= 0 && t.x < opt.input_px && t.y < opt.input_px) v.rects.push_back(t);
@@ -68,14 +73,23 @@ TrainingView Render(const cv::Mat& encoded, const std::vector<GraspRect>& rects,
 }  // namespace
 
 TrainingView MakeTrainingView(const cv::Mat& encoded, const std::vector<GraspRect>& rects, const AugmentOptions& opt,
-                              std::mt19937_64* rng) {
+                              std::mt19937_64* rng, const ViewSource& source) {
   std::uniform_real_distribution<double> u(-1, 1), u01(0, 1);
-  const double cx = encoded.cols / 2.0 + opt.max_shift_px * u(*rng);
-  const double cy = encoded.rows / 2.0 + opt.max_shift_px * u(*rng);
+  const double shift = source.max_shift_px >= 0 ? source.max_shift_px : opt.max_shift_px;
+  const double cx = encoded.cols / 2.0 + shift * u(*rng);
+  const double cy = encoded.rows / 2.0 + shift * u(*rng);
   const double angle = opt.rotate_deg * M_PI / 180 * u(*rng);
   const double scale = opt.scale_min + (opt.scale_max - opt.scale_min) * u01(*rng);
   const bool flip = opt.flip && u01(*rng) < 0.5;
-  TrainingView v = Render(encoded, rects, ViewMap(cx, cy, angle, scale, flip, opt), opt);
+  TrainingView v = Render(encoded, rects, ViewMap(cx, cy, angle, scale, flip, opt), opt, source.fill_no_image);
+  // Drawn only when on, so that runs without it keep their random sequence.
+  if (opt.depth_dropout > 0 && u01(*rng) < opt.depth_dropout) {
+    std::vector<cv::Mat> ch;
+    cv::split(v.image, ch);
+    ch[2].setTo(kNoImageDepth);
+    cv::merge(ch, v.image);
+    return v;
+  }
   if (opt.depth_noise > 0) {
     cv::Mat noise(v.image.size(), CV_32F);
     std::normal_distribution<float> n(0.f, static_cast<float>(opt.depth_noise));

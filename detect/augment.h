@@ -30,8 +30,22 @@ struct AugmentOptions {
   double scale_min = 0.9, scale_max = 1.1;
   bool flip = true;              // horizontal flip with probability 1/2
   double depth_noise = 0.01;     // Gaussian noise on the encoded depth channel (0.01 = 2 mm at the 0.10 m span)
+  // Probability that a view of an RGB-D frame loses its depth: the D channel becomes the "no depth" value 0.5
+  // everywhere (what an RGB-only view carries), so the network also learns to rank grasps from R and G alone.
+  double depth_dropout = 0;
   void Check() const;            // throws InputError naming the field
 };
+
+// Where a sample's training views come from. Whole frames (the default) are cropped anywhere within max_shift_px
+// of their centre with replicated borders. A pre-cut view (the Cornell supplement) has "no image" outside it: the
+// crop centre moves at most `max_shift_px` (>= 0 overrides the options') and whatever falls outside the view is
+// the no-image value R = G = 0, D = 0.5 (black, no depth), the same as the view's own black fill.
+struct ViewSource {
+  bool fill_no_image = false;
+  double max_shift_px = -1;
+};
+// The encoded value of "no image / no depth there": R = G = 0, D = 0.5.
+inline constexpr float kNoImageDepth = 0.5f;
 
 struct TrainingView {
   cv::Mat image;                  // input_px x input_px, CV_32FC3 (R, G, D) in [0, 1]
@@ -40,7 +54,7 @@ struct TrainingView {
 
 // `encoded`: CV_32FC3 from EncodeRgbd (or CV_8UC3 holding it times 255). `rects` in frame pixels.
 TrainingView MakeTrainingView(const cv::Mat& encoded, const std::vector<GraspRect>& rects, const AugmentOptions& opt,
-                              std::mt19937_64* rng);
+                              std::mt19937_64* rng, const ViewSource& source = {});
 // Deterministic view for validation: the frame's centre crop, no augmentation (the labels do not place it).
 TrainingView MakeCentreView(const cv::Mat& encoded, const std::vector<GraspRect>& rects, const AugmentOptions& opt);
 

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "detect/polygon.h"
 
@@ -213,6 +214,10 @@ cv::Mat ReadCornellPointCloudAsRange(const fs::path& path, int width, int height
 
 cv::Mat LoadSampleDepth(const Sample& s) {
   if (!s.depth_path.empty()) return ReadDepth(s.depth_path);
+  if (s.rgb_only) {  // a kind without depth: every pixel "no measurement", at the colour image's size
+    const cv::Mat bgr = ReadColor(s.rgb_path);
+    return cv::Mat(bgr.size(), CV_32F, cv::Scalar(0));
+  }
   if (!s.cloud_path.empty()) return ReadCornellPointCloudAsRange(s.cloud_path);
   throw InputError("sample " + s.id + ": no depth image or point cloud");
 }
@@ -233,7 +238,7 @@ void Finish(Dataset& ds, std::map<std::string, Sample>& by_id) {
     if (!s.complete()) {
       std::string what;
       if (!s.has_rgb()) what += " colour image";
-      if (!s.has_depth()) what += " depth image";
+      if (!s.has_depth() && !s.rgb_only) what += " depth image";
       if (s.positives.empty()) what += " positive rectangle";
       const fs::path where = !s.pos_path.empty() ? s.pos_path : (!s.rgb_path.empty() ? s.rgb_path : ds.root);
       ds.warnings.push_back({where.string(), 0, "sample " + id + " incomplete (missing:" + what + "); not used"});
@@ -396,8 +401,153 @@ Dataset LoadJacquard(const fs::path& dir) {
   return ds;
 }
 
+namespace {
+
+// The supplement's layout: annotations/ and images/ holding pcdXXXXr_preprocessed_K files.
+bool IsSupplementLayout(const fs::path& dir) {
+  if (!fs::is_directory(dir / "annotations") || !fs::is_directory(dir / "images")) return false;
+  static const std::regex kName(R"(pcd\d{4}r_preprocessed_\d+\.txt)");
+  for (const auto& e : fs::directory_iterator(dir / "annotations"))
+    if (std::regex_match(e.path().filename().string(), kName)) return true;
+  return false;
+}
+
+}  // namespace
+
+RectFileResult ReadSupplementAnnotationFile(const fs::path& path) {
+  RectFileResult res;
+  const std::string text = ReadTextFile(path);
+  const std::string file = path.string();
+  if (LooksBinary(text)) throw InputError(file + ": not a text file of \"cls x_min y_min x_max y_max\" lines");
+  const std::vector<std::string> lines = Lines(text);
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const std::vector<std::string> tok = Tokens(lines[i]);
+    if (tok.empty()) continue;
+    const std::string at = file + ":" + std::to_string(i + 1) + ": ";
+    if (tok.size() != 5)
+      throw InputError(at + "expected 5 values \"cls x_min y_min x_max y_max\", found " + std::to_string(tok.size()));
+    double v[5];
+    static const char* kNames[5] = {"cls", "x_min", "y_min", "x_max", "y_max"};
+    for (int k = 0; k < 5; ++k) {
+      if (!ParseDouble(tok[k], &v[k])) throw InputError(at + kNames[k] + " \"" + tok[k] + "\" is not a number");
+      if (!std::isfinite(v[k])) throw InputError(at + kNames[k] + " is not finite (" + tok[k] + ")");
+    }
+    if (v[0] != std::floor(v[0]) || v[0] < 1 || v[0] > 19)
+      throw InputError(at + "cls " + tok[0] + " is outside 1...19 (10-degree angle classes)");
+    if (!(v[3] > v[1]) || !(v[4] > v[2]))
+      throw InputError(at + "inverted or empty box (x_max must exceed x_min and y_max exceed y_min)");
+    GraspRect r;
+    r.x = 0.5 * (v[1] + v[3]);
+    r.y = 0.5 * (v[2] + v[4]);
+    r.w = v[3] - v[1];
+    r.h = v[4] - v[2];
+    r.theta = WrapAngle(((v[0] - 1) * 10.0 - 90.0) * M_PI / 180.0);
+    LabelledGrasp g = MakeLabelled(r);
+    g.line = static_cast<int>(i + 1);
+    res.rects.push_back(g);
+  }
+  if (res.rects.empty()) res.warnings.push_back({file, 0, "file is empty; no rectangle read"});
+  return res;
+}
+
+Dataset LoadCornellSupplement(const fs::path& dir, const CornellOptions& opt) {
+  if (!fs::is_directory(dir)) throw InputError(dir.string() + ": dataset folder does not exist");
+  if (!IsSupplementLayout(dir))
+    throw InputError(dir.string() + ": no annotations/pcdXXXXr_preprocessed_K.txt with images/ beside it "
+                                    "(Cornell supplement layout expected)");
+  Dataset ds;
+  ds.format = "cornell_supplement";
+  ds.root = dir;
+  ds.depth_kind = DepthKind::kUnknown;
+  static const std::regex kName(R"(pcd(\d{4})r_preprocessed_(\d+)\.(txt|png))");
+  std::map<std::string, Sample> by_id;
+  for (const char* sub : {"annotations", "images"}) {
+    for (const fs::path& p : SortedFiles(dir / sub)) {
+      std::smatch m;
+      const std::string name = p.filename().string();
+      if (!std::regex_match(name, m, kName)) continue;
+      const bool label = m[3].str() == "txt";
+      if (label != (std::string(sub) == "annotations")) continue;
+      const std::string id = "pcd" + m[1].str() + "_v" + m[2].str();
+      Sample& s = by_id[id];
+      s.id = id;
+      s.image_number = std::stoi(m[1].str());
+      s.rgb_only = true;
+      s.pixel_scale = kSupplementPixelScale;
+      if (!label) {
+        s.rgb_path = p;
+        continue;
+      }
+      RectFileResult r = ReadSupplementAnnotationFile(p);
+      ds.warnings.insert(ds.warnings.end(), r.warnings.begin(), r.warnings.end());
+      ds.rects_read += static_cast<int>(r.rects.size());
+      s.pos_path = p;
+      s.positives = std::move(r.rects);
+    }
+  }
+  if (by_id.empty()) throw InputError(dir.string() + ": no supplement views found");
+  std::optional<fs::path> zpath = opt.object_ids_path;
+  if (!zpath) {
+    for (const fs::path& c : {dir / "z.txt", dir.parent_path() / "z.txt", dir.parent_path() / "cornell" / "z.txt"})
+      if (fs::exists(c)) {
+        zpath = c;
+        break;
+      }
+  }
+  if (zpath) {
+    const auto ids = ReadCornellObjectIds(*zpath, &ds.warnings);
+    for (auto& [id, s] : by_id) {
+      auto it = ids.find(s.image_number);
+      if (it != ids.end()) s.object_id = it->second;
+    }
+  } else {
+    ds.warnings.push_back({dir.string(), 0, "no z.txt found (folder, parent, ../cornell/): no object ids"});
+  }
+  Finish(ds, by_id);
+  if (zpath)
+    for (const Sample& s : ds.samples)
+      if (s.object_id < 0)
+        ds.warnings.push_back({zpath->string(), 0, "no object id for " + s.id + "; object-wise splits will refuse"});
+  return ds;
+}
+
+cv::Mat NoImageMask(const cv::Mat& bgr) {
+  if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("NoImageMask: a CV_8UC3 image is expected");
+  cv::Mat black;
+  cv::inRange(bgr, cv::Scalar(0, 0, 0), cv::Scalar(0, 0, 0), black);  // 255 where exactly black
+  // Flood the black pixels reachable from the border: those are the fill; black inside the picture stays picture.
+  cv::Mat mask(bgr.rows + 2, bgr.cols + 2, CV_8U, cv::Scalar(0));
+  cv::Mat inner = mask(cv::Rect(1, 1, bgr.cols, bgr.rows));
+  cv::Mat not_black = 255 - black;
+  not_black.copyTo(inner);  // floodFill stops at non-zero mask pixels
+  cv::Mat canvas(bgr.rows, bgr.cols, CV_8U, cv::Scalar(0));
+  auto seed = [&](int x, int y) {
+    if (black.at<uchar>(y, x) && !(mask.at<uchar>(y + 1, x + 1)))
+      cv::floodFill(canvas, mask, cv::Point(x, y), cv::Scalar(255), nullptr, cv::Scalar(), cv::Scalar(),
+                    4 | cv::FLOODFILL_MASK_ONLY | (128 << 8));
+  };
+  for (int x = 0; x < bgr.cols; ++x) seed(x, 0), seed(x, bgr.rows - 1);
+  for (int y = 0; y < bgr.rows; ++y) seed(0, y), seed(bgr.cols - 1, y);
+  cv::Mat out = (inner == 128);
+  return out;
+}
+
+Dataset LoadDatasetOfKind(const fs::path& dir, const std::string& kind) {
+  if (kind == "auto") return LoadDataset(dir);
+  if (kind == "cornell_supplement") return LoadCornellSupplement(dir);
+  Dataset ds;
+  if (kind == "cornell")
+    ds = LoadCornell(dir);
+  else if (kind == "jacquard")
+    ds = LoadJacquard(dir);
+  else
+    throw InputError("dataset kind \"" + kind + "\" is not one of auto, cornell, cornell_supplement, jacquard");
+  return ds;
+}
+
 Dataset LoadDataset(const fs::path& dir) {
   if (!fs::is_directory(dir)) throw InputError(dir.string() + ": dataset folder does not exist");
+  if (IsSupplementLayout(dir)) return LoadCornellSupplement(dir);
   for (const auto& e : fs::recursive_directory_iterator(dir, fs::directory_options::follow_directory_symlink)) {
     const std::string n = e.path().filename().string();
     if (n.rfind("pcd", 0) == 0) return LoadCornell(dir);

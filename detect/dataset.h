@@ -16,6 +16,20 @@
 // converted to our counter-clockwise convention as theta = -theta_jacquard (mod 180 degrees), which is how GG-CNN's
 // Jacquard loader reads it too. w is the opening, h the jaw size.
 //
+// Cornell supplement layout (Chu et al.'s preprocessed views; see ../shared/data/SOURCES.md):
+//   images/pcdXXXXr_preprocessed_K.png       224x224 RGB view K of Cornell image XXXX (no depth)
+//   annotations/pcdXXXXr_preprocessed_K.txt  lines "cls x_min y_min x_max y_max" in the view's pixels
+// Each line is one Cornell rectangle: centre = the box's centre, w = x_max - x_min (the closing edge, vertex 1 -> 2),
+// h = y_max - y_min (a plate), theta = ((cls - 1) * 10 deg - 90 deg) mod 180 deg in our sense, cls 1...19. The box is
+// the rectangle turned back by theta, not its extent. A cls outside 1...19 (or not an integer), a non-finite or
+// unparsable value, a wrong number of values or an inverted (or empty) box is an InputError naming the file and
+// line: these files are machine-written, so a bad line means a broken file, not a labelling slip. An empty file is
+// reported as a warning and its view is incomplete. Sample ids are "pcdXXXX_vK"; object ids come from Cornell's
+// z.txt (in the folder, its parent, or ../cornell/ beside it). Views are at 0.70 of the original frame's pixel
+// scale (`Sample::pixel_scale`); the exactly-black region connected to a view's border is the fill outside the
+// turned frame: "no image there" (NoImageMask). The views have no depth: their samples are `rgb_only` and
+// LoadSampleDepth gives them an all-zero ("no measurement") depth image.
+//
 // Bad label rows (NaN, garbage, a truncated last rectangle, a degenerate rectangle) are skipped, counted and
 // reported as Warnings naming the file and line; a missing depth image marks the sample incomplete with a warning.
 #pragma once
@@ -39,14 +53,17 @@ struct Sample {
   std::filesystem::path rgb_path, depth_path, cloud_path, pos_path, neg_path;
   std::vector<LabelledGrasp> positives, negatives;
   int object_id = -1;  // -1 when unknown
+  int image_number = -1;     // Cornell's image id (XXXX of pcdXXXX) when known, else -1
+  bool rgb_only = false;     // a dataset kind without depth (the Cornell supplement)
+  double pixel_scale = 1.0;  // pixels of this image per pixel of the original camera frame (supplement: 0.70)
   bool has_rgb() const { return !rgb_path.empty(); }
   bool has_depth() const { return !depth_path.empty() || !cloud_path.empty(); }
-  // Complete: colour, depth and at least one positive rectangle.
-  bool complete() const { return has_rgb() && has_depth() && !positives.empty(); }
+  // Complete: colour, depth (unless the kind has none) and at least one positive rectangle.
+  bool complete() const { return has_rgb() && (has_depth() || rgb_only) && !positives.empty(); }
 };
 
 struct Dataset {
-  std::string format;  // "cornell" or "jacquard"
+  std::string format;  // "cornell", "cornell_supplement" or "jacquard"
   std::filesystem::path root;
   DepthKind depth_kind = DepthKind::kUnknown;
   std::vector<Sample> samples;  // complete samples, sorted by id
@@ -92,7 +109,20 @@ RectFileResult ReadJacquardGraspFile(const std::filesystem::path& path);
 // Loads a Jacquard folder. Depth kind: z (Jacquard renders depth from a simulated camera).
 Dataset LoadJacquard(const std::filesystem::path& dir);
 
-// Loads either format, deciding by the files present.
+// The Cornell supplement's pixel scale against the original frame (224 / 320).
+inline constexpr double kSupplementPixelScale = 0.70;
+// Parses one supplement annotation file (see above). Throws InputError naming file and line for a bad line; an
+// empty file gives no rectangle and a warning.
+RectFileResult ReadSupplementAnnotationFile(const std::filesystem::path& path);
+// Loads a folder in the supplement's layout. Throws InputError when it does not exist or holds no view.
+Dataset LoadCornellSupplement(const std::filesystem::path& dir, const CornellOptions& opt = {});
+// 255 where a view shows no image: the exactly-black (0, 0, 0) pixels 4-connected to the image border; 0 elsewhere.
+cv::Mat NoImageMask(const cv::Mat& bgr);
+
+// Loads any format, deciding by the files present.
 Dataset LoadDataset(const std::filesystem::path& dir);
+// Loads a folder that must be of `kind` ("cornell", "cornell_supplement", "jacquard"; "auto" decides by the files);
+// throws InputError when it is not (naming the folder and the kind found).
+Dataset LoadDatasetOfKind(const std::filesystem::path& dir, const std::string& kind);
 
 }  // namespace grasp

@@ -1,21 +1,24 @@
 include(GoogleTest)
 
-# Tests find the real recorded data through GRASP_SHARED_DATA (environment at run time, set by .ci/run; the CMake
-# cache value of the same name is the fallback).
+# Tests find the real recorded data through GRASP_SHARED_DATA (environment at run time, set by .ci/run and, from
+# the CMake cache value of the same name, by CTest; ../shared/data beside the sources is the fallback).
 # grasp_test(name source... [LIBS lib...]): one GoogleTest executable, its tests registered with CTest.
 function(grasp_test name)
   cmake_parse_arguments(T "" "" "LIBS" ${ARGN})
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE detect_core ${T_LIBS} GTest::gtest GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE GRASP_SHARED_DATA_DEFAULT="${GRASP_SHARED_DATA}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # Only the source folder is compiled in (the data path is read at run time), so a different GRASP_SHARED_DATA
+  # never recompiles the tests.
+  target_compile_definitions(${name} PRIVATE GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "GRASP_SHARED_DATA=${GRASP_SHARED_DATA}")
 endfunction()
 
 grasp_test(grasp_rect_test grasp_rect_test.cc)
 grasp_test(polygon_test polygon_test.cc)
 grasp_test(metric_test metric_test.cc)
 grasp_test(dataset_test dataset_test.cc)
+grasp_test(supplement_test supplement_test.cc)
 grasp_test(split_test split_test.cc)
 grasp_test(eval_test eval_test.cc)
 grasp_test(predictions_test predictions_test.cc)
@@ -54,3 +57,7 @@ set_tests_properties(cli_end_to_end PROPERTIES ENVIRONMENT "GRASP_SHARED_DATA_DE
 if(GRASP_WITH_TORCH)
   add_test(NAME cli_detector COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_detector_test.sh $<TARGET_FILE:grasp> ${PROJECT_SOURCE_DIR})
 endif()
+
+grasp_test(dobot_protocol_test arm/dobot_protocol_test.cc LIBS arm)
+grasp_test(sim_arm_test arm/sim_arm_test.cc LIBS arm)
+add_test(NAME cli_arm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_arm_test.sh $<TARGET_FILE:grasp>)

@@ -10,10 +10,10 @@
 
 namespace grasp::test {
 
-// ../shared/data (real recordings), from GRASP_SHARED_DATA or the build's default. Read-only.
+// ../shared/data (real recordings), from GRASP_SHARED_DATA at run time, else beside the sources. Read-only.
 inline std::filesystem::path SharedData() {
   if (const char* env = std::getenv("GRASP_SHARED_DATA"); env && *env) return env;
-  return GRASP_SHARED_DATA_DEFAULT;
+  return std::filesystem::path(GRASP_SOURCE_DIR) / ".." / "shared" / "data";
 }
 
 // Skips the test (loudly) when the shared data is absent; CI always has it.

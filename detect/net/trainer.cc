@@ -1,10 +1,13 @@
 #include "detect/net/trainer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
 #include <optional>
 #include <sstream>
+
+#include <opencv2/imgproc.hpp>
 
 #include "detect/image_io.h"
 #include "detect/io_util.h"
@@ -31,6 +34,13 @@ void TrainConfig::Check() const {
   if (train.threads < 1) throw InputError("train.threads must be at least 1");
   if (!(train.ema >= 0 && train.ema < 1)) throw InputError("train.ema must be in [0, 1)");
   if (synth_count < 0) throw InputError("data.synth_count must be >= 0");
+  for (size_t i = 0; i < datasets.size(); ++i) {
+    if (datasets[i].path.empty()) throw InputError("data.datasets[" + std::to_string(i) + "].path is empty");
+    static const char* kKinds[] = {"auto", "cornell", "cornell_supplement", "jacquard"};
+    if (std::find(std::begin(kKinds), std::end(kKinds), datasets[i].kind) == std::end(kKinds))
+      throw InputError("data.datasets[" + std::to_string(i) + "].kind \"" + datasets[i].kind +
+                       "\" is not one of auto, cornell, cornell_supplement, jacquard");
+  }
   if (augment.input_px % 32 != 0) throw InputError("augment.input_px must be a multiple of 32 (the network's stride)");
 }
 
@@ -56,7 +66,19 @@ nlohmann::json ToJson(const TrainConfig& c) {
   // Written only when on, so that run folders started before the key existed still resume (their config.json
   // must equal this).
   if (t.ema > 0) j["train"]["ema"] = t.ema;
+  if (!t.init.empty()) j["train"]["init"] = t.init;
+  if (a.depth_dropout > 0) j["augment"]["depth_dropout"] = a.depth_dropout;
+  if (!c.datasets.empty()) {
+    nlohmann::json d = nlohmann::json::array();
+    for (const ExtraDataset& e : c.datasets) d.push_back({{"path", e.path}, {"kind", e.kind}});
+    j["data"]["datasets"] = d;
+  }
   return j;
+}
+
+std::filesystem::path TrainConfig::Resolve(const std::string& p) const {
+  const std::filesystem::path q(p);
+  return q.is_absolute() || base_dir.empty() ? q : base_dir / q;
 }
 
 TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& where) {
@@ -68,11 +90,11 @@ TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& wher
   {
     const JsonFields a(f.Sub("augment"), f.Where("augment"),
                        {"crop_px", "input_px", "max_shift_px", "rotate_deg", "scale_min", "scale_max", "flip",
-                        "depth_noise"});
+                        "depth_noise", "depth_dropout"});
     AugmentOptions& o = c.augment;
     a.Get("crop_px", &o.crop_px), a.Get("input_px", &o.input_px), a.Get("max_shift_px", &o.max_shift_px);
     a.Get("rotate_deg", &o.rotate_deg), a.Get("scale_min", &o.scale_min), a.Get("scale_max", &o.scale_max);
-    a.Get("flip", &o.flip), a.Get("depth_noise", &o.depth_noise);
+    a.Get("flip", &o.flip), a.Get("depth_noise", &o.depth_noise), a.Get("depth_dropout", &o.depth_dropout);
   }
   JsonFields(f.Sub("encoding"), f.Where("encoding"), {"depth_span_m"}).Get("depth_span_m", &c.encoding.depth_span_m);
   {
@@ -85,15 +107,27 @@ TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& wher
   {
     const JsonFields t(f.Sub("train"), f.Where("train"),
                        {"epochs", "batch", "views_per_sample", "lr", "weight_decay", "warmup_epochs", "seed",
-                        "threads", "ema"});
+                        "threads", "ema", "init"});
     TrainOptions& o = c.train;
     t.Get("epochs", &o.epochs), t.Get("batch", &o.batch), t.Get("views_per_sample", &o.views_per_sample);
     t.Get("lr", &o.lr), t.Get("weight_decay", &o.weight_decay), t.Get("warmup_epochs", &o.warmup_epochs);
-    t.Get("seed", &o.seed), t.Get("threads", &o.threads), t.Get("ema", &o.ema);
+    t.Get("seed", &o.seed), t.Get("threads", &o.threads), t.Get("ema", &o.ema), t.Get("init", &o.init);
   }
   {
-    const JsonFields d(f.Sub("data"), f.Where("data"), {"synth_count", "synth_seed"});
+    const JsonFields d(f.Sub("data"), f.Where("data"), {"synth_count", "synth_seed", "datasets"});
     d.Get("synth_count", &c.synth_count), d.Get("synth_seed", &c.synth_seed);
+    const bool has_list = f.Sub("data").contains("datasets");
+    const nlohmann::json list = has_list ? d.Sub("datasets") : nlohmann::json::array();
+    if (!list.is_array()) throw InputError(d.Where("datasets") + ": must be an array");
+    if (has_list)
+      for (size_t i = 0; i < list.size(); ++i) {
+        const std::string w = d.Where("datasets") + "[" + std::to_string(i) + "]";
+        if (!list[i].is_object()) throw InputError(w + ": must be an object {\"path\", \"kind\"}");
+        const JsonFields e(list[i], w, {"path", "kind"});
+        ExtraDataset x;
+        e.Get("path", &x.path), e.Get("kind", &x.kind);
+        c.datasets.push_back(x);
+      }
   }
   try {
     c.Check();
@@ -104,12 +138,40 @@ TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& wher
 }
 
 TrainConfig LoadTrainConfig(const std::filesystem::path& path) {
-  return TrainConfigFromJson(ReadJsonFile(path), path.string());
+  TrainConfig c = TrainConfigFromJson(ReadJsonFile(path), path.string());
+  c.base_dir = path.parent_path();
+  return c;
 }
 
 TrainSample EncodeSample(const Sample& s, const RgbdEncodingOptions& enc) {
   TrainSample t;
   t.id = s.id;
+  if (s.rgb_only) {
+    // No depth: every pixel "no measurement" (D = 0.5), the black fill outside the turned frame "no image"
+    // (R = G = 0 there already, D = 0.5); then back to the original frame's pixel scale.
+    const cv::Mat bgr = ReadColor(s.rgb_path);
+    std::vector<cv::Mat> bgr_ch, ch(3);
+    cv::split(bgr, bgr_ch);
+    bgr_ch[2].convertTo(ch[0], CV_32F, 1.0 / 255);
+    bgr_ch[1].convertTo(ch[1], CV_32F, 1.0 / 255);
+    ch[2] = cv::Mat(bgr.size(), CV_32F, cv::Scalar(kNoImageDepth));  // as EncodeRgbd encodes a hole
+    cv::Mat enc_f;
+    cv::merge(ch, enc_f);
+    enc_f.setTo(cv::Scalar(0, 0, kNoImageDepth), NoImageMask(bgr));
+    const double k = 1.0 / s.pixel_scale;
+    cv::Mat big;
+    cv::resize(enc_f, big, cv::Size(), k, k, cv::INTER_LINEAR);
+    big.convertTo(t.encoded, CV_8UC3, 255.0);
+    t.source.fill_no_image = true;
+    t.source.max_shift_px = kPreCutViewShiftPx;
+    for (const LabelledGrasp& g : s.positives) {
+      GraspRect r = g.rect;
+      r.x *= k, r.y *= k, r.w *= k, r.h *= k;
+      t.positives.push_back(r);
+      t.labelled.push_back(MakeLabelled(r));
+    }
+    return t;
+  }
   const cv::Mat bgr = ReadColor(s.rgb_path);
   const cv::Mat depth = LoadSampleDepth(s);
   if (bgr.size() != depth.size()) throw InputError(s.depth_path.string() + ": depth size differs from the colour's");
@@ -247,6 +309,17 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
   std::mt19937_64 rng(cfg.train.seed);
   TrainResult res;
   int start_epoch = 0;
+  if (!cfg.train.init.empty() && !std::filesystem::exists(ckpt)) {
+    // Fine-tuning: the pre-trained weights (and BatchNorm statistics) of a network of the same shape.
+    const std::filesystem::path init = cfg.Resolve(cfg.train.init);
+    ModelMeta was;
+    GraspNet pre = LoadModel(init, &was);
+    if (ToJson(was.net) != ToJson(cfg.net))
+      throw InputError(init.string() + ": train.init is a network of another shape (" + ToJson(was.net).dump() +
+                       ") than the config's \"net\" (" + ToJson(cfg.net).dump() + ")");
+    UpdateAverage(model, pre, 0.0);
+    if (ema) UpdateAverage(*ema, model, 0.0);
+  }
   if (std::filesystem::exists(ckpt)) {
     if (!resume) throw InputError(ckpt.string() + ": the run folder already holds a checkpoint (use --resume)");
     const nlohmann::json was = ReadJsonFile(cfg_path);
@@ -302,7 +375,8 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
       std::vector<std::vector<GraspRect>> truth;
       for (size_t k = step * cfg.train.batch; k < std::min(views, static_cast<size_t>(step + 1) * cfg.train.batch);
            ++k) {
-        TrainingView v = MakeTrainingView(train[order[k]].encoded, train[order[k]].positives, cfg.augment, &rng);
+        const TrainSample& ts = train[order[k]];
+        TrainingView v = MakeTrainingView(ts.encoded, ts.positives, cfg.augment, &rng, ts.source);
         images.push_back(v.image);
         truth.push_back(std::move(v.rects));
       }

@@ -11,7 +11,12 @@
 //    "loss": {"coord": 1, "angle": 1, "confidence": 5, "no_object": 1, "ignore_iou": 0.6, "intermediate": 0.5},
 //    "train": {"epochs": 60, "batch": 8, "views_per_sample": 4, "lr": 0.001, "weight_decay": 0.0005,
 //              "warmup_epochs": 2, "seed": 0, "threads": 2, "ema": 0},
-//    "data": {"synth_count": 0, "synth_seed": 1}}
+//    "data": {"synth_count": 0, "synth_seed": 1,
+//             "datasets": [{"path": "../shared/data/cornell_supplement", "kind": "cornell_supplement"}]}}
+// Optional keys written only when set (so older run folders still resume): "train.init", a model file (relative
+// paths from the config file's folder) whose weights start the run, of the same "net" (fine-tuning a pre-trained
+// network); "augment.depth_dropout" (see augment.h); "data.datasets", datasets (path relative to the config file's
+// folder, kind as LoadDatasetOfKind) whose every sample is added to the training images of every run and fold.
 // The learning rate warms up linearly over warmup_epochs, then follows a cosine to zero (Adam with decoupled
 // weight decay left to the optimiser's L2 term). One epoch draws views_per_sample random views of each training
 // sample. "ema" > 0 keeps an exponential moving average of the weights and BatchNorm statistics (decay per step
@@ -54,6 +59,12 @@ struct TrainOptions {
   uint64_t seed = 0;
   int threads = 2;
   double ema = 0;  // decay of the weight average per step; 0 = off
+  std::string init;  // model file to start from (as written in the config); empty = random initialisation
+};
+
+struct ExtraDataset {
+  std::string path;  // as written in the config
+  std::string kind = "auto";
 };
 
 struct TrainConfig {
@@ -64,6 +75,9 @@ struct TrainConfig {
   TrainOptions train;
   int synth_count = 0;
   uint64_t synth_seed = 1;
+  std::vector<ExtraDataset> datasets;
+  std::filesystem::path base_dir;  // the config file's folder (relative paths start there); not serialised
+  std::filesystem::path Resolve(const std::string& p) const;
   void Check() const;  // throws InputError naming the field
   ModelMeta Meta() const { return {net, augment, encoding}; }
 };
@@ -72,14 +86,21 @@ nlohmann::json ToJson(const TrainConfig& c);
 TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& where);
 TrainConfig LoadTrainConfig(const std::filesystem::path& path);
 
-// One labelled frame, encoded once (CV_8UC3: R, G and the encoded depth times 255).
+// One labelled frame, encoded once (CV_8UC3: R, G and the encoded depth times 255), at the original camera frame's
+// pixel scale: an RGB-only view (the supplement) is resized by 1 / pixel_scale (224 -> 320 px, so that after the
+// crop_px -> input_px scaling of training it reaches the network at the scale whole frames do at inference), its
+// depth channel is the no-depth value 0.5 and its views are cut as pre-cut views (ViewSource).
 struct TrainSample {
   std::string id;
+  ViewSource source;
   cv::Mat encoded;
   std::vector<GraspRect> positives;      // for the loss
   std::vector<LabelledGrasp> labelled;   // for the metric (exact corners)
 };
 TrainSample EncodeSample(const Sample& s, const RgbdEncodingOptions& enc);
+// How far the crop centre of a pre-cut view moves (original-frame pixels): the views were already cut at a random
+// shift of up to 50 px (71 px at the frame's scale).
+inline constexpr double kPreCutViewShiftPx = 40;
 
 struct EpochLog {
   int epoch = 0;  // 1-based

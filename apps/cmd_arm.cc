@@ -1,0 +1,170 @@
+// grasp sim-arm | execute: the Dobot Magician over its serial protocol, real or simulated on a pseudo-terminal.
+#include <atomic>
+#include <csignal>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "apps/app_util.h"
+#include "arm/dobot_client.h"
+#include "arm/execute.h"
+#include "arm/sim_arm.h"
+
+namespace grasp::app {
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void OnSignal(int) { g_interrupted.store(true); }
+
+void CatchInterrupts() {
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART: a blocking poll returns so the flag is seen
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+std::string Fixed(double v, int p = 2) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(p) << v;
+  return o.str();
+}
+
+}  // namespace
+
+void AddSimArm(CLI::App& app, std::vector<Command>& cmds) {
+  struct Opts {
+    std::string link = "dobot.pty";
+    double time_scale = 1;
+    uint64_t seed = 0;
+    double repeatability = 0.2;
+    std::vector<std::string> faults, offsets;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand(
+      "sim-arm", "A simulated Dobot Magician answering its serial protocol on a pseudo-terminal (until Ctrl-C)");
+  sub->add_option("--link", o->link, "Symbolic link to the pseudo-terminal's device (the --port of other commands)");
+  sub->add_option("--time-scale", o->time_scale, "Simulated seconds per second (10: moves ten times faster)")
+      ->check(CLI::Range(0.01, 1000.0));
+  sub->add_option("--seed", o->seed, "Seed of the arm's repeatability errors");
+  sub->add_option("--repeatability-mm", o->repeatability, "Error of the reported pose (about this much at most)")
+      ->check(CLI::Range(0.0, 10.0));
+  sub->add_option("--joint-offset", o->offsets,
+                  "A mis-homed joint, JOINT=DEG (e.g. j2=1.5): its sensed angle is off by DEG from the planned one");
+  sub->add_option("--fault", o->faults,
+                  "Inject a fault at the N-th SetPTPCmd: drop-byte:N, corrupt-byte:N, no-answer:N, alarm-in-move:N, "
+                  "vanish:N");
+  cmds.push_back({sub, [o]() {
+                    arm::SimArmOptions so;
+                    so.time_scale = o->time_scale, so.seed = o->seed, so.repeatability_mm = o->repeatability;
+                    for (const std::string& f : o->faults) {
+                      try {
+                        so.faults.push_back(arm::ParseFault(f));
+                      } catch (const std::invalid_argument& e) {
+                        throw InputError(std::string("--fault: ") + e.what());
+                      }
+                    }
+                    for (const std::string& s : o->offsets) {
+                      const size_t eq = s.find('=');
+                      int j = -1;
+                      double v = 0;
+                      if (eq == 2 && (s[0] == 'j' || s[0] == 'J') && s[1] >= '1' && s[1] <= '4') {
+                        j = s[1] - '1';
+                        try {
+                          v = std::stod(s.substr(3));
+                        } catch (const std::exception&) {
+                          j = -1;
+                        }
+                      }
+                      if (j < 0 || !std::isfinite(v))
+                        throw InputError("--joint-offset: \"" + s + "\" is not JOINT=DEG with JOINT j1..j4");
+                      so.joint_offset_deg[j] = v;
+                    }
+                    CatchInterrupts();
+                    arm::ServeSimArm(o->link, so, g_interrupted, [&](const std::string& dev) {
+                      std::cout << "simulated Dobot Magician on " << dev << " (time x" << o->time_scale
+                                << "); Ctrl-C to stop\n"
+                                << std::flush;
+                    });
+                    std::cout << "simulated arm stopped\n";
+                    return 0;
+                  }});
+}
+
+void AddExecute(CLI::App& app, std::vector<Command>& cmds) {
+  struct Opts {
+    std::string targets, port, image, log;
+    int rank = 0;
+    bool dry_run = false, home = false, clear_alarms = false;
+    double speed = 30, tolerance = 0.5, move_timeout = 30, answer_timeout_ms = 300;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand(
+      "execute", "Execute a planned grasp on a Dobot Magician: pre-grasp, open, grasp, close, lift, each waypoint "
+                 "read back; any fault force-stops the queue");
+  sub->add_option("--targets", o->targets, "Joint targets (grasp-targets/1, from grasp plan or grasp demo)")
+      ->required();
+  sub->add_option("--port", o->port, "Serial device of the arm (or the --link of grasp sim-arm)");
+  sub->add_option("--image", o->image, "Image id (default: the first image with a planned grasp)");
+  sub->add_option("--rank", o->rank, "Which planned grasp of that image (0 = the best)")->check(CLI::NonNegativeNumber);
+  sub->add_flag("--dry-run", o->dry_run, "Check and print the waypoints; send nothing");
+  sub->add_option("--speed-pct", o->speed, "Velocity and acceleration ratio of every move")->check(CLI::Range(1.0, 100.0));
+  sub->add_flag("--home", o->home, "Home the arm first");
+  sub->add_flag("--clear-alarms", o->clear_alarms, "Clear alarms present before the start (else they stop the run)");
+  sub->add_option("--tolerance-mm", o->tolerance, "Read-back pose against its target")->check(CLI::Range(0.01, 20.0));
+  sub->add_option("--move-timeout-s", o->move_timeout, "Longest wait for one move")->check(CLI::Range(0.1, 600.0));
+  sub->add_option("--answer-timeout-ms", o->answer_timeout_ms, "Longest wait for one answer")
+      ->check(CLI::Range(10.0, 10000.0));
+  sub->add_option("--log", o->log, "JSON-lines log of every packet (default: TARGETS.execute.jsonl)");
+  cmds.push_back({sub, [o]() {
+                    const arm::TargetsFile t = arm::LoadTargets(o->targets);
+                    const arm::PlannedGrasp g = arm::SelectGrasp(
+                        t, o->image.empty() ? std::nullopt : std::optional<std::string>(o->image), o->rank);
+                    std::cout << "grasp " << g.index << " of image " << g.image_id << ":\n";
+                    for (const arm::Waypoint& w : g.waypoints)
+                      std::cout << "  " << std::left << std::setw(10) << w.name << " (" << Fixed(w.pose.x_mm) << ", "
+                                << Fixed(w.pose.y_mm) << ", " << Fixed(w.pose.z_mm) << ") mm  r "
+                                << Fixed(w.pose.r_deg) << " deg  J " << Fixed(w.joints.j1_deg) << " "
+                                << Fixed(w.joints.j2_deg) << " " << Fixed(w.joints.j3_deg) << " "
+                                << Fixed(w.joints.j4_deg) << "  gripper " << w.gripper << "\n";
+                    const std::vector<std::string> problems = arm::CheckWaypoints(g, t);
+                    if (!problems.empty()) {
+                      for (const std::string& p : problems) std::cerr << "error: " << p << "\n";
+                      std::cerr << "nothing sent: the grasp fails " << problems.size() << " check(s)\n";
+                      return 2;
+                    }
+                    std::cout << "every waypoint passes the limits, workspace and table checks\n";
+                    if (o->dry_run) {
+                      std::cout << "dry run: nothing sent\n";
+                      return 0;
+                    }
+                    if (o->port.empty()) throw InputError("--port is required unless --dry-run");
+                    const std::string log_path = o->log.empty() ? o->targets + ".execute.jsonl" : o->log;
+                    arm::CommandLog log(log_path);
+                    CatchInterrupts();
+                    arm::SerialPort port(o->port);
+                    arm::ClientOptions co;
+                    co.answer_timeout = std::chrono::milliseconds(static_cast<long>(o->answer_timeout_ms));
+                    arm::DobotClient client(port, log, co);
+                    arm::ExecuteOptions eo;
+                    eo.speed_pct = o->speed, eo.tolerance_mm = o->tolerance, eo.move_timeout_s = o->move_timeout;
+                    eo.home = o->home, eo.clear_alarms = o->clear_alarms;
+                    eo.cancelled = []() { return g_interrupted.load(); };
+                    eo.on_step = [](const std::string& s) { std::cout << "  " << s << "\n" << std::flush; };
+                    const arm::ExecuteResult r = arm::Execute(client, g, eo);
+                    if (r.ok) {
+                      std::cout << "executed: every waypoint within " << o->tolerance << " mm (log " << log_path
+                                << ")\n";
+                      return 0;
+                    }
+                    std::cerr << "error: stopped at " << r.failed_step << ": " << r.cause << "\n"
+                              << (r.queue_stopped ? "the arm's queue was force-stopped"
+                                                  : "the force stop could not be confirmed: use the emergency stop")
+                              << " (log " << log_path << ")\n";
+                    return g_interrupted.load() ? 130 : 1;
+                  }});
+}
+
+}  // namespace grasp::app

@@ -1,0 +1,99 @@
+// A Dobot Magician over a serial link: typed commands, answers matched by command id, timeouts, and a JSON-lines
+// log of every packet sent and received (and of every byte the decoder had to throw away).
+//
+// Get commands (GetPose, GetAlarmsState, GetQueuedCmdCurrentIndex) are resent when no answer arrives in time:
+// asking again changes nothing. Commands that move or queue something are never resent: the arm may have taken
+// the first one (only its answer was lost), and a second copy would queue the move twice; a lost answer there is
+// a TimeoutError for the caller, who stops the queue.
+#pragma once
+
+#include <chrono>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "arm/dobot_protocol.h"
+#include "arm/serial_port.h"
+
+namespace grasp::arm {
+
+// No (valid) answer within the time allowed; the message names the command.
+class TimeoutError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// One JSON object per line: {"t": seconds since the log opened, "dir": "tx"|"rx"|"error"|"note", "cmd": name,
+// "hex": the packet's bytes, "text": for errors and notes}. Flushed after every line, so a killed run leaves a
+// complete log up to its last packet.
+class CommandLog {
+ public:
+  CommandLog() = default;                        // logs nothing
+  explicit CommandLog(const std::string& path);  // throws LinkError when the file cannot be created
+  void Packet(const char* dir, const arm::Packet& p);
+  void Line(const char* dir, const std::string& text);
+  bool enabled() const { return out_ != nullptr; }
+
+ private:
+  std::unique_ptr<std::ofstream> out_;
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+};
+
+struct ClientOptions {
+  std::chrono::milliseconds answer_timeout{300};
+  int get_retries = 2;  // extra tries of a get command
+};
+
+class DobotClient {
+ public:
+  DobotClient(SerialPort& port, CommandLog& log, ClientOptions opt = {});
+
+  // Sends `request` and returns its answer (same id). Throws TimeoutError, LinkError.
+  Packet Call(const Packet& request);
+
+  Pose GetPose();
+  Alarms GetAlarms();
+  void ClearAlarms();
+  uint64_t Home();  // queued; returns its queue index
+  uint64_t Gripper(bool enable, bool grip);
+  uint64_t SuctionCup(bool enable, bool suck);
+  void SetJointParams(const PtpJointParams& p);
+  void SetCommonParams(const PtpCommonParams& p);
+  uint64_t Ptp(const PtpCmd& c);  // queued
+  uint64_t Wait(uint32_t ms);     // queued
+  void StartQueue();
+  void StopQueue();
+  void ForceStopQueue();
+  void ClearQueue();
+  uint64_t CurrentIndex();
+
+  // Polls the queue's current index until it reaches `index` (the command with that index has finished), checking
+  // the alarms on every poll. `cancelled` is asked between polls (Ctrl-C). Returns normally when reached; throws
+  // TimeoutError when `timeout` runs out, AlarmError on an alarm, CancelledError when cancelled.
+  void WaitForIndex(uint64_t index, std::chrono::milliseconds timeout, const std::function<bool()>& cancelled = {},
+                    std::chrono::milliseconds poll = std::chrono::milliseconds(20));
+
+  CommandLog& log() { return log_; }
+
+ private:
+  SerialPort& port_;
+  CommandLog& log_;
+  ClientOptions opt_;
+  Decoder decoder_;
+};
+
+class AlarmError : public std::runtime_error {
+ public:
+  AlarmError(const std::string& m, std::vector<int> alarms) : std::runtime_error(m), alarms(std::move(alarms)) {}
+  std::vector<int> alarms;
+};
+class CancelledError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// "0x11 PLAN_INV_CALC (inverse kinematics: out of reach)" for the alarm bits the toolkit knows, else "0x..".
+std::string AlarmName(int bit);
+
+}  // namespace grasp::arm

@@ -1,0 +1,253 @@
+#include "arm/execute.h"
+
+#include <cmath>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "calibrate/calibration_io.h"
+#include "detect/io_util.h"
+#include "detect/json_io.h"
+
+namespace grasp::arm {
+
+namespace {
+
+double Number(const nlohmann::json& j, const char* key, const std::string& where) {
+  const auto it = j.find(key);
+  if (it == j.end() || !it->is_number()) throw InputError(where + "/" + key + ": expected a number");
+  const double v = it->get<double>();
+  if (!std::isfinite(v)) throw InputError(where + "/" + key + ": not finite");
+  return v;
+}
+
+std::string String(const nlohmann::json& j, const char* key, const std::string& where) {
+  const auto it = j.find(key);
+  if (it == j.end() || !it->is_string()) throw InputError(where + "/" + key + ": expected a string");
+  return it->get<std::string>();
+}
+
+}  // namespace
+
+TargetsFile LoadTargets(const std::string& path) {
+  const nlohmann::json j = ReadJsonFile(path);
+  TargetsFile t;
+  t.path = path;
+  if (!j.is_object()) throw InputError(path + ": not a targets file (a JSON object expected)");
+  const std::string fmt = j.value("format", std::string());
+  if (fmt != "grasp-targets/1")
+    throw InputError(path + ": /format is \"" + fmt + "\", expected \"grasp-targets/1\" (written by grasp plan)");
+  if (j.contains("options")) {
+    const nlohmann::json& o = j.at("options");
+    if (!o.is_object()) throw InputError(path + ": /options: expected an object");
+    if (o.contains("arm")) t.arm = calib::DobotGeometryFromJson(o.at("arm"), path + ": /options/arm");
+    if (o.contains("workspace")) {
+      const nlohmann::json& w = o.at("workspace");
+      const std::string at = path + ": /options/workspace";
+      t.workspace.radius_min_mm = Number(w, "radius_min_mm", at);
+      t.workspace.radius_max_mm = Number(w, "radius_max_mm", at);
+      t.workspace.z_min_mm = Number(w, "z_min_mm", at);
+      t.workspace.z_max_mm = Number(w, "z_max_mm", at);
+    }
+    if (o.contains("table_clearance_mm")) t.table_clearance_mm = Number(o, "table_clearance_mm", path + ": /options");
+  }
+  if (!j.contains("images") || !j.at("images").is_array()) throw InputError(path + ": /images: expected an array");
+  const nlohmann::json& images = j.at("images");
+  for (size_t i = 0; i < images.size(); ++i) {
+    const std::string wi = path + ": /images/" + std::to_string(i);
+    const nlohmann::json& im = images[i];
+    if (!im.is_object()) throw InputError(wi + ": expected an object");
+    TargetsFile::Image out;
+    out.id = String(im, "id", wi);
+    if (!im.contains("grasps") || !im.at("grasps").is_array()) throw InputError(wi + "/grasps: expected an array");
+    const nlohmann::json& grasps = im.at("grasps");
+    for (size_t k = 0; k < grasps.size(); ++k) {
+      const std::string wg = wi + "/grasps/" + std::to_string(k);
+      const nlohmann::json& g = grasps[k];
+      if (!g.is_object()) throw InputError(wg + ": expected an object");
+      if (String(g, "status", wg) != "planned") continue;
+      PlannedGrasp p;
+      p.image_id = out.id;
+      p.index = g.contains("index") && g.at("index").is_number_integer() ? g.at("index").get<int>()
+                                                                         : static_cast<int>(k);
+      if (g.contains("fingers_above_table_mm") && g.at("fingers_above_table_mm").is_number())
+        p.fingers_above_table_mm = g.at("fingers_above_table_mm").get<double>();
+      if (!g.contains("waypoints") || !g.at("waypoints").is_array())
+        throw InputError(wg + "/waypoints: expected an array (a planned grasp has its waypoints)");
+      const nlohmann::json& wps = g.at("waypoints");
+      for (size_t w = 0; w < wps.size(); ++w) {
+        const std::string ww = wg + "/waypoints/" + std::to_string(w);
+        const nlohmann::json& x = wps[w];
+        if (!x.is_object()) throw InputError(ww + ": expected an object");
+        Waypoint wp;
+        wp.name = String(x, "name", ww);
+        wp.gripper = String(x, "gripper", ww);
+        if (wp.gripper != "open" && wp.gripper != "close" && wp.gripper != "closed")
+          throw InputError(ww + "/gripper: \"" + wp.gripper + "\" is not open, close or closed");
+        wp.pose = {Number(x, "x_mm", ww), Number(x, "y_mm", ww), Number(x, "z_mm", ww), Number(x, "r_deg", ww)};
+        wp.joints = {Number(x, "j1_deg", ww), Number(x, "j2_deg", ww), Number(x, "j3_deg", ww),
+                     Number(x, "j4_deg", ww)};
+        p.waypoints.push_back(wp);
+      }
+      if (p.waypoints.empty()) throw InputError(wg + "/waypoints: a planned grasp without waypoints");
+      out.planned.push_back(p);
+    }
+    t.images.push_back(out);
+  }
+  return t;
+}
+
+PlannedGrasp SelectGrasp(const TargetsFile& t, const std::optional<std::string>& image, int rank) {
+  if (rank < 0) throw InputError("rank must be >= 0");
+  if (!image) {
+    for (const auto& im : t.images)
+      if (!im.planned.empty()) {
+        if (rank >= static_cast<int>(im.planned.size()))
+          throw InputError(t.path + ": image " + im.id + " has " + std::to_string(im.planned.size()) +
+                           " planned grasp(s); rank " + std::to_string(rank) + " does not exist");
+        return im.planned[rank];
+      }
+    throw InputError(t.path + ": no image has a planned grasp (every grasp was rejected; see its reasons)");
+  }
+  for (const auto& im : t.images)
+    if (im.id == *image) {
+      if (im.planned.empty()) throw InputError(t.path + ": image " + *image + " has no planned grasp");
+      if (rank >= static_cast<int>(im.planned.size()))
+        throw InputError(t.path + ": image " + *image + " has " + std::to_string(im.planned.size()) +
+                         " planned grasp(s); rank " + std::to_string(rank) + " does not exist");
+      return im.planned[rank];
+    }
+  throw InputError(t.path + ": no image " + *image);
+}
+
+std::vector<std::string> CheckWaypoints(const PlannedGrasp& g, const TargetsFile& t) {
+  std::vector<std::string> problems;
+  const Waypoint* grasp = nullptr;
+  for (const Waypoint& w : g.waypoints)
+    if (w.name == "grasp") grasp = &w;
+  for (const Waypoint& w : g.waypoints) {
+    const std::string at = w.name + ": ";
+    try {
+      calib::CheckJointLimits(w.joints, t.arm);
+    } catch (const InputError& e) {
+      problems.push_back(at + e.what());
+    }
+    const calib::DobotPose fk = calib::ForwardKinematics(w.joints, t.arm);
+    const double d = std::sqrt(std::pow(fk.x_mm - w.pose.x_mm, 2) + std::pow(fk.y_mm - w.pose.y_mm, 2) +
+                               std::pow(fk.z_mm - w.pose.z_mm, 2));
+    if (d > 0.5) {
+      std::ostringstream m;
+      m << at << "its joints give a tool point " << d << " mm from its (x, y, z): the file is inconsistent";
+      problems.push_back(m.str());
+    }
+    const double radius = std::hypot(w.pose.x_mm, w.pose.y_mm);
+    const Workspace& ws = t.workspace;
+    if (radius < ws.radius_min_mm || radius > ws.radius_max_mm || w.pose.z_mm < ws.z_min_mm ||
+        w.pose.z_mm > ws.z_max_mm) {
+      std::ostringstream m;
+      m << at << "outside the workspace (radius " << radius << " mm, z " << w.pose.z_mm << " mm; allowed radius "
+        << ws.radius_min_mm << "-" << ws.radius_max_mm << ", z " << ws.z_min_mm << "-" << ws.z_max_mm << ")";
+      problems.push_back(m.str());
+    }
+    if (grasp && &w != grasp && w.pose.z_mm < grasp->pose.z_mm - 1e-6)
+      problems.push_back(at + "lower than the grasp itself (it must approach and leave from above)");
+  }
+  if (!grasp) problems.push_back("no waypoint named grasp");
+  if (!g.fingers_above_table_mm) {
+    problems.push_back("the fingers' height above the table is unknown: the table check cannot be made");
+  } else if (*g.fingers_above_table_mm < t.table_clearance_mm) {
+    std::ostringstream m;
+    m << "the fingers end " << *g.fingers_above_table_mm << " mm above the table, less than the clearance "
+      << t.table_clearance_mm << " mm";
+    problems.push_back(m.str());
+  }
+  return problems;
+}
+
+ExecuteResult Execute(DobotClient& arm, const PlannedGrasp& g, const ExecuteOptions& opt) {
+  ExecuteResult res;
+  std::string step = "start";
+  auto say = [&](const std::string& s) {
+    if (opt.on_step) opt.on_step(s);
+  };
+  const auto move_timeout = std::chrono::milliseconds(static_cast<long>(opt.move_timeout_s * 1000));
+  const auto grip_timeout = std::chrono::milliseconds(static_cast<long>(opt.gripper_timeout_s * 1000));
+  try {
+    const std::vector<int> alarms = ActiveAlarms(arm.GetAlarms());
+    if (!alarms.empty()) {
+      std::string names;
+      for (int a : alarms) names += (names.empty() ? "" : ", ") + AlarmName(a);
+      if (!opt.clear_alarms) throw AlarmError("alarms present before the start: " + names + " (check the arm, then clear them)", alarms);
+      say("clearing alarms present before the start: " + names);
+      arm.ClearAlarms();
+    }
+    arm.ClearQueue();
+    arm.SetJointParams(PtpJointParams{});
+    const float pct = static_cast<float>(opt.speed_pct);
+    arm.SetCommonParams({pct, pct});
+    arm.StartQueue();
+    if (opt.home) {
+      step = "home";
+      say("homing");
+      arm.WaitForIndex(arm.Home(), move_timeout + std::chrono::seconds(30), opt.cancelled);
+    }
+    auto gripper = [&](bool grip) {
+      step = grip ? "close gripper" : "open gripper";
+      say(step);
+      arm.WaitForIndex(arm.Gripper(true, grip), grip_timeout, opt.cancelled);
+    };
+    bool first = true;
+    for (const Waypoint& w : g.waypoints) {
+      step = w.name;
+      if (w.gripper == "open" && first) gripper(false);
+      step = w.name;
+      PtpCmd c;
+      c.mode = first ? PtpMode::kMovjXyz : PtpMode::kMovlXyz;  // joint move to the pre-grasp, straight lines after
+      c.x = static_cast<float>(w.pose.x_mm), c.y = static_cast<float>(w.pose.y_mm);
+      c.z = static_cast<float>(w.pose.z_mm), c.r = static_cast<float>(w.pose.r_deg);
+      say(w.name + ": " + (first ? "MOVJ" : "MOVL") + " to (" + std::to_string(c.x) + ", " + std::to_string(c.y) +
+          ", " + std::to_string(c.z) + ") mm, r " + std::to_string(c.r) + " deg");
+      arm.WaitForIndex(arm.Ptp(c), move_timeout, opt.cancelled);
+      const Pose p = arm.GetPose();
+      WaypointResult r;
+      r.name = w.name;
+      r.target = w.pose;
+      r.reported = p;
+      r.error_mm = std::sqrt(std::pow(p.x - w.pose.x_mm, 2) + std::pow(p.y - w.pose.y_mm, 2) +
+                             std::pow(p.z - w.pose.z_mm, 2));
+      std::ostringstream m;
+      m.precision(3);
+      m << std::fixed << w.name << ": reached (" << p.x << ", " << p.y << ", " << p.z << ") mm, r " << p.r
+        << " deg; " << r.error_mm << " mm from the target";
+      say(m.str());
+      if (r.error_mm > opt.tolerance_mm) {
+        std::ostringstream e;
+        e.precision(3);
+        e << std::fixed << "the arm reports (" << p.x << ", " << p.y << ", " << p.z << ") mm, " << r.error_mm
+          << " mm from the target (" << w.pose.x_mm << ", " << w.pose.y_mm << ", " << w.pose.z_mm
+          << "), more than the tolerance " << opt.tolerance_mm
+          << " mm: a mis-homed joint, a wrong tool offset or a collision; home the arm and check it";
+        throw std::runtime_error(e.str());
+      }
+      res.reached.push_back(r);
+      if (w.gripper == "close") gripper(true);
+      first = false;
+    }
+    res.ok = true;
+    say("done");
+    return res;
+  } catch (const std::exception& e) {
+    res.failed_step = step;
+    res.cause = e.what();
+    arm.log().Line("error", "stopping at " + step + ": " + e.what());
+    try {
+      arm.ForceStopQueue();
+      res.queue_stopped = true;
+    } catch (const std::exception& e2) {
+      res.cause += std::string("; the force stop failed too: ") + e2.what();
+    }
+    return res;
+  }
+}
+
+}  // namespace grasp::arm

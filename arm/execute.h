@@ -1,0 +1,88 @@
+// Executing one planned grasp of a targets file (`grasp-targets/1`, written by `grasp plan`) on a Dobot Magician:
+// re-checking every waypoint before anything is sent, then pre-grasp -> open -> grasp -> close -> lift, each queued
+// command waited for by its queue index with a timeout and each waypoint's pose read back and compared with its
+// target. Any mismatch, alarm, timeout, lost link or cancellation force-stops the queue and is reported with the
+// step and the cause.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "arm/dobot_client.h"
+#include "calibrate/dobot_kinematics.h"
+
+namespace grasp::arm {
+
+struct Waypoint {
+  std::string name;     // pre_grasp, grasp, lift
+  std::string gripper;  // open, close, closed
+  calib::DobotPose pose;
+  calib::DobotJoints joints;
+};
+
+struct PlannedGrasp {
+  std::string image_id;
+  int index = -1;  // the grasp's index in its image (rank in the refined file)
+  std::vector<Waypoint> waypoints;
+  std::optional<double> fingers_above_table_mm;
+};
+
+struct Workspace {
+  double radius_min_mm = 100, radius_max_mm = 360, z_min_mm = -150, z_max_mm = 200;
+};
+
+struct TargetsFile {
+  std::string path;
+  calib::DobotGeometry arm;
+  Workspace workspace;
+  double table_clearance_mm = 1;
+  struct Image {
+    std::string id;
+    std::vector<PlannedGrasp> planned;  // in rank order
+  };
+  std::vector<Image> images;
+};
+
+// Reads what execution needs from a targets file. Throws InputError naming the file and the JSON path.
+TargetsFile LoadTargets(const std::string& path);
+
+// The grasp to execute: with no image, the first planned grasp of the first image that has one; with an image,
+// its `rank`-th planned grasp (0 = the best). Throws InputError saying what is missing.
+PlannedGrasp SelectGrasp(const TargetsFile& t, const std::optional<std::string>& image, int rank = 0);
+
+// Every problem of a grasp's waypoints, each naming the waypoint: joint limits, joints that do not give the
+// stated pose (more than 0.5 mm), the workspace, the table (fingers above it by at least the clearance), the
+// order (pre-grasp and lift above the grasp). Empty when the grasp may be executed.
+std::vector<std::string> CheckWaypoints(const PlannedGrasp& g, const TargetsFile& t);
+
+struct ExecuteOptions {
+  double speed_pct = 30;     // velocity and acceleration ratio of every move
+  double tolerance_mm = 0.5; // read-back pose against the target
+  double move_timeout_s = 30;
+  double gripper_timeout_s = 5;
+  bool home = false;         // home the arm first (SetHOMECmd)
+  bool clear_alarms = false; // clear alarms present before starting (else they stop the run)
+  std::function<bool()> cancelled;                     // asked while waiting (Ctrl-C)
+  std::function<void(const std::string&)> on_step;     // progress lines
+};
+
+struct WaypointResult {
+  std::string name;
+  calib::DobotPose target;
+  Pose reported;
+  double error_mm = 0;
+};
+
+struct ExecuteResult {
+  bool ok = false;
+  std::string failed_step;  // "pre_grasp", "close gripper", "start", ...
+  std::string cause;
+  bool queue_stopped = false;  // the force stop was sent and answered after the failure
+  std::vector<WaypointResult> reached;
+};
+
+ExecuteResult Execute(DobotClient& arm, const PlannedGrasp& g, const ExecuteOptions& opt);
+
+}  // namespace grasp::arm
