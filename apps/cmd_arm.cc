@@ -8,7 +8,11 @@
 #include "apps/app_util.h"
 #include "arm/dobot_client.h"
 #include "arm/execute.h"
+#include "arm/calibration_session.h"
 #include "arm/sim_arm.h"
+#include "calibrate/importers.h"
+#include "calibrate/synth_recording.h"
+#include "detect/camera.h"
 
 namespace grasp::app {
 
@@ -165,6 +169,105 @@ void AddExecute(CLI::App& app, std::vector<Command>& cmds) {
                               << " (log " << log_path << ")\n";
                     return g_interrupted.load() ? 130 : 1;
                   }});
+}
+
+void AddCalibrateSession(CLI::App& app, std::vector<Command>& cmds) {
+  CLI::App* cal = app.get_subcommand("calibrate");
+  struct Opts {
+    std::string port, capture, camera, camera_format, marker, out, link;
+    double marker_z_m = -1, speed = 50, move_timeout = 30, answer_timeout_ms = 300;
+    int poses = 20;
+    double target_mm = 0;
+    uint64_t seed = 0;
+    bool resume = false;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = cal->add_subcommand(
+      "session", "Run a whole eye-to-hand calibration session on a Dobot Magician: built-in poses, then the most "
+                 "informative ones, a view recorded and solved after each; resumable");
+  sub->add_option("--port", o->port, "Serial device of the arm (or the --link of grasp sim-arm)")->required();
+  sub->add_option("--capture", o->capture,
+                  "Frames: an OpenCV capture index or device, a folder another program fills with numbered frames, "
+                  "or sim (the simulated camera of the simulated arm at --port)")
+      ->required();
+  sub->add_option("--camera", o->camera,
+                  "Camera description: intrinsics JSON, ROS camera_info YAML, OpenCV camera file or ViSP XML "
+                  "(default with --capture sim: the simulated camera's)");
+  sub->add_option("--camera-format", o->camera_format, "json | ros | opencv | visp (default: from the extension)")
+      ->check(CLI::IsMember({"json", "ros", "opencv", "visp"}));
+  sub->add_option("--marker", o->marker,
+                  "Marker description (JSON object, as in a recording's \"marker\"; default: the 50 mm ChArUco board "
+                  "of grasp synth-recording)");
+  sub->add_option("--marker-z-m", o->marker_z_m, "The marker's measured height above the flange (metres)")->required();
+  sub->add_option("--poses", o->poses, "Views to record")->check(CLI::Range(6, 200));
+  sub->add_option("--target-mm", o->target_mm,
+                  "Stop early once the translation stddev of base_from_camera is at most this (0: off)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--out", o->out, "Session folder")->required();
+  sub->add_flag("--resume", o->resume, "Continue the session in --out");
+  sub->add_option("--seed", o->seed, "--capture sim: the simulated scene's seed");
+  sub->add_option("--speed-pct", o->speed, "Velocity and acceleration ratio of the moves")->check(CLI::Range(1.0, 100.0));
+  sub->add_option("--move-timeout-s", o->move_timeout, "Longest wait for one move")->check(CLI::Range(0.1, 600.0));
+  sub->add_option("--answer-timeout-ms", o->answer_timeout_ms, "Longest wait for one answer")
+      ->check(CLI::Range(10.0, 10000.0));
+  // Registered in front: `grasp calibrate` itself is parsed too when its subcommand is.
+  cmds.insert(cmds.begin(), {sub, [o]() {
+    calib::MarkerSpec marker = calib::SynthRecordingOptions::DefaultMarker();
+    if (!o->marker.empty()) {
+      nlohmann::json mj;
+      try {
+        mj = nlohmann::json::parse(o->marker);
+      } catch (const std::exception& e) {
+        throw InputError("--marker: not JSON (" + std::string(e.what()) + ")");
+      }
+      marker = calib::MarkerSpecFromJson(mj, "--marker");
+    }
+    calib::CameraModel camera;
+    if (!o->camera.empty()) {
+      std::string fmt = o->camera_format;
+      const std::string ext = std::filesystem::path(o->camera).extension().string();
+      if (fmt.empty()) fmt = ext == ".json" ? "json" : (ext == ".yaml" || ext == ".yml") ? "ros" : ext == ".xml" ? "visp" : "opencv";
+      if (fmt == "json") camera.intrinsics = LoadIntrinsics(o->camera);
+      else if (fmt == "ros") camera = calib::ReadRosCameraInfo(o->camera);
+      else if (fmt == "visp") camera = calib::ReadVispCamera(o->camera);
+      else camera = calib::ReadOpenCvCamera(o->camera);
+    } else if (o->capture == "sim") {
+      camera.intrinsics = arm::MakeSimCameraScene(marker, o->seed, o->marker_z_m).intrinsics;
+    } else {
+      throw InputError("--camera is required unless --capture sim");
+    }
+    std::unique_ptr<arm::FrameSource> frames;
+    if (o->capture == "sim") frames = arm::SimCameraSource(o->port, marker, o->seed, o->marker_z_m);
+    else if (std::filesystem::is_directory(o->capture)) frames = arm::FolderSource(o->capture, std::chrono::seconds(10));
+    else frames = arm::OpenCvCaptureSource(o->capture);
+    std::filesystem::create_directories(o->out);
+    arm::CommandLog log((std::filesystem::path(o->out) / "arm_log.jsonl").string());
+    CatchInterrupts();
+    arm::SerialPort port(o->port);
+    arm::ClientOptions co;
+    co.answer_timeout = std::chrono::milliseconds(static_cast<long>(o->answer_timeout_ms));
+    arm::DobotClient client(port, log, co);
+    arm::SessionOptions so;
+    so.marker = marker, so.camera = camera, so.marker_z_m = o->marker_z_m, so.poses = o->poses;
+    if (o->target_mm > 0) so.target_mm = o->target_mm;
+    so.out_dir = o->out, so.resume = o->resume, so.speed_pct = o->speed, so.move_timeout_s = o->move_timeout;
+    so.cancelled = []() { return g_interrupted.load(); };
+    so.say = [](const std::string& s) { std::cout << s << "\n" << std::flush; };
+    std::cout << "calibration session: " << frames->Describe() << ", arm on " << o->port << ", " << o->poses
+              << " views -> " << o->out << "\n";
+    const arm::SessionResult r = arm::RunCalibrationSession(client, *frames, so);
+    std::cout << r.views << " views recorded in " << r.attempts << " attempts (" << r.skipped.size() << " skipped)"
+              << (r.reached_target ? ", target reached" : "") << "\n";
+    if (!r.report) {
+      std::cerr << "error: the recording does not determine the calibration yet: "
+                << r.solve.value("message", std::string("too few views")) << "\n";
+      return 2;
+    }
+    std::cout << "solve: " << (std::filesystem::path(o->out) / "solve.json").string()
+              << "; the calibration file: grasp calibrate --recording "
+              << (std::filesystem::path(o->out) / "recording.json").string() << " --out calibration.json\n";
+    return 0;
+  }});
 }
 
 }  // namespace grasp::app

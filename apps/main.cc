@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   grasp::app::AddSynthRecording(app, cmds);
   grasp::app::AddSimArm(app, cmds);
   grasp::app::AddExecute(app, cmds);
+  grasp::app::AddCalibrateSession(app, cmds);
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks (JSON on standard output)");
   bench->require_subcommand(1);
   grasp::app::AddBenchRefine(*bench, cmds);

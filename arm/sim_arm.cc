@@ -12,7 +12,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
 #include "arm/serial_port.h"
+#include "detect/io_util.h"
 
 namespace grasp::arm {
 
@@ -262,7 +265,11 @@ void SimArm::Advance(double now) {
       joints_ = m.j_to;
       if (m.on_done) m.on_done();
       last_done_ = m.index;
-      if (m.is_motion) report_key_ = m.index;
+      if (m.is_motion) {  // the report error belongs to the target: the same target, the same error
+        uint64_t h = 1469598103934665603ull;
+        for (double v : m.j_to) h = (h ^ static_cast<uint64_t>(std::llround(v * 1e4) + (1ll << 40))) * 1099511628211ull;
+        report_key_ = h;
+      }
       const double t_end = m.t0 + m.duration;
       running_.reset();
       if (stop_after_current_) {
@@ -437,6 +444,9 @@ void ServeSimArm(const std::string& link, const SimArmOptions& opt, const std::a
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() * opt.time_scale;
   };
   uint8_t buf[512];
+  const std::string state_path = link + ".state.json";
+  bool was_moving = false, first = true;
+  uint64_t written_index = 0;
   while (!stop.load()) {
     pollfd p{master, POLLIN, 0};
     const int r = ::poll(&p, 1, 2);
@@ -454,7 +464,20 @@ void ServeSimArm(const std::string& link, const SimArmOptions& opt, const std::a
     }
     arm.Advance(sim_now());
     if (arm.vanished()) break;
+    // The true state for a simulated camera, whenever the arm starts or stops moving.
+    const bool moving = arm.moving();
+    if (!link.empty() && (moving != was_moving || arm.last_finished_index() != written_index || first)) {
+      const Pose t = arm.TruePose();
+      const std::array<double, 4> j = arm.TrueJointsDeg();
+      const nlohmann::json state = {{"moving", moving},
+                                    {"last_finished_index", arm.last_finished_index()},
+                                    {"true_pose", {t.x, t.y, t.z, t.r}},
+                                    {"true_joints_deg", {j[0], j[1], j[2], j[3]}}};
+      WriteFileAtomic(state_path, state.dump() + "\n");
+      was_moving = moving, written_index = arm.last_finished_index(), first = false;
+    }
   }
+  if (!link.empty()) ::unlink(state_path.c_str());
   if (arm_out) *arm_out = nullptr;
   ::close(slave);
   ::close(master);

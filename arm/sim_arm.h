@@ -11,7 +11,7 @@
 //   beyond a joint limit PLAN_INV_LIMIT (0x12), and the queue stops;
 // - the gripper's state (enabled, closed) and the suction cup's;
 // - the pose it reports off by the arm's repeatability (a fixed error per reached target, up to ~0.2 mm, drawn
-//   from the seed and the command's index), and an optional kinematic offset: a mis-homed joint whose sensed angle
+//   from the seed and the target, so the same target always reports the same error), and an optional kinematic offset: a mis-homed joint whose sensed angle
 //   (what GetPose reports, and where the arm really is) differs from the angle the firmware planned;
 // - faults on request: a dropped or corrupted byte in an answer, no answer, an alarm in the middle of a move, the
 //   device going away.
@@ -69,6 +69,7 @@ class SimArm {
   bool gripper_closed() const { return gripper_closed_; }
   bool gripper_enabled() const { return gripper_enabled_; }
   uint64_t last_finished_index() const { return last_done_; }
+  bool moving() const { return running_.has_value(); }
   std::vector<int> alarms() const;
 
   // The sim's own kinematics (the firmware's): tool point (mm) and r (deg) of joints (deg; J3 absolute).
@@ -117,7 +118,9 @@ class SimArm {
 };
 
 // Serves a SimArm on a pseudo-terminal: creates the pty, points `link` (a symlink, replaced if it is one) at its
-// device, calls `ready` with the device path, and runs until `stop` becomes true or a vanish fault fires (then the
+// device, calls `ready` with the device path, keeps the arm's true state in LINK.state.json (written atomically
+// whenever the arm starts or stops moving: {"moving", "last_finished_index", "true_pose": [x, y, z, r],
+// "true_joints_deg"}; what a simulated camera renders from), and runs until `stop` becomes true or a vanish fault fires (then the
 // pty is closed and the link removed). Throws std::runtime_error when no pty can be made.
 void ServeSimArm(const std::string& link, const SimArmOptions& opt, const std::atomic<bool>& stop,
                  const std::function<void(const std::string&)>& ready, SimArm** arm_out = nullptr);
