@@ -59,7 +59,7 @@ Predictions DetectDataset(const Dataset& ds, const DepthBlobOptions& opt, std::v
 
 void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
   struct Opts {
-    std::string method = "depth-blob", rgb, depth, dir, out, overlay, overlay_dir, id, intrinsics, model;
+    std::string method, rgb, depth, dir, out, overlay, overlay_dir, id, intrinsics, model;
     double opening_mm = 0, threshold = 0.25;
   };
   auto o = std::make_shared<Opts>();
@@ -68,8 +68,10 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
                   "REM model file (grasp train's best.pt, or data/models/...): the whole frame is searched");
   sub->add_option("--threshold", o->threshold, "With --model: confidence from which a grasp is a candidate")
       ->check(CLI::Range(0.0, 1.0));
-  sub->add_option("--method", o->method, "Without --model: depth-blob, the learning-free baseline from depth")
-      ->check(CLI::IsMember({"depth-blob"}));
+  sub->add_option("--method", o->method,
+                  "rem (the shipped REM model, the default when its file is there) or depth-blob (the learning-free "
+                  "baseline from depth)")
+      ->check(CLI::IsMember({"rem", "depth-blob"}));
   sub->add_option("--rgb", o->rgb, "Colour image (with --depth)");
   sub->add_option("--depth", o->depth, "Depth image: .tiff float metres or .png 16-bit millimetres");
   sub->add_option("--id", o->id, "Image id in the output (default: from the colour file's name)");
@@ -80,6 +82,26 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--intrinsics", o->intrinsics, "Camera intrinsics JSON (with --gripper-opening-mm)");
   sub->add_option("--gripper-opening-mm", o->opening_mm, "Rank objects wider than the gripper last");
   cmds.push_back({sub, [o]() {
+                    // Which detector: --model, else --method, else the shipped model when its file is there.
+                    if (!o->model.empty() && o->method == "depth-blob")
+                      throw InputError("--model and --method depth-blob exclude each other");
+                    if (o->model.empty() && o->method != "depth-blob") {
+                      const std::filesystem::path shipped = ShippedDataDir() / "models" / "rem" / "model.pt";
+                      if (std::filesystem::exists(shipped)) {
+                        o->model = shipped.string();
+                        std::cerr << "detector: the shipped REM model " << o->model << " (no --model given)\n";
+                      } else if (o->method == "rem") {
+                        throw InputError("--method rem: no model file at " + shipped.string() +
+                                         " (give --model, or --method depth-blob)");
+                      } else {
+                        std::cerr << "detector: the depth-blob baseline (no model file at " << shipped.string()
+                                  << ")\n";
+                      }
+                    } else if (o->model.empty()) {
+                      std::cerr << "detector: the depth-blob baseline (--method depth-blob)\n";
+                    } else {
+                      std::cerr << "detector: REM model " << o->model << "\n";
+                    }
                     DepthBlobOptions opt;
                     if (o->opening_mm > 0) {
                       if (o->intrinsics.empty()) throw InputError("--gripper-opening-mm needs --intrinsics");

@@ -720,8 +720,9 @@ HandEyeReport SolveHandEye(const HandEyeProblem& p, const HandEyeOptions& option
     return rep;
   }
   HandEyeOptions o = options;
+  const std::string closed_form = rep.closed_form;  // the start that ran (the 6-DOF one when the 4-axis one failed)
   rep = RefineHandEye(p, *start, o);
-  rep.closed_form = dof4 ? "dof4_linear" : "dof6_kronecker";
+  rep.closed_form = closed_form;
   if (!rep.success || !options.leave_one_out) return rep;
   HandEyeOptions lo = options;
   lo.compute_covariance = false;

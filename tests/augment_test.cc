@@ -95,6 +95,46 @@ TEST(Augment, WholeFrameInputKeepsTheTrainingScaleAndPadsToTheStride) {
   EXPECT_EQ(in.image.rows, 448);  // 427 padded
 }
 
+// A pre-cut view (the supplement): what falls outside it is "no image" (R = G = 0, D = 0.5), not its replicated
+// border, and the crop centre moves at most the view source's shift.
+TEST(Augment, PreCutViewsFillOutsideWithNoImage) {
+  cv::Mat view(100, 100, CV_32FC3, cv::Scalar(0.9, 0.8, 0.5));
+  AugmentOptions o;
+  o.crop_px = 200, o.input_px = 200, o.rotate_deg = 0, o.scale_min = o.scale_max = 1, o.flip = false;
+  o.depth_noise = 0;
+  std::mt19937_64 rng(1);
+  ViewSource src;
+  src.fill_no_image = true, src.max_shift_px = 0;
+  const TrainingView v = MakeTrainingView(view, {}, o, &rng, src);
+  const cv::Vec3f corner = v.image.at<cv::Vec3f>(5, 5), centre = v.image.at<cv::Vec3f>(100, 100);
+  EXPECT_FLOAT_EQ(corner[0], 0.f);
+  EXPECT_FLOAT_EQ(corner[1], 0.f);
+  EXPECT_FLOAT_EQ(corner[2], kNoImageDepth);
+  EXPECT_NEAR(centre[0], 0.9f, 1e-6);
+  // A whole frame (the default) replicates its border instead.
+  const TrainingView w = MakeTrainingView(view, {}, o, &rng);
+  EXPECT_NEAR(w.image.at<cv::Vec3f>(5, 5)[0], 0.9f, 1e-6);
+}
+
+TEST(Augment, DepthDropoutSetsTheWholeDepthChannelToNoDepth) {
+  const GraspRect r{320, 240, 0.3, 60, 20};
+  const cv::Mat f = FrameWithRect(r);
+  AugmentOptions o;
+  o.depth_dropout = 1.0;
+  std::mt19937_64 rng(2);
+  const TrainingView v = MakeTrainingView(f, {r}, o, &rng);
+  std::vector<cv::Mat> ch;
+  cv::split(v.image, ch);
+  double lo, hi;
+  cv::minMaxLoc(ch[2], &lo, &hi);
+  EXPECT_FLOAT_EQ(static_cast<float>(lo), kNoImageDepth);
+  EXPECT_FLOAT_EQ(static_cast<float>(hi), kNoImageDepth);
+  cv::minMaxLoc(ch[0], &lo, &hi);
+  EXPECT_GT(hi, 0.9);  // colour untouched
+  o.depth_dropout = 1.5;
+  EXPECT_THROW(o.Check(), InputError);
+}
+
 TEST(Augment, OptionsAreChecked) {
   AugmentOptions o;
   o.scale_min = 2, o.scale_max = 1;

@@ -3,6 +3,7 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "detect/io_util.h"
@@ -199,6 +200,77 @@ std::vector<TrainSample> BarSamples(int n, uint64_t seed) {
     out.push_back(s);
   }
   return out;
+}
+
+// An RGB-only view (a supplement sample) is encoded at the original frame's scale (224 -> 320 px), with the
+// no-depth value, and its labels scaled alike; fine-tuning starts from train.init's weights.
+TEST(Train, RgbOnlyViewsAndFineTuning) {
+  test::TempDir tmp;
+  const auto dir = tmp.path() / "sup";
+  std::filesystem::create_directories(dir / "images");
+  std::filesystem::create_directories(dir / "annotations");
+  cv::Mat img(224, 224, CV_8UC3, cv::Scalar(40, 120, 200));
+  img(cv::Rect(0, 0, 10, 10)).setTo(cv::Scalar(0, 0, 0));  // fill outside a turned frame
+  cv::imwrite((dir / "images" / "pcd0007r_preprocessed_1.png").string(), img);
+  std::ofstream(dir / "annotations" / "pcd0007r_preprocessed_1.txt") << "10 100 100 128 110\n";
+  const Dataset ds = LoadDataset(dir);
+  ASSERT_EQ(ds.samples.size(), 1u);
+  const TrainSample t = EncodeSample(ds.samples[0], RgbdEncodingOptions{});
+  EXPECT_EQ(t.encoded.size(), cv::Size(320, 320));
+  EXPECT_TRUE(t.source.fill_no_image);
+  const cv::Vec3b px = t.encoded.at<cv::Vec3b>(200, 200);
+  EXPECT_EQ(px[0], 200);  // R
+  EXPECT_EQ(px[1], 120);  // G
+  EXPECT_EQ(px[2], 128);  // D: no depth (0.5)
+  EXPECT_EQ(t.encoded.at<cv::Vec3b>(2, 2)[0], 0);
+  ASSERT_EQ(t.positives.size(), 1u);
+  EXPECT_NEAR(t.positives[0].x, 114 / 0.7, 1e-9);
+  EXPECT_NEAR(t.positives[0].w, 28 / 0.7, 1e-9);
+  // Fine-tuning: epoch 0 of a run with train.init starts from the saved weights.
+  TrainConfig cfg;
+  cfg.net = Tiny();
+  cfg.augment.crop_px = 360, cfg.augment.input_px = 96;
+  cfg.train.epochs = 1, cfg.train.batch = 2, cfg.train.views_per_sample = 1, cfg.train.warmup_epochs = 0;
+  const auto train = BarSamples(2, 3);
+  const TrainResult first = Train(cfg, train, {}, tmp.path() / "a", false);
+  TrainConfig ft = cfg;
+  ft.train.init = (tmp.path() / "a" / "best.pt").string();
+  ft.train.lr = 1e-12;  // (almost) no step: the result is the initial weights
+  const TrainResult second = Train(ft, train, {}, tmp.path() / "b", false);
+  ModelMeta ma, mb;
+  GraspNet a = LoadModel(first.best_model, &ma), b = LoadModel(second.best_model, &mb);
+  const auto pa = a->named_parameters(true), pb = b->named_parameters(true);
+  double max_diff = 0;
+  for (const auto& kv : pa) max_diff = std::max(max_diff, (kv.value() - pb[kv.key()]).abs().max().item<double>());
+  EXPECT_LT(max_diff, 1e-6);
+  // ...while a run from scratch with another seed starts elsewhere.
+  TrainConfig scratch = cfg;
+  scratch.train.seed = 5;
+  scratch.train.lr = 1e-12;
+  const TrainResult third = Train(scratch, train, {}, tmp.path() / "s", false);
+  ModelMeta mc;
+  GraspNet c = LoadModel(third.best_model, &mc);
+  const auto pc = c->named_parameters(true);
+  double diff_scratch = 0;
+  for (const auto& kv : pa) diff_scratch = std::max(diff_scratch, (kv.value() - pc[kv.key()]).abs().max().item<double>());
+  EXPECT_GT(diff_scratch, 1e-3);
+  // A model of another shape is refused, naming the file.
+  TrainConfig other = ft;
+  other.net.rem = !other.net.rem;
+  try {
+    Train(other, train, {}, tmp.path() / "c", false);
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("best.pt"), std::string::npos) << e.what();
+  }
+  // The config keys round trip and are checked.
+  TrainConfig with = ft;
+  with.datasets = {{"x/sup", "cornell_supplement"}};
+  with.augment.depth_dropout = 0.3;
+  EXPECT_EQ(ToJson(TrainConfigFromJson(ToJson(with), "cfg")), ToJson(with));
+  nlohmann::json bad = ToJson(with);
+  bad["data"]["datasets"][0]["kind"] = "kinect";
+  EXPECT_THROW(TrainConfigFromJson(bad, "cfg"), InputError);
 }
 
 TEST(Train, WritesItsRunFolderAndResumesWhereItStopped) {
