@@ -1,12 +1,17 @@
 // grasp detect | demo
 #include <algorithm>
 #include <chrono>
+#include <atomic>
+#include <iomanip>
 #include <iostream>
+#include <thread>
 #include <regex>
 
 #include <nlohmann/json.hpp>
 
 #include "apps/app_util.h"
+#include "arm/execute.h"
+#include "arm/sim_arm.h"
 #include "calibrate/calibration_io.h"
 #include "calibrate/grasp_to_joints.h"
 #include "detect/depth_blob_detector.h"
@@ -150,6 +155,48 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
                   }});
 }
 
+namespace {
+
+// grasp demo --execute-sim: the first planned grasp executed on a simulated arm served on a pseudo-terminal in this
+// process (time x10), through the same driver and checks as grasp execute.
+void ExecuteOnSimulatedArm(const std::string& targets_path, const std::filesystem::path& out) {
+  const arm::TargetsFile t = arm::LoadTargets(targets_path);
+  arm::PlannedGrasp g;
+  try {
+    g = arm::SelectGrasp(t, std::nullopt);
+  } catch (const InputError& e) {
+    std::cout << "      execute-sim: nothing to execute (" << e.what() << ")\n";
+    return;
+  }
+  const std::vector<std::string> problems = arm::CheckWaypoints(g, t);
+  if (!problems.empty()) throw InputError("execute-sim: " + problems.front());
+  const std::string link = (out / "sim_arm.pty").string();
+  std::atomic<bool> stop{false}, ready{false};
+  arm::SimArmOptions so;
+  so.time_scale = 10;
+  std::thread server([&]() { arm::ServeSimArm(link, so, stop, [&](const std::string&) { ready = true; }); });
+  while (!ready) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  arm::ExecuteResult r;
+  {
+    arm::SerialPort port(link);
+    arm::CommandLog log((out / "execute_sim.jsonl").string());
+    arm::DobotClient client(port, log);
+    arm::ExecuteOptions eo;
+    r = arm::Execute(client, g, eo);
+  }
+  stop = true;
+  server.join();
+  std::cout << "      execute-sim: grasp " << g.index << " of " << g.image_id << " on a simulated Dobot Magician\n";
+  for (const arm::WaypointResult& w : r.reached)
+    std::cout << "        " << w.name << ": reached (" << std::fixed << std::setprecision(2) << w.reported.x << ", "
+              << w.reported.y << ", " << w.reported.z << ") mm, r " << w.reported.r << " deg, "
+              << std::setprecision(3) << w.error_mm << " mm from the target\n";
+  if (!r.ok) throw std::runtime_error("execute-sim: stopped at " + r.failed_step + ": " + r.cause);
+  std::cout << "      execute-sim: done (log " << (out / "execute_sim.jsonl").string() << ")\n";
+}
+
+}  // namespace
+
 void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
   struct Opts {
     std::string out = "grasp_demo";
@@ -158,6 +205,7 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
     uint64_t seed = 0;
     std::string calibration;
     double table_z_mm = -50;
+    bool anywhere = false, execute_sim = false;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
@@ -171,6 +219,11 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
                   "Eye-to-hand calibration of the camera over the Dobot (default: the shipped example, "
                   "data/calibration/dobot_eye_to_hand.json); generated scenes are seen from its camera");
   sub->add_option("--table-z-mm", o->table_z_mm, "Height of the generated scenes' table in the arm's base frame");
+  sub->add_flag("--anywhere", o->anywhere,
+                "Generated scenes: objects anywhere in view and of any size (default: where the arm reaches, "
+                "170-290 mm from its base axis, and graspable by the gripper)");
+  sub->add_flag("--execute-sim", o->execute_sim,
+                "Execute the first planned grasp on a simulated Dobot Magician and print the poses reached");
   cmds.push_back({sub, [o]() {
                     namespace fs = std::filesystem;
                     const auto t0 = std::chrono::steady_clock::now();
@@ -189,6 +242,15 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
                       cal = calib::LoadCalibration(cal_path);
                       so.intrinsics = cal.intrinsics;
                       so.table_from_camera = TableFromCamera(cal, o->table_z_mm);
+                      if (o->dir.empty() && !o->anywhere) {
+                        // Objects where the arm works: an annulus about its base axis, and only graspable ones.
+                        const Eigen::Isometry3d table_from_base = *so.table_from_camera * cal.BaseFromCamera().inverse();
+                        SynthOptions::Reach reach;
+                        reach.centre = table_from_base.translation().head<2>();
+                        reach.r_min_m = 0.17, reach.r_max_m = 0.29;
+                        so.reach = reach;
+                        so.only_graspable_objects = true;
+                      }
                     }
                     if (data.empty()) {
                       data = out / "scenes";
@@ -242,6 +304,7 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
                       WriteFileAtomic(out / "targets.json", t.dump(1) + "\n");
                       std::cout << "[4/6] plan (Dobot Magician joint targets through " << cal_path << "): "
                                 << FormatPlanSummary(t, 6) << "      -> " << (out / "targets.json").string() << "\n";
+                      if (o->execute_sim) ExecuteOnSimulatedArm((out / "targets.json").string(), out);
                     } else {
                       std::cout << "[4/6] plan: skipped (the dataset's camera is not the calibrated one; give "
                                    "--calibration for it)\n";

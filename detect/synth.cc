@@ -380,7 +380,8 @@ SynthScene GenerateScene(const std::string& id, uint64_t seed, int first_object_
     const int n = UniformInt(rng, opt.min_objects, opt.max_objects);
     std::vector<std::pair<Vector3d, double>> placed;
     for (int i = 0; i < n; ++i) {
-      for (int tries = 0; tries < 40; ++tries) {
+      const int max_tries = opt.reach ? 400 : 40;  // the annulus rejects more draws
+      for (int tries = 0; tries < max_tries; ++tries) {
         const double r0 = spread * std::sqrt(Uniform(rng, 0, 1)), a0 = Uniform(rng, -M_PI, M_PI);
         const double x = centre.x() + r0 * std::cos(a0), y = centre.y() + r0 * std::sin(a0);
         double radius = 0;
@@ -391,6 +392,15 @@ SynthScene GenerateScene(const std::string& id, uint64_t seed, int first_object_
           if ((p.head<2>() - Eigen::Vector2d(x, y)).norm() < r + radius + 0.01) clash = true;
         rng = probe;
         if (clash) continue;
+        if (opt.reach) {  // only where the arm works (draws nothing more: `grasp synth` keeps its stream)
+          const double r = (Eigen::Vector2d(x, y) - opt.reach->centre).norm();
+          if (r - radius < opt.reach->r_min_m || r + radius > opt.reach->r_max_m) continue;
+        }
+        if (opt.only_graspable_objects) {
+          std::vector<SynthObject> alone = {obj};
+          ComputeGraspFamilies(&alone, opt.gripper);
+          if (!alone[0].graspable()) continue;
+        }
         // Every part of the object must be in view.
         bool in_view = true;
         const Isometry3d camera_from_table = s.table_from_camera.inverse();

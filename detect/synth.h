@@ -67,6 +67,15 @@ struct SynthOptions {
   // of a random one; the objects are still placed around where its optical axis meets the table.
   std::optional<Eigen::Isometry3d> table_from_camera;
   int min_objects = 1, max_objects = 3;
+  // An arm's table (the demo): object centres only in the annulus [r_min_m, r_max_m] about `centre` (the arm's
+  // base axis, table frame), the whole footprint inside it. Unset: anywhere in view (what `grasp synth` does).
+  struct Reach {
+    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+    double r_min_m = 0, r_max_m = 0;
+  };
+  std::optional<Reach> reach;
+  // Re-draw an object the gripper cannot grasp anywhere (too wide for it), so every object can be picked.
+  bool only_graspable_objects = false;
   GripperModel gripper;
   // Depth sensor model (D435-like): per-pixel noise sigma = a + b z^2, stereo shadows left of occluding edges for a
   // baseline of `stereo_baseline_m`, random dropouts.

@@ -21,6 +21,14 @@ start_sim() {  # start_sim ARGS...: a fresh simulated arm on $T/dobot.pty
 
 OMP_NUM_THREADS=1 "$GRASP" demo --out "$T/demo" > "$T/demo.log" 2>&1 || { bad "grasp demo"; exit 1; }
 TARGETS=$T/demo/targets.json
+n_exec=$(python3 -c "import json,sys; print(sum(im['best'] is not None for im in json.load(open(sys.argv[1]))['images']))" "$TARGETS")
+[ "$n_exec" -ge 5 ] && ok "the demo's default scenes: $n_exec of 6 images end with a grasp to execute" || bad "demo: only $n_exec of 6 images with a planned grasp"
+if OMP_NUM_THREADS=1 "$GRASP" demo --out "$T/demo_exec" --execute-sim > "$T/demo_exec.log" 2>&1 && \
+   grep -q "execute-sim: done" "$T/demo_exec.log" && [ "$(grep -c 'mm from the target' "$T/demo_exec.log")" -eq 3 ]; then
+  ok "grasp demo --execute-sim: $(grep 'lift: reached' "$T/demo_exec.log" | sed 's/^ *//')"
+else
+  bad "grasp demo --execute-sim"; tail -12 "$T/demo_exec.log"
+fi
 
 # 1. Every planned grasp of the demo's targets reaches each waypoint within 0.5 mm as the arm reports it.
 mapfile -t PLANNED < <(python3 - "$TARGETS" <<'PY'
