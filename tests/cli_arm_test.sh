@@ -69,6 +69,22 @@ else
   bad "mis-homed joint (exit $rc)"; cat "$T/offset.out"
 fi
 
+# 3b. Each injected fault ends the command with the queue stopped (or, when the device went away, said to be
+# unconfirmed), the step and the cause named, exit 1, and a log of whole JSON lines.
+for f in drop-byte:2 corrupt-byte:2 no-answer:2 alarm-in-move:2 vanish:2; do
+  start_sim --time-scale 50 --fault "$f" || exit 1
+  "$GRASP" execute --targets "$TARGETS" --port "$T/dobot.pty" --log "$T/f.jsonl" > "$T/f.out" 2>&1
+  rc=$?
+  if [ $rc -eq 1 ] && grep -q "error: stopped at grasp: " "$T/f.out" && \
+     { grep -q "queue was force-stopped" "$T/f.out" || { [ "$f" = vanish:2 ] && grep -q "could not be confirmed" "$T/f.out"; }; } && \
+     python3 -c "import json,sys; [json.loads(l) for l in open(sys.argv[1])]" "$T/f.jsonl"; then
+    ok "fault $f: $(grep 'error: stopped' "$T/f.out" | cut -c1-110)"
+  else
+    bad "fault $f (exit $rc)"; cat "$T/f.out"
+  fi
+  rm -f "$T/f.jsonl"
+done
+
 # 4. SIGINT in the middle of a move: the queue is force-stopped, the waypoint named, exit non-zero, log complete.
 start_sim --time-scale 0.5 || exit 1
 "$GRASP" execute --targets "$TARGETS" --port "$T/dobot.pty" --log "$T/int.jsonl" > "$T/int.out" 2>&1 &

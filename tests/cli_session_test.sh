@@ -59,7 +59,21 @@ else
   bad "kill + resume (rc $rc)"; tail -5 "$T/cut3.log"
 fi
 
-# 3. Bad input.
+# 3. Early stop at --target-mm: fewer than 20 views, the last solve at or below the target.
+if "$GRASP" calibrate session "${ARGS[@]}" --target-mm 0.3 --out "$T/early" > "$T/early.log" 2>&1 && \
+   grep -q "target reached" "$T/early.log" && python3 - "$T/early" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1] + "/solve.json"))
+assert s["views"] < 20 and s["translation_stddev_mm"] <= 0.3, s
+print("stopped at", s["views"], "views with stddev", round(s["translation_stddev_mm"], 3), "mm")
+PY
+then
+  ok "--target-mm 0.3 stops early"
+else
+  bad "--target-mm"; tail -5 "$T/early.log"
+fi
+
+# 4. Bad input.
 "$GRASP" calibrate session --port "$T/dobot.pty" --capture 0 --marker-z-m 0.02 --out "$T/x" > "$T/bad.log" 2>&1
 [ $? -eq 2 ] && grep -q "\-\-camera is required" "$T/bad.log" && ok "no camera description: exit 2" || { bad "no camera"; cat "$T/bad.log"; }
 

@@ -7,8 +7,10 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "arm/dobot_client.h"
+#include "arm/calibration_session.h"
 #include "arm/execute.h"
 #include "arm/sim_arm.h"
 #include "calibrate/dobot_kinematics.h"
@@ -237,6 +239,31 @@ TEST(SimArmExecute, AlarmsPresentBeforeTheStartStopItUnlessCleared) {
   ExecuteOptions eo;
   eo.clear_alarms = true;
   EXPECT_TRUE(ExecuteOn(s, eo).result.ok);
+}
+
+// A folder another program fills with numbered frames: each Grab returns a frame newer than any before, the
+// highest-numbered one, or times out naming the folder.
+TEST(FrameSources, NumberedFramesFolder) {
+  test::TempDir t;
+  cv::imwrite((t.path() / "frame_000007.png").string(), cv::Mat(4, 4, CV_8UC3, cv::Scalar(7, 7, 7)));
+  auto src = FolderSource(t.path(), std::chrono::milliseconds(400));
+  EXPECT_THROW(src->Grab(0), LinkError);  // frame 7 was there before: not new
+  std::thread writer([&]() {
+    std::this_thread::sleep_for(std::chrono::milliseconds(80));
+    cv::imwrite((t.path() / "frame_000008.png").string(), cv::Mat(4, 4, CV_8UC3, cv::Scalar(8, 8, 8)));
+    cv::imwrite((t.path() / "frame_000010.png").string(), cv::Mat(4, 4, CV_8UC3, cv::Scalar(10, 10, 10)));
+  });
+  const cv::Mat f = src->Grab(1);
+  writer.join();
+  ASSERT_FALSE(f.empty());
+  EXPECT_TRUE(f.at<cv::Vec3b>(0, 0)[0] == 8 || f.at<cv::Vec3b>(0, 0)[0] == 10);
+  try {
+    if (f.at<cv::Vec3b>(0, 0)[0] == 8) src->Grab(2);  // frame 10 is still new
+    src->Grab(3);
+    ADD_FAILURE() << "no new frame, yet no timeout";
+  } catch (const LinkError& e) {
+    EXPECT_NE(std::string(e.what()).find(t.path().string()), std::string::npos) << e.what();
+  }
 }
 
 TEST(Targets, ChecksNameTheWaypoint) {
