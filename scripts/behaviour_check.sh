@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Behaviour before/after a change (issue 12's check): runs the main job, the refinement and calibration benches and
 # a one-fold two-epoch study on a tiny config with a given grasp binary, and compares two such captures' JSON with
-# timing fields (ms_*, latency_*, seconds, *_s) and version keys (schema, format) left out.
+# timing fields (ms, ms_*, latency_*, speedup*, seconds, *_s) and version keys (schema, format) left out.
 #   bash scripts/behaviour_check.sh capture GRASP_BINARY OUT_DIR
 #   bash scripts/behaviour_check.sh compare DIR_A DIR_B
 set -euo pipefail
@@ -9,7 +9,7 @@ cmd=${1:?capture or compare}
 if [ "$cmd" = capture ]; then
   G=$(realpath "$2"); OUT=$(realpath -m "$3"); mkdir -p "$OUT"; T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
   export OMP_NUM_THREADS=2 OMP_WAIT_POLICY=PASSIVE
-  (cd "$T" && "$G" demo --out "$T/demo" > "$OUT/demo.txt" 2>&1)
+  (cd "$T" && "$G" demo --out demo > "$OUT/demo.txt" 2>&1)
   for f in predictions refined targets eval eval_refined; do cp "$T/demo/$f.json" "$OUT/demo_$f.json"; done
   "$G" bench refine --scenes 20 --out "$OUT/bench_refine.json" > /dev/null 2>&1
   "$G" bench calibrate --trials 5 --json > "$OUT/bench_calibrate.json" 2> /dev/null
@@ -26,7 +26,7 @@ elif [ "$cmd" = compare ]; then
   python3 - "$2" "$3" <<'PY'
 import json, os, re, sys
 a, b = sys.argv[1], sys.argv[2]
-skip = re.compile(r"^(ms_|latency_)|(^seconds$)|(_s$)|(^schema$)|(^format$)")
+skip = re.compile(r"^(ms_|latency_|speedup)|(^ms$)|(^seconds$)|(_s$)|(^schema$)|(^format$)")
 def clean(x):
     if isinstance(x, dict): return {k: clean(v) for k, v in x.items() if not skip.search(k)}
     if isinstance(x, list): return [clean(v) for v in x]
