@@ -281,8 +281,7 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
   const std::vector<calib::DobotPose> built_in = BuiltInSessionPoses();
   std::vector<calib::DobotPose> failed;  // poses where the marker was not found
   for (const auto& a : attempts)
-    if (a.contains("target") && a.value("result", "") != "recorded" &&
-        a.value("result", "").rfind("recorded", 0) != 0)
+    if (a.contains("target") && a.value("result", "").rfind("recorded", 0) != 0)
       failed.push_back(PoseFromJson(a.at("target"), ses_path.string() + ": attempt target"));
   const auto move_timeout = std::chrono::milliseconds(static_cast<long>(opt.move_timeout_s * 1000));
   try {

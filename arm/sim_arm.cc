@@ -33,9 +33,9 @@ double TrapezoidTime(double d, double v, double a) {
   if (d <= 0) return 0;
   return d >= v * v / a ? d / v + v / a : 2 * std::sqrt(d / a);
 }
-double TrapezoidFraction(double t, double T) {
-  // The same shape for every move, scaled to its duration: accelerate over the first and last quarter... a smooth
-  // s-curve 3s^2 - 2s^3 stands in for the firmware's profile (same start, end and zero end speeds).
+// Where along its path a move is at time t of its duration T (the duration comes from TrapezoidTime): a smooth
+// s-curve 3s^2 - 2s^3 stands in for the firmware's velocity profile (same start and end, zero speed at both).
+double MoveFraction(double t, double T) {
   if (T <= 0) return 1;
   const double s = std::clamp(t / T, 0.0, 1.0);
   return s * s * (3 - 2 * s);
@@ -131,7 +131,7 @@ Bytes SimArm::Mangle(Bytes b, FaultKind k) const {
 }
 
 std::array<double, 4> SimArm::JointsAt(const Motion& m, double now) const {
-  const double s = TrapezoidFraction(now - m.t0, m.duration);
+  const double s = MoveFraction(now - m.t0, m.duration);
   if (!m.linear) {
     std::array<double, 4> j;
     for (int i = 0; i < 4; ++i) j[i] = m.j_from[i] + s * (m.j_to[i] - m.j_from[i]);

@@ -3,7 +3,7 @@
 // - a command queue with indices (the first queued command gets index 1; GetQueuedCmdCurrentIndex reports the
 //   index of the last finished command), started and stopped by SetQueuedCmdStartExec / StopExec (after the
 //   running command) / ForceStopExec (at once, where the arm is) / Clear;
-// - moves that take time: each joint follows a trapezoidal profile under SetPTPJointParams' velocity and
+// - moves that take time: a duration from a trapezoidal profile of each joint under SetPTPJointParams' velocity and
 //   acceleration times SetPTPCommonParams' ratios (MOVJ), or the tool point a straight line at 200 mm/s times the
 //   ratio (MOVL); `time_scale` runs the clock faster than real time;
 // - its own kinematics and the firmware's joint limits (J1 ±125°, J2 −5…90°, J3 absolute −15…70°, J4 ±150°;
