@@ -18,7 +18,13 @@ for _ in $(seq 100); do grep -q "simulated Dobot" "$T/sim.log" && break; sleep 0
 ARGS=(--port "$T/dobot.pty" --capture sim --seed 4 --marker-z-m 0.02 --poses 20)
 
 # 1. Uninterrupted.
-if "$GRASP" calibrate session "${ARGS[@]}" --out "$T/full" > "$T/full.log" 2>&1; then
+if "$GRASP" calibrate session "${ARGS[@]}" --out "$T/full" > "$T/full.log" 2>&1 && python3 - "$T/full" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1] + "/solve.json"))
+e = s["error_vs_truth"]
+assert s["views"] == 20 and e["translation_mm"] <= 2.0 and e["rotation_deg"] <= 0.2, s  # the issue's per-session bar
+PY
+then
   ok "session: $(tail -3 "$T/full.log" | head -1)"
 else
   bad "session"; tail -20 "$T/full.log"
