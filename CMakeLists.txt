@@ -1,12 +1,16 @@
 cmake_minimum_required(VERSION 3.22)
 project(grasp_toolkit VERSION 0.1.0 LANGUAGES CXX)
 
-# Stack, bottom to top (dependencies point down only):
-#   detect_core  (rectangles, IoU, metric, datasets, splits, synthetic scenes; Eigen + OpenCV)
-#   detect_net   (REM network in libtorch; the only target that sees torch headers)
-#   refine       (depth geometry, Ceres/NLopt refinement; needs detect_core)
-#   calibrate    (hand-eye, Dobot kinematics; needs detect_core for camera model and image I/O)
-#   apps/grasp   (the one command; glues everything)
+# Targets, bottom to top (a target uses only those below it; the README's table says which):
+#   grasp::core        errors, atomic writes, JSON helpers, camera model, image/depth I/O, gripper, plane, maths
+#   grasp::detect      rectangles, IoU, metric, datasets, splits, predictions, scoring, depth-blob baseline
+#   grasp::detect_net  the REM network in libtorch (torch stays private to it)
+#   grasp::sim         synthetic scenes, renderer, sensor model, the exact-geometry judge
+#   grasp::refine      depth geometry, Ceres/NLopt refinement, the 3-D grasp
+#   grasp::calibrate   hand-eye calibration, Dobot kinematics, grasp -> joints
+#   grasp::pipeline    the stages joined: predictions -> refined grasps -> arm targets
+#   grasp::arm         the Dobot's serial protocol, simulated arm, execution, calibration sessions
+#   apps/grasp         the one command: options, library calls, printing
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -24,9 +28,8 @@ endif()
 option(GRASP_WITH_TORCH "Build the libtorch network target (detect_net)" ON)
 option(GRASP_BUILD_TESTS "Build the GoogleTest suites" ON)
 
-# The one setting through which tests find the real recorded data beside the project.
-set(GRASP_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
-    "Folder with the real recorded data (Cornell, Jacquard, hand-eye); read-only")
+# Tests find the real recorded data through the environment variable GRASP_SHARED_DATA at run time (default:
+# ../shared/data beside the sources); nothing about it is compiled in, so changing it never rebuilds anything.
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d aruco)
@@ -42,11 +45,19 @@ endif()
 
 add_compile_options(-Wall -Wextra)
 
+include(GNUInstallDirs)
+include(cmake/GraspLibrary.cmake)
+
+add_subdirectory(core)
 add_subdirectory(detect)
+add_subdirectory(sim)
 add_subdirectory(refine)
 add_subdirectory(calibrate)
+add_subdirectory(pipeline)
 add_subdirectory(arm)
 add_subdirectory(apps)
+
+include(cmake/GraspPackage.cmake)
 
 if(GRASP_BUILD_TESTS)
   enable_testing()

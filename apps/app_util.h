@@ -10,8 +10,8 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json_fwd.hpp>
 
-#include "detect/dataset.h"
-#include "detect/io_util.h"
+#include <grasp/detect/dataset.h>
+#include <grasp/core/io_util.h>
 
 namespace grasp::app {
 

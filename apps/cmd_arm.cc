@@ -6,13 +6,13 @@
 #include <sstream>
 
 #include "apps/app_util.h"
-#include "arm/dobot_client.h"
-#include "arm/execute.h"
-#include "arm/calibration_session.h"
-#include "arm/sim_arm.h"
-#include "calibrate/importers.h"
-#include "calibrate/synth_recording.h"
-#include "detect/camera.h"
+#include <grasp/arm/dobot_client.h>
+#include <grasp/arm/execute.h>
+#include <grasp/arm/calibration_session.h>
+#include <grasp/arm/sim_arm.h>
+#include <grasp/calibrate/importers.h>
+#include <grasp/calibrate/synth_recording.h>
+#include <grasp/core/camera.h>
 
 namespace grasp::app {
 

@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/app_util.h"
-#include "detect/net/detector.h"
-#include "detect/net/grasp_net.h"
+#include <grasp/detect/net/detector.h>
+#include <grasp/detect/net/grasp_net.h>
 
 namespace grasp::app {
 

@@ -10,13 +10,13 @@
 #include <opencv2/core/utility.hpp>
 
 #include "apps/app_util.h"
-#include "calibrate/calibration_io.h"
-#include "calibrate/calibration_plan.h"
-#include "calibrate/importers.h"
-#include "calibrate/hand_eye.h"
-#include "calibrate/recording.h"
-#include "calibrate/synth_recording.h"
-#include "detect/io_util.h"
+#include <grasp/calibrate/calibration_io.h>
+#include <grasp/calibrate/calibration_plan.h>
+#include <grasp/calibrate/importers.h>
+#include <grasp/calibrate/hand_eye.h>
+#include <grasp/calibrate/recording.h>
+#include <grasp/calibrate/synth_recording.h>
+#include <grasp/core/io_util.h>
 
 namespace grasp::app {
 

@@ -6,11 +6,11 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/app_util.h"
-#include "calibrate/calibration_io.h"
-#include "detect/image_io.h"
-#include "detect/predictions.h"
-#include "detect/split.h"
-#include "detect/synth.h"
+#include <grasp/calibrate/calibration_io.h>
+#include <grasp/core/image_io.h>
+#include <grasp/detect/predictions.h>
+#include <grasp/detect/split.h>
+#include <grasp/sim/synth.h>
 
 namespace grasp::app {
 
@@ -46,7 +46,7 @@ void AddSynth(CLI::App& app, std::vector<Command>& cmds) {
                   "With --calibration: the table's height in the arm's base frame (unless the calibration has a "
                   "table plane)");
   cmds.push_back({sub, [o]() {
-                    SynthOptions opt;
+                    sim::SynthOptions opt;
                     if (!o->calibration.empty()) {
                       const calib::HandEyeCalibration cal = calib::LoadCalibration(o->calibration);
                       opt.intrinsics = cal.intrinsics;
@@ -57,7 +57,7 @@ void AddSynth(CLI::App& app, std::vector<Command>& cmds) {
                     opt.max_objects = o->max_objects;
                     opt.camera_tilt_max_deg = o->tilt_deg;
                     opt.depth_format = o->depth_format;
-                    const SynthSummary s = WriteSynthDataset(o->out, o->count, o->seed, opt, o->first_id);
+                    const sim::SynthSummary s = sim::WriteSynthDataset(o->out, o->count, o->seed, opt, o->first_id);
                     std::cout << "wrote " << s.scenes << " scenes to " << o->out << ": " << s.objects
                               << " objects (" << s.graspable_objects << " graspable), " << s.positives
                               << " positive and " << s.negatives << " negative rectangles\n";

@@ -10,17 +10,17 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/app_util.h"
-#include "arm/execute.h"
-#include "arm/sim_arm.h"
-#include "calibrate/calibration_io.h"
-#include "calibrate/grasp_to_joints.h"
-#include "detect/depth_blob_detector.h"
-#include "detect/eval.h"
-#include "detect/image_io.h"
-#include "detect/overlay.h"
-#include "detect/predictions.h"
-#include "detect/synth.h"
-#include "refine/refiner.h"
+#include <grasp/arm/execute.h>
+#include <grasp/arm/sim_arm.h>
+#include <grasp/calibrate/calibration_io.h>
+#include <grasp/calibrate/grasp_to_joints.h>
+#include <grasp/detect/depth_blob_detector.h>
+#include <grasp/detect/eval.h>
+#include <grasp/core/image_io.h>
+#include <grasp/detect/overlay.h>
+#include <grasp/detect/predictions.h>
+#include <grasp/sim/synth.h>
+#include <grasp/refine/refiner.h>
 
 namespace grasp::app {
 
@@ -237,7 +237,7 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
                                                      ? o->calibration
                                                      : (ShippedDataDir() / "calibration" / "dobot_eye_to_hand.json").string();
                     calib::HandEyeCalibration cal;
-                    SynthOptions so;
+                    sim::SynthOptions so;
                     if (plan) {
                       cal = calib::LoadCalibration(cal_path);
                       so.intrinsics = cal.intrinsics;
@@ -245,7 +245,7 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
                       if (o->dir.empty() && !o->anywhere) {
                         // Objects where the arm works: an annulus about its base axis, and only graspable ones.
                         const Eigen::Isometry3d table_from_base = *so.table_from_camera * cal.BaseFromCamera().inverse();
-                        SynthOptions::Reach reach;
+                        sim::SynthOptions::Reach reach;
                         reach.centre = table_from_base.translation().head<2>();
                         reach.r_min_m = 0.17, reach.r_max_m = 0.29;
                         so.reach = reach;
@@ -254,7 +254,7 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
                     }
                     if (data.empty()) {
                       data = out / "scenes";
-                      const SynthSummary s = WriteSynthDataset(data, o->count, o->seed, so);
+                      const sim::SynthSummary s = sim::WriteSynthDataset(data, o->count, o->seed, so);
                       std::cout << "[1/6] synth: " << s.scenes << " scenes seen by the calibrated camera over the arm's table, "
                                 << s.objects << " objects (" << s.graspable_objects << " graspable by a "
                                 << so.gripper.max_opening_m * 1000 << " mm gripper), " << s.positives

@@ -5,10 +5,10 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/app_util.h"
-#include "detect/eval.h"
-#include "detect/image_io.h"
-#include "detect/overlay.h"
-#include "detect/predictions.h"
+#include <grasp/detect/eval.h>
+#include <grasp/core/image_io.h>
+#include <grasp/detect/overlay.h>
+#include <grasp/detect/predictions.h>
 
 namespace grasp::app {
 

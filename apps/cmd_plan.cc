@@ -25,9 +25,9 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/app_util.h"
-#include "calibrate/calibration_io.h"
-#include "calibrate/grasp_to_joints.h"
-#include "detect/predictions.h"
+#include <grasp/calibrate/calibration_io.h>
+#include <grasp/calibrate/grasp_to_joints.h>
+#include <grasp/detect/predictions.h>
 
 namespace grasp::app {
 

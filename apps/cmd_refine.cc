@@ -10,13 +10,13 @@
 #include <opencv2/imgproc.hpp>
 
 #include "apps/app_util.h"
-#include "detect/image_io.h"
-#include "detect/overlay.h"
-#include "detect/predictions.h"
-#include "detect/synth.h"
-#include "refine/antipodal_baseline.h"
-#include "refine/grasp_truth.h"
-#include "refine/refiner.h"
+#include <grasp/core/image_io.h>
+#include <grasp/detect/overlay.h>
+#include <grasp/detect/predictions.h>
+#include <grasp/sim/synth.h>
+#include <grasp/refine/antipodal_baseline.h>
+#include <grasp/sim/grasp_truth.h>
+#include <grasp/refine/refiner.h>
 
 namespace grasp::app {
 
@@ -240,7 +240,7 @@ double Median(std::vector<double> v) {
 
 // A perturbed image rectangle's grasp in the scene's table frame: its centre pixel's ray met at the object's top,
 // the closing direction from the rectangle's axis there.
-refine::TableGrasp LiftToScene(const SynthScene& s, const GraspRect& r, double height, double opening_m) {
+sim::TableGrasp LiftToScene(const sim::SynthScene& s, const GraspRect& r, double height, double opening_m) {
   const Eigen::Isometry3d& T = s.table_from_camera;
   const auto on_plane = [&](double u, double v) {
     const Eigen::Vector3d d = T.linear() * s.intrinsics.Ray(u, v);
@@ -249,7 +249,7 @@ refine::TableGrasp LiftToScene(const SynthScene& s, const GraspRect& r, double h
   };
   const Vec2 a = r.ClosingAxis();
   const Eigen::Vector3d c = on_plane(r.x, r.y), e = on_plane(r.x + 10 * a.x(), r.y + 10 * a.y());
-  refine::TableGrasp g;
+  sim::TableGrasp g;
   g.center = c;
   g.axis = (e - c).normalized();
   g.opening_m = opening_m;
@@ -433,7 +433,7 @@ void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds) {
   sub->add_option("--out", o->out, "Also write the JSON here");
   cmds.push_back({sub, [o]() {
                     cv::setNumThreads(1);  // one core, as the target is stated
-                    const SynthOptions so;
+                    const sim::SynthOptions so;
                     RefineOptions ro;
                     ro.gripper = so.gripper;
                     refine::AntipodalBaselineOptions bo;
@@ -446,8 +446,8 @@ void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds) {
                       return std::chrono::duration<double, std::milli>(clock::now() - t).count();
                     };
                     for (int i = 0; i < o->scenes; ++i) {
-                      const SynthScene s = GenerateScene("pcd" + std::to_string(5000 + i), o->seed * 1000003 + i, 100, so);
-                      const RenderedScene r = RenderScene(s, so);
+                      const sim::SynthScene s = sim::GenerateScene("pcd" + std::to_string(5000 + i), o->seed * 1000003 + i, 100, so);
+                      const sim::RenderedScene r = sim::RenderScene(s, so);
                       auto t0 = clock::now();
                       const PreparedScene ps = refine::PrepareScene(r.depth_m, DepthKind::kZ, s.intrinsics, ro);
                       ms_image_ref.push_back(ms_since(t0));
@@ -460,24 +460,24 @@ void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds) {
                           const double t = std::uniform_real_distribution<double>(0, 1)(rng);
                           Eigen::Vector3d c = fam.center_from_m + t * (fam.center_to_m - fam.center_from_m);
                           Eigen::Vector3d axis = fam.closing_axis;
-                          if (fam.type == GraspFamily::Type::kRevolute) {
+                          if (fam.type == sim::GraspFamily::Type::kRevolute) {
                             const double a = std::uniform_real_distribution<double>(0, M_PI)(rng);
                             axis = Eigen::Vector3d(std::cos(a), std::sin(a), 0);
                           }
                           Eigen::Vector3d top_c = c;
                           top_c.z() = fam.top_height_m;
-                          GraspRect in = ProjectGrasp(s, top_c, axis, fam.opening_m, so.gripper.plate_size_m);
+                          GraspRect in = sim::ProjectGrasp(s, top_c, axis, fam.opening_m, so.gripper.plate_size_m);
                           in.x += 6 * n(rng);
                           in.y += 6 * n(rng);
                           in.theta = WrapAngle(in.theta + 12 * M_PI / 180 * n(rng));
                           in.w *= std::max(0.3, 1 + 0.2 * n(rng));
                           const double zg = so.gripper.GraspHeight(fam.top_height_m);
                           // Before: the perturbed grasp as it stands, closed from the full opening.
-                          const refine::TableGrasp before = LiftToScene(s, in, zg, in.w);
+                          const sim::TableGrasp before = LiftToScene(s, in, zg, in.w);
                           const bool fc_before =
-                              refine::ExactForceClosure(s, before, so.gripper, ro.friction_mu).force_closure;
-                          const auto score = [&](MethodStats* m, const refine::TableGrasp& g, double ms) {
-                            const auto fe = refine::NearestFamily(s, g);
+                              sim::ExactForceClosure(s, before, so.gripper, ro.friction_mu).force_closure;
+                          const auto score = [&](MethodStats* m, const sim::TableGrasp& g, double ms) {
+                            const auto fe = sim::NearestFamily(s, g);
                             const Eigen::Vector3d cam = s.table_from_camera.inverse() * g.center;
                             m->center_px.push_back(fe->center_m * s.intrinsics.fx / cam.z());
                             m->angle_deg.push_back(fe->angle_rad * 180 / M_PI);
@@ -485,22 +485,22 @@ void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds) {
                             m->width_signed_mm.push_back((g.opening_m - s.objects[fe->object].families[fe->family].width_m) * 1000);
                             m->ms.push_back(ms);
                             m->fc_before += fc_before;
-                            m->fc_after += refine::ExactForceClosure(s, g, so.gripper, ro.friction_mu).force_closure;
+                            m->fc_after += sim::ExactForceClosure(s, g, so.gripper, ro.friction_mu).force_closure;
                             ++m->n;
                           };
                           // The refiner.
                           t0 = clock::now();
                           const RefinedGrasp rg = refine::Refine(ps, in, ro);
                           const double ms_ref = ms_since(t0);
-                          refine::TableGrasp g;
+                          sim::TableGrasp g;
                           g.center = s.table_from_camera * rg.grasp3d.center_m;
                           g.axis = s.table_from_camera.linear() * rg.grasp3d.closing_axis;
                           g.opening_m = rg.grasp3d.opening_mm / 1000;
                           score(&ref, g, ms_ref);
                           if (std::getenv("GRASP_BENCH_DEBUG")) {
-                            const auto ex = refine::ExactForceClosure(s, g, so.gripper, ro.friction_mu);
-                            const auto fe = refine::NearestFamily(s, g);
-                            std::cerr << s.id << " " << obj.kind << (fam.type == GraspFamily::Type::kRevolute ? " rev" : " par")
+                            const auto ex = sim::ExactForceClosure(s, g, so.gripper, ro.friction_mu);
+                            const auto fe = sim::NearestFamily(s, g);
+                            std::cerr << s.id << " " << obj.kind << (fam.type == sim::GraspFamily::Type::kRevolute ? " rev" : " par")
                                       << " w " << fam.width_m * 1000 << " fc " << ex.force_closure << " (" << ex.why
                                       << ") exact width " << ex.width_m * 1000 << " a1 " << ex.angle1_rad * 57.3 << " a2 "
                                       << ex.angle2_rad * 57.3 << " | ours open " << rg.grasp3d.opening_mm << " fc "
@@ -513,7 +513,7 @@ void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds) {
                           bo.seed = rng();
                           const auto br = refine::RunAntipodalBaseline(bp, in, so.gripper, bo);
                           const double ms_base = ms_since(t0);
-                          refine::TableGrasp gb = LiftToScene(s, br.rect, zg, br.opening_mm / 1000);
+                          sim::TableGrasp gb = LiftToScene(s, br.rect, zg, br.opening_mm / 1000);
                           score(&base, gb, ms_base);
                         }
                     }

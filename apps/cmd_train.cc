@@ -14,15 +14,15 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/app_util.h"
-#include "detect/eval.h"
-#include "detect/image_io.h"
-#include "detect/json_io.h"
-#include "detect/net/trainer.h"
-#include "detect/overlay.h"
-#include "detect/plot.h"
-#include "detect/predictions.h"
-#include "detect/split.h"
-#include "detect/synth.h"
+#include <grasp/detect/eval.h>
+#include <grasp/core/image_io.h>
+#include <grasp/core/json_io.h>
+#include <grasp/detect/net/trainer.h>
+#include <grasp/detect/overlay.h>
+#include <grasp/core/plot.h>
+#include <grasp/detect/predictions.h>
+#include <grasp/detect/split.h>
+#include <grasp/sim/synth.h>
 
 namespace grasp::app {
 
@@ -89,7 +89,7 @@ std::vector<net::TrainSample> SynthSamples(const net::TrainConfig& cfg, const fs
   const fs::path d = dir / ("synth_" + std::to_string(cfg.synth_count) + "_seed" + std::to_string(cfg.synth_seed));
   if (!fs::exists(d / "scene.json")) {
     std::cerr << "generating " << cfg.synth_count << " synthetic scenes -> " << d.string() << "\n";
-    WriteSynthDataset(d, cfg.synth_count, cfg.synth_seed, SynthOptions{});
+    sim::WriteSynthDataset(d, cfg.synth_count, cfg.synth_seed, sim::SynthOptions{});
   }
   const Dataset ds = LoadDataset(d);
   return Encode(ds, AllIds(ds), cfg.encoding);

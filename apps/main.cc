@@ -6,7 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/app_util.h"
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 int main(int argc, char** argv) {
   // libtorch allocates and frees tensors of a few MB at every layer; glibc would map and unmap each one (a page

@@ -1,4 +1,4 @@
-#include "arm/calibration_session.h"
+#include <grasp/arm/calibration_session.h>
 
 #include <algorithm>
 #include <cmath>
@@ -10,13 +10,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "calibrate/calibration_io.h"
-#include "calibrate/calibration_plan.h"
-#include "calibrate/recording.h"
-#include "calibrate/synth_recording.h"
-#include "detect/image_io.h"
-#include "detect/io_util.h"
-#include "detect/json_io.h"
+#include <grasp/calibrate/calibration_io.h>
+#include <grasp/calibrate/calibration_plan.h>
+#include <grasp/calibrate/recording.h>
+#include <grasp/calibrate/synth_recording.h>
+#include <grasp/core/image_io.h>
+#include <grasp/core/io_util.h>
+#include <grasp/core/json_io.h>
 
 namespace grasp::arm {
 

@@ -24,10 +24,10 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
-#include "arm/dobot_client.h"
-#include "calibrate/dobot_kinematics.h"
-#include "calibrate/hand_eye.h"
-#include "calibrate/markers.h"
+#include <grasp/arm/dobot_client.h>
+#include <grasp/calibrate/dobot_kinematics.h>
+#include <grasp/calibrate/hand_eye.h>
+#include <grasp/calibrate/markers.h>
 
 namespace grasp::arm {
 

@@ -1,4 +1,4 @@
-#include "arm/dobot_client.h"
+#include <grasp/arm/dobot_client.h>
 
 #include <cstdio>
 #include <thread>

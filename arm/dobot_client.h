@@ -13,8 +13,8 @@
 #include <memory>
 #include <string>
 
-#include "arm/dobot_protocol.h"
-#include "arm/serial_port.h"
+#include <grasp/arm/dobot_protocol.h>
+#include <grasp/arm/serial_port.h>
 
 namespace grasp::arm {
 

@@ -1,4 +1,4 @@
-#include "arm/dobot_protocol.h"
+#include <grasp/arm/dobot_protocol.h>
 
 #include <cstdio>
 #include <cstring>

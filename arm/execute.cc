@@ -1,13 +1,13 @@
-#include "arm/execute.h"
+#include <grasp/arm/execute.h>
 
 #include <cmath>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
-#include "calibrate/calibration_io.h"
-#include "detect/io_util.h"
-#include "detect/json_io.h"
+#include <grasp/calibrate/calibration_io.h>
+#include <grasp/core/io_util.h>
+#include <grasp/core/json_io.h>
 
 namespace grasp::arm {
 

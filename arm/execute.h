@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "arm/dobot_client.h"
-#include "calibrate/dobot_kinematics.h"
+#include <grasp/arm/dobot_client.h>
+#include <grasp/calibrate/dobot_kinematics.h>
 
 namespace grasp::arm {
 

@@ -1,4 +1,4 @@
-#include "arm/serial_port.h"
+#include <grasp/arm/serial_port.h>
 
 #include <cerrno>
 #include <cstring>

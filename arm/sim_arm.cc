@@ -1,4 +1,5 @@
-#include "arm/sim_arm.h"
+#include <grasp/core/math.h>
+#include <grasp/arm/sim_arm.h>
 
 #include <algorithm>
 #include <chrono>
@@ -14,15 +15,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "arm/serial_port.h"
-#include "detect/io_util.h"
+#include <grasp/arm/serial_port.h>
+#include <grasp/core/io_util.h>
 
 namespace grasp::arm {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180;
 // The firmware's geometry and limits (the community figures; see calibrate/dobot_kinematics.h for the sources).
 constexpr double kRear = 135, kFore = 147, kEndX = 60, kEndZ = 60;
 constexpr double kLo[4] = {-125, -5, -15, -150}, kHi[4] = {125, 90, 70, 150};

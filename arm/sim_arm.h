@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-#include "arm/dobot_protocol.h"
+#include <grasp/arm/dobot_protocol.h>
 
 namespace grasp::arm {
 

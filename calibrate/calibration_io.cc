@@ -1,14 +1,14 @@
-#include "calibrate/calibration_io.h"
+#include <grasp/core/math.h>
+#include <grasp/calibrate/calibration_io.h>
 
 #include <cmath>
 
-#include "detect/io_util.h"
-#include "detect/json_io.h"
+#include <grasp/core/io_util.h>
+#include <grasp/core/json_io.h>
 
 namespace grasp::calib {
 
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 constexpr const char* kFormat = "grasp-calibration/1";
 
 double Num(const nlohmann::json& j, const char* key, const std::string& where) {

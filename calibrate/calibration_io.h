@@ -28,8 +28,9 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
-#include "calibrate/dobot_kinematics.h"
-#include "detect/camera.h"
+#include <grasp/core/plane.h>
+#include <grasp/calibrate/dobot_kinematics.h>
+#include <grasp/core/camera.h>
 
 namespace grasp::calib {
 
@@ -37,12 +38,7 @@ enum class HandEyeSetup { kEyeToHand, kEyeInHand };
 std::string ToString(HandEyeSetup s);
 HandEyeSetup HandEyeSetupFromString(const std::string& s, const std::string& where);
 
-// A plane n.p + d = 0 with unit normal n, in the base frame (metres).
-struct Plane {
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-  double offset_m = 0;
-  double SignedDistance(const Eigen::Vector3d& p) const { return normal.dot(p) + offset_m; }
-};
+using grasp::Plane;  // core/plane.h
 
 struct LeaveOneOutView {
   std::string view;

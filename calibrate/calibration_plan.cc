@@ -1,11 +1,11 @@
-#include "calibrate/calibration_plan.h"
+#include <grasp/calibrate/calibration_plan.h>
 
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
 #include <nlopt.h>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 namespace grasp::calib {
 

@@ -10,8 +10,8 @@
 
 #include <vector>
 
-#include "calibrate/dobot_kinematics.h"
-#include "calibrate/hand_eye.h"
+#include <grasp/calibrate/dobot_kinematics.h>
+#include <grasp/calibrate/hand_eye.h>
 
 namespace grasp::calib {
 

@@ -1,15 +1,15 @@
-#include "calibrate/dobot_kinematics.h"
+#include <grasp/core/math.h>
+#include <grasp/calibrate/dobot_kinematics.h>
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 namespace grasp::calib {
 
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 
 std::string Fmt(double v) {
   std::ostringstream os;

@@ -1,17 +1,17 @@
-#include "calibrate/grasp_to_joints.h"
+#include <grasp/core/math.h>
+#include <grasp/calibrate/grasp_to_joints.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 namespace grasp::calib {
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 std::string Fmt(double v, int digits = 1) {
   char buf[64];

@@ -28,9 +28,9 @@
 
 #include <Eigen/Geometry>
 
-#include "calibrate/calibration_io.h"  // Plane
-#include "calibrate/dobot_kinematics.h"
-#include "detect/gripper.h"
+#include <grasp/calibrate/calibration_io.h>  // Plane
+#include <grasp/calibrate/dobot_kinematics.h>
+#include <grasp/core/gripper.h>
 
 namespace grasp::calib {
 

@@ -1,4 +1,4 @@
-#include "calibrate/hand_eye.h"
+#include <grasp/calibrate/hand_eye.h>
 
 #include <algorithm>
 #include <array>
@@ -11,7 +11,7 @@
 #include <Eigen/SVD>
 #include <opencv2/calib3d.hpp>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 namespace grasp::calib {
 

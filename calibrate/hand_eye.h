@@ -21,10 +21,10 @@
 
 #include <Eigen/Geometry>
 
-#include "calibrate/calibration_io.h"
-#include "calibrate/markers.h"
-#include "calibrate/observability.h"
-#include "calibrate/recording.h"
+#include <grasp/calibrate/calibration_io.h>
+#include <grasp/calibrate/markers.h>
+#include <grasp/calibrate/observability.h>
+#include <grasp/calibrate/recording.h>
 
 namespace grasp::calib {
 

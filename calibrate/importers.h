@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <string>
 
-#include "calibrate/recording.h"
+#include <grasp/calibrate/recording.h>
 
 namespace grasp::calib {
 

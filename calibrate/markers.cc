@@ -1,4 +1,4 @@
-#include "calibrate/markers.h"
+#include <grasp/calibrate/markers.h>
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 namespace grasp::calib {
 

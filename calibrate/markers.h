@@ -20,7 +20,7 @@
 #include <nlohmann/json_fwd.hpp>
 #include <opencv2/core.hpp>
 
-#include "detect/camera.h"
+#include <grasp/core/camera.h>
 
 namespace grasp::calib {
 

@@ -1,4 +1,4 @@
-#include "calibrate/observability.h"
+#include <grasp/calibrate/observability.h>
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 namespace grasp::calib {
 

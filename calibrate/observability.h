@@ -8,7 +8,7 @@
 
 #include <Eigen/Core>
 
-#include "calibrate/calibration_io.h"
+#include <grasp/calibrate/calibration_io.h>
 
 namespace grasp::calib {
 

@@ -1,10 +1,10 @@
-#include "calibrate/recording.h"
+#include <grasp/calibrate/recording.h>
 
 #include <cmath>
 
-#include "detect/image_io.h"
-#include "detect/io_util.h"
-#include "detect/json_io.h"
+#include <grasp/core/image_io.h>
+#include <grasp/core/io_util.h>
+#include <grasp/core/json_io.h>
 
 #include <opencv2/imgcodecs.hpp>
 

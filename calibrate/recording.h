@@ -29,8 +29,8 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
-#include "calibrate/calibration_io.h"
-#include "calibrate/markers.h"
+#include <grasp/calibrate/calibration_io.h>
+#include <grasp/calibrate/markers.h>
 
 namespace grasp::calib {
 

@@ -1,4 +1,5 @@
-#include "calibrate/synth_recording.h"
+#include <grasp/core/math.h>
+#include <grasp/calibrate/synth_recording.h>
 
 #include <cmath>
 #include <random>
@@ -6,12 +7,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 namespace grasp::calib {
 
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 
 Eigen::Matrix3d Rot(const Eigen::Vector3d& axis_angle) {
   const double a = axis_angle.norm();

@@ -11,7 +11,7 @@
 
 #include <Eigen/Geometry>
 
-#include "calibrate/recording.h"
+#include <grasp/calibrate/recording.h>
 
 namespace grasp::calib {
 

@@ -1,10 +1,10 @@
-#include "detect/augment.h"
+#include <grasp/detect/augment.h>
 
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 namespace grasp {
 

@@ -18,7 +18,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "detect/grasp_rect.h"
+#include <grasp/detect/grasp_rect.h>
 
 namespace grasp {
 

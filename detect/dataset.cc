@@ -1,4 +1,4 @@
-#include "detect/dataset.h"
+#include <grasp/detect/dataset.h>
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "detect/polygon.h"
+#include <grasp/detect/polygon.h>
 
 namespace grasp {
 

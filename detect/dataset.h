@@ -42,9 +42,9 @@
 
 #include <opencv2/core.hpp>
 
-#include "detect/image_io.h"
-#include "detect/io_util.h"
-#include "detect/metric.h"
+#include <grasp/core/image_io.h>
+#include <grasp/core/io_util.h>
+#include <grasp/detect/metric.h>
 
 namespace grasp {
 

@@ -1,4 +1,4 @@
-#include "detect/depth_blob_detector.h"
+#include <grasp/detect/depth_blob_detector.h>
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 namespace grasp {
 

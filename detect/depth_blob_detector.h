@@ -17,7 +17,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "detect/grasp_rect.h"
+#include <grasp/detect/grasp_rect.h>
 
 namespace grasp {
 

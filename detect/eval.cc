@@ -1,4 +1,4 @@
-#include "detect/eval.h"
+#include <grasp/detect/eval.h>
 
 #include <cmath>
 #include <cstdio>
@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "detect/json_io.h"
+#include <grasp/core/json_io.h>
 
 namespace grasp {
 

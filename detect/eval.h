@@ -17,9 +17,9 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "detect/dataset.h"
-#include "detect/predictions.h"
-#include "detect/split.h"
+#include <grasp/detect/dataset.h>
+#include <grasp/detect/predictions.h>
+#include <grasp/detect/split.h>
 
 namespace grasp {
 

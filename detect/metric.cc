@@ -1,6 +1,6 @@
-#include "detect/metric.h"
+#include <grasp/detect/metric.h>
 
-#include "detect/polygon.h"
+#include <grasp/detect/polygon.h>
 
 namespace grasp {
 

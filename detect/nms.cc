@@ -1,8 +1,8 @@
-#include "detect/nms.h"
+#include <grasp/detect/nms.h>
 
 #include <algorithm>
 
-#include "detect/polygon.h"
+#include <grasp/detect/polygon.h>
 
 namespace grasp {
 

@@ -1,4 +1,4 @@
-#include "detect/overlay.h"
+#include <grasp/detect/overlay.h>
 
 #include <opencv2/imgproc.hpp>
 

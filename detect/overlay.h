@@ -7,7 +7,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "detect/metric.h"
+#include <grasp/detect/metric.h>
 
 namespace grasp {
 

@@ -1,4 +1,4 @@
-#include "detect/polygon.h"
+#include <grasp/detect/polygon.h>
 
 #include <algorithm>
 #include <cmath>

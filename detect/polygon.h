@@ -3,7 +3,7 @@
 
 #include <vector>
 
-#include "detect/grasp_rect.h"
+#include <grasp/detect/grasp_rect.h>
 
 namespace grasp {
 

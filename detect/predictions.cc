@@ -1,11 +1,11 @@
-#include "detect/predictions.h"
+#include <grasp/detect/predictions.h>
 
 #include <cmath>
 #include <set>
 
-#include "detect/dataset.h"
-#include "detect/io_util.h"
-#include "detect/json_io.h"
+#include <grasp/detect/dataset.h>
+#include <grasp/core/io_util.h>
+#include <grasp/core/json_io.h>
 
 namespace grasp {
 

@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "detect/grasp_rect.h"
+#include <grasp/detect/grasp_rect.h>
 
 namespace grasp {
 

@@ -1,9 +1,9 @@
-#include "detect/rgbd_encoding.h"
+#include <grasp/detect/rgbd_encoding.h>
 
 #include <algorithm>
 #include <vector>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 namespace grasp {
 

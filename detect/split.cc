@@ -1,4 +1,4 @@
-#include "detect/split.h"
+#include <grasp/detect/split.h>
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "detect/json_io.h"
+#include <grasp/core/json_io.h>
 
 namespace grasp {
 

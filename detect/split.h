@@ -16,7 +16,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "detect/dataset.h"
+#include <grasp/detect/dataset.h>
 
 namespace grasp {
 

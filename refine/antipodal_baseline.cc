@@ -1,4 +1,4 @@
-#include "refine/antipodal_baseline.h"
+#include <grasp/refine/antipodal_baseline.h>
 
 #include <algorithm>
 #include <cmath>

@@ -17,9 +17,9 @@
 
 #include <opencv2/core.hpp>
 
-#include "detect/camera.h"
-#include "detect/grasp_rect.h"
-#include "detect/gripper.h"
+#include <grasp/core/camera.h>
+#include <grasp/detect/grasp_rect.h>
+#include <grasp/core/gripper.h>
 
 namespace grasp::refine {
 

@@ -1,4 +1,4 @@
-#include "refine/depth_geometry.h"
+#include <grasp/refine/depth_geometry.h>
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <ceres/ceres.h>
 #include <opencv2/imgproc.hpp>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 namespace grasp::refine {
 
@@ -268,7 +268,7 @@ RangeIntrinsicsFit FitRangeIntrinsics(const cv::Mat& range_m, const Intrinsics& 
   double k[3] = {std::sqrt(start.fx * start.fy), start.cx, start.cy};
   const Eigen::Vector3d& n = t0.plane.normal;
   if (std::fabs(n.z()) < 1e-6) throw InputError("range intrinsics: the table plane is seen edge-on");
-  double q[3] = {n.x() / -n.z(), n.y() / -n.z(), t0.plane.offset / -n.z()};
+  double q[3] = {n.x() / -n.z(), n.y() / -n.z(), t0.plane.offset_m / -n.z()};
 
   struct Sample {
     double u, v, r;

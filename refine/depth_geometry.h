@@ -12,8 +12,9 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "detect/camera.h"
-#include "detect/image_io.h"
+#include <grasp/core/plane.h>
+#include <grasp/core/camera.h>
+#include <grasp/core/image_io.h>
 
 namespace grasp::refine {
 
@@ -42,11 +43,8 @@ cv::Mat DepthEdges(const cv::Mat& z_depth_m, double min_jump_m = 0.006, double r
 // Distance in pixels to the nearest edge pixel (CV_32F; exact Euclidean distance transform).
 cv::Mat EdgeDistance(const cv::Mat& edges);
 
-struct Plane {
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // unit, pointing towards the camera
-  double offset = 0;                                  // normal . p + offset = 0 on the plane
-  double SignedDistance(const Eigen::Vector3d& p) const { return normal.dot(p) + offset; }
-};
+// The table plane (core/plane.h), its normal pointing towards the camera.
+using grasp::Plane;
 
 struct TablePlaneOptions {
   double inlier_tolerance_m = 0.004;

@@ -1,4 +1,4 @@
-#include "refine/height_map.h"
+#include <grasp/refine/height_map.h>
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 namespace grasp::refine {
 
@@ -19,7 +19,7 @@ void HeightMapOptions::Check() const {
 Eigen::Isometry3d CameraFromTable(const Plane& table) {
   const Eigen::Vector3d z = table.normal.normalized();
   // Origin: the foot of the camera centre (0, 0, 0) on the plane.
-  const Eigen::Vector3d origin = -table.offset * z;
+  const Eigen::Vector3d origin = -table.offset_m * z;
   Eigen::Vector3d x = Eigen::Vector3d::UnitX() - z * z.x();
   if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitY() - z * z.y();
   x.normalize();

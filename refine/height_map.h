@@ -22,8 +22,8 @@
 #include <ceres/cubic_interpolation.h>
 #include <opencv2/core.hpp>
 
-#include "detect/camera.h"
-#include "refine/depth_geometry.h"
+#include <grasp/core/camera.h>
+#include <grasp/refine/depth_geometry.h>
 
 namespace grasp::refine {
 

@@ -1,4 +1,4 @@
-#include "refine/refiner.h"
+#include <grasp/refine/refiner.h>
 
 #include <algorithm>
 #include <chrono>
@@ -7,8 +7,8 @@
 #include <ceres/ceres.h>
 #include <nlopt.hpp>
 
-#include "detect/io_util.h"
-#include "refine/residuals.h"
+#include <grasp/core/io_util.h>
+#include <grasp/refine/residuals.h>
 
 namespace grasp::refine {
 

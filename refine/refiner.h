@@ -16,11 +16,11 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "detect/camera.h"
-#include "detect/grasp_rect.h"
-#include "detect/gripper.h"
-#include "detect/image_io.h"
-#include "refine/height_map.h"
+#include <grasp/core/camera.h>
+#include <grasp/detect/grasp_rect.h>
+#include <grasp/core/gripper.h>
+#include <grasp/core/image_io.h>
+#include <grasp/refine/height_map.h>
 
 namespace grasp::refine {
 

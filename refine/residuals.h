@@ -11,8 +11,8 @@
 
 #include <ceres/ceres.h>
 
-#include "detect/gripper.h"
-#include "refine/height_map.h"
+#include <grasp/core/gripper.h>
+#include <grasp/refine/height_map.h>
 
 namespace grasp::refine {
 

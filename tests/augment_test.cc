@@ -1,13 +1,13 @@
-#include "detect/augment.h"
+#include <grasp/detect/augment.h>
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
-#include "detect/io_util.h"
-#include "detect/plot.h"
-#include "detect/polygon.h"
+#include <grasp/core/io_util.h>
+#include <grasp/core/plot.h>
+#include <grasp/detect/polygon.h>
 
 namespace grasp {
 namespace {

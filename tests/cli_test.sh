@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # End-to-end tests of the grasp command. Usage: cli_test.sh PATH/TO/grasp
-# Needs the shared data (GRASP_SHARED_DATA, else the build's default) for the scorer agreement.
+# Needs the shared data (GRASP_SHARED_DATA, else ../shared/data beside the sources) for the scorer agreement.
 set -euo pipefail
 GRASP=$1
 SRC=${2:-}
-DATA=${GRASP_SHARED_DATA:-${GRASP_SHARED_DATA_DEFAULT:-}}
+DATA=${GRASP_SHARED_DATA:-$2/../shared/data}
 TOOLS=$DATA/../tools
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT

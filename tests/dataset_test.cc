@@ -1,4 +1,4 @@
-#include "detect/dataset.h"
+#include <grasp/detect/dataset.h>
 
 #include <cmath>
 #include <fstream>
@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "detect/image_io.h"
+#include <grasp/core/image_io.h>
 #include "tests/test_util.h"
 
 namespace grasp {

@@ -1,11 +1,11 @@
-#include "detect/depth_blob_detector.h"
+#include <grasp/detect/depth_blob_detector.h>
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 
-#include "detect/io_util.h"
-#include "detect/synth.h"
+#include <grasp/core/io_util.h>
+#include <grasp/sim/synth.h>
 #include "tests/synth_fixtures.h"
 #include "tests/test_util.h"
 
@@ -15,12 +15,12 @@ namespace {
 using Eigen::Vector3d;
 
 TEST(DepthBlob, FindsABoxAndClosesAcrossItsNarrowSide) {
-  SynthScene s = test::CameraAboveTable(0.5, 0.1);  // tilted
+  sim::SynthScene s = test::CameraAboveTable(0.5, 0.1);  // tilted
   const double yaw = 0.6;
   s.objects.push_back(test::BoxOnTable(0.07, 0.018, 0.025, yaw, 0.01, -0.02));
-  SynthOptions opt;
+  sim::SynthOptions opt;
   s.seed = 3;
-  const RenderedScene r = RenderScene(s, opt);
+  const sim::RenderedScene r = sim::RenderScene(s, opt);
   const DepthBlobResult res = DetectDepthBlobs(r.depth_m);
   ASSERT_FALSE(res.grasps.empty());
   EXPECT_LT(res.surface_rms_m, 0.003);

@@ -1,4 +1,4 @@
-#include "detect/eval.h"
+#include <grasp/detect/eval.h>
 
 #include <cmath>
 

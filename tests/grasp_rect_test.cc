@@ -1,4 +1,4 @@
-#include "detect/grasp_rect.h"
+#include <grasp/detect/grasp_rect.h>
 
 #include <cmath>
 

@@ -1,9 +1,9 @@
-#include "detect/gripper.h"
+#include <grasp/core/gripper.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 namespace grasp {
 namespace {

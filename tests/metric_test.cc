@@ -1,15 +1,15 @@
-#include "detect/metric.h"
+#include <grasp/core/math.h>
+#include <grasp/detect/metric.h>
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 
-#include "detect/polygon.h"
+#include <grasp/detect/polygon.h>
 
 namespace grasp {
 namespace {
 
-constexpr double kDeg = M_PI / 180;
 
 TEST(CornellMetric, TwoToOneRectangleTurnedByTwentyNineDegreesPasses) {
   const GraspRect gt{200, 150, 20 * kDeg, 60, 30};

@@ -1,4 +1,4 @@
-#include "detect/nms.h"
+#include <grasp/detect/nms.h>
 
 #include <cmath>
 

@@ -1,8 +1,8 @@
-#include "detect/predictions.h"
+#include <grasp/detect/predictions.h>
 
 #include <gtest/gtest.h>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 #include "tests/test_util.h"
 
 namespace grasp {

@@ -1,8 +1,8 @@
-#include "detect/rgbd_encoding.h"
+#include <grasp/detect/rgbd_encoding.h>
 
 #include <gtest/gtest.h>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 namespace grasp {
 namespace {

@@ -1,4 +1,4 @@
-#include "detect/split.h"
+#include <grasp/detect/split.h>
 
 #include <map>
 #include <set>

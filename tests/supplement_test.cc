@@ -7,13 +7,13 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
-#include "detect/dataset.h"
+#include <grasp/core/math.h>
+#include <grasp/detect/dataset.h>
 #include "tests/test_util.h"
 
 namespace grasp {
 namespace {
 
-constexpr double kDeg = M_PI / 180;
 
 std::filesystem::path WriteFile(const std::filesystem::path& dir, const std::string& name, const std::string& text) {
   std::filesystem::create_directories(dir);

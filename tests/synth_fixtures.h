@@ -3,16 +3,16 @@
 
 #include <Eigen/Geometry>
 
-#include "detect/synth.h"
+#include <grasp/sim/synth.h>
 
 namespace grasp::test {
 
 // A camera `height_m` above the table point (x, y), looking straight down and then tilted by `tilt_rad` about
 // `tilt_axis` (table frame).
-inline SynthScene CameraAboveTable(double height_m = 0.5, double tilt_rad = 0,
+inline sim::SynthScene CameraAboveTable(double height_m = 0.5, double tilt_rad = 0,
                                    const Eigen::Vector3d& tilt_axis = Eigen::Vector3d::UnitX(), double x = 0,
                                    double y = 0) {
-  SynthScene s;
+  sim::SynthScene s;
   s.id = "pcd5000";
   s.intrinsics = Intrinsics::RealSenseD435();
   Eigen::Matrix3d down;
@@ -25,12 +25,12 @@ inline SynthScene CameraAboveTable(double height_m = 0.5, double tilt_rad = 0,
 }
 
 // A box of size l x w x h resting on the table at (x, y), turned by `yaw` about the vertical.
-inline SynthObject BoxOnTable(double l, double w, double h, double yaw, double x = 0, double y = 0, int id = 1) {
-  SynthObject o;
+inline sim::SynthObject BoxOnTable(double l, double w, double h, double yaw, double x = 0, double y = 0, int id = 1) {
+  sim::SynthObject o;
   o.object_id = id;
   o.kind = "box";
-  Primitive p;
-  p.type = Primitive::Type::kBox;
+  sim::Primitive p;
+  p.type = sim::Primitive::Type::kBox;
   p.size_m = Eigen::Vector3d(l, w, h);
   p.table_from_primitive.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   p.table_from_primitive.translation() = Eigen::Vector3d(x, y, h / 2);
@@ -39,12 +39,12 @@ inline SynthObject BoxOnTable(double l, double w, double h, double yaw, double x
 }
 
 // An upright cylinder of `radius` and `height` standing on the table at (x, y).
-inline SynthObject UprightCylinderOnTable(double radius, double height, double x = 0, double y = 0, int id = 0) {
-  SynthObject o;
+inline sim::SynthObject UprightCylinderOnTable(double radius, double height, double x = 0, double y = 0, int id = 0) {
+  sim::SynthObject o;
   o.object_id = id;
   o.kind = "cylinder_upright";
-  Primitive p;
-  p.type = Primitive::Type::kCylinder;
+  sim::Primitive p;
+  p.type = sim::Primitive::Type::kCylinder;
   p.radius_m = radius;
   p.length_m = height;
   p.table_from_primitive.translation() = Eigen::Vector3d(x, y, height / 2);

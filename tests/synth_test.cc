@@ -1,11 +1,11 @@
-#include "detect/synth.h"
+#include <grasp/sim/synth.h>
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "detect/dataset.h"
+#include <grasp/detect/dataset.h>
 #include "tests/synth_fixtures.h"
 #include "tests/test_util.h"
 
@@ -15,18 +15,18 @@ namespace {
 using Eigen::Vector3d;
 using test::TempDir;
 
-SynthScene TopDownScene() { return test::CameraAboveTable(); }
+sim::SynthScene TopDownScene() { return test::CameraAboveTable(); }
 
-SynthObject BoxObject(double l, double w, double h, double yaw, int id) { return test::BoxOnTable(l, w, h, yaw, 0, 0, id); }
+sim::SynthObject BoxObject(double l, double w, double h, double yaw, int id) { return test::BoxOnTable(l, w, h, yaw, 0, 0, id); }
 
 TEST(Synth, BoxFamilyIsAcrossItsWidth) {
-  SynthScene s = TopDownScene();
+  sim::SynthScene s = TopDownScene();
   s.objects.push_back(BoxObject(0.08, 0.015, 0.03, 0.4, 1));
   GripperModel g;
-  ComputeGraspFamilies(&s.objects, g);
+  sim::ComputeGraspFamilies(&s.objects, g);
   ASSERT_EQ(s.objects[0].families.size(), 1u);  // only across the 15 mm width; 80 mm is wider than the gripper
-  const GraspFamily& f = s.objects[0].families[0];
-  EXPECT_EQ(f.type, GraspFamily::Type::kParallel);
+  const sim::GraspFamily& f = s.objects[0].families[0];
+  EXPECT_EQ(f.type, sim::GraspFamily::Type::kParallel);
   EXPECT_NEAR(f.width_m, 0.015, 1e-12);
   const Vector3d across(-std::sin(0.4), std::cos(0.4), 0);
   EXPECT_NEAR(std::fabs(f.closing_axis.dot(across)), 1.0, 1e-12);
@@ -35,26 +35,26 @@ TEST(Synth, BoxFamilyIsAcrossItsWidth) {
   EXPECT_NEAR(f.grasp_height_m, 0.03 - g.finger_depth_m, 1e-12);
 
   // A box wider than the gripper in both directions has no family.
-  SynthScene wide = TopDownScene();
+  sim::SynthScene wide = TopDownScene();
   wide.objects.push_back(BoxObject(0.06, 0.04, 0.03, 0, 2));
-  ComputeGraspFamilies(&wide.objects, g);
+  sim::ComputeGraspFamilies(&wide.objects, g);
   EXPECT_TRUE(wide.objects[0].families.empty());
 }
 
 TEST(Synth, NeighbourBlocksTheJaws) {
-  SynthScene s = TopDownScene();
+  sim::SynthScene s = TopDownScene();
   s.objects.push_back(BoxObject(0.08, 0.015, 0.03, 0, 1));
-  SynthObject wall = BoxObject(0.2, 0.01, 0.05, 0, 2);  // a wall 12.5 mm beside the box's face, full length
+  sim::SynthObject wall = BoxObject(0.2, 0.01, 0.05, 0, 2);  // a wall 12.5 mm beside the box's face, full length
   wall.primitives[0].table_from_primitive.translation() = Vector3d(0, 0.0075 + 0.005 + 0.005, 0.025);
   s.objects.push_back(wall);
-  ComputeGraspFamilies(&s.objects, GripperModel{});
+  sim::ComputeGraspFamilies(&s.objects, GripperModel{});
   EXPECT_TRUE(s.objects[0].families.empty());  // the jaw on the wall's side has no room
 }
 
 TEST(Synth, RenderedDepthIsExactGeometry) {
-  SynthScene s = TopDownScene();
+  sim::SynthScene s = TopDownScene();
   s.objects.push_back(BoxObject(0.08, 0.015, 0.03, 0.4, 1));
-  const RenderedScene r = RenderScene(s, SynthOptions{});
+  const sim::RenderedScene r = sim::RenderScene(s, sim::SynthOptions{});
   const Intrinsics& K = s.intrinsics;
   // Centre pixel: the box top, 0.47 m away.
   EXPECT_NEAR(r.depth_true_m.at<float>(240, 320), 0.47f, 1e-6);
@@ -80,9 +80,9 @@ TEST(Synth, RenderedDepthIsExactGeometry) {
 }
 
 TEST(Synth, SensorNoiseAndHolesLikeAStereoCamera) {
-  SynthOptions opt;
-  const SynthScene s = GenerateScene("pcd5000", 11, 100, opt);
-  const RenderedScene r = RenderScene(s, opt);
+  sim::SynthOptions opt;
+  const sim::SynthScene s = sim::GenerateScene("pcd5000", 11, 100, opt);
+  const sim::RenderedScene r = sim::RenderScene(s, opt);
   int holes = 0, valid = 0;
   std::vector<float> err;
   for (int v = 0; v < r.depth_m.rows; ++v)
@@ -105,12 +105,12 @@ TEST(Synth, SensorNoiseAndHolesLikeAStereoCamera) {
 }
 
 TEST(Synth, LabelsSitOnGraspableObjects) {
-  SynthOptions opt;
+  sim::SynthOptions opt;
   for (uint64_t seed = 1; seed <= 6; ++seed) {
-    const SynthScene s = GenerateScene("pcd5000", seed, 100, opt);
-    const RenderedScene r = RenderScene(s, opt);
+    const sim::SynthScene s = sim::GenerateScene("pcd5000", seed, 100, opt);
+    const sim::RenderedScene r = sim::RenderScene(s, opt);
     std::mt19937_64 rng(seed);
-    const auto pos = PositiveRects(s, opt, &rng);
+    const auto pos = sim::PositiveRects(s, opt, &rng);
     ASSERT_FALSE(pos.empty());
     for (const auto& g : pos) {
       const int u = static_cast<int>(std::lround(g.rect.x)), v = static_cast<int>(std::lround(g.rect.y));
@@ -132,8 +132,8 @@ TEST(Synth, LabelsSitOnGraspableObjects) {
 
 TEST(Synth, DatasetOnDiskIsCornellLayoutAndRepeatable) {
   TempDir a, b;
-  const SynthSummary sa = WriteSynthDataset(a.path(), 3, 42, SynthOptions{});
-  WriteSynthDataset(b.path(), 2, 42, SynthOptions{});
+  const sim::SynthSummary sa = sim::WriteSynthDataset(a.path(), 3, 42, sim::SynthOptions{});
+  sim::WriteSynthDataset(b.path(), 2, 42, sim::SynthOptions{});
   EXPECT_EQ(sa.scenes, 3);
   // Scene i does not depend on how many scenes were asked for.
   EXPECT_EQ(ReadTextFile(a / "pcd5001r.png"), ReadTextFile(b / "pcd5001r.png"));
@@ -148,18 +148,18 @@ TEST(Synth, DatasetOnDiskIsCornellLayoutAndRepeatable) {
   const auto j = nlohmann::json::parse(ReadTextFile(a / "scene.json"));
   ASSERT_EQ(j["scenes"].size(), 3u);
   EXPECT_EQ(j["depth_kind"], "z");
-  const SynthScene s0 = SynthSceneFromJson(j["scenes"][0], "scene.json");
+  const sim::SynthScene s0 = sim::SynthSceneFromJson(j["scenes"][0], "scene.json");
   EXPECT_EQ(ToJson(s0)["objects"], j["scenes"][0]["objects"]);
   EXPECT_EQ(LoadIntrinsics(a / "intrinsics.json").fx, Intrinsics::RealSenseD435().fx);
-  EXPECT_THROW(WriteSynthDataset(a.path(), 1, 0, SynthOptions{}, 100), InputError);  // would collide with Cornell
+  EXPECT_THROW(sim::WriteSynthDataset(a.path(), 1, 0, sim::SynthOptions{}, 100), InputError);  // would collide with Cornell
 }
 
 TEST(Synth, AFixedCameraPoseIsUsedForEveryScene) {
-  SynthOptions opt;
+  sim::SynthOptions opt;
   Eigen::Isometry3d T = test::CameraAboveTable(0.5, 3 * M_PI / 180, Vector3d::UnitY(), 0.24, 0.0).table_from_camera;
   opt.table_from_camera = T;
   for (uint64_t seed : {1, 2, 3}) {
-    const SynthScene s = GenerateScene("pcd5000", seed, 100, opt);
+    const sim::SynthScene s = sim::GenerateScene("pcd5000", seed, 100, opt);
     EXPECT_TRUE(s.table_from_camera.isApprox(T, 1e-15));
     ASSERT_FALSE(s.objects.empty());
     // Objects around where the optical axis meets the table, all in view.

@@ -1,4 +1,4 @@
-#include "detect/net/darknet.h"
+#include <grasp/detect/net/darknet.h>
 
 #include <cmath>
 #include <stdexcept>

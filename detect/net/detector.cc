@@ -1,12 +1,12 @@
-#include "detect/net/detector.h"
+#include <grasp/detect/net/detector.h>
 
 #include <algorithm>
 #include <map>
 
-#include "detect/io_util.h"
-#include "detect/json_io.h"
-#include "detect/net/darknet.h"
-#include "detect/net/grasp_loss.h"
+#include <grasp/core/io_util.h>
+#include <grasp/core/json_io.h>
+#include <grasp/detect/net/darknet.h>
+#include <grasp/detect/net/grasp_loss.h>
 
 namespace grasp::net {
 

@@ -17,11 +17,11 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
-#include "detect/augment.h"
-#include "detect/grasp_rect.h"
-#include "detect/nms.h"
-#include "detect/net/grasp_net.h"
-#include "detect/rgbd_encoding.h"
+#include <grasp/detect/augment.h>
+#include <grasp/detect/grasp_rect.h>
+#include <grasp/detect/nms.h>
+#include <grasp/detect/net/grasp_net.h>
+#include <grasp/detect/rgbd_encoding.h>
 
 namespace grasp::net {
 

@@ -1,16 +1,15 @@
-#include "detect/net/grasp_loss.h"
+#include <grasp/core/math.h>
+#include <grasp/detect/net/grasp_loss.h>
 
 #include <cmath>
 #include <limits>
 
-#include "detect/polygon.h"
+#include <grasp/detect/polygon.h>
 
 namespace grasp::net {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180;
 constexpr double kMaxLogScale = 4.0;  // t_w, t_h clamped before exp, so one bad step cannot overflow
 
 // The angle of each prediction from its angle-head channels, in radians; `a` is A x D x S x S (one image).

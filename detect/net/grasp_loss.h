@@ -30,8 +30,8 @@
 
 #include <torch/torch.h>
 
-#include "detect/grasp_rect.h"
-#include "detect/net/grasp_net.h"
+#include <grasp/detect/grasp_rect.h>
+#include <grasp/detect/net/grasp_net.h>
 
 namespace grasp::net {
 

@@ -1,4 +1,4 @@
-#include "detect/net/grasp_net.h"
+#include <grasp/detect/net/grasp_net.h>
 
 #include <stdexcept>
 

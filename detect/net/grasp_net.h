@@ -18,8 +18,8 @@
 
 #include <torch/torch.h>
 
-#include "detect/net/darknet.h"
-#include "detect/net/rotation_conv.h"
+#include <grasp/detect/net/darknet.h>
+#include <grasp/detect/net/rotation_conv.h>
 
 namespace grasp::net {
 

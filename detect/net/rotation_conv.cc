@@ -1,4 +1,4 @@
-#include "detect/net/rotation_conv.h"
+#include <grasp/detect/net/rotation_conv.h>
 
 #include <cmath>
 #include <stdexcept>

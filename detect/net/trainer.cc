@@ -1,4 +1,4 @@
-#include "detect/net/trainer.h"
+#include <grasp/detect/net/trainer.h>
 
 #include <algorithm>
 #include <chrono>
@@ -9,11 +9,11 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "detect/image_io.h"
-#include "detect/io_util.h"
-#include "detect/json_io.h"
-#include "detect/net/darknet.h"
-#include "detect/plot.h"
+#include <grasp/core/image_io.h>
+#include <grasp/core/io_util.h>
+#include <grasp/core/json_io.h>
+#include <grasp/detect/net/darknet.h>
+#include <grasp/core/plot.h>
 
 namespace grasp::net {
 

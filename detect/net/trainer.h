@@ -39,13 +39,13 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
-#include "detect/augment.h"
-#include "detect/dataset.h"
-#include "detect/metric.h"
-#include "detect/net/detector.h"
-#include "detect/net/grasp_loss.h"
-#include "detect/net/grasp_net.h"
-#include "detect/rgbd_encoding.h"
+#include <grasp/detect/augment.h>
+#include <grasp/detect/dataset.h>
+#include <grasp/detect/metric.h>
+#include <grasp/detect/net/detector.h>
+#include <grasp/detect/net/grasp_loss.h>
+#include <grasp/detect/net/grasp_net.h>
+#include <grasp/detect/rgbd_encoding.h>
 
 namespace grasp::net {
 

@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "arm/dobot_protocol.h"
+#include <grasp/arm/dobot_protocol.h>
 
 namespace grasp::arm {
 namespace {

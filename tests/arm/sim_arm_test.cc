@@ -9,11 +9,11 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "arm/dobot_client.h"
-#include "arm/calibration_session.h"
-#include "arm/execute.h"
-#include "arm/sim_arm.h"
-#include "calibrate/dobot_kinematics.h"
+#include <grasp/arm/dobot_client.h>
+#include <grasp/arm/calibration_session.h>
+#include <grasp/arm/execute.h>
+#include <grasp/arm/sim_arm.h>
+#include <grasp/calibrate/dobot_kinematics.h>
 #include "tests/test_util.h"
 
 namespace grasp::arm {

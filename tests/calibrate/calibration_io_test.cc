@@ -1,10 +1,10 @@
-#include "calibrate/calibration_io.h"
+#include <grasp/calibrate/calibration_io.h>
 
 #include <fstream>
 
 #include <gtest/gtest.h>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 #include "tests/test_util.h"
 
 namespace grasp::calib {

@@ -1,9 +1,9 @@
-#include "calibrate/calibration_plan.h"
+#include <grasp/calibrate/calibration_plan.h>
 
 #include <gtest/gtest.h>
 
-#include "calibrate/synth_recording.h"
-#include "detect/io_util.h"
+#include <grasp/calibrate/synth_recording.h>
+#include <grasp/core/io_util.h>
 
 namespace grasp::calib {
 namespace {

@@ -1,11 +1,11 @@
-#include "calibrate/dobot_kinematics.h"
+#include <grasp/calibrate/dobot_kinematics.h>
 
 #include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 namespace grasp::calib {
 namespace {

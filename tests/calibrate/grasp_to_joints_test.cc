@@ -1,15 +1,15 @@
-#include "calibrate/grasp_to_joints.h"
+#include <grasp/core/math.h>
+#include <grasp/calibrate/grasp_to_joints.h>
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 namespace grasp::calib {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 constexpr double kTableZmm = -50.0;
 
 // A camera 0.5 m above the Dobot's table (table at z = -50 mm), above the point (240, 0) mm of the base frame,

@@ -1,12 +1,12 @@
-#include "calibrate/hand_eye.h"
+#include <grasp/calibrate/hand_eye.h>
 
 #include <algorithm>
 #include <random>
 
 #include <gtest/gtest.h>
 
-#include "calibrate/synth_recording.h"
-#include "detect/io_util.h"
+#include <grasp/calibrate/synth_recording.h>
+#include <grasp/core/io_util.h>
 
 namespace grasp::calib {
 namespace {

@@ -1,10 +1,10 @@
-#include "calibrate/markers.h"
+#include <grasp/calibrate/markers.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "calibrate/synth_recording.h"
-#include "detect/io_util.h"
+#include <grasp/calibrate/synth_recording.h>
+#include <grasp/core/io_util.h>
 
 namespace grasp::calib {
 namespace {

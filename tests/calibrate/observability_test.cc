@@ -1,10 +1,10 @@
-#include "calibrate/observability.h"
+#include <grasp/calibrate/observability.h>
 
 #include <random>
 
 #include <gtest/gtest.h>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 namespace grasp::calib {
 namespace {

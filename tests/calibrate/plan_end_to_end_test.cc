@@ -10,17 +10,17 @@
 
 #include <gtest/gtest.h>
 
-#include "calibrate/grasp_to_joints.h"
-#include "calibrate/hand_eye.h"
-#include "calibrate/synth_recording.h"
-#include "detect/synth.h"
-#include "refine/refiner.h"
+#include <grasp/core/math.h>
+#include <grasp/calibrate/grasp_to_joints.h>
+#include <grasp/calibrate/hand_eye.h>
+#include <grasp/calibrate/synth_recording.h>
+#include <grasp/sim/synth.h>
+#include <grasp/refine/refiner.h>
 #include "tests/synth_fixtures.h"
 
 namespace grasp {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 constexpr double kTableZm = -0.050;  // the table's surface in the arm's base frame
 
 // The camera: 0.5 m above the table, over the point (0.24, 0.02) m of the base frame, looking down, turned by 30
@@ -47,8 +47,8 @@ Eigen::Isometry3d BaseFromTable() {
 }
 
 // The scene as the camera at base_from_camera sees the table.
-SynthScene SceneSeenFrom(const Eigen::Isometry3d& base_from_camera, const SynthOptions& so) {
-  SynthScene s;
+sim::SynthScene SceneSeenFrom(const Eigen::Isometry3d& base_from_camera, const sim::SynthOptions& so) {
+  sim::SynthScene s;
   s.id = "pcd5000";
   s.seed = 11;
   s.intrinsics = so.intrinsics;
@@ -60,28 +60,28 @@ SynthScene SceneSeenFrom(const Eigen::Isometry3d& base_from_camera, const SynthO
   s.objects.push_back(test::BoxOnTable(0.060, 0.016, 0.030, 25 * kDeg, hit.x() + 0.01, hit.y() + 0.03, 1));
   s.objects.push_back(test::UprightCylinderOnTable(0.008, 0.040, hit.x() - 0.04, hit.y() - 0.05, 2));
   s.objects.push_back(test::BoxOnTable(0.045, 0.012, 0.020, -70 * kDeg, hit.x() + 0.05, hit.y() - 0.06, 3));
-  ComputeGraspFamilies(&s.objects, so.gripper);
+  sim::ComputeGraspFamilies(&s.objects, so.gripper);
   return s;
 }
 
 struct Labelled {
   GraspRect rect;
   Eigen::Vector3d true_in_table;  // the grasp point: the family's centre at its grasp height
-  const GraspFamily* family;
+  const sim::GraspFamily* family;
 };
 
-std::vector<Labelled> LabelsOf(const SynthScene& s, const SynthOptions& so) {
+std::vector<Labelled> LabelsOf(const sim::SynthScene& s, const sim::SynthOptions& so) {
   std::vector<Labelled> out;
   for (const auto& o : s.objects)
     for (const auto& f : o.families)
       for (double t : {0.2, 0.5, 0.8}) {  // along a face; a revolute family's centre is one point
-        if (f.type == GraspFamily::Type::kRevolute && t != 0.5) continue;
+        if (f.type == sim::GraspFamily::Type::kRevolute && t != 0.5) continue;
         const Eigen::Vector3d c = f.center_from_m + t * (f.center_to_m - f.center_from_m);
-        const Eigen::Vector3d axis = f.type == GraspFamily::Type::kRevolute
+        const Eigen::Vector3d axis = f.type == sim::GraspFamily::Type::kRevolute
                                          ? Eigen::Vector3d(std::cos(35 * kDeg), std::sin(35 * kDeg), 0)
                                          : f.closing_axis;
         const Eigen::Vector3d top(c.x(), c.y(), f.top_height_m);
-        out.push_back({ProjectGrasp(s, top, axis, f.opening_m, so.gripper.plate_size_m),
+        out.push_back({sim::ProjectGrasp(s, top, axis, f.opening_m, so.gripper.plate_size_m),
                        Eigen::Vector3d(c.x(), c.y(), f.grasp_height_m), &f});
       }
   return out;
@@ -110,10 +110,10 @@ double ToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen
 // point within 2 mm of the true grasp. Returns the worst distance from the true grasp and from the labelled point.
 void CheckChain(const Eigen::Isometry3d& truth, const Eigen::Isometry3d& calibrated, double* worst_out,
                 double* worst_from_label_out) {
-  const SynthOptions so;
+  const sim::SynthOptions so;
   const Eigen::Isometry3d& base_from_camera = calibrated;
-  const SynthScene s = SceneSeenFrom(truth, so);
-  const RenderedScene r = RenderScene(s, so);
+  const sim::SynthScene s = SceneSeenFrom(truth, so);
+  const sim::RenderedScene r = sim::RenderScene(s, so);
   refine::RefineOptions ro;
   ro.gripper = so.gripper;
   const refine::PreparedScene ps = refine::PrepareScene(r.depth_m, DepthKind::kZ, s.intrinsics, ro);
@@ -145,7 +145,7 @@ void CheckChain(const Eigen::Isometry3d& truth, const Eigen::Isometry3d& calibra
       EXPECT_LT(err, 2.0) << "planned " << at.transpose() << " true " << truth_mm.transpose();
       // Along the face the refiner stays near the label: within its prior's sigma (6 px, about 5 mm here).
       const double from_label = (at - truth_mm).norm();
-      EXPECT_LT(from_label, l.family->type == GraspFamily::Type::kRevolute ? 2.0 : 5.0);
+      EXPECT_LT(from_label, l.family->type == sim::GraspFamily::Type::kRevolute ? 2.0 : 5.0);
       worst = std::max(worst, err);
       worst_from_label = std::max(worst_from_label, from_label);
       // The joints reach that point.
@@ -153,7 +153,7 @@ void CheckChain(const Eigen::Isometry3d& truth, const Eigen::Isometry3d& calibra
       EXPECT_NEAR(fk.x_mm, at.x(), 1e-9);
       EXPECT_NEAR(fk.z_mm, at.z(), 1e-9);
       // The tool closes along the true closing axis (mod 180 degrees); revolute families close along any.
-      if (l.family->type == GraspFamily::Type::kParallel) {
+      if (l.family->type == sim::GraspFamily::Type::kParallel) {
         const double psi = std::atan2(l.family->closing_axis.y(), l.family->closing_axis.x()) / kDeg;
         double d = std::fmod(std::fabs(calib::WrapDeg(w.pose.r_deg - psi)), 180.0);
         d = std::min(d, 180.0 - d);
@@ -201,10 +201,10 @@ TEST(PlanEndToEnd, WithTheCalibrationSolvedFromASyntheticRecordingOfTheSameCamer
 // The same chain with a calibration that is off by a known amount moves the planned point by that amount: the
 // error budget is the calibration's (here 1 mm and 0.1 degree, what the hand-eye solver reaches), not the chain's.
 TEST(PlanEndToEnd, ACalibrationErrorMovesThePlanByTheSameAmount) {
-  const SynthOptions so;
+  const sim::SynthOptions so;
   const Eigen::Isometry3d truth = TrueBaseFromCamera();
-  const SynthScene s = SceneSeenFrom(truth, so);
-  const RenderedScene r = RenderScene(s, so);
+  const sim::SynthScene s = SceneSeenFrom(truth, so);
+  const sim::RenderedScene r = sim::RenderScene(s, so);
   refine::RefineOptions ro;
   ro.gripper = so.gripper;
   const refine::PreparedScene ps = refine::PrepareScene(r.depth_m, DepthKind::kZ, s.intrinsics, ro);

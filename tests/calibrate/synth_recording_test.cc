@@ -1,9 +1,9 @@
-#include "calibrate/synth_recording.h"
+#include <grasp/calibrate/synth_recording.h>
 
 #include <gtest/gtest.h>
 
-#include "calibrate/hand_eye.h"
-#include "detect/io_util.h"
+#include <grasp/calibrate/hand_eye.h>
+#include <grasp/core/io_util.h>
 #include "tests/test_util.h"
 
 namespace grasp::calib {

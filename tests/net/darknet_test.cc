@@ -1,8 +1,8 @@
-#include "detect/net/darknet.h"
+#include <grasp/detect/net/darknet.h>
 
 #include <gtest/gtest.h>
 
-#include "detect/rgbd_encoding.h"
+#include <grasp/detect/rgbd_encoding.h>
 
 namespace grasp::net {
 namespace {

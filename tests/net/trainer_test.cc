@@ -1,4 +1,4 @@
-#include "detect/net/trainer.h"
+#include <grasp/detect/net/trainer.h>
 
 #include <fstream>
 
@@ -6,8 +6,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "detect/io_util.h"
-#include "detect/net/darknet.h"
+#include <grasp/core/io_util.h>
+#include <grasp/detect/net/darknet.h>
 #include "tests/test_util.h"
 
 namespace grasp::net {

@@ -1,12 +1,12 @@
-#include "refine/depth_geometry.h"
+#include <grasp/refine/depth_geometry.h>
 
 #include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
 
-#include "detect/io_util.h"
-#include "detect/synth.h"
+#include <grasp/core/io_util.h>
+#include <grasp/sim/synth.h>
 #include "tests/synth_fixtures.h"
 
 namespace grasp::refine {
@@ -15,8 +15,8 @@ namespace {
 using Eigen::Vector3d;
 
 struct BoxScene {
-  SynthScene scene;
-  RenderedScene r;
+  sim::SynthScene scene;
+  sim::RenderedScene r;
   double box_height = 0.03;
 };
 
@@ -26,8 +26,8 @@ BoxScene MakeBoxScene() {
   b.scene = test::CameraAboveTable(0.5, 8 * M_PI / 180, Vector3d(1, 1, 0), 0.02, -0.01);
   b.scene.seed = 9;
   b.scene.objects.push_back(test::BoxOnTable(0.06, 0.018, b.box_height, 0.7, 0.03, -0.04));
-  const SynthScene& s = b.scene;
-  b.r = RenderScene(s, SynthOptions{});
+  const sim::SynthScene& s = b.scene;
+  b.r = sim::RenderScene(s, sim::SynthOptions{});
   return b;
 }
 
@@ -42,7 +42,7 @@ TEST(DepthGeometry, TablePlaneAndHeights) {
   const Vector3d up_in_camera = b.scene.table_from_camera.linear().transpose() * Vector3d::UnitZ();
   EXPECT_LT(Deg(t.plane.normal, up_in_camera), 0.2);
   // The camera is 0.5 m above the table: the plane passes 0.5 m from the camera centre.
-  EXPECT_NEAR(t.plane.offset, 0.5, 0.001);
+  EXPECT_NEAR(t.plane.offset_m, 0.5, 0.001);
   EXPECT_GT(t.inlier_fraction, 0.8);
   EXPECT_LT(t.rms_m, 0.0015);
   const cv::Mat h = HeightAboveTable(b.r.depth_m, K, t.plane);
@@ -151,7 +151,7 @@ TEST(DepthGeometry, RangeToZ) {
 
 // A range image of a tilted table with objects, rendered through intrinsics that differ from the starting ones by
 // 15 % in focal length and 30 px in principal point: the fit finds the intrinsics that flatten the table.
-cv::Mat RangeImage(const SynthScene& s, const cv::Mat& z) {
+cv::Mat RangeImage(const sim::SynthScene& s, const cv::Mat& z) {
   cv::Mat r(z.size(), CV_32F, cv::Scalar(0));
   for (int v = 0; v < z.rows; ++v)
     for (int u = 0; u < z.cols; ++u)
@@ -162,13 +162,13 @@ cv::Mat RangeImage(const SynthScene& s, const cv::Mat& z) {
 
 TEST(DepthGeometry, RangeIntrinsicsFlattenTheTable) {
   std::vector<cv::Mat> images;
-  SynthScene s;
+  sim::SynthScene s;
   for (int k = 0; k < 3; ++k) {
     s = test::CameraAboveTable(0.7, (25 + 5 * k) * M_PI / 180, Vector3d(1, 0.2 * k, 0));
     s.intrinsics = Intrinsics{520, 520, 350, 220, 640, 480};
     s.seed = 30 + k;
     s.objects.push_back(test::BoxOnTable(0.06, 0.03, 0.04, 0.3 * k, 0.0, 0.25));
-    images.push_back(RangeImage(s, RenderScene(s, SynthOptions{}).depth_m));
+    images.push_back(RangeImage(s, sim::RenderScene(s, sim::SynthOptions{}).depth_m));
   }
   const Intrinsics start{600, 600, 320, 240, 640, 480};
   const RangeIntrinsicsFit one = FitRangeIntrinsics(images[0], start);
@@ -187,7 +187,7 @@ TEST(DepthGeometry, RangeIntrinsicsFlattenTheTable) {
   EXPECT_NEAR(all.K.cx, 350, 8);
   EXPECT_NEAR(all.K.cy, 220, 8);
   EXPECT_LT(Deg(all.fits[2].table.normal, up_in_camera), 1.0);
-  EXPECT_NEAR(all.fits[2].table.offset, 0.7, 0.01);
+  EXPECT_NEAR(all.fits[2].table.offset_m, 0.7, 0.01);
 }
 
 TEST(DepthGeometry, RangeIntrinsicsWithoutATableAreAnError) {

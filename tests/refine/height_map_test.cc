@@ -1,4 +1,4 @@
-#include "refine/height_map.h"
+#include <grasp/refine/height_map.h>
 
 #include <algorithm>
 #include <random>
@@ -6,8 +6,8 @@
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 
-#include "detect/synth.h"
-#include "refine/refiner.h"
+#include <grasp/sim/synth.h>
+#include <grasp/refine/refiner.h>
 #include "tests/synth_fixtures.h"
 
 namespace grasp::refine {
@@ -15,10 +15,10 @@ namespace {
 
 // A height map of a box on the table, seen from above and a little tilted.
 std::unique_ptr<HeightMap> BoxMap() {
-  SynthScene s = test::CameraAboveTable(0.5, 0.1);
+  sim::SynthScene s = test::CameraAboveTable(0.5, 0.1);
   s.objects.push_back(test::BoxOnTable(0.07, 0.02, 0.03, 0.6));
   s.seed = 3;
-  const RenderedScene r = RenderScene(s, SynthOptions{});
+  const sim::RenderedScene r = sim::RenderScene(s, sim::SynthOptions{});
   RefineOptions opt;
   PreparedScene ps = PrepareScene(r.depth_m, DepthKind::kZ, s.intrinsics, opt);
   return std::move(ps.map);

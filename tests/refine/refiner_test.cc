@@ -1,4 +1,4 @@
-#include "refine/refiner.h"
+#include <grasp/refine/refiner.h>
 
 #include <cmath>
 #include <random>
@@ -7,9 +7,9 @@
 #include <opencv2/imgproc.hpp>
 #include <gtest/gtest.h>
 
-#include "detect/io_util.h"
-#include "detect/synth.h"
-#include "refine/residuals.h"
+#include <grasp/core/io_util.h>
+#include <grasp/sim/synth.h>
+#include <grasp/refine/residuals.h>
 #include "tests/synth_fixtures.h"
 
 namespace grasp::refine {
@@ -18,20 +18,20 @@ namespace {
 using Eigen::Vector3d;
 
 struct Rendered {
-  SynthScene scene;
-  RenderedScene r;
+  sim::SynthScene scene;
+  sim::RenderedScene r;
 };
 
-Rendered Render(SynthScene s, uint64_t seed) {
+Rendered Render(sim::SynthScene s, uint64_t seed) {
   s.seed = seed;
-  Rendered out{s, RenderScene(s, SynthOptions{})};
+  Rendered out{s, sim::RenderScene(s, sim::SynthOptions{})};
   return out;
 }
 
 // The image rectangle of a grasp on the scene (table frame of the scene), perturbed in pixels and degrees.
-GraspRect Perturbed(const SynthScene& s, const Vector3d& center_t, const Vector3d& axis_t, double opening_m,
+GraspRect Perturbed(const sim::SynthScene& s, const Vector3d& center_t, const Vector3d& axis_t, double opening_m,
                     std::mt19937_64& rng, double sc_px = 6, double sa_deg = 12, double sw = 0.2) {
-  GraspRect r = ProjectGrasp(s, center_t, axis_t, opening_m, 0.015);
+  GraspRect r = sim::ProjectGrasp(s, center_t, axis_t, opening_m, 0.015);
   std::normal_distribution<double> n(0, 1);
   r.x += sc_px * n(rng);
   r.y += sc_px * n(rng);
@@ -46,7 +46,7 @@ TEST(Refiner, PerturbedBoxGraspConvergesToItsAntipodalFamily) {
   int tested = 0;
   for (int trial = 0; trial < 6; ++trial) {
     const double yaw = 0.3 + 0.9 * trial;
-    SynthScene s = test::CameraAboveTable(0.5, 0.12, Vector3d(1, 0.3, 0));
+    sim::SynthScene s = test::CameraAboveTable(0.5, 0.12, Vector3d(1, 0.3, 0));
     s.objects.push_back(test::BoxOnTable(0.07, 0.016, 0.03, yaw, 0.01, 0.02));
     const Rendered R = Render(s, 40 + trial);
     const PreparedScene ps = PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, opt);
@@ -78,7 +78,7 @@ TEST(Refiner, CylinderOpeningEqualsDiameter) {
   RefineOptions opt;
   std::mt19937_64 rng(5);
   for (double diameter : {0.012, 0.018}) {
-    SynthScene s = test::CameraAboveTable(0.5, 0.05);
+    sim::SynthScene s = test::CameraAboveTable(0.5, 0.05);
     s.objects.push_back(test::UprightCylinderOnTable(diameter / 2, 0.05, -0.02, 0.01));
     const Rendered R = Render(s, 7);
     const PreparedScene ps = PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, opt);
@@ -95,12 +95,12 @@ TEST(Refiner, CylinderOpeningEqualsDiameter) {
 
 TEST(Refiner, ObjectWiderThanTheGripperIsInfeasible) {
   RefineOptions opt;
-  SynthScene s = test::CameraAboveTable(0.5, 0.0);
+  sim::SynthScene s = test::CameraAboveTable(0.5, 0.0);
   s.objects.push_back(test::BoxOnTable(0.08, 0.045, 0.03, 0.2));
   const Rendered R = Render(s, 3);
   const PreparedScene ps = PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, opt);
   const Eigen::Matrix3d Rb = s.objects[0].primitives[0].table_from_primitive.linear();
-  const GraspRect in = ProjectGrasp(s, Vector3d(0, 0, 0.03), Rb.col(1), 0.05, 0.015);
+  const GraspRect in = sim::ProjectGrasp(s, Vector3d(0, 0, 0.03), Rb.col(1), 0.05, 0.015);
   const RefinedGrasp g = Refine(ps, in, opt);
   EXPECT_FALSE(g.report.feasible);
   EXPECT_FALSE(g.quality.force_closure);
@@ -132,7 +132,7 @@ std::optional<std::pair<double, double>> ExtentCellByCell(const HeightMap& map, 
 
 TEST(Refiner, ObjectExtentFindsWhatACellByCellMarchFinds) {
   RefineOptions opt;
-  SynthScene s = test::CameraAboveTable(0.5, 0.1);
+  sim::SynthScene s = test::CameraAboveTable(0.5, 0.1);
   s.objects.push_back(test::BoxOnTable(0.07, 0.02, 0.03, 0.6, 0.0, 0.0));
   s.objects.push_back(test::UprightCylinderOnTable(0.008, 0.05, 0.05, 0.03));
   const Rendered R = Render(s, 11);
@@ -159,7 +159,7 @@ TEST(Refiner, ObjectExtentFindsWhatACellByCellMarchFinds) {
 
 TEST(Refiner, HolesInTheDepthNeitherCrashNorBias) {
   RefineOptions opt;
-  SynthScene s = test::CameraAboveTable(0.5, 0.1);
+  sim::SynthScene s = test::CameraAboveTable(0.5, 0.1);
   s.objects.push_back(test::BoxOnTable(0.07, 0.016, 0.03, 0.8, 0.0, 0.0));
   const Rendered R = Render(s, 11);
   cv::Mat holey = R.r.depth_m.clone();
@@ -171,7 +171,7 @@ TEST(Refiner, HolesInTheDepthNeitherCrashNorBias) {
   cv::circle(holey, {330, 250}, 6, cv::Scalar(0), -1);  // and a hole on the object
   holey.at<float>(0, 0) = std::nanf("");
   const Eigen::Matrix3d Rb = s.objects[0].primitives[0].table_from_primitive.linear();
-  const GraspRect in = ProjectGrasp(s, Vector3d(0.004, 0.003, 0.03), Rb.col(1), 0.026, 0.015);
+  const GraspRect in = sim::ProjectGrasp(s, Vector3d(0.004, 0.003, 0.03), Rb.col(1), 0.026, 0.015);
   const RefinedGrasp clean = Refine(PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, opt), in, opt);
   const RefinedGrasp holes = Refine(PrepareScene(holey, DepthKind::kZ, s.intrinsics, opt), in, opt);
   ASSERT_TRUE(holes.report.feasible);
@@ -198,7 +198,7 @@ TEST(Refiner, HolesInTheDepthNeitherCrashNorBias) {
 // straddle a cell boundary.)
 TEST(Residuals, AutodiffMatchesCentralDifferences) {
   RefineOptions opt;
-  SynthScene s = test::CameraAboveTable(0.5, 0.1);
+  sim::SynthScene s = test::CameraAboveTable(0.5, 0.1);
   s.objects.push_back(test::BoxOnTable(0.07, 0.016, 0.03, 0.8));
   const Rendered R = Render(s, 1);
   const PreparedScene ps = PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, opt);
@@ -211,7 +211,7 @@ TEST(Residuals, AutodiffMatchesCentralDifferences) {
   fns.emplace_back(ClearanceResidual::Create(m, 1, opt.gripper, 0.001, 0.001));
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-1, 1);
-  const auto lifted = LiftRect(ps, ProjectGrasp(s, Vector3d(0, 0, 0.03), Vector3d(-std::sin(0.8), std::cos(0.8), 0),
+  const auto lifted = LiftRect(ps, sim::ProjectGrasp(s, Vector3d(0, 0, 0.03), Vector3d(-std::sin(0.8), std::cos(0.8), 0),
                                                 0.02, 0.015));
   ASSERT_TRUE(lifted.has_value());
   int checked = 0;

@@ -23,11 +23,11 @@
 #include <nlohmann/json_fwd.hpp>
 #include <opencv2/core.hpp>
 
-#include "detect/camera.h"
-#include "detect/gripper.h"
-#include "detect/metric.h"
+#include <grasp/core/camera.h>
+#include <grasp/core/gripper.h>
+#include <grasp/detect/metric.h>
 
-namespace grasp {
+namespace grasp::sim {
 
 struct Primitive {
   enum class Type { kBox, kCylinder } type = Type::kBox;
@@ -139,4 +139,4 @@ struct SynthSummary {
 SynthSummary WriteSynthDataset(const std::filesystem::path& out_dir, int count, uint64_t seed,
                                const SynthOptions& opt, int first_id = 5000);
 
-}  // namespace grasp
+}  // namespace grasp::sim

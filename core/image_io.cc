@@ -1,11 +1,11 @@
-#include "detect/image_io.h"
+#include <grasp/core/image_io.h>
 
 #include <cmath>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 namespace grasp {
 

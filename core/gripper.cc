@@ -1,12 +1,12 @@
-#include "detect/gripper.h"
+#include <grasp/core/gripper.h>
 
 #include <algorithm>
 #include <cmath>
 
 #include <nlohmann/json.hpp>
 
-#include "detect/io_util.h"
-#include "detect/json_io.h"
+#include <grasp/core/io_util.h>
+#include <grasp/core/json_io.h>
 
 namespace grasp {
 

@@ -1,9 +1,9 @@
-#include "refine/grasp_truth.h"
+#include <grasp/sim/grasp_truth.h>
 
 #include <algorithm>
 #include <cmath>
 
-namespace grasp::refine {
+namespace grasp::sim {
 
 using Eigen::Vector3d;
 
@@ -105,4 +105,4 @@ ExactClosure ExactForceClosure(const SynthScene& scene, const TableGrasp& g, con
   return out;
 }
 
-}  // namespace grasp::refine
+}  // namespace grasp::sim

@@ -1,4 +1,4 @@
-#include "detect/synth.h"
+#include <grasp/sim/synth.h>
 
 #include <algorithm>
 #include <cmath>
@@ -7,11 +7,11 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "detect/dataset.h"
-#include "detect/image_io.h"
-#include "detect/io_util.h"
+#include <grasp/detect/dataset.h>
+#include <grasp/core/image_io.h>
+#include <grasp/core/io_util.h>
 
-namespace grasp {
+namespace grasp::sim {
 
 using Eigen::AngleAxisd;
 using Eigen::Isometry3d;
@@ -766,4 +766,4 @@ SynthSummary WriteSynthDataset(const std::filesystem::path& out_dir, int count, 
   return sum;
 }
 
-}  // namespace grasp
+}  // namespace grasp::sim

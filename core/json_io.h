@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "detect/io_util.h"
+#include <grasp/core/io_util.h>
 
 namespace grasp {
 

@@ -7,9 +7,9 @@
 
 #include <Eigen/Core>
 
-#include "detect/synth.h"
+#include <grasp/sim/synth.h>
 
-namespace grasp::refine {
+namespace grasp::sim {
 
 // A top-down grasp in the scene's table frame.
 struct TableGrasp {
@@ -43,4 +43,4 @@ struct ExactClosure {
 // are inside the opening.
 ExactClosure ExactForceClosure(const SynthScene& scene, const TableGrasp& g, const GripperModel& gripper, double mu);
 
-}  // namespace grasp::refine
+}  // namespace grasp::sim

@@ -1,5 +1,5 @@
-#include "detect/io_util.h"
-#include "detect/json_io.h"
+#include <grasp/core/io_util.h>
+#include <grasp/core/json_io.h>
 
 #include <cstdio>
 #include <fstream>

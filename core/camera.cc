@@ -1,11 +1,11 @@
-#include "detect/camera.h"
+#include <grasp/core/camera.h>
 
 #include <cmath>
 
 #include <nlohmann/json.hpp>
 
-#include "detect/io_util.h"
-#include "detect/json_io.h"
+#include <grasp/core/io_util.h>
+#include <grasp/core/json_io.h>
 
 namespace grasp {
 

@@ -1,0 +1,1 @@
+#include <grasp/pipeline/pipeline.h>

@@ -1,0 +1,2 @@
+// The stages joined: see the functions below.
+#pragma once
