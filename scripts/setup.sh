@@ -16,6 +16,7 @@ if [ -n "$missing" ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends $missing
 fi
 [ "${1:-}" = "--deps-only" ] && exit 0
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}"  # as scripts/test.sh, so its second configuration reuses these objects
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$(nproc)"
 OMP_NUM_THREADS=2 build/apps/grasp demo --out build/demo

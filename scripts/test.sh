@@ -1,14 +1,41 @@
 #!/usr/bin/env bash
-# Set-up command 2 of 2: builds (if needed) and runs the whole test suite.
-# The real recorded data is found through GRASP_SHARED_DATA (default: ../shared/data beside the project).
+# Set-up command 2 of 2: builds (what setup.sh has not built yet) and runs the whole test suite:
+#   1. the Release build and its tests (build/, configured exactly as setup.sh configures it, so nothing rebuilds);
+#   2. the installed package: `cmake --install` into build/install, then examples/ built against it with
+#      find_package(grasp), as a user's own project would, and run on a shipped frame;
+#   3. the build without the network (-DGRASP_WITH_TORCH=OFF, in build-notorch/) and its tests.
+# Each step's time is printed. The real recorded data is found through GRASP_SHARED_DATA at run time (default:
+# ../shared/data beside the project); nothing of it is compiled in.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+ROOT=$PWD
 export GRASP_SHARED_DATA="${GRASP_SHARED_DATA:-$(realpath -m ../shared/data)}"
 export OMP_NUM_THREADS="${OMP_NUM_THREADS:-2}"
 # Tests run two at a time, each with two OpenMP threads: threads that spin while waiting would steal the other
 # test's core (measured: half the CPU time of a training epoch went to spinning when the cores were shared).
 export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-PASSIVE}"
+# Paths relative to the project in ccache's keys: build/ and build-notorch/ then share every object whose flags
+# agree (every library but the network), so the second configuration costs little more than its own files.
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$ROOT}"
+jobs=$(nproc)
+t0=$SECONDS
+step() { echo "== $1: $((SECONDS - t0)) s so far"; }
+
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null
-cmake --build build -j"$(nproc)"
-cd build
-ctest --output-on-failure -j"$(nproc)"
+cmake --build build -j"$jobs"
+step "Release build"
+(cd build && ctest --output-on-failure -j"$jobs")
+step "Release tests"
+
+rm -rf build/install build/examples
+cmake --install build --prefix build/install > /dev/null
+cmake -S examples -B build/examples -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$ROOT/build/install" > /dev/null
+cmake --build build/examples -j"$jobs"
+build/examples/refine_and_plan data/scenes/pcd5000 data/scenes/intrinsics.json data/calibration/dobot_eye_to_hand.json
+step "installed package and examples/"
+
+cmake -S . -B build-notorch -DCMAKE_BUILD_TYPE=Release -DGRASP_WITH_TORCH=OFF > /dev/null
+cmake --build build-notorch -j"$jobs"
+step "build without the network"
+(cd build-notorch && ctest --output-on-failure -j"$jobs")
+step "tests without the network"
