@@ -42,11 +42,11 @@ HandEyeCalibration ToCalibration(const Recording& r, const HandEyeReport& rep) {
   HandEyeCalibration c;
   c.setup = r.setup;
   if (r.setup == HandEyeSetup::kEyeToHand) {
-    c.base_from_camera = rep.estimate.c;
-    c.flange_from_marker = rep.estimate.m;
+    c.base_from_camera = rep.estimate.camera_pose;
+    c.flange_from_marker = rep.estimate.marker_pose;
   } else {
-    c.flange_from_camera = rep.estimate.c;
-    c.base_from_marker = rep.estimate.m;
+    c.flange_from_camera = rep.estimate.camera_pose;
+    c.base_from_marker = rep.estimate.marker_pose;
   }
   c.intrinsics = r.camera.intrinsics;
   c.distortion = r.camera.distortion;
@@ -57,7 +57,7 @@ HandEyeCalibration ToCalibration(const Recording& r, const HandEyeReport& rep) {
   c.loo = rep.loo;
   c.observability = rep.observability;
   c.arm = r.arm;
-  c.solver = {{"closed_form", rep.closed_form}, {"initial_cost", rep.initial_cost}, {"final_cost", rep.final_cost},
+  c.solver = {{"closed_form", ToString(rep.closed_form)}, {"initial_cost", rep.initial_cost}, {"final_cost", rep.final_cost},
               {"iterations", rep.iterations},   {"views", rep.views_used},          {"corners", rep.corners_used}};
   return c;
 }
@@ -141,8 +141,8 @@ void AddCalibrate(CLI::App& app, std::vector<Command>& cmds) {
                     p.camera.intrinsics = c.intrinsics;
                     p.camera.distortion = c.distortion;
                     HandEyeEstimate e;
-                    e.c = r.setup == HandEyeSetup::kEyeToHand ? c.base_from_camera : c.flange_from_camera;
-                    e.m = r.setup == HandEyeSetup::kEyeToHand ? c.flange_from_marker : c.base_from_marker;
+                    e.camera_pose = r.setup == HandEyeSetup::kEyeToHand ? c.base_from_camera : c.flange_from_camera;
+                    e.marker_pose = r.setup == HandEyeSetup::kEyeToHand ? c.flange_from_marker : c.base_from_marker;
                     nlohmann::json views = nlohmann::json::array();
                     double sp = 0, sm = 0, worst = 0;
                     int n = 0;
@@ -189,8 +189,8 @@ void AddCalibrate(CLI::App& app, std::vector<Command>& cmds) {
                     HandEyeEstimate e;
                     if (!po->calibration.empty()) {
                       const HandEyeCalibration c = LoadCalibration(po->calibration);
-                      e.c = c.base_from_camera;
-                      e.m = c.flange_from_marker;
+                      e.camera_pose = c.base_from_camera;
+                      e.marker_pose = c.flange_from_marker;
                     } else {
                       HandEyeOptions ho;
                       ho.compute_covariance = false;
@@ -398,8 +398,8 @@ void AddBenchCalibrate(CLI::App& bench, std::vector<Command>& cmds) {
                             const HandEyeReport rep = SolveHandEye(p, ho);
                             ms_ours += std::chrono::duration<double, std::milli>(clock::now() - t1).count();
                             if (rep.success) {
-                              ours.rot.push_back(RotationErrorDeg(rep.estimate.c, s.base_from_camera));
-                              ours.trans.push_back(TranslationErrorMm(rep.estimate.c, s.base_from_camera));
+                              ours.rot.push_back(RotationErrorDeg(rep.estimate.camera_pose, s.base_from_camera));
+                              ours.trans.push_back(TranslationErrorMm(rep.estimate.camera_pose, s.base_from_camera));
                             } else {
                               ++ours.failures;
                             }
@@ -412,8 +412,8 @@ void AddBenchCalibrate(CLI::App& bench, std::vector<Command>& cmds) {
                                 continue;
                               }
                               const HandEyeEstimate f = ApplyHeightFact(p, *e);
-                              const double re = RotationErrorDeg(f.c, s.base_from_camera);
-                              const double te = TranslationErrorMm(f.c, s.base_from_camera);
+                              const double re = RotationErrorDeg(f.camera_pose, s.base_from_camera);
+                              const double te = TranslationErrorMm(f.camera_pose, s.base_from_camera);
                               if (!std::isfinite(re) || !std::isfinite(te)) {
                                 ++st.failures;
                                 continue;

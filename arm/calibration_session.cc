@@ -256,8 +256,8 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
     const double st = 1e3 * std::sqrt(std::pow(r.stddev["base_from_camera.tx_m"], 2) +
                                       std::pow(r.stddev["base_from_camera.ty_m"], 2) +
                                       std::pow(r.stddev["base_from_camera.tz_m"], 2));
-    j["base_from_camera"] = calib::MatrixToJson(r.estimate.c);
-    j["flange_from_marker"] = calib::MatrixToJson(r.estimate.m);
+    j["base_from_camera"] = calib::MatrixToJson(r.estimate.camera_pose);
+    j["flange_from_marker"] = calib::MatrixToJson(r.estimate.marker_pose);
     j["stddev"] = r.stddev;
     j["translation_stddev_mm"] = st;
     j["rms_px"] = r.rms_px;
@@ -267,7 +267,7 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
       << " px, base_from_camera translation stddev " << st << " mm";
     if (!rec.truth.is_null() && rec.truth.contains("base_from_camera")) {
       const Eigen::Isometry3d truth = calib::MatrixFromJson(rec.truth.at("base_from_camera"), "truth");
-      const double et = calib::TranslationErrorMm(r.estimate.c, truth), er = calib::RotationErrorDeg(r.estimate.c, truth);
+      const double et = calib::TranslationErrorMm(r.estimate.camera_pose, truth), er = calib::RotationErrorDeg(r.estimate.camera_pose, truth);
       j["error_vs_truth"] = {{"translation_mm", et}, {"rotation_deg", er}};
       m << "; against the simulation's truth " << et << " mm, " << er << " deg";
     }

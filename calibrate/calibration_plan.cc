@@ -16,17 +16,17 @@ namespace {
 HandEyeEstimate Perturb(const HandEyeEstimate& e, int k, double h) {
   HandEyeEstimate out = e;
   const Eigen::Vector3d axis = Eigen::Vector3d::Unit(k % 3);
-  if (k < 3) out.c.linear() = Eigen::AngleAxisd(h, axis).toRotationMatrix() * e.c.linear();
-  else if (k < 6) out.c.translation() += h * axis;
-  else if (k < 9) out.m.linear() = Eigen::AngleAxisd(h, axis).toRotationMatrix() * e.m.linear();
-  else out.m.translation() += h * axis;
+  if (k < 3) out.camera_pose.linear() = Eigen::AngleAxisd(h, axis).toRotationMatrix() * e.camera_pose.linear();
+  else if (k < 6) out.camera_pose.translation() += h * axis;
+  else if (k < 9) out.marker_pose.linear() = Eigen::AngleAxisd(h, axis).toRotationMatrix() * e.marker_pose.linear();
+  else out.marker_pose.translation() += h * axis;
   return out;
 }
 
 // Predicted pixels of every corner for the arm pose b (base_from_flange); false when not all are usable.
 bool Predict(const HandEyeProblem& p, const HandEyeEstimate& e, const Eigen::Isometry3d& b, int margin,
              Eigen::VectorXd* px) {
-  const Eigen::Isometry3d cm = e.c.inverse() * b * e.m;
+  const Eigen::Isometry3d cm = e.camera_pose.inverse() * b * e.marker_pose;
   const std::vector<int> ids = p.marker.CornerIds();
   px->resize(2 * ids.size());
   const Eigen::Vector3d mid = cm * Eigen::Vector3d(p.marker.cols * p.marker.square_m / 2,
@@ -127,7 +127,7 @@ CalibrationPlan PlanCalibration(const HandEyeProblem& p, const HandEyeEstimate& 
   Eigen::MatrixXd info = Eigen::MatrixXd::Zero(free.size(), free.size());
   for (int i = 0; i < p.NumViews(); ++i) {
     Eigen::MatrixXd vi;
-    if (ViewInformation(p, e, p.b[i], free, options.corner_sigma_px, -100000, &vi)) info += vi;
+    if (ViewInformation(p, e, p.arm_poses[i], free, options.corner_sigma_px, -100000, &vi)) info += vi;
   }
   CalibrationPlan plan;
   plan.log_det_before = LogDet(Scaled(info, free));

@@ -36,9 +36,9 @@ TEST(HandEye, Dof4WithHeightIsAccurate) {
     o.corner_sigma_px = 0.3;
     const HandEyeReport r = SolveHandEye(p, o);
     ASSERT_TRUE(r.success) << r.message;
-    EXPECT_EQ(r.closed_form, "dof4_linear");
-    rot.push_back(RotationErrorDeg(r.estimate.c, s.base_from_camera));
-    trans.push_back(TranslationErrorMm(r.estimate.c, s.base_from_camera));
+    EXPECT_EQ(r.closed_form, ClosedForm::kDof4Linear);
+    rot.push_back(RotationErrorDeg(r.estimate.camera_pose, s.base_from_camera));
+    trans.push_back(TranslationErrorMm(r.estimate.camera_pose, s.base_from_camera));
     EXPECT_LT(r.rms_px, 0.8);  // against the reported (noisy) arm poses
     // Every free parameter has a standard deviation; the fixed marker height has none.
     EXPECT_TRUE(r.stddev.count("base_from_camera.tz_m"));
@@ -54,8 +54,8 @@ TEST(HandEye, Dof4ClosedFormIsAUsableStart) {
   const HandEyeProblem p = ProblemFromRecording(s.recording);
   const auto e = ClosedFormDof4(p, CameraFromMarkerPnP(p));
   ASSERT_TRUE(e);
-  EXPECT_LT(RotationErrorDeg(e->c, s.base_from_camera), 3.0);
-  EXPECT_LT(TranslationErrorMm(e->c, s.base_from_camera), 30.0);
+  EXPECT_LT(RotationErrorDeg(e->camera_pose, s.base_from_camera), 3.0);
+  EXPECT_LT(TranslationErrorMm(e->camera_pose, s.base_from_camera), 30.0);
 }
 
 TEST(HandEye, Dof4WithoutHeightIsRefusedNamingTheDirections) {
@@ -94,8 +94,8 @@ TEST(HandEye, TablePlaneOrTouchedPointReplacesTheHeight) {
   p.facts.table_plane = t;
   HandEyeReport r = SolveHandEye(p);
   ASSERT_TRUE(r.success) << r.message;
-  EXPECT_LT(TranslationErrorMm(r.estimate.c, s.base_from_camera), 2.0);
-  EXPECT_NEAR(r.estimate.m.translation().z(), s.flange_from_marker.translation().z(), 0.002);
+  EXPECT_LT(TranslationErrorMm(r.estimate.camera_pose, s.base_from_camera), 2.0);
+  EXPECT_NEAR(r.estimate.marker_pose.translation().z(), s.flange_from_marker.translation().z(), 0.002);
 
   p.facts.table_plane.reset();
   TouchedPoint tp;
@@ -104,7 +104,7 @@ TEST(HandEye, TablePlaneOrTouchedPointReplacesTheHeight) {
   p.facts.touched_points.push_back(tp);
   r = SolveHandEye(p);
   ASSERT_TRUE(r.success) << r.message;
-  EXPECT_LT(TranslationErrorMm(r.estimate.c, s.base_from_camera), 2.0);
+  EXPECT_LT(TranslationErrorMm(r.estimate.camera_pose, s.base_from_camera), 2.0);
 }
 
 TEST(HandEye, Dof6IsObservableWithoutFacts) {
@@ -113,13 +113,13 @@ TEST(HandEye, Dof6IsObservableWithoutFacts) {
   EXPECT_FALSE(IsFourAxisMotion(p));
   const HandEyeReport r = SolveHandEye(p);
   ASSERT_TRUE(r.success) << r.message;
-  EXPECT_EQ(r.closed_form, "dof6_kronecker");
-  EXPECT_LT(RotationErrorDeg(r.estimate.c, s.base_from_camera), 0.2);
-  EXPECT_LT(TranslationErrorMm(r.estimate.c, s.base_from_camera), 3.0);
+  EXPECT_EQ(r.closed_form, ClosedForm::kDof6Kronecker);
+  EXPECT_LT(RotationErrorDeg(r.estimate.camera_pose, s.base_from_camera), 0.2);
+  EXPECT_LT(TranslationErrorMm(r.estimate.camera_pose, s.base_from_camera), 3.0);
   // The closed form on its own.
   const auto e = ClosedFormDof6(p, CameraFromMarkerPnP(p));
   ASSERT_TRUE(e);
-  EXPECT_LT(RotationErrorDeg(e->c, s.base_from_camera), 3.0);
+  EXPECT_LT(RotationErrorDeg(e->camera_pose, s.base_from_camera), 3.0);
 }
 
 TEST(HandEye, OutlierCornersDoNotPullTheSolution) {
@@ -131,8 +131,8 @@ TEST(HandEye, OutlierCornersDoNotPullTheSolution) {
   o.corner_sigma_px = 0.3;
   const HandEyeReport r = SolveHandEye(ProblemFromRecording(s.recording), o);
   ASSERT_TRUE(r.success) << r.message;
-  EXPECT_LT(TranslationErrorMm(r.estimate.c, s.base_from_camera), 2.0);
-  EXPECT_LT(RotationErrorDeg(r.estimate.c, s.base_from_camera), 0.2);
+  EXPECT_LT(TranslationErrorMm(r.estimate.camera_pose, s.base_from_camera), 2.0);
+  EXPECT_LT(RotationErrorDeg(r.estimate.camera_pose, s.base_from_camera), 0.2);
 }
 
 TEST(HandEye, StddevAndLeaveOneOutAreConsistentWithTheNoise) {
@@ -150,7 +150,7 @@ TEST(HandEye, StddevAndLeaveOneOutAreConsistentWithTheNoise) {
   EXPECT_GT(r.loo->rms_mm, 0.0);
   EXPECT_LT(r.loo->rms_mm, 1.0);
   // The camera's position error is within 4 standard deviations on each axis.
-  const Eigen::Vector3d d = r.estimate.c.translation() - s.base_from_camera.translation();
+  const Eigen::Vector3d d = r.estimate.camera_pose.translation() - s.base_from_camera.translation();
   const char* ax[3] = {"x", "y", "z"};
   for (int i = 0; i < 3; ++i) {
     const double sd = r.stddev.at(std::string("base_from_camera.t") + ax[i] + "_m");
@@ -166,8 +166,8 @@ TEST(HandEye, OpenCvReferencesRunAndLiIsUsableOnDobotMotion) {
   const auto li = SolveOpenCv(p, "LI", cm);
   ASSERT_TRUE(li);
   const HandEyeEstimate f = ApplyHeightFact(p, *li);
-  EXPECT_DOUBLE_EQ(f.m.translation().z(), s.flange_from_marker.translation().z());
-  EXPECT_LT(RotationErrorDeg(f.c, s.base_from_camera), 3.0);
+  EXPECT_DOUBLE_EQ(f.marker_pose.translation().z(), s.flange_from_marker.translation().z());
+  EXPECT_LT(RotationErrorDeg(f.camera_pose, s.base_from_camera), 3.0);
   for (const auto& m : OpenCvMethods()) SolveOpenCv(p, m, cm);  // none throws
   EXPECT_THROW(SolveOpenCv(p, "NOPE", cm), grasp::InputError);
 }

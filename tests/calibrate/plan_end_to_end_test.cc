@@ -186,12 +186,12 @@ TEST(PlanEndToEnd, WithTheCalibrationSolvedFromASyntheticRecordingOfTheSameCamer
   const calib::SynthRecording sr = calib::MakeSynthRecording(ro);
   const calib::HandEyeReport rep = calib::SolveHandEye(calib::ProblemFromRecording(sr.recording));
   ASSERT_TRUE(rep.success) << rep.message;
-  const double cal_mm = calib::TranslationErrorMm(rep.estimate.c, sr.base_from_camera);
-  const double cal_deg = calib::RotationErrorDeg(rep.estimate.c, sr.base_from_camera);
+  const double cal_mm = calib::TranslationErrorMm(rep.estimate.camera_pose, sr.base_from_camera);
+  const double cal_deg = calib::RotationErrorDeg(rep.estimate.camera_pose, sr.base_from_camera);
   EXPECT_LT(cal_mm, 1.0);
   EXPECT_LT(cal_deg, 0.1);
   double worst = 0, from_label = 0;
-  CheckChain(sr.base_from_camera, rep.estimate.c, &worst, &from_label);
+  CheckChain(sr.base_from_camera, rep.estimate.camera_pose, &worst, &from_label);
   RecordProperty("calibration_error_mm", std::to_string(cal_mm));
   RecordProperty("calibration_error_deg", std::to_string(cal_deg));
   RecordProperty("worst_error_mm", std::to_string(worst));

@@ -57,7 +57,7 @@ TEST(SynthRecording, SavedAndLoadedRecordingSolvesTheSame) {
   const HandEyeReport a = SolveHandEye(ProblemFromRecording(s.recording));
   const HandEyeReport b = SolveHandEye(ProblemFromRecording(r));
   ASSERT_TRUE(a.success && b.success);
-  EXPECT_LT(TranslationErrorMm(a.estimate.c, b.estimate.c), 1e-3);
+  EXPECT_LT(TranslationErrorMm(a.estimate.camera_pose, b.estimate.camera_pose), 1e-3);
 }
 
 // The real end-to-end path: the ChArUco board drawn by cv::aruco, warped into the camera's view, detected, and
@@ -96,8 +96,8 @@ TEST(SynthRecording, RenderedImagesAreDetectedAndCalibrate) {
   EXPECT_LT(std::sqrt(sum / n), 0.8);  // detection on the rendered board: measured 0.58 px
   const HandEyeReport rep = SolveHandEye(ProblemFromRecording(r));
   ASSERT_TRUE(rep.success) << rep.message;
-  EXPECT_LT(TranslationErrorMm(rep.estimate.c, s.base_from_camera), 3.0);
-  EXPECT_LT(RotationErrorDeg(rep.estimate.c, s.base_from_camera), 0.3);
+  EXPECT_LT(TranslationErrorMm(rep.estimate.camera_pose, s.base_from_camera), 3.0);
+  EXPECT_LT(RotationErrorDeg(rep.estimate.camera_pose, s.base_from_camera), 0.3);
 }
 
 TEST(SynthRecording, BadOptionsAreErrors) {
