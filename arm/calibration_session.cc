@@ -218,7 +218,7 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
     rec.setup = calib::HandEyeSetup::kEyeToHand;
     rec.marker = opt.marker;
     rec.camera = opt.camera;
-    rec.arm.kind = "dobot_magician";
+    rec.arm.kind = calib::ArmKind::kDobotMagician;
     rec.arm.dobot = opt.arm;
     rec.facts.marker_z_in_flange_m = opt.marker_z_m;
     rec.truth = frames.Truth();

@@ -24,6 +24,24 @@ double NumOr(const nlohmann::json& j, const char* key, double fallback, const st
 }
 }  // namespace
 
+void CheckFormatTag(const nlohmann::json& j, const std::string& expected, const std::string& where, bool required) {
+  const char* key = j.contains("format") ? "format" : j.contains("schema") ? "schema" : nullptr;
+  if (!key) {
+    if (required) throw InputError(where + ": \"format\" must be \"" + expected + "\"");
+    return;
+  }
+  if (!j[key].is_string() || j[key].get<std::string>() != expected)
+    throw InputError(where + ": \"" + key + "\" must be \"" + expected + "\"");
+}
+
+std::string ToString(ArmKind k) { return k == ArmKind::kDobotMagician ? "dobot_magician" : "generic_6dof"; }
+
+ArmKind ArmKindFromString(const std::string& s, const std::string& where) {
+  if (s == "dobot_magician") return ArmKind::kDobotMagician;
+  if (s == "generic_6dof") return ArmKind::kGeneric6Dof;
+  throw InputError(where + ": arm kind must be \"dobot_magician\" or \"generic_6dof\", got \"" + s + "\"");
+}
+
 std::string ToString(HandEyeSetup s) { return s == HandEyeSetup::kEyeToHand ? "eye_to_hand" : "eye_in_hand"; }
 
 HandEyeSetup HandEyeSetupFromString(const std::string& s, const std::string& where) {
@@ -162,7 +180,7 @@ nlohmann::json ToJson(const HandEyeCalibration& c) {
                         {"unobservable", c.observability.unobservable},
                         {"eigenvalues", c.observability.eigenvalues},
                         {"condition", c.observability.condition}};
-  nlohmann::json arm = {{"kind", c.arm.kind}};
+  nlohmann::json arm = {{"kind", ToString(c.arm.kind)}};
   if (c.arm.dobot) arm["geometry"] = DobotGeometryToJson(*c.arm.dobot);
   j["arm"] = arm;
   j["solver"] = c.solver;
@@ -171,8 +189,7 @@ nlohmann::json ToJson(const HandEyeCalibration& c) {
 
 HandEyeCalibration CalibrationFromJson(const nlohmann::json& j, const std::string& where) {
   if (!j.is_object()) throw InputError(where + ": a calibration must be a JSON object");
-  if (!j.contains("format") || !j["format"].is_string() || j["format"].get<std::string>() != kFormat)
-    throw InputError(where + ": \"format\" must be \"" + std::string(kFormat) + "\"");
+  CheckFormatTag(j, kFormat, where);
   HandEyeCalibration c;
   if (!j.contains("setup") || !j["setup"].is_string()) throw InputError(where + ": \"setup\" is missing");
   c.setup = HandEyeSetupFromString(j["setup"].get<std::string>(), where);
@@ -250,9 +267,9 @@ HandEyeCalibration CalibrationFromJson(const nlohmann::json& j, const std::strin
     const auto& a = j["arm"];
     if (!a.is_object() || !a.contains("kind") || !a["kind"].is_string())
       throw InputError(where + ": \"arm\" needs a \"kind\"");
-    c.arm.kind = a["kind"].get<std::string>();
+    c.arm.kind = ArmKindFromString(a["kind"].get<std::string>(), where + ": arm.kind");
     if (a.contains("geometry")) c.arm.dobot = DobotGeometryFromJson(a["geometry"], where + ": arm.geometry");
-    else if (c.arm.kind == "dobot_magician") c.arm.dobot = DobotGeometry{};
+    else if (c.arm.kind == ArmKind::kDobotMagician) c.arm.dobot = DobotGeometry{};
   }
   if (j.contains("solver")) c.solver = j["solver"];
   return c;

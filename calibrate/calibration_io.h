@@ -34,6 +34,12 @@
 
 namespace grasp::calib {
 
+// Every file calibrate writes carries its version as "format": "grasp-<name>/<N>"; files written before that key
+// was settled may carry it under "schema", which readers still accept. Throws InputError naming `where` when the
+// tag is present but not `expected`, or absent while `required`.
+void CheckFormatTag(const nlohmann::json& j, const std::string& expected, const std::string& where,
+                    bool required = true);
+
 enum class HandEyeSetup { kEyeToHand, kEyeInHand };
 std::string ToString(HandEyeSetup s);
 HandEyeSetup HandEyeSetupFromString(const std::string& s, const std::string& where);
@@ -60,9 +66,14 @@ struct Observability {
   double condition = 0;                   // largest / smallest eigenvalue of the free parameters
 };
 
+enum class ArmKind { kGeneric6Dof, kDobotMagician };
+std::string ToString(ArmKind k);  // "generic_6dof" | "dobot_magician"
+// Throws InputError naming `where` for any other string.
+ArmKind ArmKindFromString(const std::string& s, const std::string& where);
+
 struct ArmDescription {
-  std::string kind = "generic_6dof";  // "dobot_magician" | "generic_6dof"
-  std::optional<DobotGeometry> dobot;  // present for "dobot_magician"
+  ArmKind kind = ArmKind::kGeneric6Dof;
+  std::optional<DobotGeometry> dobot;  // present for kDobotMagician
 };
 
 struct HandEyeCalibration {

@@ -164,4 +164,55 @@ CalibrationPlan PlanCalibration(const HandEyeProblem& p, const HandEyeEstimate& 
   return plan;
 }
 
+namespace {
+constexpr const char* kPlanFormat = "grasp-calibration-plan/1";
+
+double Number(const nlohmann::json& j, const char* key, const std::string& where) {
+  if (!j.contains(key) || !j[key].is_number()) throw InputError(where + ": \"" + key + "\" must be a number");
+  return j[key].get<double>();
+}
+}  // namespace
+
+nlohmann::json ToJson(const CalibrationPlan& plan) {
+  nlohmann::json poses = nlohmann::json::array();
+  for (const auto& q : plan.poses)
+    poses.push_back({{"joints_deg", {q.joints.j1_deg, q.joints.j2_deg, q.joints.j3_deg, q.joints.j4_deg}},
+                     {"dobot", {{"x_mm", q.pose.x_mm}, {"y_mm", q.pose.y_mm}, {"z_mm", q.pose.z_mm},
+                                {"r_deg", q.pose.r_deg}}},
+                     {"log_det_after", q.log_det_after},
+                     {"min_eigenvalue_after", q.min_eigenvalue_after}});
+  return {{"format", kPlanFormat},
+          {"criterion", "D-optimal (log det of the information)"},
+          {"log_det_before", plan.log_det_before},
+          {"min_eigenvalue_before", plan.min_eigenvalue_before},
+          {"poses", poses}};
+}
+
+CalibrationPlan CalibrationPlanFromJson(const nlohmann::json& j, const std::string& where) {
+  if (!j.is_object()) throw InputError(where + ": a calibration plan must be a JSON object");
+  CheckFormatTag(j, kPlanFormat, where, /*required=*/false);
+  CalibrationPlan plan;
+  plan.log_det_before = Number(j, "log_det_before", where);
+  plan.min_eigenvalue_before = Number(j, "min_eigenvalue_before", where);
+  if (!j.contains("poses") || !j["poses"].is_array()) throw InputError(where + ": \"poses\" must be an array");
+  for (size_t i = 0; i < j["poses"].size(); ++i) {
+    const nlohmann::json& q = j["poses"][i];
+    const std::string w = where + ": poses[" + std::to_string(i) + "]";
+    if (!q.is_object()) throw InputError(w + " must be an object");
+    PlannedPose pp;
+    if (!q.contains("joints_deg") || !q["joints_deg"].is_array() || q["joints_deg"].size() != 4)
+      throw InputError(w + ".joints_deg must be [j1, j2, j3, j4]");
+    pp.joints = {q["joints_deg"][0].get<double>(), q["joints_deg"][1].get<double>(), q["joints_deg"][2].get<double>(),
+                 q["joints_deg"][3].get<double>()};
+    if (!q.contains("dobot") || !q["dobot"].is_object()) throw InputError(w + ".dobot must be an object");
+    const std::string wd = w + ".dobot";
+    pp.pose = {Number(q["dobot"], "x_mm", wd), Number(q["dobot"], "y_mm", wd), Number(q["dobot"], "z_mm", wd),
+               Number(q["dobot"], "r_deg", wd)};
+    pp.log_det_after = Number(q, "log_det_after", w);
+    pp.min_eigenvalue_after = Number(q, "min_eigenvalue_after", w);
+    plan.poses.push_back(pp);
+  }
+  return plan;
+}
+
 }  // namespace grasp::calib

@@ -6,9 +6,18 @@
 // tangent coordinates of C and M). A pose from which the camera would not see the whole marker, face on, is worth
 // nothing. NLopt's DIRECT-L searches the joint box for one pose at a time (greedy: each chosen pose joins the
 // problem before the next is searched).
+//
+// The plan file (`grasp-calibration-plan/1`, written by `grasp calibrate plan --out`):
+//   {"format": "grasp-calibration-plan/1", "criterion": "D-optimal (log det of the information)",
+//    "log_det_before", "min_eigenvalue_before",
+//    "poses": [{"joints_deg": [j1, j2, j3, j4], "dobot": {"x_mm","y_mm","z_mm","r_deg"},
+//               "log_det_after", "min_eigenvalue_after"}]}
 #pragma once
 
+#include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include <grasp/calibrate/dobot_kinematics.h>
 #include <grasp/calibrate/hand_eye.h>
@@ -39,5 +48,9 @@ struct CalibrationPlan {
 // eye_in_hand problem or bad options.
 CalibrationPlan PlanCalibration(const HandEyeProblem& p, const HandEyeEstimate& e, const DobotGeometry& arm,
                                 const PlanCalibrationOptions& options = {});
+
+nlohmann::json ToJson(const CalibrationPlan& plan);
+// Accepts the "format" key, the old "schema" key or none; throws InputError naming `where` and the field.
+CalibrationPlan CalibrationPlanFromJson(const nlohmann::json& j, const std::string& where);
 
 }  // namespace grasp::calib

@@ -177,7 +177,7 @@ Recording ImportKoide(const std::filesystem::path& dir, const CameraModel& camer
   r.setup = HandEyeSetup::kEyeInHand;
   r.marker = marker;
   r.camera = camera;
-  r.arm.kind = "generic_6dof";
+  r.arm.kind = ArmKind::kGeneric6Dof;
   r.folder = dir;
   for (const auto& s : stems) {
     const std::string id = s.substr(0, s.find('|')), file = s.substr(s.find('|') + 1);
@@ -198,7 +198,7 @@ Recording ImportVisp(const std::filesystem::path& dir, const CameraModel& camera
   r.setup = setup;
   r.marker = marker;
   r.camera = camera;
-  r.arm.kind = "generic_6dof";
+  r.arm.kind = ArmKind::kGeneric6Dof;
   r.folder = dir;
   for (int i = 1; i < 1000; ++i) {
     const std::string pose = "franka_pose_rPe_" + std::to_string(i) + ".yaml";
@@ -244,7 +244,7 @@ Recording ImportOpen3dv(const std::filesystem::path& dir, const MarkerSpec& mark
   Recording r;
   r.setup = setup;
   r.marker = marker;
-  r.arm.kind = "generic_6dof";
+  r.arm.kind = ArmKind::kGeneric6Dof;
   r.folder = dir;
   for (int i = 0; i < 1000; ++i) {
     const std::string pose = "pos" + std::to_string(i) + ".txt";
@@ -261,6 +261,42 @@ Recording ImportOpen3dv(const std::filesystem::path& dir, const MarkerSpec& mark
   const cv::Mat first = cv::imread((dir / r.views[0].image).string(), cv::IMREAD_GRAYSCALE);
   if (first.empty()) throw InputError((dir / r.views[0].image).string() + ": cannot read the image");
   r.camera = ReadOpen3dvParams(dir / "param.txt", first.cols, first.rows);
+  return r;
+}
+
+RecordingLayout RecordingLayoutFromString(const std::string& s, const std::string& where) {
+  if (s == "koide") return RecordingLayout::kKoide;
+  if (s == "visp") return RecordingLayout::kVisp;
+  if (s == "open3dv") return RecordingLayout::kOpen3dv;
+  throw InputError(where + ": the layout must be koide, visp or open3dv, got \"" + s + "\"");
+}
+
+CameraFileFormat CameraFileFormatFromString(const std::string& s, const std::string& where) {
+  if (s == "ros") return CameraFileFormat::kRos;
+  if (s == "opencv") return CameraFileFormat::kOpenCv;
+  if (s == "visp") return CameraFileFormat::kVisp;
+  throw InputError(where + ": the camera file format must be ros, opencv or visp, got \"" + s + "\"");
+}
+
+void MakeImagePathsAbsolute(Recording* r) {
+  for (auto& v : r->views) v.image = std::filesystem::absolute(r->Resolve(v.image)).string();
+}
+
+Recording ImportRecording(const ImportOptions& o) {
+  if (o.layout != RecordingLayout::kOpen3dv && !o.camera)
+    throw InputError(std::string("import: the camera (intrinsics file) is required for the ") +
+                     (o.layout == RecordingLayout::kKoide ? "koide" : "visp") + " layout");
+  Recording r;
+  if (o.layout == RecordingLayout::kOpen3dv) {
+    r = ImportOpen3dv(o.dir, o.marker, o.setup);
+  } else {
+    const CameraModel cam = o.camera_format == CameraFileFormat::kRos      ? ReadRosCameraInfo(*o.camera)
+                            : o.camera_format == CameraFileFormat::kOpenCv ? ReadOpenCvCamera(*o.camera)
+                                                                           : ReadVispCamera(*o.camera);
+    r = o.layout == RecordingLayout::kKoide ? ImportKoide(o.dir, cam, o.marker)
+                                            : ImportVisp(o.dir, cam, o.marker, o.setup);
+  }
+  MakeImagePathsAbsolute(&r);
   return r;
 }
 

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include <grasp/calibrate/recording.h>
@@ -34,5 +35,26 @@ Recording ImportVisp(const std::filesystem::path& dir, const CameraModel& camera
 Recording ImportOpen3dv(const std::filesystem::path& dir, const MarkerSpec& marker, HandEyeSetup setup);
 CameraModel ReadOpen3dvParams(const std::filesystem::path& param_txt, int width, int height);
 Eigen::Isometry3d ReadOpen3dvPose(const std::filesystem::path& pose_txt);
+
+// One call for `grasp calibrate import`: a recording in another tool's layout, its image paths made absolute so the
+// written recording can live anywhere.
+enum class RecordingLayout { kKoide, kVisp, kOpen3dv };
+RecordingLayout RecordingLayoutFromString(const std::string& s, const std::string& where);  // koide|visp|open3dv
+enum class CameraFileFormat { kRos, kOpenCv, kVisp };
+CameraFileFormat CameraFileFormatFromString(const std::string& s, const std::string& where);  // ros|opencv|visp
+
+struct ImportOptions {
+  RecordingLayout layout = RecordingLayout::kKoide;
+  std::filesystem::path dir;                   // the recording's folder
+  std::optional<std::filesystem::path> camera;  // intrinsics file: required for koide and visp (open3dv has its own)
+  CameraFileFormat camera_format = CameraFileFormat::kRos;
+  MarkerSpec marker;
+  HandEyeSetup setup = HandEyeSetup::kEyeInHand;  // visp and open3dv (koide is eye-in-hand)
+};
+// Throws InputError naming the "camera" option when a layout that needs it has none, or the file it cannot read.
+Recording ImportRecording(const ImportOptions& options);
+
+// Every view's image path made absolute (resolved against the recording's folder).
+void MakeImagePathsAbsolute(Recording* r);
 
 }  // namespace grasp::calib

@@ -59,7 +59,7 @@ nlohmann::json ToJson(const Recording& r) {
   j["marker"] = ToJson(r.marker);
   j["intrinsics"] = grasp::ToJson(r.camera.intrinsics);
   j["distortion"] = r.camera.distortion;
-  nlohmann::json arm = {{"kind", r.arm.kind}};
+  nlohmann::json arm = {{"kind", ToString(r.arm.kind)}};
   if (r.arm.dobot) arm["geometry"] = DobotGeometryToJson(*r.arm.dobot);
   j["arm"] = arm;
   nlohmann::json facts = nlohmann::json::object();
@@ -101,8 +101,8 @@ nlohmann::json ToJson(const Recording& r) {
 }
 
 Recording RecordingFromJson(const nlohmann::json& j, const std::string& where, const std::filesystem::path& folder) {
-  if (!j.is_object() || !j.contains("format") || j["format"] != kFormat)
-    throw InputError(where + ": \"format\" must be \"" + std::string(kFormat) + "\"");
+  if (!j.is_object()) throw InputError(where + ": a recording must be a JSON object");
+  CheckFormatTag(j, kFormat, where);
   Recording r;
   r.folder = folder;
   if (!j.contains("setup") || !j["setup"].is_string()) throw InputError(where + ": \"setup\" is missing");
@@ -120,11 +120,9 @@ Recording RecordingFromJson(const nlohmann::json& j, const std::string& where, c
     const auto& a = j["arm"];
     if (!a.is_object() || !a.contains("kind") || !a["kind"].is_string())
       throw InputError(where + ": \"arm\" needs a \"kind\"");
-    r.arm.kind = a["kind"].get<std::string>();
-    if (r.arm.kind != "dobot_magician" && r.arm.kind != "generic_6dof")
-      throw InputError(where + ": arm kind must be \"dobot_magician\" or \"generic_6dof\"");
+    r.arm.kind = ArmKindFromString(a["kind"].get<std::string>(), where + ": arm.kind");
     if (a.contains("geometry")) r.arm.dobot = DobotGeometryFromJson(a["geometry"], where + ": arm.geometry");
-    else if (r.arm.kind == "dobot_magician") r.arm.dobot = DobotGeometry{};
+    else if (r.arm.kind == ArmKind::kDobotMagician) r.arm.dobot = DobotGeometry{};
   }
   if (j.contains("facts") && j["facts"].is_object()) {
     const auto& f = j["facts"];

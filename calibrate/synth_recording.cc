@@ -105,9 +105,9 @@ SynthRecording MakeSynthRecording(const SynthRecordingOptions& o) {
   rec.marker = o.marker;
   rec.camera = cam;
   if (o.motion == SynthMotion::kSixDof) {
-    rec.arm.kind = "generic_6dof";
+    rec.arm.kind = ArmKind::kGeneric6Dof;
   } else {
-    rec.arm.kind = "dobot_magician";
+    rec.arm.kind = ArmKind::kDobotMagician;
     rec.arm.dobot = o.dobot;
   }
   if (o.give_marker_height) rec.facts.marker_z_in_flange_m = out.flange_from_marker.translation().z();
@@ -211,6 +211,30 @@ SynthRecording MakeSynthRecording(const SynthRecordingOptions& o) {
                {"robot_noise_deg", o.robot_noise_deg},
                {"seed", o.seed}};
   return out;
+}
+
+std::string ToString(SynthMotion m) {
+  switch (m) {
+    case SynthMotion::kDobot: return "dobot";
+    case SynthMotion::kSixDof: return "6dof";
+    case SynthMotion::kCollinear: return "collinear";
+  }
+  return "";
+}
+
+SynthMotion SynthMotionFromString(const std::string& s, const std::string& where) {
+  for (SynthMotion m : {SynthMotion::kDobot, SynthMotion::kSixDof, SynthMotion::kCollinear})
+    if (ToString(m) == s) return m;
+  throw InputError(where + ": the motion must be dobot, 6dof or collinear, got \"" + s + "\"");
+}
+
+void SaveSynthRecording(SynthRecording s, const SynthRecordingOptions& options, const std::filesystem::path& path) {
+  if (!options.image_dir.empty()) {
+    const auto rel = std::filesystem::relative(std::filesystem::absolute(options.image_dir),
+                                               std::filesystem::absolute(path).parent_path());
+    for (auto& v : s.recording.views) v.image = (rel / v.image).string();
+  }
+  SaveRecording(s.recording, path);
 }
 
 }  // namespace grasp::calib

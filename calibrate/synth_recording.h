@@ -21,6 +21,9 @@ enum class SynthMotion {
   kCollinear,  // degenerate: every pose on one straight line, the flange never turning
 };
 
+std::string ToString(SynthMotion m);  // "dobot" | "6dof" | "collinear"
+SynthMotion SynthMotionFromString(const std::string& s, const std::string& where);
+
 struct SynthRecordingOptions {
   SynthMotion motion = SynthMotion::kDobot;
   int num_poses = 20;
@@ -51,6 +54,10 @@ struct SynthRecording {
 
 // Throws InputError when the poses cannot be found (a camera that cannot see the workspace).
 SynthRecording MakeSynthRecording(const SynthRecordingOptions& options);
+
+// Writes `s` to `path`; rendered images (named relative to `options.image_dir`) are referred to relative to the
+// recording's folder, as recordings name their images.
+void SaveSynthRecording(SynthRecording s, const SynthRecordingOptions& options, const std::filesystem::path& path);
 
 // Renders the marker as the camera sees it (grey, 8-bit), given camera_from_marker: the target image warped by the
 // plane's homography, a light blur (the optics) and Gaussian pixel noise. No distortion.

@@ -30,7 +30,7 @@ TEST(CalibrationIo, RoundTripEyeToHand) {
   c.rms_px = 0.31;
   c.loo = LeaveOneOut{0.35, 0.2, {{"000", 0.3, 0.1}}};
   c.observability.fixed = {"marker z on the flange = -0.030 m"};
-  c.arm.kind = "dobot_magician";
+  c.arm.kind = ArmKind::kDobotMagician;
   c.arm.dobot = DobotGeometry{};
   c.arm.dobot->tool_offset_z_mm = 12;
   test::TempDir dir;
@@ -48,7 +48,7 @@ TEST(CalibrationIo, RoundTripEyeToHand) {
   ASSERT_TRUE(r.loo);
   EXPECT_DOUBLE_EQ(r.loo->rms_mm, 0.2);
   ASSERT_EQ(r.loo->per_view.size(), 1u);
-  EXPECT_EQ(r.arm.kind, "dobot_magician");
+  EXPECT_EQ(r.arm.kind, ArmKind::kDobotMagician);
   ASSERT_TRUE(r.arm.dobot);
   EXPECT_DOUBLE_EQ(r.arm.dobot->tool_offset_z_mm, 12);
   EXPECT_TRUE(r.BaseFromCamera().isApprox(c.base_from_camera));

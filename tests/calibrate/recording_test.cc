@@ -13,7 +13,7 @@ Recording Small() {
   r.setup = HandEyeSetup::kEyeToHand;
   r.camera.intrinsics = Intrinsics::RealSenseD435();
   r.camera.distortion = {0.01, 0, 0, 0, 0};
-  r.arm.kind = "dobot_magician";
+  r.arm.kind = ArmKind::kDobotMagician;
   r.arm.dobot = DobotGeometry{};
   r.facts.marker_z_in_flange_m = 0.015;
   TouchedPoint tp;

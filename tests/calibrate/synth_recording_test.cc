@@ -14,7 +14,7 @@ TEST(SynthRecording, DobotPosesAreReachableAndTheMarkerIsInView) {
   o.seed = 3;
   const SynthRecording s = MakeSynthRecording(o);
   ASSERT_EQ(s.recording.views.size(), 20u);
-  EXPECT_EQ(s.recording.arm.kind, "dobot_magician");
+  EXPECT_EQ(s.recording.arm.kind, ArmKind::kDobotMagician);
   ASSERT_TRUE(s.recording.facts.marker_z_in_flange_m);
   EXPECT_DOUBLE_EQ(*s.recording.facts.marker_z_in_flange_m, s.flange_from_marker.translation().z());
   for (size_t i = 0; i < s.recording.views.size(); ++i) {
