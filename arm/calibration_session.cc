@@ -24,6 +24,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
+constexpr const char* kSessionFormat = "grasp-session/1";
+constexpr const char* kSolveFormat = "grasp-session-solve/1";  // solve.json
+
 std::string ViewName(int attempt) {
   char b[32];
   std::snprintf(b, sizeof b, "view_%03d", attempt);
@@ -68,7 +71,7 @@ class OpenCvSource : public FrameSource {
 class FolderFrames : public FrameSource {
  public:
   FolderFrames(fs::path dir, std::chrono::milliseconds timeout) : dir_(std::move(dir)), timeout_(timeout) {
-    if (!fs::is_directory(dir_)) throw InputError("--capture " + dir_.string() + ": not a folder");
+    if (!fs::is_directory(dir_)) throw InputError("capture folder " + dir_.string() + ": not a folder");
     last_ = Newest().first;
   }
   cv::Mat Grab(int) override {
@@ -184,9 +187,9 @@ std::vector<calib::DobotPose> BuiltInSessionPoses() {
 }
 
 SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const SessionOptions& opt) {
-  if (opt.poses < 6) throw InputError("--poses must be at least 6 (the built-in start needs them)");
-  if (!(opt.marker_z_m >= 0 && opt.marker_z_m < 0.5)) throw InputError("--marker-z-m must be in [0, 0.5) m");
-  if (opt.target_mm && !(*opt.target_mm > 0)) throw InputError("--target-mm must be positive");
+  if (opt.poses < 6) throw InputError("session: poses must be at least 6 (the built-in start needs them)");
+  if (!(opt.marker_z_m >= 0 && opt.marker_z_m < 0.5)) throw InputError("session: marker_z_m must be in [0, 0.5) m");
+  if (opt.target_mm && !(*opt.target_mm > 0)) throw InputError("session: target_mm must be positive");
   auto say = [&](const std::string& s) {
     if (opt.say) opt.say(s);
   };
@@ -198,12 +201,11 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
   nlohmann::json attempts = nlohmann::json::array();
   if (fs::exists(rec_path)) {
     if (!opt.resume)
-      throw InputError(rec_path.string() + ": the folder holds a session already (use --resume to continue it)");
+      throw InputError(rec_path.string() + ": the folder holds a session already (resume the session to continue it)");
     rec = calib::LoadRecording(rec_path);
     if (fs::exists(ses_path)) {
       const nlohmann::json s = ReadJsonFile(ses_path);
-      if (s.value("format", "") != "grasp-session/1")
-        throw InputError(ses_path.string() + ": /format must be \"grasp-session/1\"");
+      calib::CheckFormatTag(s, kSessionFormat, ses_path.string());  // "schema" accepted too
       attempts = s.at("attempts");
     }
     // Killed between writing the recording and the session file: the last view's attempt is not listed yet.
@@ -229,7 +231,7 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
 
   SessionResult res;
   auto write_session = [&]() {
-    const nlohmann::json s = {{"format", "grasp-session/1"},
+    const nlohmann::json s = {{"format", kSessionFormat},
                               {"poses", opt.poses},
                               {"target_mm", opt.target_mm ? nlohmann::json(*opt.target_mm) : nlohmann::json()},
                               {"frames", frames.Describe()},
@@ -246,7 +248,8 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
       say("  not solvable yet: " + std::string(e.what()));
       return std::nullopt;
     }
-    nlohmann::json j = {{"views", rec.views.size()}, {"success", r.success}, {"message", r.message}};
+    nlohmann::json j = {
+        {"format", kSolveFormat}, {"views", rec.views.size()}, {"success", r.success}, {"message", r.message}};
     if (!r.success) {
       say("  not solvable yet: " + r.message);
       res.solve = j;
@@ -267,7 +270,8 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
       << " px, base_from_camera translation stddev " << st << " mm";
     if (!rec.truth.is_null() && rec.truth.contains("base_from_camera")) {
       const Eigen::Isometry3d truth = calib::MatrixFromJson(rec.truth.at("base_from_camera"), "truth");
-      const double et = calib::TranslationErrorMm(r.estimate.camera_pose, truth), er = calib::RotationErrorDeg(r.estimate.camera_pose, truth);
+      const double et = calib::TranslationErrorMm(r.estimate.camera_pose, truth);
+      const double er = calib::RotationErrorDeg(r.estimate.camera_pose, truth);
       j["error_vs_truth"] = {{"translation_mm", et}, {"rotation_deg", er}};
       m << "; against the simulation's truth " << et << " mm, " << er << " deg";
     }

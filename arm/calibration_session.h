@@ -7,8 +7,8 @@
 //
 // Session folder: recording.json (grasp-recording/1), views/view_NNN.png (the frames of recorded views; NNN is
 // the attempt's number), session.json (grasp-session/1: every attempt, its pose, where it came from and what
-// happened), solve.json (the last solve: base_from_camera, flange_from_marker, standard deviations, rms, and the
-// error against the truth when the frames are simulated). Written in the order frame, recording, session, so a
+// happened), solve.json (grasp-session-solve/1, the last solve: base_from_camera, flange_from_marker, standard
+// deviations, rms, and the error against the truth when the frames are simulated). Written in the order frame, recording, session, so a
 // session killed at any point resumes (`resume`) with no view lost or duplicated.
 #pragma once
 

@@ -39,7 +39,7 @@ kill -9 $S; wait $S 2>/dev/null
 n_cut=$(views "$T/cut/recording.json")
 "$GRASP" calibrate session "${ARGS[@]}" --out "$T/cut" > "$T/cut2.log" 2>&1
 rc=$?
-if [ $rc -eq 2 ] && grep -q "use --resume" "$T/cut2.log"; then
+if [ $rc -eq 2 ] && grep -q "holds a session already" "$T/cut2.log"; then
   ok "a session folder is not continued or overwritten without --resume (exit 2)"
 else
   bad "session folder without --resume (rc $rc)"; cat "$T/cut2.log"

@@ -186,5 +186,47 @@ TEST(HandEye, TooFewViewsIsReported) {
   EXPECT_NE(r.message.find("at least 3 views"), std::string::npos);
 }
 
+// The 4-axis closed form needs 4 views with a marker pose; with 3, the 6-DOF Kronecker form gives the start, and
+// the report must say so (it used to say dof4_linear whenever the motion was 4-axis).
+TEST(HandEye, ReportsTheKroneckerFallbackWhenTheFourAxisFormGivesNothing) {
+  const SynthRecording s = Make(SynthMotion::kDobot, 3, 0.3, true, 11);
+  const HandEyeProblem p = ProblemFromRecording(s.recording);
+  ASSERT_EQ(p.NumViews(), 3);
+  ASSERT_TRUE(IsFourAxisMotion(p));
+  ASSERT_FALSE(ClosedFormDof4(p, CameraFromMarkerPnP(p)));  // the 4-axis form is forced to give nothing
+  const HandEyeReport r = SolveHandEye(p);
+  EXPECT_EQ(r.closed_form, ClosedForm::kDof6Kronecker);
+  EXPECT_EQ(ToString(r.closed_form), "dof6_kronecker");
+}
+
+// A line of poses leaves the 4-axis linear solve rank-deficient: its Kabsch fallback gives the start, and is named.
+TEST(HandEye, ReportsTheKabschFallbackOnPoorMotion) {
+  const SynthRecording s = Make(SynthMotion::kCollinear, 15, 0.3, true, 2);
+  const HandEyeProblem p = ProblemFromRecording(s.recording);
+  ASSERT_TRUE(IsFourAxisMotion(p));
+  const HandEyeReport r = SolveHandEye(p);
+  EXPECT_EQ(r.closed_form, ClosedForm::kDof4Kabsch);
+  EXPECT_EQ(ToString(r.closed_form), "dof4_kabsch");
+}
+
+// The benchmark's 4-axis settings (bench calibrate, seed 0, the first trials) always get the linear start, so the
+// Kabsch and Kronecker fallbacks play no part in its numbers.
+TEST(HandEye, BenchmarkSettingsUseTheLinearFourAxisStart) {
+  for (int n : {10, 20, 40})
+    for (double px : {0.3, 1.0})
+      for (int t = 0; t < 5; ++t) {
+        SynthRecordingOptions so;
+        so.num_poses = n;
+        so.corner_noise_px = px;
+        so.seed = t * 7 + n * 31 + (px > 0.5 ? 1 : 0);
+        const SynthRecording s = MakeSynthRecording(so);
+        const HandEyeProblem p = ProblemFromRecording(s.recording);
+        ASSERT_TRUE(IsFourAxisMotion(p));
+        ClosedForm method = ClosedForm::kNone;
+        ASSERT_TRUE(ClosedFormDof4(p, CameraFromMarkerPnP(p), &method)) << n << " " << px << " " << t;
+        EXPECT_EQ(method, ClosedForm::kDof4Linear) << n << " " << px << " " << t;
+      }
+}
+
 }  // namespace
 }  // namespace grasp::calib
