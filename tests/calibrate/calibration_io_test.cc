@@ -100,5 +100,30 @@ TEST(CalibrationIo, RejectsBadFiles) {
   EXPECT_THROW(LoadCalibration(write(j.dump())), InputError);
 }
 
+TEST(CalibrationIo, AcceptsTheOldSchemaKeyAndNamesArmKinds) {
+  test::TempDir dir;
+  HandEyeCalibration c;
+  c.intrinsics = Intrinsics::RealSenseD435();
+  nlohmann::json j = ToJson(c);
+  EXPECT_EQ(j.at("format"), "grasp-calibration/1");
+  EXPECT_EQ(j.at("arm").at("kind"), "generic_6dof");
+  j.erase("format");
+  j["schema"] = "grasp-calibration/1";
+  WriteFileAtomic(dir / "c.json", j.dump());
+  EXPECT_NO_THROW(LoadCalibration(dir / "c.json"));
+  j["schema"] = "grasp-calibration/2";
+  WriteFileAtomic(dir / "c.json", j.dump());
+  EXPECT_THROW(LoadCalibration(dir / "c.json"), InputError);
+  j.erase("schema");  // the calibration file always had a tag: untagged is refused
+  WriteFileAtomic(dir / "c.json", j.dump());
+  EXPECT_THROW(LoadCalibration(dir / "c.json"), InputError);
+  // CheckFormatTag itself.
+  EXPECT_NO_THROW(CheckFormatTag(nlohmann::json::object(), "grasp-x/1", "x", /*required=*/false));
+  EXPECT_NO_THROW(CheckFormatTag({{"schema", "grasp-x/1"}}, "grasp-x/1", "x"));
+  EXPECT_THROW(CheckFormatTag({{"format", 1}}, "grasp-x/1", "x"), InputError);
+  EXPECT_EQ(ArmKindFromString("dobot_magician", "arm"), ArmKind::kDobotMagician);
+  EXPECT_EQ(ToString(ArmKind::kGeneric6Dof), "generic_6dof");
+  EXPECT_THROW(ArmKindFromString("ur5", "arm"), InputError);
+}
 }  // namespace
 }  // namespace grasp::calib

@@ -58,5 +58,37 @@ TEST(CalibrationPlan, RejectsEyeInHandAndBadOptions) {
   EXPECT_THROW(PlanCalibration(p, e, so.dobot), InputError);
 }
 
+TEST(CalibrationPlan, FileFormatRoundTripsAndAcceptsTheOldSchemaKey) {
+  CalibrationPlan plan;
+  plan.log_det_before = -3.5;
+  plan.min_eigenvalue_before = 0.25;
+  PlannedPose q;
+  q.joints = {10, 20, 30, 40};
+  q.pose = {200, -10, 30, 50};
+  q.log_det_after = -1.5;
+  q.min_eigenvalue_after = 0.5;
+  plan.poses = {q, q};
+  nlohmann::json j = ToJson(plan);
+  EXPECT_EQ(j.at("format"), "grasp-calibration-plan/1");
+  EXPECT_EQ(j.at("criterion"), "D-optimal (log det of the information)");
+  EXPECT_EQ(j.at("poses")[0].at("joints_deg")[2], 30.0);
+  EXPECT_EQ(j.at("poses")[0].at("dobot").at("r_deg"), 50.0);
+  CalibrationPlan back = CalibrationPlanFromJson(j, "plan.json");
+  ASSERT_EQ(back.poses.size(), 2u);
+  EXPECT_DOUBLE_EQ(back.poses[1].joints.j3_deg, 30);
+  EXPECT_DOUBLE_EQ(back.poses[1].pose.y_mm, -10);
+  EXPECT_DOUBLE_EQ(back.min_eigenvalue_before, 0.25);
+  j.erase("format");
+  EXPECT_NO_THROW(CalibrationPlanFromJson(j, "plan.json"));  // written untagged before
+  j["schema"] = "grasp-calibration-plan/1";
+  EXPECT_NO_THROW(CalibrationPlanFromJson(j, "plan.json"));
+  j["poses"][1].erase("dobot");
+  try {
+    CalibrationPlanFromJson(j, "plan.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("poses[1].dobot"), std::string::npos) << e.what();
+  }
+}
 }  // namespace
 }  // namespace grasp::calib

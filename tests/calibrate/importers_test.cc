@@ -158,5 +158,29 @@ TEST(ImportersReal, Open3dvCircleGridEyeInHand) {
   CompareWithOpenCv(r, "open3dv yaskawa (asymmetric circle grid, eye-in-hand)", 6);
 }
 
+TEST(Importers, ImportRecordingNeedsACameraAndNamesLayouts) {
+  test::TempDir dir;
+  ImportOptions o;
+  o.layout = RecordingLayout::kKoide;
+  o.dir = dir.path();
+  try {
+    ImportRecording(o);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("camera"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).find("--"), std::string::npos) << e.what();  // no CLI flag in the library
+  }
+  EXPECT_EQ(RecordingLayoutFromString("open3dv", "format"), RecordingLayout::kOpen3dv);
+  EXPECT_EQ(CameraFileFormatFromString("opencv", "camera_format"), CameraFileFormat::kOpenCv);
+  EXPECT_THROW(RecordingLayoutFromString("kalibr", "format"), InputError);
+  EXPECT_THROW(CameraFileFormatFromString("json", "camera_format"), InputError);
+  // Image paths come out absolute, resolved against the recording's folder.
+  Recording r;
+  r.folder = dir.path();
+  r.views.resize(1);
+  r.views[0].image = "000.png";
+  MakeImagePathsAbsolute(&r);
+  EXPECT_EQ(std::filesystem::path(r.views[0].image), std::filesystem::absolute(dir.path() / "000.png"));
+}
 }  // namespace
 }  // namespace grasp::calib

@@ -84,5 +84,26 @@ TEST(Recording, DetectCornersNeedsTheImage) {
   EXPECT_THROW(DetectCorners(&r), InputError);
 }
 
+TEST(Recording, AcceptsTheOldSchemaKey) {
+  test::TempDir dir;
+  nlohmann::json j = ToJson(Small());
+  EXPECT_EQ(j.at("format"), "grasp-recording/1");
+  j.erase("format");
+  j["schema"] = "grasp-recording/1";
+  WriteFileAtomic(dir / "r.json", j.dump());
+  EXPECT_EQ(LoadRecording(dir / "r.json").views.size(), Small().views.size());
+  j["schema"] = "grasp-session/1";
+  WriteFileAtomic(dir / "r.json", j.dump());
+  EXPECT_THROW(LoadRecording(dir / "r.json"), InputError);
+  j = ToJson(Small());
+  j["arm"]["kind"] = "scara";
+  WriteFileAtomic(dir / "r.json", j.dump());
+  try {
+    LoadRecording(dir / "r.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("arm.kind"), std::string::npos) << e.what();
+  }
+}
 }  // namespace
 }  // namespace grasp::calib

@@ -109,5 +109,22 @@ TEST(SynthRecording, BadOptionsAreErrors) {
   EXPECT_THROW(MakeSynthRecording(o), InputError);
 }
 
+TEST(SynthRecording, MotionNamesAndSavedImagePaths) {
+  for (SynthMotion m : {SynthMotion::kDobot, SynthMotion::kSixDof, SynthMotion::kCollinear})
+    EXPECT_EQ(SynthMotionFromString(ToString(m), "motion"), m);
+  EXPECT_EQ(ToString(SynthMotion::kSixDof), "6dof");
+  EXPECT_THROW(SynthMotionFromString("scara", "motion"), InputError);
+  test::TempDir dir;
+  SynthRecordingOptions o;
+  o.num_poses = 2;
+  o.image_dir = dir.path() / "img";
+  const SynthRecording s = MakeSynthRecording(o);
+  std::filesystem::create_directories(dir.path() / "rec");
+  SaveSynthRecording(s, o, dir.path() / "rec" / "r.json");
+  const Recording r = LoadRecording(dir.path() / "rec" / "r.json");
+  // Named relative to the recording's folder, and found from there.
+  EXPECT_EQ(r.views[0].image.rfind("../img/", 0), 0u) << r.views[0].image;
+  EXPECT_TRUE(std::filesystem::exists(r.Resolve(r.views[0].image)));
+}
 }  // namespace
 }  // namespace grasp::calib
