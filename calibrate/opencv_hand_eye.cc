@@ -7,11 +7,43 @@
 
 namespace grasp::calib {
 
+namespace {
+constexpr OpenCvMethod kAll[] = {OpenCvMethod::kTsai,    OpenCvMethod::kPark,       OpenCvMethod::kHoraud,
+                                 OpenCvMethod::kAndreff, OpenCvMethod::kDaniilidis, OpenCvMethod::kShah,
+                                 OpenCvMethod::kLi};
+}  // namespace
+
+std::string ToString(OpenCvMethod m) {
+  switch (m) {
+    case OpenCvMethod::kTsai: return "TSAI";
+    case OpenCvMethod::kPark: return "PARK";
+    case OpenCvMethod::kHoraud: return "HORAUD";
+    case OpenCvMethod::kAndreff: return "ANDREFF";
+    case OpenCvMethod::kDaniilidis: return "DANIILIDIS";
+    case OpenCvMethod::kShah: return "SHAH";
+    case OpenCvMethod::kLi: return "LI";
+  }
+  return "";
+}
+
+OpenCvMethod OpenCvMethodFromString(const std::string& s) {
+  for (OpenCvMethod m : kAll)
+    if (ToString(m) == s) return m;
+  throw InputError("unknown OpenCV hand-eye method \"" + s + "\"");
+}
+
 std::vector<std::string> OpenCvMethods() {
-  return {"TSAI", "PARK", "HORAUD", "ANDREFF", "DANIILIDIS", "SHAH", "LI"};
+  std::vector<std::string> out;
+  for (OpenCvMethod m : kAll) out.push_back(ToString(m));
+  return out;
 }
 
 std::optional<HandEyeEstimate> SolveOpenCv(const HandEyeProblem& p, const std::string& method,
+                                           const std::vector<std::optional<Eigen::Isometry3d>>& cm) {
+  return SolveOpenCv(p, OpenCvMethodFromString(method), cm);
+}
+
+std::optional<HandEyeEstimate> SolveOpenCv(const HandEyeProblem& p, OpenCvMethod method,
                                            const std::vector<std::optional<Eigen::Isometry3d>>& cm) {
   auto to_cv = [](const Eigen::Isometry3d& t, std::vector<cv::Mat>* rs, std::vector<cv::Mat>* ts) {
     cv::Mat r(3, 3, CV_64F), v(3, 1, CV_64F);
@@ -43,21 +75,19 @@ std::optional<HandEyeEstimate> SolveOpenCv(const HandEyeProblem& p, const std::s
   HandEyeEstimate e;
   try {
     cv::Mat r1, t1, r2, t2;
-    if (method == "SHAH" || method == "LI") {
+    if (method == OpenCvMethod::kShah || method == OpenCvMethod::kLi) {
       // A X = Z B with A = camera_from_marker_i, B = B_i: X = inverse(M), Z = inverse(C).
       cv::calibrateRobotWorldHandEye(ra, ta, rb, tb, r1, t1, r2, t2,
-                                     method == "SHAH" ? cv::CALIB_ROBOT_WORLD_HAND_EYE_SHAH
-                                                      : cv::CALIB_ROBOT_WORLD_HAND_EYE_LI);
+                                     method == OpenCvMethod::kShah ? cv::CALIB_ROBOT_WORLD_HAND_EYE_SHAH
+                                                                   : cv::CALIB_ROBOT_WORLD_HAND_EYE_LI);
       e.marker_pose = from_cv(r1, t1).inverse();
       e.camera_pose = from_cv(r2, t2).inverse();
     } else {
-      cv::HandEyeCalibrationMethod m;
-      if (method == "TSAI") m = cv::CALIB_HAND_EYE_TSAI;
-      else if (method == "PARK") m = cv::CALIB_HAND_EYE_PARK;
-      else if (method == "HORAUD") m = cv::CALIB_HAND_EYE_HORAUD;
-      else if (method == "ANDREFF") m = cv::CALIB_HAND_EYE_ANDREFF;
-      else if (method == "DANIILIDIS") m = cv::CALIB_HAND_EYE_DANIILIDIS;
-      else throw InputError("unknown OpenCV hand-eye method \"" + method + "\"");
+      cv::HandEyeCalibrationMethod m = cv::CALIB_HAND_EYE_TSAI;
+      if (method == OpenCvMethod::kPark) m = cv::CALIB_HAND_EYE_PARK;
+      else if (method == OpenCvMethod::kHoraud) m = cv::CALIB_HAND_EYE_HORAUD;
+      else if (method == OpenCvMethod::kAndreff) m = cv::CALIB_HAND_EYE_ANDREFF;
+      else if (method == OpenCvMethod::kDaniilidis) m = cv::CALIB_HAND_EYE_DANIILIDIS;
       // calibrateHandEye's "gripper2base" is inverse(B_i) in our notation; its answer is C.
       cv::calibrateHandEye(rbi, tbi, ra, ta, r1, t1, m);
       e.camera_pose = from_cv(r1, t1);

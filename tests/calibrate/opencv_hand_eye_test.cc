@@ -41,6 +41,9 @@ TEST(OpenCvHandEye, TooFewPosesAndUnknownMethods) {
   const HandEyeProblem p = ProblemFromRecording(MakeSynthRecording(o).recording);
   auto cm = CameraFromMarkerPnP(p);
   EXPECT_THROW(SolveOpenCv(p, "NOPE", cm), InputError);
+  EXPECT_EQ(OpenCvMethodFromString("DANIILIDIS"), OpenCvMethod::kDaniilidis);
+  EXPECT_EQ(ToString(OpenCvMethod::kLi), "LI");
+  EXPECT_EQ(OpenCvMethods().front(), "TSAI");
   for (size_t i = 2; i < cm.size(); ++i) cm[i].reset();
   EXPECT_FALSE(SolveOpenCv(p, "TSAI", cm));
 }
