@@ -25,14 +25,15 @@ TEST(ClosedFormKabsch, UsableStartOnALineOfPoses) {
   ASSERT_GE(idx.size(), 3u);
   const auto e = ClosedFormKabsch(p, cm, idx);
   ASSERT_TRUE(e);
-  EXPECT_LT(RotationErrorDeg(e->camera_pose, s.base_from_camera), 10.0);
-  EXPECT_LT(TranslationErrorMm(e->camera_pose, s.base_from_camera), 100.0);
+  // A line leaves the camera's rotation about it open, so only what the data fixes is checked: M's height (the fact),
+  // its offset on the flange (0, unobservable) and the marker's displacements along the line as the camera saw them.
   EXPECT_DOUBLE_EQ(e->marker_pose.translation().z(), *s.recording.facts.marker_z_in_flange_m);
-  EXPECT_DOUBLE_EQ(e->marker_pose.translation().x(), 0.0);  // the offset on the flange is not observable here
-  // Every view predicts the marker where the camera saw it, to the scale of the arm's reach.
+  EXPECT_DOUBLE_EQ(e->marker_pose.translation().x(), 0.0);
+  const Eigen::Isometry3d pred0 = e->camera_pose.inverse() * p.arm_poses[idx[0]] * e->marker_pose;
   for (int i : idx) {
     const Eigen::Isometry3d pred = e->camera_pose.inverse() * p.arm_poses[i] * e->marker_pose;
-    EXPECT_LT((pred.translation() - cm[i]->translation()).norm(), 0.1) << i;
+    const Eigen::Vector3d seen = cm[i]->translation() - cm[idx[0]]->translation();
+    EXPECT_LT((pred.translation() - pred0.translation() - seen).norm(), 0.005) << i;
   }
 }
 
