@@ -16,17 +16,17 @@ namespace {
 HandEyeEstimate Perturb(const HandEyeEstimate& e, int k, double h) {
   HandEyeEstimate out = e;
   const Eigen::Vector3d axis = Eigen::Vector3d::Unit(k % 3);
-  if (k < 3) out.c.linear() = Eigen::AngleAxisd(h, axis).toRotationMatrix() * e.c.linear();
-  else if (k < 6) out.c.translation() += h * axis;
-  else if (k < 9) out.m.linear() = Eigen::AngleAxisd(h, axis).toRotationMatrix() * e.m.linear();
-  else out.m.translation() += h * axis;
+  if (k < 3) out.camera_pose.linear() = Eigen::AngleAxisd(h, axis).toRotationMatrix() * e.camera_pose.linear();
+  else if (k < 6) out.camera_pose.translation() += h * axis;
+  else if (k < 9) out.marker_pose.linear() = Eigen::AngleAxisd(h, axis).toRotationMatrix() * e.marker_pose.linear();
+  else out.marker_pose.translation() += h * axis;
   return out;
 }
 
 // Predicted pixels of every corner for the arm pose b (base_from_flange); false when not all are usable.
 bool Predict(const HandEyeProblem& p, const HandEyeEstimate& e, const Eigen::Isometry3d& b, int margin,
              Eigen::VectorXd* px) {
-  const Eigen::Isometry3d cm = e.c.inverse() * b * e.m;
+  const Eigen::Isometry3d cm = e.camera_pose.inverse() * b * e.marker_pose;
   const std::vector<int> ids = p.marker.CornerIds();
   px->resize(2 * ids.size());
   const Eigen::Vector3d mid = cm * Eigen::Vector3d(p.marker.cols * p.marker.square_m / 2,
@@ -127,7 +127,7 @@ CalibrationPlan PlanCalibration(const HandEyeProblem& p, const HandEyeEstimate& 
   Eigen::MatrixXd info = Eigen::MatrixXd::Zero(free.size(), free.size());
   for (int i = 0; i < p.NumViews(); ++i) {
     Eigen::MatrixXd vi;
-    if (ViewInformation(p, e, p.b[i], free, options.corner_sigma_px, -100000, &vi)) info += vi;
+    if (ViewInformation(p, e, p.arm_poses[i], free, options.corner_sigma_px, -100000, &vi)) info += vi;
   }
   CalibrationPlan plan;
   plan.log_det_before = LogDet(Scaled(info, free));
@@ -159,6 +159,57 @@ CalibrationPlan PlanCalibration(const HandEyeProblem& p, const HandEyeEstimate& 
     info += vi;
     pp.log_det_after = LogDet(Scaled(info, free));
     pp.min_eigenvalue_after = MinEigen(Scaled(info, free));
+    plan.poses.push_back(pp);
+  }
+  return plan;
+}
+
+namespace {
+constexpr const char* kPlanFormat = "grasp-calibration-plan/1";
+
+double Number(const nlohmann::json& j, const char* key, const std::string& where) {
+  if (!j.contains(key) || !j[key].is_number()) throw InputError(where + ": \"" + key + "\" must be a number");
+  return j[key].get<double>();
+}
+}  // namespace
+
+nlohmann::json ToJson(const CalibrationPlan& plan) {
+  nlohmann::json poses = nlohmann::json::array();
+  for (const auto& q : plan.poses)
+    poses.push_back({{"joints_deg", {q.joints.j1_deg, q.joints.j2_deg, q.joints.j3_deg, q.joints.j4_deg}},
+                     {"dobot", {{"x_mm", q.pose.x_mm}, {"y_mm", q.pose.y_mm}, {"z_mm", q.pose.z_mm},
+                                {"r_deg", q.pose.r_deg}}},
+                     {"log_det_after", q.log_det_after},
+                     {"min_eigenvalue_after", q.min_eigenvalue_after}});
+  return {{"format", kPlanFormat},
+          {"criterion", "D-optimal (log det of the information)"},
+          {"log_det_before", plan.log_det_before},
+          {"min_eigenvalue_before", plan.min_eigenvalue_before},
+          {"poses", poses}};
+}
+
+CalibrationPlan CalibrationPlanFromJson(const nlohmann::json& j, const std::string& where) {
+  if (!j.is_object()) throw InputError(where + ": a calibration plan must be a JSON object");
+  CheckFormatTag(j, kPlanFormat, where, /*required=*/false);
+  CalibrationPlan plan;
+  plan.log_det_before = Number(j, "log_det_before", where);
+  plan.min_eigenvalue_before = Number(j, "min_eigenvalue_before", where);
+  if (!j.contains("poses") || !j["poses"].is_array()) throw InputError(where + ": \"poses\" must be an array");
+  for (size_t i = 0; i < j["poses"].size(); ++i) {
+    const nlohmann::json& q = j["poses"][i];
+    const std::string w = where + ": poses[" + std::to_string(i) + "]";
+    if (!q.is_object()) throw InputError(w + " must be an object");
+    PlannedPose pp;
+    if (!q.contains("joints_deg") || !q["joints_deg"].is_array() || q["joints_deg"].size() != 4)
+      throw InputError(w + ".joints_deg must be [j1, j2, j3, j4]");
+    pp.joints = {q["joints_deg"][0].get<double>(), q["joints_deg"][1].get<double>(), q["joints_deg"][2].get<double>(),
+                 q["joints_deg"][3].get<double>()};
+    if (!q.contains("dobot") || !q["dobot"].is_object()) throw InputError(w + ".dobot must be an object");
+    const std::string wd = w + ".dobot";
+    pp.pose = {Number(q["dobot"], "x_mm", wd), Number(q["dobot"], "y_mm", wd), Number(q["dobot"], "z_mm", wd),
+               Number(q["dobot"], "r_deg", wd)};
+    pp.log_det_after = Number(q, "log_det_after", w);
+    pp.min_eigenvalue_after = Number(q, "min_eigenvalue_after", w);
     plan.poses.push_back(pp);
   }
   return plan;

@@ -30,7 +30,7 @@ TEST(CalibrationIo, RoundTripEyeToHand) {
   c.rms_px = 0.31;
   c.loo = LeaveOneOut{0.35, 0.2, {{"000", 0.3, 0.1}}};
   c.observability.fixed = {"marker z on the flange = -0.030 m"};
-  c.arm.kind = "dobot_magician";
+  c.arm.kind = ArmKind::kDobotMagician;
   c.arm.dobot = DobotGeometry{};
   c.arm.dobot->tool_offset_z_mm = 12;
   test::TempDir dir;
@@ -48,7 +48,7 @@ TEST(CalibrationIo, RoundTripEyeToHand) {
   ASSERT_TRUE(r.loo);
   EXPECT_DOUBLE_EQ(r.loo->rms_mm, 0.2);
   ASSERT_EQ(r.loo->per_view.size(), 1u);
-  EXPECT_EQ(r.arm.kind, "dobot_magician");
+  EXPECT_EQ(r.arm.kind, ArmKind::kDobotMagician);
   ASSERT_TRUE(r.arm.dobot);
   EXPECT_DOUBLE_EQ(r.arm.dobot->tool_offset_z_mm, 12);
   EXPECT_TRUE(r.BaseFromCamera().isApprox(c.base_from_camera));
@@ -100,5 +100,30 @@ TEST(CalibrationIo, RejectsBadFiles) {
   EXPECT_THROW(LoadCalibration(write(j.dump())), InputError);
 }
 
+TEST(CalibrationIo, AcceptsTheOldSchemaKeyAndNamesArmKinds) {
+  test::TempDir dir;
+  HandEyeCalibration c;
+  c.intrinsics = Intrinsics::RealSenseD435();
+  nlohmann::json j = ToJson(c);
+  EXPECT_EQ(j.at("format"), "grasp-calibration/1");
+  EXPECT_EQ(j.at("arm").at("kind"), "generic_6dof");
+  j.erase("format");
+  j["schema"] = "grasp-calibration/1";
+  WriteFileAtomic(dir / "c.json", j.dump());
+  EXPECT_NO_THROW(LoadCalibration(dir / "c.json"));
+  j["schema"] = "grasp-calibration/2";
+  WriteFileAtomic(dir / "c.json", j.dump());
+  EXPECT_THROW(LoadCalibration(dir / "c.json"), InputError);
+  j.erase("schema");  // the calibration file always had a tag: untagged is refused
+  WriteFileAtomic(dir / "c.json", j.dump());
+  EXPECT_THROW(LoadCalibration(dir / "c.json"), InputError);
+  // CheckFormatTag itself.
+  EXPECT_NO_THROW(CheckFormatTag(nlohmann::json::object(), "grasp-x/1", "x", /*required=*/false));
+  EXPECT_NO_THROW(CheckFormatTag({{"schema", "grasp-x/1"}}, "grasp-x/1", "x"));
+  EXPECT_THROW(CheckFormatTag({{"format", 1}}, "grasp-x/1", "x"), InputError);
+  EXPECT_EQ(ArmKindFromString("dobot_magician", "arm"), ArmKind::kDobotMagician);
+  EXPECT_EQ(ToString(ArmKind::kGeneric6Dof), "generic_6dof");
+  EXPECT_THROW(ArmKindFromString("ur5", "arm"), InputError);
+}
 }  // namespace
 }  // namespace grasp::calib

@@ -13,7 +13,7 @@ Recording Small() {
   r.setup = HandEyeSetup::kEyeToHand;
   r.camera.intrinsics = Intrinsics::RealSenseD435();
   r.camera.distortion = {0.01, 0, 0, 0, 0};
-  r.arm.kind = "dobot_magician";
+  r.arm.kind = ArmKind::kDobotMagician;
   r.arm.dobot = DobotGeometry{};
   r.facts.marker_z_in_flange_m = 0.015;
   TouchedPoint tp;
@@ -84,5 +84,26 @@ TEST(Recording, DetectCornersNeedsTheImage) {
   EXPECT_THROW(DetectCorners(&r), InputError);
 }
 
+TEST(Recording, AcceptsTheOldSchemaKey) {
+  test::TempDir dir;
+  nlohmann::json j = ToJson(Small());
+  EXPECT_EQ(j.at("format"), "grasp-recording/1");
+  j.erase("format");
+  j["schema"] = "grasp-recording/1";
+  WriteFileAtomic(dir / "r.json", j.dump());
+  EXPECT_EQ(LoadRecording(dir / "r.json").views.size(), Small().views.size());
+  j["schema"] = "grasp-session/1";
+  WriteFileAtomic(dir / "r.json", j.dump());
+  EXPECT_THROW(LoadRecording(dir / "r.json"), InputError);
+  j = ToJson(Small());
+  j["arm"]["kind"] = "scara";
+  WriteFileAtomic(dir / "r.json", j.dump());
+  try {
+    LoadRecording(dir / "r.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("arm.kind"), std::string::npos) << e.what();
+  }
+}
 }  // namespace
 }  // namespace grasp::calib

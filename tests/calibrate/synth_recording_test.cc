@@ -14,7 +14,7 @@ TEST(SynthRecording, DobotPosesAreReachableAndTheMarkerIsInView) {
   o.seed = 3;
   const SynthRecording s = MakeSynthRecording(o);
   ASSERT_EQ(s.recording.views.size(), 20u);
-  EXPECT_EQ(s.recording.arm.kind, "dobot_magician");
+  EXPECT_EQ(s.recording.arm.kind, ArmKind::kDobotMagician);
   ASSERT_TRUE(s.recording.facts.marker_z_in_flange_m);
   EXPECT_DOUBLE_EQ(*s.recording.facts.marker_z_in_flange_m, s.flange_from_marker.translation().z());
   for (size_t i = 0; i < s.recording.views.size(); ++i) {
@@ -57,7 +57,7 @@ TEST(SynthRecording, SavedAndLoadedRecordingSolvesTheSame) {
   const HandEyeReport a = SolveHandEye(ProblemFromRecording(s.recording));
   const HandEyeReport b = SolveHandEye(ProblemFromRecording(r));
   ASSERT_TRUE(a.success && b.success);
-  EXPECT_LT(TranslationErrorMm(a.estimate.c, b.estimate.c), 1e-3);
+  EXPECT_LT(TranslationErrorMm(a.estimate.camera_pose, b.estimate.camera_pose), 1e-3);
 }
 
 // The real end-to-end path: the ChArUco board drawn by cv::aruco, warped into the camera's view, detected, and
@@ -96,8 +96,8 @@ TEST(SynthRecording, RenderedImagesAreDetectedAndCalibrate) {
   EXPECT_LT(std::sqrt(sum / n), 0.8);  // detection on the rendered board: measured 0.58 px
   const HandEyeReport rep = SolveHandEye(ProblemFromRecording(r));
   ASSERT_TRUE(rep.success) << rep.message;
-  EXPECT_LT(TranslationErrorMm(rep.estimate.c, s.base_from_camera), 3.0);
-  EXPECT_LT(RotationErrorDeg(rep.estimate.c, s.base_from_camera), 0.3);
+  EXPECT_LT(TranslationErrorMm(rep.estimate.camera_pose, s.base_from_camera), 3.0);
+  EXPECT_LT(RotationErrorDeg(rep.estimate.camera_pose, s.base_from_camera), 0.3);
 }
 
 TEST(SynthRecording, BadOptionsAreErrors) {
@@ -109,5 +109,22 @@ TEST(SynthRecording, BadOptionsAreErrors) {
   EXPECT_THROW(MakeSynthRecording(o), InputError);
 }
 
+TEST(SynthRecording, MotionNamesAndSavedImagePaths) {
+  for (SynthMotion m : {SynthMotion::kDobot, SynthMotion::kSixDof, SynthMotion::kCollinear})
+    EXPECT_EQ(SynthMotionFromString(ToString(m), "motion"), m);
+  EXPECT_EQ(ToString(SynthMotion::kSixDof), "6dof");
+  EXPECT_THROW(SynthMotionFromString("scara", "motion"), InputError);
+  test::TempDir dir;
+  SynthRecordingOptions o;
+  o.num_poses = 2;
+  o.image_dir = dir.path() / "img";
+  const SynthRecording s = MakeSynthRecording(o);
+  std::filesystem::create_directories(dir.path() / "rec");
+  SaveSynthRecording(s, o, dir.path() / "rec" / "r.json");
+  const Recording r = LoadRecording(dir.path() / "rec" / "r.json");
+  // Named relative to the recording's folder, and found from there.
+  EXPECT_EQ(r.views[0].image.rfind("../img/", 0), 0u) << r.views[0].image;
+  EXPECT_TRUE(std::filesystem::exists(r.Resolve(r.views[0].image)));
+}
 }  // namespace
 }  // namespace grasp::calib
