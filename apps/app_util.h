@@ -34,20 +34,11 @@ void AddTrain(CLI::App& app, std::vector<Command>& cmds);
 void AddStudy(CLI::App& app, std::vector<Command>& cmds);
 void AddStudyReport(CLI::App& app, std::vector<Command>& cmds);
 }  // namespace grasp::app
-namespace grasp::refine {
-struct RefineOptions;
-}
 namespace grasp {
 struct Predictions;
 struct ImagePredictions;
 }
 namespace grasp::app {
-// Refines every image's list of `p` in place against the dataset's depth (intrinsics from the file, else the
-// dataset's intrinsics.json, else nominal Kinect and flagged approximate); overlays when a folder is given.
-// Returns (grasps refined, grasps in force closure).
-std::pair<size_t, size_t> RefineDataset(const Dataset& ds, const std::string& intrinsics_path,
-                                        const refine::RefineOptions& opt, Predictions* p,
-                                        const std::string& overlay_dir);
 // `grasp bench ...`: benchmarks that print JSON.
 void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds);
 void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds);
@@ -74,24 +65,7 @@ void PrintWarnings(const std::vector<Warning>& warnings, size_t max_shown = 20);
 // Loads a dataset, printing its warnings and a one-line summary to stderr.
 Dataset LoadDatasetVerbose(const std::filesystem::path& dir, bool quiet = false);
 
-// `grasp plan` (apps/cmd_plan.cc): refined grasps -> Dobot joint targets (grasp-targets/1) with an eye-to-hand
-// calibration. PlanOptionsFor takes the arm's geometry and the table plane from the calibration where it has them;
-// PlanTargets plans every grasp of every image (`where` names the input in errors); FormatPlanSummary is a few
-// lines for a person.
-}  // namespace grasp::app
-namespace grasp::calib {
-struct HandEyeCalibration;
-struct PlanOptions;
-}  // namespace grasp::calib
-namespace grasp::app {
 void AddPlan(CLI::App& app, std::vector<Command>& cmds);
-calib::PlanOptions PlanOptionsFor(const calib::HandEyeCalibration& cal);
-nlohmann::json PlanTargets(const Predictions& refined, const calib::HandEyeCalibration& cal,
-                           const calib::PlanOptions& opt, bool require_force_closure, const std::string& where);
-std::string FormatPlanSummary(const nlohmann::json& targets, size_t max_images);
-// Where a calibrated camera sits over the arm's table (table frame: z up, surface z = 0): the calibration's table
-// plane, else the plane z = table_z_mm of the base frame. For synthetic scenes seen by that camera.
-Eigen::Isometry3d TableFromCamera(const calib::HandEyeCalibration& cal, double table_z_mm);
 
 // Where the project's shipped data lives (data/ in the source tree, or GRASP_DATA_DIR).
 std::filesystem::path ShippedDataDir();

@@ -10,6 +10,7 @@
 #include <grasp/core/image_io.h>
 #include <grasp/detect/predictions.h>
 #include <grasp/detect/split.h>
+#include <grasp/pipeline/plan.h>
 #include <grasp/sim/synth.h>
 
 namespace grasp::app {
@@ -50,7 +51,7 @@ void AddSynth(CLI::App& app, std::vector<Command>& cmds) {
                     if (!o->calibration.empty()) {
                       const calib::HandEyeCalibration cal = calib::LoadCalibration(o->calibration);
                       opt.intrinsics = cal.intrinsics;
-                      opt.table_from_camera = TableFromCamera(cal, o->table_z_mm);
+                      opt.table_from_camera = pipeline::TableFromCamera(cal, o->table_z_mm);
                     }
                     opt.gripper.max_opening_m = o->opening_mm / 1000;
                     opt.min_objects = o->min_objects;

@@ -20,6 +20,8 @@
 #include <grasp/detect/overlay.h>
 #include <grasp/detect/predictions.h>
 #include <grasp/sim/synth.h>
+#include <grasp/pipeline/plan.h>
+#include <grasp/refine/dataset_refine.h>
 #include <grasp/refine/refiner.h>
 
 namespace grasp::app {
@@ -241,7 +243,7 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
                     if (plan) {
                       cal = calib::LoadCalibration(cal_path);
                       so.intrinsics = cal.intrinsics;
-                      so.table_from_camera = TableFromCamera(cal, o->table_z_mm);
+                      so.table_from_camera = pipeline::TableFromCamera(cal, o->table_z_mm);
                       if (o->dir.empty() && !o->anywhere) {
                         // Objects where the arm works: an annulus about its base axis, and only graspable ones.
                         const Eigen::Isometry3d table_from_base = *so.table_from_camera * cal.BaseFromCamera().inverse();
@@ -285,25 +287,24 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
                               << "\n";
                     Predictions refined = p;
                     refine::RefineOptions ropt;
-                    const auto counts = RefineDataset(ds, "", ropt, &refined, "");
-                    // What an arm should try first: grasps in force closure ahead of the rest, order kept within.
-                    for (auto& im : refined.images)
-                      std::stable_partition(im.grasps.begin(), im.grasps.end(), [](const PredictedGrasp& g) {
-                        return g.extra.value("grasp3d", nlohmann::json::object()).value("force_closure", false);
-                      });
+                    const refine::DatasetRefineResult refinement = refine::RefineDatasetPredictions(ds, ropt, {}, &refined);
+                    if (!refinement.intrinsics.note.empty()) std::cerr << refinement.intrinsics.note << "\n";
+                    for (const auto& w : refinement.warnings) std::cerr << "warning: " << w << "\n";
+                    pipeline::RankForceClosureFirst(&refined);
                     SavePredictions(out / "refined.json", refined);
-                    std::cout << "[3/6] refine (Ceres + NLopt against the depth): " << counts.first << " grasps, "
-                              << counts.second << " in force closure for the " << ropt.gripper.max_opening_m * 1000
+                    std::cout << "[3/6] refine (Ceres + NLopt against the depth): " << refinement.counts.grasps << " grasps, "
+                              << refinement.counts.force_closure << " in force closure for the " << ropt.gripper.max_opening_m * 1000
                               << " mm gripper -> " << (out / "refined.json").string() << "\n";
                     if (plan) {
-                      calib::PlanOptions popt = PlanOptionsFor(cal);
+                      calib::PlanOptions popt = pipeline::PlanOptionsFor(cal);
                       popt.gripper = ropt.gripper;
-                      nlohmann::json t = PlanTargets(refined, cal, popt, true, (out / "refined.json").string());
-                      t["calibration"] = cal_path;
-                      t["refined"] = (out / "refined.json").string();
-                      WriteFileAtomic(out / "targets.json", t.dump(1) + "\n");
+                      pipeline::Targets t =
+                          pipeline::PlanTargets(refined, cal, popt, true, (out / "refined.json").string());
+                      t.calibration = cal_path;
+                      t.refined = (out / "refined.json").string();
+                      pipeline::SaveTargets(out / "targets.json", t);
                       std::cout << "[4/6] plan (Dobot Magician joint targets through " << cal_path << "): "
-                                << FormatPlanSummary(t, 6) << "      -> " << (out / "targets.json").string() << "\n";
+                                << pipeline::FormatPlanSummary(t, 6) << "      -> " << (out / "targets.json").string() << "\n";
                       if (o->execute_sim) ExecuteOnSimulatedArm((out / "targets.json").string(), out);
                     } else {
                       std::cout << "[4/6] plan: skipped (the dataset's camera is not the calibrated one; give "

@@ -2,4 +2,4 @@
 # the execution of planned grasps and calibration sessions. No torch.
 grasp_library(arm
   SOURCES dobot_protocol.cc serial_port.cc dobot_client.cc sim_arm.cc execute.cc calibration_session.cc
-  PUBLIC grasp::calibrate grasp::core nlohmann_json::nlohmann_json Threads::Threads opencv_videoio)
+  PUBLIC grasp::pipeline grasp::calibrate grasp::core nlohmann_json::nlohmann_json Threads::Threads opencv_videoio)

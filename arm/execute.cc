@@ -5,97 +5,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include <grasp/calibrate/calibration_io.h>
 #include <grasp/core/io_util.h>
-#include <grasp/core/json_io.h>
 
 namespace grasp::arm {
-
-namespace {
-
-double Number(const nlohmann::json& j, const char* key, const std::string& where) {
-  const auto it = j.find(key);
-  if (it == j.end() || !it->is_number()) throw InputError(where + "/" + key + ": expected a number");
-  const double v = it->get<double>();
-  if (!std::isfinite(v)) throw InputError(where + "/" + key + ": not finite");
-  return v;
-}
-
-std::string String(const nlohmann::json& j, const char* key, const std::string& where) {
-  const auto it = j.find(key);
-  if (it == j.end() || !it->is_string()) throw InputError(where + "/" + key + ": expected a string");
-  return it->get<std::string>();
-}
-
-}  // namespace
-
-TargetsFile LoadTargets(const std::string& path) {
-  const nlohmann::json j = ReadJsonFile(path);
-  TargetsFile t;
-  t.path = path;
-  if (!j.is_object()) throw InputError(path + ": not a targets file (a JSON object expected)");
-  const std::string fmt = j.value("format", std::string());
-  if (fmt != "grasp-targets/1")
-    throw InputError(path + ": /format is \"" + fmt + "\", expected \"grasp-targets/1\" (written by grasp plan)");
-  if (j.contains("options")) {
-    const nlohmann::json& o = j.at("options");
-    if (!o.is_object()) throw InputError(path + ": /options: expected an object");
-    if (o.contains("arm")) t.arm = calib::DobotGeometryFromJson(o.at("arm"), path + ": /options/arm");
-    if (o.contains("workspace")) {
-      const nlohmann::json& w = o.at("workspace");
-      const std::string at = path + ": /options/workspace";
-      t.workspace.radius_min_mm = Number(w, "radius_min_mm", at);
-      t.workspace.radius_max_mm = Number(w, "radius_max_mm", at);
-      t.workspace.z_min_mm = Number(w, "z_min_mm", at);
-      t.workspace.z_max_mm = Number(w, "z_max_mm", at);
-    }
-    if (o.contains("table_clearance_mm")) t.table_clearance_mm = Number(o, "table_clearance_mm", path + ": /options");
-  }
-  if (!j.contains("images") || !j.at("images").is_array()) throw InputError(path + ": /images: expected an array");
-  const nlohmann::json& images = j.at("images");
-  for (size_t i = 0; i < images.size(); ++i) {
-    const std::string wi = path + ": /images/" + std::to_string(i);
-    const nlohmann::json& im = images[i];
-    if (!im.is_object()) throw InputError(wi + ": expected an object");
-    TargetsFile::Image out;
-    out.id = String(im, "id", wi);
-    if (!im.contains("grasps") || !im.at("grasps").is_array()) throw InputError(wi + "/grasps: expected an array");
-    const nlohmann::json& grasps = im.at("grasps");
-    for (size_t k = 0; k < grasps.size(); ++k) {
-      const std::string wg = wi + "/grasps/" + std::to_string(k);
-      const nlohmann::json& g = grasps[k];
-      if (!g.is_object()) throw InputError(wg + ": expected an object");
-      if (String(g, "status", wg) != "planned") continue;
-      PlannedGrasp p;
-      p.image_id = out.id;
-      p.index = g.contains("index") && g.at("index").is_number_integer() ? g.at("index").get<int>()
-                                                                         : static_cast<int>(k);
-      if (g.contains("fingers_above_table_mm") && g.at("fingers_above_table_mm").is_number())
-        p.fingers_above_table_mm = g.at("fingers_above_table_mm").get<double>();
-      if (!g.contains("waypoints") || !g.at("waypoints").is_array())
-        throw InputError(wg + "/waypoints: expected an array (a planned grasp has its waypoints)");
-      const nlohmann::json& wps = g.at("waypoints");
-      for (size_t w = 0; w < wps.size(); ++w) {
-        const std::string ww = wg + "/waypoints/" + std::to_string(w);
-        const nlohmann::json& x = wps[w];
-        if (!x.is_object()) throw InputError(ww + ": expected an object");
-        Waypoint wp;
-        wp.name = String(x, "name", ww);
-        wp.gripper = String(x, "gripper", ww);
-        if (wp.gripper != "open" && wp.gripper != "close" && wp.gripper != "closed")
-          throw InputError(ww + "/gripper: \"" + wp.gripper + "\" is not open, close or closed");
-        wp.pose = {Number(x, "x_mm", ww), Number(x, "y_mm", ww), Number(x, "z_mm", ww), Number(x, "r_deg", ww)};
-        wp.joints = {Number(x, "j1_deg", ww), Number(x, "j2_deg", ww), Number(x, "j3_deg", ww),
-                     Number(x, "j4_deg", ww)};
-        p.waypoints.push_back(wp);
-      }
-      if (p.waypoints.empty()) throw InputError(wg + "/waypoints: a planned grasp without waypoints");
-      out.planned.push_back(p);
-    }
-    t.images.push_back(out);
-  }
-  return t;
-}
 
 PlannedGrasp SelectGrasp(const TargetsFile& t, const std::optional<std::string>& image, int rank) {
   if (rank < 0) throw InputError("rank must be >= 0");

@@ -12,41 +12,16 @@
 
 #include <grasp/arm/dobot_client.h>
 #include <grasp/calibrate/dobot_kinematics.h>
+#include <grasp/pipeline/targets.h>
 
 namespace grasp::arm {
 
-struct Waypoint {
-  std::string name;     // pre_grasp, grasp, lift
-  std::string gripper;  // open, close, closed
-  calib::DobotPose pose;
-  calib::DobotJoints joints;
-};
-
-struct PlannedGrasp {
-  std::string image_id;
-  int index = -1;  // the grasp's index in its image (rank in the refined file)
-  std::vector<Waypoint> waypoints;
-  std::optional<double> fingers_above_table_mm;
-};
-
-struct Workspace {
-  double radius_min_mm = 100, radius_max_mm = 360, z_min_mm = -150, z_max_mm = 200;
-};
-
-struct TargetsFile {
-  std::string path;
-  calib::DobotGeometry arm;
-  Workspace workspace;
-  double table_clearance_mm = 1;
-  struct Image {
-    std::string id;
-    std::vector<PlannedGrasp> planned;  // in rank order
-  };
-  std::vector<Image> images;
-};
-
-// Reads what execution needs from a targets file. Throws InputError naming the file and the JSON path.
-TargetsFile LoadTargets(const std::string& path);
+// The targets file as execution reads it (pipeline/targets.h, the one reader of the format).
+using Waypoint = calib::Waypoint;
+using Workspace = calib::Workspace;
+using pipeline::LoadTargets;
+using pipeline::PlannedGrasp;
+using pipeline::TargetsFile;
 
 // The grasp to execute: with no image, the first planned grasp of the first image that has one; with an image,
 // its `rank`-th planned grasp (0 = the best). Throws InputError saying what is missing.

@@ -1,2 +1,4 @@
-# pipeline: the stages joined through typed values (predictions -> refined grasps -> arm targets).
-grasp_library(pipeline SOURCES pipeline.cc PUBLIC grasp::refine grasp::calibrate grasp::detect)
+# pipeline: the stages joined through typed values (predictions -> refined grasps -> arm targets), and the
+# refinement benchmarks on the simulator.
+grasp_library(pipeline SOURCES plan.cc targets.cc bench_refine.cc
+  PUBLIC grasp::refine grasp::calibrate grasp::detect grasp::sim)

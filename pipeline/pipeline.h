@@ -1,2 +1,7 @@
-// The stages joined: see the functions below.
+// The stages joined through typed values: predictions -> refined grasps (refine/refined_io.h) -> arm targets
+// (plan.h, targets.h), and the refinement benchmarks that run them against the simulator (bench_refine.h).
 #pragma once
+
+#include <grasp/pipeline/bench_refine.h>
+#include <grasp/pipeline/plan.h>
+#include <grasp/pipeline/targets.h>

@@ -1,4 +1,5 @@
-# refine: depth geometry and optimisation-based grasp refinement (Ceres, NLopt). Torch-free, simulator-free.
+# refine: depth geometry and optimisation-based grasp refinement (Ceres, NLopt), the refined-grasps file and
+# refinement over a dataset. Torch-free, simulator-free.
 grasp_library(refine
-  SOURCES depth_geometry.cc height_map.cc refiner.cc antipodal_baseline.cc
+  SOURCES depth_geometry.cc height_map.cc refiner.cc antipodal_baseline.cc refined_io.cc dataset_refine.cc
   PUBLIC grasp::detect Ceres::ceres NLopt::nlopt)

@@ -356,6 +356,119 @@ RefinedGrasp MeasureInput(const PreparedScene& scene, const GraspRect& input, co
   return out;
 }
 
+namespace {
+
+// The search box of both steps around the measured input: the centre within global_box_sigmas of its uncertainty
+// (kept on the height map), the angle within as many sigmas (at most a quarter turn), the half opening within the
+// gripper's range.
+struct SearchBox {
+  double lo[4], hi[4];
+};
+
+// Global step: DIRECT-L over (X, Y, phi) in the box; for each, the half opening that just clears the object along
+// that closing line (marching the outline from the open jaws), so the search needs no fourth dimension and every
+// point it tries is a grasp that touches. x is the start and receives the best point (the start itself unless the
+// search found a lower cost); report gets cost_global and global_evaluations.
+void GlobalStep(const GraspProblem& problem, const HeightMap& map, const RefineOptions& opt, const SearchBox& box,
+                double reach, double* x, RefineReport* report) {
+  double best[4] = {x[0], x[1], x[2], x[3]};
+  double best_cost = report->cost_initial;
+  if (opt.global_evaluations > 0) {
+    nlopt::opt glob(nlopt::GN_DIRECT_L, 3);
+    glob.set_lower_bounds(std::vector<double>(box.lo, box.lo + 3));
+    glob.set_upper_bounds(std::vector<double>(box.hi, box.hi + 3));
+    glob.set_maxeval(opt.global_evaluations);
+    struct Ctx {
+      const GraspProblem* p;
+      const HeightMap* map;
+      double s_fallback, s_lo, s_hi, reach;
+      int evals;
+    } ctx{&problem, &map, x[3], box.lo[3], box.hi[3], reach, 0};
+    const auto half_opening = [](const Ctx& c, const double* v) {
+      const auto ext = ObjectExtent(*c.map, v[0], v[1], v[2], c.reach);
+      const double s = ext ? std::max(-ext->first, ext->second) : c.s_fallback;
+      return std::clamp(s, c.s_lo, c.s_hi);
+    };
+    glob.set_min_objective(
+        [](unsigned, const double* v, double*, void* data) {
+          auto* c = static_cast<Ctx*>(data);
+          ++c->evals;
+          const auto ext = ObjectExtent(*c->map, v[0], v[1], v[2], c->reach);
+          const double s = std::clamp(ext ? std::max(-ext->first, ext->second) : c->s_fallback, c->s_lo, c->s_hi);
+          const double p[4] = {v[0], v[1], v[2], s};
+          return c->p->Evaluate(p).Total();
+        },
+        &ctx);
+    std::vector<double> v(x, x + 3);
+    double f = 0;
+    try {
+      glob.optimize(v, f);
+    } catch (const nlopt::roundoff_limited&) {
+      // DIRECT stops on round-off; the best point so far is still valid.
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string("refine: the global step failed: ") + e.what());
+    }
+    report->global_evaluations = ctx.evals;
+    if (f < best_cost) {
+      best_cost = f;
+      best[0] = v[0];
+      best[1] = v[1];
+      best[2] = v[2];
+      best[3] = half_opening(ctx, v.data());
+    }
+  }
+  report->cost_global = best_cost;
+  std::copy(best, best + 4, x);
+}
+
+// Local solve: Ceres on the residuals of residuals.h from x, within the box; x receives the solution and report
+// the convergence, the iterations, the final cost and its shares, largest first.
+void LocalSolve(const GraspProblem& problem, const RefineOptions& opt, const SearchBox& box, double* x,
+                RefineReport* report) {
+  ceres::Problem cp;
+  problem.AddTo(&cp, x, box.lo, box.hi);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = opt.max_iterations;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  so.function_tolerance = 1e-9;
+  so.parameter_tolerance = 1e-10;
+  // With bounds Ceres follows each successful trust-region step with a projected Armijo line search; quadratic
+  // interpolation needs only the cost at its trial points (Ceres' default, cubic, differentiates every trial,
+  // which was half of the local solve's time) and measured as well on the bench.
+  so.line_search_interpolation_type = ceres::QUADRATIC;
+  ceres::Solver::Summary sum;
+  ceres::Solve(so, &cp, &sum);
+  report->converged = sum.termination_type == ceres::CONVERGENCE;
+  report->iterations = static_cast<int>(sum.iterations.size()) - 1;
+  const Costs fc = problem.Evaluate(x);
+  report->cost_final = fc.Total();
+  report->shares = {{"edge", fc.edge}, {"antipodal", fc.antipodal}, {"clearance", fc.clearance}, {"prior", fc.prior}};
+  std::sort(report->shares.begin(), report->shares.end(),
+            [](const ResidualShare& a, const ResidualShare& b) { return a.cost > b.cost; });
+  report->dominant = report->shares.front().name;
+}
+
+// Acceptance: a refinement that ends without force closure replaces the input only when it is still a feasible
+// grasp and the input, measured as it stands (start: its closing line onto the object's extent), is no better;
+// otherwise the input is returned as it stands, with its verdict and the solver's report, so that refinement never
+// trades a good grasp for a doubtful one. On approximate geometry (a range image through nominal intrinsics) only a
+// verified grasp may replace one.
+void Accept(const PreparedScene& scene, const RefineOptions& opt, const GraspRect& input, const double* start,
+            RefinedGrasp* out) {
+  out->report.refined = true;
+  if (!out->quality.force_closure) {
+    RefinedGrasp kept = *out;
+    Describe(scene, opt, start, &kept);
+    kept.rect = input;
+    kept.report.refined = false;
+    if (kept.quality.force_closure || !out->report.feasible || scene.approximate) *out = kept;
+  }
+}
+
+}  // namespace
+
 RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const RefineOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   opt.Check();
@@ -384,8 +497,10 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   CloseOntoObject(map, opt, x);
   const double start[4] = {x[0], x[1], x[2], x[3]};  // the input as measured: its closing line, the object's extent
   const double k = opt.global_box_sigmas;
-  double lo[4] = {x[0] - k * sigma_c, x[1] - k * sigma_c, x[2] - std::min(k * sigma_phi, M_PI / 2), kMinHalfOpeningM};
-  double hi[4] = {x[0] + k * sigma_c, x[1] + k * sigma_c, x[2] + std::min(k * sigma_phi, M_PI / 2), s_max};
+  SearchBox box = {{x[0] - k * sigma_c, x[1] - k * sigma_c, x[2] - std::min(k * sigma_phi, M_PI / 2), kMinHalfOpeningM},
+                   {x[0] + k * sigma_c, x[1] + k * sigma_c, x[2] + std::min(k * sigma_phi, M_PI / 2), s_max}};
+  double* lo = box.lo;
+  double* hi = box.hi;
   for (int i = 0; i < 2; ++i) {  // stay on the map
     lo[i] = std::max(lo[i], i == 0 ? map.x0 + 0.01 : map.y0 + 0.01);
     hi[i] = std::min(hi[i], i == 0 ? map.x0 + (map.cols - 1) * map.res - 0.01 : map.y0 + (map.rows - 1) * map.res - 0.01);
@@ -395,96 +510,10 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   GraspProblem problem(&map, opt, prior_x, sigma_c, sigma_phi, sigma_s);
   out.report.cost_initial = problem.Evaluate(x).Total();
 
-  // Global step: DIRECT-L over (X, Y, phi) in the box; for each, the half opening that just clears the object
-  // along that closing line (marching the outline from the open jaws), so the search needs no fourth dimension
-  // and every point it tries is a grasp that touches.
-  double best[4] = {x[0], x[1], x[2], x[3]};
-  double best_cost = out.report.cost_initial;
-  if (opt.global_evaluations > 0) {
-    nlopt::opt glob(nlopt::GN_DIRECT_L, 3);
-    glob.set_lower_bounds(std::vector<double>(lo, lo + 3));
-    glob.set_upper_bounds(std::vector<double>(hi, hi + 3));
-    glob.set_maxeval(opt.global_evaluations);
-    struct Ctx {
-      const GraspProblem* p;
-      const HeightMap* map;
-      double s_fallback, s_lo, s_hi, reach;
-      int evals;
-    } ctx{&problem, &map, x[3], lo[3], hi[3], reach, 0};
-    const auto half_opening = [](const Ctx& c, const double* v) {
-      const auto ext = ObjectExtent(*c.map, v[0], v[1], v[2], c.reach);
-      const double s = ext ? std::max(-ext->first, ext->second) : c.s_fallback;
-      return std::clamp(s, c.s_lo, c.s_hi);
-    };
-    glob.set_min_objective(
-        [](unsigned, const double* v, double*, void* data) {
-          auto* c = static_cast<Ctx*>(data);
-          ++c->evals;
-          const auto ext = ObjectExtent(*c->map, v[0], v[1], v[2], c->reach);
-          const double s = std::clamp(ext ? std::max(-ext->first, ext->second) : c->s_fallback, c->s_lo, c->s_hi);
-          const double p[4] = {v[0], v[1], v[2], s};
-          return c->p->Evaluate(p).Total();
-        },
-        &ctx);
-    std::vector<double> v(x, x + 3);
-    double f = 0;
-    try {
-      glob.optimize(v, f);
-    } catch (const nlopt::roundoff_limited&) {
-      // DIRECT stops on round-off; the best point so far is still valid.
-    } catch (const std::exception& e) {
-      throw std::runtime_error(std::string("refine: the global step failed: ") + e.what());
-    }
-    out.report.global_evaluations = ctx.evals;
-    if (f < best_cost) {
-      best_cost = f;
-      best[0] = v[0];
-      best[1] = v[1];
-      best[2] = v[2];
-      best[3] = half_opening(ctx, v.data());
-    }
-  }
-  out.report.cost_global = best_cost;
-  std::copy(best, best + 4, x);
-
-  // Local solve.
-  ceres::Problem cp;
-  problem.AddTo(&cp, x, lo, hi);
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = opt.max_iterations;
-  so.num_threads = 1;
-  so.logging_type = ceres::SILENT;
-  so.function_tolerance = 1e-9;
-  so.parameter_tolerance = 1e-10;
-  // With bounds Ceres follows each successful trust-region step with a projected Armijo line search; quadratic
-  // interpolation needs only the cost at its trial points (Ceres' default, cubic, differentiates every trial,
-  // which was half of the local solve's time) and measured as well on the bench.
-  so.line_search_interpolation_type = ceres::QUADRATIC;
-  ceres::Solver::Summary sum;
-  ceres::Solve(so, &cp, &sum);
-  out.report.converged = sum.termination_type == ceres::CONVERGENCE;
-  out.report.iterations = static_cast<int>(sum.iterations.size()) - 1;
-  const Costs fc = problem.Evaluate(x);
-  out.report.cost_final = fc.Total();
-  out.report.shares = {{"edge", fc.edge}, {"antipodal", fc.antipodal}, {"clearance", fc.clearance}, {"prior", fc.prior}};
-  std::sort(out.report.shares.begin(), out.report.shares.end(),
-            [](const ResidualShare& a, const ResidualShare& b) { return a.cost > b.cost; });
-  out.report.dominant = out.report.shares.front().name;
+  GlobalStep(problem, map, opt, box, reach, x, &out.report);
+  LocalSolve(problem, opt, box, x, &out.report);
   Describe(scene, opt, x, &out);
-  out.report.refined = true;
-  // A refinement that ends without force closure replaces the input only when it is still a feasible grasp and
-  // the input, measured as it stands (its closing line onto the object's extent), is no better; otherwise the
-  // input is returned as it stands, with its verdict and the solver's report, so that refinement never trades a
-  // good grasp for a doubtful one.
-  if (!out.quality.force_closure) {
-    RefinedGrasp kept = out;
-    Describe(scene, opt, start, &kept);
-    kept.rect = input;
-    kept.report.refined = false;
-    // On approximate geometry (a range image through nominal intrinsics) only a verified grasp may replace one.
-    if (kept.quality.force_closure || !out.report.feasible || scene.approximate) out = kept;
-  }
+  Accept(scene, opt, input, start, &out);
   out.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

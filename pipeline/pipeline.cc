@@ -1,1 +1,0 @@
-#include <grasp/pipeline/pipeline.h>

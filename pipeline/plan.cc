@@ -1,0 +1,125 @@
+#include <grasp/pipeline/plan.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include <grasp/core/io_util.h>
+#include <grasp/refine/refined_io.h>
+
+namespace grasp::pipeline {
+
+calib::GraspPoseInCamera ToCameraGrasp(const refine::Grasp3D& g) {
+  calib::GraspPoseInCamera pose;
+  pose.center_m = g.center_m;
+  pose.closing_axis = g.closing_axis;
+  pose.approach = g.approach;
+  pose.opening_mm = g.opening_mm;
+  if (std::isfinite(g.grasp_height_mm)) {
+    const double h = g.grasp_height_mm / 1000;
+    const Eigen::Vector3d n = -pose.approach.normalized();
+    const Eigen::Vector3d on_table = pose.center_m - h * n;
+    pose.table_in_camera = calib::Plane{n, -n.dot(on_table)};
+  }
+  return pose;
+}
+
+calib::PlanOptions PlanOptionsFor(const calib::HandEyeCalibration& cal) {
+  calib::PlanOptions o;
+  if (cal.arm.dobot) o.arm = *cal.arm.dobot;
+  if (cal.table_plane_in_base) o.table_in_base = *cal.table_plane_in_base;
+  return o;
+}
+
+Eigen::Isometry3d TableFromCamera(const calib::HandEyeCalibration& cal, double table_z_mm) {
+  if (cal.setup != calib::HandEyeSetup::kEyeToHand)
+    throw InputError("a scene seen from a calibrated camera needs an eye-to-hand calibration (this one is " +
+                     calib::ToString(cal.setup) + ")");
+  calib::Plane plane = cal.table_plane_in_base ? *cal.table_plane_in_base : calib::TableAtHeight(table_z_mm);
+  if (plane.normal.z() < 0) plane = calib::Plane{-plane.normal, -plane.offset_m};
+  // The table frame: z along the plane's normal, origin where the base's vertical axis meets the plane, x as close
+  // to the base's x as the plane allows.
+  Eigen::Isometry3d base_from_table = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d z = plane.normal;
+  const Eigen::Vector3d x = (Eigen::Vector3d::UnitX() - z.x() * z).normalized();
+  base_from_table.linear().col(0) = x;
+  base_from_table.linear().col(1) = z.cross(x);
+  base_from_table.linear().col(2) = z;
+  base_from_table.translation() = Eigen::Vector3d(0, 0, -plane.offset_m / z.z());
+  return base_from_table.inverse() * cal.BaseFromCamera();
+}
+
+namespace {
+
+// The reasons the refiner's record gives for not moving the arm to this grasp.
+void RefinerReasons(const refine::Grasp3DRecord& g, bool require_force_closure, std::vector<calib::Rejection>* out) {
+  if (!g.feasible)
+    out->push_back({"refiner_infeasible",
+                    "the refiner: " + (g.infeasible_reason.empty() ? std::string("infeasible") : g.infeasible_reason)});
+  else if (require_force_closure && !g.force_closure)
+    out->push_back({"not_force_closure", "the refiner found no force closure for this grasp"});
+  if (g.approximate)
+    out->push_back({"approximate_geometry", "refined on nominal intrinsics (range depth without its own): its "
+                                            "metric position is not trustworthy enough to move an arm"});
+}
+
+}  // namespace
+
+Targets PlanTargets(const Predictions& refined, const calib::HandEyeCalibration& cal, const calib::PlanOptions& opt,
+                    bool require_force_closure, const std::string& where) {
+  if (cal.setup != calib::HandEyeSetup::kEyeToHand)
+    throw InputError("grasp plan needs an eye-to-hand calibration (the camera fixed above the table); this one is " +
+                     calib::ToString(cal.setup) + ", whose camera moves with the flange");
+  opt.Check();
+  const Eigen::Isometry3d base_from_camera = cal.BaseFromCamera();
+  Targets t;
+  t.options = opt;
+  t.require_force_closure = require_force_closure;
+  TargetsSummary& sum = t.summary;
+  for (size_t i = 0; i < refined.images.size(); ++i) {
+    const ImagePredictions& im = refined.images[i];
+    TargetImage out_im;
+    out_im.id = im.id;
+    for (size_t k = 0; k < im.grasps.size(); ++k) {
+      const PredictedGrasp& pg = im.grasps[k];
+      const std::string at = where + ": images[" + std::to_string(i) + "].grasps[" + std::to_string(k) + "].grasp3d";
+      TargetGrasp out;
+      out.index = static_cast<int>(k);
+      out.rect = pg.rect;
+      const std::optional<refine::Grasp3DRecord> g = refine::ReadGrasp3D(pg, at);
+      if (!g) {
+        out.reasons.push_back({"not_refined", "no grasp3d: run grasp refine first"});
+      } else {
+        RefinerReasons(*g, require_force_closure, &out.reasons);
+        if (g->pose) {
+          try {
+            out.plan = calib::PlanGrasp(ToCameraGrasp(*g->pose), base_from_camera, opt);
+          } catch (const InputError& e) {
+            throw InputError(at + ": " + e.what());
+          }
+          out.reasons.insert(out.reasons.end(), out.plan->rejections.begin(), out.plan->rejections.end());
+        }
+      }
+      for (const auto& x : out.reasons) ++sum.rejections[x.code];
+      ++sum.grasps;
+      if (out.reasons.empty()) {
+        ++sum.planned;
+        if (!out_im.best) out_im.best = k;
+      }
+      out_im.grasps.push_back(out);
+    }
+    sum.images_with_a_plan += out_im.best.has_value();
+    t.images.push_back(out_im);
+  }
+  sum.images = refined.images.size();
+  return t;
+}
+
+void RankForceClosureFirst(Predictions* refined) {
+  for (auto& im : refined->images)
+    std::stable_partition(im.grasps.begin(), im.grasps.end(), [&](const PredictedGrasp& g) {
+      const std::optional<refine::Grasp3DRecord> r = refine::ReadGrasp3D(g, "images[" + im.id + "]");
+      return r && r->force_closure;
+    });
+}
+
+}  // namespace grasp::pipeline

@@ -1,0 +1,42 @@
+// Planning refined grasps for the Dobot Magician through an eye-to-hand calibration: the refined grasp as the
+// planner's camera-frame grasp, the plan options a calibration implies, and the planning loop over a refined-grasps
+// file that gives the targets (targets.h).
+#pragma once
+
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include <grasp/calibrate/calibration_io.h>
+#include <grasp/calibrate/grasp_to_joints.h>
+#include <grasp/detect/predictions.h>
+#include <grasp/pipeline/targets.h>
+#include <grasp/refine/refiner.h>
+
+namespace grasp::pipeline {
+
+// The refiner's 3-D grasp as the planner's grasp: centre, closing axis, approach and opening as they are, and the
+// refiner's table, grasp_height_mm below the grasp point along the approach (its table normal), when that height is
+// known (finite).
+calib::GraspPoseInCamera ToCameraGrasp(const refine::Grasp3D& g);
+
+// The arm's geometry and the table plane from the calibration where it has them, the rest the defaults.
+calib::PlanOptions PlanOptionsFor(const calib::HandEyeCalibration& cal);
+
+// Where a calibrated camera sits over the arm's table (table frame: z up, surface z = 0): the calibration's table
+// plane, else the plane z = table_z_mm of the base frame. For synthetic scenes seen by that camera. Throws
+// InputError unless the calibration is eye-to-hand.
+Eigen::Isometry3d TableFromCamera(const calib::HandEyeCalibration& cal, double table_z_mm);
+
+// Plans every grasp of every image of a refined-grasps file (refine/refined_io.h): a grasp is rejected, with its
+// reasons, when it was not refined, the refiner found it infeasible or (require_force_closure) not in force closure,
+// it was refined on approximate geometry, or the planner rejects it. `where` names the input in errors (a malformed
+// grasp3d: where: images[0].grasps[1].grasp3d.center_m). Throws InputError unless the calibration is eye-to-hand.
+Targets PlanTargets(const Predictions& refined, const calib::HandEyeCalibration& cal, const calib::PlanOptions& opt,
+                    bool require_force_closure, const std::string& where);
+
+// What an arm should try first: in each image, the grasps the refiner found in force closure ahead of the rest,
+// the order kept within each group.
+void RankForceClosureFirst(Predictions* refined);
+
+}  // namespace grasp::pipeline

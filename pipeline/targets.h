@@ -1,0 +1,100 @@
+// The targets format (`grasp-targets/1`), what `grasp plan` writes and `grasp execute` reads:
+//   {"format": "grasp-targets/1", "calibration": path, "refined": path,
+//    "frame": words on the units,
+//    "options": {the checks' thresholds, the table's source, the gripper, the workspace, the arm},
+//    "images": [{"id", "best": index of the first planned grasp or null,
+//                "grasps": [{"index" (rank in the refined file), "status": "planned" | "rejected",
+//                            "reasons": [{"code", "message"}] (empty when planned),
+//                            "rect": {x, y, theta, w, h, score},
+//                            "in_base": {"center_mm", "approach", "closing_axis", "approach_tilt_deg",
+//                                        "closing_axis_tilt_deg"} (absent when the refiner gave no 3-D grasp),
+//                            "tool_r_choices_deg": [r, r + 180], "tool_r_deg": the chosen one or null,
+//                            "gripper": {"max_opening_mm", "object_width_mm", "side_margin_mm", "command"},
+//                            "fingers_above_table_mm": number or null,
+//                            "waypoints": [{"name", "gripper", "x_mm", "y_mm", "z_mm", "r_deg",
+//                                           "j1_deg", "j2_deg", "j3_deg", "j4_deg"}] (pre_grasp, grasp, lift)}]}],
+//    "summary": {"images", "grasps", "planned", "rejected", "images_with_a_plan", "rejections": {code: count}}}
+// Files written before the key was renamed carry the version as "schema"; the reader accepts both.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include <grasp/calibrate/grasp_to_joints.h>
+#include <grasp/detect/grasp_rect.h>
+
+namespace grasp::pipeline {
+
+inline constexpr const char* kTargetsFormat = "grasp-targets/1";
+
+enum class TargetStatus { kPlanned, kRejected };
+std::string ToString(TargetStatus s);  // "planned", "rejected"
+
+// One grasp of the refined file, planned or rejected with its reasons.
+struct TargetGrasp {
+  int index = 0;                            // its rank in the refined file
+  GraspRect rect;
+  std::optional<calib::GraspPlan> plan;     // absent when the refiner gave no 3-D grasp
+  std::vector<calib::Rejection> reasons;    // the refiner's and the planner's; empty when planned
+  TargetStatus status() const { return reasons.empty() ? TargetStatus::kPlanned : TargetStatus::kRejected; }
+};
+
+struct TargetImage {
+  std::string id;
+  std::optional<size_t> best;  // index of the first planned grasp
+  std::vector<TargetGrasp> grasps;
+};
+
+struct TargetsSummary {
+  size_t images = 0;
+  int grasps = 0, planned = 0, images_with_a_plan = 0;
+  std::map<std::string, int> rejections;  // code -> count
+};
+
+// A targets file as written.
+struct Targets {
+  std::string calibration;  // where the calibration and the refined grasps came from (written when not empty)
+  std::string refined;
+  calib::PlanOptions options;
+  bool require_force_closure = true;
+  std::vector<TargetImage> images;
+  TargetsSummary summary;
+};
+
+nlohmann::json ToJson(const Targets& t);
+void SaveTargets(const std::filesystem::path& path, const Targets& t);  // atomically
+// A few lines for a person: the counts, then each image's best grasp (at most max_images images).
+std::string FormatPlanSummary(const Targets& t, size_t max_images);
+
+// What executing a targets file needs: its planned grasps with their waypoints and the checks' settings.
+struct PlannedGrasp {
+  std::string image_id;
+  int index = -1;  // the grasp's index in its image (rank in the refined file)
+  std::vector<calib::Waypoint> waypoints;
+  std::optional<double> fingers_above_table_mm;
+};
+
+struct TargetsFile {
+  std::string path;
+  calib::DobotGeometry arm;
+  calib::Workspace workspace;
+  double table_clearance_mm = 1;
+  struct Image {
+    std::string id;
+    std::vector<PlannedGrasp> planned;  // in rank order
+  };
+  std::vector<Image> images;
+};
+
+// Reads what execution needs from a targets file (the version under "format", or the older "schema"). Throws
+// InputError naming the file and the JSON path (/images/0/grasps/1/waypoints/2/x_mm).
+TargetsFile LoadTargets(const std::string& path);
+TargetsFile TargetsFromJson(const nlohmann::json& j, const std::string& path);
+
+}  // namespace grasp::pipeline
