@@ -30,6 +30,13 @@ void CatchInterrupts() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
+// The client's settings every arm command shares (--answer-timeout-ms).
+arm::ClientOptions ClientOptionsFor(double answer_timeout_ms) {
+  arm::ClientOptions co;
+  co.answer_timeout = std::chrono::milliseconds(static_cast<long>(answer_timeout_ms));
+  return co;
+}
+
 std::string Fixed(double v, int p = 2) {
   std::ostringstream o;
   o << std::fixed << std::setprecision(p) << v;
@@ -146,18 +153,14 @@ void AddExecute(CLI::App& app, std::vector<Command>& cmds) {
                     }
                     if (o->port.empty()) throw InputError("--port is required unless --dry-run");
                     const std::string log_path = o->log.empty() ? o->targets + ".execute.jsonl" : o->log;
-                    arm::CommandLog log(log_path);
                     CatchInterrupts();
-                    arm::SerialPort port(o->port);
-                    arm::ClientOptions co;
-                    co.answer_timeout = std::chrono::milliseconds(static_cast<long>(o->answer_timeout_ms));
-                    arm::DobotClient client(port, log, co);
+                    arm::ArmLink link(o->port, log_path, ClientOptionsFor(o->answer_timeout_ms));
                     arm::ExecuteOptions eo;
                     eo.speed_pct = o->speed, eo.tolerance_mm = o->tolerance, eo.move_timeout_s = o->move_timeout;
                     eo.home = o->home, eo.clear_alarms = o->clear_alarms;
                     eo.cancelled = []() { return g_interrupted.load(); };
                     eo.on_step = [](const std::string& s) { std::cout << "  " << s << "\n" << std::flush; };
-                    const arm::ExecuteResult r = arm::Execute(client, g, eo);
+                    const arm::ExecuteResult r = arm::Execute(link.client, g, eo);
                     if (r.ok) {
                       std::cout << "executed: every waypoint within " << o->tolerance << " mm (log " << log_path
                                 << ")\n";
@@ -241,12 +244,9 @@ void AddCalibrateSession(CLI::App& app, std::vector<Command>& cmds) {
     else if (std::filesystem::is_directory(o->capture)) frames = arm::FolderSource(o->capture, std::chrono::seconds(10));
     else frames = arm::OpenCvCaptureSource(o->capture);
     std::filesystem::create_directories(o->out);
-    arm::CommandLog log((std::filesystem::path(o->out) / "arm_log.jsonl").string());
     CatchInterrupts();
-    arm::SerialPort port(o->port);
-    arm::ClientOptions co;
-    co.answer_timeout = std::chrono::milliseconds(static_cast<long>(o->answer_timeout_ms));
-    arm::DobotClient client(port, log, co);
+    arm::ArmLink link(o->port, (std::filesystem::path(o->out) / "arm_log.jsonl").string(),
+                      ClientOptionsFor(o->answer_timeout_ms));
     arm::SessionOptions so;
     so.marker = marker, so.camera = camera, so.marker_z_m = o->marker_z_m, so.poses = o->poses;
     if (o->target_mm > 0) so.target_mm = o->target_mm;
@@ -255,7 +255,7 @@ void AddCalibrateSession(CLI::App& app, std::vector<Command>& cmds) {
     so.say = [](const std::string& s) { std::cout << s << "\n" << std::flush; };
     std::cout << "calibration session: " << frames->Describe() << ", arm on " << o->port << ", " << o->poses
               << " views -> " << o->out << "\n";
-    const arm::SessionResult r = arm::RunCalibrationSession(client, *frames, so);
+    const arm::SessionResult r = arm::RunCalibrationSession(link.client, *frames, so);
     std::cout << r.views << " views recorded in " << r.attempts << " attempts (" << r.skipped.size() << " skipped)"
               << (r.reached_target ? ", target reached" : "") << "\n";
     if (!r.report) {

@@ -172,22 +172,10 @@ void ExecuteOnSimulatedArm(const std::string& targets_path, const std::filesyste
   }
   const std::vector<std::string> problems = arm::CheckWaypoints(g, t);
   if (!problems.empty()) throw InputError("execute-sim: " + problems.front());
-  const std::string link = (out / "sim_arm.pty").string();
-  std::atomic<bool> stop{false}, ready{false};
   arm::SimArmOptions so;
   so.time_scale = 10;
-  std::thread server([&]() { arm::ServeSimArm(link, so, stop, [&](const std::string&) { ready = true; }); });
-  while (!ready) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  arm::ExecuteResult r;
-  {
-    arm::SerialPort port(link);
-    arm::CommandLog log((out / "execute_sim.jsonl").string());
-    arm::DobotClient client(port, log);
-    arm::ExecuteOptions eo;
-    r = arm::Execute(client, g, eo);
-  }
-  stop = true;
-  server.join();
+  const arm::ExecuteResult r =
+      arm::ExecuteOnSimulatedArm(g, (out / "sim_arm.pty").string(), (out / "execute_sim.jsonl").string(), so);
   std::cout << "      execute-sim: grasp " << g.index << " of " << g.image_id << " on a simulated Dobot Magician\n";
   for (const arm::WaypointResult& w : r.reached)
     std::cout << "        " << w.name << ": reached (" << std::fixed << std::setprecision(2) << w.reported.x << ", "

@@ -93,6 +93,18 @@ class CancelledError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// An arm on a serial device with its packet log, opened together: the client keeps references to the port and
+// the log, so the three live and die together (not movable). The log is created first.
+struct ArmLink {
+  ArmLink(const std::string& device, const std::string& log_path, const ClientOptions& opt = {})
+      : log(log_path), port(device), client(port, log, opt) {}
+  ArmLink(const ArmLink&) = delete;
+  ArmLink& operator=(const ArmLink&) = delete;
+  CommandLog log;
+  SerialPort port;
+  DobotClient client;
+};
+
 // "0x11 PLAN_INV_CALC (inverse kinematics: out of reach)" for the alarm bits the toolkit knows, else "0x..".
 std::string AlarmName(int bit);
 

@@ -1,10 +1,13 @@
 #include <grasp/arm/execute.h>
 
+#include <atomic>
 #include <cmath>
 #include <sstream>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
+#include <grasp/arm/sim_arm.h>
 #include <grasp/core/io_util.h>
 
 namespace grasp::arm {
@@ -160,6 +163,27 @@ ExecuteResult Execute(DobotClient& arm, const PlannedGrasp& g, const ExecuteOpti
     }
     return res;
   }
+}
+
+ExecuteResult ExecuteOnSimulatedArm(const PlannedGrasp& g, const std::string& link, const std::string& log_path,
+                                    const SimArmOptions& sim, const ExecuteOptions& opt) {
+  std::atomic<bool> stop{false}, ready{false};
+  std::thread server([&]() { ServeSimArm(link, sim, stop, [&](const std::string&) { ready = true; }); });
+  while (!ready) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ExecuteResult r;
+  try {
+    SerialPort port(link);
+    CommandLog log(log_path);
+    DobotClient client(port, log);
+    r = Execute(client, g, opt);
+  } catch (...) {
+    stop = true;
+    server.join();
+    throw;
+  }
+  stop = true;
+  server.join();
+  return r;
 }
 
 }  // namespace grasp::arm

@@ -60,4 +60,10 @@ struct ExecuteResult {
 
 ExecuteResult Execute(DobotClient& arm, const PlannedGrasp& g, const ExecuteOptions& opt);
 
+struct SimArmOptions;
+// Executes g on a simulated arm served for the run on a pseudo-terminal at `link` (sim_arm.h), the packets logged
+// to log_path. The server is stopped before it returns.
+ExecuteResult ExecuteOnSimulatedArm(const PlannedGrasp& g, const std::string& link, const std::string& log_path,
+                                    const SimArmOptions& sim, const ExecuteOptions& opt = {});
+
 }  // namespace grasp::arm
