@@ -63,5 +63,6 @@ endif()
 
 grasp_test(dobot_protocol_test arm/dobot_protocol_test.cc LIBS grasp::arm)
 grasp_test(sim_arm_test arm/sim_arm_test.cc LIBS grasp::arm)
+grasp_test(execute_test arm/execute_test.cc LIBS grasp::arm)
 add_test(NAME cli_arm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_arm_test.sh $<TARGET_FILE:grasp>)
 add_test(NAME cli_session COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_session_test.sh $<TARGET_FILE:grasp>)

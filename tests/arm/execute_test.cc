@@ -1,0 +1,91 @@
+// Choosing the grasp to execute from a targets file, and a whole execution on a simulated arm served for the run
+// (ExecuteOnSimulatedArm, what grasp demo --execute-sim does), and an ArmLink opened on a simulated arm.
+#include <grasp/arm/execute.h>
+
+#include <atomic>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include <grasp/arm/sim_arm.h>
+#include <grasp/calibrate/dobot_kinematics.h>
+#include <grasp/core/io_util.h>
+#include "tests/test_util.h"
+
+namespace grasp::arm {
+namespace {
+
+PlannedGrasp Grasp(const std::string& image, int index, double y_mm) {
+  PlannedGrasp g;
+  g.image_id = image;
+  g.index = index;
+  g.fingers_above_table_mm = 3;
+  const calib::DobotGeometry geo;
+  for (const auto& [name, grip, z] : {std::tuple<const char*, const char*, double>{"pre_grasp", "open", 10},
+                                     {"grasp", "close", -40},
+                                     {"lift", "closed", 10}}) {
+    Waypoint w;
+    w.name = name, w.gripper = grip;
+    w.pose = {240, y_mm, z, 15};
+    w.joints = calib::InverseKinematics(w.pose, geo);
+    g.waypoints.push_back(w);
+  }
+  return g;
+}
+
+TargetsFile Targets() {
+  TargetsFile t;
+  t.path = "t.json";
+  t.images.push_back({"a", {}});
+  t.images.push_back({"b", {Grasp("b", 2, -60), Grasp("b", 5, -40)}});
+  return t;
+}
+
+TEST(SelectGrasp, FirstImageWithAPlanOrTheNamedOneAndRank) {
+  const TargetsFile t = Targets();
+  EXPECT_EQ(SelectGrasp(t, std::nullopt).index, 2);
+  EXPECT_EQ(SelectGrasp(t, std::nullopt, 1).index, 5);
+  EXPECT_EQ(SelectGrasp(t, std::string("b"), 1).index, 5);
+  EXPECT_THROW(SelectGrasp(t, std::string("a")), InputError);   // no planned grasp
+  EXPECT_THROW(SelectGrasp(t, std::string("c")), InputError);   // no such image
+  EXPECT_THROW(SelectGrasp(t, std::nullopt, 2), InputError);    // no such rank
+  EXPECT_THROW(SelectGrasp(t, std::nullopt, -1), InputError);
+  TargetsFile none;
+  none.images.push_back({"a", {}});
+  EXPECT_THROW(SelectGrasp(none, std::nullopt), InputError);
+}
+
+TEST(ExecuteOnSimulatedArm, ReachesEveryWaypointAndStopsItsServer) {
+  test::TempDir dir;
+  SimArmOptions so;
+  so.time_scale = 20;
+  ExecuteOptions eo;
+  eo.move_timeout_s = 5;
+  const ExecuteResult r =
+      ExecuteOnSimulatedArm(Grasp("b", 2, -60), (dir / "arm.pty").string(), (dir / "log.jsonl").string(), so, eo);
+  ASSERT_TRUE(r.ok) << r.failed_step << ": " << r.cause;
+  ASSERT_EQ(r.reached.size(), 3u);
+  for (const WaypointResult& w : r.reached) EXPECT_LT(w.error_mm, 0.5) << w.name;
+  EXPECT_TRUE(std::filesystem::exists(dir / "log.jsonl"));
+}
+
+TEST(ArmLink, OpensTheLogAndTheClientOnTheDevice) {
+  test::TempDir dir;
+  const std::string link = (dir / "arm.pty").string();
+  std::atomic<bool> stop{false}, ready{false};
+  SimArmOptions so;
+  so.time_scale = 20;
+  std::thread server([&]() { ServeSimArm(link, so, stop, [&](const std::string&) { ready = true; }); });
+  while (!ready) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  {
+    ArmLink arm(link, (dir / "log.jsonl").string());
+    EXPECT_TRUE(ActiveAlarms(arm.client.GetAlarms()).empty());
+  }
+  stop = true;
+  server.join();
+  EXPECT_GT(std::filesystem::file_size(dir / "log.jsonl"), 0u);
+  EXPECT_THROW(ArmLink((dir / "no-such-device").string(), (dir / "log2.jsonl").string()), std::exception);
+}
+
+}  // namespace
+}  // namespace grasp::arm
