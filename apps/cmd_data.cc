@@ -10,6 +10,7 @@
 #include <grasp/core/image_io.h>
 #include <grasp/detect/predictions.h>
 #include <grasp/detect/split.h>
+#include <grasp/pipeline/dataset_report.h>
 #include <grasp/pipeline/plan.h>
 #include <grasp/sim/synth.h>
 
@@ -79,33 +80,9 @@ void AddDataset(CLI::App& app, std::vector<Command>& cmds) {
   cmds.push_back({sub, [o]() {
                     Dataset ds = LoadDataset(o->dir);
                     PrintWarnings(ds.warnings, 1000);
-                    int bad_images = 0;
-                    nlohmann::json samples = nlohmann::json::array();
-                    for (const Sample& s : ds.samples) {
-                      nlohmann::json j = {{"id", s.id}, {"object_id", s.object_id},
-                                          {"positives", s.positives.size()}, {"negatives", s.negatives.size()}};
-                      if (o->check_images) {
-                        try {
-                          const cv::Mat rgb = ReadColor(s.rgb_path);
-                          if (s.rgb_only) {  // no depth to check; the share of the view that shows no image
-                            j["no_image_fraction"] =
-                                cv::countNonZero(NoImageMask(rgb)) / static_cast<double>(rgb.total());
-                            samples.push_back(j);
-                            continue;
-                          }
-                          const cv::Mat d = LoadSampleDepth(s);
-                          if (rgb.size() != d.size())
-                            throw InputError(s.depth_path.string() + ": depth is " + std::to_string(d.cols) + "x" +
-                                             std::to_string(d.rows) + " but the colour image is " +
-                                             std::to_string(rgb.cols) + "x" + std::to_string(rgb.rows));
-                          j["valid_depth_fraction"] = cv::countNonZero(d > 0) / static_cast<double>(d.total());
-                        } catch (const InputError& e) {
-                          std::cerr << "error: " << e.what() << "\n";
-                          ++bad_images;
-                        }
-                      }
-                      samples.push_back(j);
-                    }
+                    const pipeline::DatasetReport report = pipeline::ReportDataset(ds, o->check_images);
+                    for (const std::string& e : report.image_errors) std::cerr << "error: " << e << "\n";
+                    const int bad_images = static_cast<int>(report.image_errors.size());
                     std::cout << "dataset " << ds.root.string() << " (" << ds.format << ", depth "
                               << (ds.format == "cornell_supplement" ? std::string("none: RGB only")
                                                                     : ToString(ds.depth_kind))
@@ -115,20 +92,13 @@ void AddDataset(CLI::App& app, std::vector<Command>& cmds) {
                               << "  rectangles read:    " << ds.rects_read << "\n"
                               << "  rectangles skipped: " << ds.rects_skipped << "\n"
                               << "  warnings:           " << ds.warnings.size() << "\n";
-                    std::map<int, int> per_object;
-                    for (const Sample& s : ds.samples) ++per_object[s.object_id];
+                    const std::map<int, int>& per_object = report.samples_per_object;
                     std::cout << "  objects:            " << per_object.size()
                               << (per_object.count(-1) ? " (some samples without object id)" : "") << "\n";
                     if (o->check_images)
                       std::cout << "  images decoded:     " << ds.samples.size() - bad_images << " of "
                                 << ds.samples.size() << "\n";
-                    if (!o->json.empty()) {
-                      nlohmann::json j = {{"dataset", ds.root.string()},        {"format", ds.format},
-                                          {"depth_kind", ToString(ds.depth_kind)}, {"rects_read", ds.rects_read},
-                                          {"rects_skipped", ds.rects_skipped}, {"samples", samples},
-                                          {"incomplete", ds.incomplete.size()}};
-                      WriteFileAtomic(o->json, j.dump(1) + "\n");
-                    }
+                    if (!o->json.empty()) WriteFileAtomic(o->json, pipeline::ToJson(ds, report).dump(1) + "\n");
                     return bad_images ? 2 : 0;
                   }});
 }

@@ -3,5 +3,6 @@
 #pragma once
 
 #include <grasp/pipeline/bench_refine.h>
+#include <grasp/pipeline/dataset_report.h>
 #include <grasp/pipeline/plan.h>
 #include <grasp/pipeline/targets.h>

@@ -36,6 +36,7 @@ grasp_test(antipodal_baseline_test refine/antipodal_baseline_test.cc LIBS grasp:
 grasp_test(refined_io_test refine/refined_io_test.cc LIBS grasp::refine)
 grasp_test(grasp_truth_test sim/grasp_truth_test.cc)
 grasp_test(plan_test pipeline/plan_test.cc LIBS grasp::pipeline)
+grasp_test(dataset_report_test pipeline/dataset_report_test.cc LIBS grasp::pipeline)
 grasp_test(dobot_kinematics_test calibrate/dobot_kinematics_test.cc LIBS grasp::calibrate)
 grasp_test(grasp_to_joints_test calibrate/grasp_to_joints_test.cc LIBS grasp::calibrate)
 grasp_test(plan_end_to_end_test calibrate/plan_end_to_end_test.cc LIBS grasp::refine grasp::calibrate)
