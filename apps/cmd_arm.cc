@@ -78,20 +78,12 @@ void AddSimArm(CLI::App& app, std::vector<Command>& cmds) {
                       }
                     }
                     for (const std::string& s : o->offsets) {
-                      const size_t eq = s.find('=');
-                      int j = -1;
-                      double v = 0;
-                      if (eq == 2 && (s[0] == 'j' || s[0] == 'J') && s[1] >= '1' && s[1] <= '4') {
-                        j = s[1] - '1';
-                        try {
-                          v = std::stod(s.substr(3));
-                        } catch (const std::exception&) {
-                          j = -1;
-                        }
+                      try {
+                        const arm::JointOffset j = arm::ParseJointOffset(s);
+                        so.joint_offset_deg[j.joint] = j.deg;
+                      } catch (const std::invalid_argument& e) {
+                        throw InputError(std::string("--joint-offset: ") + e.what());
                       }
-                      if (j < 0 || !std::isfinite(v))
-                        throw InputError("--joint-offset: \"" + s + "\" is not JOINT=DEG with JOINT j1..j4");
-                      so.joint_offset_deg[j] = v;
                     }
                     CatchInterrupts();
                     arm::ServeSimArm(o->link, so, g_interrupted, [&](const std::string& dev) {

@@ -42,6 +42,23 @@ double MoveFraction(double t, double T) {
 
 }  // namespace
 
+JointOffset ParseJointOffset(const std::string& s) {
+  const size_t eq = s.find('=');
+  JointOffset o;
+  o.joint = -1;
+  if (eq == 2 && (s[0] == 'j' || s[0] == 'J') && s[1] >= '1' && s[1] <= '4') {
+    o.joint = s[1] - '1';
+    try {
+      o.deg = std::stod(s.substr(3));
+    } catch (const std::exception&) {
+      o.joint = -1;
+    }
+  }
+  if (o.joint < 0 || !std::isfinite(o.deg))
+    throw std::invalid_argument("\"" + s + "\" is not JOINT=DEG with JOINT j1..j4");
+  return o;
+}
+
 Fault ParseFault(const std::string& s) {
   const size_t colon = s.find(':');
   if (colon == std::string::npos) throw std::invalid_argument("fault \"" + s + "\": expected KIND:N");

@@ -43,6 +43,13 @@ struct Fault {
 // "drop-byte:2", "corrupt-byte:1", "no-answer:3", "alarm-in-move:2", "vanish:1". Throws std::invalid_argument.
 Fault ParseFault(const std::string& s);
 
+struct JointOffset {
+  int joint = 0;  // 0..3 for J1..J4
+  double deg = 0;
+};
+// "j2=1.5" (or "J2=1.5"): joint J2 sensed 1.5 degrees off the planned angle. Throws std::invalid_argument.
+JointOffset ParseJointOffset(const std::string& s);
+
 struct SimArmOptions {
   double time_scale = 1;  // simulated seconds per wall-clock second
   uint64_t seed = 0;

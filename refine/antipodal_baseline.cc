@@ -11,8 +11,8 @@ namespace grasp::refine {
 AntipodalBaselinePrepared PrepareAntipodalBaseline(const cv::Mat& z, const Intrinsics& K,
                                                    const AntipodalBaselineOptions& opt) {
   AntipodalBaselinePrepared p;
-  p.K = K;
-  p.z = z;
+  p.intrinsics = K;
+  p.z_filled = z;
   cv::Mat blurred;
   cv::GaussianBlur(z, blurred, cv::Size(0, 0), opt.blur_sigma_px);
   cv::Sobel(blurred, p.gx, CV_32F, 1, 0, 3, 1.0 / 8);
@@ -38,10 +38,10 @@ struct Pair {
 AntipodalBaselineResult RunAntipodalBaseline(const AntipodalBaselinePrepared& p, const GraspRect& input,
                                              const GripperModel& gripper, const AntipodalBaselineOptions& opt) {
   std::mt19937_64 rng(opt.seed);
-  const int W = p.z.cols, H = p.z.rows;
+  const int W = p.z_filled.cols, H = p.z_filled.rows;
   const int cu = std::clamp(static_cast<int>(std::lround(input.x)), 0, W - 1);
   const int cv_ = std::clamp(static_cast<int>(std::lround(input.y)), 0, H - 1);
-  const double px_per_m = p.K.fx / std::max(1e-3f, p.z.at<float>(cv_, cu));
+  const double px_per_m = p.intrinsics.fx / std::max(1e-3f, p.z_filled.at<float>(cv_, cu));
   const double max_w = gripper.max_opening_m * px_per_m, min_w = 0.002 * px_per_m;
   // 1. Edge pixels with their outward normals in the region the input's uncertainty reaches.
   const double radius = 0.5 * max_w + 2.5 * opt.sigma_center_px;
@@ -157,10 +157,10 @@ AntipodalBaselineResult RunAntipodalBaseline(const AntipodalBaselinePrepared& p,
     const Eigen::Vector2d s = q + 1.5 * inward.normalized();
     const int u = std::clamp(static_cast<int>(std::lround(s.x())), 0, W - 1);
     const int v = std::clamp(static_cast<int>(std::lround(s.y())), 0, H - 1);
-    return static_cast<double>(p.z.at<float>(v, u));
+    return static_cast<double>(p.z_filled.at<float>(v, u));
   };
   const double z1 = depth_at(b.c1, d), z2 = depth_at(b.c2, -d);
-  r.opening_mm = (p.K.BackProject(b.c1.x(), b.c1.y(), z1) - p.K.BackProject(b.c2.x(), b.c2.y(), z2)).norm() * 1000;
+  r.opening_mm = (p.intrinsics.BackProject(b.c1.x(), b.c1.y(), z1) - p.intrinsics.BackProject(b.c2.x(), b.c2.y(), z2)).norm() * 1000;
   return r;
 }
 

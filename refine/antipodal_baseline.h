@@ -37,8 +37,8 @@ struct AntipodalBaselineOptions {
 };
 
 struct AntipodalBaselinePrepared {
-  Intrinsics K;
-  cv::Mat z;             // filled z-depth, CV_32F
+  Intrinsics intrinsics;
+  cv::Mat z_filled;      // filled z-depth, CV_32F
   cv::Mat gx, gy;        // blurred depth gradients (m / px)
   cv::Mat edges;         // CV_8U
 };

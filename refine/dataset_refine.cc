@@ -35,7 +35,7 @@ DatasetIntrinsics ChooseDatasetIntrinsics(const Dataset& ds, const std::filesyst
     const size_t n = std::min<size_t>(8, ds.samples.size());
     for (size_t i = 0; i < n; ++i) images.push_back(LoadSampleDepth(ds.samples[i * ds.samples.size() / n]));
     const DatasetRangeIntrinsics est = EstimateDatasetRangeIntrinsics(images, Intrinsics::NominalKinect());
-    d.intrinsics = est.K;
+    d.intrinsics = est.intrinsics;
     std::vector<double> before, after, within_before, within_after;
     for (const auto& f : est.fits) {
       before.push_back(f.median_residual_before_m * 1000);

@@ -312,10 +312,10 @@ RangeIntrinsicsFit FitRangeIntrinsics(const cv::Mat& range_m, const Intrinsics& 
   fit.converged = sum.termination_type == ceres::CONVERGENCE && std::isfinite(k[0] + k[1] + k[2] + q[0] + q[1] + q[2]);
   stats(&fit.median_residual_after_m, &fit.within_after);
 
-  fit.K = start;
-  fit.K.fx = fit.K.fy = k[0];
-  fit.K.cx = k[1];
-  fit.K.cy = k[2];
+  fit.intrinsics = start;
+  fit.intrinsics.fx = fit.intrinsics.fy = k[0];
+  fit.intrinsics.cx = k[1];
+  fit.intrinsics.cy = k[2];
   // n . p + d = 0 with n = (a, b, -1), scaled to a unit normal that points towards the camera: the camera centre
   // (the origin) is then on the plane's positive side, n . 0 + d = d > 0.
   Eigen::Vector3d nn(q[0], q[1], -1.0);
@@ -340,9 +340,9 @@ DatasetRangeIntrinsics EstimateDatasetRangeIntrinsics(const std::vector<cv::Mat>
     out.fits.push_back(FitRangeIntrinsics(im, start, opt));
     const RangeIntrinsicsFit& g = out.fits.back();
     if (!g.Improved()) continue;
-    f.push_back(g.K.fx);
-    cx.push_back(g.K.cx);
-    cy.push_back(g.K.cy);
+    f.push_back(g.intrinsics.fx);
+    cx.push_back(g.intrinsics.cx);
+    cy.push_back(g.intrinsics.cy);
   }
   out.used = static_cast<int>(f.size());
   if (f.empty())
@@ -351,10 +351,10 @@ DatasetRangeIntrinsics EstimateDatasetRangeIntrinsics(const std::vector<cv::Mat>
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     return v[v.size() / 2];
   };
-  out.K = start;
-  out.K.fx = out.K.fy = median(f);
-  out.K.cx = median(cx);
-  out.K.cy = median(cy);
+  out.intrinsics = start;
+  out.intrinsics.fx = out.intrinsics.fy = median(f);
+  out.intrinsics.cx = median(cx);
+  out.intrinsics.cy = median(cy);
   return out;
 }
 

@@ -84,8 +84,8 @@ struct RangeIntrinsicsOptions {
 };
 
 struct RangeIntrinsicsFit {
-  Intrinsics K;                 // the effective intrinsics (fx = fy)
-  Plane table;                  // the table in the camera frame of K
+  Intrinsics intrinsics;        // the effective intrinsics (fx = fy)
+  Plane table;                  // the table in the camera frame of these intrinsics
   bool converged = false;
   double median_residual_before_m = 0, median_residual_after_m = 0;  // |r - r_plane| over the samples
   double within_before = 0, within_after = 0;                        // fraction of samples within within_m
@@ -98,7 +98,7 @@ RangeIntrinsicsFit FitRangeIntrinsics(const cv::Mat& range_m, const Intrinsics& 
                                       const RangeIntrinsicsOptions& opt = {});
 
 struct DatasetRangeIntrinsics {
-  Intrinsics K;                          // per-parameter median over the images whose fit improved the table
+  Intrinsics intrinsics;                 // per-parameter median over the images whose fit improved the table
   std::vector<RangeIntrinsicsFit> fits;  // per image, in input order
   int used = 0;                          // how many of them the median is over
 };

@@ -42,7 +42,7 @@ PreparedScene PrepareScene(const cv::Mat& depth_m, DepthKind kind, const Intrins
     throw InputError("depth image is " + std::to_string(depth_m.cols) + "x" + std::to_string(depth_m.rows) +
                      " but the intrinsics are for " + std::to_string(K.width) + "x" + std::to_string(K.height));
   PreparedScene s;
-  s.K = K;
+  s.intrinsics = K;
   s.depth_kind = kind;
   s.approximate = approximate_intrinsics;
   const cv::Mat z = ToZDepth(depth_m, kind, K);
@@ -76,7 +76,7 @@ std::optional<std::array<double, 4>> LiftRect(const PreparedScene& scene, const 
   const Eigen::Isometry3d table_from_camera = m.camera_from_table.inverse();
   const auto at_height = [&](double px, double py) -> std::optional<Eigen::Vector3d> {
     const Eigen::Vector3d o = table_from_camera.translation();
-    const Eigen::Vector3d d = table_from_camera.linear() * scene.K.Ray(px, py);
+    const Eigen::Vector3d d = table_from_camera.linear() * scene.intrinsics.Ray(px, py);
     if (std::fabs(d.z()) < 1e-9) return std::nullopt;
     const double t = (top - o.z()) / d.z();
     if (!(t > 0)) return std::nullopt;
@@ -322,7 +322,7 @@ void Describe(const PreparedScene& scene, const RefineOptions& opt, const double
   g.grasp_height_mm = zg * 1000;
 
   // Refined rectangle: the centre seen at the object's top, the opening the gripper uses (contacts plus clearance).
-  const auto project = [&](const Eigen::Vector3d& p_t) { return scene.K.Project(map.TableToCamera(p_t)); };
+  const auto project = [&](const Eigen::Vector3d& p_t) { return scene.intrinsics.Project(map.TableToCamera(p_t)); };
   const Eigen::Vector3d mid = 0.5 * (p1 + p2);
   const Eigen::Vector3d top_c(mid.x(), mid.y(), top);
   const double half_open = x[3] + opt.gripper.clearance_m;
@@ -487,7 +487,7 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   }
   // Metres per pixel at the candidate, for the pixel-valued uncertainty.
   const double z_c = scene.z_filled.at<float>(static_cast<int>(std::lround(input.y)), static_cast<int>(std::lround(input.x)));
-  const double m_per_px = z_c / std::min(scene.K.fx, scene.K.fy);
+  const double m_per_px = z_c / std::min(scene.intrinsics.fx, scene.intrinsics.fy);
   const double sigma_c = opt.sigma_center_px * m_per_px;
   const double sigma_phi = opt.sigma_angle_deg * M_PI / 180;
   const double sigma_s = std::max(opt.sigma_opening_frac * x[3], 0.003);

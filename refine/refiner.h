@@ -46,7 +46,7 @@ struct RefineOptions {
 
 // Everything per image that the candidates share.
 struct PreparedScene {
-  Intrinsics K;
+  Intrinsics intrinsics;
   DepthKind depth_kind = DepthKind::kZ;
   cv::Mat z_filled;  // CV_32F z-depth, holes filled
   cv::Mat height_m;  // CV_32F height of each pixel's point above the table

@@ -87,5 +87,14 @@ TEST(ArmLink, OpensTheLogAndTheClientOnTheDevice) {
   EXPECT_THROW(ArmLink((dir / "no-such-device").string(), (dir / "log2.jsonl").string()), std::exception);
 }
 
+TEST(ParseJointOffset, JointEqualsDegrees) {
+  const JointOffset j = ParseJointOffset("j2=1.5");
+  EXPECT_EQ(j.joint, 1);
+  EXPECT_EQ(j.deg, 1.5);
+  EXPECT_EQ(ParseJointOffset("J4=-2").joint, 3);
+  for (const char* bad : {"j5=1", "j2:1", "j2=", "j2=x", "x2=1", "j2=nan"})
+    EXPECT_THROW(ParseJointOffset(bad), std::invalid_argument) << bad;
+}
+
 }  // namespace
 }  // namespace grasp::arm

@@ -176,16 +176,16 @@ TEST(DepthGeometry, RangeIntrinsicsFlattenTheTable) {
   EXPECT_GT(one.within_after, 0.9);
   EXPECT_LT(one.median_residual_after_m, 0.002);
   EXPECT_GT(one.median_residual_before_m, 2 * one.median_residual_after_m);
-  EXPECT_NEAR(one.K.fx, 520, 10);
-  EXPECT_NEAR(one.K.cx, 350, 10);
-  EXPECT_NEAR(one.K.cy, 220, 10);
+  EXPECT_NEAR(one.intrinsics.fx, 520, 10);
+  EXPECT_NEAR(one.intrinsics.cx, 350, 10);
+  EXPECT_NEAR(one.intrinsics.cy, 220, 10);
   // The table the fit returns is the scene's: 0.7 m from the camera along its up direction.
   const Vector3d up_in_camera = s.table_from_camera.linear().transpose() * Vector3d::UnitZ();
   const DatasetRangeIntrinsics all = EstimateDatasetRangeIntrinsics(images, start);
   EXPECT_EQ(all.used, 3);
-  EXPECT_NEAR(all.K.fx, 520, 8);
-  EXPECT_NEAR(all.K.cx, 350, 8);
-  EXPECT_NEAR(all.K.cy, 220, 8);
+  EXPECT_NEAR(all.intrinsics.fx, 520, 8);
+  EXPECT_NEAR(all.intrinsics.cx, 350, 8);
+  EXPECT_NEAR(all.intrinsics.cy, 220, 8);
   EXPECT_LT(Deg(all.fits[2].table.normal, up_in_camera), 1.0);
   EXPECT_NEAR(all.fits[2].table.offset_m, 0.7, 0.01);
 }
