@@ -42,7 +42,7 @@ PreparedScene PrepareScene(const cv::Mat& depth_m, DepthKind kind, const Intrins
     throw InputError("depth image is " + std::to_string(depth_m.cols) + "x" + std::to_string(depth_m.rows) +
                      " but the intrinsics are for " + std::to_string(K.width) + "x" + std::to_string(K.height));
   PreparedScene s;
-  s.K = K;
+  s.intrinsics = K;
   s.depth_kind = kind;
   s.approximate = approximate_intrinsics;
   const cv::Mat z = ToZDepth(depth_m, kind, K);
@@ -76,7 +76,7 @@ std::optional<std::array<double, 4>> LiftRect(const PreparedScene& scene, const 
   const Eigen::Isometry3d table_from_camera = m.camera_from_table.inverse();
   const auto at_height = [&](double px, double py) -> std::optional<Eigen::Vector3d> {
     const Eigen::Vector3d o = table_from_camera.translation();
-    const Eigen::Vector3d d = table_from_camera.linear() * scene.K.Ray(px, py);
+    const Eigen::Vector3d d = table_from_camera.linear() * scene.intrinsics.Ray(px, py);
     if (std::fabs(d.z()) < 1e-9) return std::nullopt;
     const double t = (top - o.z()) / d.z();
     if (!(t > 0)) return std::nullopt;
@@ -322,7 +322,7 @@ void Describe(const PreparedScene& scene, const RefineOptions& opt, const double
   g.grasp_height_mm = zg * 1000;
 
   // Refined rectangle: the centre seen at the object's top, the opening the gripper uses (contacts plus clearance).
-  const auto project = [&](const Eigen::Vector3d& p_t) { return scene.K.Project(map.TableToCamera(p_t)); };
+  const auto project = [&](const Eigen::Vector3d& p_t) { return scene.intrinsics.Project(map.TableToCamera(p_t)); };
   const Eigen::Vector3d mid = 0.5 * (p1 + p2);
   const Eigen::Vector3d top_c(mid.x(), mid.y(), top);
   const double half_open = x[3] + opt.gripper.clearance_m;
@@ -356,61 +356,34 @@ RefinedGrasp MeasureInput(const PreparedScene& scene, const GraspRect& input, co
   return out;
 }
 
-RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const RefineOptions& opt) {
-  const auto t0 = std::chrono::steady_clock::now();
-  opt.Check();
-  RefinedGrasp out;
-  out.rect = input;
-  const HeightMap& map = *scene.map;
-  const auto lifted = LiftRect(scene, input);
-  if (!lifted) {
-    out.report.infeasible_reason = "the rectangle's centre is outside the image or has no depth";
-    return out;
-  }
-  double x[4] = {(*lifted)[0], (*lifted)[1], (*lifted)[2], (*lifted)[3]};
-  if (!map.Contains(x[0], x[1], 0.02)) {
-    out.report.infeasible_reason = "the rectangle's centre lies outside the table's height map";
-    return out;
-  }
-  // Metres per pixel at the candidate, for the pixel-valued uncertainty.
-  const double z_c = scene.z_filled.at<float>(static_cast<int>(std::lround(input.y)), static_cast<int>(std::lround(input.x)));
-  const double m_per_px = z_c / std::min(scene.K.fx, scene.K.fy);
-  const double sigma_c = opt.sigma_center_px * m_per_px;
-  const double sigma_phi = opt.sigma_angle_deg * M_PI / 180;
-  const double sigma_s = std::max(opt.sigma_opening_frac * x[3], 0.003);
-  const double s_max = MaxHalfOpening(opt);
-  const double prior_x[4] = {x[0], x[1], x[2], std::clamp(x[3], kMinHalfOpeningM, s_max)};
-  const double reach = 0.5 * opt.gripper.max_opening_m + opt.gripper.finger_width_m;
-  CloseOntoObject(map, opt, x);
-  const double start[4] = {x[0], x[1], x[2], x[3]};  // the input as measured: its closing line, the object's extent
-  const double k = opt.global_box_sigmas;
-  double lo[4] = {x[0] - k * sigma_c, x[1] - k * sigma_c, x[2] - std::min(k * sigma_phi, M_PI / 2), kMinHalfOpeningM};
-  double hi[4] = {x[0] + k * sigma_c, x[1] + k * sigma_c, x[2] + std::min(k * sigma_phi, M_PI / 2), s_max};
-  for (int i = 0; i < 2; ++i) {  // stay on the map
-    lo[i] = std::max(lo[i], i == 0 ? map.x0 + 0.01 : map.y0 + 0.01);
-    hi[i] = std::min(hi[i], i == 0 ? map.x0 + (map.cols - 1) * map.res - 0.01 : map.y0 + (map.rows - 1) * map.res - 0.01);
-    if (lo[i] > hi[i]) lo[i] = hi[i] = std::clamp(x[i], hi[i], lo[i]);
-    x[i] = std::clamp(x[i], lo[i], hi[i]);
-  }
-  GraspProblem problem(&map, opt, prior_x, sigma_c, sigma_phi, sigma_s);
-  out.report.cost_initial = problem.Evaluate(x).Total();
+namespace {
 
-  // Global step: DIRECT-L over (X, Y, phi) in the box; for each, the half opening that just clears the object
-  // along that closing line (marching the outline from the open jaws), so the search needs no fourth dimension
-  // and every point it tries is a grasp that touches.
+// The search box of both steps around the measured input: the centre within global_box_sigmas of its uncertainty
+// (kept on the height map), the angle within as many sigmas (at most a quarter turn), the half opening within the
+// gripper's range.
+struct SearchBox {
+  double lo[4], hi[4];
+};
+
+// Global step: DIRECT-L over (X, Y, phi) in the box; for each, the half opening that just clears the object along
+// that closing line (marching the outline from the open jaws), so the search needs no fourth dimension and every
+// point it tries is a grasp that touches. x is the start and receives the best point (the start itself unless the
+// search found a lower cost); report gets cost_global and global_evaluations.
+void GlobalStep(const GraspProblem& problem, const HeightMap& map, const RefineOptions& opt, const SearchBox& box,
+                double reach, double* x, RefineReport* report) {
   double best[4] = {x[0], x[1], x[2], x[3]};
-  double best_cost = out.report.cost_initial;
+  double best_cost = report->cost_initial;
   if (opt.global_evaluations > 0) {
     nlopt::opt glob(nlopt::GN_DIRECT_L, 3);
-    glob.set_lower_bounds(std::vector<double>(lo, lo + 3));
-    glob.set_upper_bounds(std::vector<double>(hi, hi + 3));
+    glob.set_lower_bounds(std::vector<double>(box.lo, box.lo + 3));
+    glob.set_upper_bounds(std::vector<double>(box.hi, box.hi + 3));
     glob.set_maxeval(opt.global_evaluations);
     struct Ctx {
       const GraspProblem* p;
       const HeightMap* map;
       double s_fallback, s_lo, s_hi, reach;
       int evals;
-    } ctx{&problem, &map, x[3], lo[3], hi[3], reach, 0};
+    } ctx{&problem, &map, x[3], box.lo[3], box.hi[3], reach, 0};
     const auto half_opening = [](const Ctx& c, const double* v) {
       const auto ext = ObjectExtent(*c.map, v[0], v[1], v[2], c.reach);
       const double s = ext ? std::max(-ext->first, ext->second) : c.s_fallback;
@@ -435,7 +408,7 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
     } catch (const std::exception& e) {
       throw std::runtime_error(std::string("refine: the global step failed: ") + e.what());
     }
-    out.report.global_evaluations = ctx.evals;
+    report->global_evaluations = ctx.evals;
     if (f < best_cost) {
       best_cost = f;
       best[0] = v[0];
@@ -444,12 +417,16 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
       best[3] = half_opening(ctx, v.data());
     }
   }
-  out.report.cost_global = best_cost;
+  report->cost_global = best_cost;
   std::copy(best, best + 4, x);
+}
 
-  // Local solve.
+// Local solve: Ceres on the residuals of residuals.h from x, within the box; x receives the solution and report
+// the convergence, the iterations, the final cost and its shares, largest first.
+void LocalSolve(const GraspProblem& problem, const RefineOptions& opt, const SearchBox& box, double* x,
+                RefineReport* report) {
   ceres::Problem cp;
-  problem.AddTo(&cp, x, lo, hi);
+  problem.AddTo(&cp, x, box.lo, box.hi);
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;
   so.max_num_iterations = opt.max_iterations;
@@ -463,28 +440,80 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   so.line_search_interpolation_type = ceres::QUADRATIC;
   ceres::Solver::Summary sum;
   ceres::Solve(so, &cp, &sum);
-  out.report.converged = sum.termination_type == ceres::CONVERGENCE;
-  out.report.iterations = static_cast<int>(sum.iterations.size()) - 1;
+  report->converged = sum.termination_type == ceres::CONVERGENCE;
+  report->iterations = static_cast<int>(sum.iterations.size()) - 1;
   const Costs fc = problem.Evaluate(x);
-  out.report.cost_final = fc.Total();
-  out.report.shares = {{"edge", fc.edge}, {"antipodal", fc.antipodal}, {"clearance", fc.clearance}, {"prior", fc.prior}};
-  std::sort(out.report.shares.begin(), out.report.shares.end(),
+  report->cost_final = fc.Total();
+  report->shares = {{"edge", fc.edge}, {"antipodal", fc.antipodal}, {"clearance", fc.clearance}, {"prior", fc.prior}};
+  std::sort(report->shares.begin(), report->shares.end(),
             [](const ResidualShare& a, const ResidualShare& b) { return a.cost > b.cost; });
-  out.report.dominant = out.report.shares.front().name;
-  Describe(scene, opt, x, &out);
-  out.report.refined = true;
-  // A refinement that ends without force closure replaces the input only when it is still a feasible grasp and
-  // the input, measured as it stands (its closing line onto the object's extent), is no better; otherwise the
-  // input is returned as it stands, with its verdict and the solver's report, so that refinement never trades a
-  // good grasp for a doubtful one.
-  if (!out.quality.force_closure) {
-    RefinedGrasp kept = out;
+  report->dominant = report->shares.front().name;
+}
+
+// Acceptance: a refinement that ends without force closure replaces the input only when it is still a feasible
+// grasp and the input, measured as it stands (start: its closing line onto the object's extent), is no better;
+// otherwise the input is returned as it stands, with its verdict and the solver's report, so that refinement never
+// trades a good grasp for a doubtful one. On approximate geometry (a range image through nominal intrinsics) only a
+// verified grasp may replace one.
+void Accept(const PreparedScene& scene, const RefineOptions& opt, const GraspRect& input, const double* start,
+            RefinedGrasp* out) {
+  out->report.refined = true;
+  if (!out->quality.force_closure) {
+    RefinedGrasp kept = *out;
     Describe(scene, opt, start, &kept);
     kept.rect = input;
     kept.report.refined = false;
-    // On approximate geometry (a range image through nominal intrinsics) only a verified grasp may replace one.
-    if (kept.quality.force_closure || !out.report.feasible || scene.approximate) out = kept;
+    if (kept.quality.force_closure || !out->report.feasible || scene.approximate) *out = kept;
   }
+}
+
+}  // namespace
+
+RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const RefineOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  opt.Check();
+  RefinedGrasp out;
+  out.rect = input;
+  const HeightMap& map = *scene.map;
+  const auto lifted = LiftRect(scene, input);
+  if (!lifted) {
+    out.report.infeasible_reason = "the rectangle's centre is outside the image or has no depth";
+    return out;
+  }
+  double x[4] = {(*lifted)[0], (*lifted)[1], (*lifted)[2], (*lifted)[3]};
+  if (!map.Contains(x[0], x[1], 0.02)) {
+    out.report.infeasible_reason = "the rectangle's centre lies outside the table's height map";
+    return out;
+  }
+  // Metres per pixel at the candidate, for the pixel-valued uncertainty.
+  const double z_c = scene.z_filled.at<float>(static_cast<int>(std::lround(input.y)), static_cast<int>(std::lround(input.x)));
+  const double m_per_px = z_c / std::min(scene.intrinsics.fx, scene.intrinsics.fy);
+  const double sigma_c = opt.sigma_center_px * m_per_px;
+  const double sigma_phi = opt.sigma_angle_deg * M_PI / 180;
+  const double sigma_s = std::max(opt.sigma_opening_frac * x[3], 0.003);
+  const double s_max = MaxHalfOpening(opt);
+  const double prior_x[4] = {x[0], x[1], x[2], std::clamp(x[3], kMinHalfOpeningM, s_max)};
+  const double reach = 0.5 * opt.gripper.max_opening_m + opt.gripper.finger_width_m;
+  CloseOntoObject(map, opt, x);
+  const double start[4] = {x[0], x[1], x[2], x[3]};  // the input as measured: its closing line, the object's extent
+  const double k = opt.global_box_sigmas;
+  SearchBox box = {{x[0] - k * sigma_c, x[1] - k * sigma_c, x[2] - std::min(k * sigma_phi, M_PI / 2), kMinHalfOpeningM},
+                   {x[0] + k * sigma_c, x[1] + k * sigma_c, x[2] + std::min(k * sigma_phi, M_PI / 2), s_max}};
+  double* lo = box.lo;
+  double* hi = box.hi;
+  for (int i = 0; i < 2; ++i) {  // stay on the map
+    lo[i] = std::max(lo[i], i == 0 ? map.x0 + 0.01 : map.y0 + 0.01);
+    hi[i] = std::min(hi[i], i == 0 ? map.x0 + (map.cols - 1) * map.res - 0.01 : map.y0 + (map.rows - 1) * map.res - 0.01);
+    if (lo[i] > hi[i]) lo[i] = hi[i] = std::clamp(x[i], hi[i], lo[i]);
+    x[i] = std::clamp(x[i], lo[i], hi[i]);
+  }
+  GraspProblem problem(&map, opt, prior_x, sigma_c, sigma_phi, sigma_s);
+  out.report.cost_initial = problem.Evaluate(x).Total();
+
+  GlobalStep(problem, map, opt, box, reach, x, &out.report);
+  LocalSolve(problem, opt, box, x, &out.report);
+  Describe(scene, opt, x, &out);
+  Accept(scene, opt, input, start, &out);
   out.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
