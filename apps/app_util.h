@@ -60,8 +60,11 @@ void AddSimArm(CLI::App& app, std::vector<Command>& cmds);
 void AddExecute(CLI::App& app, std::vector<Command>& cmds);
 void AddCalibrateSession(CLI::App& app, std::vector<Command>& cmds);  // after AddCalibrate
 
-// The REM model's detections (cmd_train.cc, the app's one torch translation unit): whole frames, ranked after NMS,
-// the best always present, each grasp marked "candidate" when its confidence reaches `threshold`.
+// Whether this build has the detector network (GRASP_WITH_TORCH); without it the network's commands exit 2 and the
+// two functions below throw InputError saying so (apps/cmd_net_off.cc).
+bool NetworkBuilt();
+// The REM model's detections (cmd_train.cc): whole frames, ranked after NMS, the best always present, each grasp
+// marked "candidate" when its confidence reaches `threshold`.
 Predictions DetectDatasetWithModel(const std::string& model_path, const Dataset& ds, double threshold);
 ImagePredictions DetectImageWithModel(const std::string& model_path, const std::string& id, const cv::Mat& bgr,
                                       const cv::Mat& depth_m, double threshold);

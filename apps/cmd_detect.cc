@@ -92,7 +92,7 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
                       throw InputError("--model and --method depth-blob exclude each other");
                     if (o->model.empty() && o->method != "depth-blob") {
                       const std::filesystem::path shipped = ShippedDataDir() / "models" / "rem" / "model.pt";
-                      if (std::filesystem::exists(shipped)) {
+                      if (NetworkBuilt() && std::filesystem::exists(shipped)) {
                         o->model = shipped.string();
                         std::cerr << "detector: the shipped REM model " << o->model << " (no --model given)\n";
                       } else if (o->method == "rem") {
@@ -273,7 +273,7 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
                     // The shipped REM model when it is there (a source checkout always has it), else the baseline.
                     const fs::path model = o->model.empty() ? ShippedDataDir() / "models" / "rem" / "model.pt"
                                                             : fs::path(o->model);
-                    const bool use_model = fs::exists(model);
+                    const bool use_model = fs::exists(model) && (NetworkBuilt() || !o->model.empty());
                     const Predictions p = use_model ? DetectDatasetWithModel(model.string(), ds, 0.25)
                                                     : DetectDataset(ds, dopt, &warnings);
                     PrintWarnings(warnings);

@@ -1,12 +1,10 @@
-// grasp train | study | study-report, and the REM model's side of grasp detect. The only app file that includes
-// libtorch headers (through detect/net); the rest of apps/ reaches the model through app_util.h.
-#include <algorithm>
+// grasp train | study | study-report, and the REM model's side of grasp detect: options, library calls (detect/net's
+// trainer.h and study.h), printing. Compiled only with GRASP_WITH_TORCH (cmd_net_off.cc stands in otherwise); the
+// rest of apps/ reaches the model through app_util.h.
 #include <chrono>
-#include <cmath>
-#include <cstdio>
 #include <iomanip>
 #include <iostream>
-#include <set>
+#include <map>
 #include <sstream>
 
 #include <unistd.h>
@@ -14,12 +12,10 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/app_util.h"
-#include <grasp/detect/eval.h>
 #include <grasp/core/image_io.h>
-#include <grasp/core/json_io.h>
-#include <grasp/detect/net/trainer.h>
-#include <grasp/detect/overlay.h>
 #include <grasp/core/plot.h>
+#include <grasp/detect/net/study.h>
+#include <grasp/detect/net/trainer.h>
 #include <grasp/detect/predictions.h>
 #include <grasp/detect/split.h>
 #include <grasp/sim/synth.h>
@@ -66,137 +62,26 @@ std::function<void(const net::TrainProgress&)> ProgressPrinter(const std::string
   };
 }
 
-std::vector<net::TrainSample> Encode(const Dataset& ds, const std::vector<std::string>& ids,
-                                     const RgbdEncodingOptions& enc) {
-  std::vector<net::TrainSample> out;
-  for (const std::string& id : ids) {
-    const Sample* s = ds.Find(id);
-    if (!s) throw InputError(ds.root.string() + ": no sample " + id);
-    out.push_back(net::EncodeSample(*s, enc));
+// The config's synthetic scenes (generated once into `dir`, reused when already there) and data.datasets, with a
+// line per dataset on stderr: what every run of the config trains on besides its real images.
+net::AddedSamples AddedSamples(const net::TrainConfig& cfg, const fs::path& dir) {
+  const fs::path synth = net::SynthDatasetDir(cfg, dir);
+  if (cfg.synth_count > 0 && !fs::exists(synth / "scene.json")) {
+    std::cerr << "generating " << cfg.synth_count << " synthetic scenes -> " << synth.string() << "\n";
+    sim::WriteSynthDataset(synth, cfg.synth_count, cfg.synth_seed, sim::SynthOptions{});
   }
-  return out;
-}
-
-std::vector<std::string> AllIds(const Dataset& ds) {
-  std::vector<std::string> ids;
-  for (const Sample& s : ds.samples) ids.push_back(s.id);
-  return ids;
-}
-
-// The synthetic scenes a config asks for, generated once into `dir` (reused when it already holds them).
-std::vector<net::TrainSample> SynthSamples(const net::TrainConfig& cfg, const fs::path& dir) {
-  if (cfg.synth_count == 0) return {};
-  const fs::path d = dir / ("synth_" + std::to_string(cfg.synth_count) + "_seed" + std::to_string(cfg.synth_seed));
-  if (!fs::exists(d / "scene.json")) {
-    std::cerr << "generating " << cfg.synth_count << " synthetic scenes -> " << d.string() << "\n";
-    sim::WriteSynthDataset(d, cfg.synth_count, cfg.synth_seed, sim::SynthOptions{});
+  net::AddedSamples a = net::LoadAddedSamples(cfg, synth);
+  for (const net::AddedDataset& d : a.datasets) {
+    PrintWarnings(d.warnings, 5);
+    std::cerr << d.dir.string() << " (" << d.format << "): " << d.images << " training images added (" << std::fixed
+              << std::setprecision(1) << d.encode_seconds << " s to encode)\n";
   }
-  const Dataset ds = LoadDataset(d);
-  return Encode(ds, AllIds(ds), cfg.encoding);
-}
-
-// Every sample of the datasets a config lists (data.datasets), added to each run's training images.
-std::vector<net::TrainSample> ConfigDatasetSamples(const net::TrainConfig& cfg) {
-  std::vector<net::TrainSample> out;
-  for (const net::ExtraDataset& e : cfg.datasets) {
-    const fs::path dir = cfg.Resolve(e.path);
-    const Dataset ds = LoadDatasetOfKind(dir, e.kind);
-    PrintWarnings(ds.warnings, 5);
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto enc = Encode(ds, AllIds(ds), cfg.encoding);
-    std::cerr << dir.string() << " (" << ds.format << "): " << enc.size() << " training images added ("
-              << std::fixed << std::setprecision(1)
-              << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s to encode)\n";
-    out.insert(out.end(), enc.begin(), enc.end());
-  }
-  return out;
-}
-
-// Synthetic scenes and the config's datasets: what every run of a config trains on besides its real images.
-std::vector<net::TrainSample> AddedSamples(const net::TrainConfig& cfg, const fs::path& dir) {
-  std::vector<net::TrainSample> a = SynthSamples(cfg, dir);
-  std::vector<net::TrainSample> b = ConfigDatasetSamples(cfg);
-  a.insert(a.end(), std::make_move_iterator(b.begin()), std::make_move_iterator(b.end()));
   return a;
 }
 
-ImagePredictions ToImagePredictions(const std::string& id, const net::Detection& d, double threshold) {
-  ImagePredictions ip;
-  ip.id = id;
-  for (const GraspRect& r : d.ranked) {
-    PredictedGrasp g;
-    g.rect = r;
-    g.extra["candidate"] = r.score >= threshold;
-    ip.grasps.push_back(g);
-  }
-  return ip;
-}
-
-struct FoldRun {
-  net::TrainResult result;
-  Predictions test;
-};
-
-FoldRun RunFold(const net::TrainConfig& cfg, const Dataset& ds, const Fold& fold,
-                const std::vector<net::TrainSample>& synth, const fs::path& dir, bool resume,
-                const std::string& label) {
-  std::vector<net::TrainSample> train = Encode(ds, fold.train, cfg.encoding);
-  train.insert(train.end(), synth.begin(), synth.end());
-  const std::vector<net::TrainSample> val = Encode(ds, fold.val, cfg.encoding);
-  std::cerr << label << fold.train.size() << " training images (+" << synth.size() << " synthetic or from the config's datasets), " << fold.val.size()
-            << " validation, " << fold.test.size() << " test\n";
-  FoldRun r;
-  r.result = net::Train(cfg, train, val, dir, resume, ProgressPrinter(label));
-  net::Detector det = net::Detector::Load(r.result.best_model);
-  for (const std::string& id : fold.test) {
-    const Sample* s = ds.Find(id);
-    r.test.images.push_back(ToImagePredictions(id, det.Detect(ReadColor(s->rgb_path), LoadSampleDepth(*s)), 0.25));
-  }
-  SavePredictions(dir / "test_predictions.json", r.test);
-  return r;
-}
-
-// A run's validation curve at IoU 0.25 from its log.csv (epoch, ..., val_acc_025 in column 10), in percent.
-PlotSeries ValidationCurve(const fs::path& log_csv, const std::string& label) {
-  PlotSeries s{label, {}, {}};
-  std::istringstream csv(ReadTextFile(log_csv));
-  std::string line;
-  std::getline(csv, line);
-  while (std::getline(csv, line)) {
-    std::vector<std::string> c;
-    std::stringstream ls(line);
-    for (std::string v; std::getline(ls, v, ',');) c.push_back(v);
-    if (c.size() < 10 || c[9].empty()) continue;
-    s.x.push_back(std::stoi(c[0])), s.y.push_back(100 * std::stod(c[9]));
-  }
-  return s;
-}
-
-// Accuracy table of one study in Markdown, from its merged evaluation.
-std::string StudyMarkdown(const std::string& title, const EvalReport& r, const std::vector<int>& best_epochs) {
-  std::ostringstream o;
-  o << "### " << title << "\n\n| fold | test images | IoU 0.25 | IoU 0.30 | IoU 0.35 | best epoch (validation) |\n"
-    << "|---|---|---|---|---|---|\n" << std::fixed << std::setprecision(1);
-  for (size_t f = 0; f < r.folds.size(); ++f) {
-    const FoldScore& s = r.folds[f];
-    o << "| " << s.fold << " | " << s.n;
-    for (size_t t = 0; t < r.thresholds.size(); ++t) o << " | " << 100 * s.Accuracy(t);
-    o << " | " << (f < best_epochs.size() ? std::to_string(best_epochs[f]) : "") << " |\n";
-  }
-  o << "| **mean ± std** | ";
-  int n = 0;
-  for (const FoldScore& s : r.folds) n += s.n;
-  o << n;
-  for (size_t t = 0; t < r.thresholds.size(); ++t) {
-    o << " | **" << 100 * r.mean[t];
-    if (r.std[t]) o << " ± " << 100 * *r.std[t];
-    o << "**";
-  }
-  o << " | |\n";
-  return o.str();
-}
-
 }  // namespace
+
+bool NetworkBuilt() { return true; }
 
 Predictions DetectDatasetWithModel(const std::string& model_path, const Dataset& ds, double threshold) {
   net::Detector det = net::Detector::Load(model_path);
@@ -205,7 +90,7 @@ Predictions DetectDatasetWithModel(const std::string& model_path, const Dataset&
   Predictions p;
   for (const Sample& s : ds.samples)
     p.images.push_back(
-        ToImagePredictions(s.id, det.Detect(ReadColor(s.rgb_path), LoadSampleDepth(s), opt), threshold));
+        net::ToImagePredictions(s.id, det.Detect(ReadColor(s.rgb_path), LoadSampleDepth(s), opt), threshold));
   return p;
 }
 
@@ -214,7 +99,7 @@ ImagePredictions DetectImageWithModel(const std::string& model_path, const std::
   net::Detector det = net::Detector::Load(model_path);
   net::DetectOptions opt;
   opt.candidate_threshold = threshold;
-  return ToImagePredictions(id, det.Detect(bgr, depth_m, opt), threshold);
+  return net::ToImagePredictions(id, det.Detect(bgr, depth_m, opt), threshold);
 }
 
 void AddTrain(CLI::App& app, std::vector<Command>& cmds) {
@@ -250,38 +135,15 @@ void AddTrain(CLI::App& app, std::vector<Command>& cmds) {
                       const Dataset ds = LoadDatasetVerbose(d);
                       if (o->split.empty()) {
                         // A seeded hold-out of the first dataset for model selection; the rest trains.
-                        const std::vector<std::string> ids = AllIds(ds);
                         const bool first = val.empty() && &d == &o->datasets.front();
-                        std::vector<std::string> tr, va;
-                        if (o->val_by == "object") {
-                          // Whole objects held out (several views or images of one object never straddle).
-                          std::vector<int> objects;
-                          for (const Sample& s : ds.samples) {
-                            if (s.object_id < 0)
-                              throw InputError(ds.root.string() + ": --val-by object needs object ids; " + s.id +
-                                               " has none");
-                            objects.push_back(s.object_id);
-                          }
-                          std::sort(objects.begin(), objects.end());
-                          objects.erase(std::unique(objects.begin(), objects.end()), objects.end());
-                          const size_t n_obj =
-                              first ? static_cast<size_t>(std::lround(o->val_fraction * objects.size())) : 0;
-                          const std::vector<size_t> perm = SeededPermutation(objects.size(), o->val_seed);
-                          std::set<int> held;
-                          for (size_t i = 0; i < n_obj; ++i) held.insert(objects[perm[i]]);
-                          for (const Sample& s : ds.samples) (held.count(s.object_id) ? va : tr).push_back(s.id);
-                        } else {
-                          const size_t n_val =
-                              first ? static_cast<size_t>(std::lround(o->val_fraction * ids.size())) : 0;
-                          const std::vector<size_t> perm = SeededPermutation(ids.size(), o->val_seed);
-                          for (size_t i = 0; i < perm.size(); ++i) (i < n_val ? va : tr).push_back(ids[perm[i]]);
-                        }
-                        std::sort(va.begin(), va.end());
-                        const auto t = Encode(ds, tr, cfg.encoding), v = Encode(ds, va, cfg.encoding);
+                        const net::HoldOut h = net::HoldOutForValidation(ds, first ? o->val_fraction : 0.0,
+                                                                         o->val_seed, o->val_by == "object");
+                        const auto t = net::EncodeSamples(ds, h.train, cfg.encoding);
+                        const auto v = net::EncodeSamples(ds, h.val, cfg.encoding);
                         train.insert(train.end(), t.begin(), t.end());
                         val.insert(val.end(), v.begin(), v.end());
-                        if (!va.empty()) {
-                          nlohmann::json j = va;
+                        if (!h.val.empty()) {
+                          nlohmann::json j = h.val;
                           fs::create_directories(o->out);
                           WriteFileAtomic(fs::path(o->out) / "val_ids.json", j.dump() + "\n");
                         }
@@ -292,11 +154,11 @@ void AddTrain(CLI::App& app, std::vector<Command>& cmds) {
                       if (o->fold < 0 || o->fold >= static_cast<int>(split.folds.size()))
                         throw InputError("--fold must be in [0, " + std::to_string(split.folds.size()) + ")");
                       const Fold& f = split.folds[o->fold];
-                      train = Encode(ds, f.train, cfg.encoding);
-                      val = Encode(ds, f.val, cfg.encoding);
+                      train = net::EncodeSamples(ds, f.train, cfg.encoding);
+                      val = net::EncodeSamples(ds, f.val, cfg.encoding);
                     }
-                    const auto synth = AddedSamples(cfg, o->out);
-                    train.insert(train.end(), synth.begin(), synth.end());
+                    const auto added = AddedSamples(cfg, o->out).samples;
+                    train.insert(train.end(), added.begin(), added.end());
                     std::cerr << train.size() << " training images, " << val.size() << " validation\n";
                     const net::TrainResult r = net::Train(cfg, train, val, o->out, o->resume, ProgressPrinter(""));
                     std::cout << "best epoch " << r.best_epoch;
@@ -333,69 +195,30 @@ void AddStudy(CLI::App& app, std::vector<Command>& cmds) {
   cmds.push_back({sub, [o]() {
                     const net::TrainConfig cfg = net::LoadTrainConfig(o->config);
                     const Dataset ds = LoadDatasetVerbose(o->dataset);
-                    SplitOptions so;
-                    so.kind = SplitKindFromString(o->kind), so.k = o->k, so.seed = o->seed;
-                    so.val_fraction = o->val_fraction;
-                    so.Check();
-                    const Split split = MakeSplit(ds, so);
+                    net::StudyOptions so;
+                    so.split.kind = SplitKindFromString(o->kind), so.split.k = o->k, so.split.seed = o->seed;
+                    so.split.val_fraction = o->val_fraction;
+                    so.split.Check();
+                    so.only_fold = o->fold, so.resume = o->resume, so.title = o->title;
                     const fs::path out = o->out;
                     fs::create_directories(out);
-                    if (fs::exists(out / "split.json")) {
-                      if (ToJson(LoadSplit(out / "split.json")) != ToJson(split))
-                        throw InputError((out / "split.json").string() +
-                                         ": the study folder holds a different split (other kind, k, seed or data)");
-                    } else {
-                      SaveSplit(out / "split.json", split);
+                    const net::AddedSamples added = AddedSamples(cfg, out);
+                    net::StudyHooks hooks;
+                    hooks.note = [](const std::string& line) { std::cerr << line << "\n"; };
+                    std::map<int, std::function<void(const net::TrainProgress&)>> printers;
+                    hooks.progress = [&printers](int fold, const net::TrainProgress& p) {
+                      auto it = printers.find(fold);
+                      if (it == printers.end())
+                        it = printers.emplace(fold, ProgressPrinter("[fold " + std::to_string(fold) + "] ")).first;
+                      it->second(p);
+                    };
+                    int missing = -1;
+                    const std::optional<net::StudyReport> r = net::RunStudy(cfg, ds, added, out, so, hooks, &missing);
+                    if (!r) {
+                      std::cout << "fold " << missing << " not run yet: report waits for every fold\n";
+                      return 0;
                     }
-                    const auto synth = AddedSamples(cfg, out);
-                    for (const Fold& f : split.folds) {
-                      if (o->fold >= 0 && f.index != o->fold) continue;
-                      const fs::path dir = out / ("fold_" + std::to_string(f.index));
-                      if (fs::exists(dir / "test_predictions.json") && !o->resume) {
-                        std::cerr << "fold " << f.index << ": done already (" << dir.string() << ")\n";
-                        continue;
-                      }
-                      RunFold(cfg, ds, f, synth, dir, o->resume || fs::exists(dir / "last.pt"),
-                              "[fold " + std::to_string(f.index) + "] ");
-                    }
-                    // The report, once every fold has predicted its test part.
-                    Predictions all;
-                    std::vector<int> best;
-                    std::vector<PlotSeries> curves;
-                    for (const Fold& f : split.folds) {
-                      const fs::path dir = out / ("fold_" + std::to_string(f.index));
-                      if (!fs::exists(dir / "test_predictions.json")) {
-                        std::cout << "fold " << f.index << " not run yet: report waits for every fold\n";
-                        return 0;
-                      }
-                      const Predictions p = LoadPredictions(dir / "test_predictions.json");
-                      all.images.insert(all.images.end(), p.images.begin(), p.images.end());
-                      const PlotSeries c = ValidationCurve(dir / "log.csv", "fold " + std::to_string(f.index));
-                      size_t at = 0;  // the first epoch with the best validation accuracy, as Train chose
-                      for (size_t e = 1; e < c.y.size(); ++e)
-                        if (c.y[e] > c.y[at]) at = e;
-                      best.push_back(c.y.empty() ? 0 : static_cast<int>(c.x[at]));
-                      curves.push_back(c);
-                    }
-                    EvalOptions eo;
-                    eo.split = &split;
-                    const EvalReport r = Evaluate(ds, all, eo);
-                    const nlohmann::json net_cfg = net::ToJson(cfg.net);
-                    const std::string title =
-                        !o->title.empty() ? o->title
-                                          : net_cfg["angle_head"].get<std::string>() + (cfg.net.rem ? " + REM" : "") +
-                                                ", " + std::to_string(cfg.net.anchors) + " anchor(s), width " +
-                                                net_cfg["width"].dump() + ", " + o->kind + "-wise";
-                    nlohmann::json j = ToJson(r);
-                    j["title"] = title;
-                    j["config"] = ToJson(cfg);
-                    j["best_epochs"] = best;
-                    WriteFileAtomic(out / "report.json", j.dump(1) + "\n");
-                    WriteFileAtomic(out / "report.md", StudyMarkdown(title, r, best));
-                    PlotOptions po;
-                    po.title = title + ": validation";
-                    WriteImageAtomic(out / "val_accuracy.png", DrawLinePlot(curves, po));
-                    std::cout << StudyMarkdown(title, r, best) << "-> " << (out / "report.md").string() << "\n";
+                    std::cout << r->markdown << "-> " << r->markdown_path.string() << "\n";
                     return 0;
                   }});
 }
@@ -413,45 +236,16 @@ void AddStudyReport(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--out", o->out, "Markdown file to write")->required();
   sub->add_option("--plot", o->plot, "PNG of the mean validation curve per study");
   cmds.push_back({sub, [o]() {
-                    std::ostringstream md;
-                    md << "| study | folds | IoU 0.25 | IoU 0.30 | IoU 0.35 |\n|---|---|---|---|---|\n"
-                       << std::fixed << std::setprecision(1);
-                    std::vector<PlotSeries> curves;
-                    for (const std::string& s : o->studies) {
-                      const nlohmann::json j = ReadJsonFile(fs::path(s) / "report.json");
-                      const EvalReport r = EvalReportFromJson(j, s + "/report.json");
-                      md << "| " << j.value("title", s) << " | " << r.folds.size();
-                      for (size_t t = 0; t < r.thresholds.size(); ++t) {
-                        md << " | " << 100 * r.mean[t];
-                        if (r.std[t]) md << " ± " << 100 * *r.std[t];
-                      }
-                      md << " |\n";
-                      // Mean validation curve over the folds.
-                      PlotSeries mean{j.value("title", s), {}, {}};
-                      std::vector<int> count;
-                      for (const FoldScore& f : r.folds) {
-                        const fs::path log = fs::path(s) / ("fold_" + std::to_string(f.fold)) / "log.csv";
-                        if (!fs::exists(log)) {  // a study committed without its runs: its row, no curve
-                          std::cerr << "note: " << log.string() << " not there: fold " << f.fold
-                                    << " is left out of the mean validation curve\n";
-                          continue;
-                        }
-                        const PlotSeries c = ValidationCurve(log, "");
-                        for (size_t e = 0; e < c.y.size(); ++e) {
-                          if (mean.y.size() <= e) mean.x.push_back(c.x[e]), mean.y.push_back(0), count.push_back(0);
-                          mean.y[e] += c.y[e], ++count[e];
-                        }
-                      }
-                      for (size_t e = 0; e < mean.y.size(); ++e) mean.y[e] /= std::max(1, count[e]);
-                      if (!mean.y.empty()) curves.push_back(mean);
-                    }
-                    WriteFileAtomic(o->out, md.str());
+                    const net::StudySummary sum =
+                        net::SummarizeStudies(std::vector<fs::path>(o->studies.begin(), o->studies.end()));
+                    for (const std::string& n : sum.notes) std::cerr << "note: " << n << "\n";
+                    WriteFileAtomic(o->out, sum.markdown);
                     if (!o->plot.empty()) {
                       PlotOptions po;
                       po.title = "validation top-1 at IoU 0.25, mean over folds";
-                      WriteImageAtomic(o->plot, DrawLinePlot(curves, po));
+                      WriteImageAtomic(o->plot, DrawLinePlot(sum.curves, po));
                     }
-                    std::cout << md.str();
+                    std::cout << sum.markdown;
                     return 0;
                   }});
 }

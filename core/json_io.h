@@ -52,3 +52,26 @@ class JsonFields {
 };
 
 }  // namespace grasp
+
+namespace grasp {
+
+// A file's version tag: the value of "format" (what every file carries), else of "schema" (what files written
+// before "format" carry); empty when the file has neither (or they are not strings).
+inline std::string FormatTag(const nlohmann::json& j) {
+  if (!j.is_object()) return {};
+  for (const char* key : {"format", "schema"})
+    if (j.contains(key) && j.at(key).is_string()) return j.at(key).get<std::string>();
+  return {};
+}
+
+// Throws InputError naming `where` unless the file's tag (FormatTag) is `expected`; an untagged file passes when
+// `untagged_ok` (formats that had no version key at first).
+inline void CheckFormatTag(const nlohmann::json& j, const std::string& expected, const std::string& where,
+                           bool untagged_ok) {
+  const std::string tag = FormatTag(j);
+  if (tag == expected || (tag.empty() && untagged_ok)) return;
+  throw InputError(where + ": \"format\" must be \"" + expected + "\"" +
+                   (tag.empty() ? std::string(" (the file has none)") : " (the file says \"" + tag + "\")"));
+}
+
+}  // namespace grasp

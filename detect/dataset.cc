@@ -532,17 +532,31 @@ cv::Mat NoImageMask(const cv::Mat& bgr) {
   return out;
 }
 
-Dataset LoadDatasetOfKind(const fs::path& dir, const std::string& kind) {
-  if (kind == "auto") return LoadDataset(dir);
-  if (kind == "cornell_supplement") return LoadCornellSupplement(dir);
-  Dataset ds;
-  if (kind == "cornell")
-    ds = LoadCornell(dir);
-  else if (kind == "jacquard")
-    ds = LoadJacquard(dir);
-  else
-    throw InputError("dataset kind \"" + kind + "\" is not one of auto, cornell, cornell_supplement, jacquard");
-  return ds;
+std::string ToString(DatasetKind k) {
+  switch (k) {
+    case DatasetKind::kAuto: return "auto";
+    case DatasetKind::kCornell: return "cornell";
+    case DatasetKind::kCornellSupplement: return "cornell_supplement";
+    case DatasetKind::kJacquard: return "jacquard";
+  }
+  return "auto";
+}
+
+DatasetKind DatasetKindFromString(const std::string& s) {
+  for (DatasetKind k : {DatasetKind::kAuto, DatasetKind::kCornell, DatasetKind::kCornellSupplement,
+                        DatasetKind::kJacquard})
+    if (ToString(k) == s) return k;
+  throw InputError("dataset kind \"" + s + "\" is not one of auto, cornell, cornell_supplement, jacquard");
+}
+
+Dataset LoadDatasetOfKind(const fs::path& dir, DatasetKind kind) {
+  switch (kind) {
+    case DatasetKind::kCornellSupplement: return LoadCornellSupplement(dir);
+    case DatasetKind::kCornell: return LoadCornell(dir);
+    case DatasetKind::kJacquard: return LoadJacquard(dir);
+    case DatasetKind::kAuto: break;
+  }
+  return LoadDataset(dir);
 }
 
 Dataset LoadDataset(const fs::path& dir) {

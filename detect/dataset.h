@@ -121,8 +121,12 @@ cv::Mat NoImageMask(const cv::Mat& bgr);
 
 // Loads any format, deciding by the files present.
 Dataset LoadDataset(const std::filesystem::path& dir);
-// Loads a folder that must be of `kind` ("cornell", "cornell_supplement", "jacquard"; "auto" decides by the files);
-// throws InputError when it is not (naming the folder and the kind found).
-Dataset LoadDatasetOfKind(const std::filesystem::path& dir, const std::string& kind);
+// The layouts a dataset folder may have; kAuto decides by the files. Written "auto", "cornell",
+// "cornell_supplement", "jacquard" (DatasetKindFromString throws InputError naming the others).
+enum class DatasetKind { kAuto, kCornell, kCornellSupplement, kJacquard };
+std::string ToString(DatasetKind k);
+DatasetKind DatasetKindFromString(const std::string& s);
+// Loads a folder that must be of `kind`; throws InputError when it is not (naming the folder and the kind found).
+Dataset LoadDatasetOfKind(const std::filesystem::path& dir, DatasetKind kind);
 
 }  // namespace grasp

@@ -45,10 +45,11 @@ grasp_test(recording_test calibrate/recording_test.cc LIBS grasp::calibrate)
 grasp_test(calibration_plan_test calibrate/calibration_plan_test.cc LIBS grasp::calibrate)
 
 if(GRASP_WITH_TORCH)
-  grasp_test(darknet_test net/darknet_test.cc LIBS grasp::detect_net)
-  grasp_test(rotation_conv_test net/rotation_conv_test.cc LIBS grasp::detect_net)
-  grasp_test(grasp_net_test net/grasp_net_test.cc LIBS grasp::detect_net)
-  grasp_test(trainer_test net/trainer_test.cc LIBS grasp::detect_net)
+  # These include detect_net's internal (torch) headers, so they link torch themselves.
+  grasp_test(darknet_test net/darknet_test.cc LIBS grasp::detect_net ${TORCH_LIBRARIES})
+  grasp_test(rotation_conv_test net/rotation_conv_test.cc LIBS grasp::detect_net ${TORCH_LIBRARIES})
+  grasp_test(grasp_net_test net/grasp_net_test.cc LIBS grasp::detect_net ${TORCH_LIBRARIES})
+  grasp_test(trainer_test net/trainer_test.cc LIBS grasp::detect_net ${TORCH_LIBRARIES})
 endif()
 
 # End-to-end tests of the grasp command, including agreement with the independent scorer in ../shared/tools.

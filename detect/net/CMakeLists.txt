@@ -1,6 +1,9 @@
 # detect_net: the REM network in libtorch, training and inference. Torch's headers and flags stay private to it
-# (-D_GLIBCXX_USE_CXX11_ABI among them).
+# (-D_GLIBCXX_USE_CXX11_ABI among them): the installed headers (HEADERS) include no libtorch; darknet.h,
+# rotation_conv.h, grasp_net.h, grasp_loss.h and model_file.h are internal (tests of them link torch themselves).
 grasp_library(detect_net DIR detect/net
-  SOURCES darknet.cc rotation_conv.cc grasp_net.cc grasp_loss.cc detector.cc trainer.cc
-  PUBLIC grasp::detect ${TORCH_LIBRARIES})
+  SOURCES config.cc darknet.cc rotation_conv.cc grasp_net.cc grasp_loss.cc detector.cc trainer.cc study.cc bench.cc
+  PUBLIC grasp::detect
+  PRIVATE ${TORCH_LIBRARIES}
+  HEADERS config.h detector.h trainer.h study.h bench.h)
 target_compile_options(grasp_detect_net PRIVATE -Wno-unused-parameter)

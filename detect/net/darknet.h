@@ -6,6 +6,7 @@
 //   3x3 512, 1x1 256, 3x3 512, 1x1 256, 3x3 512, max 2 | 3x3 1024, 1x1 512, 3x3 1024, 1x1 512, 3x3 1024
 // Output stride 32: a 320x320 input gives a 10x10 grid. (The 19th layer, the classifier, is replaced by the grasp
 // head in the detector.)
+// Internal to detect_net (includes libtorch; not installed).
 #pragma once
 
 #include <string>

@@ -7,59 +7,9 @@
 #include <grasp/core/json_io.h>
 #include <grasp/detect/net/darknet.h>
 #include <grasp/detect/net/grasp_loss.h>
+#include <grasp/detect/net/model_file.h>
 
 namespace grasp::net {
-
-namespace {
-std::string AngleHeadName(AngleHead h) { return h == AngleHead::kReg ? "reg" : h == AngleHead::kCls ? "cls" : "rot"; }
-}  // namespace
-
-nlohmann::json ToJson(const GraspNetConfig& c) {
-  return {{"width", c.width},   {"anchors", c.anchors}, {"angle_head", AngleHeadName(c.angle_head)},
-          {"rem", c.rem},       {"rotation_activation", c.rotation_activation},
-          {"rem_channels", c.rem_channels}};
-}
-
-GraspNetConfig GraspNetConfigFromJson(const nlohmann::json& j, const std::string& where) {
-  const JsonFields f(j, where, {"width", "anchors", "angle_head", "rem", "rotation_activation", "rem_channels"});
-  GraspNetConfig c;
-  std::string head = AngleHeadName(c.angle_head);
-  f.Get("width", &c.width);
-  f.Get("anchors", &c.anchors);
-  f.Get("angle_head", &head);
-  f.Get("rem", &c.rem);
-  f.Get("rotation_activation", &c.rotation_activation);
-  f.Get("rem_channels", &c.rem_channels);
-  try {
-    c.angle_head = AngleHeadFromString(head);
-    c.Check();
-  } catch (const std::invalid_argument& e) {
-    throw InputError(where + ": " + e.what());
-  }
-  return c;
-}
-
-nlohmann::json ToJson(const ModelMeta& m) {
-  return {{"schema", "grasp-model/1"},
-          {"net", ToJson(m.net)},
-          {"augment", {{"crop_px", m.augment.crop_px}, {"input_px", m.augment.input_px}}},
-          {"encoding", {{"depth_span_m", m.encoding.depth_span_m}}}};
-}
-
-ModelMeta ModelMetaFromJson(const nlohmann::json& j, const std::string& where) {
-  const JsonFields f(j, where, {"schema", "net", "augment", "encoding"});
-  if (j.value("schema", "") != "grasp-model/1") throw InputError(where + ": not a grasp-model/1 description");
-  ModelMeta m;
-  m.net = GraspNetConfigFromJson(f.Sub("net"), f.Where("net"));
-  const JsonFields a(f.Sub("augment"), f.Where("augment"), {"crop_px", "input_px"});
-  a.Get("crop_px", &m.augment.crop_px);
-  a.Get("input_px", &m.augment.input_px);
-  m.augment.Check();
-  const JsonFields e(f.Sub("encoding"), f.Where("encoding"), {"depth_span_m"});
-  e.Get("depth_span_m", &m.encoding.depth_span_m);
-  if (!(m.encoding.depth_span_m > 0)) throw InputError(where + ": encoding.depth_span_m must be positive");
-  return m;
-}
 
 void SaveModel(const std::filesystem::path& path, GraspNet& model, const ModelMeta& meta) {
   torch::serialize::OutputArchive archive;
@@ -112,21 +62,35 @@ GraspNet LoadModel(const std::filesystem::path& path, ModelMeta* meta) {
   return model;
 }
 
+Detector::Detector(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) { impl_->model->eval(); }
+Detector::Detector(Detector&&) noexcept = default;
+Detector& Detector::operator=(Detector&&) noexcept = default;
+Detector::~Detector() = default;
+
+Detector MakeDetector(GraspNet model, ModelMeta meta) {
+  return Detector(std::make_unique<Detector::Impl>(Detector::Impl{std::move(model), std::move(meta)}));
+}
+
+Detector::Impl& ImplOf(Detector& d) { return *d.impl_; }
+GraspNet& DetectorModel(Detector& det) { return ImplOf(det).model; }
+
 Detector Detector::Load(const std::filesystem::path& path) {
   ModelMeta meta;
   GraspNet m = LoadModel(path, &meta);
-  return Detector(std::move(m), meta);
+  return MakeDetector(std::move(m), meta);
 }
 
+const ModelMeta& Detector::meta() const { return impl_->meta; }
+
 Detection Detector::Detect(const cv::Mat& bgr, const cv::Mat& depth_m, const DetectOptions& opt) {
-  return DetectEncoded(EncodeRgbd(bgr, depth_m, meta_.encoding), opt);
+  return DetectEncoded(EncodeRgbd(bgr, depth_m, impl_->meta.encoding), opt);
 }
 
 Detection Detector::DetectEncoded(const cv::Mat& encoded, const DetectOptions& opt) {
   torch::NoGradGuard ng;
-  const FrameInput in = FrameToInput(encoded, meta_.augment, 32);
-  const GraspNetOutput out = model_->forward(EncodedToTensor({in.image}));
-  std::vector<GraspRect> all = DecodeGrasps(out, 0, meta_.net, 32.0);
+  const FrameInput in = FrameToInput(encoded, impl_->meta.augment, 32);
+  const GraspNetOutput out = impl_->model->forward(EncodedToTensor({in.image}));
+  std::vector<GraspRect> all = DecodeGrasps(out, 0, impl_->meta.net, 32.0);
   const double inv = 1.0 / in.scale;
   const double w = encoded.cols, h = encoded.rows;
   std::vector<GraspRect> inside;

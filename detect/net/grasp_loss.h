@@ -24,6 +24,7 @@
 // AngLoss: Cls cross entropy over the 18 bins (target round(thetag / 10 deg) mod 18); Reg the squared angle error
 // wrapped to (-90, 90] degrees, in radians; Rot cross entropy over the three angle anchors (the anchor whose
 // 60-degree sector holds thetag) plus the squared residual error of that anchor, in radians.
+// Internal to detect_net (includes libtorch; not installed); LossWeights is in config.h.
 #pragma once
 
 #include <vector>
@@ -37,15 +38,6 @@ namespace grasp::net {
 
 // Anchor shapes (p_w, p_h) in grid cells: one (1.99, 1.99) or the paper's seven.
 std::vector<std::pair<double, double>> AnchorShapes(int anchors);
-
-struct LossWeights {
-  double coord = 1.0;        // lambda_cd
-  double angle = 1.0;        // lambda_ag
-  double confidence = 5.0;   // lambda_pr
-  double no_object = 1.0;    // YOLO9000's noobject_scale
-  double ignore_iou = 0.6;   // YOLO9000's thresh
-  double intermediate = 0.5; // the paper's half weight of the REM's intermediate terms
-};
 
 struct LossParts {
   torch::Tensor total;  // scalar, differentiable

@@ -1,23 +1,8 @@
 #include <grasp/detect/net/grasp_net.h>
 
-#include <stdexcept>
+#include <algorithm>
 
 namespace grasp::net {
-
-AngleHead AngleHeadFromString(const std::string& s) {
-  if (s == "reg") return AngleHead::kReg;
-  if (s == "cls") return AngleHead::kCls;
-  if (s == "rot") return AngleHead::kRot;
-  throw std::invalid_argument("angle_head \"" + s + "\" is not one of reg, cls, rot");
-}
-
-int AngleOutputs(AngleHead h) { return h == AngleHead::kReg ? 1 : h == AngleHead::kCls ? 18 : 6; }
-
-void GraspNetConfig::Check() const {
-  if (!(width > 0 && width <= 4)) throw std::invalid_argument("width must be in (0, 4]");
-  if (anchors != 1 && anchors != 7) throw std::invalid_argument("anchors must be 1 or 7");
-  if (rem_channels < 8) throw std::invalid_argument("rem_channels must be at least 8");
-}
 
 double GraspNetGflop(const GraspNetConfig& cfg, int size) {
   cfg.Check();

@@ -12,39 +12,23 @@
 // class's probabilities, the anchors' logits averaged); the intermediate output decompressed by a 1 x 1
 // convolution and concatenated with the activated features before the final head. `rotation_activation = false`
 // keeps the rotation convolution but averages its four responses (the ablation).
+// Internal to detect_net (includes libtorch; not installed).
 #pragma once
 
 #include <string>
 
 #include <torch/torch.h>
 
+#include <grasp/detect/net/config.h>
 #include <grasp/detect/net/darknet.h>
 #include <grasp/detect/net/rotation_conv.h>
 
 namespace grasp::net {
 
-enum class AngleHead { kReg, kCls, kRot };
-AngleHead AngleHeadFromString(const std::string& s);  // "reg", "cls", "rot"
-int AngleOutputs(AngleHead h);                         // 1, 18, 6
-
-struct GraspNetConfig {
-  double width = 1.0;
-  int anchors = 1;  // 1 (the 1:1 box 1.99 x 1.99) or 7 (the paper's)
-  AngleHead angle_head = AngleHead::kCls;
-  bool rem = true;
-  bool rotation_activation = true;
-  int rem_channels = 256;  // at width 1.0; sets the module's cost
-  void Check() const;      // throws std::invalid_argument naming the bad field
-};
-
 struct GraspNetOutput {
   torch::Tensor final;         // N x A x (5 + angle outputs) x S x S
   torch::Tensor intermediate;  // N x A x 9 x S x S (REM only; undefined otherwise)
 };
-
-// Floating-point operations of one forward pass (multiply-adds counted as 2), convolutions only, for an input of
-// size x size pixels (batch 1). Counted from the layer table, not measured.
-double GraspNetGflop(const GraspNetConfig& cfg, int size);
 
 class GraspNetImpl : public torch::nn::Module {
  public:

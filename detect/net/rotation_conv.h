@@ -11,6 +11,7 @@
 // the plain mean of the four (the ablation "rotation convolution without rotation activation").
 //
 // Angles turn counter-clockwise as seen on screen (image y down), like the grasp angle.
+// Internal to detect_net (includes libtorch; not installed).
 #pragma once
 
 #include <torch/torch.h>

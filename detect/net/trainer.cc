@@ -12,8 +12,11 @@
 #include <grasp/core/image_io.h>
 #include <grasp/core/io_util.h>
 #include <grasp/core/json_io.h>
-#include <grasp/detect/net/darknet.h>
 #include <grasp/core/plot.h>
+#include <grasp/detect/net/darknet.h>
+#include <grasp/detect/net/grasp_loss.h>
+#include <grasp/detect/net/grasp_net.h>
+#include <grasp/detect/net/model_file.h>
 
 namespace grasp::net {
 
@@ -36,10 +39,6 @@ void TrainConfig::Check() const {
   if (synth_count < 0) throw InputError("data.synth_count must be >= 0");
   for (size_t i = 0; i < datasets.size(); ++i) {
     if (datasets[i].path.empty()) throw InputError("data.datasets[" + std::to_string(i) + "].path is empty");
-    static const char* kKinds[] = {"auto", "cornell", "cornell_supplement", "jacquard"};
-    if (std::find(std::begin(kKinds), std::end(kKinds), datasets[i].kind) == std::end(kKinds))
-      throw InputError("data.datasets[" + std::to_string(i) + "].kind \"" + datasets[i].kind +
-                       "\" is not one of auto, cornell, cornell_supplement, jacquard");
   }
   if (augment.input_px % 32 != 0) throw InputError("augment.input_px must be a multiple of 32 (the network's stride)");
 }
@@ -48,7 +47,7 @@ nlohmann::json ToJson(const TrainConfig& c) {
   const AugmentOptions& a = c.augment;
   const LossWeights& l = c.loss;
   const TrainOptions& t = c.train;
-  nlohmann::json j = {{"schema", "grasp-train/1"},
+  nlohmann::json j = {{"format", kTrainFormat},
           {"net", ToJson(c.net)},
           {"augment",
            {{"crop_px", a.crop_px}, {"input_px", a.input_px}, {"max_shift_px", a.max_shift_px},
@@ -70,7 +69,7 @@ nlohmann::json ToJson(const TrainConfig& c) {
   if (a.depth_dropout > 0) j["augment"]["depth_dropout"] = a.depth_dropout;
   if (!c.datasets.empty()) {
     nlohmann::json d = nlohmann::json::array();
-    for (const ExtraDataset& e : c.datasets) d.push_back({{"path", e.path}, {"kind", e.kind}});
+    for (const ExtraDataset& e : c.datasets) d.push_back({{"path", e.path}, {"kind", ToString(e.kind)}});
     j["data"]["datasets"] = d;
   }
   return j;
@@ -82,9 +81,8 @@ std::filesystem::path TrainConfig::Resolve(const std::string& p) const {
 }
 
 TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& where) {
-  const JsonFields f(j, where, {"schema", "net", "augment", "encoding", "loss", "train", "data"});
-  if (j.contains("schema") && j.at("schema") != "grasp-train/1")
-    throw InputError(where + ": schema must be \"grasp-train/1\"");
+  const JsonFields f(j, where, {"format", "schema", "net", "augment", "encoding", "loss", "train", "data"});
+  CheckFormatTag(j, kTrainFormat, where, true);
   TrainConfig c;
   c.net = GraspNetConfigFromJson(f.Sub("net"), f.Where("net"));
   {
@@ -125,7 +123,13 @@ TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& wher
         if (!list[i].is_object()) throw InputError(w + ": must be an object {\"path\", \"kind\"}");
         const JsonFields e(list[i], w, {"path", "kind"});
         ExtraDataset x;
-        e.Get("path", &x.path), e.Get("kind", &x.kind);
+        std::string kind = ToString(x.kind);
+        e.Get("path", &x.path), e.Get("kind", &kind);
+        try {
+          x.kind = DatasetKindFromString(kind);
+        } catch (const InputError& err) {
+          throw InputError(w + ": kind: " + err.what());
+        }
         c.datasets.push_back(x);
       }
   }
@@ -181,6 +185,23 @@ TrainSample EncodeSample(const Sample& s, const RgbdEncodingOptions& enc) {
   return t;
 }
 
+std::vector<TrainSample> EncodeSamples(const Dataset& ds, const std::vector<std::string>& ids,
+                                       const RgbdEncodingOptions& enc) {
+  std::vector<TrainSample> out;
+  for (const std::string& id : ids) {
+    const Sample* s = ds.Find(id);
+    if (!s) throw InputError(ds.root.string() + ": no sample " + id);
+    out.push_back(EncodeSample(*s, enc));
+  }
+  return out;
+}
+
+std::vector<TrainSample> EncodeAll(const Dataset& ds, const RgbdEncodingOptions& enc) {
+  std::vector<TrainSample> out;
+  for (const Sample& s : ds.samples) out.push_back(EncodeSample(s, enc));
+  return out;
+}
+
 std::array<double, 3> TopOneAccuracy(Detector& det, const std::vector<TrainSample>& samples) {
   static const double kThresholds[3] = {0.25, 0.30, 0.35};
   std::array<double, 3> acc{0, 0, 0};
@@ -216,7 +237,58 @@ void WriteTrainLog(const std::filesystem::path& run_dir, const std::vector<Epoch
   }
 }
 
+std::vector<EpochLog> ReadTrainLog(const std::filesystem::path& log_csv) {
+  const std::string where = log_csv.string();
+  std::istringstream csv(ReadTextFile(log_csv));
+  const auto cells = [](const std::string& line) {
+    std::vector<std::string> c;
+    std::stringstream ls(line);
+    for (std::string v; std::getline(ls, v, ',');) c.push_back(v);
+    if (!line.empty() && line.back() == ',') c.push_back("");  // getline drops a last empty cell
+    return c;
+  };
+  std::string line;
+  if (!std::getline(csv, line)) throw InputError(where + ": empty (no header line)");
+  const std::vector<std::string> header = cells(line);
+  const auto column = [&](const std::string& name) -> size_t {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end()) throw InputError(where + ": no column \"" + name + "\"");
+    return static_cast<size_t>(it - header.begin());
+  };
+  const size_t c_epoch = column("epoch"), c_loss = column("loss"), c_coord = column("coord");
+  const size_t c_conf = column("confidence"), c_noobj = column("no_object"), c_angle = column("angle");
+  const size_t c_mid = column("intermediate"), c_lr = column("lr"), c_sec = column("seconds");
+  const size_t c_val[3] = {column("val_acc_025"), column("val_acc_030"), column("val_acc_035")};
+  std::vector<EpochLog> log;
+  for (int n = 2; std::getline(csv, line); ++n) {
+    if (line.empty()) continue;
+    const std::vector<std::string> c = cells(line);
+    const auto num = [&](size_t i, double empty_value) {
+      if (i >= c.size() || c[i].empty()) return empty_value;
+      try {
+        return std::stod(c[i]);
+      } catch (const std::exception&) {
+        throw InputError(where + ": line " + std::to_string(n) + ": \"" + header[i] + "\" is not a number");
+      }
+    };
+    EpochLog e;
+    e.epoch = static_cast<int>(num(c_epoch, 0));
+    e.loss = num(c_loss, 0), e.coord = num(c_coord, 0), e.confidence = num(c_conf, 0);
+    e.no_object = num(c_noobj, 0), e.angle = num(c_angle, 0), e.intermediate = num(c_mid, 0);
+    e.lr = num(c_lr, 0), e.seconds = num(c_sec, 0);
+    for (int t = 0; t < 3; ++t) e.val_accuracy[t] = num(c_val[t], -1);
+    log.push_back(e);
+  }
+  return log;
+}
+
 namespace {
+
+// A config without its version key: run folders written before "format" hold "schema" and must still resume.
+nlohmann::json WithoutFormatTag(nlohmann::json j) {
+  if (j.is_object()) j.erase("format"), j.erase("schema");
+  return j;
+}
 
 nlohmann::json LogToJson(const std::vector<EpochLog>& log) {
   nlohmann::json a = nlohmann::json::array();
@@ -323,7 +395,7 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
   if (std::filesystem::exists(ckpt)) {
     if (!resume) throw InputError(ckpt.string() + ": the run folder already holds a checkpoint (use --resume)");
     const nlohmann::json was = ReadJsonFile(cfg_path);
-    if (was != cfg_json)
+    if (WithoutFormatTag(was) != WithoutFormatTag(cfg_json))
       throw InputError(cfg_path.string() + ": the run was started with a different config; resume needs the same");
     torch::serialize::InputArchive ar, m, o;
     try {
@@ -409,7 +481,7 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
     model->eval();
     GraspNet& judged = ema ? *ema : model;  // the weights that are validated and saved
     if (!val.empty()) {
-      Detector det(judged, meta);
+      Detector det = MakeDetector(judged, meta);
       e.val_accuracy = TopOneAccuracy(det, val);
     }
     e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

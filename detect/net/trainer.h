@@ -1,8 +1,9 @@
 // Training the detector: its config file, the loop with checkpoints and resume, validation per epoch, and top-1
 // scoring of a model on labelled frames.
 //
-// Config file ("grasp-train/1", JSON; every key optional, unknown keys rejected):
-//   {"schema": "grasp-train/1",
+// Config file ("grasp-train/1", JSON; every key optional, unknown keys rejected; files written before "format"
+// carry "schema": "grasp-train/1", also read):
+//   {"format": "grasp-train/1",
 //    "net": {"width": 0.25, "anchors": 1, "angle_head": "cls", "rem": true, "rotation_activation": true,
 //            "rem_channels": 256},
 //    "augment": {"crop_px": 360, "input_px": 320, "max_shift_px": 80, "rotate_deg": 180, "scale_min": 0.9,
@@ -42,9 +43,8 @@
 #include <grasp/detect/augment.h>
 #include <grasp/detect/dataset.h>
 #include <grasp/detect/metric.h>
+#include <grasp/detect/net/config.h>
 #include <grasp/detect/net/detector.h>
-#include <grasp/detect/net/grasp_loss.h>
-#include <grasp/detect/net/grasp_net.h>
 #include <grasp/detect/rgbd_encoding.h>
 
 namespace grasp::net {
@@ -64,8 +64,10 @@ struct TrainOptions {
 
 struct ExtraDataset {
   std::string path;  // as written in the config
-  std::string kind = "auto";
+  DatasetKind kind = DatasetKind::kAuto;
 };
+
+inline constexpr const char* kTrainFormat = "grasp-train/1";
 
 struct TrainConfig {
   GraspNetConfig net;
@@ -98,6 +100,10 @@ struct TrainSample {
   std::vector<LabelledGrasp> labelled;   // for the metric (exact corners)
 };
 TrainSample EncodeSample(const Sample& s, const RgbdEncodingOptions& enc);
+// The samples `ids` of `ds` encoded (InputError naming the dataset for an id it lacks); every sample with no ids.
+std::vector<TrainSample> EncodeSamples(const Dataset& ds, const std::vector<std::string>& ids,
+                                       const RgbdEncodingOptions& enc);
+std::vector<TrainSample> EncodeAll(const Dataset& ds, const RgbdEncodingOptions& enc);
 // How far the crop centre of a pre-cut view moves (original-frame pixels): the views were already cut at a random
 // shift of up to 50 px (71 px at the frame's scale).
 inline constexpr double kPreCutViewShiftPx = 40;
@@ -135,5 +141,8 @@ std::array<double, 3> TopOneAccuracy(Detector& det, const std::vector<TrainSampl
 
 // Writes log.csv and val_accuracy.png for a run's log (done by Train after every epoch).
 void WriteTrainLog(const std::filesystem::path& run_dir, const std::vector<EpochLog>& log);
+// Reads a log.csv back, its columns found by their header names (so a column added later moves nothing); an empty
+// cell of a validation column reads as -1. Throws InputError naming the file and the missing column or bad line.
+std::vector<EpochLog> ReadTrainLog(const std::filesystem::path& log_csv);
 
 }  // namespace grasp::net

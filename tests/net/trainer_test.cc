@@ -8,6 +8,9 @@
 
 #include <grasp/core/io_util.h>
 #include <grasp/detect/net/darknet.h>
+#include <grasp/detect/net/grasp_net.h>
+#include <grasp/detect/net/model_file.h>
+#include <grasp/detect/net/study.h>
 #include "tests/test_util.h"
 
 namespace grasp::net {
@@ -265,7 +268,7 @@ TEST(Train, RgbOnlyViewsAndFineTuning) {
   }
   // The config keys round trip and are checked.
   TrainConfig with = ft;
-  with.datasets = {{"x/sup", "cornell_supplement"}};
+  with.datasets = {{"x/sup", DatasetKind::kCornellSupplement}};
   with.augment.depth_dropout = 0.3;
   EXPECT_EQ(ToJson(TrainConfigFromJson(ToJson(with), "cfg")), ToJson(with));
   nlohmann::json bad = ToJson(with);
@@ -336,9 +339,9 @@ TEST(Train, WeightAverageIsCheckpointedAndIsWhatGetsSaved) {
   Detector avg = Detector::Load(a.best_model), resumed = Detector::Load(b.best_model), raw = Detector::Load(d.best_model);
   torch::NoGradGuard ng;
   const torch::Tensor x = torch::rand({1, 3, 96, 96});
-  const torch::Tensor ya = avg.model()->forward(x).final;
-  const float resumed_diff = (resumed.model()->forward(x).final - ya).abs().max().item<float>();
-  const float raw_diff = (raw.model()->forward(x).final - ya).abs().max().item<float>();
+  const torch::Tensor ya = DetectorModel(avg)->forward(x).final;
+  const float resumed_diff = (DetectorModel(resumed)->forward(x).final - ya).abs().max().item<float>();
+  const float raw_diff = (DetectorModel(raw)->forward(x).final - ya).abs().max().item<float>();
   EXPECT_LT(resumed_diff, 1e-3 * ya.abs().max().item<float>());
   EXPECT_GT(raw_diff, 100 * resumed_diff + 1e-4);
 }

@@ -1,15 +1,14 @@
+// Scene generation: primitives (containment, ray intersection), random scenes of the object kinds and the grasp
+// families their shapes allow.
 #include <grasp/sim/synth.h>
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
-#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <grasp/detect/dataset.h>
-#include <grasp/core/image_io.h>
 #include <grasp/core/io_util.h>
+#include <grasp/sim/sampling.h>
 
 namespace grasp::sim {
 
@@ -116,12 +115,6 @@ void SynthOptions::Check() const {
 
 namespace {
 
-double Uniform(std::mt19937_64& rng, double lo, double hi) {
-  return lo + (hi - lo) * std::generate_canonical<double, 53>(rng);
-}
-int UniformInt(std::mt19937_64& rng, int lo, int hi) {  // inclusive
-  return lo + static_cast<int>(std::floor(Uniform(rng, 0, 1) * (hi - lo + 1) - 1e-12));
-}
 
 Isometry3d Pose(double x, double y, double z, double yaw, const Eigen::Matrix3d& extra = Eigen::Matrix3d::Identity()) {
   Isometry3d T = Isometry3d::Identity();
@@ -218,18 +211,6 @@ SynthObject MakeObject(std::mt19937_64& rng, double x, double y, double yaw, dou
   return o;
 }
 
-double TopHeight(const Primitive& p) {
-  // Highest z of the primitive in the table frame (both kinds rest with axes aligned to z or horizontal).
-  const Eigen::Matrix3d R = p.table_from_primitive.linear();
-  const double cz = p.table_from_primitive.translation().z();
-  if (p.type == Primitive::Type::kBox) {
-    double ext = 0;
-    for (int a = 0; a < 3; ++a) ext += std::fabs(R(2, a)) * p.size_m[a] / 2;
-    return cz + ext;
-  }
-  const double axial = std::fabs(R(2, 2));
-  return cz + axial * p.length_m / 2 + std::sqrt(std::max(0.0, 1 - axial * axial)) * p.radius_m;
-}
 
 // Families of a flat-lying box or lying cylinder primitive `prim` of object `oi`.
 void AddLinearFamilies(const std::vector<SynthObject>& objects, const Primitive& prim, const GripperModel& g,
@@ -294,6 +275,19 @@ void AddLinearFamilies(const std::vector<SynthObject>& objects, const Primitive&
 }
 
 }  // namespace
+
+double TopHeight(const Primitive& p) {
+  // Highest z of the primitive in the table frame (both kinds rest with axes aligned to z or horizontal).
+  const Eigen::Matrix3d R = p.table_from_primitive.linear();
+  const double cz = p.table_from_primitive.translation().z();
+  if (p.type == Primitive::Type::kBox) {
+    double ext = 0;
+    for (int a = 0; a < 3; ++a) ext += std::fabs(R(2, a)) * p.size_m[a] / 2;
+    return cz + ext;
+  }
+  const double axial = std::fabs(R(2, 2));
+  return cz + axial * p.length_m / 2 + std::sqrt(std::max(0.0, 1 - axial * axial)) * p.radius_m;
+}
 
 bool JawsFree(const std::vector<SynthObject>& objects, const Vector3d& center, const Vector3d& axis, double opening,
               double grasp_height, double top, const GripperModel& g) {
@@ -435,335 +429,6 @@ SynthScene GenerateScene(const std::string& id, uint64_t seed, int first_object_
   }
   throw InputError("synth: could not place a graspable object after 200 attempts (gripper opening " +
                    std::to_string(opt.gripper.max_opening_m * 1000) + " mm too small?)");
-}
-
-// ---------------------------------------------------------------------------------------------------------------
-// Rendering
-
-RenderedScene RenderScene(const SynthScene& s, const SynthOptions& opt) {
-  const Intrinsics& K = s.intrinsics;
-  RenderedScene out;
-  out.bgr.create(K.height, K.width, CV_8UC3);
-  out.depth_true_m.create(K.height, K.width, CV_32F);
-  out.object_index.create(K.height, K.width, CV_32S);
-  const Eigen::Matrix3d R = s.table_from_camera.linear();
-  const Vector3d o = s.table_from_camera.translation();
-  std::mt19937_64 rng(s.seed ^ 0x9e3779b97f4a7c15ULL);
-  std::normal_distribution<double> gauss(0, 1);
-  const Vector3d cam_forward = R.col(2);
-  for (int v = 0; v < K.height; ++v) {
-    for (int u = 0; u < K.width; ++u) {
-      const Vector3d d_cam = Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1).normalized();
-      const Vector3d d = R * d_cam;
-      double best = d.z() < 0 ? -o.z() / d.z() : 1e9;  // table plane z = 0
-      Vector3d n = Vector3d::UnitZ();
-      int hit = -1;
-      for (size_t i = 0; i < s.objects.size(); ++i)
-        for (const auto& prim : s.objects[i].primitives) {
-          Vector3d pn;
-          const double t = prim.Intersect(o, d, &pn);
-          if (t > 0 && t < best) {
-            best = t;
-            n = pn;
-            hit = static_cast<int>(i);
-          }
-        }
-      const Vector3d p = o + best * d;
-      out.depth_true_m.at<float>(v, u) = static_cast<float>(best * d.dot(cam_forward));
-      out.object_index.at<int>(v, u) = hit;
-      Vector3d albedo;
-      if (hit >= 0) {
-        albedo = s.objects[hit].albedo;
-      } else {
-        // Table texture: a faint wood-like grain plus fine noise.
-        const double grain = 0.06 * std::sin(p.x() * 90 + 3 * std::sin(p.y() * 25)) + 0.03 * std::sin(p.y() * 210);
-        albedo = s.table_albedo * (1 + grain);
-      }
-      const double lambert = std::max(0.0, n.dot(s.light_dir));
-      const Vector3d half = (s.light_dir - d).normalized();
-      const double spec = hit >= 0 ? 0.25 * std::pow(std::max(0.0, n.dot(half)), 40) : 0.0;
-      Vector3d c = albedo * (s.ambient + s.diffuse * lambert) + Vector3d::Constant(spec);
-      for (int k = 0; k < 3; ++k) c[k] = std::clamp(c[k] + 0.012 * gauss(rng), 0.0, 1.0);
-      out.bgr.at<cv::Vec3b>(v, u) = cv::Vec3b(static_cast<uchar>(std::lround(255 * c[2])),
-                                              static_cast<uchar>(std::lround(255 * c[1])),
-                                              static_cast<uchar>(std::lround(255 * c[0])));
-    }
-  }
-  // Sensor model.
-  out.depth_m = out.depth_true_m.clone();
-  for (int v = 0; v < K.height; ++v) {
-    float* row = out.depth_m.ptr<float>(v);
-    const float* truth = out.depth_true_m.ptr<float>(v);
-    for (int u = 0; u < K.width; ++u) {
-      const double z = truth[u];
-      row[u] = static_cast<float>(z + (opt.depth_noise_a_m + opt.depth_noise_b_per_m * z * z) * gauss(rng));
-    }
-    // Stereo shadow: pixel u is unseen by the second imager when some nearer pixel q to its right occludes it,
-    // i.e. q - u < f B (1/z_q - 1/z_u).
-    for (int u = 0; u < K.width; ++u) {
-      const double zu = truth[u];
-      for (int q = u + 1; q < std::min(K.width, u + 40); ++q) {
-        const double zq = truth[q];
-        if (zq < zu - 0.005 && (q - u) < K.fx * opt.stereo_baseline_m * (1 / zq - 1 / zu)) {
-          row[u] = 0;
-          break;
-        }
-      }
-    }
-  }
-  std::uniform_real_distribution<double> uni(0, 1);
-  const int drops = static_cast<int>(opt.dropout_fraction * K.width * K.height / 6);
-  for (int i = 0; i < drops; ++i) {  // small blobs of dropout
-    const int u = static_cast<int>(uni(rng) * K.width), v = static_cast<int>(uni(rng) * K.height);
-    cv::circle(out.depth_m, {u, v}, 1, cv::Scalar(0), -1);
-  }
-  return out;
-}
-
-// ---------------------------------------------------------------------------------------------------------------
-// Labels
-
-GraspRect ProjectGrasp(const SynthScene& s, const Vector3d& center, const Vector3d& axis, double opening, double plate) {
-  const Isometry3d camera_from_table = s.table_from_camera.inverse();
-  const auto px = [&](const Vector3d& p) { return s.intrinsics.Project(camera_from_table * p); };
-  const Vector3d across = Vector3d::UnitZ().cross(axis).normalized();
-  const Eigen::Vector2d c = px(center);
-  const Eigen::Vector2d a = px(center + axis * opening / 2) - px(center - axis * opening / 2);
-  const Eigen::Vector2d b = px(center + across * plate / 2) - px(center - across * plate / 2);
-  GraspRect r;
-  r.x = c.x();
-  r.y = c.y();
-  r.theta = WrapAngle(std::atan2(-a.y(), a.x()));
-  r.w = a.norm();
-  // Plate extent measured across the projected closing axis.
-  const Eigen::Vector2d ua = a.normalized();
-  r.h = std::fabs(ua.x() * b.y() - ua.y() * b.x());
-  return r;
-}
-
-std::vector<LabelledGrasp> PositiveRects(const SynthScene& s, const SynthOptions& opt, std::mt19937_64* rng) {
-  std::vector<LabelledGrasp> out;
-  for (const auto& o : s.objects)
-    for (const auto& f : o.families) {
-      Vector3d top_c0 = f.center_from_m, top_c1 = f.center_to_m;
-      top_c0.z() = top_c1.z() = f.top_height_m;  // rectangles are drawn where the camera sees the jaws close in
-      if (f.type == GraspFamily::Type::kRevolute) {
-        const double phase = Uniform(*rng, 0, M_PI / 4);
-        for (int k = 0; k < 4; ++k) {
-          const double a = phase + M_PI * k / 4;
-          const Vector3d axis(std::cos(a), std::sin(a), 0);
-          if (!JawsFree(s.objects, f.center_from_m, axis, f.width_m + 2 * opt.gripper.clearance_m, f.grasp_height_m,
-                        f.top_height_m, opt.gripper))
-            continue;
-          out.push_back(MakeLabelled(ProjectGrasp(s, top_c0, axis, f.opening_m, opt.gripper.plate_size_m)));
-        }
-      } else {
-        const double len = (f.center_to_m - f.center_from_m).norm();
-        const int n = std::clamp(static_cast<int>(len / 0.02) + 1, 1, 4);
-        for (int k = 0; k < n; ++k) {
-          const double t = n == 1 ? 0.5 : (k + Uniform(*rng, 0.2, 0.8)) / n;
-          const Vector3d c = top_c0 + t * (top_c1 - top_c0);
-          out.push_back(MakeLabelled(ProjectGrasp(s, c, f.closing_axis, f.opening_m, opt.gripper.plate_size_m)));
-        }
-      }
-    }
-  return out;
-}
-
-std::vector<LabelledGrasp> NegativeRects(const SynthScene& s, const SynthOptions& opt, std::mt19937_64* rng) {
-  std::vector<LabelledGrasp> out;
-  const double plate = opt.gripper.plate_size_m;
-  for (const auto& o : s.objects) {
-    const Primitive& p = o.primitives.front();
-    Vector3d c = p.table_from_primitive.translation();
-    c.z() = TopHeight(p);
-    const Eigen::Matrix3d R = p.table_from_primitive.linear();
-    Vector3d long_axis = (p.type == Primitive::Type::kCylinder && std::fabs(R(2, 2)) < 0.5) ? R.col(2) : R.col(0);
-    long_axis.z() = 0;
-    if (long_axis.norm() < 1e-6) long_axis = Vector3d::UnitX();
-    long_axis.normalize();
-    const Vector3d across = Vector3d::UnitZ().cross(long_axis);
-    // Closing along the long axis: the jaws cannot span it.
-    out.push_back(MakeLabelled(ProjectGrasp(s, c, long_axis, opt.gripper.max_opening_m, plate)));
-    // Across, but shifted off the object along the closing line so one jaw lands on it.
-    const double shift = (o.families.empty() ? 0.02 : o.families.front().opening_m) * Uniform(*rng, 0.7, 1.0);
-    out.push_back(MakeLabelled(ProjectGrasp(s, c + across * shift, across, opt.gripper.max_opening_m, plate)));
-    if (!o.graspable())  // too wide for the gripper in every direction
-      out.push_back(MakeLabelled(ProjectGrasp(s, c, across, opt.gripper.max_opening_m, plate)));
-  }
-  return out;
-}
-
-// ---------------------------------------------------------------------------------------------------------------
-// JSON
-
-namespace {
-
-nlohmann::json Vec(const Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-nlohmann::json Mat4(const Isometry3d& T) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (int r = 0; r < 4; ++r) rows.push_back({T(r, 0), T(r, 1), T(r, 2), T(r, 3)});
-  return rows;
-}
-Vector3d VecFrom(const nlohmann::json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
-Isometry3d Mat4From(const nlohmann::json& j) {
-  Isometry3d T = Isometry3d::Identity();
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 4; ++c) T.matrix()(r, c) = j.at(r).at(c).get<double>();
-  return T;
-}
-
-}  // namespace
-
-nlohmann::json ToJson(const SynthScene& s) {
-  nlohmann::json objects = nlohmann::json::array();
-  for (const auto& o : s.objects) {
-    nlohmann::json prims = nlohmann::json::array(), fams = nlohmann::json::array();
-    for (const auto& p : o.primitives) {
-      if (p.type == Primitive::Type::kBox)
-        prims.push_back({{"type", "box"}, {"table_from_primitive", Mat4(p.table_from_primitive)},
-                         {"size_m", Vec(p.size_m)}});
-      else
-        prims.push_back({{"type", "cylinder"}, {"table_from_primitive", Mat4(p.table_from_primitive)},
-                         {"radius_m", p.radius_m}, {"length_m", p.length_m}});
-    }
-    for (const auto& f : o.families) {
-      nlohmann::json fj = {{"type", f.type == GraspFamily::Type::kParallel ? "parallel" : "revolute"},
-                           {"width_m", f.width_m},
-                           {"opening_m", f.opening_m},
-                           {"grasp_height_m", f.grasp_height_m},
-                           {"top_height_m", f.top_height_m}};
-      if (f.type == GraspFamily::Type::kParallel) {
-        fj["center_from_m"] = Vec(f.center_from_m);
-        fj["center_to_m"] = Vec(f.center_to_m);
-        fj["closing_axis"] = Vec(f.closing_axis);
-      } else {
-        fj["center_m"] = Vec(f.center_from_m);
-      }
-      fams.push_back(fj);
-    }
-    objects.push_back({{"object_id", o.object_id}, {"kind", o.kind}, {"albedo_rgb", Vec(o.albedo)},
-                       {"primitives", prims}, {"families", fams}});
-  }
-  return {{"id", s.id},
-          {"seed", s.seed},
-          {"intrinsics", ToJson(s.intrinsics)},
-          {"table_from_camera", Mat4(s.table_from_camera)},
-          {"camera_from_table", Mat4(s.table_from_camera.inverse())},
-          {"light_dir_in_table", Vec(s.light_dir)},
-          {"objects", objects}};
-}
-
-SynthScene SynthSceneFromJson(const nlohmann::json& j, const std::string& where) {
-  SynthScene s;
-  try {
-    s.id = j.at("id").get<std::string>();
-    s.seed = j.value("seed", uint64_t{0});
-    s.intrinsics = IntrinsicsFromJson(j.at("intrinsics"), where + ": " + s.id);
-    s.table_from_camera = Mat4From(j.at("table_from_camera"));
-    if (j.contains("light_dir_in_table")) s.light_dir = VecFrom(j["light_dir_in_table"]);
-    for (const auto& oj : j.at("objects")) {
-      SynthObject o;
-      o.object_id = oj.at("object_id").get<int>();
-      o.kind = oj.at("kind").get<std::string>();
-      if (oj.contains("albedo_rgb")) o.albedo = VecFrom(oj["albedo_rgb"]);
-      for (const auto& pj : oj.at("primitives")) {
-        Primitive p;
-        p.table_from_primitive = Mat4From(pj.at("table_from_primitive"));
-        if (pj.at("type") == "box") {
-          p.type = Primitive::Type::kBox;
-          p.size_m = VecFrom(pj.at("size_m"));
-        } else {
-          p.type = Primitive::Type::kCylinder;
-          p.radius_m = pj.at("radius_m").get<double>();
-          p.length_m = pj.at("length_m").get<double>();
-        }
-        o.primitives.push_back(p);
-      }
-      for (const auto& fj : oj.at("families")) {
-        GraspFamily f;
-        f.width_m = fj.at("width_m").get<double>();
-        f.opening_m = fj.at("opening_m").get<double>();
-        f.grasp_height_m = fj.at("grasp_height_m").get<double>();
-        f.top_height_m = fj.at("top_height_m").get<double>();
-        if (fj.at("type") == "parallel") {
-          f.type = GraspFamily::Type::kParallel;
-          f.center_from_m = VecFrom(fj.at("center_from_m"));
-          f.center_to_m = VecFrom(fj.at("center_to_m"));
-          f.closing_axis = VecFrom(fj.at("closing_axis"));
-        } else {
-          f.type = GraspFamily::Type::kRevolute;
-          f.center_from_m = f.center_to_m = VecFrom(fj.at("center_m"));
-        }
-        o.families.push_back(f);
-      }
-      s.objects.push_back(std::move(o));
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(where + ": malformed scene: " + e.what());
-  }
-  return s;
-}
-
-SynthSummary WriteSynthDataset(const std::filesystem::path& out_dir, int count, uint64_t seed, const SynthOptions& opt,
-                               int first_id) {
-  opt.Check();
-  if (count < 1) throw InputError("synth: --count must be at least 1");
-  if (first_id < 1035 || first_id + count - 1 > 9999)
-    throw InputError("synth: ids must lie in 1035..9999 (Cornell uses 0000..1034); got " + std::to_string(first_id) +
-                     ".." + std::to_string(first_id + count - 1));
-  SynthSummary sum;
-  nlohmann::json scenes = nlohmann::json::array();
-  std::ostringstream ztxt;
-  for (int i = 0; i < count; ++i) {
-    char id[16];
-    std::snprintf(id, sizeof id, "pcd%04d", first_id + i);
-    const uint64_t scene_seed = seed * 0x100000001b3ULL + 0x51ed270b27ULL * static_cast<uint64_t>(i + 1);
-    // Object ids: unique per scene so object-wise splits never share a synthetic object between folds.
-    const int first_object = 100000 + (first_id + i) * 10;
-    SynthScene s = GenerateScene(id, scene_seed, first_object, opt);
-    RenderedScene r = RenderScene(s, opt);
-    std::mt19937_64 rng(scene_seed + 7);
-    const auto pos = PositiveRects(s, opt, &rng);
-    const auto neg = NegativeRects(s, opt, &rng);
-    WriteImageAtomic(out_dir / (std::string(id) + "r.png"), r.bgr);
-    WriteDepth(out_dir / (std::string(id) + "d." + opt.depth_format), r.depth_m);
-    WriteCornellRectFile(out_dir / (std::string(id) + "cpos.txt"), pos);
-    WriteCornellRectFile(out_dir / (std::string(id) + "cneg.txt"), neg);
-    // One z.txt line per rectangle, as in Cornell; the image's object is its first graspable one.
-    int main_object = s.objects.front().object_id;
-    std::string desc = s.objects.front().kind;
-    for (const auto& o : s.objects)
-      if (o.graspable()) {
-        main_object = o.object_id;
-        desc = o.kind;
-        break;
-      }
-    for (size_t k = 0; k < pos.size() + neg.size(); ++k)
-      ztxt << (first_id + i) << " " << main_object << " synthetic_" << desc << " none\n";
-    scenes.push_back(ToJson(s));
-    ++sum.scenes;
-    sum.objects += static_cast<int>(s.objects.size());
-    for (const auto& o : s.objects) sum.graspable_objects += o.graspable();
-    sum.positives += static_cast<int>(pos.size());
-    sum.negatives += static_cast<int>(neg.size());
-  }
-  const auto& g = opt.gripper;
-  nlohmann::json root = {
-      {"schema", "grasp-synth/1"},
-      {"depth_kind", "z"},
-      {"depth_file", opt.depth_format == "png" ? "pcdXXXXd.png, 16-bit millimetres" : "pcdXXXXd.tiff, float32 metres"},
-      {"depth_holes", "0"},
-      {"frames", "table: z up, table surface z = 0; camera: OpenCV (x right, y down, z forward); metres"},
-      {"intrinsics", ToJson(opt.intrinsics)},
-      {"gripper", ToJson(g)},
-      {"seed", seed},
-      {"first_id", first_id},
-      {"scenes", scenes}};
-  WriteFileAtomic(out_dir / "z.txt", ztxt.str());
-  WriteFileAtomic(out_dir / "intrinsics.json", ToJson(opt.intrinsics).dump(1) + "\n");
-  WriteFileAtomic(out_dir / "scene.json", root.dump(1) + "\n");
-  return sum;
 }
 
 }  // namespace grasp::sim

@@ -1,0 +1,76 @@
+// The synthetic dataset on disk: Cornell's layout plus scene.json, intrinsics.json and z.txt.
+#include <grasp/sim/synth.h>
+
+#include <cstdio>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include <grasp/core/image_io.h>
+#include <grasp/core/io_util.h>
+#include <grasp/detect/dataset.h>
+
+namespace grasp::sim {
+
+SynthSummary WriteSynthDataset(const std::filesystem::path& out_dir, int count, uint64_t seed, const SynthOptions& opt,
+                               int first_id) {
+  opt.Check();
+  if (count < 1) throw InputError("synth: --count must be at least 1");
+  if (first_id < 1035 || first_id + count - 1 > 9999)
+    throw InputError("synth: ids must lie in 1035..9999 (Cornell uses 0000..1034); got " + std::to_string(first_id) +
+                     ".." + std::to_string(first_id + count - 1));
+  SynthSummary sum;
+  nlohmann::json scenes = nlohmann::json::array();
+  std::ostringstream ztxt;
+  for (int i = 0; i < count; ++i) {
+    char id[16];
+    std::snprintf(id, sizeof id, "pcd%04d", first_id + i);
+    const uint64_t scene_seed = seed * 0x100000001b3ULL + 0x51ed270b27ULL * static_cast<uint64_t>(i + 1);
+    // Object ids: unique per scene so object-wise splits never share a synthetic object between folds.
+    const int first_object = 100000 + (first_id + i) * 10;
+    SynthScene s = GenerateScene(id, scene_seed, first_object, opt);
+    RenderedScene r = RenderScene(s, opt);
+    std::mt19937_64 rng(scene_seed + 7);
+    const auto pos = PositiveRects(s, opt, &rng);
+    const auto neg = NegativeRects(s, opt, &rng);
+    WriteImageAtomic(out_dir / (std::string(id) + "r.png"), r.bgr);
+    WriteDepth(out_dir / (std::string(id) + "d." + opt.depth_format), r.depth_m);
+    WriteCornellRectFile(out_dir / (std::string(id) + "cpos.txt"), pos);
+    WriteCornellRectFile(out_dir / (std::string(id) + "cneg.txt"), neg);
+    // One z.txt line per rectangle, as in Cornell; the image's object is its first graspable one.
+    int main_object = s.objects.front().object_id;
+    std::string desc = s.objects.front().kind;
+    for (const auto& o : s.objects)
+      if (o.graspable()) {
+        main_object = o.object_id;
+        desc = o.kind;
+        break;
+      }
+    for (size_t k = 0; k < pos.size() + neg.size(); ++k)
+      ztxt << (first_id + i) << " " << main_object << " synthetic_" << desc << " none\n";
+    scenes.push_back(ToJson(s));
+    ++sum.scenes;
+    sum.objects += static_cast<int>(s.objects.size());
+    for (const auto& o : s.objects) sum.graspable_objects += o.graspable();
+    sum.positives += static_cast<int>(pos.size());
+    sum.negatives += static_cast<int>(neg.size());
+  }
+  const auto& g = opt.gripper;
+  nlohmann::json root = {
+      {"schema", "grasp-synth/1"},
+      {"depth_kind", "z"},
+      {"depth_file", opt.depth_format == "png" ? "pcdXXXXd.png, 16-bit millimetres" : "pcdXXXXd.tiff, float32 metres"},
+      {"depth_holes", "0"},
+      {"frames", "table: z up, table surface z = 0; camera: OpenCV (x right, y down, z forward); metres"},
+      {"intrinsics", ToJson(opt.intrinsics)},
+      {"gripper", ToJson(g)},
+      {"seed", seed},
+      {"first_id", first_id},
+      {"scenes", scenes}};
+  WriteFileAtomic(out_dir / "z.txt", ztxt.str());
+  WriteFileAtomic(out_dir / "intrinsics.json", ToJson(opt.intrinsics).dump(1) + "\n");
+  WriteFileAtomic(out_dir / "scene.json", root.dump(1) + "\n");
+  return sum;
+}
+
+}  // namespace grasp::sim
