@@ -85,15 +85,15 @@ FoldScore ScoreIds(const Dataset& ds, const Predictions& pred, const std::vector
 }  // namespace
 
 EvalReport Evaluate(const Dataset& ds, const Predictions& pred, const EvalOptions& opt) {
-  if (opt.thresholds.empty()) throw InputError("--thresholds: at least one threshold is needed");
+  if (opt.thresholds.empty()) throw InputError("thresholds: at least one threshold is needed");
   for (double t : opt.thresholds)
-    if (!(t >= 0 && t < 1)) throw InputError("--thresholds: " + std::to_string(t) + " is not in [0, 1)");
+    if (!(t >= 0 && t < 1)) throw InputError("thresholds: " + std::to_string(t) + " is not in [0, 1)");
   EvalReport r;
   r.thresholds = opt.thresholds;
   for (const auto& im : pred.images)
     if (!ds.Find(im.id)) r.warnings.push_back({"", 0, "prediction for image " + im.id + " which is not in the dataset"});
   if (!opt.split) {
-    if (opt.only_fold) throw InputError("--fold needs a split (--split or --split-file)");
+    if (opt.only_fold) throw InputError("only_fold: scoring one fold needs a split");
     std::vector<std::string> ids;
     for (const auto& s : ds.samples) ids.push_back(s.id);
     r.folds.push_back(ScoreIds(ds, pred, ids, opt, -1));
@@ -105,7 +105,7 @@ EvalReport Evaluate(const Dataset& ds, const Predictions& pred, const EvalOption
       r.folds.push_back(ScoreIds(ds, pred, f.test, opt, f.index));
     }
     if (r.folds.empty())
-      throw InputError("--fold " + std::to_string(*opt.only_fold) + ": the split has folds 0.." +
+      throw InputError("only_fold " + std::to_string(*opt.only_fold) + ": the split has folds 0.." +
                        std::to_string(opt.split->k - 1));
   }
   r.Summarize();
@@ -114,7 +114,7 @@ EvalReport Evaluate(const Dataset& ds, const Predictions& pred, const EvalOption
 
 nlohmann::json ToJson(const EvalReport& r) {
   nlohmann::json j;
-  j["schema"] = "grasp-eval/1";
+  j["format"] = "grasp-eval/1";
   if (r.split)
     j["split"] = {{"kind", r.split->kind}, {"k", r.split->k}, {"seed", r.split->seed},
                   {"fingerprint", r.split->fingerprint}};
@@ -143,8 +143,8 @@ nlohmann::json ToJson(const EvalReport& r) {
 EvalReport EvalReportFromJson(const nlohmann::json& j, const std::string& where) {
   EvalReport r;
   try {
-    if (j.value("schema", std::string()) != "grasp-eval/1")
-      throw InputError(where + ": \"schema\" must be \"grasp-eval/1\" (is this a report of grasp eval --json?)");
+    if (FormatTag(j) != "grasp-eval/1")
+      throw InputError(where + ": \"format\" must be \"grasp-eval/1\" (is this a report of grasp eval?)");
     r.thresholds = j.at("thresholds").get<std::vector<double>>();
     if (!j.at("split").is_null()) {
       const auto& s = j["split"];
@@ -172,7 +172,7 @@ EvalReport LoadEvalReport(const std::filesystem::path& path) {
 }
 
 EvalReport MergeEvalReports(const std::vector<std::filesystem::path>& paths) {
-  if (paths.empty()) throw InputError("--merge: no report given");
+  if (paths.empty()) throw InputError("merging reports: no report given");
   EvalReport out;
   std::map<int, std::string> fold_file;
   for (size_t i = 0; i < paths.size(); ++i) {

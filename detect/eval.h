@@ -2,7 +2,7 @@
 // the mean of the per-fold accuracies and their sample standard deviation.
 //
 // JSON report ("grasp-eval/1"):
-//   {"schema": "grasp-eval/1", "split": null | {"kind": "image", "k": 5, "seed": 0, "fingerprint": "..."},
+//   {"format": "grasp-eval/1" ("schema" in older files, also read), "split": null | {"kind": "image", "k": 5, "seed": 0, "fingerprint": "..."},
 //    "thresholds": [0.25, 0.3, 0.35],
 //    "mean": {"0.25": .., "0.30": .., "0.35": ..}, "std": {"0.25": .. | null, ...},
 //    "folds": [{"fold": 0, "n": 16, "missing": 0, "correct": {"0.25": 15, ...}, "accuracy": {"0.25": .., ...}}]}

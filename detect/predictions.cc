@@ -35,6 +35,8 @@ Predictions PredictionsFromJson(const nlohmann::json& j, const std::string& wher
   Predictions p;
   if (!j.is_object() || !j.contains("images") || !j["images"].is_array())
     throw InputError(where + ": expected an object with an \"images\" list");
+  // Files written before the version key have none; files of another format are refused here.
+  CheckFormatTag(j, kPredictionsFormat, where, true);
   std::set<std::string> ids;
   const auto& images = j["images"];
   for (size_t i = 0; i < images.size(); ++i) {
@@ -97,7 +99,7 @@ nlohmann::json ToJson(const Predictions& p) {
     for (auto it = im.extra.begin(); it != im.extra.end(); ++it) o[it.key()] = it.value();
     images.push_back(std::move(o));
   }
-  return {{"images", images}};
+  return {{"format", kPredictionsFormat}, {"images", images}};
 }
 
 Predictions LoadPredictions(const std::filesystem::path& path) {

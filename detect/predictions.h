@@ -1,8 +1,9 @@
 // The predictions format, shared by every stage that emits rectangles:
-//   {"images": [{"id": "pcd0100", "grasps": [{"x":..,"y":..,"theta":..,"w":..,"h":..,"score":..}, ...]}, ...]}
+//   {"format": "grasp-predictions/1", "images": [{"id": "pcd0100", "grasps": [{"x":..,"y":..,"theta":..,"w":..,"h":..,"score":..}, ...]}, ...]}
 // Pixels of the original image; theta in radians, the closing direction's angle from +x, counter-clockwise on
 // screen (theta = atan2(-dy, dx) with y down); w along theta; grasps ranked best first. Extra fields on an image or
 // a grasp (a refiner's "grasp3d", a detector's "candidate") are kept as they are when a file is read and written.
+// Files without "format" (written before it) are read as this format; another format is an InputError.
 #pragma once
 
 #include <filesystem>
@@ -14,6 +15,8 @@
 #include <grasp/detect/grasp_rect.h>
 
 namespace grasp {
+
+inline constexpr const char* kPredictionsFormat = "grasp-predictions/1";
 
 struct PredictedGrasp {
   GraspRect rect;

@@ -22,9 +22,9 @@ SplitKind SplitKindFromString(const std::string& s) {
 }
 
 void SplitOptions::Check() const {
-  if (k < 2) throw InputError("--folds must be at least 2 (got " + std::to_string(k) + ")");
+  if (k < 2) throw InputError("split k (folds) must be at least 2 (got " + std::to_string(k) + ")");
   if (!(val_fraction >= 0 && val_fraction < 1))
-    throw InputError("--val-fraction must be in [0, 1) (got " + std::to_string(val_fraction) + ")");
+    throw InputError("split val_fraction must be in [0, 1) (got " + std::to_string(val_fraction) + ")");
 }
 
 std::vector<size_t> SeededPermutation(size_t n, uint64_t seed) {
@@ -184,15 +184,14 @@ nlohmann::json ToJson(const Split& s) {
   nlohmann::json folds = nlohmann::json::array();
   for (const Fold& f : s.folds)
     folds.push_back({{"fold", f.index}, {"test", f.test}, {"train", f.train}, {"val", f.val}});
-  return {{"schema", "grasp-split/1"}, {"kind", ToString(s.kind)}, {"k", s.k},
+  return {{"format", "grasp-split/1"}, {"kind", ToString(s.kind)}, {"k", s.k},
           {"seed", s.seed},            {"val_fraction", s.val_fraction}, {"folds", folds}};
 }
 
 Split SplitFromJson(const nlohmann::json& j, const std::string& where) {
   Split s;
   try {
-    if (j.value("schema", std::string()) != "grasp-split/1")
-      throw InputError(where + ": \"schema\" must be \"grasp-split/1\"");
+    CheckFormatTag(j, "grasp-split/1", where, false);
     s.kind = SplitKindFromString(j.at("kind").get<std::string>());
     s.k = j.at("k").get<int>();
     s.seed = j.at("seed").get<uint64_t>();

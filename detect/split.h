@@ -2,7 +2,7 @@
 // carved from it for model selection. Saved as JSON so a study can be repeated exactly and one fold can run alone.
 //
 // Schema ("grasp-split/1"):
-//   {"schema": "grasp-split/1", "kind": "image" | "object", "k": 5, "seed": 0, "val_fraction": 0.2,
+//   {"format": "grasp-split/1" ("schema" in older files, also read), "kind": "image" | "object", "k": 5, "seed": 0, "val_fraction": 0.2,
 //    "folds": [{"fold": 0, "test": ["pcd0100", ...], "train": [...], "val": [...]}, ...]}
 // For every fold, test, train and val are disjoint and together hold every sample; the test parts of the k folds
 // partition the samples. Object-wise: no object id appears in two of {test, train, val} of one fold, and each

@@ -15,7 +15,7 @@ namespace grasp::sim {
 SynthSummary WriteSynthDataset(const std::filesystem::path& out_dir, int count, uint64_t seed, const SynthOptions& opt,
                                int first_id) {
   opt.Check();
-  if (count < 1) throw InputError("synth: --count must be at least 1");
+  if (count < 1) throw InputError("synth: count must be at least 1");
   if (first_id < 1035 || first_id + count - 1 > 9999)
     throw InputError("synth: ids must lie in 1035..9999 (Cornell uses 0000..1034); got " + std::to_string(first_id) +
                      ".." + std::to_string(first_id + count - 1));
@@ -57,7 +57,7 @@ SynthSummary WriteSynthDataset(const std::filesystem::path& out_dir, int count, 
   }
   const auto& g = opt.gripper;
   nlohmann::json root = {
-      {"schema", "grasp-synth/1"},
+      {"format", "grasp-synth/1"},
       {"depth_kind", "z"},
       {"depth_file", opt.depth_format == "png" ? "pcdXXXXd.png, 16-bit millimetres" : "pcdXXXXd.tiff, float32 metres"},
       {"depth_holes", "0"},

@@ -107,7 +107,7 @@ void SynthOptions::Check() const {
     throw InputError("synth: object count range must satisfy 1 <= min <= max <= 8");
   gripper.Check("synth gripper");
   if (depth_format != "tiff" && depth_format != "png")
-    throw InputError("synth: --depth-format must be tiff or png (got " + depth_format + ")");
+    throw InputError("synth: depth_format must be tiff or png (got " + depth_format + ")");
 }
 
 // ---------------------------------------------------------------------------------------------------------------

@@ -57,7 +57,7 @@ printf 'junk' > "$T/junk.pt"
   && python3 - "$T/study/report.json" <<'PY' && ok "study: report over both folds" || { bad "study report"; cat "$T/s2.txt"; }
 import json, sys
 r = json.load(open(sys.argv[1]))
-assert r["schema"] == "grasp-eval/1" and len(r["folds"]) == 2 and sum(f["n"] for f in r["folds"]) == 6, r
+assert r.get("format", r.get("schema")) == "grasp-eval/1" and len(r["folds"]) == 2 and sum(f["n"] for f in r["folds"]) == 6, r
 assert r["split"]["kind"] == "image" and len(r["best_epochs"]) == 2
 PY
 "$GRASP" study --config "$T/tiny.json" --dataset "$T/scenes" --k 2 --seed 9 --out "$T/study" > "$T/s3.txt" 2>&1 \

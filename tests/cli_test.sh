@@ -241,5 +241,18 @@ assert c["observability"]["observable"] and c["loo"]["rms_px"] > 0 and "base_fro
 PY
 then ok "calibrate, verify and plan"; else bad "calibrate, verify and plan"; fi
 
+# 9. A build without the network (GRASP_WITH_TORCH=OFF): its commands exit 2 and say why; detection falls back to
+# the depth-blob baseline (sections 4 and 6 above ran on it).
+if "$GRASP" train 2>&1 | grep -q "GRASP_WITH_TORCH=OFF"; then
+  rc=0; "$GRASP" study --config x.json --dataset "$T/scenes" --out "$T/st" 2> "$T/err.txt" || rc=$?
+  [ $rc -eq 2 ] && grep -q "not built" "$T/err.txt" && ok "no network: study exits 2 saying so" || bad "no network: study"
+  rc=0; "$GRASP" detect --rgb "$T/scenes/pcd5000r.png" --depth "$T/scenes/pcd5000d.tiff" --method rem \
+    --out "$T/rem.json" 2> "$T/err.txt" || rc=$?
+  [ $rc -eq 2 ] && grep -q "GRASP_WITH_TORCH=OFF" "$T/err.txt" && ok "no network: detect --method rem exits 2" \
+    || { bad "no network: detect --method rem"; cat "$T/err.txt"; }
+  rc=0; "$GRASP" bench detect 2> "$T/err.txt" || rc=$?
+  [ $rc -eq 2 ] && ok "no network: bench detect exits 2" || bad "no network: bench detect"
+fi
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

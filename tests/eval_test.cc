@@ -144,5 +144,17 @@ TEST(Eval, JsonSchema) {
   EXPECT_EQ(ToJson(back), j);
 }
 
+TEST(Eval, ReportsWriteFormatAndReadTheOldSchemaKey) {
+  const Dataset ds = SmallDataset(4);
+  nlohmann::json j = ToJson(Evaluate(ds, GroundTruthAsPredictions(ds), EvalOptions{}));
+  EXPECT_EQ(j.at("format"), "grasp-eval/1");
+  const nlohmann::json now = j;
+  j.erase("format");
+  j["schema"] = "grasp-eval/1";  // reports written before "format" (the shipped studies' report.json)
+  EXPECT_EQ(ToJson(EvalReportFromJson(j, "r.json")), now);
+  j["schema"] = "grasp-split/1";
+  EXPECT_THROW(EvalReportFromJson(j, "r.json"), InputError);
+}
+
 }  // namespace
 }  // namespace grasp

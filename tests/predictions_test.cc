@@ -72,5 +72,23 @@ TEST(AtomicWrite, LeavesNoTemporaryAndReplacesWhole) {
   EXPECT_EQ(ReadTextFile(t / "blocker"), "x");
 }
 
+TEST(Predictions, TaggedWithFormatUntaggedAndOtherFormats) {
+  const nlohmann::json untagged = nlohmann::json::parse(R"({"images": [{"id": "pcd0100", "grasps": []}]})");
+  const nlohmann::json written = ToJson(PredictionsFromJson(untagged, "p.json"));  // untagged files still read
+  EXPECT_EQ(written.at("format"), "grasp-predictions/1");
+  EXPECT_EQ(written.at("images"), untagged.at("images"));
+  nlohmann::json old = untagged;
+  old["schema"] = "grasp-predictions/1";
+  EXPECT_EQ(PredictionsFromJson(old, "p.json").images.size(), 1u);
+  nlohmann::json other = untagged;
+  other["format"] = "grasp-targets/1";
+  try {
+    PredictionsFromJson(other, "t.json");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("t.json"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace grasp

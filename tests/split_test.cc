@@ -156,5 +156,15 @@ TEST(Split, RefusesWhatCannotBeSplit) {
   EXPECT_THROW(MakeSplit(FakeDataset(20, 0), opt), InputError);
 }
 
+TEST(Split, WritesFormatAndReadsTheOldSchemaKey) {
+  const Split s = MakeSplit(FakeDataset(30, 10), SplitOptions{});
+  nlohmann::json j = ToJson(s);
+  EXPECT_EQ(j.at("format"), "grasp-split/1");
+  j.erase("format");
+  EXPECT_THROW(SplitFromJson(j, "s.json"), InputError);  // splits were always tagged
+  j["schema"] = "grasp-split/1";
+  EXPECT_EQ(ToJson(SplitFromJson(j, "s.json")), ToJson(s));
+}
+
 }  // namespace
 }  // namespace grasp

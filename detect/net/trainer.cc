@@ -393,7 +393,7 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
     if (ema) UpdateAverage(*ema, model, 0.0);
   }
   if (std::filesystem::exists(ckpt)) {
-    if (!resume) throw InputError(ckpt.string() + ": the run folder already holds a checkpoint (use --resume)");
+    if (!resume) throw InputError(ckpt.string() + ": the run folder already holds a checkpoint (resume it, or start another run folder)");
     const nlohmann::json was = ReadJsonFile(cfg_path);
     if (WithoutFormatTag(was) != WithoutFormatTag(cfg_json))
       throw InputError(cfg_path.string() + ": the run was started with a different config; resume needs the same");

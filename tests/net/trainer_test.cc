@@ -8,6 +8,7 @@
 
 #include <grasp/core/io_util.h>
 #include <grasp/detect/net/darknet.h>
+#include <grasp/detect/net/grasp_loss.h>
 #include <grasp/detect/net/grasp_net.h>
 #include <grasp/detect/net/model_file.h>
 #include <grasp/detect/net/study.h>
@@ -344,6 +345,36 @@ TEST(Train, WeightAverageIsCheckpointedAndIsWhatGetsSaved) {
   const float raw_diff = (DetectorModel(raw)->forward(x).final - ya).abs().max().item<float>();
   EXPECT_LT(resumed_diff, 1e-3 * ya.abs().max().item<float>());
   EXPECT_GT(raw_diff, 100 * resumed_diff + 1e-4);
+}
+
+TEST(TrainConfig, WritesFormatAndResumesARunFolderWrittenWithTheOldSchemaKey) {
+  test::TempDir tmp;
+  TrainConfig cfg;
+  cfg.net = Tiny();
+  cfg.augment.crop_px = 360, cfg.augment.input_px = 96;
+  cfg.train.epochs = 1, cfg.train.batch = 4, cfg.train.views_per_sample = 1, cfg.train.warmup_epochs = 0;
+  const nlohmann::json j = ToJson(cfg);
+  EXPECT_EQ(j.at("format"), "grasp-train/1");
+  EXPECT_FALSE(j.contains("schema"));
+  nlohmann::json old = j;
+  old.erase("format");
+  old["schema"] = "grasp-train/1";
+  EXPECT_EQ(ToJson(TrainConfigFromJson(old, "cfg")), j);
+  nlohmann::json other = j;
+  other["format"] = "grasp-train/9";
+  EXPECT_THROW(TrainConfigFromJson(other, "cfg"), InputError);
+  const auto train = BarSamples(4, 1);
+  const TrainResult first = Train(cfg, train, {}, tmp.path(), false);
+  // The run folder as a build before "format" wrote it: resuming must still accept it.
+  WriteFileAtomic(tmp.path() / "config.json", old.dump(2) + "\n");
+  const TrainResult again = Train(cfg, train, {}, tmp.path(), true);
+  EXPECT_EQ(again.log.size(), first.log.size());
+  // The log reads back by column names.
+  const std::vector<EpochLog> log = ReadTrainLog(tmp.path() / "log.csv");
+  ASSERT_EQ(log.size(), 1u);
+  EXPECT_EQ(log[0].epoch, 1);
+  EXPECT_NEAR(log[0].loss, first.log[0].loss, 1e-4 * std::max(1.0, first.log[0].loss));
+  EXPECT_EQ(log[0].val_accuracy[0], -1);  // no validation part: empty cells
 }
 
 }  // namespace
