@@ -92,7 +92,7 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
                       throw InputError("--model and --method depth-blob exclude each other");
                     if (o->model.empty() && o->method != "depth-blob") {
                       const std::filesystem::path shipped = ShippedDataDir() / "models" / "rem" / "model.pt";
-                      if (NetworkBuilt() && std::filesystem::exists(shipped)) {
+                      if ((NetworkBuilt() || o->method == "rem") && std::filesystem::exists(shipped)) {
                         o->model = shipped.string();
                         std::cerr << "detector: the shipped REM model " << o->model << " (no --model given)\n";
                       } else if (o->method == "rem") {
