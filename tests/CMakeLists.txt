@@ -28,6 +28,14 @@ grasp_test(rgbd_encoding_test rgbd_encoding_test.cc)
 grasp_test(nms_test nms_test.cc)
 grasp_test(augment_test augment_test.cc)
 grasp_test(gripper_test gripper_test.cc)
+grasp_test(overlay_test overlay_test.cc)
+grasp_test(camera_test core/camera_test.cc)
+grasp_test(image_io_test core/image_io_test.cc)
+grasp_test(io_util_test core/io_util_test.cc)
+grasp_test(json_io_test core/json_io_test.cc)
+grasp_test(plot_test core/plot_test.cc)
+grasp_test(math_test core/math_test.cc)
+grasp_test(plane_test core/plane_test.cc)
 
 grasp_test(depth_geometry_test refine/depth_geometry_test.cc LIBS grasp::refine)
 grasp_test(refiner_test refine/refiner_test.cc LIBS grasp::refine)
@@ -61,10 +69,14 @@ grasp_test(calibrate_recording_test calibrate/calibrate_recording_test.cc LIBS g
 grasp_test(bench_calibrate_test calibrate/bench_calibrate_test.cc LIBS grasp::calibrate)
 
 if(GRASP_WITH_TORCH)
-  grasp_test(darknet_test net/darknet_test.cc LIBS grasp::detect_net)
-  grasp_test(rotation_conv_test net/rotation_conv_test.cc LIBS grasp::detect_net)
-  grasp_test(grasp_net_test net/grasp_net_test.cc LIBS grasp::detect_net)
-  grasp_test(trainer_test net/trainer_test.cc LIBS grasp::detect_net)
+  # These include detect_net's internal (torch) headers, so they link torch themselves.
+  grasp_test(darknet_test net/darknet_test.cc LIBS grasp::detect_net ${TORCH_LIBRARIES})
+  grasp_test(rotation_conv_test net/rotation_conv_test.cc LIBS grasp::detect_net ${TORCH_LIBRARIES})
+  grasp_test(grasp_net_test net/grasp_net_test.cc LIBS grasp::detect_net ${TORCH_LIBRARIES})
+  grasp_test(trainer_test net/trainer_test.cc LIBS grasp::detect_net ${TORCH_LIBRARIES})
+  grasp_test(config_test net/config_test.cc LIBS grasp::detect_net ${TORCH_LIBRARIES})
+  grasp_test(study_test net/study_test.cc LIBS grasp::detect_net)  # the installed headers alone: no torch needed
+  grasp_test(bench_test net/bench_test.cc LIBS grasp::detect_net)
 endif()
 
 # End-to-end tests of the grasp command, including agreement with the independent scorer in ../shared/tools.
