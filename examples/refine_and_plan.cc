@@ -9,6 +9,7 @@
 #include <grasp/core/camera.h>
 #include <grasp/core/image_io.h>
 #include <grasp/detect/dataset.h>
+#include <grasp/pipeline/plan.h>
 #include <grasp/refine/refiner.h>
 
 int main(int argc, char** argv) try {
@@ -24,10 +25,9 @@ int main(int argc, char** argv) try {
   std::printf("refined: centre (%.1f, %.1f) px, %.1f deg, opening %.1f mm, force closure %s\n", g.rect.x, g.rect.y,
               g.rect.theta * 57.29577951308232, g.grasp3d.opening_mm, g.quality.force_closure ? "yes" : "no");
 
-  grasp::calib::PlanOptions plan_opt;
-  if (cal.arm.dobot) plan_opt.arm = *cal.arm.dobot;
-  const grasp::calib::GraspPlan plan =
-      grasp::calib::PlanGrasp(grasp::pipeline::ToCameraGrasp(g), cal.BaseFromCamera(), plan_opt);
+  // The refined grasp as the planner's camera-frame grasp, planned with the calibration's arm and table.
+  const grasp::calib::GraspPlan plan = grasp::calib::PlanGrasp(grasp::pipeline::ToCameraGrasp(g.grasp3d),
+                                                               cal.BaseFromCamera(), grasp::pipeline::PlanOptionsFor(cal));
   if (!plan.executable) return std::printf("not executable: %s\n", plan.rejections.at(0).message.c_str()), 1;
   for (const auto& w : plan.waypoints)
     std::printf("%-9s x %.1f y %.1f z %.1f r %.1f | J1..J4 %.2f %.2f %.2f %.2f\n", w.name.c_str(), w.pose.x_mm, w.pose.y_mm,
