@@ -230,17 +230,7 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
                     sim::SynthOptions so;
                     if (plan) {
                       cal = calib::LoadCalibration(cal_path);
-                      so.intrinsics = cal.intrinsics;
-                      so.table_from_camera = pipeline::TableFromCamera(cal, o->table_z_mm);
-                      if (o->dir.empty() && !o->anywhere) {
-                        // Objects where the arm works: an annulus about its base axis, and only graspable ones.
-                        const Eigen::Isometry3d table_from_base = *so.table_from_camera * cal.BaseFromCamera().inverse();
-                        sim::SynthOptions::Reach reach;
-                        reach.centre = table_from_base.translation().head<2>();
-                        reach.r_min_m = 0.17, reach.r_max_m = 0.29;
-                        so.reach = reach;
-                        so.only_graspable_objects = true;
-                      }
+                      so = pipeline::SceneOptionsForCalibratedCamera(cal, o->table_z_mm, o->dir.empty() && !o->anywhere);
                     }
                     if (data.empty()) {
                       data = out / "scenes";

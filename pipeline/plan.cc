@@ -122,4 +122,20 @@ void RankForceClosureFirst(Predictions* refined) {
     });
 }
 
+sim::SynthOptions SceneOptionsForCalibratedCamera(const calib::HandEyeCalibration& cal, double table_z_mm,
+                                                  bool arm_reach) {
+  sim::SynthOptions so;
+  so.intrinsics = cal.intrinsics;
+  so.table_from_camera = TableFromCamera(cal, table_z_mm);
+  if (arm_reach) {
+    const Eigen::Isometry3d table_from_base = *so.table_from_camera * cal.BaseFromCamera().inverse();
+    sim::SynthOptions::Reach reach;
+    reach.centre = table_from_base.translation().head<2>();
+    reach.r_min_m = 0.17, reach.r_max_m = 0.29;
+    so.reach = reach;
+    so.only_graspable_objects = true;
+  }
+  return so;
+}
+
 }  // namespace grasp::pipeline

@@ -12,6 +12,7 @@
 #include <grasp/detect/predictions.h>
 #include <grasp/pipeline/targets.h>
 #include <grasp/refine/refiner.h>
+#include <grasp/sim/synth.h>
 
 namespace grasp::pipeline {
 
@@ -27,6 +28,11 @@ calib::PlanOptions PlanOptionsFor(const calib::HandEyeCalibration& cal);
 // plane, else the plane z = table_z_mm of the base frame. For synthetic scenes seen by that camera. Throws
 // InputError unless the calibration is eye-to-hand.
 Eigen::Isometry3d TableFromCamera(const calib::HandEyeCalibration& cal, double table_z_mm);
+
+// Synthetic scenes as the calibrated camera sees them over the arm's table (TableFromCamera); with `arm_reach`,
+// objects only where the arm works (an annulus of 170-290 mm about its base axis) and only graspable ones.
+sim::SynthOptions SceneOptionsForCalibratedCamera(const calib::HandEyeCalibration& cal, double table_z_mm,
+                                                  bool arm_reach);
 
 // Plans every grasp of every image of a refined-grasps file (refine/refined_io.h): a grasp is rejected, with its
 // reasons, when it was not refined, the refiner found it infeasible or (require_force_closure) not in force closure,
