@@ -14,6 +14,10 @@ function(grasp_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# core: camera files and real depth frames
+grasp_test(npy_test core/npy_test.cc)
+grasp_test(camera_file_test core/camera_file_test.cc)
+
 grasp_test(grasp_rect_test grasp_rect_test.cc)
 grasp_test(polygon_test polygon_test.cc)
 grasp_test(metric_test metric_test.cc)
