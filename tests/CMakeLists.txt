@@ -17,6 +17,7 @@ endfunction()
 # core: camera files and real depth frames
 grasp_test(npy_test core/npy_test.cc)
 grasp_test(camera_file_test core/camera_file_test.cc)
+grasp_test(frame_folder_test core/frame_folder_test.cc)
 
 grasp_test(grasp_rect_test grasp_rect_test.cc)
 grasp_test(polygon_test polygon_test.cc)
