@@ -59,6 +59,7 @@ void AddBenchCalibrate(CLI::App& bench, std::vector<Command>& cmds);
 void AddSimArm(CLI::App& app, std::vector<Command>& cmds);
 void AddExecute(CLI::App& app, std::vector<Command>& cmds);
 void AddCalibrateSession(CLI::App& app, std::vector<Command>& cmds);  // after AddCalibrate
+void AddFrames(CLI::App& app, std::vector<Command>& cmds);
 
 // The REM model's detections (cmd_train.cc, the app's one torch translation unit): whole frames, ranked after NMS,
 // the best always present, each grasp marked "candidate" when its confidence reaches `threshold`.

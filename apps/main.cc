@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   grasp::app::AddSimArm(app, cmds);
   grasp::app::AddExecute(app, cmds);
   grasp::app::AddCalibrateSession(app, cmds);
+  grasp::app::AddFrames(app, cmds);
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks (JSON on standard output)");
   bench->require_subcommand(1);
   grasp::app::AddBenchRefine(*bench, cmds);

@@ -1,0 +1,67 @@
+#include <grasp/pipeline/frame_inspection.h>
+
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <grasp/core/io_util.h>
+
+namespace grasp::pipeline {
+
+FrameInspection InspectFrame(const Frame& frame, const refine::TablePlaneOptions& table) {
+  FrameInspection f;
+  f.id = frame.paths.id;
+  f.width = frame.depth.depth_m.cols;
+  f.height = frame.depth.depth_m.rows;
+  f.depth = frame.depth.Describe();
+  f.depth_scale_assumed = frame.depth.scale_assumed;
+  f.valid_fraction = static_cast<double>(cv::countNonZero(frame.depth.depth_m > 0)) / frame.depth.depth_m.total();
+  f.intrinsics = frame.camera.source;
+  f.distortion = frame.camera.HasDistortion();
+  f.has_color = !frame.bgr.empty();
+  f.has_mask = !frame.mask.empty();
+  if (f.has_mask) {
+    // Dex-Net's masks mark every object with the same value: the objects are the mask's connected parts (of at
+    // least kMinObjectPx pixels, so that specks of segmentation noise are not counted).
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(frame.mask > 0, labels, stats, centroids, 8);
+    for (int i = 1; i < n; ++i) f.mask_objects += stats.at<int>(i, cv::CC_STAT_AREA) >= kMinObjectPx;
+  }
+  try {
+    f.table = refine::FitTablePlane(frame.depth.depth_m, frame.camera.intrinsics, table);
+    // The optical axis (0, 0, 1) t meets n . p + d = 0 at t = -d / n_z.
+    const Plane& p = f.table->plane;
+    if (std::abs(p.normal.z()) > 1e-6) f.table_distance_m = -p.offset_m / p.normal.z();
+  } catch (const InputError& e) {
+    f.table_error = e.what();
+  }
+  return f;
+}
+
+nlohmann::json ToJson(const FrameInspection& f) {
+  nlohmann::json j = {{"id", f.id},
+                      {"width", f.width},
+                      {"height", f.height},
+                      {"depth", f.depth},
+                      {"depth_scale_assumed", f.depth_scale_assumed},
+                      {"valid_fraction", f.valid_fraction},
+                      {"intrinsics", ToString(f.intrinsics)},
+                      {"distortion", f.distortion},
+                      {"color", f.has_color},
+                      {"mask_objects", f.has_mask ? nlohmann::json(f.mask_objects) : nlohmann::json()}};
+  if (f.table) {
+    const Plane& p = f.table->plane;
+    j["table"] = {{"normal", {p.normal.x(), p.normal.y(), p.normal.z()}},
+                  {"offset_m", p.offset_m},
+                  {"inlier_fraction", f.table->inlier_fraction},
+                  {"rms_mm", f.table->rms_m * 1000},
+                  {"distance_m", f.table_distance_m ? nlohmann::json(*f.table_distance_m) : nlohmann::json()}};
+  } else {
+    j["table"] = nullptr;
+    j["table_error"] = f.table_error;
+  }
+  return j;
+}
+
+}  // namespace grasp::pipeline
