@@ -36,6 +36,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d a
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)  # .mat files (core/mat_file)
 find_package(Ceres REQUIRED)
 find_package(NLopt REQUIRED)
 if(GRASP_WITH_TORCH)

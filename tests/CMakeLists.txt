@@ -18,6 +18,7 @@ endfunction()
 grasp_test(npy_test core/npy_test.cc)
 grasp_test(camera_file_test core/camera_file_test.cc)
 grasp_test(frame_folder_test core/frame_folder_test.cc)
+grasp_test(mat_file_test core/mat_file_test.cc)
 
 grasp_test(grasp_rect_test grasp_rect_test.cc)
 grasp_test(polygon_test polygon_test.cc)
