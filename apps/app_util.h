@@ -52,6 +52,10 @@ std::pair<size_t, size_t> RefineDataset(const Dataset& ds, const std::string& in
 void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds);
 void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds);
 void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds);
+void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds);
+// Pixels per metre at the table of the frames the shipped models were trained at: Cornell's nominal Kinect focal
+// length (585.6 px) over its median table range (1.203 m over the 80 frames of cornell/01).
+inline constexpr double kCornellPixelsPerM = 585.6 / 1.203;
 // `grasp calibrate [verify|plan|import]`, `grasp synth-recording`, `grasp bench calibrate` (apps/cmd_calibrate.cc).
 void AddCalibrate(CLI::App& app, std::vector<Command>& cmds);
 void AddSynthRecording(CLI::App& app, std::vector<Command>& cmds);

@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   grasp::app::AddBenchRefine(*bench, cmds);
   grasp::app::AddBenchRefineDataset(*bench, cmds);
   grasp::app::AddBenchDetect(*bench, cmds);
+  grasp::app::AddBenchReal(*bench, cmds);
   grasp::app::AddBenchCalibrate(*bench, cmds);
   CLI11_PARSE(app, argc, argv);
   try {

@@ -1,0 +1,99 @@
+// grasp bench real: detection and refinement on the real frames of calibrated cameras (pipeline/bench_real.h).
+#include <cstdio>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/app_util.h"
+#include <grasp/core/gripper.h>
+#include <grasp/detect/depth_blob_detector.h>
+#include <grasp/detect/net/detector.h>
+#include <grasp/pipeline/bench_real.h>
+
+namespace grasp::app {
+
+void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
+  struct Opt {
+    std::string dataset, method = "rem", model, gripper, out, nominal = "gqcnn_primesense";
+    int top_k = 5, trials = 10;
+    double threshold = 0.25;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opt>();
+  CLI::App* sub = bench.add_subcommand(
+      "real", "Detect and refine on real RGB-D frames with camera files (e.g. ../shared/data/rgbd_real): table fit, "
+              "top-1 on a masked object, force closure, movement, stability, time per frame");
+  sub->add_option("--dataset", o->dataset, "Folder of frames (grasp frames finds them)")->required();
+  sub->add_option("--method", o->method, "rem (the shipped model or --model) or depth-blob")
+      ->check(CLI::IsMember({"rem", "depth-blob"}));
+  sub->add_option("--model", o->model, "REM model file (default: the shipped one)");
+  sub->add_option("--gripper", o->gripper, "Gripper JSON (default: the Dobot Magician's)");
+  sub->add_option("--top-k", o->top_k, "Detections refined per frame")->check(CLI::Range(1, 100));
+  sub->add_option("--trials", o->trials, "Perturbations per frame for the stability measure")->check(CLI::Range(0, 1000));
+  sub->add_option("--nominal", o->nominal,
+                  "Comma-separated folders whose intrinsics are nominal defaults, not a calibration");
+  sub->add_option("--out", o->out, "Also write the JSON here");
+  sub->add_flag("--json", o->json, "Print the JSON instead of the summary");
+  cmds.push_back({sub, [o] {
+                    pipeline::RealBenchOptions opt;
+                    if (!o->gripper.empty()) opt.refine.gripper = LoadGripper(o->gripper);
+                    opt.top_k = o->top_k;
+                    opt.stability_trials = o->trials;
+                    for (size_t a = 0; a < o->nominal.size();) {
+                      const size_t b = std::min(o->nominal.find(',', a), o->nominal.size());
+                      if (b > a) opt.nominal_folders.insert(o->nominal.substr(a, b - a));
+                      a = b + 1;
+                    }
+                    pipeline::FrameDetector detect;
+                    std::shared_ptr<net::Detector> rem;
+                    if (o->method == "rem") {
+                      const std::string model =
+                          o->model.empty() ? (ShippedDataDir() / "models" / "rem" / "model.pt").string() : o->model;
+                      rem = std::make_shared<net::Detector>(net::Detector::Load(model));
+                      opt.model_px_per_m = kCornellPixelsPerM;
+                      net::DetectOptions d;
+                      d.candidate_threshold = o->threshold;
+                      detect = [rem, d](const cv::Mat& bgr, const cv::Mat& depth) {
+                        return rem->Detect(bgr, depth, d).ranked;
+                      };
+                    } else {
+                      detect = [](const cv::Mat&, const cv::Mat& depth) {
+                        return DetectDepthBlobs(depth).grasps;
+                      };
+                    }
+                    const pipeline::RealBenchResult r = pipeline::RunRealBench(o->dataset, detect, opt);
+                    const nlohmann::json j = pipeline::ToJson(r, opt);
+                    if (!o->out.empty()) WriteFileAtomic(o->out, j.dump(2) + "\n");
+                    if (o->json) {
+                      std::cout << j.dump(2) << "\n";
+                      return 0;
+                    }
+                    for (const pipeline::RealFrameResult& f : r.frames) {
+                      if (!f.error.empty()) {
+                        std::printf("%-34s error: %s\n", f.id.c_str(), f.error.c_str());
+                        continue;
+                      }
+                      std::printf("%-34s table %.1f mm, scale %.2f, %d/%zu in force closure", f.id.c_str(),
+                                  f.table_rms_mm, f.scale.factor, f.force_closure, f.grasps.size());
+                      if (f.top1_on_object)
+                        std::printf(", top-1 %s", *f.top1_on_object ? (f.top1_line_leaves_object.value_or(false)
+                                                                          ? "on an object, line leaves it"
+                                                                          : "on an object, line inside it")
+                                                                    : "off the objects");
+                      if (f.stability_center_mad_px)
+                        std::printf(", stability %.2f px / %.2f deg", *f.stability_center_mad_px,
+                                    *f.stability_angle_mad_deg);
+                      std::printf(", detect %.0f ms, refine %.0f ms\n", f.detect_ms, f.refine_ms);
+                      for (const pipeline::RealObject& ob : f.objects)
+                        std::printf("    object %d (class %d) at (%.0f, %.0f) px: %d grasps near, force closure %s, "
+                                    "Dex-Net antipodal %s\n",
+                                    ob.index, ob.class_id, ob.pixel.x(), ob.pixel.y(), ob.grasps_near,
+                                    ob.force_closure ? "yes" : "no", ob.antipodal_baseline ? "yes" : "no");
+                    }
+                    const nlohmann::json& t = j["total"];
+                    std::cout << "total: " << t.dump() << "\n";
+                    return 0;
+                  }});
+}
+
+}  // namespace grasp::app

@@ -1,0 +1,268 @@
+#include <grasp/pipeline/bench_real.h>
+
+#include <chrono>
+#include <cmath>
+#include <random>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <grasp/core/io_util.h>
+#include <grasp/core/mat_file.h>
+#include <grasp/core/math.h>
+#include <grasp/refine/antipodal_check.h>
+
+namespace grasp::pipeline {
+namespace fs = std::filesystem;
+namespace {
+
+double Ms(std::chrono::steady_clock::time_point a) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count();
+}
+
+// The median absolute deviation about the median.
+double Mad(const std::vector<double>& v) {
+  const double m = Median(v);
+  std::vector<double> d;
+  for (double x : v) d.push_back(std::abs(x - m));
+  return Median(d);
+}
+
+int LabelAt(const cv::Mat& labels, double x, double y) {
+  const int u = static_cast<int>(std::lround(x)), v = static_cast<int>(std::lround(y));
+  if (u < 0 || v < 0 || u >= labels.cols || v >= labels.rows) return -1;
+  return labels.at<int>(v, u);
+}
+
+// Objects of GraspNet's meta.mat beside the frame: poses (3 x 4 x n, camera frame) and their class ids.
+std::vector<RealObject> ObjectsFromMeta(const fs::path& meta, const Intrinsics& K) {
+  const MatFile m = ReadMatFile(meta);
+  const MatArray& poses = m.Get("poses");
+  if (poses.dims.size() != 3 || poses.dims[0] != 3 || poses.dims[1] != 4)
+    throw InputError(meta.string() + ": poses must be 3 x 4 x n");
+  std::vector<RealObject> out;
+  for (int k = 0; k < poses.dims[2]; ++k) {
+    RealObject o;
+    o.index = k;
+    o.position_m = {poses.At(0, 3, k), poses.At(1, 3, k), poses.At(2, 3, k)};
+    o.pixel = K.Project(o.position_m);
+    out.push_back(o);
+  }
+  if (const auto it = m.arrays.find("cls_indexes"); it != m.arrays.end())
+    for (size_t k = 0; k < out.size() && k < it->second.values.size(); ++k)
+      out[k].class_id = static_cast<int>(it->second.values[k]);
+  return out;
+}
+
+RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, const FrameDetector& detect,
+                         const RealBenchOptions& opt) {
+  RealFrameResult r;
+  r.folder = folder;
+  r.id = paths.id;
+  const Frame f = LoadFrame(paths);
+  const Intrinsics& K = f.camera.intrinsics;
+  r.width = K.width;
+  r.height = K.height;
+  r.approximate = f.camera.source == IntrinsicsSource::kNominal || opt.nominal_folders.count(folder);
+  auto t0 = std::chrono::steady_clock::now();
+  const refine::PreparedScene scene =
+      refine::PrepareScene(f.depth.depth_m, f.camera.depth_kind, K, opt.refine, r.approximate);
+  r.prepare_ms = Ms(t0);
+  r.table_rms_mm = 1000 * scene.table.rms_m;
+  r.table_inliers = scene.table.inlier_fraction;
+
+  t0 = std::chrono::steady_clock::now();
+  if (opt.model_px_per_m > 0) r.scale = ScaleForFrame(f.depth.depth_m, K, opt.model_px_per_m);
+  else r.scale.how = "the frame's own scale";
+  std::vector<GraspRect> ranked = DetectAtScale(detect, f.bgr, f.depth.depth_m, r.scale.factor);
+  r.detect_ms = Ms(t0);
+  if (static_cast<int>(ranked.size()) > opt.top_k) ranked.resize(opt.top_k);
+
+  t0 = std::chrono::steady_clock::now();
+  for (const GraspRect& in : ranked) {
+    RealGrasp g;
+    g.detected = in;
+    g.refined = refine::Refine(scene, in, opt.refine);
+    g.moved_px = std::hypot(g.refined.rect.x - in.x, g.refined.rect.y - in.y);
+    g.turned_deg = AngleDiffModPi(g.refined.rect.theta, in.theta) / kDeg;
+    r.force_closure += g.refined.quality.force_closure;
+    r.grasps.push_back(std::move(g));
+  }
+  r.refine_ms = Ms(t0) + r.prepare_ms;
+
+  if (!f.mask.empty() && !ranked.empty()) {
+    cv::Mat labels;
+    cv::connectedComponents(f.mask > 0, labels, 8, CV_32S);
+    const GraspRect& top = ranked.front();
+    const int obj = LabelAt(labels, top.x, top.y);
+    r.top1_on_object = obj > 0;
+    if (obj > 0) {
+      const Eigen::Vector2d dir(std::cos(top.theta), -std::sin(top.theta));
+      const Eigen::Vector2d a = Eigen::Vector2d(top.x, top.y) - 0.5 * top.w * dir;
+      const Eigen::Vector2d b = Eigen::Vector2d(top.x, top.y) + 0.5 * top.w * dir;
+      r.top1_line_leaves_object = LabelAt(labels, a.x(), a.y()) != obj && LabelAt(labels, b.x(), b.y()) != obj;
+    }
+  }
+
+  // Stability: the first refined grasp in force closure (else the first), perturbed and refined again.
+  const RealGrasp* base = nullptr;
+  for (const RealGrasp& g : r.grasps)
+    if (g.refined.quality.force_closure) {
+      base = &g;
+      break;
+    }
+  if (!base && !r.grasps.empty()) base = &r.grasps.front();
+  if (base && opt.stability_trials > 0) {
+    std::mt19937_64 rng(opt.seed);
+    std::normal_distribution<double> n(0, 1);
+    std::vector<double> xs, ys, th;
+    for (int k = 0; k < opt.stability_trials; ++k) {
+      GraspRect p = base->refined.rect;
+      p.x += opt.sigma_center_px * n(rng);
+      p.y += opt.sigma_center_px * n(rng);
+      p.theta = WrapAngle(p.theta + opt.sigma_angle_deg * kDeg * n(rng));
+      const GraspRect q = refine::Refine(scene, p, opt.refine).rect;
+      xs.push_back(q.x);
+      ys.push_back(q.y);
+      th.push_back(AngleDiffModPi(q.theta, base->refined.rect.theta) / kDeg);  // signed, about the base
+    }
+    std::vector<double> radial;
+    const double mx = Median(xs), my = Median(ys);
+    for (size_t k = 0; k < xs.size(); ++k) radial.push_back(std::hypot(xs[k] - mx, ys[k] - my));
+    r.stability_center_mad_px = Median(radial);
+    r.stability_angle_mad_deg = Mad(th);
+  }
+
+  const fs::path meta = paths.depth.parent_path() / "meta.mat";
+  if (fs::is_regular_file(meta)) {
+    r.objects = ObjectsFromMeta(meta, K);
+    // Every detection above the top-k as well: each object should be reachable by some detection.
+    std::vector<GraspRect> all = DetectAtScale(detect, f.bgr, f.depth.depth_m, r.scale.factor);
+    refine::AntipodalBaselineOptions ab;
+    ab.friction_mu = opt.refine.friction_mu;
+    const refine::AntipodalBaselinePrepared prepared = refine::PrepareAntipodalBaseline(scene.z_filled, K, ab);
+    for (const GraspRect& in : all) {
+      const refine::RefinedGrasp g = refine::Refine(scene, in, opt.refine);
+      // The object whose origin is nearest the grasp's 3-D centre, within object_radius_m.
+      int best = -1;
+      double bd = opt.object_radius_m;
+      for (const RealObject& o : r.objects) {
+        const double d = (g.grasp3d.center_m - o.position_m).norm();
+        if (d < bd) {
+          bd = d;
+          best = o.index;
+        }
+      }
+      if (best < 0) continue;
+      RealObject& o = r.objects[best];
+      ++o.grasps_near;
+      if (!g.quality.force_closure) continue;
+      o.force_closure = true;
+      if (refine::CheckAntipodal(prepared, g.rect, opt.refine.friction_mu).antipodal) o.antipodal_baseline = true;
+    }
+  }
+  return r;
+}
+
+}  // namespace
+
+RealBenchResult RunRealBench(const fs::path& root, const FrameDetector& detect, const RealBenchOptions& options) {
+  RealBenchResult out;
+  for (const FramePaths& p : FindFrames(root)) {
+    const std::string folder = fs::path(p.id).begin()->string();
+    try {
+      out.frames.push_back(RunFrame(p, folder, detect, options));
+    } catch (const InputError& e) {
+      RealFrameResult r;
+      r.folder = folder;
+      r.id = p.id;
+      r.error = e.what();
+      out.frames.push_back(r);
+    }
+  }
+  return out;
+}
+
+nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
+  nlohmann::json frames = nlohmann::json::array();
+  std::vector<double> det_ms, ref_ms, mad_c, mad_a, table_rms;
+  int grasps = 0, fc = 0, masked = 0, on_object = 0, leaves = 0, objects = 0, objects_fc = 0, objects_both = 0;
+  for (const RealFrameResult& f : r.frames) {
+    if (!f.error.empty()) {
+      frames.push_back({{"id", f.id}, {"error", f.error}});
+      continue;
+    }
+    nlohmann::json g = nlohmann::json::array();
+    for (const RealGrasp& x : f.grasps)
+      g.push_back({{"detected", {{"x", x.detected.x}, {"y", x.detected.y}, {"theta", x.detected.theta},
+                                 {"w", x.detected.w}, {"h", x.detected.h}, {"score", x.detected.score}}},
+                   {"refined", {{"x", x.refined.rect.x}, {"y", x.refined.rect.y}, {"theta", x.refined.rect.theta},
+                                {"w", x.refined.rect.w}, {"h", x.refined.rect.h}}},
+                   {"force_closure", x.refined.quality.force_closure},
+                   {"feasible", x.refined.report.feasible},
+                   {"opening_mm", x.refined.grasp3d.opening_mm},
+                   {"moved_px", x.moved_px},
+                   {"turned_deg", x.turned_deg}});
+    nlohmann::json objs = nlohmann::json::array();
+    for (const RealObject& o : f.objects) {
+      objs.push_back({{"index", o.index}, {"class_id", o.class_id}, {"pixel", {o.pixel.x(), o.pixel.y()}},
+                      {"grasps_near", o.grasps_near}, {"force_closure", o.force_closure},
+                      {"antipodal_baseline", o.antipodal_baseline}});
+      ++objects;
+      objects_fc += o.force_closure;
+      objects_both += o.force_closure && o.antipodal_baseline;
+    }
+    const auto opt_json = [](const auto& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
+    frames.push_back({{"id", f.id},
+                      {"size", {f.width, f.height}},
+                      {"approximate", f.approximate},
+                      {"table_rms_mm", f.table_rms_mm},
+                      {"table_inliers", f.table_inliers},
+                      {"scale", {{"factor", f.scale.factor}, {"how", f.scale.how}}},
+                      {"grasps", g},
+                      {"force_closure", f.force_closure},
+                      {"top1_on_object", opt_json(f.top1_on_object)},
+                      {"top1_line_leaves_object", opt_json(f.top1_line_leaves_object)},
+                      {"stability_center_mad_px", opt_json(f.stability_center_mad_px)},
+                      {"stability_angle_mad_deg", opt_json(f.stability_angle_mad_deg)},
+                      {"objects", objs},
+                      {"ms_prepare", f.prepare_ms},
+                      {"ms_detect", f.detect_ms},
+                      {"ms_refine", f.refine_ms}});
+    det_ms.push_back(f.detect_ms);
+    ref_ms.push_back(f.refine_ms);
+    table_rms.push_back(f.table_rms_mm);
+    if (f.stability_center_mad_px) mad_c.push_back(*f.stability_center_mad_px);
+    if (f.stability_angle_mad_deg) mad_a.push_back(*f.stability_angle_mad_deg);
+    grasps += static_cast<int>(f.grasps.size());
+    fc += f.force_closure;
+    if (f.top1_on_object) {
+      ++masked;
+      on_object += *f.top1_on_object;
+      leaves += *f.top1_on_object && f.top1_line_leaves_object.value_or(false);
+    }
+  }
+  const auto nan_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  return {{"format", "grasp-bench-real/1"},
+          {"top_k", opt.top_k},
+          {"gripper_max_opening_mm", 1000 * opt.refine.gripper.max_opening_m},
+          {"model_px_per_m", opt.model_px_per_m},
+          {"frames", frames},
+          {"total",
+           {{"frames", frames.size()},
+            {"table_rms_mm_median", nan_null(Median(table_rms))},
+            {"grasps_refined", grasps},
+            {"force_closure", fc},
+            {"masked_frames", masked},
+            {"top1_on_object", on_object},
+            {"top1_on_object_line_leaves_both_sides", leaves},
+            {"objects_with_pose", objects},
+            {"objects_force_closure", objects_fc},
+            {"objects_force_closure_and_antipodal_baseline", objects_both},
+            {"stability_center_mad_px_median", nan_null(Median(mad_c))},
+            {"stability_angle_mad_deg_median", nan_null(Median(mad_a))},
+            {"ms_detect_median", nan_null(Median(det_ms))},
+            {"ms_refine_median", nan_null(Median(ref_ms))}}}};
+}
+
+}  // namespace grasp::pipeline

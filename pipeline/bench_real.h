@@ -1,0 +1,81 @@
+// `grasp bench real`: detection and refinement on real RGB-D frames from calibrated cameras (rgbd_real/), which have
+// no grasp labels: what is measured is geometry.
+//   per frame: the table (plane rms, inliers); the detector's top-1 centre on an object and its closing line leaving
+//   that object on both sides (where masks exist); the top-k detections refined: how many end in force closure on
+//   the measured surface, how far refinement moved them; time per frame for detection and for refinement (with the
+//   scene preparation); the refinement's stability (the best refined grasp perturbed `stability_trials` times by
+//   sigma_center_px / sigma_angle_deg and refined again: median absolute deviation of the refined centres and
+//   angles about their median);
+//   where object poses exist (GraspNet's meta.mat): per object, whether some refined grasp within
+//   object_radius_m of its origin is in force closure and passes the Dex-Net baseline's antipodal test.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include <grasp/core/frame_folder.h>
+#include <grasp/pipeline/scaled_detection.h>
+#include <grasp/refine/refiner.h>
+
+namespace grasp::pipeline {
+
+struct RealBenchOptions {
+  refine::RefineOptions refine;
+  int top_k = 5;
+  int stability_trials = 10;
+  double sigma_center_px = 6.0, sigma_angle_deg = 12.0;
+  uint64_t seed = 1;
+  double model_px_per_m = 0;   // 0: detect at the frame's own scale
+  double object_radius_m = 0.06;
+  // Folders (first path component of a frame's id below the root) whose intrinsics are a model's defaults, not a
+  // calibration, whatever their camera files say: their grasps are flagged approximate.
+  std::set<std::string> nominal_folders;
+};
+
+struct RealGrasp {
+  GraspRect detected;
+  refine::RefinedGrasp refined;
+  double moved_px = 0, turned_deg = 0;
+};
+
+struct RealObject {
+  int index = 0;
+  int class_id = -1;
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // camera frame
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
+  int grasps_near = 0;
+  bool force_closure = false;     // some refined grasp near it is in force closure
+  bool antipodal_baseline = false;  // ... and passes the Dex-Net baseline's antipodal test
+};
+
+struct RealFrameResult {
+  std::string folder, id;
+  int width = 0, height = 0;
+  bool approximate = false;
+  double table_rms_mm = 0, table_inliers = 0;
+  DetectionScale scale;
+  std::vector<RealGrasp> grasps;  // top_k, best first
+  int force_closure = 0;
+  double prepare_ms = 0, detect_ms = 0, refine_ms = 0;  // refine_ms: all top_k
+  std::optional<bool> top1_on_object, top1_line_leaves_object;  // with a mask
+  std::optional<double> stability_center_mad_px, stability_angle_mad_deg;
+  std::vector<RealObject> objects;  // with object poses
+  std::string error;                // the frame could not be used (said, not skipped silently)
+};
+
+struct RealBenchResult {
+  std::vector<RealFrameResult> frames;
+};
+
+// Every frame below `root` (FindFrames), each subfolder with its own camera files. `detect` ranks rectangles on a
+// frame already scaled to the model (ScaleForFrame with options.model_px_per_m).
+RealBenchResult RunRealBench(const std::filesystem::path& root, const FrameDetector& detect,
+                             const RealBenchOptions& options);
+nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& options);
+
+}  // namespace grasp::pipeline

@@ -1,0 +1,79 @@
+#include <grasp/pipeline/scaled_detection.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <opencv2/imgproc.hpp>
+
+#include <grasp/core/io_util.h>
+#include <grasp/detect/rgbd_encoding.h>
+#include <grasp/refine/depth_geometry.h>
+
+namespace grasp::pipeline {
+namespace {
+
+std::string Fmt(const char* f, double a, double b = 0, double c = 0) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, f, a, b, c);
+  return buf;
+}
+
+}  // namespace
+
+double TableDistanceAlongAxis(const cv::Mat& depth_m, const Intrinsics& K, std::string* how) {
+  try {
+    const refine::TablePlaneResult t = refine::FitTablePlane(depth_m, K);
+    const Plane& p = t.plane;
+    if (std::abs(p.normal.z()) > 0.2) {  // a plane seen at less than ~78 degrees from its normal
+      const double z = -p.offset_m / p.normal.z();
+      if (z > 0) {
+        if (how) *how = Fmt("table plane %.3f m along the optical axis (%.0f %% inliers)", z, 100 * t.inlier_fraction);
+        return z;
+      }
+    }
+  } catch (const InputError&) {
+  }
+  const double z = MedianValidDepth(depth_m);
+  if (how) *how = Fmt("no table plane: median valid depth %.3f m", z);
+  return z;
+}
+
+DetectionScale ScaleForFrame(const cv::Mat& depth_m, const Intrinsics& K, double model_px_per_m) {
+  if (!(model_px_per_m > 0)) throw InputError("model_px_per_m must be positive");
+  DetectionScale s;
+  s.model_px_per_m = model_px_per_m;
+  std::string how;
+  s.table_distance_m = TableDistanceAlongAxis(depth_m, K, &how);
+  s.frame_px_per_m = 0.5 * (K.fx + K.fy) / *s.table_distance_m;
+  const double raw = model_px_per_m / *s.frame_px_per_m;
+  s.factor = std::clamp(raw, 0.2, 5.0);
+  s.how = how + Fmt("; frame %.0f px/m, model %.0f px/m: resized by %.3f", *s.frame_px_per_m, model_px_per_m,
+                    s.factor);
+  if (s.factor != raw) s.how += Fmt(" (clamped from %.3f)", raw);
+  return s;
+}
+
+std::vector<GraspRect> DetectAtScale(const FrameDetector& detect, const cv::Mat& bgr, const cv::Mat& depth_m,
+                                     double factor) {
+  if (std::abs(factor - 1.0) < 1e-9) return detect(bgr, depth_m);
+  const cv::Size size(std::max(1, static_cast<int>(std::lround(depth_m.cols * factor))),
+                      std::max(1, static_cast<int>(std::lround(depth_m.rows * factor))));
+  cv::Mat small_bgr, small_depth;
+  if (!bgr.empty()) cv::resize(bgr, small_bgr, size, 0, 0, factor < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  cv::resize(depth_m, small_depth, size, 0, 0, cv::INTER_NEAREST);
+  // The exact factors per axis (the size was rounded).
+  const double fx = static_cast<double>(size.width) / depth_m.cols, fy = static_cast<double>(size.height) / depth_m.rows;
+  std::vector<GraspRect> rects = detect(small_bgr, small_depth);
+  for (GraspRect& r : rects) {
+    // A rectangle of the resized frame: its centre maps per axis; its sides (nearly isotropic factors) by the mean.
+    const double f = 0.5 * (fx + fy);
+    r.x = (r.x + 0.5) / fx - 0.5;
+    r.y = (r.y + 0.5) / fy - 0.5;
+    r.w /= f;
+    r.h /= f;
+  }
+  return rects;
+}
+
+}  // namespace grasp::pipeline

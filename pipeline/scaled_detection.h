@@ -1,0 +1,45 @@
+// Detection at the pixel scale a model was trained at. A network learns objects at the size its training frames
+// showed them: Cornell's Kinect saw the table from about 1.2 m with a 585 px focal length (about 490 pixels per
+// metre at the table); a RealSense 0.45 m above a table with a 630 px focal length shows the same object three times
+// as many pixels wide. A frame from a camera whose intrinsics are known is therefore resized by
+// model_px_per_m / (f / z_table) before the whole frame is searched, and the rectangles are mapped back to the
+// original frame's pixels. Frames without intrinsics (Cornell) keep the scale they come at (factor 1).
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include <grasp/core/camera.h>
+#include <grasp/detect/grasp_rect.h>
+
+namespace grasp::pipeline {
+
+// Any detector of whole frames: colour (CV_8UC3) and depth (CV_32F metres) in, ranked rectangles out (best first).
+using FrameDetector = std::function<std::vector<GraspRect>(const cv::Mat& bgr, const cv::Mat& depth_m)>;
+
+struct DetectionScale {
+  double factor = 1.0;                  // frame pixels -> detector pixels
+  std::optional<double> frame_px_per_m;  // f / z_table of the frame (unset without intrinsics)
+  std::optional<double> table_distance_m;
+  double model_px_per_m = 0;
+  std::string how;                      // a line for people: what was measured and used
+};
+
+// The table's distance along the optical axis from a robust plane fit (refine::FitTablePlane); the median valid
+// depth when no plane holds enough of the frame. `how` says which.
+double TableDistanceAlongAxis(const cv::Mat& depth_m, const Intrinsics& K, std::string* how);
+
+// The factor for a frame seen through `K` (model_px_per_m > 0); clamped to [0.2, 5] (a frame further from 1 than
+// that is not a table scene at a usable scale, and the clamp is said in `how`).
+DetectionScale ScaleForFrame(const cv::Mat& depth_m, const Intrinsics& K, double model_px_per_m);
+
+// Resizes the frame by `scale.factor` (colour: area averaging; depth: nearest, so no depth between an object and
+// the table is invented), detects, and maps the rectangles back (centre, w and h divided by the factor).
+std::vector<GraspRect> DetectAtScale(const FrameDetector& detect, const cv::Mat& bgr, const cv::Mat& depth_m,
+                                     double factor);
+
+}  // namespace grasp::pipeline
