@@ -6,6 +6,7 @@
 
 #include "apps/app_util.h"
 #include <grasp/core/gripper.h>
+#include <grasp/core/image_io.h>
 #include <grasp/detect/depth_blob_detector.h>
 #include <grasp/detect/net/detector.h>
 #include <grasp/pipeline/bench_real.h>
@@ -14,7 +15,7 @@ namespace grasp::app {
 
 void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
   struct Opt {
-    std::string dataset, method = "rem", model, gripper, out, nominal = "gqcnn_primesense";
+    std::string dataset, method = "rem", model, gripper, out, nominal = "gqcnn_primesense", overlay_dir;
     int top_k = 5, trials = 10;
     double threshold = 0.25;
     bool json = false;
@@ -33,12 +34,14 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
   sub->add_option("--nominal", o->nominal,
                   "Comma-separated folders whose intrinsics are nominal defaults, not a calibration");
   sub->add_option("--out", o->out, "Also write the JSON here");
+  sub->add_option("--overlay-dir", o->overlay_dir, "Write an overlay PNG per frame here");
   sub->add_flag("--json", o->json, "Print the JSON instead of the summary");
   cmds.push_back({sub, [o] {
                     pipeline::RealBenchOptions opt;
                     if (!o->gripper.empty()) opt.refine.gripper = LoadGripper(o->gripper);
                     opt.top_k = o->top_k;
                     opt.stability_trials = o->trials;
+                    opt.draw = !o->overlay_dir.empty();
                     for (size_t a = 0; a < o->nominal.size();) {
                       const size_t b = std::min(o->nominal.find(',', a), o->nominal.size());
                       if (b > a) opt.nominal_folders.insert(o->nominal.substr(a, b - a));
@@ -63,6 +66,13 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
                     }
                     const pipeline::RealBenchResult r = pipeline::RunRealBench(o->dataset, detect, opt);
                     const nlohmann::json j = pipeline::ToJson(r, opt);
+                    for (const pipeline::RealFrameResult& f : r.frames) {
+                      if (f.overlay.empty()) continue;
+                      std::string name = f.id;
+                      for (char& c : name)
+                        if (c == '/') c = '_';
+                      WriteImageAtomic(std::filesystem::path(o->overlay_dir) / (name + ".png"), f.overlay);
+                    }
                     if (!o->out.empty()) WriteFileAtomic(o->out, j.dump(2) + "\n");
                     if (o->json) {
                       std::cout << j.dump(2) << "\n";

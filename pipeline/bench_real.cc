@@ -10,6 +10,7 @@
 #include <grasp/core/io_util.h>
 #include <grasp/core/mat_file.h>
 #include <grasp/core/math.h>
+#include <grasp/detect/overlay.h>
 #include <grasp/refine/antipodal_check.h>
 
 namespace grasp::pipeline {
@@ -159,6 +160,21 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
       if (!g.quality.force_closure) continue;
       o.force_closure = true;
       if (refine::CheckAntipodal(prepared, g.rect, opt.refine.friction_mu).antipodal) o.antipodal_baseline = true;
+    }
+  }
+  if (opt.draw && !f.bgr.empty()) {
+    r.overlay = f.bgr.clone();
+    if (!f.mask.empty()) {
+      std::vector<std::vector<cv::Point>> contours;
+      cv::findContours(f.mask > 0, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+      cv::drawContours(r.overlay, contours, -1, {255, 128, 0}, 1);
+    }
+    for (const RealObject& o : r.objects)
+      cv::circle(r.overlay, cv::Point(cvRound(o.pixel.x()), cvRound(o.pixel.y())), 6, {255, 128, 0}, 2);
+    for (const RealGrasp& g : r.grasps) DrawRect(r.overlay, ToCorners(g.detected), {0, 0, 0}, {0, 0, 0}, 1);
+    for (const RealGrasp& g : r.grasps) {
+      const cv::Scalar c = g.refined.quality.force_closure ? cv::Scalar(0, 200, 0) : cv::Scalar(0, 0, 255);
+      DrawRect(r.overlay, ToCorners(g.refined.rect), c, c, 2);
     }
   }
   return r;

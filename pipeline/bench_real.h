@@ -35,6 +35,7 @@ struct RealBenchOptions {
   // Folders (first path component of a frame's id below the root) whose intrinsics are a model's defaults, not a
   // calibration, whatever their camera files say: their grasps are flagged approximate.
   std::set<std::string> nominal_folders;
+  bool draw = false;  // keep an overlay per frame (RealFrameResult::overlay)
 };
 
 struct RealGrasp {
@@ -66,6 +67,9 @@ struct RealFrameResult {
   std::optional<double> stability_center_mad_px, stability_angle_mad_deg;
   std::vector<RealObject> objects;  // with object poses
   std::string error;                // the frame could not be used (said, not skipped silently)
+  // With RealBenchOptions::draw: the colour image with the mask's outlines and object poses (blue), the detections
+  // (thin black) and their refinements (green in force closure, red not).
+  cv::Mat overlay;
 };
 
 struct RealBenchResult {
