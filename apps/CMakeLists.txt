@@ -2,7 +2,7 @@
 # GRASP_WITH_TORCH; without it cmd_net_off.cc registers the same commands, which exit 2 saying the network was not
 # built, and everything else works as before.
 set(grasp_sources main.cc app_util.cc cmd_data.cc cmd_eval.cc cmd_detect.cc cmd_refine.cc cmd_plan.cc
-    cmd_calibrate.cc cmd_arm.cc)
+    cmd_calibrate.cc cmd_arm.cc cmd_frames.cc cmd_bench_real.cc)
 if(GRASP_WITH_TORCH)
   list(APPEND grasp_sources cmd_train.cc cmd_bench_detect.cc)
 else()

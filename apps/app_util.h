@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -43,6 +44,10 @@ namespace grasp::app {
 void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds);
 void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds);
 void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds);
+void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds);
+// Pixels per metre at the table of the frames the shipped models were trained at: Cornell's nominal Kinect focal
+// length (585.6 px) over its median table range (1.203 m over the 80 frames of cornell/01).
+inline constexpr double kCornellPixelsPerM = 585.6 / 1.203;
 // `grasp calibrate [verify|plan|import]`, `grasp synth-recording`, `grasp bench calibrate` (apps/cmd_calibrate.cc).
 void AddCalibrate(CLI::App& app, std::vector<Command>& cmds);
 void AddSynthRecording(CLI::App& app, std::vector<Command>& cmds);
@@ -50,6 +55,7 @@ void AddBenchCalibrate(CLI::App& bench, std::vector<Command>& cmds);
 void AddSimArm(CLI::App& app, std::vector<Command>& cmds);
 void AddExecute(CLI::App& app, std::vector<Command>& cmds);
 void AddCalibrateSession(CLI::App& app, std::vector<Command>& cmds);  // after AddCalibrate
+void AddFrames(CLI::App& app, std::vector<Command>& cmds);
 
 // Whether this build has the detector network (GRASP_WITH_TORCH); without it the network's commands exit 2 and the
 // two functions below throw InputError saying so (apps/cmd_net_off.cc).
@@ -59,6 +65,10 @@ bool NetworkBuilt();
 Predictions DetectDatasetWithModel(const std::string& model_path, const Dataset& ds, double threshold);
 ImagePredictions DetectImageWithModel(const std::string& model_path, const std::string& id, const cv::Mat& bgr,
                                       const cv::Mat& depth_m, double threshold);
+// The model loaded once, as a whole-frame detector of ranked rectangles; `px_per_m` is set to the pixel scale the
+// model was trained at (pixels per metre at the table).
+std::function<std::vector<GraspRect>(const cv::Mat&, const cv::Mat&)> FrameDetectorWithModel(
+    const std::string& model_path, double threshold, double* px_per_m);
 
 // This process's peak resident memory (VmHWM in /proc/self/status), in kB; 0 where it cannot be read.
 long PeakResidentKb();

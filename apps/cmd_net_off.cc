@@ -43,5 +43,9 @@ ImagePredictions DetectImageWithModel(const std::string& model_path, const std::
                                       const cv::Mat&, double) {
   throw InputError(model_path + ": " + kNotBuilt);
 }
+std::function<std::vector<GraspRect>(const cv::Mat&, const cv::Mat&)> FrameDetectorWithModel(
+    const std::string& model_path, double, double*) {
+  throw InputError(model_path + ": " + kNotBuilt);
+}
 
 }  // namespace grasp::app

@@ -102,6 +102,15 @@ ImagePredictions DetectImageWithModel(const std::string& model_path, const std::
   return net::ToImagePredictions(id, det.Detect(bgr, depth_m, opt), threshold);
 }
 
+std::function<std::vector<GraspRect>(const cv::Mat&, const cv::Mat&)> FrameDetectorWithModel(
+    const std::string& model_path, double threshold, double* px_per_m) {
+  auto det = std::make_shared<net::Detector>(net::Detector::Load(model_path));
+  if (px_per_m) *px_per_m = kCornellPixelsPerM;
+  net::DetectOptions opt;
+  opt.candidate_threshold = threshold;
+  return [det, opt](const cv::Mat& bgr, const cv::Mat& depth) { return det->Detect(bgr, depth, opt).ranked; };
+}
+
 void AddTrain(CLI::App& app, std::vector<Command>& cmds) {
   struct Opts {
     std::string config, split, out;

@@ -34,11 +34,13 @@ int main(int argc, char** argv) {
   grasp::app::AddSimArm(app, cmds);
   grasp::app::AddExecute(app, cmds);
   grasp::app::AddCalibrateSession(app, cmds);
+  grasp::app::AddFrames(app, cmds);
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks (JSON on standard output)");
   bench->require_subcommand(1);
   grasp::app::AddBenchRefine(*bench, cmds);
   grasp::app::AddBenchRefineDataset(*bench, cmds);
   grasp::app::AddBenchDetect(*bench, cmds);
+  grasp::app::AddBenchReal(*bench, cmds);
   grasp::app::AddBenchCalibrate(*bench, cmds);
   CLI11_PARSE(app, argc, argv);
   try {
