@@ -23,6 +23,14 @@ Eigen::Vector3d Vec3(const nlohmann::json& j, const std::string& where) {
   return v;
 }
 
+// Entry i of an array of numbers, or an InputError naming it (`where`[i]).
+double Entry(const nlohmann::json& a, size_t i, const std::string& where) {
+  if (!a[i].is_number()) throw InputError(where + "[" + std::to_string(i) + "] is not a number");
+  const double v = a[i].get<double>();
+  if (!std::isfinite(v)) throw InputError(where + "[" + std::to_string(i) + "] is not finite");
+  return v;
+}
+
 double Num(const nlohmann::json& j, const char* key, const std::string& where) {
   if (!j.is_object() || !j.contains(key) || !j[key].is_number())
     throw InputError(where + ": field \"" + key + "\" is missing or not a number");
@@ -114,7 +122,7 @@ Recording RecordingFromJson(const nlohmann::json& j, const std::string& where, c
   if (j.contains("distortion")) {
     const auto& d = j["distortion"];
     if (!d.is_array() || d.size() != 5) throw InputError(where + ": \"distortion\" must be [k1, k2, p1, p2, k3]");
-    for (int i = 0; i < 5; ++i) r.camera.distortion[i] = d[i].get<double>();
+    for (int i = 0; i < 5; ++i) r.camera.distortion[i] = Entry(d, i, where + ": distortion");
   }
   if (j.contains("arm")) {
     const auto& a = j["arm"];
@@ -174,7 +182,8 @@ Recording RecordingFromJson(const nlohmann::json& j, const std::string& where, c
     if (jv.contains("joints_deg")) {
       const auto& q = jv["joints_deg"];
       if (!q.is_array() || q.size() != 4) throw InputError(w + ": joints_deg must be [j1, j2, j3, j4]");
-      v.joints = DobotJoints{q[0].get<double>(), q[1].get<double>(), q[2].get<double>(), q[3].get<double>()};
+      const std::string wq = w + ": joints_deg";
+      v.joints = DobotJoints{Entry(q, 0, wq), Entry(q, 1, wq), Entry(q, 2, wq), Entry(q, 3, wq)};
     }
     v.image = jv.value("image", std::string());
     v.depth = jv.value("depth", std::string());

@@ -75,6 +75,27 @@ TEST(Recording, BadInputNamesTheField) {
   EXPECT_THROW(LoadRecording(dir / "r.json"), InputError);
 }
 
+// A wrong JSON type inside an array of numbers (once an unnamed json type_error, exit 1): an InputError naming the
+// file and the entry.
+TEST(Recording, AWrongTypeInANumberArrayNamesTheEntry) {
+  test::TempDir dir;
+  for (const char* field : {"distortion", "joints_deg"}) {
+    nlohmann::json j = ToJson(Small());
+    nlohmann::json& a = std::string(field) == "distortion" ? j["distortion"] : j["views"][0]["joints_deg"];
+    ASSERT_TRUE(a.is_array()) << field;
+    a[1] = nlohmann::json{{"x", 1}};
+    WriteFileAtomic(dir / "r.json", j.dump());
+    try {
+      LoadRecording(dir / "r.json");
+      ADD_FAILURE() << field;
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("r.json"), std::string::npos) << m;
+      EXPECT_NE(m.find(std::string(field) + "[1] is not a number"), std::string::npos) << m;
+    }
+  }
+}
+
 TEST(Recording, DetectCornersNeedsTheImage) {
   test::TempDir dir;
   Recording r = Small();
