@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/app_util.h"
+#include <grasp/core/camera_file.h>
+#include <grasp/pipeline/scaled_detection.h>
 #include <grasp/arm/execute.h>
 #include <grasp/arm/sim_arm.h>
 #include <grasp/calibrate/calibration_io.h>
@@ -66,11 +68,14 @@ Predictions DetectDataset(const Dataset& ds, const DepthBlobOptions& opt, std::v
 
 void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
   struct Opts {
-    std::string method, rgb, depth, dir, out, overlay, overlay_dir, id, intrinsics, model;
+    std::string method, rgb, depth, dir, out, overlay, overlay_dir, id, intrinsics, model, camera;
     double opening_mm = 0, threshold = 0.25;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand("detect", "Propose grasp rectangles on an RGB-D image or a whole dataset");
+  sub->add_option("--camera", o->camera,
+                  "Camera file (docs/cameras.md) of --rgb/--depth: the depth's units from it, and the REM model "
+                  "searches the frame resized to the pixel scale it was trained at");
   sub->add_option("--model", o->model,
                   "REM model file (grasp train's best.pt, or data/models/...): the whole frame is searched");
   sub->add_option("--threshold", o->threshold, "With --model: confidence from which a grasp is a candidate")
@@ -133,13 +138,40 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
                     } else {
                       if (o->rgb.empty() || o->depth.empty())
                         throw InputError("--rgb and --depth are both required (or give --dataset)");
-                      const cv::Mat rgb = ReadColor(o->rgb);
-                      const cv::Mat depth = ReadDepth(o->depth);
+                      std::optional<CameraFile> camera;
+                      if (!o->camera.empty()) camera = LoadCameraFile(o->camera);
+                      cv::Mat rgb = ReadColor(o->rgb);
+                      cv::Mat depth;
+                      if (camera) {
+                        const DepthFrame f = ReadDepthFrame(o->depth, &*camera);
+                        std::cerr << "depth: " << f.Describe() << "\n";
+                        depth = f.depth_m;
+                        rgb = Undistort(rgb, *camera, false);
+                      } else {
+                        depth = ReadDepth(o->depth);
+                      }
                       if (rgb.size() != depth.size())
                         throw InputError(o->depth + ": depth size differs from " + o->rgb + "'s");
                       const std::string id = o->id.empty() ? IdFromRgbPath(o->rgb) : o->id;
-                      p.images.push_back(o->model.empty() ? DetectOne(id, depth, opt)
-                                                          : DetectImageWithModel(o->model, id, rgb, depth, o->threshold));
+                      if (camera && !o->model.empty()) {
+                        double px_per_m = 0;
+                        const auto detect = FrameDetectorWithModel(o->model, o->threshold, &px_per_m);
+                        const pipeline::DetectionScale scale =
+                            pipeline::ScaleForFrame(depth, camera->intrinsics, px_per_m);
+                        std::cerr << "scale: " << scale.how << "\n";
+                        ImagePredictions ip;
+                        ip.id = id;
+                        for (const GraspRect& r : pipeline::DetectAtScale(detect, rgb, depth, scale.factor)) {
+                          PredictedGrasp g;
+                          g.rect = r;
+                          g.extra["candidate"] = r.score >= o->threshold;
+                          ip.grasps.push_back(g);
+                        }
+                        p.images.push_back(ip);
+                      } else {
+                        p.images.push_back(o->model.empty() ? DetectOne(id, depth, opt)
+                                                            : DetectImageWithModel(o->model, id, rgb, depth, o->threshold));
+                      }
                       if (!o->overlay.empty()) {
                         std::vector<GraspRect> rects;
                         for (const auto& g : p.images[0].grasps) rects.push_back(g.rect);

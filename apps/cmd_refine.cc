@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/app_util.h"
+#include <grasp/core/camera_file.h>
 #include <grasp/core/image_io.h>
 #include <grasp/detect/overlay.h>
 #include <grasp/detect/predictions.h>
@@ -25,7 +26,7 @@ void PrintRefineNotes(const refine::DatasetRefineResult& r) {
 
 void AddRefine(CLI::App& app, std::vector<Command>& cmds) {
   struct Opts {
-    std::string rgb, depth, intrinsics, in, out, overlay, overlay_dir, dir, gripper, depth_kind = "z";
+    std::string rgb, depth, intrinsics, in, out, overlay, overlay_dir, dir, gripper, depth_kind = "z", camera;
     double mu = 0.5;
   };
   auto o = std::make_shared<Opts>();
@@ -36,6 +37,9 @@ void AddRefine(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--depth-kind", o->depth_kind, "z (along the optical axis) or range (Euclidean)")
       ->check(CLI::IsMember({"z", "range"}));
   sub->add_option("--intrinsics", o->intrinsics, "Camera intrinsics JSON {fx, fy, cx, cy, width, height}");
+  sub->add_option("--camera", o->camera,
+                  "Camera file (docs/cameras.md) instead of --intrinsics/--depth-kind: intrinsics, depth units and "
+                  "kind, calibrated or nominal (nominal: the grasps are flagged approximate)");
   sub->add_option("--dataset", o->dir, "Refine every image of a dataset instead (depth kind and intrinsics from it)");
   sub->add_option("--in", o->in, "Predictions to refine")->required();
   sub->add_option("--out", o->out, "Refined predictions (the input's format plus grasp3d)")->required();
@@ -56,15 +60,30 @@ void AddRefine(CLI::App& app, std::vector<Command>& cmds) {
                       PrintRefineNotes(r);
                       counts = r.counts;
                     } else {
-                      if (o->depth.empty() || o->intrinsics.empty())
-                        throw InputError("--depth and --intrinsics are required (or give --dataset)");
+                      if (o->depth.empty() || (o->intrinsics.empty() && o->camera.empty()))
+                        throw InputError("--depth and --camera (or --intrinsics) are required (or give --dataset)");
+                      if (!o->intrinsics.empty() && !o->camera.empty())
+                        throw InputError("give --camera or --intrinsics, not both");
                       if (p.images.size() != 1)
                         throw InputError(o->in + ": with --depth the predictions must hold exactly one image (found " +
                                          std::to_string(p.images.size()) + ")");
-                      const Intrinsics K = LoadIntrinsics(o->intrinsics);
-                      const cv::Mat depth = ReadDepth(o->depth);
-                      const DepthKind kind = DepthKindFromString(o->depth_kind);
-                      const PreparedScene scene = refine::PrepareScene(depth, kind, K, opt, kind == DepthKind::kRange);
+                      Intrinsics K;
+                      cv::Mat depth;
+                      DepthKind kind = DepthKindFromString(o->depth_kind);
+                      bool approximate = kind == DepthKind::kRange;
+                      if (!o->camera.empty()) {
+                        const CameraFile camera = LoadCameraFile(o->camera);
+                        const DepthFrame f = ReadDepthFrame(o->depth, &camera);
+                        std::cerr << "depth: " << f.Describe() << "; intrinsics " << ToString(camera.source) << "\n";
+                        K = camera.intrinsics;
+                        depth = f.depth_m;
+                        kind = camera.depth_kind;
+                        approximate = camera.source == IntrinsicsSource::kNominal;
+                      } else {
+                        K = LoadIntrinsics(o->intrinsics);
+                        depth = ReadDepth(o->depth);
+                      }
+                      const PreparedScene scene = refine::PrepareScene(depth, kind, K, opt, approximate);
                       const auto rects = refine::RefineImagePredictions(scene, &p.images[0], opt, &counts);
                       if (!o->overlay.empty()) {
                         if (o->rgb.empty()) throw InputError("--overlay needs --rgb");

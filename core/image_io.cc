@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/npy.h>
 
 namespace grasp {
 
@@ -49,12 +50,15 @@ cv::Mat DecodeFile(const std::filesystem::path& path, int flags) {
 
 cv::Mat ReadDepth(const std::filesystem::path& path) {
   const std::string ext = Lower(path.extension().string());
-  if (ext != ".tif" && ext != ".tiff" && ext != ".png")
-    throw InputError(path.string() + ": unsupported depth format (expected .tiff float metres or .png 16-bit mm)");
-  cv::Mat raw = DecodeFile(path, cv::IMREAD_UNCHANGED);
+  if (ext != ".tif" && ext != ".tiff" && ext != ".png" && ext != ".npy")
+    throw InputError(path.string() +
+                     ": unsupported depth format (expected .tiff float metres, .png 16-bit mm or .npy float metres)");
+  cv::Mat raw = ext == ".npy" ? ReadNpy(path) : DecodeFile(path, cv::IMREAD_UNCHANGED);
   if (raw.channels() != 1)
     throw InputError(path.string() + ": depth must have one channel, found " + std::to_string(raw.channels()));
   cv::Mat depth;
+  if (ext == ".npy" && raw.depth() != CV_32F && raw.depth() != CV_64F)
+    throw InputError(path.string() + ": a depth .npy must hold float metres (give a camera file with its scale)");
   if (ext == ".png") {
     if (raw.depth() != CV_16U) throw InputError(path.string() + ": depth PNG must be 16-bit (millimetres)");
     raw.convertTo(depth, CV_32F, 1e-3);

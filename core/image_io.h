@@ -22,8 +22,8 @@ enum class DepthKind {
 std::string ToString(DepthKind k);
 DepthKind DepthKindFromString(const std::string& s);  // "z", "range", "unknown"; throws on anything else
 
-// Reads a depth image (.tif/.tiff float metres, or .png 16-bit millimetres). Throws InputError naming the file when
-// it is missing, empty, truncated, not decodable or of an unexpected type.
+// Reads a depth image (.tif/.tiff float metres, .png 16-bit millimetres, or .npy float metres). Throws InputError
+// naming the file when it is missing, empty, truncated, not decodable or of an unexpected type.
 cv::Mat ReadDepth(const std::filesystem::path& path);
 // Writes depth atomically: .tiff as float32 metres, .png as 16-bit millimetres (values above 65.535 m throw).
 void WriteDepth(const std::filesystem::path& path, const cv::Mat& depth_m);

@@ -241,6 +241,33 @@ assert c["observability"]["observable"] and c["loo"]["rms_px"] > 0 and "base_fro
 PY
 then ok "calibrate, verify and plan"; else bad "calibrate, verify and plan"; fi
 
+# 11. Real frames through camera files (docs/cameras.md): a folder read with its units; one frame detected at the
+# model's pixel scale and refined with the camera's intrinsics; wrong units refused with exit 2 naming the file.
+REAL=$DATA/rgbd_real
+if [ -d "$REAL/graspnet_baseline" ] && [ -d "$REAL/arc_suction" ]; then
+  "$GRASP" frames --dir "$REAL/ucn_demo" > "$T/frames.txt" 2>&1 && grep -q "^9 frames read" "$T/frames.txt" \
+    && ok "frames: ucn_demo's 9 frames read" || { bad "frames"; cat "$T/frames.txt"; }
+  G=$REAL/graspnet_baseline
+  "$GRASP" detect --rgb "$G/color.png" --depth "$G/depth.png" --camera "$G/intrinsics.json" --out "$T/real.json" \
+    > /dev/null 2> "$T/err.txt" && grep -q "depth: uint16 png x 0.001 m" "$T/err.txt" \
+    && ok "detect --camera: the depth's units from the camera file" || { bad "detect --camera"; cat "$T/err.txt"; }
+  if ! "$GRASP" train 2>&1 | grep -q "GRASP_WITH_TORCH=OFF"; then
+    grep -q "resized by 0.37" "$T/err.txt" && ok "detect --camera: the frame searched at the model's pixel scale" \
+      || { bad "detect --camera scale"; cat "$T/err.txt"; }
+  fi
+  "$GRASP" refine --in "$T/real.json" --depth "$G/depth.png" --camera "$G/intrinsics.json" --out "$T/real_ref.json" \
+    > /dev/null 2>&1 && python3 -c "import json,sys; d=json.load(open(sys.argv[1])); \
+g=d['images'][0]['grasps'][0]['grasp3d']; sys.exit(0 if 'approximate' in g and not g['approximate'] else 1)" \
+    "$T/real_ref.json" && ok "refine --camera: calibrated intrinsics, not approximate" || bad "refine --camera"
+  printf '{"fx": 616.5, "fy": 616.5, "cx": 311.4, "cy": 231.1, "width": 640, "height": 480}' > "$T/no_scale.json"
+  rc=0; "$GRASP" refine --in "$T/real.json" --depth "$REAL/arc_suction/test-image.depth.png" --camera "$T/no_scale.json" \
+    --out "$T/never.json" > /dev/null 2> "$T/err.txt" || rc=$?
+  [ $rc -eq 2 ] && grep -q "test-image.depth.png: median valid depth" "$T/err.txt" && [ ! -e "$T/never.json" ] \
+    && ok "a 0.1 mm depth PNG read as mm: exit 2 naming the file" || { bad "wrong units (rc $rc)"; cat "$T/err.txt"; }
+elif [ -n "${CI:-}" ]; then
+  bad "rgbd_real missing in CI ($DATA)"
+fi
+
 # 9. A build without the network (GRASP_WITH_TORCH=OFF): its commands exit 2 and say why; detection falls back to
 # the depth-blob baseline (sections 4 and 6 above ran on it).
 if "$GRASP" train 2>&1 | grep -q "GRASP_WITH_TORCH=OFF"; then
