@@ -10,6 +10,11 @@ T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 pass=0; fail=0
 ok() { echo "ok: $1"; pass=$((pass + 1)); }
+# Whether this binary was built without the network (its train command says so). Not a pipe into grep -q: under
+# pipefail the command's own exit status 2 would make the test false.
+NO_NET=0
+"$GRASP" train > "$T/net_probe.txt" 2>&1 || true
+grep -q "GRASP_WITH_TORCH=OFF" "$T/net_probe.txt" && NO_NET=1
 bad() { echo "FAIL: $1"; fail=$((fail + 1)); }
 
 # 1. grasp eval agrees exactly with the independent scorer (pins the angle and width convention).
@@ -251,7 +256,7 @@ if [ -d "$REAL/graspnet_baseline" ] && [ -d "$REAL/arc_suction" ]; then
   "$GRASP" detect --rgb "$G/color.png" --depth "$G/depth.png" --camera "$G/intrinsics.json" --out "$T/real.json" \
     > /dev/null 2> "$T/err.txt" && grep -q "depth: uint16 png x 0.001 m" "$T/err.txt" \
     && ok "detect --camera: the depth's units from the camera file" || { bad "detect --camera"; cat "$T/err.txt"; }
-  if ! "$GRASP" train 2>&1 | grep -q "GRASP_WITH_TORCH=OFF"; then
+  if [ "$NO_NET" -eq 0 ]; then
     grep -q "resized by 0.37" "$T/err.txt" && ok "detect --camera: the frame searched at the model's pixel scale" \
       || { bad "detect --camera scale"; cat "$T/err.txt"; }
   fi
@@ -270,7 +275,7 @@ fi
 
 # 9. A build without the network (GRASP_WITH_TORCH=OFF): its commands exit 2 and say why; detection falls back to
 # the depth-blob baseline (sections 4 and 6 above ran on it).
-if "$GRASP" train 2>&1 | grep -q "GRASP_WITH_TORCH=OFF"; then
+if [ "$NO_NET" -eq 1 ]; then
   rc=0; "$GRASP" study --config x.json --dataset "$T/scenes" --out "$T/st" 2> "$T/err.txt" || rc=$?
   [ $rc -eq 2 ] && grep -q "not built" "$T/err.txt" && ok "no network: study exits 2 saying so" || bad "no network: study"
   rc=0; "$GRASP" detect --rgb "$T/scenes/pcd5000r.png" --depth "$T/scenes/pcd5000d.tiff" --method rem \
