@@ -66,9 +66,10 @@ Predictions DetectDatasetWithModel(const std::string& model_path, const Dataset&
 ImagePredictions DetectImageWithModel(const std::string& model_path, const std::string& id, const cv::Mat& bgr,
                                       const cv::Mat& depth_m, double threshold);
 // The model loaded once, as a whole-frame detector of ranked rectangles; `px_per_m` is set to the pixel scale the
-// model was trained at (pixels per metre at the table).
+// model was trained at (pixels per metre at the table). At most `max_candidates` rectangles (after NMS), the best
+// always, the others when they score at least `threshold`.
 std::function<std::vector<GraspRect>(const cv::Mat&, const cv::Mat&)> FrameDetectorWithModel(
-    const std::string& model_path, double threshold, double* px_per_m);
+    const std::string& model_path, double threshold, double* px_per_m, int max_candidates = 20);
 
 // This process's peak resident memory (VmHWM in /proc/self/status), in kB; 0 where it cannot be read.
 long PeakResidentKb();

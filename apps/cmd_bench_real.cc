@@ -15,9 +15,9 @@ namespace grasp::app {
 void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
   struct Opt {
     std::string dataset, method = "rem", model, gripper, out, nominal = "gqcnn_primesense", overlay_dir;
-    int top_k = 5, trials = 10;
-    double threshold = 0.25;
-    bool json = false;
+    int top_k = 5, trials = 10, candidates = 100;
+    double threshold = 0.0;
+    bool json = false, all_detections = false;
   };
   auto o = std::make_shared<Opt>();
   CLI::App* sub = bench.add_subcommand(
@@ -30,6 +30,12 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
   sub->add_option("--gripper", o->gripper, "Gripper JSON (default: the Dobot Magician's)");
   sub->add_option("--top-k", o->top_k, "Detections refined per frame")->check(CLI::Range(1, 100));
   sub->add_option("--trials", o->trials, "Perturbations per frame for the stability measure")->check(CLI::Range(0, 1000));
+  sub->add_option("--threshold", o->threshold, "Keep detections scoring at least this (the best always)")
+      ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--candidates", o->candidates, "At most this many detections per frame (after NMS)")
+      ->check(CLI::Range(1, 1000));
+  sub->add_flag("--all-detections", o->all_detections,
+                "Refine the detector's ranking as it stands, not only detections on objects found on the table");
   sub->add_option("--nominal", o->nominal,
                   "Comma-separated folders whose intrinsics are nominal defaults, not a calibration");
   sub->add_option("--out", o->out, "Also write the JSON here");
@@ -41,6 +47,7 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
                     opt.top_k = o->top_k;
                     opt.stability_trials = o->trials;
                     opt.draw = !o->overlay_dir.empty();
+                    opt.objects_only = !o->all_detections;
                     for (size_t a = 0; a < o->nominal.size();) {
                       const size_t b = std::min(o->nominal.find(',', a), o->nominal.size());
                       if (b > a) opt.nominal_folders.insert(o->nominal.substr(a, b - a));
@@ -50,7 +57,7 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
                     if (o->method == "rem") {
                       const std::string model =
                           o->model.empty() ? (ShippedDataDir() / "models" / "rem" / "model.pt").string() : o->model;
-                      detect = FrameDetectorWithModel(model, o->threshold, &opt.model_px_per_m);
+                      detect = FrameDetectorWithModel(model, o->threshold, &opt.model_px_per_m, o->candidates);
                     } else {
                       detect = [](const cv::Mat&, const cv::Mat& depth) {
                         return DetectDepthBlobs(depth).grasps;
@@ -86,6 +93,8 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
                         std::printf(", stability %.2f px / %.2f deg", *f.stability_center_mad_px,
                                     *f.stability_angle_mad_deg);
                       std::printf(", detect %.0f ms, refine %.0f ms\n", f.detect_ms, f.refine_ms);
+                      std::printf("    %s; %d of %d detections on them\n", f.tabletop.c_str(), f.detections_on_objects,
+                                  f.detections);
                       for (const pipeline::RealObject& ob : f.objects)
                         std::printf("    object %d (class %d) at (%.0f, %.0f) px: %d grasps near, force closure %s, "
                                     "Dex-Net antipodal %s\n",

@@ -103,11 +103,12 @@ ImagePredictions DetectImageWithModel(const std::string& model_path, const std::
 }
 
 std::function<std::vector<GraspRect>(const cv::Mat&, const cv::Mat&)> FrameDetectorWithModel(
-    const std::string& model_path, double threshold, double* px_per_m) {
+    const std::string& model_path, double threshold, double* px_per_m, int max_candidates) {
   auto det = std::make_shared<net::Detector>(net::Detector::Load(model_path));
   if (px_per_m) *px_per_m = kCornellPixelsPerM;
   net::DetectOptions opt;
   opt.candidate_threshold = threshold;
+  opt.max_candidates = max_candidates;
   return [det, opt](const cv::Mat& bgr, const cv::Mat& depth) { return det->Detect(bgr, depth, opt).ranked; };
 }
 

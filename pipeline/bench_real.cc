@@ -1,6 +1,7 @@
 #include <grasp/pipeline/bench_real.h>
 
 #include <chrono>
+#include <map>
 #include <cmath>
 #include <random>
 
@@ -33,6 +34,31 @@ int LabelAt(const cv::Mat& labels, double x, double y) {
   const int u = static_cast<int>(std::lround(x)), v = static_cast<int>(std::lround(y));
   if (u < 0 || v < 0 || u >= labels.cols || v >= labels.rows) return -1;
   return labels.at<int>(v, u);
+}
+
+// The detections whose centre lies on an object of `seg`, round-robin over the objects: every object's best, in the
+// order of those scores, then every object's second best, and so on.
+std::vector<GraspRect> OnObjects(const std::vector<GraspRect>& ranked, const refine::TabletopSegmentation& seg) {
+  std::vector<std::vector<GraspRect>> per;  // per object, in the order of its first (best) detection
+  std::map<int, size_t> slot;
+  for (const GraspRect& g : ranked) {
+    const int label = seg.LabelAt(g.x, g.y);
+    if (label <= 0) continue;
+    const auto [it, added] = slot.emplace(label, per.size());
+    if (added) per.emplace_back();
+    per[it->second].push_back(g);
+  }
+  std::vector<GraspRect> out;
+  for (size_t round = 0;; ++round) {
+    bool any = false;
+    for (const auto& list : per)
+      if (round < list.size()) {
+        out.push_back(list[round]);
+        any = true;
+      }
+    if (!any) break;
+  }
+  return out;
 }
 
 // Objects of GraspNet's meta.mat beside the frame: poses (3 x 4 x n, camera frame) and their class ids.
@@ -75,8 +101,24 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
   t0 = std::chrono::steady_clock::now();
   if (opt.model_px_per_m > 0) r.scale = ScaleForFrame(f.depth.depth_m, K, opt.model_px_per_m);
   else r.scale.how = "the frame's own scale";
-  std::vector<GraspRect> ranked = DetectAtScale(detect, f.bgr, f.depth.depth_m, r.scale.factor);
+  const std::vector<GraspRect> detected = DetectAtScale(detect, f.bgr, f.depth.depth_m, r.scale.factor);
   r.detect_ms = Ms(t0);
+  r.detections = static_cast<int>(detected.size());
+
+  // The objects on the table, and the detections on them.
+  t0 = std::chrono::steady_clock::now();
+  const refine::TabletopSegmentation seg =
+      refine::SegmentTabletop(scene.height_m, f.depth.depth_m > 0, K, scene.table.plane, opt.tabletop);
+  const std::vector<GraspRect> on_objects = OnObjects(detected, seg);
+  r.detect_ms += Ms(t0);
+  r.tabletop_objects = static_cast<int>(seg.objects.size());
+  r.detections_on_objects = static_cast<int>(on_objects.size());
+  r.tabletop = seg.Summary();
+  std::vector<GraspRect> ranked = detected;
+  if (opt.objects_only) {
+    if (!on_objects.empty()) ranked = on_objects;
+    else r.tabletop += "; no detection on them: the detector's ranking kept";
+  }
   if (static_cast<int>(ranked.size()) > opt.top_k) ranked.resize(opt.top_k);
 
   t0 = std::chrono::steady_clock::now();
@@ -94,15 +136,19 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
   if (!f.mask.empty() && !ranked.empty()) {
     cv::Mat labels;
     cv::connectedComponents(f.mask > 0, labels, 8, CV_32S);
-    const GraspRect& top = ranked.front();
-    const int obj = LabelAt(labels, top.x, top.y);
-    r.top1_on_object = obj > 0;
-    if (obj > 0) {
-      const Eigen::Vector2d dir(std::cos(top.theta), -std::sin(top.theta));
-      const Eigen::Vector2d a = Eigen::Vector2d(top.x, top.y) - 0.5 * top.w * dir;
-      const Eigen::Vector2d b = Eigen::Vector2d(top.x, top.y) + 0.5 * top.w * dir;
-      r.top1_line_leaves_object = LabelAt(labels, a.x(), a.y()) != obj && LabelAt(labels, b.x(), b.y()) != obj;
-    }
+    const auto check = [&](const GraspRect& top, std::optional<bool>* on, std::optional<bool>* leaves) {
+      const int obj = LabelAt(labels, top.x, top.y);
+      *on = obj > 0;
+      if (obj > 0) {
+        const Eigen::Vector2d dir(std::cos(top.theta), -std::sin(top.theta));
+        const Eigen::Vector2d a = Eigen::Vector2d(top.x, top.y) - 0.5 * top.w * dir;
+        const Eigen::Vector2d b = Eigen::Vector2d(top.x, top.y) + 0.5 * top.w * dir;
+        *leaves = LabelAt(labels, a.x(), a.y()) != obj && LabelAt(labels, b.x(), b.y()) != obj;
+      }
+    };
+    check(ranked.front(), &r.top1_on_object, &r.top1_line_leaves_object);
+    check(detected.front(), &r.detector_top1_on_object, &r.detector_top1_line_leaves_object);
+    check(r.grasps.front().refined.rect, &r.refined_top1_on_object, &r.refined_top1_line_leaves_object);
   }
 
   // Stability: the first refined grasp in force closure (else the first), perturbed and refined again.
@@ -137,8 +183,9 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
   const fs::path meta = paths.depth.parent_path() / "meta.mat";
   if (fs::is_regular_file(meta)) {
     r.objects = ObjectsFromMeta(meta, K);
-    // Every detection above the top-k as well: each object should be reachable by some detection.
-    std::vector<GraspRect> all = DetectAtScale(detect, f.bgr, f.depth.depth_m, r.scale.factor);
+    // Every detection kept (on the table's objects, when objects_only), not only the top-k: each object should be
+    // reachable by some detection.
+    const std::vector<GraspRect>& all = opt.objects_only && !on_objects.empty() ? on_objects : detected;
     refine::AntipodalBaselineOptions ab;
     ab.friction_mu = opt.refine.friction_mu;
     const refine::AntipodalBaselinePrepared prepared = refine::PrepareAntipodalBaseline(scene.z_filled, K, ab);
@@ -168,6 +215,11 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
       std::vector<std::vector<cv::Point>> contours;
       cv::findContours(f.mask > 0, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
       cv::drawContours(r.overlay, contours, -1, {255, 128, 0}, 1);
+    }
+    {
+      std::vector<std::vector<cv::Point>> contours;
+      cv::findContours(seg.labels > 0, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+      cv::drawContours(r.overlay, contours, -1, {0, 220, 255}, 1);  // objects found on the table (yellow)
     }
     for (const RealObject& o : r.objects)
       cv::circle(r.overlay, cv::Point(cvRound(o.pixel.x()), cvRound(o.pixel.y())), 6, {255, 128, 0}, 2);
@@ -203,6 +255,7 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
   nlohmann::json frames = nlohmann::json::array();
   std::vector<double> det_ms, ref_ms, mad_c, mad_a, table_rms;
   int grasps = 0, fc = 0, masked = 0, on_object = 0, leaves = 0, objects = 0, objects_fc = 0, objects_both = 0;
+  int det_on_object = 0, det_leaves = 0, ref_on_object = 0, ref_leaves = 0;
   for (const RealFrameResult& f : r.frames) {
     if (!f.error.empty()) {
       frames.push_back({{"id", f.id}, {"error", f.error}});
@@ -239,6 +292,13 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
                       {"force_closure", f.force_closure},
                       {"top1_on_object", opt_json(f.top1_on_object)},
                       {"top1_line_leaves_object", opt_json(f.top1_line_leaves_object)},
+                      {"refined_top1_on_object", opt_json(f.refined_top1_on_object)},
+                      {"refined_top1_line_leaves_object", opt_json(f.refined_top1_line_leaves_object)},
+                      {"detector_top1_on_object", opt_json(f.detector_top1_on_object)},
+                      {"detector_top1_line_leaves_object", opt_json(f.detector_top1_line_leaves_object)},
+                      {"tabletop", {{"objects", f.tabletop_objects}, {"summary", f.tabletop}}},
+                      {"detections", f.detections},
+                      {"detections_on_objects", f.detections_on_objects},
                       {"stability_center_mad_px", opt_json(f.stability_center_mad_px)},
                       {"stability_angle_mad_deg", opt_json(f.stability_angle_mad_deg)},
                       {"objects", objs},
@@ -256,11 +316,16 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
       ++masked;
       on_object += *f.top1_on_object;
       leaves += *f.top1_on_object && f.top1_line_leaves_object.value_or(false);
+      ref_on_object += f.refined_top1_on_object.value_or(false);
+      ref_leaves += f.refined_top1_on_object.value_or(false) && f.refined_top1_line_leaves_object.value_or(false);
+      det_on_object += f.detector_top1_on_object.value_or(false);
+      det_leaves += f.detector_top1_on_object.value_or(false) && f.detector_top1_line_leaves_object.value_or(false);
     }
   }
   const auto nan_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   return {{"format", "grasp-bench-real/1"},
           {"top_k", opt.top_k},
+          {"objects_only", opt.objects_only},
           {"gripper_max_opening_mm", 1000 * opt.refine.gripper.max_opening_m},
           {"model_px_per_m", opt.model_px_per_m},
           {"frames", frames},
@@ -272,6 +337,10 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
             {"masked_frames", masked},
             {"top1_on_object", on_object},
             {"top1_on_object_line_leaves_both_sides", leaves},
+            {"refined_top1_on_object", ref_on_object},
+            {"refined_top1_on_object_line_leaves_both_sides", ref_leaves},
+            {"detector_top1_on_object", det_on_object},
+            {"detector_top1_on_object_line_leaves_both_sides", det_leaves},
             {"objects_with_pose", objects},
             {"objects_force_closure", objects_fc},
             {"objects_force_closure_and_antipodal_baseline", objects_both},

@@ -1,6 +1,7 @@
 // `grasp bench real`: detection and refinement on real RGB-D frames from calibrated cameras (rgbd_real/), which have
 // no grasp labels: what is measured is geometry.
-//   per frame: the table (plane rms, inliers); the detector's top-1 centre on an object and its closing line leaving
+//   per frame: the table (plane rms, inliers); the objects on it found from depth (refine/tabletop.h) and the
+//   detections kept on them (RealBenchOptions::objects_only); the top-1 centre on an object and its closing line leaving
 //   that object on both sides (where masks exist); the top-k detections refined: how many end in force closure on
 //   the measured surface, how far refinement moved them; time per frame for detection and for refinement (with the
 //   scene preparation); the refinement's stability (the best refined grasp perturbed `stability_trials` times by
@@ -21,6 +22,7 @@
 #include <grasp/core/frame_folder.h>
 #include <grasp/pipeline/scaled_detection.h>
 #include <grasp/refine/refiner.h>
+#include <grasp/refine/tabletop.h>
 
 namespace grasp::pipeline {
 
@@ -36,6 +38,11 @@ struct RealBenchOptions {
   // calibration, whatever their camera files say: their grasps are flagged approximate.
   std::set<std::string> nominal_folders;
   bool draw = false;  // keep an overlay per frame (RealFrameResult::overlay)
+  // Keep only detections whose centre lies on an object found on the table from depth (refine/tabletop.h), taken
+  // round-robin over the objects (each object's best first, in the order of their best scores); off: the
+  // detector's ranking as it stands. The detector's own top-1 is measured either way.
+  bool objects_only = true;
+  refine::TabletopOptions tabletop;
 };
 
 struct RealGrasp {
@@ -64,6 +71,11 @@ struct RealFrameResult {
   int force_closure = 0;
   double prepare_ms = 0, detect_ms = 0, refine_ms = 0;  // refine_ms: all top_k
   std::optional<bool> top1_on_object, top1_line_leaves_object;  // with a mask
+  std::optional<bool> refined_top1_on_object, refined_top1_line_leaves_object;  // the top-1 after refinement
+  std::optional<bool> detector_top1_on_object, detector_top1_line_leaves_object;  // the unfiltered ranking's
+  int tabletop_objects = 0;
+  std::string tabletop;  // TabletopSegmentation::Summary, or why the ranking was not filtered
+  int detections = 0, detections_on_objects = 0;
   std::optional<double> stability_center_mad_px, stability_angle_mad_deg;
   std::vector<RealObject> objects;  // with object poses
   std::string error;                // the frame could not be used (said, not skipped silently)

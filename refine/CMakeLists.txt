@@ -2,5 +2,5 @@
 # refinement over a dataset. Torch-free, simulator-free.
 grasp_library(refine
   SOURCES depth_geometry.cc height_map.cc refiner.cc antipodal_baseline.cc antipodal_check.cc refined_io.cc
-          dataset_refine.cc
+          dataset_refine.cc tabletop.cc
   PUBLIC grasp::detect Ceres::ceres NLopt::nlopt)

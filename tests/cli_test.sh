@@ -269,6 +269,19 @@ g=d['images'][0]['grasps'][0]['grasp3d']; sys.exit(0 if 'approximate' in g and n
     --out "$T/never.json" > /dev/null 2> "$T/err.txt" || rc=$?
   [ $rc -eq 2 ] && grep -q "test-image.depth.png: median valid depth" "$T/err.txt" && [ ! -e "$T/never.json" ] \
     && ok "a 0.1 mm depth PNG read as mm: exit 2 naming the file" || { bad "wrong units (rc $rc)"; cat "$T/err.txt"; }
+  # bench real on the eight frames with object masks: objects found on the table from depth alone in each, and (with
+  # the network) the shipped model's top-1 on a masked object in at least 7 once the ranking keeps detections on
+  # objects (docs/cameras.md).
+  method=rem; [ "$NO_NET" -eq 1 ] && method=depth-blob
+  "$GRASP" bench real --dataset "$REAL/gqcnn_primesense" --method $method --trials 1 --json \
+    > "$T/bench_real.json" 2> "$T/err.txt" && python3 -c "
+import json, sys
+d = json.load(open(sys.argv[1])); t = d['total']
+assert d['format'] == 'grasp-bench-real/1' and t['frames'] == 8 and t['masked_frames'] == 8, t
+assert all(f['tabletop']['objects'] >= 1 for f in d['frames']), [f['tabletop'] for f in d['frames']]
+assert sys.argv[2] != 'rem' or t['top1_on_object'] >= 7, t
+" "$T/bench_real.json" $method && ok "bench real: objects found on the table, top-1 on them ($method)" \
+    || { bad "bench real"; cat "$T/err.txt"; head -c 2000 "$T/bench_real.json"; }
 elif [ -n "${CI:-}" ]; then
   bad "rgbd_real missing in CI ($DATA)"
 fi
