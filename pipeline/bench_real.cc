@@ -151,33 +151,36 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
     check(r.grasps.front().refined.rect, &r.refined_top1_on_object, &r.refined_top1_line_leaves_object);
   }
 
-  // Stability: the first refined grasp in force closure (else the first), perturbed and refined again.
-  const RealGrasp* base = nullptr;
-  for (const RealGrasp& g : r.grasps)
-    if (g.refined.quality.force_closure) {
-      base = &g;
-      break;
-    }
-  if (!base && !r.grasps.empty()) base = &r.grasps.front();
-  if (base && opt.stability_trials > 0) {
+  // Stability: every grasp the refiner replaced (it ends in force closure) perturbed stability_trials times and
+  // refined again; a trial the refiner does not replace comes back as perturbed and counts as spread.
+  std::vector<double> frame_c, frame_a;
+  for (RealGrasp& g : r.grasps) {
+    if (!g.refined.report.refined || opt.stability_trials <= 0) continue;
     std::mt19937_64 rng(opt.seed);
     std::normal_distribution<double> n(0, 1);
     std::vector<double> xs, ys, th;
     for (int k = 0; k < opt.stability_trials; ++k) {
-      GraspRect p = base->refined.rect;
+      GraspRect p = g.refined.rect;
       p.x += opt.sigma_center_px * n(rng);
       p.y += opt.sigma_center_px * n(rng);
       p.theta = WrapAngle(p.theta + opt.sigma_angle_deg * kDeg * n(rng));
-      const GraspRect q = refine::Refine(scene, p, opt.refine).rect;
-      xs.push_back(q.x);
-      ys.push_back(q.y);
-      th.push_back(AngleDiffModPi(q.theta, base->refined.rect.theta) / kDeg);  // signed, about the base
+      const refine::RefinedGrasp q = refine::Refine(scene, p, opt.refine);
+      xs.push_back(q.rect.x);
+      ys.push_back(q.rect.y);
+      th.push_back(AngleDiffModPi(q.rect.theta, g.refined.rect.theta) / kDeg);  // signed, about the grasp
+      g.stability_refined += q.report.refined;
     }
     std::vector<double> radial;
     const double mx = Median(xs), my = Median(ys);
     for (size_t k = 0; k < xs.size(); ++k) radial.push_back(std::hypot(xs[k] - mx, ys[k] - my));
-    r.stability_center_mad_px = Median(radial);
-    r.stability_angle_mad_deg = Mad(th);
+    g.stability_center_mad_px = Median(radial);
+    g.stability_angle_mad_deg = Mad(th);
+    frame_c.push_back(*g.stability_center_mad_px);
+    frame_a.push_back(*g.stability_angle_mad_deg);
+  }
+  if (!frame_c.empty()) {
+    r.stability_center_mad_px = Median(frame_c);
+    r.stability_angle_mad_deg = Median(frame_a);
   }
 
   const fs::path meta = paths.depth.parent_path() / "meta.mat";
@@ -256,6 +259,7 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
   std::vector<double> det_ms, ref_ms, mad_c, mad_a, table_rms;
   int grasps = 0, fc = 0, masked = 0, on_object = 0, leaves = 0, objects = 0, objects_fc = 0, objects_both = 0;
   int det_on_object = 0, det_leaves = 0, ref_on_object = 0, ref_leaves = 0;
+  const auto opt_json = [](const auto& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
   for (const RealFrameResult& f : r.frames) {
     if (!f.error.empty()) {
       frames.push_back({{"id", f.id}, {"error", f.error}});
@@ -271,7 +275,11 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
                    {"feasible", x.refined.report.feasible},
                    {"opening_mm", x.refined.grasp3d.opening_mm},
                    {"moved_px", x.moved_px},
-                   {"turned_deg", x.turned_deg}});
+                   {"turned_deg", x.turned_deg},
+                   {"refined_replaced_input", x.refined.report.refined},
+                   {"stability_center_mad_px", opt_json(x.stability_center_mad_px)},
+                   {"stability_angle_mad_deg", opt_json(x.stability_angle_mad_deg)},
+                   {"stability_trials_refined", x.stability_refined}});
     nlohmann::json objs = nlohmann::json::array();
     for (const RealObject& o : f.objects) {
       objs.push_back({{"index", o.index}, {"class_id", o.class_id}, {"pixel", {o.pixel.x(), o.pixel.y()}},
@@ -281,7 +289,6 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
       objects_fc += o.force_closure;
       objects_both += o.force_closure && o.antipodal_baseline;
     }
-    const auto opt_json = [](const auto& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
     frames.push_back({{"id", f.id},
                       {"size", {f.width, f.height}},
                       {"approximate", f.approximate},
@@ -308,8 +315,11 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
     det_ms.push_back(f.detect_ms);
     ref_ms.push_back(f.refine_ms);
     table_rms.push_back(f.table_rms_mm);
-    if (f.stability_center_mad_px) mad_c.push_back(*f.stability_center_mad_px);
-    if (f.stability_angle_mad_deg) mad_a.push_back(*f.stability_angle_mad_deg);
+    for (const RealGrasp& x : f.grasps)
+      if (x.stability_center_mad_px) {
+        mad_c.push_back(*x.stability_center_mad_px);
+        mad_a.push_back(*x.stability_angle_mad_deg);
+      }
     grasps += static_cast<int>(f.grasps.size());
     fc += f.force_closure;
     if (f.top1_on_object) {
@@ -344,6 +354,7 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
             {"objects_with_pose", objects},
             {"objects_force_closure", objects_fc},
             {"objects_force_closure_and_antipodal_baseline", objects_both},
+            {"stability_grasps", mad_c.size()},
             {"stability_center_mad_px_median", nan_null(Median(mad_c))},
             {"stability_angle_mad_deg_median", nan_null(Median(mad_a))},
             {"ms_detect_median", nan_null(Median(det_ms))},

@@ -4,9 +4,9 @@
 //   detections kept on them (RealBenchOptions::objects_only); the top-1 centre on an object and its closing line leaving
 //   that object on both sides (where masks exist); the top-k detections refined: how many end in force closure on
 //   the measured surface, how far refinement moved them; time per frame for detection and for refinement (with the
-//   scene preparation); the refinement's stability (the best refined grasp perturbed `stability_trials` times by
-//   sigma_center_px / sigma_angle_deg and refined again: median absolute deviation of the refined centres and
-//   angles about their median);
+//   scene preparation); the refinement's stability (each grasp the refiner replaced, perturbed `stability_trials`
+//   times by sigma_center_px / sigma_angle_deg and refined again: median absolute deviation of the refined centres
+//   and angles about their median; the total is the median over those grasps);
 //   where object poses exist (GraspNet's meta.mat): per object, whether some refined grasp within
 //   object_radius_m of its origin is in force closure and passes the Dex-Net baseline's antipodal test.
 #pragma once
@@ -49,6 +49,10 @@ struct RealGrasp {
   GraspRect detected;
   refine::RefinedGrasp refined;
   double moved_px = 0, turned_deg = 0;
+  // Where the refiner replaced the input: the stability trials' median absolute deviations, and how many of the
+  // trials the refiner replaced in turn.
+  std::optional<double> stability_center_mad_px, stability_angle_mad_deg;
+  int stability_refined = 0;
 };
 
 struct RealObject {
@@ -76,7 +80,7 @@ struct RealFrameResult {
   int tabletop_objects = 0;
   std::string tabletop;  // TabletopSegmentation::Summary, or why the ranking was not filtered
   int detections = 0, detections_on_objects = 0;
-  std::optional<double> stability_center_mad_px, stability_angle_mad_deg;
+  std::optional<double> stability_center_mad_px, stability_angle_mad_deg;  // median over its grasps
   std::vector<RealObject> objects;  // with object poses
   std::string error;                // the frame could not be used (said, not skipped silently)
   // With RealBenchOptions::draw: the colour image with the mask's outlines and object poses (blue), the detections
