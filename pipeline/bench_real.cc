@@ -99,7 +99,7 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
   r.table_inliers = scene.table.inlier_fraction;
 
   t0 = std::chrono::steady_clock::now();
-  if (opt.model_px_per_m > 0) r.scale = ScaleForFrame(f.depth.depth_m, K, opt.model_px_per_m);
+  if (opt.model_px_per_m > 0) r.scale = ScaleForFrame(f.depth.depth_m, K, opt.model_px_per_m, &scene.table);
   else r.scale.how = "the frame's own scale";
   const std::vector<GraspRect> detected = DetectAtScale(detect, f.bgr, f.depth.depth_m, r.scale.factor);
   r.detect_ms = Ms(t0);

@@ -21,9 +21,10 @@ std::string Fmt(const char* f, double a, double b = 0, double c = 0) {
 
 }  // namespace
 
-double TableDistanceAlongAxis(const cv::Mat& depth_m, const Intrinsics& K, std::string* how) {
+double TableDistanceAlongAxis(const cv::Mat& depth_m, const Intrinsics& K, std::string* how,
+                              const refine::TablePlaneResult* known) {
   try {
-    const refine::TablePlaneResult t = refine::FitTablePlane(depth_m, K);
+    const refine::TablePlaneResult t = known ? *known : refine::FitTablePlane(depth_m, K);
     const Plane& p = t.plane;
     if (std::abs(p.normal.z()) > 0.2) {  // a plane seen at less than ~78 degrees from its normal
       const double z = -p.offset_m / p.normal.z();
@@ -39,12 +40,13 @@ double TableDistanceAlongAxis(const cv::Mat& depth_m, const Intrinsics& K, std::
   return z;
 }
 
-DetectionScale ScaleForFrame(const cv::Mat& depth_m, const Intrinsics& K, double model_px_per_m) {
+DetectionScale ScaleForFrame(const cv::Mat& depth_m, const Intrinsics& K, double model_px_per_m,
+                             const refine::TablePlaneResult* known) {
   if (!(model_px_per_m > 0)) throw InputError("model_px_per_m must be positive");
   DetectionScale s;
   s.model_px_per_m = model_px_per_m;
   std::string how;
-  s.table_distance_m = TableDistanceAlongAxis(depth_m, K, &how);
+  s.table_distance_m = TableDistanceAlongAxis(depth_m, K, &how, known);
   s.frame_px_per_m = 0.5 * (K.fx + K.fy) / *s.table_distance_m;
   const double raw = model_px_per_m / *s.frame_px_per_m;
   s.factor = std::clamp(raw, 0.2, 5.0);

@@ -15,6 +15,7 @@
 
 #include <grasp/core/camera.h>
 #include <grasp/detect/grasp_rect.h>
+#include <grasp/refine/depth_geometry.h>
 
 namespace grasp::pipeline {
 
@@ -31,11 +32,14 @@ struct DetectionScale {
 
 // The table's distance along the optical axis from a robust plane fit (refine::FitTablePlane); the median valid
 // depth when no plane holds enough of the frame. `how` says which.
-double TableDistanceAlongAxis(const cv::Mat& depth_m, const Intrinsics& K, std::string* how);
+// With `known`, that plane (a scene's, already fitted) is used instead of fitting one again.
+double TableDistanceAlongAxis(const cv::Mat& depth_m, const Intrinsics& K, std::string* how,
+                              const refine::TablePlaneResult* known = nullptr);
 
 // The factor for a frame seen through `K` (model_px_per_m > 0); clamped to [0.2, 5] (a frame further from 1 than
 // that is not a table scene at a usable scale, and the clamp is said in `how`).
-DetectionScale ScaleForFrame(const cv::Mat& depth_m, const Intrinsics& K, double model_px_per_m);
+DetectionScale ScaleForFrame(const cv::Mat& depth_m, const Intrinsics& K, double model_px_per_m,
+                             const refine::TablePlaneResult* known = nullptr);
 
 // Resizes the frame by `scale.factor` (colour: area averaging; depth: nearest, so no depth between an object and
 // the table is invented), detects, and maps the rectangles back (centre, w and h divided by the factor).
