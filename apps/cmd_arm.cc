@@ -156,12 +156,18 @@ void AddExecute(CLI::App& app, std::vector<Command>& cmds) {
                     if (r.ok) {
                       std::cout << "executed: every waypoint within " << o->tolerance << " mm (log " << log_path
                                 << ")\n";
+                      link.log.ThrowIfFailed();  // an incomplete log: exit 1 naming it
                       return 0;
                     }
                     std::cerr << "error: stopped at " << r.failed_step << ": " << r.cause << "\n"
                               << (r.queue_stopped ? "the arm's queue was force-stopped"
                                                   : "the force stop could not be confirmed: use the emergency stop")
                               << " (log " << log_path << ")\n";
+                    try {
+                      link.log.ThrowIfFailed();
+                    } catch (const OutputError& e) {
+                      std::cerr << "error: " << e.what() << "\n";
+                    }
                     return g_interrupted.load() ? 130 : 1;
                   }});
 }
@@ -235,7 +241,7 @@ void AddCalibrateSession(CLI::App& app, std::vector<Command>& cmds) {
     if (o->capture == "sim") frames = arm::SimCameraSource(o->port, marker, o->seed, o->marker_z_m);
     else if (std::filesystem::is_directory(o->capture)) frames = arm::FolderSource(o->capture, std::chrono::seconds(10));
     else frames = arm::OpenCvCaptureSource(o->capture);
-    std::filesystem::create_directories(o->out);
+    CreateOutputFolder(o->out);
     CatchInterrupts();
     arm::ArmLink link(o->port, (std::filesystem::path(o->out) / "arm_log.jsonl").string(),
                       ClientOptionsFor(o->answer_timeout_ms));
@@ -248,6 +254,7 @@ void AddCalibrateSession(CLI::App& app, std::vector<Command>& cmds) {
     std::cout << "calibration session: " << frames->Describe() << ", arm on " << o->port << ", " << o->poses
               << " views -> " << o->out << "\n";
     const arm::SessionResult r = arm::RunCalibrationSession(link.client, *frames, so);
+    link.log.ThrowIfFailed();  // the session's own files are written; its packet log is not whole: exit 1
     std::cout << r.views << " views recorded in " << r.attempts << " attempts (" << r.skipped.size() << " skipped)"
               << (r.reached_target ? ", target reached" : "") << "\n";
     if (!r.report) {

@@ -153,7 +153,7 @@ void AddTrain(CLI::App& app, std::vector<Command>& cmds) {
                         val.insert(val.end(), v.begin(), v.end());
                         if (!h.val.empty()) {
                           nlohmann::json j = h.val;
-                          fs::create_directories(o->out);
+                          CreateOutputFolder(o->out);
                           WriteFileAtomic(fs::path(o->out) / "val_ids.json", j.dump() + "\n");
                         }
                         continue;
@@ -210,7 +210,7 @@ void AddStudy(CLI::App& app, std::vector<Command>& cmds) {
                     so.split.Check();
                     so.only_fold = o->fold, so.resume = o->resume, so.title = o->title;
                     const fs::path out = o->out;
-                    fs::create_directories(out);
+                    CreateOutputFolder(out);
                     const net::AddedSamples added = AddedSamples(cfg, out);
                     net::StudyHooks hooks;
                     hooks.note = [](const std::string& line) { std::cerr << line << "\n"; };

@@ -43,9 +43,18 @@ int main(int argc, char** argv) {
   grasp::app::AddBenchReal(*bench, cmds);
   grasp::app::AddBenchCalibrate(*bench, cmds);
   CLI11_PARSE(app, argc, argv);
+  // Exit codes (docs/conventions.md): 0 done, 2 bad input (InputError: the message names the file), 1 anything else,
+  // among it an output that cannot be written (OutputError: the message names the output and the system's reason).
+  int rc = 0;
   try {
     for (auto& c : cmds)
-      if (c.sub->parsed()) return c.run();
+      if (c.sub->parsed()) {
+        rc = c.run();
+        break;
+      }
+  } catch (const grasp::OutputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
   } catch (const grasp::InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
@@ -53,5 +62,11 @@ int main(int argc, char** argv) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
   }
-  return 0;
+  // What a command prints to standard output is an output too (the benches' JSON): a full disk there is an error.
+  std::cout.flush();
+  if (!std::cout) {
+    std::cerr << "error: standard output: cannot write (a full disk?)\n";
+    return rc ? rc : 1;
+  }
+  return rc;
 }

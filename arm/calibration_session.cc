@@ -195,7 +195,7 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
   };
   const fs::path rec_path = opt.out_dir / "recording.json", ses_path = opt.out_dir / "session.json",
                  solve_path = opt.out_dir / "solve.json";
-  fs::create_directories(opt.out_dir / "views");
+  CreateOutputFolder(opt.out_dir / "views");
 
   calib::Recording rec;
   nlohmann::json attempts = nlohmann::json::array();

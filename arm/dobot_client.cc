@@ -1,28 +1,60 @@
 #include <grasp/arm/dobot_client.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <thread>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <nlohmann/json.hpp>
+
+#include <grasp/core/io_util.h>
 
 namespace grasp::arm {
 
-CommandLog::CommandLog(const std::string& path) : out_(std::make_unique<std::ofstream>(path, std::ios::app)) {
-  if (!*out_) throw LinkError(path + ": cannot create the command log");
+CommandLog::CommandLog(const std::string& path) : path_(path) {
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_APPEND | O_CLOEXEC, 0666);
+  if (fd_ < 0) throw OutputError(path, "cannot open the command log for appending", errno);
+  // A run killed within its last write() may have left a line without its newline: end it, so that this run's
+  // first line does not join it.
+  struct stat st;
+  char last = '\n';
+  if (::fstat(fd_, &st) == 0 && st.st_size > 0 && ::pread(fd_, &last, 1, st.st_size - 1) == 1 && last != '\n')
+    Append("\n");
+}
+
+void CommandLog::ThrowIfFailed() const {
+  if (error_) throw OutputError(path_, "cannot write the command log (it ends at the last whole line)", error_);
+}
+
+CommandLog::~CommandLog() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void CommandLog::Append(const std::string& line) {
+  if (fd_ < 0) return;
+  ssize_t n;
+  do n = ::write(fd_, line.data(), line.size());
+  while (n < 0 && errno == EINTR);
+  if (n == static_cast<ssize_t>(line.size())) return;
+  // A short write (the disk filled up within this line) leaves a torn last line, which readers skip.
+  error_ = n < 0 ? errno : ENOSPC;
+  ::close(fd_);
+  fd_ = -1;
 }
 
 void CommandLog::Packet(const char* dir, const arm::Packet& p) {
-  if (!out_) return;
+  if (fd_ < 0) return;
   const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-  *out_ << nlohmann::json{{"t", t}, {"dir", dir}, {"cmd", CommandName(p.id)}, {"hex", Hex(Encode(p))}}.dump()
-        << "\n"
-        << std::flush;
+  Append(nlohmann::json{{"t", t}, {"dir", dir}, {"cmd", CommandName(p.id)}, {"hex", Hex(Encode(p))}}.dump() + "\n");
 }
 
 void CommandLog::Line(const char* dir, const std::string& text) {
-  if (!out_) return;
+  if (fd_ < 0) return;
   const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-  *out_ << nlohmann::json{{"t", t}, {"dir", dir}, {"text", text}}.dump() << "\n" << std::flush;
+  Append(nlohmann::json{{"t", t}, {"dir", dir}, {"text", text}}.dump() + "\n");
 }
 
 std::string AlarmName(int bit) {

@@ -8,7 +8,6 @@
 #pragma once
 
 #include <chrono>
-#include <fstream>
 #include <functional>
 #include <memory>
 #include <string>
@@ -25,18 +24,34 @@ class TimeoutError : public std::runtime_error {
 };
 
 // One JSON object per line: {"t": seconds since the log opened, "dir": "tx"|"rx"|"error"|"note", "cmd": name,
-// "hex": the packet's bytes, "text": for errors and notes}. Flushed after every line, so a killed run leaves a
-// complete log up to its last packet.
+// "hex": the packet's bytes, "text": for errors and notes}.
+//
+// The log is appended to, not rewritten atomically like every other output: it is the record of what was sent up to
+// the moment a run stops, however it stops, and rewriting it whole at every packet would cost O(n^2). Each line goes
+// to the file in one write() on a descriptor opened with O_APPEND, so a killed run leaves every line before the last
+// complete, and two runs appending to one log interleave whole lines. A kill in the middle of that write() can still
+// leave the last line without its newline; the next run to open the log ends that fragment with one first, so the
+// runs' lines stay apart, and a reader skips a line that is not a whole JSON object (docs/formats.md).
+// A line that cannot be written (a full disk) does not stop the arm: logging stops there, and the command reports it
+// once the arm has stopped (ThrowIfFailed: exit 1 naming the log).
 class CommandLog {
  public:
   CommandLog() = default;                        // logs nothing
-  explicit CommandLog(const std::string& path);  // throws LinkError when the file cannot be created
+  explicit CommandLog(const std::string& path);  // throws OutputError naming `path` when it cannot be opened
+  ~CommandLog();
+  CommandLog(const CommandLog&) = delete;
+  CommandLog& operator=(const CommandLog&) = delete;
   void Packet(const char* dir, const arm::Packet& p);
   void Line(const char* dir, const std::string& text);
-  bool enabled() const { return out_ != nullptr; }
+  bool enabled() const { return fd_ >= 0; }
+  bool failed() const { return error_ != 0; }
+  // Throws OutputError naming the log and the reason when a line could not be written.
+  void ThrowIfFailed() const;
 
  private:
-  std::unique_ptr<std::ofstream> out_;
+  void Append(const std::string& line);
+  std::string path_;
+  int fd_ = -1, error_ = 0;
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
 };
 

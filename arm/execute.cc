@@ -176,6 +176,7 @@ ExecuteResult ExecuteOnSimulatedArm(const PlannedGrasp& g, const std::string& li
     CommandLog log(log_path);
     DobotClient client(port, log);
     r = Execute(client, g, opt);
+    log.ThrowIfFailed();
   } catch (...) {
     stop = true;
     server.join();

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <random>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <grasp/core/image_io.h>
 #include <grasp/core/io_util.h>
 
 namespace grasp::calib {
@@ -188,9 +188,8 @@ SynthRecording MakeSynthRecording(const SynthRecordingOptions& o) {
     if (!o.image_dir.empty()) {
       const cv::Mat img = RenderMarkerView(*target, o.intrinsics, camera_from_marker, o.image_noise_grey,
                                            o.seed * 1000003 + idx);
-      std::filesystem::create_directories(o.image_dir);
       const std::filesystem::path p = o.image_dir / (v.name + ".png");
-      if (!cv::imwrite(p.string(), img)) throw InputError(p.string() + ": cannot write the image");
+      WriteImageAtomic(p, img);  // creates the folder; OutputError naming the image when it cannot be written
       v.image = p.filename().string();
     } else {
       CornerObservation obs;

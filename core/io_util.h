@@ -25,9 +25,49 @@ struct Warning {
 // Reads a whole text file; throws InputError naming the path when it cannot be read.
 std::string ReadTextFile(const std::filesystem::path& path);
 
-// Writes `contents` to `path` atomically: a temporary file in the same folder, flushed, then renamed over the
-// target, so a failure never leaves a half-written result. Creates missing parent folders.
+// Thrown when an output cannot be written: a full disk, a read-only file system, no permission, a folder that cannot
+// be created. The message is "PATH: what failed: the system's reason" ("No space left on device", "Read-only file
+// system", "Permission denied"), PATH being the output the command was asked to write. The command exits 1 (bad
+// input, InputError, exits 2).
+class OutputError : public std::runtime_error {
+ public:
+  // `err` is an errno value (0: none), its text appended after `what`.
+  OutputError(const std::filesystem::path& path, const std::string& what, int err = 0);
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// Writes `contents` to `path` atomically: a temporary file in the same folder, flushed to the disk (fsync), then
+// renamed over the target, so the target is always either the old file or the complete new one, whatever happens
+// (a full disk, a kill, another run writing the same file). Creates missing parent folders. Throws OutputError,
+// leaving the old file and no temporary behind.
 void WriteFileAtomic(const std::filesystem::path& path, const std::string& contents);
+
+// The same for an output produced piece by piece (a libtorch archive): Write() as often as needed, then Commit().
+// The temporary file is unnamed where the system allows it (Linux O_TMPFILE), so a process killed while writing leaves
+// nothing; elsewhere it is ".NAME.tmpPID_RANDOM" beside the target, removed on every failure but a kill. Destroyed
+// without Commit(), nothing is written. Every failure throws OutputError naming `path`.
+class AtomicFileWriter {
+ public:
+  explicit AtomicFileWriter(const std::filesystem::path& path);
+  ~AtomicFileWriter();
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+  void Write(const void* data, size_t size);
+  void Commit();
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  void Discard() noexcept;
+  std::filesystem::path path_, named_tmp_;  // named_tmp_ empty while the temporary is unnamed
+  int fd_ = -1;
+  bool kill_here_ = false;  // the test hook GRASP_TEST_KILL_WRITING (io_util.cc)
+};
+
+// Creates `dir` and its missing parents; throws OutputError naming `dir` when that fails.
+void CreateOutputFolder(const std::filesystem::path& dir);
 
 
 }  // namespace grasp

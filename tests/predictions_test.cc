@@ -68,7 +68,7 @@ TEST(AtomicWrite, LeavesNoTemporaryAndReplacesWhole) {
   EXPECT_EQ(files, 1);
   // A target whose folder cannot be created fails loudly and leaves the old file alone.
   WriteFileAtomic(t / "blocker", "x");
-  EXPECT_THROW(WriteFileAtomic(t / "blocker/inner.txt", "y"), InputError);
+  EXPECT_THROW(WriteFileAtomic(t / "blocker/inner.txt", "y"), OutputError);
   EXPECT_EQ(ReadTextFile(t / "blocker"), "x");
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 
 #include <grasp/core/io_util.h>
 #include <grasp/core/json_io.h>
@@ -15,10 +16,33 @@ void SaveModel(const std::filesystem::path& path, GraspNet& model, const ModelMe
   torch::serialize::OutputArchive archive;
   model->save(archive);
   archive.write("grasp_config", c10::IValue(ToJson(meta).dump()));
-  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  archive.save_to(tmp.string());
-  std::filesystem::rename(tmp, path);
+  SaveArchiveAtomic(archive, path);
+}
+
+void SaveArchiveAtomic(torch::serialize::OutputArchive& archive, const std::filesystem::path& path) {
+  AtomicFileWriter out(path);
+  // libtorch writes through this function from inside its zip writer, which must not see a failure: an exception
+  // would cross its C code, and a short count makes it throw from a destructor (std::terminate, measured with
+  // libtorch 1.13). So a failure is kept, the rest of the archive is swallowed, and the failure rethrown after.
+  std::optional<OutputError> failed;
+  const auto write = [&](const void* data, size_t size) -> size_t {
+    if (!failed) {
+      try {
+        out.Write(data, size);
+      } catch (const OutputError& e) {
+        failed = e;
+      }
+    }
+    return size;
+  };
+  try {
+    archive.save_to(write);
+  } catch (const c10::Error& e) {
+    if (failed) throw *failed;
+    throw OutputError(path, "cannot write the archive: " + std::string(e.what_without_backtrace()).substr(0, 200));
+  }
+  if (failed) throw *failed;
+  out.Commit();
 }
 
 GraspNet LoadModel(const std::filesystem::path& path, ModelMeta* meta) {

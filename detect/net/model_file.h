@@ -7,12 +7,17 @@
 
 #include <filesystem>
 
+#include <torch/serialize/output-archive.h>
+
 #include <grasp/detect/net/config.h>
 #include <grasp/detect/net/detector.h>
 #include <grasp/detect/net/grasp_net.h>
 
 namespace grasp::net {
 
+// Writes a libtorch archive atomically (AtomicFileWriter: the old file or the complete new one, never a torn one;
+// no temporary left behind but after a kill between naming and renaming). Throws OutputError naming `path`.
+void SaveArchiveAtomic(torch::serialize::OutputArchive& archive, const std::filesystem::path& path);
 // Writes model + meta atomically.
 void SaveModel(const std::filesystem::path& path, GraspNet& model, const ModelMeta& meta);
 // Throws InputError naming the file when it is missing, not a model archive, lacks the config, or its parameters do

@@ -151,7 +151,7 @@ std::optional<StudyReport> RunStudy(const TrainConfig& cfg, const Dataset& ds, c
                                     int* missing_fold) {
   opt.split.Check();
   const Split split = MakeSplit(ds, opt.split);
-  fs::create_directories(out);
+  CreateOutputFolder(out);
   if (fs::exists(out / "split.json")) {
     if (ToJson(LoadSplit(out / "split.json")) != ToJson(split))
       throw InputError((out / "split.json").string() +

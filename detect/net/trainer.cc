@@ -351,9 +351,7 @@ void SaveCheckpoint(const std::filesystem::path& path, GraspNet& model, GraspNet
   const nlohmann::json state = {{"epoch", epoch}, {"rng", r.str()}, {"log", LogToJson(log)},
                                 {"best_epoch", best_epoch}, {"best_val", best_val}};
   ar.write("state", c10::IValue(state.dump()));
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  ar.save_to(tmp.string());
-  std::filesystem::rename(tmp, path);
+  SaveArchiveAtomic(ar, path);
 }
 
 }  // namespace
@@ -363,7 +361,7 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
                   const std::function<void(const TrainProgress&)>& progress) {
   cfg.Check();
   if (train.empty()) throw InputError("training set is empty");
-  std::filesystem::create_directories(run_dir);
+  CreateOutputFolder(run_dir);
   const std::filesystem::path ckpt = run_dir / "last.pt", cfg_path = run_dir / "config.json";
   const nlohmann::json cfg_json = ToJson(cfg);
   torch::set_num_threads(cfg.train.threads);
