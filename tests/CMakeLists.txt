@@ -96,4 +96,15 @@ grasp_test(sim_arm_test arm/sim_arm_test.cc LIBS grasp::arm)
 grasp_test(execute_test arm/execute_test.cc LIBS grasp::arm)
 add_test(NAME cli_arm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_arm_test.sh $<TARGET_FILE:grasp>)
 add_test(NAME cli_session COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_session_test.sh $<TARGET_FILE:grasp>)
+# Faults (docs/reliability.md): every kind of output under SIGKILL, a full disk, a read-only or missing folder, two
+# runs writing one folder. Root (as in CI) adds a tmpfs, a read-only remount and an unprivileged user; without root
+# the injected write failure (RLIMIT_FSIZE) and the rest still run.
+# The full-disk and read-only tests share one run (and its inputs). COST: started first under ctest -j, beside the
+# short tests, rather than last.
+foreach(mode kill disk+readonly concurrent)
+  string(REPLACE "+" "_" name "faults_${mode}")
+  add_test(NAME ${name}
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/faults_test.py $<TARGET_FILE:grasp> ${PROJECT_SOURCE_DIR} ${mode})
+  set_tests_properties(${name} PROPERTIES LABELS faults TIMEOUT 900 COST 100)
+endforeach()
 add_test(NAME layering COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})

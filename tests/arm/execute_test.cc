@@ -3,7 +3,16 @@
 #include <grasp/arm/execute.h>
 
 #include <atomic>
+#include <csignal>
+#include <fstream>
+#include <sstream>
 #include <thread>
+
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
 
@@ -94,6 +103,80 @@ TEST(ParseJointOffset, JointEqualsDegrees) {
   EXPECT_EQ(ParseJointOffset("J4=-2").joint, 3);
   for (const char* bad : {"j5=1", "j2:1", "j2=", "j2=x", "x2=1", "j2=nan"})
     EXPECT_THROW(ParseJointOffset(bad), std::invalid_argument) << bad;
+}
+
+std::vector<std::string> Lines(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
+}
+
+// The packet log is appended to: a run killed within its last line leaves a fragment without a newline; the next
+// run's log ends it first, so that its own lines stay whole.
+TEST(CommandLog, AFragmentLeftByAKilledRunIsEndedBeforeTheNextRunsLines) {
+  test::TempDir dir;
+  const auto p = dir.path() / "log.jsonl";
+  {
+    std::ofstream f(p);
+    f << "{\"t\": 0, \"dir\": \"note\", \"text\": \"whole\"}\n{\"t\": 1, \"di";
+  }
+  {
+    CommandLog log(p.string());
+    log.Line("note", "next run");
+    EXPECT_FALSE(log.failed());
+  }
+  const auto lines = Lines(p);
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[1], "{\"t\": 1, \"di");
+  EXPECT_EQ(nlohmann::json::parse(lines[2]).at("text"), "next run");
+}
+
+TEST(CommandLog, TwoLogsAppendingToOneFileInterleaveWholeLines) {
+  test::TempDir dir;
+  const auto p = dir.path() / "log.jsonl";
+  std::vector<std::thread> threads;
+  for (int k = 0; k < 2; ++k)
+    threads.emplace_back([&p, k]() {
+      CommandLog log(p.string());
+      for (int i = 0; i < 300; ++i) log.Line("note", std::string(300, k ? 'b' : 'a'));
+    });
+  for (auto& t : threads) t.join();
+  const auto lines = Lines(p);
+  ASSERT_EQ(lines.size(), 600u);
+  for (const std::string& l : lines) EXPECT_EQ(nlohmann::json::parse(l).at("text").get<std::string>().size(), 300u);
+}
+
+TEST(CommandLog, ALogThatCannotBeOpenedOrWrittenIsAnOutputErrorNamingIt) {
+  test::TempDir dir;
+  EXPECT_THROW(CommandLog((dir.path() / "no" / "such" / "log.jsonl").string()), OutputError);
+  // A line that does not fit (a file-size limit stands in for a full disk): logging stops, and the failure names the
+  // log. In a child process, so the limit does not outlive the test.
+  const auto p = dir.path() / "small.jsonl";
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    std::signal(SIGXFSZ, SIG_IGN);
+    const rlimit lim{500, 500};
+    ::setrlimit(RLIMIT_FSIZE, &lim);
+    CommandLog log(p.string());
+    for (int i = 0; i < 20; ++i) log.Line("note", std::string(60, 'x'));
+    if (!log.failed()) ::_exit(2);
+    try {
+      log.ThrowIfFailed();
+    } catch (const OutputError& e) {
+      ::_exit(std::string(e.what()).rfind(p.string() + ": cannot write the command log", 0) == 0 ? 0 : 3);
+    }
+    ::_exit(4);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  // Every line before the failure is whole; the last may be torn.
+  const auto lines = Lines(p);
+  ASSERT_GE(lines.size(), 2u);
+  for (size_t i = 0; i + 1 < lines.size(); ++i) EXPECT_NO_THROW(nlohmann::json::parse(lines[i])) << lines[i];
 }
 
 }  // namespace
