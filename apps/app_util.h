@@ -13,6 +13,7 @@
 
 #include <grasp/detect/dataset.h>
 #include <grasp/core/io_util.h>
+#include <grasp/core/json_io.h>
 
 namespace grasp::app {
 
@@ -79,6 +80,16 @@ void PrintWarnings(const std::vector<Warning>& warnings, size_t max_shown = 20);
 Dataset LoadDatasetVerbose(const std::filesystem::path& dir, bool quiet = false);
 
 void AddPlan(CLI::App& app, std::vector<Command>& cmds);
+
+// Numeric options. Every one is declared through one of these, which check each value (each entry of a list) as
+// it is parsed: text that is not a number, NaN or an infinity (CLI11 reads "nan" and "inf" as doubles), a fraction
+// or an exponent for an integer option, or a value outside the range the option documents ends the command with
+// exit status 2 and a message naming the option ("--lift-mm: must be zero or positive, got -1"). The range's
+// default is any value of magnitude at most 1e9: a larger one is a slip on every option.
+CLI::Option* RealOption(CLI::Option* o, const NumberRange& r = NumberRange::Any());
+CLI::Option* IntOption(CLI::Option* o, const NumberRange& r = NumberRange::Any());
+// A seed: any integer in [0, 2^64) (0 included, a seed like any other).
+CLI::Option* SeedOption(CLI::Option* o);
 
 // Where the project's shipped data lives (data/ in the source tree, or GRASP_DATA_DIR).
 std::filesystem::path ShippedDataDir();

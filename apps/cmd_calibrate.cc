@@ -53,13 +53,7 @@ void Emit(const nlohmann::json& j, const std::string& path) {
 }
 
 MarkerSpec ParseMarkerOption(const std::string& text) {
-  nlohmann::json mj;
-  try {
-    mj = nlohmann::json::parse(text);
-  } catch (const std::exception& e) {
-    throw InputError("--marker: not JSON (" + std::string(e.what()) + ")");
-  }
-  return MarkerSpecFromJson(mj, "--marker");
+  return MarkerSpecFromJson(ParseJsonText(text, "--marker"), "--marker");
 }
 
 // grasp calibrate (no subcommand): solve a recording, write the calibration.
@@ -73,11 +67,11 @@ void AddSolve(CLI::App* cal, std::vector<Command>& cmds) {
   auto o = std::make_shared<Opts>();
   cal->add_option("--recording", o->recording, "Recording (grasp-recording/1 JSON)");
   cal->add_option("--out", o->out, "Calibration to write (grasp-calibration/1 JSON)");
-  cal->add_option("--marker-z-m", o->marker_z_m,
-                  "eye_to_hand: the marker's measured height on the flange (metres), overrides the recording's fact");
-  cal->add_option("--camera-z-m", o->camera_z_m,
-                  "eye_in_hand: the camera's measured height on the flange (metres), overrides the recording's fact");
-  cal->add_option("--corner-sigma-px", o->sigma_px, "Expected corner noise (pixels)")->check(CLI::PositiveNumber);
+  RealOption(cal->add_option("--marker-z-m", o->marker_z_m,
+                  "eye_to_hand: the marker's measured height on the flange (metres), overrides the recording's fact"), NumberRange::Closed(-0.5, 0.5));
+  RealOption(cal->add_option("--camera-z-m", o->camera_z_m,
+                  "eye_in_hand: the camera's measured height on the flange (metres), overrides the recording's fact"), NumberRange::Closed(-0.5, 0.5));
+  RealOption(cal->add_option("--corner-sigma-px", o->sigma_px, "Expected corner noise (pixels)"), NumberRange::Positive(100));
   cal->add_flag("--no-loo", o->no_loo, "Skip the leave-one-out residuals");
   cmds.push_back({cal, [o]() {
                     if (o->recording.empty() || o->out.empty())
@@ -126,7 +120,7 @@ void AddPlan(CLI::App* cal, std::vector<Command>& cmds) {
       "plan", "Propose the next Dobot poses that add the most information to a recording (D-optimal, joint limits)");
   sub->add_option("--recording", o->recording, "Recording so far (eye_to_hand, Dobot)")->required();
   sub->add_option("--calibration", o->calibration, "Current calibration (else solved from the recording)");
-  sub->add_option("--count", o->count, "Poses to propose")->check(CLI::Range(1, 100));
+  IntOption(sub->add_option("--count", o->count, "Poses to propose"), NumberRange::Closed(1, 100));
   sub->add_option("--out", o->out, "Write the plan (grasp-calibration-plan/1 JSON) here");
   cmds.push_back({sub, [o]() {
                     const Recording r = LoadRecordingVerbose(o->recording);
@@ -206,15 +200,15 @@ void AddSynthRecording(CLI::App& app, std::vector<Command>& cmds) {
   CLI::App* sub = app.add_subcommand(
       "synth-recording", "A synthetic hand-eye recording with a known answer (Dobot Magician, camera above the table)");
   sub->add_option("--out", o->out, "Recording to write (JSON)")->required();
-  sub->add_option("--poses", o->poses, "Number of views")->check(CLI::Range(2, 10000));
+  IntOption(sub->add_option("--poses", o->poses, "Number of views"), NumberRange::Closed(2, 10000));
   sub->add_option("--motion", o->motion, "dobot | 6dof | collinear (degenerate: all poses on one line)")
       ->check(CLI::IsMember({"dobot", "6dof", "collinear"}));
-  sub->add_option("--corner-noise-px", o->px, "Corner noise (pixels)");
-  sub->add_option("--robot-noise-mm", o->mm, "Arm repeatability (mm, per axis)");
-  sub->add_option("--robot-noise-deg", o->deg, "Arm rotation noise (degrees)");
+  RealOption(sub->add_option("--corner-noise-px", o->px, "Corner noise (pixels)"), NumberRange::NonNegative(100));
+  RealOption(sub->add_option("--robot-noise-mm", o->mm, "Arm repeatability (mm, per axis)"), NumberRange::NonNegative(100));
+  RealOption(sub->add_option("--robot-noise-deg", o->deg, "Arm rotation noise (degrees)"), NumberRange::NonNegative(90));
   sub->add_flag("--no-height", o->no_height, "Do not record the marker's height on the flange");
   sub->add_option("--images", o->images, "Render images into this folder (else corner observations are stored)");
-  sub->add_option("--seed", o->seed, "Seed");
+  SeedOption(sub->add_option("--seed", o->seed, "Seed"));
   cmds.push_back({sub, [o]() {
                     SynthRecordingOptions so;
                     so.num_poses = o->poses;
@@ -242,8 +236,8 @@ void AddBenchCalibrate(CLI::App& bench, std::vector<Command>& cmds) {
   auto o = std::make_shared<Opts>();
   CLI::App* sub = bench.add_subcommand(
       "calibrate", "Hand-eye accuracy on seeded synthetic Dobot recordings: ours against OpenCV's methods (JSON)");
-  sub->add_option("--trials", o->trials, "Trials per setting")->check(CLI::Range(1, 10000));
-  sub->add_option("--seed", o->seed, "Seed");
+  IntOption(sub->add_option("--trials", o->trials, "Trials per setting"), NumberRange::Closed(1, 10000));
+  SeedOption(sub->add_option("--seed", o->seed, "Seed"));
   sub->add_flag("--json", o->json, "Print JSON (the default prints it too)");
   sub->add_flag("--no-dof6", o->no_dof6, "Only the 4-axis settings");
   sub->add_option("--out", o->out, "Also write the JSON here");

@@ -78,8 +78,7 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
                   "searches the frame resized to the pixel scale it was trained at");
   sub->add_option("--model", o->model,
                   "REM model file (grasp train's best.pt, or data/models/...): the whole frame is searched");
-  sub->add_option("--threshold", o->threshold, "With --model: confidence from which a grasp is a candidate")
-      ->check(CLI::Range(0.0, 1.0));
+  RealOption(sub->add_option("--threshold", o->threshold, "With --model: confidence from which a grasp is a candidate"), NumberRange::Closed(0, 1));
   sub->add_option("--method", o->method,
                   "rem (the shipped REM model, the default when its file is there) or depth-blob (the learning-free "
                   "baseline from depth)")
@@ -92,7 +91,7 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--overlay", o->overlay, "Overlay PNG (single image)");
   sub->add_option("--overlay-dir", o->overlay_dir, "Folder for overlays (dataset)");
   sub->add_option("--intrinsics", o->intrinsics, "Camera intrinsics JSON (with --gripper-opening-mm)");
-  sub->add_option("--gripper-opening-mm", o->opening_mm, "Rank objects wider than the gripper last");
+  RealOption(sub->add_option("--gripper-opening-mm", o->opening_mm, "Rank objects wider than the gripper last"), NumberRange::NonNegative(500));
   cmds.push_back({sub, [o]() {
                     // Which detector: --model, else --method, else the shipped model when its file is there.
                     if (!o->model.empty() && o->method == "depth-blob")
@@ -235,12 +234,12 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--out", o->out, "Output folder");
   sub->add_option("--dataset", o->dir, "Run on this dataset instead of freshly generated scenes");
   sub->add_option("--model", o->model, "REM model file (default: the shipped data/models/rem/model.pt)");
-  sub->add_option("--count", o->count, "Scenes to generate")->check(CLI::Range(1, 1000));
-  sub->add_option("--seed", o->seed, "Seed of the generated scenes");
+  IntOption(sub->add_option("--count", o->count, "Scenes to generate"), NumberRange::Closed(1, 1000));
+  SeedOption(sub->add_option("--seed", o->seed, "Seed of the generated scenes"));
   sub->add_option("--calibration", o->calibration,
                   "Eye-to-hand calibration of the camera over the Dobot (default: the shipped example, "
                   "data/calibration/dobot_eye_to_hand.json); generated scenes are seen from its camera");
-  sub->add_option("--table-z-mm", o->table_z_mm, "Height of the generated scenes' table in the arm's base frame");
+  RealOption(sub->add_option("--table-z-mm", o->table_z_mm, "Height of the generated scenes' table in the arm's base frame"), NumberRange::Any(1e4));
   sub->add_flag("--anywhere", o->anywhere,
                 "Generated scenes: objects anywhere in view and of any size (default: where the arm reaches, "
                 "170-290 mm from its base axis, and graspable by the gripper)");

@@ -46,7 +46,7 @@ void AddRefine(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--overlay", o->overlay, "Overlay PNG (single image)");
   sub->add_option("--overlay-dir", o->overlay_dir, "Folder of overlays (dataset)");
   sub->add_option("--gripper", o->gripper, "Gripper geometry JSON (default: the Dobot Magician gripper kit)");
-  sub->add_option("--mu", o->mu, "Friction coefficient of the friction-cone test");
+  RealOption(sub->add_option("--mu", o->mu, "Friction coefficient of the friction-cone test"), NumberRange::Positive(10));
   cmds.push_back({sub, [o]() {
                     RefineOptions opt;
                     opt.friction_mu = o->mu;
@@ -118,7 +118,7 @@ void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds) {
                   "Draw overlays on the colour image (rgb) or on a colour map of the height above the table, "
                   "cropped around the labels (height)")
       ->check(CLI::IsMember({"rgb", "height"}));
-  sub->add_option("--overlays", o->overlays, "How many overlays");
+  IntOption(sub->add_option("--overlays", o->overlays, "How many overlays"), NumberRange::Closed(0, 1000));
   sub->add_option("--out", o->out, "Also write the JSON here");
   cmds.push_back({sub, [o]() {
                     pipeline::BenchRefineDatasetOptions opt;
@@ -149,8 +149,8 @@ void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds) {
   auto o = std::make_shared<Opts>();
   CLI::App* sub = bench.add_subcommand(
       "refine", "Refiner against the Dex-Net 2.0 antipodal baseline on synthetic scenes with exact geometry");
-  sub->add_option("--scenes", o->scenes, "Number of synthetic scenes")->check(CLI::Range(1, 2000));
-  sub->add_option("--seed", o->seed, "Seed of the scenes and of the perturbations");
+  IntOption(sub->add_option("--scenes", o->scenes, "Number of synthetic scenes"), NumberRange::Closed(1, 2000));
+  SeedOption(sub->add_option("--seed", o->seed, "Seed of the scenes and of the perturbations"));
   sub->add_flag("--json", o->json, "Print JSON (the default prints it too)");
   sub->add_option("--out", o->out, "Also write the JSON here");
   cmds.push_back({sub, [o]() {

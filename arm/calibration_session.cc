@@ -37,10 +37,12 @@ nlohmann::json PoseJson(const calib::DobotPose& p) {
   return {{"x_mm", p.x_mm}, {"y_mm", p.y_mm}, {"z_mm", p.z_mm}, {"r_deg", p.r_deg}};
 }
 
-calib::DobotPose PoseFromJson(const nlohmann::json& j, const std::string& where) {
+calib::DobotPose PoseFromJson(const JsonIn& j) {
   calib::DobotPose p;
-  const JsonFields f(j, where, {"x_mm", "y_mm", "z_mm", "r_deg"});
-  f.Get("x_mm", &p.x_mm), f.Get("y_mm", &p.y_mm), f.Get("z_mm", &p.z_mm), f.Get("r_deg", &p.r_deg);
+  j.Object({"x_mm", "y_mm", "z_mm", "r_deg"});
+  const NumberRange mm = NumberRange::Any(1e4);
+  j.Get("x_mm", &p.x_mm, mm), j.Get("y_mm", &p.y_mm, mm), j.Get("z_mm", &p.z_mm, mm);
+  j.Get("r_deg", &p.r_deg, NumberRange::Closed(-360, 360));
   return p;
 }
 
@@ -129,10 +131,12 @@ class SimCamera : public FrameSource {
         throw LinkError("--capture sim: " + std::string(e.what()) + " (is grasp sim-arm running with --link " +
                         link_ + "?)");
       }
-      if (!s.value("moving", true)) {
-        const auto& p = s.at("true_pose");
-        const calib::DobotPose dp{p.at(0).get<double>(), p.at(1).get<double>(), p.at(2).get<double>(),
-                                  p.at(3).get<double>()};
+      const JsonIn state(s, path);
+      bool moving = true;
+      state.Get("moving", &moving);
+      if (!moving) {
+        const std::vector<double> p = state["true_pose"].Numbers(4, NumberRange::Any(1e4), "[x_mm, y_mm, z_mm, r_deg]");
+        const calib::DobotPose dp{p[0], p[1], p[2], p[3]};
         const Eigen::Isometry3d camera_from_marker =
             scene_.base_from_camera.inverse() * calib::BaseFromFlange(dp) * scene_.flange_from_marker;
         return calib::RenderMarkerView(target_, scene_.intrinsics, camera_from_marker, 2.0,
@@ -205,8 +209,8 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
     rec = calib::LoadRecording(rec_path);
     if (fs::exists(ses_path)) {
       const nlohmann::json s = ReadJsonFile(ses_path);
-      calib::CheckFormatTag(s, kSessionFormat, ses_path.string());  // "schema" accepted too
-      attempts = s.at("attempts");
+      CheckFormatTag(s, kSessionFormat, ses_path.string());  // "schema" accepted too
+      attempts = JsonIn(s, ses_path.string())["attempts"].Array().json();
     }
     // Killed between writing the recording and the session file: the last view's attempt is not listed yet.
     if (!rec.views.empty()) {
@@ -284,9 +288,12 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
 
   const std::vector<calib::DobotPose> built_in = BuiltInSessionPoses();
   std::vector<calib::DobotPose> failed;  // poses where the marker was not found
-  for (const auto& a : attempts)
-    if (a.contains("target") && a.value("result", "").rfind("recorded", 0) != 0)
-      failed.push_back(PoseFromJson(a.at("target"), ses_path.string() + ": attempt target"));
+  for (const JsonIn& a : JsonIn(attempts, JsonPlace(ses_path.string()).Key("attempts")).Items()) {
+    std::string result;
+    a.Get("result", &result);
+    if (const auto target = a.Find("target"); target && result.rfind("recorded", 0) != 0)
+      failed.push_back(PoseFromJson(*target));
+  }
   const auto move_timeout = std::chrono::milliseconds(static_cast<long>(opt.move_timeout_s * 1000));
   try {
     arm.ClearQueue();

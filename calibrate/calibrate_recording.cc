@@ -136,7 +136,7 @@ nlohmann::json ToJson(const Verification& v) {
 
 Verification VerificationFromJson(const nlohmann::json& j, const std::string& where) {
   if (!j.is_object()) throw InputError(where + ": not a JSON object");
-  CheckFormatTag(j, kVerificationFormat, where, /*required=*/false);
+  CheckFormatTag(j, kVerificationFormat, where, Untagged::kAccepted);
   Verification v;
   v.rms_px = NumberOrNan(j, "rms_px");
   v.rms_mm = NumberOrNan(j, "rms_mm");

@@ -2,6 +2,7 @@
 #include <grasp/calibrate/calibration_io.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include <grasp/core/io_util.h>
 #include <grasp/core/json_io.h>
@@ -11,28 +12,16 @@ namespace grasp::calib {
 namespace {
 constexpr const char* kFormat = "grasp-calibration/1";
 
-double Num(const nlohmann::json& j, const char* key, const std::string& where) {
-  if (!j.contains(key) || !j[key].is_number())
-    throw InputError(where + ": field \"" + key + "\" is missing or not a number");
-  const double v = j[key].get<double>();
-  if (!std::isfinite(v)) throw InputError(where + ": field \"" + key + "\" is not finite");
-  return v;
+// Millimetres of the arm's geometry: 10 m is no Dobot's.
+const NumberRange kArmMm = NumberRange::Any(1e4);
+
+std::string Fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
 }
 
-double NumOr(const nlohmann::json& j, const char* key, double fallback, const std::string& where) {
-  return j.contains(key) ? Num(j, key, where) : fallback;
-}
 }  // namespace
-
-void CheckFormatTag(const nlohmann::json& j, const std::string& expected, const std::string& where, bool required) {
-  const char* key = j.contains("format") ? "format" : j.contains("schema") ? "schema" : nullptr;
-  if (!key) {
-    if (required) throw InputError(where + ": \"format\" must be \"" + expected + "\"");
-    return;
-  }
-  if (!j[key].is_string() || j[key].get<std::string>() != expected)
-    throw InputError(where + ": \"" + key + "\" must be \"" + expected + "\"");
-}
 
 std::string ToString(ArmKind k) { return k == ArmKind::kDobotMagician ? "dobot_magician" : "generic_6dof"; }
 
@@ -69,27 +58,28 @@ nlohmann::json MatrixToJson(const Eigen::Isometry3d& t) {
   return rows;
 }
 
-Eigen::Isometry3d MatrixFromJson(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_array() || j.size() != 4) throw InputError(where + ": expected a 4x4 matrix (4 rows)");
+Eigen::Isometry3d MatrixFromJson(const JsonIn& j) {
+  j.Array(4, "a 4x4 matrix (4 rows of 4 numbers)");
   Eigen::Matrix4d m;
+  // Rotation entries lie in [-1, 1]; translations in metres, and no camera is a kilometre from its arm.
   for (int r = 0; r < 4; ++r) {
-    if (!j[r].is_array() || j[r].size() != 4) throw InputError(where + ": row " + std::to_string(r) + " needs 4 numbers");
-    for (int c = 0; c < 4; ++c) {
-      if (!j[r][c].is_number()) throw InputError(where + ": entry (" + std::to_string(r) + "," + std::to_string(c) + ") is not a number");
-      m(r, c) = j[r][c].get<double>();
-      if (!std::isfinite(m(r, c))) throw InputError(where + ": entry (" + std::to_string(r) + "," + std::to_string(c) + ") is not finite");
-    }
+    const std::vector<double> row = j[r].Numbers(4, NumberRange::Any(1000), "a row of 4 numbers");
+    for (int c = 0; c < 4; ++c) m(r, c) = row[c];
   }
   const Eigen::Matrix3d rot = m.topLeftCorner<3, 3>();
   if ((rot.transpose() * rot - Eigen::Matrix3d::Identity()).norm() > 1e-5 || rot.determinant() < 0)
-    throw InputError(where + ": the upper-left 3x3 block is not a rotation");
+    j.Fail("the upper-left 3x3 block is not a rotation");
   if (std::abs(m(3, 0)) + std::abs(m(3, 1)) + std::abs(m(3, 2)) > 1e-9 || std::abs(m(3, 3) - 1) > 1e-9)
-    throw InputError(where + ": the last row must be 0 0 0 1");
+    j[3].Fail("the last row must be 0 0 0 1");
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   // Re-orthonormalise (a file holds a few digits); the nearest rotation through the quaternion.
   t.linear() = Eigen::Quaterniond(rot).normalized().toRotationMatrix();
   t.translation() = m.topRightCorner<3, 1>();
   return t;
+}
+
+Eigen::Isometry3d MatrixFromJson(const nlohmann::json& j, const JsonPlace& where) {
+  return MatrixFromJson(JsonIn(j, where));
 }
 
 nlohmann::json DobotGeometryToJson(const DobotGeometry& g) {
@@ -110,44 +100,77 @@ nlohmann::json DobotGeometryToJson(const DobotGeometry& g) {
             {"j3_convention", l.j3_convention == J3Convention::kAbsolute ? "absolute" : "relative"}}}};
 }
 
-DobotGeometry DobotGeometryFromJson(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) throw InputError(where + ": the arm geometry must be an object");
+DobotGeometry DobotGeometryFromJson(const JsonIn& j) {
+  j.Object({"rear_arm_mm", "forearm_mm", "end_offset_x_mm", "end_offset_z_mm", "j2_axis_height_mm",
+            "tool_offset_x_mm", "tool_offset_y_mm", "tool_offset_z_mm", "limits_deg"});
   DobotGeometry g;
-  g.rear_arm_mm = NumOr(j, "rear_arm_mm", g.rear_arm_mm, where);
-  g.forearm_mm = NumOr(j, "forearm_mm", g.forearm_mm, where);
-  g.end_offset_x_mm = NumOr(j, "end_offset_x_mm", g.end_offset_x_mm, where);
-  g.end_offset_z_mm = NumOr(j, "end_offset_z_mm", g.end_offset_z_mm, where);
-  g.j2_axis_height_mm = NumOr(j, "j2_axis_height_mm", g.j2_axis_height_mm, where);
-  g.tool_offset_x_mm = NumOr(j, "tool_offset_x_mm", g.tool_offset_x_mm, where);
-  g.tool_offset_y_mm = NumOr(j, "tool_offset_y_mm", g.tool_offset_y_mm, where);
-  g.tool_offset_z_mm = NumOr(j, "tool_offset_z_mm", g.tool_offset_z_mm, where);
-  if (j.contains("limits_deg")) {
-    const auto& l = j["limits_deg"];
-    const std::string w = where + ".limits_deg";
+  j.Get("rear_arm_mm", &g.rear_arm_mm, NumberRange::Positive(1e4));
+  j.Get("forearm_mm", &g.forearm_mm, NumberRange::Positive(1e4));
+  // Offsets of either sign.
+  j.Get("end_offset_x_mm", &g.end_offset_x_mm, kArmMm);
+  j.Get("end_offset_z_mm", &g.end_offset_z_mm, kArmMm);
+  j.Get("j2_axis_height_mm", &g.j2_axis_height_mm, kArmMm);
+  j.Get("tool_offset_x_mm", &g.tool_offset_x_mm, kArmMm);
+  j.Get("tool_offset_y_mm", &g.tool_offset_y_mm, kArmMm);
+  j.Get("tool_offset_z_mm", &g.tool_offset_z_mm, kArmMm);
+  if (const auto l = j.Find("limits_deg")) {
+    l->Object({"j1", "j2", "j3", "j4", "j3_convention"});
     auto pair = [&](const char* key, double* lo, double* hi) {
-      if (!l.contains(key)) return;
-      if (!l[key].is_array() || l[key].size() != 2 || !l[key][0].is_number() || !l[key][1].is_number())
-        throw InputError(w + ": \"" + key + "\" must be [min, max] in degrees");
-      *lo = l[key][0].get<double>();
-      *hi = l[key][1].get<double>();
+      const auto p = l->Find(key);
+      if (!p) return;
+      const std::vector<double> v = p->Numbers(2, NumberRange::Closed(-360, 360), "[min, max] in degrees");
+      if (!(v[0] < v[1])) p->Fail("min (" + Fmt(v[0]) + ") must be below max (" + Fmt(v[1]) + ")");
+      *lo = v[0];
+      *hi = v[1];
     };
     pair("j1", &g.limits.j1_min, &g.limits.j1_max);
     pair("j2", &g.limits.j2_min, &g.limits.j2_max);
     pair("j3", &g.limits.j3_min, &g.limits.j3_max);
     pair("j4", &g.limits.j4_min, &g.limits.j4_max);
-    if (l.contains("j3_convention")) {
-      const std::string c = l["j3_convention"].is_string() ? l["j3_convention"].get<std::string>() : "";
-      if (c == "absolute") g.limits.j3_convention = J3Convention::kAbsolute;
-      else if (c == "relative") g.limits.j3_convention = J3Convention::kRelative;
-      else throw InputError(w + ": j3_convention must be \"absolute\" or \"relative\"");
-    }
+    if (const auto c = l->Find("j3_convention"))
+      g.limits.j3_convention = c->OneOf({"absolute", "relative"}) == "absolute" ? J3Convention::kAbsolute
+                                                                                  : J3Convention::kRelative;
   }
   try {
     g.Check();
   } catch (const InputError& e) {
-    throw InputError(where + ": " + e.what());
+    j.Fail(e.what());
   }
   return g;
+}
+
+DobotGeometry DobotGeometryFromJson(const nlohmann::json& j, const JsonPlace& where) {
+  return DobotGeometryFromJson(JsonIn(j, where));
+}
+
+ArmDescription ArmFromJson(const JsonIn& j) {
+  j.Object({"kind", "geometry"});
+  ArmDescription arm;
+  const JsonIn kind = j["kind"];
+  arm.kind = ArmKindFromString(kind.String(), kind.at().ToString());
+  if (const auto g = j.Find("geometry")) arm.dobot = DobotGeometryFromJson(*g);
+  else if (arm.kind == ArmKind::kDobotMagician) arm.dobot = DobotGeometry{};
+  return arm;
+}
+
+Plane PlaneFromJson(const JsonIn& j) {
+  j.Object({"normal", "offset_m"});
+  const std::vector<double> n = j["normal"].Numbers(3, NumberRange::Any(1000), "[nx, ny, nz]");
+  Plane p;
+  p.normal = Eigen::Vector3d(n[0], n[1], n[2]);
+  const double length = p.normal.norm();
+  if (!(length > 1e-12)) j["normal"].Fail("has zero length");
+  p.offset_m = j["offset_m"].Number(NumberRange::Any(1000)) / length;  // metres
+  p.normal /= length;
+  return p;
+}
+
+Plane PlaneFromJson(const nlohmann::json& j, const JsonPlace& where) { return PlaneFromJson(JsonIn(j, where)); }
+
+std::array<double, 5> DistortionFromJson(const JsonIn& j) {
+  // Coefficients of either sign (all zero: none); beyond 100 no lens is described.
+  const std::vector<double> v = j.Numbers(5, NumberRange::Any(100), "[k1, k2, p1, p2, k3]");
+  return {v[0], v[1], v[2], v[3], v[4]};
 }
 
 nlohmann::json ToJson(const HandEyeCalibration& c) {
@@ -187,91 +210,61 @@ nlohmann::json ToJson(const HandEyeCalibration& c) {
   return j;
 }
 
-HandEyeCalibration CalibrationFromJson(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) throw InputError(where + ": a calibration must be a JSON object");
-  CheckFormatTag(j, kFormat, where);
+HandEyeCalibration CalibrationFromJson(const nlohmann::json& json, const JsonPlace& where) {
+  const JsonIn j(json, where);
+  j.Object({"format", "schema", "setup", "base_from_camera", "flange_from_marker", "flange_from_camera",
+            "base_from_marker", "intrinsics", "distortion", "table_plane_in_base", "stddev", "rms_px", "rms_mm", "loo",
+            "observability", "arm", "solver"});
+  CheckFormatTag(json, kFormat, where);
   HandEyeCalibration c;
-  if (!j.contains("setup") || !j["setup"].is_string()) throw InputError(where + ": \"setup\" is missing");
-  c.setup = HandEyeSetupFromString(j["setup"].get<std::string>(), where);
-  auto mat = [&](const char* key) {
-    if (!j.contains(key)) throw InputError(where + ": \"" + key + "\" is missing (setup " + ToString(c.setup) + ")");
-    return MatrixFromJson(j[key], where + ": " + key);
-  };
+  c.setup = j["setup"].OneOf({"eye_to_hand", "eye_in_hand"}) == "eye_to_hand" ? HandEyeSetup::kEyeToHand
+                                                                               : HandEyeSetup::kEyeInHand;
   if (c.setup == HandEyeSetup::kEyeToHand) {
-    c.base_from_camera = mat("base_from_camera");
-    c.flange_from_marker = mat("flange_from_marker");
+    c.base_from_camera = MatrixFromJson(j["base_from_camera"]);
+    c.flange_from_marker = MatrixFromJson(j["flange_from_marker"]);
   } else {
-    c.flange_from_camera = mat("flange_from_camera");
-    c.base_from_marker = mat("base_from_marker");
+    c.flange_from_camera = MatrixFromJson(j["flange_from_camera"]);
+    c.base_from_marker = MatrixFromJson(j["base_from_marker"]);
   }
-  if (!j.contains("intrinsics")) throw InputError(where + ": \"intrinsics\" is missing");
-  c.intrinsics = IntrinsicsFromJson(j["intrinsics"], where + ": intrinsics");
-  if (j.contains("distortion")) {
-    const auto& d = j["distortion"];
-    if (!d.is_array() || d.size() != 5) throw InputError(where + ": \"distortion\" must be [k1, k2, p1, p2, k3]");
-    for (int i = 0; i < 5; ++i) {
-      if (!d[i].is_number()) throw InputError(where + ": distortion[" + std::to_string(i) + "] is not a number");
-      c.distortion[i] = d[i].get<double>();
-    }
-  }
-  if (j.contains("table_plane_in_base") && !j["table_plane_in_base"].is_null()) {
-    const auto& p = j["table_plane_in_base"];
-    const std::string w = where + ": table_plane_in_base";
-    if (!p.is_object() || !p.contains("normal") || !p["normal"].is_array() || p["normal"].size() != 3)
-      throw InputError(w + " needs \"normal\": [nx, ny, nz] and \"offset_m\"");
-    Plane plane;
-    for (int i = 0; i < 3; ++i) {
-      if (!p["normal"][i].is_number()) throw InputError(w + ": normal[" + std::to_string(i) + "] is not a number");
-      plane.normal[i] = p["normal"][i].get<double>();
-    }
-    const double n = plane.normal.norm();
-    if (!(n > 1e-9) || !std::isfinite(n)) throw InputError(w + ": the normal has zero length");
-    plane.offset_m = Num(p, "offset_m", w) / n;
-    plane.normal /= n;
-    c.table_plane_in_base = plane;
-  }
-  if (j.contains("stddev")) {
-    if (!j["stddev"].is_object()) throw InputError(where + ": \"stddev\" must be an object");
-    for (auto it = j["stddev"].begin(); it != j["stddev"].end(); ++it) {
-      if (!it.value().is_number()) throw InputError(where + ": stddev \"" + it.key() + "\" is not a number");
-      c.stddev[it.key()] = it.value().get<double>();
-    }
-  }
-  c.rms_px = NumOr(j, "rms_px", 0, where);
-  if (j.contains("rms_mm")) c.rms_mm = Num(j, "rms_mm", where);
-  if (j.contains("loo") && !j["loo"].is_null()) {
-    const auto& l = j["loo"];
+  c.intrinsics = IntrinsicsFromJson(j["intrinsics"]);
+  if (const auto d = j.Find("distortion")) c.distortion = DistortionFromJson(*d);
+  if (const auto p = j.Find("table_plane_in_base"); p && !p->IsNull()) c.table_plane_in_base = PlaneFromJson(*p);
+  // Report fields: errors of a fit are zero or positive (zero on exact synthetic data).
+  const NumberRange error = NumberRange::NonNegative();
+  if (const auto sd = j.Find("stddev"))
+    for (const auto& [name, v] : sd->Members()) c.stddev[name] = v.Number(error);
+  j.Get("rms_px", &c.rms_px, error);
+  if (const auto r = j.Find("rms_mm")) c.rms_mm = r->Number(error);
+  if (const auto l = j.Find("loo"); l && !l->IsNull()) {
+    l->Object({"rms_px", "rms_mm", "per_view"});
     LeaveOneOut loo;
-    loo.rms_px = Num(l, "rms_px", where + ": loo");
-    loo.rms_mm = Num(l, "rms_mm", where + ": loo");
-    if (l.contains("per_view"))
-      for (const auto& v : l["per_view"])
-        loo.per_view.push_back({v.value("view", std::string()), Num(v, "rms_px", where + ": loo.per_view"),
-                                Num(v, "rms_mm", where + ": loo.per_view")});
+    loo.rms_px = (*l)["rms_px"].Number(error);
+    loo.rms_mm = (*l)["rms_mm"].Number(error);
+    if (const auto pv = l->Find("per_view"))
+      for (const JsonIn& v : pv->Items()) {
+        v.Object({"view", "rms_px", "rms_mm"});
+        loo.per_view.push_back({v["view"].String(), v["rms_px"].Number(error), v["rms_mm"].Number(error)});
+      }
     c.loo = loo;
   }
-  if (j.contains("observability")) {
-    const auto& o = j["observability"];
-    c.observability.observable = o.value("observable", true);
-    c.observability.fixed = o.value("fixed", std::vector<std::string>{});
-    c.observability.unobservable = o.value("unobservable", std::vector<std::string>{});
-    c.observability.eigenvalues = o.value("eigenvalues", std::vector<double>{});
-    c.observability.condition = o.value("condition", 0.0);
-    if (!c.observability.observable) {
+  if (const auto o = j.Find("observability")) {
+    o->Object({"observable", "fixed", "unobservable", "eigenvalues", "condition"});
+    Observability& ob = c.observability;
+    o->Get("observable", &ob.observable);
+    if (const auto f = o->Find("fixed")) ob.fixed = f->Strings();
+    if (const auto u = o->Find("unobservable")) ob.unobservable = u->Strings();
+    // The information's eigenvalues and their ratio span any magnitude (a condition of 1e12 is a real finding).
+    if (const auto e = o->Find("eigenvalues"))
+      for (const JsonIn& v : e->Items()) ob.eigenvalues.push_back(v.Number(NumberRange::Any(1e300)));
+    o->Get("condition", &ob.condition, NumberRange::Any(1e300));
+    if (!ob.observable) {
       std::string words;
-      for (const auto& s : c.observability.unobservable) words += (words.empty() ? "" : "; ") + s;
-      throw InputError(where + ": the calibration is not observable (" + words + "); it cannot be used");
+      for (const auto& s : ob.unobservable) words += (words.empty() ? "" : "; ") + s;
+      (*o)["observable"].Fail("false: the calibration is not observable (" + words + "); it cannot be used");
     }
   }
-  if (j.contains("arm")) {
-    const auto& a = j["arm"];
-    if (!a.is_object() || !a.contains("kind") || !a["kind"].is_string())
-      throw InputError(where + ": \"arm\" needs a \"kind\"");
-    c.arm.kind = ArmKindFromString(a["kind"].get<std::string>(), where + ": arm.kind");
-    if (a.contains("geometry")) c.arm.dobot = DobotGeometryFromJson(a["geometry"], where + ": arm.geometry");
-    else if (c.arm.kind == ArmKind::kDobotMagician) c.arm.dobot = DobotGeometry{};
-  }
-  if (j.contains("solver")) c.solver = j["solver"];
+  if (const auto a = j.Find("arm")) c.arm = ArmFromJson(*a);
+  if (const auto s = j.Find("solver")) c.solver = s->json();  // a free-form report
   return c;
 }
 

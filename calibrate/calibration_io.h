@@ -31,14 +31,14 @@
 #include <grasp/core/plane.h>
 #include <grasp/calibrate/dobot_kinematics.h>
 #include <grasp/core/camera.h>
+#include <grasp/core/json_io.h>
 
 namespace grasp::calib {
 
 // Every file calibrate writes carries its version as "format": "grasp-<name>/<N>"; files written before that key
-// was settled may carry it under "schema", which readers still accept. Throws InputError naming `where` when the
-// tag is present but not `expected`, or absent while `required`.
-void CheckFormatTag(const nlohmann::json& j, const std::string& expected, const std::string& where,
-                    bool required = true);
+// was settled may carry it under "schema", which readers still accept (grasp::CheckFormatTag, core/json_io.h).
+using grasp::CheckFormatTag;
+using grasp::Untagged;
 
 enum class HandEyeSetup { kEyeToHand, kEyeInHand };
 std::string ToString(HandEyeSetup s);
@@ -106,14 +106,28 @@ struct HandEyeCalibration {
 Eigen::Isometry3d BaseFromFlange(const DobotPose& p);
 
 nlohmann::json MatrixToJson(const Eigen::Isometry3d& t);
-// Reads a 4x4 row-major rigid transform; throws InputError naming `where` when it is not one.
-Eigen::Isometry3d MatrixFromJson(const nlohmann::json& j, const std::string& where);
+// Reads a 4x4 row-major rigid transform (entries within 1000: metres); throws InputError naming `where` and the
+// entry's pointer when it is not one.
+Eigen::Isometry3d MatrixFromJson(const JsonIn& j);
+Eigen::Isometry3d MatrixFromJson(const nlohmann::json& j, const JsonPlace& where);
 
 nlohmann::json DobotGeometryToJson(const DobotGeometry& g);
-DobotGeometry DobotGeometryFromJson(const nlohmann::json& j, const std::string& where);
+// Every key optional (the Magician's defaults), unknown keys refused: arm lengths positive, offsets of either sign
+// (millimetres, within 10 m), limits [min, max] with min < max within +-360 degrees.
+DobotGeometry DobotGeometryFromJson(const JsonIn& j);
+DobotGeometry DobotGeometryFromJson(const nlohmann::json& j, const JsonPlace& where);
+// {"kind": "dobot_magician" | "generic_6dof", "geometry": {...}} (a Magician without geometry: the defaults).
+ArmDescription ArmFromJson(const JsonIn& j);
+// {"normal": [nx, ny, nz], "offset_m": d} (n.p + d = 0), normalised on reading; the normal must not be zero.
+Plane PlaneFromJson(const JsonIn& j);
+Plane PlaneFromJson(const nlohmann::json& j, const JsonPlace& where);
+// [k1, k2, p1, p2, k3], each within +-100.
+std::array<double, 5> DistortionFromJson(const JsonIn& j);
 
 nlohmann::json ToJson(const HandEyeCalibration& c);
-HandEyeCalibration CalibrationFromJson(const nlohmann::json& j, const std::string& where);
+// Unknown keys refused; errors name the value's pointer ("cal.json: /base_from_camera/0/3: must be a number, got
+// an object"). Required: format, setup, the setup's two transforms, intrinsics; the rest optional.
+HandEyeCalibration CalibrationFromJson(const nlohmann::json& j, const JsonPlace& where);
 
 // Throws InputError naming the file (and field) on a missing file, bad JSON, a wrong format tag, a missing or
 // non-rigid transform, or an unobservable calibration (one with "observable": false is never usable).

@@ -167,10 +167,6 @@ CalibrationPlan PlanCalibration(const HandEyeProblem& p, const HandEyeEstimate& 
 namespace {
 constexpr const char* kPlanFormat = "grasp-calibration-plan/1";
 
-double Number(const nlohmann::json& j, const char* key, const std::string& where) {
-  if (!j.contains(key) || !j[key].is_number()) throw InputError(where + ": \"" + key + "\" must be a number");
-  return j[key].get<double>();
-}
 }  // namespace
 
 nlohmann::json ToJson(const CalibrationPlan& plan) {
@@ -188,28 +184,28 @@ nlohmann::json ToJson(const CalibrationPlan& plan) {
           {"poses", poses}};
 }
 
-CalibrationPlan CalibrationPlanFromJson(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) throw InputError(where + ": a calibration plan must be a JSON object");
-  CheckFormatTag(j, kPlanFormat, where, /*required=*/false);
+CalibrationPlan CalibrationPlanFromJson(const nlohmann::json& json, const JsonPlace& where) {
+  const JsonIn j(json, where);
+  j.Object({"format", "schema", "criterion", "log_det_before", "min_eigenvalue_before", "poses"});
+  CheckFormatTag(json, kPlanFormat, where, Untagged::kAccepted);
   CalibrationPlan plan;
-  plan.log_det_before = Number(j, "log_det_before", where);
-  plan.min_eigenvalue_before = Number(j, "min_eigenvalue_before", where);
-  if (!j.contains("poses") || !j["poses"].is_array()) throw InputError(where + ": \"poses\" must be an array");
-  for (size_t i = 0; i < j["poses"].size(); ++i) {
-    const nlohmann::json& q = j["poses"][i];
-    const std::string w = where + ": poses[" + std::to_string(i) + "]";
-    if (!q.is_object()) throw InputError(w + " must be an object");
+  // Report values: a log-determinant has either sign (and no information matrix has one of a million), an
+  // eigenvalue any size.
+  const NumberRange log_det = NumberRange::Any(1e6), report = NumberRange::Any(1e300);
+  plan.log_det_before = j["log_det_before"].Number(log_det);
+  plan.min_eigenvalue_before = j["min_eigenvalue_before"].Number(report);
+  for (const JsonIn& q : j["poses"].Items()) {
+    q.Object({"joints_deg", "dobot", "log_det_after", "min_eigenvalue_after"});
     PlannedPose pp;
-    if (!q.contains("joints_deg") || !q["joints_deg"].is_array() || q["joints_deg"].size() != 4)
-      throw InputError(w + ".joints_deg must be [j1, j2, j3, j4]");
-    pp.joints = {q["joints_deg"][0].get<double>(), q["joints_deg"][1].get<double>(), q["joints_deg"][2].get<double>(),
-                 q["joints_deg"][3].get<double>()};
-    if (!q.contains("dobot") || !q["dobot"].is_object()) throw InputError(w + ".dobot must be an object");
-    const std::string wd = w + ".dobot";
-    pp.pose = {Number(q["dobot"], "x_mm", wd), Number(q["dobot"], "y_mm", wd), Number(q["dobot"], "z_mm", wd),
-               Number(q["dobot"], "r_deg", wd)};
-    pp.log_det_after = Number(q, "log_det_after", w);
-    pp.min_eigenvalue_after = Number(q, "min_eigenvalue_after", w);
+    const std::vector<double> a = q["joints_deg"].Numbers(4, NumberRange::Closed(-360, 360), "[j1, j2, j3, j4]");
+    pp.joints = {a[0], a[1], a[2], a[3]};
+    const JsonIn d = q["dobot"];
+    d.Object({"x_mm", "y_mm", "z_mm", "r_deg"});
+    const NumberRange mm = NumberRange::Any(1e4);
+    pp.pose = {d["x_mm"].Number(mm), d["y_mm"].Number(mm), d["z_mm"].Number(mm),
+               d["r_deg"].Number(NumberRange::Closed(-360, 360))};
+    pp.log_det_after = q["log_det_after"].Number(log_det);
+    pp.min_eigenvalue_after = q["min_eigenvalue_after"].Number(report);
     plan.poses.push_back(pp);
   }
   return plan;

@@ -51,6 +51,6 @@ CalibrationPlan PlanCalibration(const HandEyeProblem& p, const HandEyeEstimate& 
 
 nlohmann::json ToJson(const CalibrationPlan& plan);
 // Accepts the "format" key, the old "schema" key or none; throws InputError naming `where` and the field.
-CalibrationPlan CalibrationPlanFromJson(const nlohmann::json& j, const std::string& where);
+CalibrationPlan CalibrationPlanFromJson(const nlohmann::json& j, const JsonPlace& where);
 
 }  // namespace grasp::calib

@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/json_io.h>
 
 namespace grasp::calib {
 
@@ -31,6 +32,8 @@ const std::map<std::string, int>& Dictionaries() {
       {"DICT_APRILTAG_36h11", cv::aruco::DICT_APRILTAG_36h11}};
   return m;
 }
+
+bool IsDictionary(const std::string& name) { return Dictionaries().count(name) > 0; }
 
 cv::Ptr<cv::aruco::Dictionary> GetDictionary(const std::string& name) {
   const auto it = Dictionaries().find(name);
@@ -130,25 +133,33 @@ nlohmann::json ToJson(const MarkerSpec& m) {
   return j;
 }
 
-MarkerSpec MarkerSpecFromJson(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object() || !j.contains("kind") || !j["kind"].is_string())
-    throw InputError(where + ": the marker needs a \"kind\"");
+MarkerSpec MarkerSpecFromJson(const JsonIn& j) {
+  j.Object({"kind", "cols", "rows", "square_m", "marker_m", "dictionary", "marker_id"});
   MarkerSpec m;
-  m.kind = MarkerKindFromString(j["kind"].get<std::string>(), where);
-  auto num = [&](const char* key, double fallback) {
-    if (!j.contains(key)) return fallback;
-    if (!j[key].is_number()) throw InputError(where + ": marker field \"" + std::string(key) + "\" is not a number");
-    return j[key].get<double>();
-  };
-  m.cols = static_cast<int>(num("cols", m.cols));
-  m.rows = static_cast<int>(num("rows", m.rows));
-  m.square_m = num("square_m", m.square_m);
-  m.marker_m = num("marker_m", m.marker_m);
-  m.marker_id = static_cast<int>(num("marker_id", m.marker_id));
-  if (j.contains("dictionary")) m.dictionary = j["dictionary"].get<std::string>();
-  else if (m.kind == MarkerKind::kAprilTag) m.dictionary = "DICT_APRILTAG_36h11";
-  m.Check(where);
+  const JsonIn kind = j["kind"];
+  m.kind = MarkerKindFromString(kind.String(), kind.at().ToString());
+  j.Get("cols", &m.cols, NumberRange::Closed(2, 1000));
+  j.Get("rows", &m.rows, NumberRange::Closed(2, 1000));
+  // Metres: a board of 10 m squares is millimetres misread.
+  j.Get("square_m", &m.square_m, NumberRange::Positive(10));
+  j.Get("marker_m", &m.marker_m, NumberRange::Positive(10));
+  j.Get("marker_id", &m.marker_id, NumberRange::Closed(-1, 1e6));  // -1: the first marker found
+  if (const auto d = j.Find("dictionary")) {
+    m.dictionary = d->String();
+    if (!IsDictionary(m.dictionary)) d->Fail("unknown dictionary \"" + m.dictionary + "\"");
+  } else if (m.kind == MarkerKind::kAprilTag) {
+    m.dictionary = "DICT_APRILTAG_36h11";
+  }
+  if (m.kind == MarkerKind::kCharuco && !(m.marker_m < m.square_m))
+    j.at().Key(j.Has("marker_m") ? "marker_m" : "square_m").Fail("marker_m must be smaller than square_m");
+  if (m.kind == MarkerKind::kAprilTag && m.dictionary.rfind("DICT_APRILTAG", 0) != 0)
+    j.at().Key("dictionary").Fail("an AprilTag needs a DICT_APRILTAG_* dictionary, not " + m.dictionary);
+  m.Check(j.at().ToString());
   return m;
+}
+
+MarkerSpec MarkerSpecFromJson(const nlohmann::json& j, const JsonPlace& where) {
+  return MarkerSpecFromJson(JsonIn(j, where));
 }
 
 cv::Mat CameraModel::K() const {

@@ -13,46 +13,14 @@ namespace grasp::calib {
 namespace {
 constexpr const char* kFormat = "grasp-recording/1";
 
-Eigen::Vector3d Vec3(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_array() || j.size() != 3) throw InputError(where + ": expected [x, y, z]");
-  Eigen::Vector3d v;
-  for (int i = 0; i < 3; ++i) {
-    if (!j[i].is_number()) throw InputError(where + ": entry " + std::to_string(i) + " is not a number");
-    v[i] = j[i].get<double>();
-  }
-  return v;
-}
-
-// Entry i of an array of numbers, or an InputError naming it (`where`[i]).
-double Entry(const nlohmann::json& a, size_t i, const std::string& where) {
-  if (!a[i].is_number()) throw InputError(where + "[" + std::to_string(i) + "] is not a number");
-  const double v = a[i].get<double>();
-  if (!std::isfinite(v)) throw InputError(where + "[" + std::to_string(i) + "] is not finite");
-  return v;
-}
-
-double Num(const nlohmann::json& j, const char* key, const std::string& where) {
-  if (!j.is_object() || !j.contains(key) || !j[key].is_number())
-    throw InputError(where + ": field \"" + key + "\" is missing or not a number");
-  const double v = j[key].get<double>();
-  if (!std::isfinite(v)) throw InputError(where + ": field \"" + key + "\" is not finite");
-  return v;
+Eigen::Vector3d Vec3(const JsonIn& j, const NumberRange& r) {
+  const std::vector<double> v = j.Numbers(3, r, "[x, y, z]");
+  return {v[0], v[1], v[2]};
 }
 }  // namespace
 
 nlohmann::json ToJson(const Plane& p) {
   return {{"normal", {p.normal.x(), p.normal.y(), p.normal.z()}}, {"offset_m", p.offset_m}};
-}
-
-Plane PlaneFromJson(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object() || !j.contains("normal")) throw InputError(where + ": a plane needs \"normal\" and \"offset_m\"");
-  Plane p;
-  p.normal = Vec3(j["normal"], where + ".normal");
-  const double n = p.normal.norm();
-  if (!(n > 1e-12)) throw InputError(where + ": the normal has zero length");
-  p.offset_m = Num(j, "offset_m", where) / n;
-  p.normal /= n;
-  return p;
 }
 
 std::filesystem::path Recording::Resolve(const std::string& p) const {
@@ -108,103 +76,84 @@ nlohmann::json ToJson(const Recording& r) {
   return j;
 }
 
-Recording RecordingFromJson(const nlohmann::json& j, const std::string& where, const std::filesystem::path& folder) {
-  if (!j.is_object()) throw InputError(where + ": a recording must be a JSON object");
-  CheckFormatTag(j, kFormat, where);
+Recording RecordingFromJson(const nlohmann::json& json, const JsonPlace& where, const std::filesystem::path& folder) {
+  const JsonIn j(json, where);
+  j.Object({"format", "schema", "setup", "marker", "intrinsics", "distortion", "arm", "facts", "views", "truth"});
+  CheckFormatTag(json, kFormat, where);
   Recording r;
   r.folder = folder;
-  if (!j.contains("setup") || !j["setup"].is_string()) throw InputError(where + ": \"setup\" is missing");
-  r.setup = HandEyeSetupFromString(j["setup"].get<std::string>(), where);
-  if (!j.contains("marker")) throw InputError(where + ": \"marker\" is missing");
-  r.marker = MarkerSpecFromJson(j["marker"], where + ": marker");
-  if (!j.contains("intrinsics")) throw InputError(where + ": \"intrinsics\" is missing");
-  r.camera.intrinsics = IntrinsicsFromJson(j["intrinsics"], where + ": intrinsics");
-  if (j.contains("distortion")) {
-    const auto& d = j["distortion"];
-    if (!d.is_array() || d.size() != 5) throw InputError(where + ": \"distortion\" must be [k1, k2, p1, p2, k3]");
-    for (int i = 0; i < 5; ++i) r.camera.distortion[i] = Entry(d, i, where + ": distortion");
-  }
-  if (j.contains("arm")) {
-    const auto& a = j["arm"];
-    if (!a.is_object() || !a.contains("kind") || !a["kind"].is_string())
-      throw InputError(where + ": \"arm\" needs a \"kind\"");
-    r.arm.kind = ArmKindFromString(a["kind"].get<std::string>(), where + ": arm.kind");
-    if (a.contains("geometry")) r.arm.dobot = DobotGeometryFromJson(a["geometry"], where + ": arm.geometry");
-    else if (r.arm.kind == ArmKind::kDobotMagician) r.arm.dobot = DobotGeometry{};
-  }
-  if (j.contains("facts") && j["facts"].is_object()) {
-    const auto& f = j["facts"];
-    const std::string w = where + ": facts";
-    if (f.contains("marker_z_in_flange_m")) r.facts.marker_z_in_flange_m = Num(f, "marker_z_in_flange_m", w);
-    if (f.contains("camera_z_in_flange_m")) r.facts.camera_z_in_flange_m = Num(f, "camera_z_in_flange_m", w);
-    if (f.contains("table_plane")) {
-      const auto& t = f["table_plane"];
+  r.setup = j["setup"].OneOf({"eye_to_hand", "eye_in_hand"}) == "eye_to_hand" ? HandEyeSetup::kEyeToHand
+                                                                               : HandEyeSetup::kEyeInHand;
+  r.marker = MarkerSpecFromJson(j["marker"]);
+  r.camera.intrinsics = IntrinsicsFromJson(j["intrinsics"]);
+  if (const auto d = j.Find("distortion")) r.camera.distortion = DistortionFromJson(*d);
+  if (const auto a = j.Find("arm")) r.arm = ArmFromJson(*a);
+  // Facts in metres, of either sign (heights in a frame); their sigmas positive.
+  const NumberRange metres = NumberRange::Any(100), sigma = NumberRange::Positive(1);
+  if (const auto f = j.Find("facts")) {
+    f->Object({"marker_z_in_flange_m", "camera_z_in_flange_m", "table_plane", "touched_points"});
+    if (const auto v = f->Find("marker_z_in_flange_m")) r.facts.marker_z_in_flange_m = v->Number(metres);
+    if (const auto v = f->Find("camera_z_in_flange_m")) r.facts.camera_z_in_flange_m = v->Number(metres);
+    if (const auto t = f->Find("table_plane")) {
+      t->Object({"plane_in_camera", "z_in_base_m", "sigma_m"});
       TablePlaneFact tp;
-      if (!t.contains("plane_in_camera")) throw InputError(w + ".table_plane: \"plane_in_camera\" is missing");
-      tp.plane_in_camera = PlaneFromJson(t["plane_in_camera"], w + ".table_plane.plane_in_camera");
-      tp.z_in_base_m = Num(t, "z_in_base_m", w + ".table_plane");
-      if (t.contains("sigma_m")) tp.sigma_m = Num(t, "sigma_m", w + ".table_plane");
-      if (!(tp.sigma_m > 0)) throw InputError(w + ".table_plane: sigma_m must be positive");
+      tp.plane_in_camera = PlaneFromJson((*t)["plane_in_camera"]);
+      tp.z_in_base_m = (*t)["z_in_base_m"].Number(metres);
+      t->Get("sigma_m", &tp.sigma_m, sigma);
       r.facts.table_plane = tp;
     }
-    if (f.contains("touched_points")) {
-      int k = 0;
-      for (const auto& t : f["touched_points"]) {
-        const std::string wt = w + ".touched_points[" + std::to_string(k++) + "]";
+    if (const auto tps = f->Find("touched_points"))
+      for (const JsonIn& t : tps->Items()) {
+        t.Object({"p_in_camera", "p_in_base", "sigma_m"});
         TouchedPoint tp;
-        if (!t.contains("p_in_camera") || !t.contains("p_in_base"))
-          throw InputError(wt + ": needs \"p_in_camera\" and \"p_in_base\"");
-        tp.p_in_camera = Vec3(t["p_in_camera"], wt + ".p_in_camera");
-        tp.p_in_base = Vec3(t["p_in_base"], wt + ".p_in_base");
-        if (t.contains("sigma_m")) tp.sigma_m = Num(t, "sigma_m", wt);
-        if (!(tp.sigma_m > 0)) throw InputError(wt + ": sigma_m must be positive");
+        tp.p_in_camera = Vec3(t["p_in_camera"], metres);
+        tp.p_in_base = Vec3(t["p_in_base"], metres);
+        t.Get("sigma_m", &tp.sigma_m, sigma);
         r.facts.touched_points.push_back(tp);
       }
-    }
   }
-  if (!j.contains("views") || !j["views"].is_array()) throw InputError(where + ": \"views\" is missing");
-  int k = 0;
-  for (const auto& jv : j["views"]) {
-    const std::string w = where + ": views[" + std::to_string(k) + "]";
+  const Intrinsics& K = r.camera.intrinsics;
+  const std::vector<JsonIn> views = j["views"].Items();
+  for (size_t k = 0; k < views.size(); ++k) {
+    const JsonIn& jv = views[k];
+    jv.Object({"name", "dobot", "joints_deg", "base_from_flange", "image", "depth", "corners"});
     RecordingView v;
-    v.name = jv.value("name", std::to_string(k));
-    ++k;
-    if (jv.contains("dobot")) {
-      const auto& d = jv["dobot"];
-      v.dobot = DobotPose{Num(d, "x_mm", w + ".dobot"), Num(d, "y_mm", w + ".dobot"), Num(d, "z_mm", w + ".dobot"),
-                          Num(d, "r_deg", w + ".dobot")};
+    v.name = std::to_string(k);
+    jv.Get("name", &v.name);
+    // Firmware positions in millimetres (either sign; 10 m is no Dobot's reach) and angles in degrees.
+    const NumberRange mm = NumberRange::Any(1e4), degrees = NumberRange::Closed(-360, 360);
+    if (const auto d = jv.Find("dobot")) {
+      d->Object({"x_mm", "y_mm", "z_mm", "r_deg"});
+      v.dobot = DobotPose{(*d)["x_mm"].Number(mm), (*d)["y_mm"].Number(mm), (*d)["z_mm"].Number(mm),
+                          (*d)["r_deg"].Number(degrees)};
       v.base_from_flange = BaseFromFlange(*v.dobot);
-    } else if (jv.contains("base_from_flange")) {
-      v.base_from_flange = MatrixFromJson(jv["base_from_flange"], w + ".base_from_flange");
+    } else if (const auto m = jv.Find("base_from_flange")) {
+      v.base_from_flange = MatrixFromJson(*m);
     } else {
-      throw InputError(w + ": needs \"dobot\" (x_mm, y_mm, z_mm, r_deg) or \"base_from_flange\"");
+      jv.Fail("needs \"dobot\" (x_mm, y_mm, z_mm, r_deg) or \"base_from_flange\"");
     }
-    if (jv.contains("joints_deg")) {
-      const auto& q = jv["joints_deg"];
-      if (!q.is_array() || q.size() != 4) throw InputError(w + ": joints_deg must be [j1, j2, j3, j4]");
-      const std::string wq = w + ": joints_deg";
-      v.joints = DobotJoints{Entry(q, 0, wq), Entry(q, 1, wq), Entry(q, 2, wq), Entry(q, 3, wq)};
+    if (const auto q = jv.Find("joints_deg")) {
+      const std::vector<double> a = q->Numbers(4, degrees, "[j1, j2, j3, j4]");
+      v.joints = DobotJoints{a[0], a[1], a[2], a[3]};
     }
-    v.image = jv.value("image", std::string());
-    v.depth = jv.value("depth", std::string());
-    if (jv.contains("corners")) {
+    jv.Get("image", &v.image);
+    jv.Get("depth", &v.depth);
+    if (const auto cs = jv.Find("corners")) {
       CornerObservation obs;
-      int c = 0;
-      for (const auto& jc : jv["corners"]) {
-        const std::string wc = w + ".corners[" + std::to_string(c++) + "]";
-        const int id = static_cast<int>(Num(jc, "id", wc));
-        if (id < 0 || id >= r.marker.NumCorners())
-          throw InputError(wc + ": id " + std::to_string(id) + " is not a corner of the marker");
-        obs.ids.push_back(id);
-        obs.pixels.emplace_back(Num(jc, "u", wc), Num(jc, "v", wc));
+      for (const JsonIn& jc : cs->Items()) {
+        jc.Object({"id", "u", "v"});
+        obs.ids.push_back(jc["id"].Int(NumberRange::Closed(0, r.marker.NumCorners() - 1)));
+        // Pixels of the image (a corner on its border included).
+        obs.pixels.emplace_back(jc["u"].Number(NumberRange::Closed(0, K.width)),
+                                jc["v"].Number(NumberRange::Closed(0, K.height)));
       }
       v.corners = obs;
     } else if (v.image.empty()) {
-      throw InputError(w + ": needs \"corners\" or an \"image\" to detect them in");
+      jv.Fail("needs \"corners\" or an \"image\" to detect them in");
     }
     r.views.push_back(std::move(v));
   }
-  if (j.contains("truth")) r.truth = j["truth"];
+  if (const auto t = j.Find("truth")) r.truth = t->json();  // synthetic recordings: free-form, not read here
   return r;
 }
 

@@ -81,12 +81,13 @@ struct Recording {
 };
 
 nlohmann::json ToJson(const Recording& r);
-Recording RecordingFromJson(const nlohmann::json& j, const std::string& where, const std::filesystem::path& folder);
+// Unknown keys refused; errors name the value's pointer ("rec.json: /views/3/joints_deg/2: must be a number, got
+// an object"). Dobot positions within 10 m (mm), angles within +-360 degrees, corners inside the image.
+Recording RecordingFromJson(const nlohmann::json& j, const JsonPlace& where, const std::filesystem::path& folder);
 Recording LoadRecording(const std::filesystem::path& path);
 void SaveRecording(const Recording& r, const std::filesystem::path& path);
 
 nlohmann::json ToJson(const Plane& p);
-Plane PlaneFromJson(const nlohmann::json& j, const std::string& where);
 
 // Fills every view's `corners` that is still empty by detecting the marker in its image. Views whose image has no
 // usable detection keep an empty observation; their names come back.

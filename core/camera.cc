@@ -40,22 +40,21 @@ nlohmann::json ToJson(const Intrinsics& k) {
   return {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"width", k.width}, {"height", k.height}};
 }
 
-Intrinsics IntrinsicsFromJson(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) throw InputError(where + ": intrinsics must be a JSON object");
+Intrinsics IntrinsicsFromJson(const JsonIn& j) {
+  j.Object();
   Intrinsics k;
-  auto num = [&](const char* key) -> double {
-    if (!j.contains(key) || !j[key].is_number())
-      throw InputError(where + ": intrinsics field \"" + key + "\" is missing or not a number");
-    return j[key].get<double>();
-  };
-  k.fx = num("fx");
-  k.fy = num("fy");
-  k.cx = num("cx");
-  k.cy = num("cy");
-  k.width = static_cast<int>(num("width"));
-  k.height = static_cast<int>(num("height"));
-  k.Check(where);
+  k.width = j["width"].Int(NumberRange::Closed(1, 100000));
+  k.height = j["height"].Int(NumberRange::Closed(1, 100000));
+  k.fx = j["fx"].Number(NumberRange::Positive());
+  k.fy = j["fy"].Number(NumberRange::Positive());
+  // The principal point inside the image: 0 or a negative value is a slip (a crop's offset, a missing key's 0).
+  k.cx = j["cx"].Number({0, static_cast<double>(k.width), true, true});
+  k.cy = j["cy"].Number({0, static_cast<double>(k.height), true, true});
   return k;
+}
+
+Intrinsics IntrinsicsFromJson(const nlohmann::json& j, const JsonPlace& where) {
+  return IntrinsicsFromJson(JsonIn(j, where));
 }
 
 Intrinsics LoadIntrinsics(const std::filesystem::path& path) {

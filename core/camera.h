@@ -9,6 +9,8 @@
 #include <Eigen/Core>
 #include <nlohmann/json_fwd.hpp>
 
+#include <grasp/core/json_io.h>
+
 namespace grasp {
 
 struct Intrinsics {
@@ -32,8 +34,11 @@ struct Intrinsics {
 };
 
 nlohmann::json ToJson(const Intrinsics& k);
-// Reads the intrinsics object; `where` names the source in errors.
-Intrinsics IntrinsicsFromJson(const nlohmann::json& j, const std::string& where);
+// Reads the intrinsics object (other keys are left to the caller): fx, fy positive, width and height positive
+// integers, the principal point inside the image (0 < cx < width, 0 < cy < height). Throws InputError naming the
+// source and the field ("k.json: /fx: must be positive, got -615").
+Intrinsics IntrinsicsFromJson(const JsonIn& j);
+Intrinsics IntrinsicsFromJson(const nlohmann::json& j, const JsonPlace& where);
 Intrinsics LoadIntrinsics(const std::filesystem::path& path);
 
 }  // namespace grasp

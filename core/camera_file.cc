@@ -50,53 +50,32 @@ nlohmann::json ToJson(const CameraFile& c) {
   return j;
 }
 
-CameraFile CameraFileFromJson(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) throw InputError(where + ": a camera file must be a JSON object");
+CameraFile CameraFileFromJson(const nlohmann::json& json, const JsonPlace& where) {
+  const JsonIn j(json, where);
+  j.Object();
   CameraFile c;
-  for (const auto& item : j.items()) {
-    const std::string& key = item.key();
+  for (const auto& [key, value] : j.Members()) {
     if (std::find(std::begin(kDefinedKeys), std::end(kDefinedKeys), key) != std::end(kDefinedKeys)) continue;
-    if (!item.value().is_string())
-      throw InputError(where + ": /" + key + ": unknown key (only text notes may be added to a camera file)");
-    c.notes[key] = item.value().get<std::string>();
+    if (!value.json().is_string())
+      value.Fail("unknown key holding " + JsonKind(value.json()) + " (only text notes may be added to a camera file)");
+    c.notes[key] = value.String();
   }
-  for (const char* version_key : {"format", "schema"}) {
-    if (!j.contains(version_key)) continue;
-    if (!j[version_key].is_string() || j[version_key].get<std::string>() != kCameraFormat)
-      throw InputError(where + ": /" + version_key + ": expected \"" + kCameraFormat + "\"");
-  }
-  c.intrinsics = IntrinsicsFromJson(j, where);
-  if (j.contains("distortion")) {
-    const nlohmann::json& d = j["distortion"];
-    if (!d.is_array() || (d.size() != 4 && d.size() != 5))
-      throw InputError(where + ": /distortion: expected [k1, k2, p1, p2] or [k1, k2, p1, p2, k3]");
+  for (const char* version_key : {"format", "schema"})
+    if (const auto v = j.Find(version_key)) v->OneOf({kCameraFormat});
+  c.intrinsics = IntrinsicsFromJson(j);
+  if (const auto d = j.Find("distortion")) {
+    const char* shape = "[k1, k2, p1, p2] or [k1, k2, p1, p2, k3]";
+    d->Array();
+    if (d->size() != 4 && d->size() != 5) d->Array(5, shape);
     std::array<double, 5> k{0, 0, 0, 0, 0};
-    for (size_t i = 0; i < d.size(); ++i) {
-      if (!d[i].is_number() || !std::isfinite(d[i].get<double>()))
-        throw InputError(where + ": /distortion/" + std::to_string(i) + ": must be a finite number");
-      k[i] = d[i].get<double>();
-      if (std::abs(k[i]) > 100) throw InputError(where + ": /distortion/" + std::to_string(i) + ": absurd value");
-    }
+    // Coefficients of either sign; all zero is no distortion. Beyond 100 no lens is described.
+    for (size_t i = 0; i < d->size(); ++i) k[i] = (*d)[i].Number(NumberRange::Any(100));
     c.distortion = k;
   }
-  if (j.contains("depth_scale_m_per_unit")) {
-    const nlohmann::json& s = j["depth_scale_m_per_unit"];
-    if (!s.is_number() || !std::isfinite(s.get<double>()) || s.get<double>() <= 0 || s.get<double>() > 1000)
-      throw InputError(where + ": /depth_scale_m_per_unit: must be a positive number (0.001 for millimetres)");
-    c.depth_scale_m_per_unit = s.get<double>();
-  }
-  if (j.contains("depth_kind")) {
-    const nlohmann::json& k = j["depth_kind"];
-    if (!k.is_string() || (k != "z" && k != "range"))
-      throw InputError(where + ": /depth_kind: must be \"z\" or \"range\"");
-    c.depth_kind = k == "z" ? DepthKind::kZ : DepthKind::kRange;
-  }
-  if (j.contains("intrinsics")) {
-    const nlohmann::json& s = j["intrinsics"];
-    if (!s.is_string() || (s != "calibrated" && s != "nominal"))
-      throw InputError(where + ": /intrinsics: must be \"calibrated\" or \"nominal\"");
-    c.source = s == "nominal" ? IntrinsicsSource::kNominal : IntrinsicsSource::kCalibrated;
-  }
+  if (const auto s = j.Find("depth_scale_m_per_unit")) c.depth_scale_m_per_unit = s->Number(NumberRange::Positive(1000));
+  if (const auto k = j.Find("depth_kind")) c.depth_kind = k->OneOf({"z", "range"}) == "z" ? DepthKind::kZ : DepthKind::kRange;
+  if (const auto s = j.Find("intrinsics"))
+    c.source = s->OneOf({"calibrated", "nominal"}) == "nominal" ? IntrinsicsSource::kNominal : IntrinsicsSource::kCalibrated;
   return c;
 }
 

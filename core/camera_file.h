@@ -28,6 +28,7 @@
 #include <opencv2/core.hpp>
 
 #include <grasp/core/camera.h>
+#include <grasp/core/json_io.h>
 #include <grasp/core/image_io.h>
 
 namespace grasp {
@@ -47,8 +48,8 @@ struct CameraFile {
 
 inline constexpr const char* kCameraFormat = "grasp-camera/1";
 nlohmann::json ToJson(const CameraFile& c);
-// Throws InputError naming `where` and the key.
-CameraFile CameraFileFromJson(const nlohmann::json& j, const std::string& where);
+// Throws InputError naming `where` and the key's pointer ("cam.json: /depth_scale_m_per_unit: must be positive").
+CameraFile CameraFileFromJson(const nlohmann::json& j, const JsonPlace& where);
 CameraFile LoadCameraFile(const std::filesystem::path& path);
 
 // The range of median valid depths a frame of a table scene may have.

@@ -11,6 +11,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include <grasp/core/json_io.h>
+
 namespace grasp {
 
 struct GripperModel {
@@ -27,7 +29,8 @@ struct GripperModel {
 
 nlohmann::json ToJson(const GripperModel& g);
 // Keys missing from the object keep their defaults; unknown keys are an error (a typo would go unnoticed).
-GripperModel GripperFromJson(const nlohmann::json& j, const std::string& where);
+// Lengths in metres, positive and at most 0.5 (clearance_m may be 0); errors name the key's pointer.
+GripperModel GripperFromJson(const nlohmann::json& j, const JsonPlace& where);
 GripperModel LoadGripper(const std::filesystem::path& path);
 
 }  // namespace grasp

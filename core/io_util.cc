@@ -28,12 +28,7 @@ std::string ReadTextFile(const std::filesystem::path& path) {
 }
 
 nlohmann::json ReadJsonFile(const std::filesystem::path& path) {
-  const std::string text = ReadTextFile(path);
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path.string() + ": not valid JSON: " + e.what());
-  }
+  return ParseJsonText(ReadTextFile(path), path.string());
 }
 
 void WriteFileAtomic(const std::filesystem::path& path, const std::string& contents) {

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <grasp/core/json_io.h>
 #include <grasp/detect/polygon.h>
 
 namespace grasp {
@@ -50,6 +51,9 @@ std::vector<std::string> Tokens(const std::string& line, char sep = 0) {
   }
   return out;
 }
+
+// No image is a million pixels wide: a coordinate beyond is a corrupted line.
+constexpr double kMaxPixel = 1e6;
 
 // Parses a whole token as a double; false for garbage. NaN and infinity parse (and are reported by the caller).
 bool ParseDouble(const std::string& t, double* v) {
@@ -120,6 +124,9 @@ RectFileResult ReadCornellRectFile(const fs::path& path) {
         bad_line = r.line;
       } else if (!std::isfinite(x) || !std::isfinite(y)) {
         problem = "coordinate is NaN or infinite";
+        bad_line = r.line;
+      } else if (std::abs(x) > kMaxPixel || std::abs(y) > kMaxPixel) {
+        problem = "coordinate beyond a million pixels";
         bad_line = r.line;
       } else {
         c[k] = Vec2(x, y);
@@ -295,12 +302,8 @@ Dataset LoadCornell(const fs::path& dir, const CornellOptions& opt) {
   ds.depth_kind = DepthKind::kRange;
   const fs::path scene = dir / "scene.json";
   if (fs::exists(scene)) {
-    try {
-      auto j = nlohmann::json::parse(ReadTextFile(scene));
-      ds.depth_kind = DepthKindFromString(j.at("depth_kind").get<std::string>());
-    } catch (const nlohmann::json::exception& e) {
-      throw InputError(scene.string() + ": cannot read \"depth_kind\": " + e.what());
-    }
+    const nlohmann::json j = ReadJsonFile(scene);
+    ds.depth_kind = DepthKindFromString(JsonIn(j, scene.string())["depth_kind"].OneOf({"z", "range"}));
   }
   if (opt.depth_kind) ds.depth_kind = *opt.depth_kind;
 
@@ -340,11 +343,14 @@ RectFileResult ReadJacquardGraspFile(const fs::path& path) {
     auto tok = Tokens(lines[i], ';');
     double v[5];
     bool ok = tok.size() == 5;
-    for (int k = 0; ok && k < 5; ++k) ok = ParseDouble(tok[k], &v[k]) && std::isfinite(v[k]);
+    // Pixels within a million, theta in degrees within a turn either way, positive sizes.
+    for (int k = 0; ok && k < 5; ++k)
+      ok = ParseDouble(tok[k], &v[k]) && std::isfinite(v[k]) && std::abs(v[k]) <= (k == 2 ? 360 : kMaxPixel);
     if (ok && !(v[3] > 0 && v[4] > 0)) ok = false;
     if (!ok) {
       res.warnings.push_back({path.string(), static_cast<int>(i + 1),
-                              "expected \"x;y;theta;w;h\" with finite numbers and positive sizes; skipped"});
+                              "expected \"x;y;theta;w;h\": pixels within a million, theta within +-360 degrees, "
+                              "positive sizes; skipped"});
       ++res.skipped;
       continue;
     }
@@ -431,6 +437,7 @@ RectFileResult ReadSupplementAnnotationFile(const fs::path& path) {
     for (int k = 0; k < 5; ++k) {
       if (!ParseDouble(tok[k], &v[k])) throw InputError(at + kNames[k] + " \"" + tok[k] + "\" is not a number");
       if (!std::isfinite(v[k])) throw InputError(at + kNames[k] + " is not finite (" + tok[k] + ")");
+      if (std::abs(v[k]) > kMaxPixel) throw InputError(at + kNames[k] + " " + tok[k] + " is beyond a million pixels");
     }
     if (v[0] != std::floor(v[0]) || v[0] < 1 || v[0] > 19)
       throw InputError(at + "cls " + tok[0] + " is outside 1...19 (10-degree angle classes)");

@@ -140,27 +140,33 @@ nlohmann::json ToJson(const EvalReport& r) {
   return j;
 }
 
-EvalReport EvalReportFromJson(const nlohmann::json& j, const std::string& where) {
+EvalReport EvalReportFromJson(const nlohmann::json& json, const JsonPlace& where) {
+  const JsonIn j(json, where);
+  j.Object({"format", "schema", "split", "thresholds", "mean", "std", "folds"});
+  CheckFormatTag(json, "grasp-eval/1", where);
   EvalReport r;
-  try {
-    if (FormatTag(j) != "grasp-eval/1")
-      throw InputError(where + ": \"format\" must be \"grasp-eval/1\" (is this a report of grasp eval?)");
-    r.thresholds = j.at("thresholds").get<std::vector<double>>();
-    if (!j.at("split").is_null()) {
-      const auto& s = j["split"];
-      r.split = SplitIdentity{s.at("kind").get<std::string>(), s.at("k").get<int>(), s.at("seed").get<uint64_t>(),
-                              s.at("fingerprint").get<std::string>()};
-    }
-    for (const auto& f : j.at("folds")) {
-      FoldScore fs;
-      fs.fold = f.at("fold").get<int>();
-      fs.n = f.at("n").get<int>();
-      fs.missing = f.at("missing").get<int>();
-      for (double t : r.thresholds) fs.correct.push_back(f.at("correct").at(ThresholdKey(t)).get<int>());
-      r.folds.push_back(fs);
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(where + ": malformed evaluation report: " + e.what());
+  for (const JsonIn& t : j["thresholds"].Items()) r.thresholds.push_back(t.Number({0, 1, true, false}));
+  if (const JsonIn s = j["split"]; !s.IsNull()) {
+    s.Object({"kind", "k", "seed", "fingerprint"});
+    r.split = SplitIdentity{s["kind"].OneOf({"image", "object"}), s["k"].Int(NumberRange::AtLeast(2)),
+                            s["seed"].Uint64(), s["fingerprint"].String()};
+  }
+  // "mean", "std" and each fold's "accuracy" are derived: Summarize() recomputes them from the counts.
+  for (const JsonIn& f : j["folds"].Items()) {
+    f.Object({"fold", "n", "missing", "correct", "accuracy"});
+    FoldScore fs;
+    fs.fold = f["fold"].Int(NumberRange::AtLeast(-1));  // -1: all images as one set
+    fs.n = f["n"].Int(NumberRange::NonNegative());
+    fs.missing = f["missing"].Int(NumberRange::NonNegative());
+    const JsonIn correct = f["correct"];
+    for (double t : r.thresholds) fs.correct.push_back(correct[ThresholdKey(t)].Int(NumberRange::NonNegative()));
+    // Counts of the fold's n images (which of them is wrong, n or a count, the fold as a whole says).
+    if (fs.missing > fs.n) f.Fail("missing (" + std::to_string(fs.missing) + ") exceeds n (" + std::to_string(fs.n) + ")");
+    for (size_t t = 0; t < fs.correct.size(); ++t)
+      if (fs.correct[t] > fs.n)
+        f.Fail("correct at " + ThresholdKey(r.thresholds[t]) + " (" + std::to_string(fs.correct[t]) + ") exceeds n (" +
+               std::to_string(fs.n) + ")");
+    r.folds.push_back(fs);
   }
   r.Summarize();
   return r;
@@ -177,22 +183,21 @@ EvalReport MergeEvalReports(const std::vector<std::filesystem::path>& paths) {
   std::map<int, std::string> fold_file;
   for (size_t i = 0; i < paths.size(); ++i) {
     EvalReport r = LoadEvalReport(paths[i]);
-    const std::string where = paths[i].string();
-    if (!r.split) throw InputError(where + ": scored without a split; only per-fold reports can be merged");
+    const JsonPlace where(paths[i].string());
+    if (!r.split) where.Key("split").Fail("null: scored without a split; only per-fold reports can be merged");
     if (i == 0) {
       out.thresholds = r.thresholds;
       out.split = r.split;
     } else {
-      if (r.thresholds != out.thresholds)
-        throw InputError(where + ": thresholds differ from " + paths[0].string());
+      if (r.thresholds != out.thresholds) where.Key("thresholds").Fail("differ from " + paths[0].string() + "'s");
       if (r.split->kind != out.split->kind || r.split->k != out.split->k || r.split->seed != out.split->seed ||
           r.split->fingerprint != out.split->fingerprint)
-        throw InputError(where + ": scored on another split than " + paths[0].string());
+        where.Key("split").Fail("scored on another split than " + paths[0].string());
     }
-    for (const auto& f : r.folds) {
-      auto [it, ins] = fold_file.emplace(f.fold, where);
-      if (!ins)
-        throw InputError(where + ": fold " + std::to_string(f.fold) + " is also in " + it->second);
+    for (size_t k = 0; k < r.folds.size(); ++k) {
+      const FoldScore& f = r.folds[k];
+      auto [it, ins] = fold_file.emplace(f.fold, where.source());
+      if (!ins) where.Key("folds").Index(k).Key("fold").Fail("fold " + std::to_string(f.fold) + " is also in " + it->second);
       out.folds.push_back(f);
     }
   }

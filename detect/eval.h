@@ -60,7 +60,10 @@ SplitIdentity IdentityOf(const Split& s);
 
 std::string ThresholdKey(double t);  // "0.25"
 nlohmann::json ToJson(const EvalReport& r);
-EvalReport EvalReportFromJson(const nlohmann::json& j, const std::string& where);
+// Unknown keys refused; mean, std and accuracy are recomputed from the counts (their values are not read). Throws
+// InputError naming `where` and the value's pointer ("r.json: /folds/1/correct/0.30: must be an integer in
+// [0, 16], got 17").
+EvalReport EvalReportFromJson(const nlohmann::json& j, const JsonPlace& where);
 EvalReport LoadEvalReport(const std::filesystem::path& path);
 // Merges per-fold reports of one split (same split identity and thresholds, no fold twice); throws InputError
 // naming the file that does not fit.

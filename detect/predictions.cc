@@ -31,53 +31,38 @@ Predictions GroundTruthPredictions(const Dataset& ds, double rotate_rad) {
   return p;
 }
 
-Predictions PredictionsFromJson(const nlohmann::json& j, const std::string& where) {
-  Predictions p;
-  if (!j.is_object() || !j.contains("images") || !j["images"].is_array())
-    throw InputError(where + ": expected an object with an \"images\" list");
+Predictions PredictionsFromJson(const nlohmann::json& json, const JsonPlace& where) {
+  const JsonIn j(json, where);
+  j.Object();
   // Files written before the version key have none; files of another format are refused here.
-  CheckFormatTag(j, kPredictionsFormat, where, true);
+  CheckFormatTag(json, kPredictionsFormat, where, Untagged::kAccepted);
+  Predictions p;
   std::set<std::string> ids;
-  const auto& images = j["images"];
-  for (size_t i = 0; i < images.size(); ++i) {
-    const std::string path = "images[" + std::to_string(i) + "]";
-    const auto& im = images[i];
-    if (!im.is_object() || !im.contains("id") || !im["id"].is_string())
-      throw InputError(where + ": " + path + ": expected an object with a string \"id\"");
+  // Pixels of the original image: a rectangle may reach past the image's edge, but no image is a million pixels
+  // wide. Angles in radians: beyond a turn either way, degrees were meant.
+  const NumberRange pixels = NumberRange::Any(1e6), radians = NumberRange::Any(2 * M_PI);
+  for (const JsonIn& im : j["images"].Items()) {
+    im.Object();
     ImagePredictions ip;
-    ip.id = im["id"].get<std::string>();
-    if (!ids.insert(ip.id).second) throw InputError(where + ": " + path + ": image id " + ip.id + " listed twice");
-    if (im.contains("grasps")) {
-      if (!im["grasps"].is_array()) throw InputError(where + ": " + path + ".grasps: expected a list");
-      const auto& gs = im["grasps"];
-      for (size_t g = 0; g < gs.size(); ++g) {
-        const std::string gpath = path + ".grasps[" + std::to_string(g) + "]";
-        if (!gs[g].is_object()) throw InputError(where + ": " + gpath + ": expected an object");
+    ip.id = im["id"].NonEmptyString();
+    if (!ids.insert(ip.id).second) im["id"].Fail("image id " + ip.id + " listed twice");
+    if (const auto gs = im.Find("grasps")) {
+      for (const JsonIn& g : gs->Items()) {
+        g.Object();
         PredictedGrasp pg;
-        pg.extra = gs[g];
-        auto num = [&](const char* key, bool required, double fallback) -> double {
-          if (!gs[g].contains(key)) {
-            if (required) throw InputError(where + ": " + gpath + ": missing \"" + key + "\"");
-            return fallback;
-          }
-          const auto& v = gs[g][key];
-          if (!v.is_number() || !std::isfinite(v.get<double>()))
-            throw InputError(where + ": " + gpath + "." + key + ": expected a finite number");
-          pg.extra.erase(key);
-          return v.get<double>();
-        };
-        pg.rect.x = num("x", true, 0);
-        pg.rect.y = num("y", true, 0);
-        pg.rect.theta = WrapAngle(num("theta", true, 0));
-        pg.rect.w = num("w", true, 0);
-        pg.rect.h = num("h", true, 0);
-        pg.rect.score = num("score", false, 1.0);
-        if (pg.rect.w <= 0 || pg.rect.h <= 0)
-          throw InputError(where + ": " + gpath + ": w and h must be positive");
+        pg.extra = g.json();
+        pg.rect.x = g["x"].Number(pixels);
+        pg.rect.y = g["y"].Number(pixels);
+        pg.rect.theta = WrapAngle(g["theta"].Number(radians));
+        pg.rect.w = g["w"].Number(NumberRange::Positive(1e6));
+        pg.rect.h = g["h"].Number(NumberRange::Positive(1e6));
+        pg.rect.score = 1.0;
+        g.Get("score", &pg.rect.score);  // a ranking key of any sign (not every detector's is a probability)
+        for (const char* key : {"x", "y", "theta", "w", "h", "score"}) pg.extra.erase(key);
         ip.grasps.push_back(std::move(pg));
       }
     }
-    ip.extra = im;
+    ip.extra = im.json();
     ip.extra.erase("id");
     ip.extra.erase("grasps");
     p.images.push_back(std::move(ip));

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <grasp/core/json_io.h>
 #include <grasp/detect/grasp_rect.h>
 
 namespace grasp {
@@ -39,8 +40,10 @@ struct Predictions {
 struct Dataset;
 Predictions GroundTruthPredictions(const Dataset& ds, double rotate_rad = 0);
 
-// Throws InputError naming `where` and the JSON path (images[3].grasps[0].theta) of the first bad value.
-Predictions PredictionsFromJson(const nlohmann::json& j, const std::string& where);
+// Throws InputError naming `where` and the JSON pointer of the first bad value ("p.json: /images/3/grasps/0/theta:
+// must be a number, got a string"): x, y within a million pixels, theta within a turn (radians), w and h positive,
+// score (optional, 1 when absent) any number; other fields are kept as they are.
+Predictions PredictionsFromJson(const nlohmann::json& j, const JsonPlace& where);
 nlohmann::json ToJson(const Predictions& p);
 Predictions LoadPredictions(const std::filesystem::path& path);
 void SavePredictions(const std::filesystem::path& path, const Predictions& p);

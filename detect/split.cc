@@ -126,32 +126,31 @@ Split MakeSplit(const Dataset& ds, const SplitOptions& opt) {
   return s;
 }
 
-void ValidateSplit(const Split& s, const std::string& where, const Dataset* ds) {
+void ValidateSplit(const Split& s, const JsonPlace& where, const Dataset* ds) {
+  const JsonPlace folds = where.Key("folds");
   if (s.k != static_cast<int>(s.folds.size()))
-    throw InputError(where + ": \"k\" is " + std::to_string(s.k) + " but " + std::to_string(s.folds.size()) +
-                     " folds are listed");
+    where.Key("k").Fail("is " + std::to_string(s.k) + " but " + std::to_string(s.folds.size()) + " folds are listed");
   std::set<std::string> all_tests;
   std::set<std::string> universe;
   for (size_t f = 0; f < s.folds.size(); ++f) {
     const Fold& fold = s.folds[f];
+    const JsonPlace at = folds.Index(f);
     if (fold.index != static_cast<int>(f))
-      throw InputError(where + ": folds must be listed in order 0..k-1 (found fold " + std::to_string(fold.index) +
-                       " at position " + std::to_string(f) + ")");
+      at.Key("fold").Fail("folds must be listed in order 0..k-1 (found fold " + std::to_string(fold.index) +
+                          " at position " + std::to_string(f) + ")");
     std::set<std::string> seen;
-    for (const auto* part : {&fold.test, &fold.train, &fold.val})
-      for (const auto& id : *part)
-        if (!seen.insert(id).second)
-          throw InputError(where + ": fold " + std::to_string(f) + ": " + id + " appears twice");
-    if (fold.test.empty()) throw InputError(where + ": fold " + std::to_string(f) + " has an empty test part");
-    if (fold.train.empty()) throw InputError(where + ": fold " + std::to_string(f) + " has an empty training part");
-    for (const auto& id : fold.test)
-      if (!all_tests.insert(id).second)
-        throw InputError(where + ": " + id + " is in the test part of two folds");
+    for (const auto& [part, name] : {std::pair{&fold.test, "test"}, {&fold.train, "train"}, {&fold.val, "val"}})
+      for (size_t i = 0; i < part->size(); ++i)
+        if (!seen.insert((*part)[i]).second) at.Key(name).Index(i).Fail((*part)[i] + " appears twice in the fold");
+    if (fold.test.empty()) at.Key("test").Fail("the test part is empty");
+    if (fold.train.empty()) at.Key("train").Fail("the training part is empty");
+    for (size_t i = 0; i < fold.test.size(); ++i)
+      if (!all_tests.insert(fold.test[i]).second)
+        at.Key("test").Index(i).Fail(fold.test[i] + " is in the test part of two folds");
     if (f == 0) universe = seen;
-    else if (seen != universe)
-      throw InputError(where + ": fold " + std::to_string(f) + " does not cover the same samples as fold 0");
+    else if (seen != universe) at.Fail("fold " + std::to_string(f) + " does not cover the same samples as fold 0");
   }
-  if (all_tests != universe) throw InputError(where + ": the test parts do not cover every sample");
+  if (all_tests != universe) folds.Fail("the test parts do not cover every sample");
   if (!ds) return;
   std::set<std::string> ds_ids;
   std::map<std::string, int> object_of;
@@ -160,12 +159,13 @@ void ValidateSplit(const Split& s, const std::string& where, const Dataset* ds) 
     object_of[smp.id] = smp.object_id;
   }
   for (const auto& id : universe)
-    if (!ds_ids.count(id)) throw InputError(where + ": sample " + id + " is not in the dataset " + ds->root.string());
+    if (!ds_ids.count(id)) folds.Fail("sample " + id + " is not in the dataset " + ds->root.string());
   for (const auto& id : ds_ids)
     if (!universe.count(id))
-      throw InputError(where + ": dataset sample " + id + " is in no fold (was the split made for another dataset?)");
+      folds.Fail("dataset sample " + id + " is in no fold (was the split made for another dataset?)");
   if (s.kind != SplitKind::kObject) return;
-  for (const Fold& fold : s.folds) {
+  for (size_t f = 0; f < s.folds.size(); ++f) {
+    const Fold& fold = s.folds[f];
     std::map<int, std::string> part_of_object;
     const std::pair<const std::vector<std::string>*, const char*> parts[] = {
         {&fold.test, "test"}, {&fold.train, "train"}, {&fold.val, "val"}};
@@ -174,8 +174,8 @@ void ValidateSplit(const Split& s, const std::string& where, const Dataset* ds) 
         const int obj = object_of[id];
         auto [it, ins] = part_of_object.emplace(obj, name);
         if (!ins && it->second != name)
-          throw InputError(where + ": fold " + std::to_string(fold.index) + ": object " + std::to_string(obj) +
-                           " is in both " + it->second + " and " + name + " (sample " + id + ")");
+          folds.Index(f).Fail("object " + std::to_string(obj) + " is in both " + it->second + " and " + name +
+                              " (sample " + id + ")");
       }
   }
 }
@@ -188,24 +188,23 @@ nlohmann::json ToJson(const Split& s) {
           {"seed", s.seed},            {"val_fraction", s.val_fraction}, {"folds", folds}};
 }
 
-Split SplitFromJson(const nlohmann::json& j, const std::string& where) {
+Split SplitFromJson(const nlohmann::json& json, const JsonPlace& where) {
+  const JsonIn j(json, where);
+  j.Object({"format", "schema", "kind", "k", "seed", "val_fraction", "folds"});
+  CheckFormatTag(json, "grasp-split/1", where);
   Split s;
-  try {
-    CheckFormatTag(j, "grasp-split/1", where, false);
-    s.kind = SplitKindFromString(j.at("kind").get<std::string>());
-    s.k = j.at("k").get<int>();
-    s.seed = j.at("seed").get<uint64_t>();
-    s.val_fraction = j.at("val_fraction").get<double>();
-    for (const auto& f : j.at("folds")) {
-      Fold fold;
-      fold.index = f.at("fold").get<int>();
-      fold.test = f.at("test").get<std::vector<std::string>>();
-      fold.train = f.at("train").get<std::vector<std::string>>();
-      fold.val = f.at("val").get<std::vector<std::string>>();
-      s.folds.push_back(std::move(fold));
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(where + ": malformed split: " + e.what());
+  s.kind = j["kind"].OneOf({"image", "object"}) == "image" ? SplitKind::kImage : SplitKind::kObject;
+  s.k = j["k"].Int(NumberRange::AtLeast(2));
+  s.seed = j["seed"].Uint64();
+  s.val_fraction = j["val_fraction"].Number({0, 1, false, true});
+  for (const JsonIn& f : j["folds"].Items()) {
+    f.Object({"fold", "test", "train", "val"});
+    Fold fold;
+    fold.index = f["fold"].Int(NumberRange::NonNegative());
+    fold.test = f["test"].Strings();
+    fold.train = f["train"].Strings();
+    fold.val = f["val"].Strings();
+    s.folds.push_back(std::move(fold));
   }
   ValidateSplit(s, where);
   return s;

@@ -16,6 +16,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include <grasp/core/json_io.h>
 #include <grasp/detect/dataset.h>
 
 namespace grasp {
@@ -49,12 +50,15 @@ struct SplitOptions {
 // objects (at least k + 1 when val_fraction > 0); otherwise throws InputError saying which.
 Split MakeSplit(const Dataset& ds, const SplitOptions& opt);
 
-// Checks the invariants in the header comment; throws InputError naming `where` and the offending id.
+// Checks the invariants in the header comment; throws InputError naming `where`, the pointer of the offending
+// part ("split.json: /folds/2/test/4: pcd0100 is in the test part of two folds") and the id.
 // With a dataset, also checks that the split covers exactly its samples and (object-wise) the object separation.
-void ValidateSplit(const Split& s, const std::string& where, const Dataset* ds = nullptr);
+void ValidateSplit(const Split& s, const JsonPlace& where, const Dataset* ds = nullptr);
 
 nlohmann::json ToJson(const Split& s);
-Split SplitFromJson(const nlohmann::json& j, const std::string& where);
+// Every key required ("schema" for "format" in older files), unknown keys refused: kind "image" or "object", k at
+// least 2, seed a non-negative integer, val_fraction in [0, 1) (0: no validation part), folds as above.
+Split SplitFromJson(const nlohmann::json& j, const JsonPlace& where);
 void SaveSplit(const std::filesystem::path& path, const Split& s);
 Split LoadSplit(const std::filesystem::path& path);
 

@@ -81,11 +81,12 @@ Targets PlanTargets(const Predictions& refined, const calib::HandEyeCalibration&
     out_im.id = im.id;
     for (size_t k = 0; k < im.grasps.size(); ++k) {
       const PredictedGrasp& pg = im.grasps[k];
-      const std::string at = where + ": images[" + std::to_string(i) + "].grasps[" + std::to_string(k) + "].grasp3d";
+      const JsonPlace grasp_at = JsonPlace(where).Key("images").Index(i).Key("grasps").Index(k);
+      const std::string at = grasp_at.Key("grasp3d").ToString();
       TargetGrasp out;
       out.index = static_cast<int>(k);
       out.rect = pg.rect;
-      const std::optional<refine::Grasp3DRecord> g = refine::ReadGrasp3D(pg, at);
+      const std::optional<refine::Grasp3DRecord> g = refine::ReadGrasp3D(pg, grasp_at);
       if (!g) {
         out.reasons.push_back({"not_refined", "no grasp3d: run grasp refine first"});
       } else {
@@ -117,7 +118,7 @@ Targets PlanTargets(const Predictions& refined, const calib::HandEyeCalibration&
 void RankForceClosureFirst(Predictions* refined) {
   for (auto& im : refined->images)
     std::stable_partition(im.grasps.begin(), im.grasps.end(), [&](const PredictedGrasp& g) {
-      const std::optional<refine::Grasp3DRecord> r = refine::ReadGrasp3D(g, "images[" + im.id + "]");
+      const std::optional<refine::Grasp3DRecord> r = refine::ReadGrasp3D(g, JsonPlace("refined grasps of " + im.id));
       return r && r->force_closure;
     });
 }

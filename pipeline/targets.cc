@@ -69,20 +69,6 @@ nlohmann::json OptionsJson(const calib::PlanOptions& opt, bool require_force_clo
           {"arm", calib::DobotGeometryToJson(opt.arm)}};
 }
 
-double Number(const nlohmann::json& j, const char* key, const std::string& where) {
-  const auto it = j.find(key);
-  if (it == j.end() || !it->is_number()) throw InputError(where + "/" + key + ": expected a number");
-  const double v = it->get<double>();
-  if (!std::isfinite(v)) throw InputError(where + "/" + key + ": not finite");
-  return v;
-}
-
-std::string String(const nlohmann::json& j, const char* key, const std::string& where) {
-  const auto it = j.find(key);
-  if (it == j.end() || !it->is_string()) throw InputError(where + "/" + key + ": expected a string");
-  return it->get<std::string>();
-}
-
 }  // namespace
 
 std::string ToString(TargetStatus s) { return s == TargetStatus::kPlanned ? "planned" : "rejected"; }
@@ -167,67 +153,59 @@ std::string FormatPlanSummary(const Targets& t, size_t max_images) {
 
 TargetsFile LoadTargets(const std::string& path) { return TargetsFromJson(ReadJsonFile(path), path); }
 
-TargetsFile TargetsFromJson(const nlohmann::json& j, const std::string& path) {
+TargetsFile TargetsFromJson(const nlohmann::json& json, const JsonPlace& where) {
+  const JsonIn j(json, where);
+  // Every key this format documents; those execution does not need (the frame's words, the summary, a grasp's
+  // rectangle, reasons and measurements) are for people and are not read.
+  j.Object({"format", "schema", "calibration", "refined", "frame", "options", "images", "summary"});
+  CheckFormatTag(json, kTargetsFormat, where);
   TargetsFile t;
-  t.path = path;
-  if (!j.is_object()) throw InputError(path + ": not a targets file (a JSON object expected)");
-  const char* key = j.contains("format") || !j.contains("schema") ? "format" : "schema";
-  const std::string fmt = j.value(key, std::string());
-  if (fmt != kTargetsFormat)
-    throw InputError(path + ": /" + key + " is \"" + fmt + "\", expected \"" + kTargetsFormat + "\" (written by grasp plan)");
-  if (j.contains("options")) {
-    const nlohmann::json& o = j.at("options");
-    if (!o.is_object()) throw InputError(path + ": /options: expected an object");
-    if (o.contains("arm")) t.arm = calib::DobotGeometryFromJson(o.at("arm"), path + ": /options/arm");
-    if (o.contains("workspace")) {
-      const nlohmann::json& w = o.at("workspace");
-      const std::string at = path + ": /options/workspace";
-      t.workspace.radius_min_mm = Number(w, "radius_min_mm", at);
-      t.workspace.radius_max_mm = Number(w, "radius_max_mm", at);
-      t.workspace.z_min_mm = Number(w, "z_min_mm", at);
-      t.workspace.z_max_mm = Number(w, "z_max_mm", at);
+  t.path = where.source();
+  // Millimetres in the Dobot's base frame (either sign; 10 m is no Dobot's reach), angles in degrees.
+  const NumberRange mm = NumberRange::Any(1e4), degrees = NumberRange::Closed(-360, 360);
+  if (const auto o = j.Find("options")) {
+    o->Object({"max_approach_tilt_deg", "max_closing_axis_tilt_deg", "pre_grasp_height_mm", "lift_height_mm",
+               "table_clearance_mm", "table", "require_force_closure", "gripper", "gripper_closing_angle_deg",
+               "workspace", "arm"});
+    if (const auto a = o->Find("arm")) t.arm = calib::DobotGeometryFromJson(*a);
+    if (const auto w = o->Find("workspace")) {
+      w->Object({"radius_min_mm", "radius_max_mm", "z_min_mm", "z_max_mm"});
+      calib::Workspace& ws = t.workspace;
+      ws.radius_min_mm = (*w)["radius_min_mm"].Number(NumberRange::NonNegative(1e4));
+      ws.radius_max_mm = (*w)["radius_max_mm"].Number({ws.radius_min_mm, 1e4, true, false});
+      ws.z_min_mm = (*w)["z_min_mm"].Number(mm);
+      ws.z_max_mm = (*w)["z_max_mm"].Number({ws.z_min_mm, 1e4, true, false});
     }
-    if (o.contains("table_clearance_mm")) t.table_clearance_mm = Number(o, "table_clearance_mm", path + ": /options");
+    // 0: the fingers may touch the table; below it they would press into it.
+    o->Get("table_clearance_mm", &t.table_clearance_mm, NumberRange::NonNegative(1e3));
   }
-  if (!j.contains("images") || !j.at("images").is_array()) throw InputError(path + ": /images: expected an array");
-  const nlohmann::json& images = j.at("images");
-  for (size_t i = 0; i < images.size(); ++i) {
-    const std::string wi = path + ": /images/" + std::to_string(i);
-    const nlohmann::json& im = images[i];
-    if (!im.is_object()) throw InputError(wi + ": expected an object");
+  for (const JsonIn& im : j["images"].Items()) {
+    im.Object({"id", "best", "grasps"});
     TargetsFile::Image out;
-    out.id = String(im, "id", wi);
-    if (!im.contains("grasps") || !im.at("grasps").is_array()) throw InputError(wi + "/grasps: expected an array");
-    const nlohmann::json& grasps = im.at("grasps");
+    out.id = im["id"].String();
+    const std::vector<JsonIn> grasps = im["grasps"].Items();
     for (size_t k = 0; k < grasps.size(); ++k) {
-      const std::string wg = wi + "/grasps/" + std::to_string(k);
-      const nlohmann::json& g = grasps[k];
-      if (!g.is_object()) throw InputError(wg + ": expected an object");
-      if (String(g, "status", wg) != ToString(TargetStatus::kPlanned)) continue;
+      const JsonIn& g = grasps[k];
+      g.Object({"index", "status", "reasons", "rect", "in_base", "tool_r_choices_deg", "tool_r_deg", "gripper",
+                "fingers_above_table_mm", "waypoints"});
+      if (g["status"].OneOf({"planned", "rejected"}) != ToString(TargetStatus::kPlanned)) continue;
       PlannedGrasp p;
       p.image_id = out.id;
-      p.index = g.contains("index") && g.at("index").is_number_integer() ? g.at("index").get<int>()
-                                                                         : static_cast<int>(k);
-      if (g.contains("fingers_above_table_mm") && g.at("fingers_above_table_mm").is_number())
-        p.fingers_above_table_mm = g.at("fingers_above_table_mm").get<double>();
-      if (!g.contains("waypoints") || !g.at("waypoints").is_array())
-        throw InputError(wg + "/waypoints: expected an array (a planned grasp has its waypoints)");
-      const nlohmann::json& wps = g.at("waypoints");
-      for (size_t w = 0; w < wps.size(); ++w) {
-        const std::string ww = wg + "/waypoints/" + std::to_string(w);
-        const nlohmann::json& x = wps[w];
-        if (!x.is_object()) throw InputError(ww + ": expected an object");
+      p.index = static_cast<int>(k);
+      g.Get("index", &p.index, NumberRange::NonNegative());
+      if (const auto f = g.Find("fingers_above_table_mm"); f && !f->IsNull()) p.fingers_above_table_mm = f->Number(mm);
+      const std::vector<JsonIn> wps = g["waypoints"].Items();
+      if (wps.empty()) g["waypoints"].Fail("a planned grasp without waypoints");
+      for (const JsonIn& x : wps) {
+        x.Object({"name", "gripper", "x_mm", "y_mm", "z_mm", "r_deg", "j1_deg", "j2_deg", "j3_deg", "j4_deg"});
         calib::Waypoint wp;
-        wp.name = String(x, "name", ww);
-        wp.gripper = String(x, "gripper", ww);
-        if (wp.gripper != "open" && wp.gripper != "close" && wp.gripper != "closed")
-          throw InputError(ww + "/gripper: \"" + wp.gripper + "\" is not open, close or closed");
-        wp.pose = {Number(x, "x_mm", ww), Number(x, "y_mm", ww), Number(x, "z_mm", ww), Number(x, "r_deg", ww)};
-        wp.joints = {Number(x, "j1_deg", ww), Number(x, "j2_deg", ww), Number(x, "j3_deg", ww),
-                     Number(x, "j4_deg", ww)};
+        wp.name = x["name"].String();
+        wp.gripper = x["gripper"].OneOf({"open", "close", "closed"});
+        wp.pose = {x["x_mm"].Number(mm), x["y_mm"].Number(mm), x["z_mm"].Number(mm), x["r_deg"].Number(degrees)};
+        wp.joints = {x["j1_deg"].Number(degrees), x["j2_deg"].Number(degrees), x["j3_deg"].Number(degrees),
+                     x["j4_deg"].Number(degrees)};
         p.waypoints.push_back(wp);
       }
-      if (p.waypoints.empty()) throw InputError(wg + "/waypoints: a planned grasp without waypoints");
       out.planned.push_back(p);
     }
     t.images.push_back(out);

@@ -93,8 +93,9 @@ struct TargetsFile {
 };
 
 // Reads what execution needs from a targets file (the version under "format", or the older "schema"). Throws
-// InputError naming the file and the JSON path (/images/0/grasps/1/waypoints/2/x_mm).
+// InputError naming the file and the JSON pointer ("t.json: /images/0/grasps/1/waypoints/2/x_mm: must be a number,
+// got null"). Keys the format does not document are refused; positions within 10 m (mm), angles within +-360 deg.
 TargetsFile LoadTargets(const std::string& path);
-TargetsFile TargetsFromJson(const nlohmann::json& j, const std::string& path);
+TargetsFile TargetsFromJson(const nlohmann::json& j, const JsonPlace& where);
 
 }  // namespace grasp::pipeline

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/json_io.h>
 
 namespace grasp::refine {
 
@@ -10,25 +11,15 @@ namespace {
 
 nlohmann::json Vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-// A 3-vector field; throws InputError naming the JSON path.
-Eigen::Vector3d ReadVec3(const nlohmann::json& g, const char* key, const std::string& where) {
-  const auto it = g.find(key);
-  if (it == g.end() || !it->is_array() || it->size() != 3)
-    throw InputError(where + "." + key + ": expected an array of 3 numbers");
-  Eigen::Vector3d v;
-  for (int i = 0; i < 3; ++i) {
-    if (!(*it)[i].is_number()) throw InputError(where + "." + key + "[" + std::to_string(i) + "]: not a number");
-    v[i] = (*it)[i].get<double>();
-  }
-  if (!v.allFinite()) throw InputError(where + "." + key + ": not finite");
-  return v;
+Eigen::Vector3d ReadVec3(const JsonIn& j, const NumberRange& r) {
+  const std::vector<double> v = j.Numbers(3, r, "[x, y, z]");
+  return {v[0], v[1], v[2]};
 }
 
-double ReadNumber(const nlohmann::json& g, const char* key, const std::string& where) {
-  const auto it = g.find(key);
-  if (it == g.end() || !it->is_number()) throw InputError(where + "." + key + ": expected a number");
-  const double v = it->get<double>();
-  if (!std::isfinite(v)) throw InputError(where + "." + key + ": not finite");
+// A direction: written as a unit vector (a few digits of slack).
+Eigen::Vector3d ReadDirection(const JsonIn& j) {
+  const Eigen::Vector3d v = ReadVec3(j, NumberRange::Any(1.01));
+  if (std::abs(v.norm() - 1) > 1e-3) j.Fail("must be a unit vector, has length " + std::to_string(v.norm()));
   return v;
 }
 
@@ -75,46 +66,63 @@ nlohmann::json ToJson(const Grasp3DRecord& r) {
   return j;
 }
 
-Grasp3DRecord Grasp3DFromJson(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) throw InputError(where + ": expected an object");
+Grasp3DRecord Grasp3DFromJson(const JsonIn& j) {
+  j.Object({"center_m", "contacts_m", "closing_axis", "approach", "opening_mm", "approach_depth_mm",
+            "grasp_height_mm", "quality", "force_closure", "feasible", "approximate", "infeasible_reason"});
   Grasp3DRecord r;
-  r.feasible = j.value("feasible", false);
-  r.force_closure = j.value("force_closure", false);
-  r.approximate = j.value("approximate", false);
-  r.infeasible_reason = j.value("infeasible_reason", std::string());
-  if (j.contains("center_m")) {
+  j.Get("feasible", &r.feasible);
+  j.Get("force_closure", &r.force_closure);
+  j.Get("approximate", &r.approximate);
+  j.Get("infeasible_reason", &r.infeasible_reason);
+  // Camera frame, metres: nothing a camera sees over a table is 100 m away.
+  const NumberRange metres = NumberRange::Any(100);
+  if (j.Has("center_m")) {
     Grasp3D g;
-    g.center_m = ReadVec3(j, "center_m", where);
-    g.closing_axis = ReadVec3(j, "closing_axis", where);
-    g.approach = ReadVec3(j, "approach", where);
-    g.opening_mm = ReadNumber(j, "opening_mm", where);
-    g.grasp_height_mm = j.contains("grasp_height_mm") ? ReadNumber(j, "grasp_height_mm", where) : std::nan("");
-    g.approach_depth_mm = j.value("approach_depth_mm", 0.0);
+    g.center_m = ReadVec3(j["center_m"], metres);
+    if (!(g.center_m.z() > 0)) j["center_m"][2].Fail("must be positive (the grasp is in front of the camera)");
+    g.closing_axis = ReadDirection(j["closing_axis"]);
+    g.approach = ReadDirection(j["approach"]);
+    g.opening_mm = j["opening_mm"].Number(NumberRange::Positive(1000));
+    // Heights above the table and below the object's top: either sign where the refiner found no object under
+    // the jaws (the height map's noise about the table).
+    g.grasp_height_mm = std::nan("");
+    j.Get("grasp_height_mm", &g.grasp_height_mm, NumberRange::Any(1000));
+    g.approach_depth_mm = 0;
+    j.Get("approach_depth_mm", &g.approach_depth_mm, NumberRange::Any(1000));
     g.contact1_m = g.contact2_m = g.center_m;
-    const auto c = j.find("contacts_m");
-    if (c != j.end() && c->is_array() && c->size() == 2) {
-      const nlohmann::json pair = {{"a", (*c)[0]}, {"b", (*c)[1]}};
-      g.contact1_m = ReadVec3(pair, "a", where + ".contacts_m[0]");
-      g.contact2_m = ReadVec3(pair, "b", where + ".contacts_m[1]");
+    if (const auto c = j.Find("contacts_m")) {
+      c->Array(2, "[[x, y, z], [x, y, z]]");
+      g.contact1_m = ReadVec3((*c)[0], metres);
+      g.contact2_m = ReadVec3((*c)[1], metres);
     }
     r.pose = g;
+  } else {
+    // Without a pose the record says why (an image whose depth was unusable): nothing else may be there.
+    for (const char* key : {"contacts_m", "closing_axis", "approach", "opening_mm", "approach_depth_mm",
+                            "grasp_height_mm", "quality"})
+      if (j.Has(key)) j["center_m"].Fail(std::string("missing (the record has \"") + key + "\")");
+    if (r.feasible) j["center_m"].Fail("missing (a feasible grasp has a pose)");
   }
-  const auto q = j.find("quality");
-  if (q != j.end() && q->is_object()) {
+  if (const auto q = j.Find("quality")) {
+    q->Object({"antipodal_angle_deg", "edge_distance_mm", "clearance_mm"});
     GraspQuality quality;
-    quality.antipodal_angle_deg = q->value("antipodal_angle_deg", 0.0);
-    quality.edge_distance_mm = q->value("edge_distance_mm", 0.0);
-    quality.clearance_mm = q->value("clearance_mm", 0.0);
+    q->Get("antipodal_angle_deg", &quality.antipodal_angle_deg, NumberRange::Closed(0, 180));
+    q->Get("edge_distance_mm", &quality.edge_distance_mm, NumberRange::NonNegative(1e4));
+    q->Get("clearance_mm", &quality.clearance_mm, NumberRange::Any(1e4));  // negative: a collision
     quality.force_closure = r.force_closure;
     r.quality = quality;
   }
   return r;
 }
 
-std::optional<Grasp3DRecord> ReadGrasp3D(const PredictedGrasp& g, const std::string& where) {
+Grasp3DRecord Grasp3DFromJson(const nlohmann::json& j, const JsonPlace& where) {
+  return Grasp3DFromJson(JsonIn(j, where));
+}
+
+std::optional<Grasp3DRecord> ReadGrasp3D(const PredictedGrasp& g, const JsonPlace& grasp) {
   const auto it = g.extra.find("grasp3d");
-  if (it == g.extra.end() || !it->is_object()) return std::nullopt;
-  return Grasp3DFromJson(*it, where);
+  if (it == g.extra.end()) return std::nullopt;
+  return Grasp3DFromJson(JsonIn(*it, grasp.Key("grasp3d")));
 }
 
 nlohmann::json ToJson(const RefineReport& r) {

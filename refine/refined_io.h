@@ -15,6 +15,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <grasp/core/json_io.h>
+
 #include <grasp/detect/predictions.h>
 #include <grasp/refine/refiner.h>
 
@@ -39,11 +41,16 @@ Grasp3DRecord UnusableDepthRecord(const std::string& why);
 
 nlohmann::json ToJson(const Grasp3DRecord& r);
 // Reads a grasp3d object. Flags absent read as false; the pose is read when "center_m" is present, and then
-// center_m, closing_axis, approach and opening_mm are required. Throws InputError naming `where` and the field
-// (where.center_m: expected an array of 3 numbers).
-Grasp3DRecord Grasp3DFromJson(const nlohmann::json& j, const std::string& where);
-// The grasp3d record of a grasp of a refined-grasps file; nullopt when it has none (not refined).
-std::optional<Grasp3DRecord> ReadGrasp3D(const PredictedGrasp& g, const std::string& where);
+// center_m (z > 0), closing_axis and approach (unit vectors) and opening_mm (positive) are required; grasp_height_mm
+// (NaN when absent), approach_depth_mm (0), contacts_m (the centre) and quality (absent) are optional. A record
+// without center_m holds only the flags and the reason, and is not feasible. Unknown keys are refused. Throws
+// InputError naming the source and the value's pointer ("r.json: /images/0/grasps/2/grasp3d/center_m/1: must be a
+// number, got an object").
+Grasp3DRecord Grasp3DFromJson(const JsonIn& j);
+Grasp3DRecord Grasp3DFromJson(const nlohmann::json& j, const JsonPlace& where);
+// The grasp3d record of a grasp of a refined-grasps file (`grasp` is the grasp's place: FILE, /images/i/grasps/k);
+// nullopt when it has none (not refined).
+std::optional<Grasp3DRecord> ReadGrasp3D(const PredictedGrasp& g, const JsonPlace& grasp);
 
 nlohmann::json ToJson(const RefineReport& r);
 

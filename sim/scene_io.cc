@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/json_io.h>
 
 namespace grasp::sim {
 
@@ -22,11 +23,25 @@ nlohmann::json Mat4(const Isometry3d& T) {
   for (int r = 0; r < 4; ++r) rows.push_back({T(r, 0), T(r, 1), T(r, 2), T(r, 3)});
   return rows;
 }
-Vector3d VecFrom(const nlohmann::json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
-Isometry3d Mat4From(const nlohmann::json& j) {
+Vector3d VecFrom(const JsonIn& j, const NumberRange& r = NumberRange::Any(100)) {
+  const std::vector<double> v = j.Numbers(3, r, "[x, y, z]");
+  return {v[0], v[1], v[2]};
+}
+// A 4x4 rigid transform (metres; written by ToJson, so its rotation is orthonormal to the digits written).
+Isometry3d Mat4From(const JsonIn& j) {
+  j.Array(4, "a 4x4 matrix (4 rows of 4 numbers)");
+  Eigen::Matrix4d m;
+  for (int r = 0; r < 4; ++r) {
+    const std::vector<double> row = j[r].Numbers(4, NumberRange::Any(100), "a row of 4 numbers");
+    for (int c = 0; c < 4; ++c) m(r, c) = row[c];
+  }
+  const Eigen::Matrix3d rot = m.topLeftCorner<3, 3>();
+  if ((rot.transpose() * rot - Eigen::Matrix3d::Identity()).norm() > 1e-5 || rot.determinant() < 0)
+    j.Fail("the upper-left 3x3 block is not a rotation");
+  if (m.row(3).cwiseAbs().sum() - std::abs(m(3, 3)) > 1e-9 || std::abs(m(3, 3) - 1) > 1e-9)
+    j[3].Fail("the last row must be 0 0 0 1");
   Isometry3d T = Isometry3d::Identity();
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 4; ++c) T.matrix()(r, c) = j.at(r).at(c).get<double>();
+  T.matrix() = m;
   return T;
 }
 
@@ -71,53 +86,57 @@ nlohmann::json ToJson(const SynthScene& s) {
           {"objects", objects}};
 }
 
-SynthScene SynthSceneFromJson(const nlohmann::json& j, const std::string& where) {
+SynthScene SynthSceneFromJson(const nlohmann::json& json, const JsonPlace& where) {
+  const JsonIn j(json, where);
+  j.Object({"id", "seed", "intrinsics", "table_from_camera", "camera_from_table", "light_dir_in_table", "objects"});
   SynthScene s;
-  try {
-    s.id = j.at("id").get<std::string>();
-    s.seed = j.value("seed", uint64_t{0});
-    s.intrinsics = IntrinsicsFromJson(j.at("intrinsics"), where + ": " + s.id);
-    s.table_from_camera = Mat4From(j.at("table_from_camera"));
-    if (j.contains("light_dir_in_table")) s.light_dir = VecFrom(j["light_dir_in_table"]);
-    for (const auto& oj : j.at("objects")) {
-      SynthObject o;
-      o.object_id = oj.at("object_id").get<int>();
-      o.kind = oj.at("kind").get<std::string>();
-      if (oj.contains("albedo_rgb")) o.albedo = VecFrom(oj["albedo_rgb"]);
-      for (const auto& pj : oj.at("primitives")) {
-        Primitive p;
-        p.table_from_primitive = Mat4From(pj.at("table_from_primitive"));
-        if (pj.at("type") == "box") {
-          p.type = Primitive::Type::kBox;
-          p.size_m = VecFrom(pj.at("size_m"));
-        } else {
-          p.type = Primitive::Type::kCylinder;
-          p.radius_m = pj.at("radius_m").get<double>();
-          p.length_m = pj.at("length_m").get<double>();
-        }
-        o.primitives.push_back(p);
+  s.id = j["id"].NonEmptyString();
+  j.Get("seed", &s.seed);
+  s.intrinsics = IntrinsicsFromJson(j["intrinsics"]);
+  s.table_from_camera = Mat4From(j["table_from_camera"]);
+  if (const auto l = j.Find("light_dir_in_table")) s.light_dir = VecFrom(*l, NumberRange::Any(1.01));
+  // Metres of a tabletop scene: sizes positive, at most 10 m; positions within 100 m.
+  const NumberRange size = NumberRange::Positive(10);
+  for (const JsonIn& oj : j["objects"].Items()) {
+    oj.Object({"object_id", "kind", "albedo_rgb", "primitives", "families"});
+    SynthObject o;
+    o.object_id = oj["object_id"].Int(NumberRange::NonNegative());
+    o.kind = oj["kind"].String();
+    if (const auto a = oj.Find("albedo_rgb")) o.albedo = VecFrom(*a, NumberRange::Closed(0, 1));
+    for (const JsonIn& pj : oj["primitives"].Items()) {
+      pj.Object({"type", "table_from_primitive", "size_m", "radius_m", "length_m"});
+      Primitive p;
+      p.table_from_primitive = Mat4From(pj["table_from_primitive"]);
+      if (pj["type"].OneOf({"box", "cylinder"}) == "box") {
+        p.type = Primitive::Type::kBox;
+        p.size_m = VecFrom(pj["size_m"], size);
+      } else {
+        p.type = Primitive::Type::kCylinder;
+        p.radius_m = pj["radius_m"].Number(size);
+        p.length_m = pj["length_m"].Number(size);
       }
-      for (const auto& fj : oj.at("families")) {
-        GraspFamily f;
-        f.width_m = fj.at("width_m").get<double>();
-        f.opening_m = fj.at("opening_m").get<double>();
-        f.grasp_height_m = fj.at("grasp_height_m").get<double>();
-        f.top_height_m = fj.at("top_height_m").get<double>();
-        if (fj.at("type") == "parallel") {
-          f.type = GraspFamily::Type::kParallel;
-          f.center_from_m = VecFrom(fj.at("center_from_m"));
-          f.center_to_m = VecFrom(fj.at("center_to_m"));
-          f.closing_axis = VecFrom(fj.at("closing_axis"));
-        } else {
-          f.type = GraspFamily::Type::kRevolute;
-          f.center_from_m = f.center_to_m = VecFrom(fj.at("center_m"));
-        }
-        o.families.push_back(f);
-      }
-      s.objects.push_back(std::move(o));
+      o.primitives.push_back(p);
     }
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(where + ": malformed scene: " + e.what());
+    for (const JsonIn& fj : oj["families"].Items()) {
+      fj.Object({"type", "width_m", "opening_m", "grasp_height_m", "top_height_m", "center_from_m", "center_to_m",
+                 "closing_axis", "center_m"});
+      GraspFamily f;
+      f.width_m = fj["width_m"].Number(size);
+      f.opening_m = fj["opening_m"].Number(size);
+      f.grasp_height_m = fj["grasp_height_m"].Number(size);
+      f.top_height_m = fj["top_height_m"].Number(size);
+      if (fj["type"].OneOf({"parallel", "revolute"}) == "parallel") {
+        f.type = GraspFamily::Type::kParallel;
+        f.center_from_m = VecFrom(fj["center_from_m"]);
+        f.center_to_m = VecFrom(fj["center_to_m"]);
+        f.closing_axis = VecFrom(fj["closing_axis"], NumberRange::Any(1.01));
+      } else {
+        f.type = GraspFamily::Type::kRevolute;
+        f.center_from_m = f.center_to_m = VecFrom(fj["center_m"]);
+      }
+      o.families.push_back(f);
+    }
+    s.objects.push_back(std::move(o));
   }
   return s;
 }

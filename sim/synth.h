@@ -128,7 +128,7 @@ GraspRect ProjectGrasp(const SynthScene& scene, const Eigen::Vector3d& center_in
                        const Eigen::Vector3d& closing_axis_in_table, double opening_m, double plate_m);
 
 nlohmann::json ToJson(const SynthScene& s);
-SynthScene SynthSceneFromJson(const nlohmann::json& j, const std::string& where);
+SynthScene SynthSceneFromJson(const nlohmann::json& j, const JsonPlace& where);
 
 struct SynthSummary {
   int scenes = 0, objects = 0, graspable_objects = 0, positives = 0, negatives = 0;

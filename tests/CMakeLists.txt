@@ -85,6 +85,13 @@ if(GRASP_WITH_TORCH)
   grasp_test(bench_test net/bench_test.cc LIBS grasp::detect_net)
 endif()
 
+# Values at every edge of every reader (issue 13): wrong types, missing keys, 1e999, NaN, negative, zero, 1e10.
+grasp_test(edge_values_test edge_values_test.cc LIBS grasp::pipeline grasp::calibrate grasp::refine)
+if(GRASP_WITH_TORCH)
+  target_link_libraries(edge_values_test PRIVATE grasp::detect_net)  # the training config and model readers
+  target_compile_definitions(edge_values_test PRIVATE GRASP_EDGE_WITH_NET)
+endif()
+
 # End-to-end tests of the grasp command, including agreement with the independent scorer in ../shared/tools.
 add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:grasp> ${PROJECT_SOURCE_DIR})
 if(GRASP_WITH_TORCH)
@@ -94,6 +101,7 @@ endif()
 grasp_test(dobot_protocol_test arm/dobot_protocol_test.cc LIBS grasp::arm)
 grasp_test(sim_arm_test arm/sim_arm_test.cc LIBS grasp::arm)
 grasp_test(execute_test arm/execute_test.cc LIBS grasp::arm)
+add_test(NAME cli_values COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_values_test.sh $<TARGET_FILE:grasp> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_arm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_arm_test.sh $<TARGET_FILE:grasp>)
 add_test(NAME cli_session COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_session_test.sh $<TARGET_FILE:grasp>)
 add_test(NAME layering COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})

@@ -153,8 +153,8 @@ PY
     bad "plan accepted an eye-in-hand calibration"
   else grep -q "eye-to-hand" "$T/err.txt" && [ ! -e "$T/never.json" ] && ok "plan: eye-in-hand refused" || bad "plan: eye-in-hand unclear"; fi
   rc=0; "$GRASP" plan --calibration "$CAL" --in "$T/bad_refined.json" --out "$T/never.json" 2> "$T/err.txt" || rc=$?
-  [ $rc -eq 2 ] && grep -q "bad_refined.json: images\[0\].grasps\[0\].grasp3d.center_m" "$T/err.txt" && [ ! -e "$T/never.json" ] \
-    && ok "plan: malformed grasp3d named by its JSON path" || { bad "plan: malformed grasp3d (rc $rc)"; cat "$T/err.txt"; }
+  [ $rc -eq 2 ] && grep -q "bad_refined.json: /images/0/grasps/0/grasp3d/center_m: " "$T/err.txt" && [ ! -e "$T/never.json" ] \
+    && ok "plan: malformed grasp3d named by its JSON pointer" || { bad "plan: malformed grasp3d (rc $rc)"; cat "$T/err.txt"; }
 fi
 
 # 9. Calibrated chain end to end: a synthetic Dobot recording and its calibration; scenes seen from the recording's

@@ -36,12 +36,12 @@ TEST(Predictions, ErrorsNameTheFileAndThePath) {
       EXPECT_NE(std::string(e.what()).find("p.json"), std::string::npos) << e.what();
     }
   };
-  expect_error(R"({"imgs": []})", "images");
-  expect_error(R"({"images": [{"grasps": []}]})", "images[0]");
+  expect_error(R"({"imgs": []})", "p.json: /images: missing");
+  expect_error(R"({"images": [{"grasps": []}]})", "p.json: /images/0/id: missing");
   expect_error(R"({"images": [{"id": "a", "grasps": [{"x": 1, "y": 2, "w": 3, "h": 4}]}]})",
-               "images[0].grasps[0]: missing \"theta\"");
+               "p.json: /images/0/grasps/0/theta: missing");
   expect_error(R"({"images": [{"id": "a", "grasps": [{"x": 1, "y": "2", "theta": 0, "w": 3, "h": 4}]}]})",
-               "images[0].grasps[0].y");
+               "p.json: /images/0/grasps/0/y: must be a number, got a string");
   expect_error(R"({"images": [{"id": "a", "grasps": [{"x": 1, "y": 2, "theta": 0, "w": -3, "h": 4}]}]})",
                "positive");
   expect_error(R"({"images": [{"id": "a"}, {"id": "a"}]})", "twice");

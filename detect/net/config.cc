@@ -32,23 +32,36 @@ nlohmann::json ToJson(const GraspNetConfig& c) {
           {"rem_channels", c.rem_channels}};
 }
 
-GraspNetConfig GraspNetConfigFromJson(const nlohmann::json& j, const std::string& where) {
-  const JsonFields f(j, where, {"width", "anchors", "angle_head", "rem", "rotation_activation", "rem_channels"});
+GraspNetConfig GraspNetConfigFromJson(const JsonIn& j) {
+  j.Object({"width", "anchors", "angle_head", "rem", "rotation_activation", "rem_channels"});
   GraspNetConfig c;
-  std::string head = ToString(c.angle_head);
-  f.Get("width", &c.width);
-  f.Get("anchors", &c.anchors);
-  f.Get("angle_head", &head);
-  f.Get("rem", &c.rem);
-  f.Get("rotation_activation", &c.rotation_activation);
-  f.Get("rem_channels", &c.rem_channels);
+  j.Get("width", &c.width, {0, 4, true, false});
+  if (const auto a = j.Find("anchors")) {
+    c.anchors = a->Int(NumberRange::Closed(1, 7));
+    if (c.anchors != 1 && c.anchors != 7) a->Fail("must be 1 or 7, got " + std::to_string(c.anchors));
+  }
+  if (const auto h = j.Find("angle_head")) c.angle_head = AngleHeadFromString(h->OneOf({"reg", "cls", "rot"}));
+  j.Get("rem", &c.rem);
+  j.Get("rotation_activation", &c.rotation_activation);
+  j.Get("rem_channels", &c.rem_channels, NumberRange::Closed(8, 65536));
   try {
-    c.angle_head = AngleHeadFromString(head);
     c.Check();
   } catch (const std::invalid_argument& e) {
-    throw InputError(where + ": " + e.what());
+    j.Fail(e.what());
   }
   return c;
+}
+
+GraspNetConfig GraspNetConfigFromJson(const nlohmann::json& j, const JsonPlace& where) {
+  return GraspNetConfigFromJson(JsonIn(j, where));
+}
+
+void ReadAugmentSizes(const JsonIn& a, AugmentOptions* o) {
+  a.Get("crop_px", &o->crop_px, NumberRange::Closed(32, 8192));
+  if (const auto v = a.Find("input_px")) {
+    o->input_px = v->Int(NumberRange::Closed(32, 8192));
+    if (o->input_px % 32 != 0) v->Fail("must be a multiple of 32 (the network's stride), got " + std::to_string(o->input_px));
+  }
 }
 
 nlohmann::json ToJson(const ModelMeta& m) {
@@ -58,18 +71,21 @@ nlohmann::json ToJson(const ModelMeta& m) {
           {"encoding", {{"depth_span_m", m.encoding.depth_span_m}}}};
 }
 
-ModelMeta ModelMetaFromJson(const nlohmann::json& j, const std::string& where) {
-  const JsonFields f(j, where, {"format", "schema", "net", "augment", "encoding"});
-  if (FormatTag(j) != kModelFormat) throw InputError(where + ": not a grasp-model/1 description");
+ModelMeta ModelMetaFromJson(const nlohmann::json& json, const JsonPlace& where) {
+  const JsonIn j(json, where);
+  j.Object({"format", "schema", "net", "augment", "encoding"});
+  CheckFormatTag(json, kModelFormat, where);
   ModelMeta m;
-  m.net = GraspNetConfigFromJson(f.Sub("net"), f.Where("net"));
-  const JsonFields a(f.Sub("augment"), f.Where("augment"), {"crop_px", "input_px"});
-  a.Get("crop_px", &m.augment.crop_px);
-  a.Get("input_px", &m.augment.input_px);
+  if (const auto n = j.Find("net")) m.net = GraspNetConfigFromJson(*n);
+  if (const auto a = j.Find("augment")) {
+    a->Object({"crop_px", "input_px"});
+    ReadAugmentSizes(*a, &m.augment);
+  }
   m.augment.Check();
-  const JsonFields e(f.Sub("encoding"), f.Where("encoding"), {"depth_span_m"});
-  e.Get("depth_span_m", &m.encoding.depth_span_m);
-  if (!(m.encoding.depth_span_m > 0)) throw InputError(where + ": encoding.depth_span_m must be positive");
+  if (const auto e = j.Find("encoding")) {
+    e->Object({"depth_span_m"});
+    e->Get("depth_span_m", &m.encoding.depth_span_m, NumberRange::Positive(10));
+  }
   return m;
 }
 

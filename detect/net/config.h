@@ -7,6 +7,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include <grasp/core/json_io.h>
 #include <grasp/detect/augment.h>
 #include <grasp/detect/rgbd_encoding.h>
 
@@ -29,8 +30,12 @@ struct GraspNetConfig {
   void Check() const;      // throws std::invalid_argument naming the bad field
 };
 nlohmann::json ToJson(const GraspNetConfig& c);
-// Throws InputError naming `where` and the key.
-GraspNetConfig GraspNetConfigFromJson(const nlohmann::json& j, const std::string& where);
+// Every key optional (the defaults above), unknown keys refused: width in (0, 4], anchors 1 or 7, angle_head reg,
+// cls or rot, rem_channels 8..65536. Throws InputError naming the value's pointer ("c.json: /net/width: ...").
+GraspNetConfig GraspNetConfigFromJson(const JsonIn& j);
+GraspNetConfig GraspNetConfigFromJson(const nlohmann::json& j, const JsonPlace& where);
+// augment.crop_px and input_px (32..8192, input_px a multiple of 32), where present.
+void ReadAugmentSizes(const JsonIn& augment, AugmentOptions* o);
 
 // Floating-point operations of one forward pass (multiply-adds counted as 2), convolutions only, for an input of
 // size x size pixels (batch 1). Counted from the layer table, not measured.
@@ -57,6 +62,6 @@ struct ModelMeta {
   RgbdEncodingOptions encoding;
 };
 nlohmann::json ToJson(const ModelMeta& m);
-ModelMeta ModelMetaFromJson(const nlohmann::json& j, const std::string& where);
+ModelMeta ModelMetaFromJson(const nlohmann::json& j, const JsonPlace& where);
 
 }  // namespace grasp::net

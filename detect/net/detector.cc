@@ -33,13 +33,8 @@ GraspNet LoadModel(const std::filesystem::path& path, ModelMeta* meta) {
   c10::IValue v;
   if (!archive.try_read("grasp_config", v) || !v.isString())
     throw InputError(where + ": model archive has no grasp_config entry (not written by grasp train)");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(v.toStringRef());
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(where + ": grasp_config is not valid JSON");
-  }
-  *meta = ModelMetaFromJson(j, where);
+  const std::string config_where = where + ": grasp_config";
+  *meta = ModelMetaFromJson(ParseJsonText(v.toStringRef(), config_where), config_where);
   GraspNet model(meta->net);
   // libtorch's load replaces each tensor by the stored one without comparing shapes; compare them here.
   std::map<std::string, std::vector<int64_t>> expected;

@@ -80,55 +80,70 @@ std::filesystem::path TrainConfig::Resolve(const std::string& p) const {
   return q.is_absolute() || base_dir.empty() ? q : base_dir / q;
 }
 
-TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& where) {
-  const JsonFields f(j, where, {"format", "schema", "net", "augment", "encoding", "loss", "train", "data"});
-  CheckFormatTag(j, kTrainFormat, where, true);
+TrainConfig TrainConfigFromJson(const nlohmann::json& json, const JsonPlace& where) {
+  const JsonIn j(json, where);
+  j.Object({"format", "schema", "net", "augment", "encoding", "loss", "train", "data"});
+  CheckFormatTag(json, kTrainFormat, where, Untagged::kAccepted);
   TrainConfig c;
-  c.net = GraspNetConfigFromJson(f.Sub("net"), f.Where("net"));
-  {
-    const JsonFields a(f.Sub("augment"), f.Where("augment"),
-                       {"crop_px", "input_px", "max_shift_px", "rotate_deg", "scale_min", "scale_max", "flip",
-                        "depth_noise", "depth_dropout"});
+  // Every key is optional (its default stays); 0 is allowed where it turns a term off.
+  if (const auto n = j.Find("net")) c.net = GraspNetConfigFromJson(*n);
+  if (const auto a = j.Find("augment")) {
+    a->Object({"crop_px", "input_px", "max_shift_px", "rotate_deg", "scale_min", "scale_max", "flip", "depth_noise",
+               "depth_dropout"});
     AugmentOptions& o = c.augment;
-    a.Get("crop_px", &o.crop_px), a.Get("input_px", &o.input_px), a.Get("max_shift_px", &o.max_shift_px);
-    a.Get("rotate_deg", &o.rotate_deg), a.Get("scale_min", &o.scale_min), a.Get("scale_max", &o.scale_max);
-    a.Get("flip", &o.flip), a.Get("depth_noise", &o.depth_noise), a.Get("depth_dropout", &o.depth_dropout);
+    ReadAugmentSizes(*a, &o);
+    a->Get("max_shift_px", &o.max_shift_px, NumberRange::NonNegative(8192));
+    a->Get("rotate_deg", &o.rotate_deg, NumberRange::Closed(0, 180));
+    a->Get("scale_min", &o.scale_min, NumberRange::Positive(100));
+    a->Get("scale_max", &o.scale_max, NumberRange::Positive(100));
+    if (o.scale_max < o.scale_min)
+      a->at().Key(a->Has("scale_max") ? "scale_max" : "scale_min").Fail("scale_max must be at least scale_min");
+    a->Get("flip", &o.flip);
+    a->Get("depth_noise", &o.depth_noise, NumberRange::NonNegative(1));  // of the encoded channel, in [0, 1]
+    a->Get("depth_dropout", &o.depth_dropout, NumberRange::Closed(0, 1));
   }
-  JsonFields(f.Sub("encoding"), f.Where("encoding"), {"depth_span_m"}).Get("depth_span_m", &c.encoding.depth_span_m);
-  {
-    const JsonFields l(f.Sub("loss"), f.Where("loss"),
-                       {"coord", "angle", "confidence", "no_object", "ignore_iou", "intermediate"});
+  if (const auto e = j.Find("encoding")) {
+    e->Object({"depth_span_m"});
+    e->Get("depth_span_m", &c.encoding.depth_span_m, NumberRange::Positive(10));
+  }
+  if (const auto l = j.Find("loss")) {
+    l->Object({"coord", "angle", "confidence", "no_object", "ignore_iou", "intermediate"});
     LossWeights& o = c.loss;
-    l.Get("coord", &o.coord), l.Get("angle", &o.angle), l.Get("confidence", &o.confidence);
-    l.Get("no_object", &o.no_object), l.Get("ignore_iou", &o.ignore_iou), l.Get("intermediate", &o.intermediate);
+    const NumberRange weight = NumberRange::NonNegative(1e6);
+    l->Get("coord", &o.coord, weight), l->Get("angle", &o.angle, weight), l->Get("confidence", &o.confidence, weight);
+    l->Get("no_object", &o.no_object, weight), l->Get("intermediate", &o.intermediate, weight);
+    l->Get("ignore_iou", &o.ignore_iou, NumberRange::Closed(0, 1));
   }
-  {
-    const JsonFields t(f.Sub("train"), f.Where("train"),
-                       {"epochs", "batch", "views_per_sample", "lr", "weight_decay", "warmup_epochs", "seed",
-                        "threads", "ema", "init"});
+  if (const auto t = j.Find("train")) {
+    t->Object({"epochs", "batch", "views_per_sample", "lr", "weight_decay", "warmup_epochs", "seed", "threads", "ema",
+               "init"});
     TrainOptions& o = c.train;
-    t.Get("epochs", &o.epochs), t.Get("batch", &o.batch), t.Get("views_per_sample", &o.views_per_sample);
-    t.Get("lr", &o.lr), t.Get("weight_decay", &o.weight_decay), t.Get("warmup_epochs", &o.warmup_epochs);
-    t.Get("seed", &o.seed), t.Get("threads", &o.threads), t.Get("ema", &o.ema), t.Get("init", &o.init);
+    t->Get("epochs", &o.epochs, NumberRange::Closed(1, 1e6));
+    t->Get("batch", &o.batch, NumberRange::Closed(1, 1e5));
+    t->Get("views_per_sample", &o.views_per_sample, NumberRange::Closed(1, 1e5));
+    t->Get("lr", &o.lr, NumberRange::Positive(10));
+    t->Get("weight_decay", &o.weight_decay, NumberRange::NonNegative(10));
+    t->Get("warmup_epochs", &o.warmup_epochs, NumberRange::Closed(0, 1e6));
+    t->Get("seed", &o.seed);
+    t->Get("threads", &o.threads, NumberRange::Closed(1, 4096));
+    t->Get("ema", &o.ema, {0, 1, false, true});
+    t->Get("init", &o.init);
   }
-  {
-    const JsonFields d(f.Sub("data"), f.Where("data"), {"synth_count", "synth_seed", "datasets"});
-    d.Get("synth_count", &c.synth_count), d.Get("synth_seed", &c.synth_seed);
-    const bool has_list = f.Sub("data").contains("datasets");
-    const nlohmann::json list = has_list ? d.Sub("datasets") : nlohmann::json::array();
-    if (!list.is_array()) throw InputError(d.Where("datasets") + ": must be an array");
-    if (has_list)
-      for (size_t i = 0; i < list.size(); ++i) {
-        const std::string w = d.Where("datasets") + "[" + std::to_string(i) + "]";
-        if (!list[i].is_object()) throw InputError(w + ": must be an object {\"path\", \"kind\"}");
-        const JsonFields e(list[i], w, {"path", "kind"});
+  if (const auto d = j.Find("data")) {
+    d->Object({"synth_count", "synth_seed", "datasets"});
+    d->Get("synth_count", &c.synth_count, NumberRange::Closed(0, 1e7));
+    d->Get("synth_seed", &c.synth_seed);
+    if (const auto list = d->Find("datasets"))
+      for (const JsonIn& e : list->Items()) {
+        e.Object({"path", "kind"});
         ExtraDataset x;
-        std::string kind = ToString(x.kind);
-        e.Get("path", &x.path), e.Get("kind", &kind);
-        try {
-          x.kind = DatasetKindFromString(kind);
-        } catch (const InputError& err) {
-          throw InputError(w + ": kind: " + err.what());
+        x.path = e["path"].NonEmptyString();
+        if (const auto k = e.Find("kind")) {
+          try {
+            x.kind = DatasetKindFromString(k->String());
+          } catch (const InputError& err) {
+            k->Fail(err.what());
+          }
         }
         c.datasets.push_back(x);
       }
@@ -136,7 +151,7 @@ TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& wher
   try {
     c.Check();
   } catch (const InputError& e) {
-    throw InputError(where + ": " + e.what());
+    where.Fail(e.what());
   }
   return c;
 }

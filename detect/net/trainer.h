@@ -85,7 +85,7 @@ struct TrainConfig {
 };
 nlohmann::json ToJson(const TrainConfig& c);
 // Throws InputError naming `where` and the key.
-TrainConfig TrainConfigFromJson(const nlohmann::json& j, const std::string& where);
+TrainConfig TrainConfigFromJson(const nlohmann::json& j, const JsonPlace& where);
 TrainConfig LoadTrainConfig(const std::filesystem::path& path);
 
 // One labelled frame, encoded once (CV_8UC3: R, G and the encoded depth times 255), at the original camera frame's

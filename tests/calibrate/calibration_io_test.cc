@@ -118,7 +118,7 @@ TEST(CalibrationIo, AcceptsTheOldSchemaKeyAndNamesArmKinds) {
   WriteFileAtomic(dir / "c.json", j.dump());
   EXPECT_THROW(LoadCalibration(dir / "c.json"), InputError);
   // CheckFormatTag itself.
-  EXPECT_NO_THROW(CheckFormatTag(nlohmann::json::object(), "grasp-x/1", "x", /*required=*/false));
+  EXPECT_NO_THROW(CheckFormatTag(nlohmann::json::object(), "grasp-x/1", "x", Untagged::kAccepted));
   EXPECT_NO_THROW(CheckFormatTag({{"schema", "grasp-x/1"}}, "grasp-x/1", "x"));
   EXPECT_THROW(CheckFormatTag({{"format", 1}}, "grasp-x/1", "x"), InputError);
   EXPECT_EQ(ArmKindFromString("dobot_magician", "arm"), ArmKind::kDobotMagician);

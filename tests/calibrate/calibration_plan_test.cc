@@ -87,7 +87,7 @@ TEST(CalibrationPlan, FileFormatRoundTripsAndAcceptsTheOldSchemaKey) {
     CalibrationPlanFromJson(j, "plan.json");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("poses[1].dobot"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("plan.json: /poses/1/dobot: missing"), std::string::npos) << e.what();
   }
 }
 }  // namespace

@@ -59,7 +59,7 @@ TEST(Recording, BadInputNamesTheField) {
     LoadRecording(dir / "r.json");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("views[0]"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind((dir / "r.json").string() + ": /views/0: needs \"dobot\"", 0), 0u) << e.what();
   }
   j = ToJson(Small());
   j["views"][0]["corners"][0]["id"] = 99;  // the board has 16 corners
@@ -90,8 +90,8 @@ TEST(Recording, AWrongTypeInANumberArrayNamesTheEntry) {
       ADD_FAILURE() << field;
     } catch (const InputError& e) {
       const std::string m = e.what();
-      EXPECT_NE(m.find("r.json"), std::string::npos) << m;
-      EXPECT_NE(m.find(std::string(field) + "[1] is not a number"), std::string::npos) << m;
+      const std::string pointer = std::string(field) == "distortion" ? "/distortion/1" : "/views/0/joints_deg/1";
+      EXPECT_EQ(m, (dir / "r.json").string() + ": " + pointer + ": must be a number, got an object") << m;
     }
   }
 }
@@ -123,7 +123,7 @@ TEST(Recording, AcceptsTheOldSchemaKey) {
     LoadRecording(dir / "r.json");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("arm.kind"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("r.json: /arm/kind: "), std::string::npos) << e.what();
   }
 }
 }  // namespace

@@ -37,7 +37,7 @@ TEST(JsonIo, JsonFieldsReadsKnownKeysAndNamesBadOnes) {
   EXPECT_EQ(absent, 42);  // absent keys keep the default
   EXPECT_EQ(f.Sub("sub").at("k"), 1);
   EXPECT_TRUE(f.Sub("absent").empty());
-  EXPECT_EQ(f.Where("sub"), "cfg: sub");
+  EXPECT_EQ(f.Where("sub").ToString(), "cfg: /sub");
   try {
     JsonFields(j, "cfg", {"n"});
     ADD_FAILURE();
@@ -49,7 +49,7 @@ TEST(JsonIo, JsonFieldsReadsKnownKeysAndNamesBadOnes) {
     f.Get("x", &wrong);  // 0.5 is no integer
     ADD_FAILURE();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("\"x\""), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()), "cfg: /x: must be an integer, got 0.5");
   }
   EXPECT_THROW(f.Get("name", &x), InputError);
   EXPECT_THROW(JsonFields(nlohmann::json::array(), "cfg", {}), InputError);
@@ -59,11 +59,11 @@ TEST(JsonIo, FormatTagReadsFormatThenTheOldSchemaKey) {
   EXPECT_EQ(FormatTag({{"format", "grasp-x/1"}}), "grasp-x/1");
   EXPECT_EQ(FormatTag({{"schema", "grasp-x/1"}}), "grasp-x/1");
   EXPECT_EQ(FormatTag({{"a", 1}}), "");
-  EXPECT_NO_THROW(CheckFormatTag({{"schema", "grasp-x/1"}}, "grasp-x/1", "f", false));
-  EXPECT_NO_THROW(CheckFormatTag({{"a", 1}}, "grasp-x/1", "f", true));
-  EXPECT_THROW(CheckFormatTag({{"a", 1}}, "grasp-x/1", "f", false), InputError);
+  EXPECT_NO_THROW(CheckFormatTag({{"schema", "grasp-x/1"}}, "grasp-x/1", "f"));
+  EXPECT_NO_THROW(CheckFormatTag({{"a", 1}}, "grasp-x/1", "f", Untagged::kAccepted));
+  EXPECT_THROW(CheckFormatTag({{"a", 1}}, "grasp-x/1", "f"), InputError);
   try {
-    CheckFormatTag({{"format", "grasp-y/1"}}, "grasp-x/1", "file.json", true);
+    CheckFormatTag({{"format", "grasp-y/1"}}, "grasp-x/1", "file.json", Untagged::kAccepted);
     ADD_FAILURE();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("file.json"), std::string::npos) << e.what();

@@ -127,7 +127,7 @@ TEST(PlanTargets, PlansAReachableGraspAndNamesEveryRejection) {
   EXPECT_THROW(TargetsFromJson(j, "t.json"), InputError);
 }
 
-TEST(PlanTargets, AMalformedGrasp3DIsNamedByItsPath) {
+TEST(PlanTargets, AMalformedGrasp3DIsNamedByItsPointer) {
   const calib::HandEyeCalibration cal = Calibration();
   Predictions p;
   ImagePredictions im;
@@ -140,8 +140,7 @@ TEST(PlanTargets, AMalformedGrasp3DIsNamedByItsPath) {
     PlanTargets(p, cal, PlanOptionsFor(cal), true, "r.json");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("r.json: images[0].grasps[0].grasp3d.approach"), std::string::npos)
-        << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("r.json: /images/0/grasps/0/grasp3d/approach: ", 0), 0u) << e.what();
   }
 }
 

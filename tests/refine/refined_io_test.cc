@@ -79,10 +79,10 @@ TEST(RefinedIo, AMalformedFieldIsNamedByItsPath) {
   nlohmann::json j = ToJson(RecordOf(Sample(), false));
   j["center_m"] = "here";
   try {
-    Grasp3DFromJson(j, "f.json: images[0].grasps[0].grasp3d");
+    Grasp3DFromJson(j, JsonPlace("f.json", "/images/0/grasps/0/grasp3d"));
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("f.json: images[0].grasps[0].grasp3d.center_m"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()), "f.json: /images/0/grasps/0/grasp3d/center_m: must be [x, y, z], got a string");
   }
   j = ToJson(RecordOf(Sample(), false));
   j["opening_mm"] = nullptr;
