@@ -28,12 +28,12 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
       ->check(CLI::IsMember({"rem", "depth-blob"}));
   sub->add_option("--model", o->model, "REM model file (default: the shipped one)");
   sub->add_option("--gripper", o->gripper, "Gripper JSON (default: the Dobot Magician's)");
-  sub->add_option("--top-k", o->top_k, "Detections refined per frame")->check(CLI::Range(1, 100));
-  sub->add_option("--trials", o->trials, "Perturbations per frame for the stability measure")->check(CLI::Range(0, 1000));
-  sub->add_option("--threshold", o->threshold, "Keep detections scoring at least this (the best always)")
-      ->check(CLI::Range(0.0, 1.0));
-  sub->add_option("--candidates", o->candidates, "At most this many detections per frame (after NMS)")
-      ->check(CLI::Range(1, 1000));
+  IntOption(sub->add_option("--top-k", o->top_k, "Detections refined per frame"), NumberRange::Closed(1, 100));
+  IntOption(sub->add_option("--trials", o->trials, "Perturbations per frame for the stability measure"), NumberRange::Closed(0, 1000));
+  RealOption(sub->add_option("--threshold", o->threshold, "Keep detections scoring at least this (the best always)"),
+             NumberRange::Closed(0.0, 1.0));
+  IntOption(sub->add_option("--candidates", o->candidates, "At most this many detections per frame (after NMS)"),
+            NumberRange::Closed(1, 1000));
   sub->add_flag("--all-detections", o->all_detections,
                 "Refine the detector's ranking as it stands, not only detections on objects found on the table");
   sub->add_option("--nominal", o->nominal,
