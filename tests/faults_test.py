@@ -12,7 +12,8 @@ Usage: faults_test.py PATH/TO/grasp SOURCE_DIR MODE[+MODE...] (several share the
               output of one of them, none torn or mixed, no temporary left
 Everything is written under one mktemp folder, removed at the end. Mounts are made inside a private mount namespace
 (unshare), so they vanish with this process even when it is killed. GRASP_FAULTS_KILLS: random kills per output kind
-(default 4, half timed, half at a write; the hook's kill comes on top); GRASP_FAULTS_SEED: the random seed.
+(default 4, half timed, half at a write; the hook's kill comes on top); GRASP_FAULTS_SEED: the random seed;
+GRASP_FAULTS_KINDS: only these kinds (comma-separated names, as printed).
 """
 import hashlib
 import json
@@ -375,6 +376,9 @@ def kill_test(T, inp, kind, kills):
                 bad("%s: a left temporary %s is not named after one of the outputs" % (kind.name, t))
             os.remove(os.path.join(out, t))
             state.pop(t)
+        if chain and not killed:  # the run is complete: the next kills hit a new one
+            state = {}
+            restore(out, state)
     print("%s: %d kills: %d before the write, %d during one (of the folder's files), %d between two files, "
           "%d after, %d finished first; %d temporary files left by the kills" %
           (kind.name, kills, counts["before"], counts["during"], counts["between"], counts["after"],
@@ -630,6 +634,9 @@ def main():
             print("skip: checkpoints and study reports: this build has no network (GRASP_WITH_TORCH=OFF)")
         inp = Inputs(T)
         ks = kinds(inp, net)
+        if os.environ.get("GRASP_FAULTS_KINDS"):  # e.g. "checkpoints,study report"
+            keep = os.environ["GRASP_FAULTS_KINDS"].split(",")
+            ks = [k for k in ks if k.name in keep or k.name == "predictions" and "readonly" in MODE]
         for mode in MODE.split("+"):
             if mode == "kill":
                 for kind in ks:
