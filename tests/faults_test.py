@@ -15,7 +15,7 @@ Everything is written under one mktemp folder, removed at the end. Mounts are ma
 (default 4, half timed, half at a write; the hook's kill comes on top); GRASP_FAULTS_SEED: the random seed;
 GRASP_FAULTS_KINDS: only these kinds (comma-separated names, as printed).
 """
-import hashlib
+import io
 import json
 import os
 import random
@@ -121,7 +121,6 @@ def complete(rel, b):
             json.loads(b)
             return b.endswith(b"\n")
         if rel.endswith(".pt"):
-            import io
             with zipfile.ZipFile(io.BytesIO(b)) as z:
                 return z.testzip() is None and any(n.endswith("data.pkl") for n in z.namelist())
         if rel.endswith(".png"):
@@ -443,8 +442,10 @@ def expect_failure(kind, r, out, old, reason, what, allowed=()):
     state = {k: v for k, v in read_tree(out).items() if k not in allowed}
     msg = r.stderr.strip().split("\n")[-1] if r.stderr.strip() else ""
     named = re.search(r"error: (%s/[^:]*):" % re.escape(out), msg)
-    exact = kind.target if len(read_tree(out)) <= 1 and not old else None
-    good = (r.returncode == 1 and named is not None and reason in msg)
+    # A kind with one output file names exactly that; the others one of theirs, below the output folder.
+    single = kind.name in ("predictions", "refined", "targets", "calibration")
+    good = (r.returncode == 1 and named is not None and reason in msg and
+            (not single or named.group(1) == os.path.join(out, kind.target)))
     check(good, "%s, %s: exit 1, \"%s\"" % (kind.name, what, msg[:200]), "exit %d: %s" % (r.returncode, r.stderr[-400:]))
     tmps = temporaries(state)
     check(not tmps, "%s, %s: no temporary file left" % (kind.name, what), str(tmps))
@@ -454,7 +455,6 @@ def expect_failure(kind, r, out, old, reason, what, allowed=()):
     partial = [k for k in added if not complete(k, state[k])]
     check(not partial, "%s, %s: no partial file (%d whole file(s) written before the failure)" %
           (kind.name, what, len(added)), str(partial))
-    del exact
 
 
 def disk_test(T, inp, ks):
@@ -504,6 +504,17 @@ def readonly_test(T, inp, ks):
                 umount(out)
     setpriv = shutil.which("setpriv") and os.geteuid() == 0
     if setpriv:
+        # nobody must reach the binary, the shipped data and the inputs (the sources may lie below a private folder).
+        for d, _, _ in os.walk(T):
+            os.chmod(d, 0o755)  # readable by all, writable by root only
+        probe = subprocess.run(["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", "sh", "-c",
+                                'test -x "$0" && test -r "$1" && test -r "$2"', GRASP,
+                                os.path.join(SCENES, "pcd5000r.png"), inp.pred()])
+        if probe.returncode != 0:
+            setpriv, why = False, "user nobody cannot reach grasp, data/ or the inputs here"
+    else:
+        why = "setpriv missing"
+    if setpriv:
         for name in ("predictions", "checkpoints"):
             if name not in by:
                 continue
@@ -511,22 +522,22 @@ def readonly_test(T, inp, ks):
             old = old_state(T, kind)
             out = os.path.join(T, "perm", kind.name.replace(" ", "_"))
             restore(out, old)
-            for d, _, _ in os.walk(T):
-                os.chmod(d, 0o755)  # readable by all, writable by root only
+            os.chmod(out, 0o755)
             r = run(kind.new(out), user="nobody")
             expect_failure(kind, r, out, old, "Permission denied", "folder not writable by its user (setpriv nobody)")
-    elif os.geteuid() != 0:
+    elif os.geteuid() != 0:  # not root: permission bits are enough
         kind = by["predictions"]
         out = os.path.join(T, "perm", "predictions")
-        restore(out, old_state(T, kind))
+        old = old_state(T, kind)
+        restore(out, old)
         os.chmod(out, 0o555)
         r = run(kind.new(out))
         os.chmod(out, 0o755)
-        expect_failure(kind, r, out, read_tree(out), "Permission denied", "folder without write permission")
+        expect_failure(kind, r, out, old, "Permission denied", "folder without write permission")
+    else:
+        print("skip: the unprivileged-user part: " + why)
     if not can_mount():
         print("skip: the read-only file system part: mounting is not allowed here")
-    if not setpriv:
-        print("skip: the unprivileged-user part (needs root and setpriv)")
     # A missing output folder is created, however deep.
     kind = by["predictions"]
     deep = os.path.join(T, "missing", "a", "b", "c")
