@@ -12,9 +12,10 @@ Usage: faults_test.py PATH/TO/grasp SOURCE_DIR MODE[+MODE...] (several share the
               output of one of them, none torn or mixed, no temporary left
 Everything is written under one mktemp folder, removed at the end. Mounts are made inside a private mount namespace
 (unshare), so they vanish with this process even when it is killed. GRASP_FAULTS_KILLS: random kills per output kind
-(default 4, half timed, half at a write; the hook's kill comes on top); GRASP_FAULTS_SEED: the random seed.
+(default 4, half timed, half at a write; the hook's kill comes on top); GRASP_FAULTS_SEED: the random seed;
+GRASP_FAULTS_KINDS: only these kinds (comma-separated names, as printed).
 """
-import hashlib
+import io
 import json
 import os
 import random
@@ -120,7 +121,6 @@ def complete(rel, b):
             json.loads(b)
             return b.endswith(b"\n")
         if rel.endswith(".pt"):
-            import io
             with zipfile.ZipFile(io.BytesIO(b)) as z:
                 return z.testzip() is None and any(n.endswith("data.pkl") for n in z.namelist())
         if rel.endswith(".png"):
@@ -375,6 +375,9 @@ def kill_test(T, inp, kind, kills):
                 bad("%s: a left temporary %s is not named after one of the outputs" % (kind.name, t))
             os.remove(os.path.join(out, t))
             state.pop(t)
+        if chain and not killed:  # the run is complete: the next kills hit a new one
+            state = {}
+            restore(out, state)
     print("%s: %d kills: %d before the write, %d during one (of the folder's files), %d between two files, "
           "%d after, %d finished first; %d temporary files left by the kills" %
           (kind.name, kills, counts["before"], counts["during"], counts["between"], counts["after"],
@@ -439,8 +442,10 @@ def expect_failure(kind, r, out, old, reason, what, allowed=()):
     state = {k: v for k, v in read_tree(out).items() if k not in allowed}
     msg = r.stderr.strip().split("\n")[-1] if r.stderr.strip() else ""
     named = re.search(r"error: (%s/[^:]*):" % re.escape(out), msg)
-    exact = kind.target if len(read_tree(out)) <= 1 and not old else None
-    good = (r.returncode == 1 and named is not None and reason in msg)
+    # A kind with one output file names exactly that; the others one of theirs, below the output folder.
+    single = kind.name in ("predictions", "refined", "targets", "calibration")
+    good = (r.returncode == 1 and named is not None and reason in msg and
+            (not single or named.group(1) == os.path.join(out, kind.target)))
     check(good, "%s, %s: exit 1, \"%s\"" % (kind.name, what, msg[:200]), "exit %d: %s" % (r.returncode, r.stderr[-400:]))
     tmps = temporaries(state)
     check(not tmps, "%s, %s: no temporary file left" % (kind.name, what), str(tmps))
@@ -450,7 +455,6 @@ def expect_failure(kind, r, out, old, reason, what, allowed=()):
     partial = [k for k in added if not complete(k, state[k])]
     check(not partial, "%s, %s: no partial file (%d whole file(s) written before the failure)" %
           (kind.name, what, len(added)), str(partial))
-    del exact
 
 
 def disk_test(T, inp, ks):
@@ -500,6 +504,17 @@ def readonly_test(T, inp, ks):
                 umount(out)
     setpriv = shutil.which("setpriv") and os.geteuid() == 0
     if setpriv:
+        # nobody must reach the binary, the shipped data and the inputs (the sources may lie below a private folder).
+        for d, _, _ in os.walk(T):
+            os.chmod(d, 0o755)  # readable by all, writable by root only
+        probe = subprocess.run(["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", "sh", "-c",
+                                'test -x "$0" && test -r "$1" && test -r "$2"', GRASP,
+                                os.path.join(SCENES, "pcd5000r.png"), inp.pred()])
+        if probe.returncode != 0:
+            setpriv, why = False, "user nobody cannot reach grasp, data/ or the inputs here"
+    else:
+        why = "setpriv missing"
+    if setpriv:
         for name in ("predictions", "checkpoints"):
             if name not in by:
                 continue
@@ -507,22 +522,22 @@ def readonly_test(T, inp, ks):
             old = old_state(T, kind)
             out = os.path.join(T, "perm", kind.name.replace(" ", "_"))
             restore(out, old)
-            for d, _, _ in os.walk(T):
-                os.chmod(d, 0o755)  # readable by all, writable by root only
+            os.chmod(out, 0o755)
             r = run(kind.new(out), user="nobody")
             expect_failure(kind, r, out, old, "Permission denied", "folder not writable by its user (setpriv nobody)")
-    elif os.geteuid() != 0:
+    elif os.geteuid() != 0:  # not root: permission bits are enough
         kind = by["predictions"]
         out = os.path.join(T, "perm", "predictions")
-        restore(out, old_state(T, kind))
+        old = old_state(T, kind)
+        restore(out, old)
         os.chmod(out, 0o555)
         r = run(kind.new(out))
         os.chmod(out, 0o755)
-        expect_failure(kind, r, out, read_tree(out), "Permission denied", "folder without write permission")
+        expect_failure(kind, r, out, old, "Permission denied", "folder without write permission")
+    else:
+        print("skip: the unprivileged-user part: " + why)
     if not can_mount():
         print("skip: the read-only file system part: mounting is not allowed here")
-    if not setpriv:
-        print("skip: the unprivileged-user part (needs root and setpriv)")
     # A missing output folder is created, however deep.
     kind = by["predictions"]
     deep = os.path.join(T, "missing", "a", "b", "c")
@@ -630,6 +645,9 @@ def main():
             print("skip: checkpoints and study reports: this build has no network (GRASP_WITH_TORCH=OFF)")
         inp = Inputs(T)
         ks = kinds(inp, net)
+        if os.environ.get("GRASP_FAULTS_KINDS"):  # e.g. "checkpoints,study report"
+            keep = os.environ["GRASP_FAULTS_KINDS"].split(",")
+            ks = [k for k in ks if k.name in keep or k.name == "predictions" and "readonly" in MODE]
         for mode in MODE.split("+"):
             if mode == "kill":
                 for kind in ks:
