@@ -57,9 +57,13 @@ void AddSimArm(CLI::App& app, std::vector<Command>& cmds) {
   CLI::App* sub = app.add_subcommand(
       "sim-arm", "A simulated Dobot Magician answering its serial protocol on a pseudo-terminal (until Ctrl-C)");
   sub->add_option("--link", o->link, "Symbolic link to the pseudo-terminal's device (the --port of other commands)");
-  RealOption(sub->add_option("--time-scale", o->time_scale, "Simulated seconds per second (10: moves ten times faster)"), NumberRange::Closed(0.01, 1000));
+  RealOption(
+      sub->add_option("--time-scale", o->time_scale, "Simulated seconds per second (10: moves ten times faster)"),
+      NumberRange::Closed(0.01, 1000));
   SeedOption(sub->add_option("--seed", o->seed, "Seed of the arm's repeatability errors"));
-  RealOption(sub->add_option("--repeatability-mm", o->repeatability, "Error of the reported pose (about this much at most)"), NumberRange::Closed(0, 10));
+  RealOption(
+      sub->add_option("--repeatability-mm", o->repeatability, "Error of the reported pose (about this much at most)"),
+      NumberRange::Closed(0, 10));
   sub->add_option("--joint-offset", o->offsets,
                   "A mis-homed joint, JOINT=DEG (e.g. j2=1.5): its sensed angle is off by DEG from the planned one");
   sub->add_option("--fault", o->faults,
@@ -109,14 +113,19 @@ void AddExecute(CLI::App& app, std::vector<Command>& cmds) {
       ->required();
   sub->add_option("--port", o->port, "Serial device of the arm (or the --link of grasp sim-arm)");
   sub->add_option("--image", o->image, "Image id (default: the first image with a planned grasp)");
-  IntOption(sub->add_option("--rank", o->rank, "Which planned grasp of that image (0 = the best)"), NumberRange::NonNegative(1e6));
+  IntOption(sub->add_option("--rank", o->rank, "Which planned grasp of that image (0 = the best)"),
+            NumberRange::NonNegative(1e6));
   sub->add_flag("--dry-run", o->dry_run, "Check and print the waypoints; send nothing");
-  RealOption(sub->add_option("--speed-pct", o->speed, "Velocity and acceleration ratio of every move"), NumberRange::Closed(1, 100));
+  RealOption(sub->add_option("--speed-pct", o->speed, "Velocity and acceleration ratio of every move"),
+             NumberRange::Closed(1, 100));
   sub->add_flag("--home", o->home, "Home the arm first");
   sub->add_flag("--clear-alarms", o->clear_alarms, "Clear alarms present before the start (else they stop the run)");
-  RealOption(sub->add_option("--tolerance-mm", o->tolerance, "Read-back pose against its target"), NumberRange::Closed(0.01, 20));
-  RealOption(sub->add_option("--move-timeout-s", o->move_timeout, "Longest wait for one move"), NumberRange::Closed(0.1, 600));
-  RealOption(sub->add_option("--answer-timeout-ms", o->answer_timeout_ms, "Longest wait for one answer"), NumberRange::Closed(10, 10000));
+  RealOption(sub->add_option("--tolerance-mm", o->tolerance, "Read-back pose against its target"),
+             NumberRange::Closed(0.01, 20));
+  RealOption(sub->add_option("--move-timeout-s", o->move_timeout, "Longest wait for one move"),
+             NumberRange::Closed(0.1, 600));
+  RealOption(sub->add_option("--answer-timeout-ms", o->answer_timeout_ms, "Longest wait for one answer"),
+             NumberRange::Closed(10, 10000));
   sub->add_option("--log", o->log, "JSON-lines log of every packet (default: TARGETS.execute.jsonl)");
   cmds.push_back({sub, [o]() {
                     const arm::TargetsFile t = arm::LoadTargets(o->targets);
@@ -190,16 +199,22 @@ void AddCalibrateSession(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--marker", o->marker,
                   "Marker description (JSON object, as in a recording's \"marker\"; default: the 50 mm ChArUco board "
                   "of grasp synth-recording)");
-  RealOption(sub->add_option("--marker-z-m", o->marker_z_m, "The marker's measured height above the flange (metres)"), NumberRange::Closed(-0.5, 0.5))->required();
+  RealOption(sub->add_option("--marker-z-m", o->marker_z_m, "The marker's measured height above the flange (metres)"),
+             NumberRange::Closed(-0.5, 0.5))
+      ->required();
   IntOption(sub->add_option("--poses", o->poses, "Views to record"), NumberRange::Closed(6, 200));
   RealOption(sub->add_option("--target-mm", o->target_mm,
-                  "Stop early once the translation stddev of base_from_camera is at most this (0: off)"), NumberRange::NonNegative(1000));
+                             "Stop early once the translation stddev of base_from_camera is at most this (0: off)"),
+             NumberRange::NonNegative(1000));
   sub->add_option("--out", o->out, "Session folder")->required();
   sub->add_flag("--resume", o->resume, "Continue the session in --out");
   SeedOption(sub->add_option("--seed", o->seed, "--capture sim: the simulated scene's seed"));
-  RealOption(sub->add_option("--speed-pct", o->speed, "Velocity and acceleration ratio of the moves"), NumberRange::Closed(1, 100));
-  RealOption(sub->add_option("--move-timeout-s", o->move_timeout, "Longest wait for one move"), NumberRange::Closed(0.1, 600));
-  RealOption(sub->add_option("--answer-timeout-ms", o->answer_timeout_ms, "Longest wait for one answer"), NumberRange::Closed(10, 10000));
+  RealOption(sub->add_option("--speed-pct", o->speed, "Velocity and acceleration ratio of the moves"),
+             NumberRange::Closed(1, 100));
+  RealOption(sub->add_option("--move-timeout-s", o->move_timeout, "Longest wait for one move"),
+             NumberRange::Closed(0.1, 600));
+  RealOption(sub->add_option("--answer-timeout-ms", o->answer_timeout_ms, "Longest wait for one answer"),
+             NumberRange::Closed(10, 10000));
   // Registered in front: `grasp calibrate` itself is parsed too when its subcommand is.
   cmds.insert(cmds.begin(), {sub, [o]() {
     calib::MarkerSpec marker = calib::SynthRecordingOptions::DefaultMarker();

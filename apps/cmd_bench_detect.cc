@@ -22,15 +22,20 @@ void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds) {
       "detect", "Latency at batch 1 (median of --runs after warm-up), FLOPs and GFLOP/s of the detector networks");
   IntOption(sub->add_option("--runs", o->runs, "Timed forward passes"), NumberRange::Closed(30, 10000));
   IntOption(sub->add_option("--size", o->size, "Input size in pixels (square)"), NumberRange::Closed(64, 1024));
-  IntOption(sub->add_option("--threads", o->threads, "Intra-op threads (OMP_NUM_THREADS=2 on the target machine)"), NumberRange::Closed(1, 1024));
-  IntOption(sub->add_option("--rem-channels", o->rem_channels, "REM width of the full networks"), NumberRange::Closed(8, 65536));
+  IntOption(sub->add_option("--threads", o->threads, "Intra-op threads (OMP_NUM_THREADS=2 on the target machine)"),
+            NumberRange::Closed(1, 1024));
+  IntOption(sub->add_option("--rem-channels", o->rem_channels, "REM width of the full networks"),
+            NumberRange::Closed(8, 65536));
   sub->add_flag("--json", o->json, "Print JSON (the default prints it too)");
   sub->add_option("--out", o->out, "Also write the JSON here");
   sub->add_option("--model", o->model, "The shipped model measured under \"shipped\"");
   RealOption(sub->add_option("--sweep-widths", o->sweep_widths,
-                  "Also time the shipped model's network (untrained weights) at these width multipliers..."), NumberRange::Closed(0.05, 2))
+                             "Also time the shipped model's network (untrained weights) at these width multipliers..."),
+             NumberRange::Closed(0.05, 2))
       ->delimiter(',');
-  IntOption(sub->add_option("--sweep-sizes", o->sweep_sizes, "...and these input sizes (multiples of 32; default --size)"), NumberRange::Closed(64, 1024))
+  IntOption(
+      sub->add_option("--sweep-sizes", o->sweep_sizes, "...and these input sizes (multiples of 32; default --size)"),
+      NumberRange::Closed(64, 1024))
       ->delimiter(',');
   cmds.push_back({sub, [o]() {
                     for (int s : o->sweep_sizes)

@@ -29,7 +29,8 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
   sub->add_option("--model", o->model, "REM model file (default: the shipped one)");
   sub->add_option("--gripper", o->gripper, "Gripper JSON (default: the Dobot Magician's)");
   IntOption(sub->add_option("--top-k", o->top_k, "Detections refined per frame"), NumberRange::Closed(1, 100));
-  IntOption(sub->add_option("--trials", o->trials, "Perturbations per frame for the stability measure"), NumberRange::Closed(0, 1000));
+  IntOption(sub->add_option("--trials", o->trials, "Perturbations per frame for the stability measure"),
+            NumberRange::Closed(0, 1000));
   sub->add_option("--nominal", o->nominal,
                   "Comma-separated folders whose intrinsics are nominal defaults, not a calibration");
   sub->add_option("--out", o->out, "Also write the JSON here");

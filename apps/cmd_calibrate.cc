@@ -67,11 +67,16 @@ void AddSolve(CLI::App* cal, std::vector<Command>& cmds) {
   auto o = std::make_shared<Opts>();
   cal->add_option("--recording", o->recording, "Recording (grasp-recording/1 JSON)");
   cal->add_option("--out", o->out, "Calibration to write (grasp-calibration/1 JSON)");
-  RealOption(cal->add_option("--marker-z-m", o->marker_z_m,
-                  "eye_to_hand: the marker's measured height on the flange (metres), overrides the recording's fact"), NumberRange::Closed(-0.5, 0.5));
-  RealOption(cal->add_option("--camera-z-m", o->camera_z_m,
-                  "eye_in_hand: the camera's measured height on the flange (metres), overrides the recording's fact"), NumberRange::Closed(-0.5, 0.5));
-  RealOption(cal->add_option("--corner-sigma-px", o->sigma_px, "Expected corner noise (pixels)"), NumberRange::Positive(100));
+  RealOption(cal->add_option(
+                 "--marker-z-m", o->marker_z_m,
+                 "eye_to_hand: the marker's measured height on the flange (metres), overrides the recording's fact"),
+             NumberRange::Closed(-0.5, 0.5));
+  RealOption(cal->add_option(
+                 "--camera-z-m", o->camera_z_m,
+                 "eye_in_hand: the camera's measured height on the flange (metres), overrides the recording's fact"),
+             NumberRange::Closed(-0.5, 0.5));
+  RealOption(cal->add_option("--corner-sigma-px", o->sigma_px, "Expected corner noise (pixels)"),
+             NumberRange::Positive(100));
   cal->add_flag("--no-loo", o->no_loo, "Skip the leave-one-out residuals");
   cmds.push_back({cal, [o]() {
                     if (o->recording.empty() || o->out.empty())
@@ -204,8 +209,10 @@ void AddSynthRecording(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--motion", o->motion, "dobot | 6dof | collinear (degenerate: all poses on one line)")
       ->check(CLI::IsMember({"dobot", "6dof", "collinear"}));
   RealOption(sub->add_option("--corner-noise-px", o->px, "Corner noise (pixels)"), NumberRange::NonNegative(100));
-  RealOption(sub->add_option("--robot-noise-mm", o->mm, "Arm repeatability (mm, per axis)"), NumberRange::NonNegative(100));
-  RealOption(sub->add_option("--robot-noise-deg", o->deg, "Arm rotation noise (degrees)"), NumberRange::NonNegative(90));
+  RealOption(sub->add_option("--robot-noise-mm", o->mm, "Arm repeatability (mm, per axis)"),
+             NumberRange::NonNegative(100));
+  RealOption(sub->add_option("--robot-noise-deg", o->deg, "Arm rotation noise (degrees)"),
+             NumberRange::NonNegative(90));
   sub->add_flag("--no-height", o->no_height, "Do not record the marker's height on the flange");
   sub->add_option("--images", o->images, "Render images into this folder (else corner observations are stored)");
   SeedOption(sub->add_option("--seed", o->seed, "Seed"));

@@ -34,19 +34,25 @@ void AddSynth(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--out", o->out, "Output folder (Cornell layout plus scene.json)")->required();
   IntOption(sub->add_option("--count", o->count, "Number of scenes"), NumberRange::Closed(1, 4965));
   SeedOption(sub->add_option("--seed", o->seed, "Random seed"));
-  IntOption(sub->add_option("--first-id", o->first_id, "Id of the first scene (pcdXXXX; Cornell uses 0000-1034)"), NumberRange::Closed(0, 9999));
-  RealOption(sub->add_option("--gripper-opening-mm", o->opening_mm, "Gripper's maximum opening (Dobot Magician kit: 27.5)"), NumberRange::Positive(500));
+  IntOption(sub->add_option("--first-id", o->first_id, "Id of the first scene (pcdXXXX; Cornell uses 0000-1034)"),
+            NumberRange::Closed(0, 9999));
+  RealOption(
+      sub->add_option("--gripper-opening-mm", o->opening_mm, "Gripper's maximum opening (Dobot Magician kit: 27.5)"),
+      NumberRange::Positive(500));
   IntOption(sub->add_option("--min-objects", o->min_objects, "Fewest objects per scene"), NumberRange::Closed(1, 8));
   IntOption(sub->add_option("--max-objects", o->max_objects, "Most objects per scene"), NumberRange::Closed(1, 8));
-  RealOption(sub->add_option("--tilt-deg", o->tilt_deg, "Largest camera tilt from straight down"), NumberRange::Closed(0, 80));
+  RealOption(sub->add_option("--tilt-deg", o->tilt_deg, "Largest camera tilt from straight down"),
+             NumberRange::Closed(0, 80));
   sub->add_option("--depth-format", o->depth_format, "tiff (float32 metres) or png (16-bit millimetres)")
       ->check(CLI::IsMember({"tiff", "png"}));
   sub->add_option("--calibration", o->calibration,
                   "See every scene from this eye-to-hand calibration's camera (its pose and intrinsics) over the "
                   "arm's table");
-  RealOption(sub->add_option("--table-z-mm", o->table_z_mm,
-                  "With --calibration: the table's height in the arm's base frame (unless the calibration has a "
-                  "table plane)"), NumberRange::Any(1e4));
+  RealOption(
+      sub->add_option("--table-z-mm", o->table_z_mm,
+                      "With --calibration: the table's height in the arm's base frame (unless the calibration has a "
+                      "table plane)"),
+      NumberRange::Any(1e4));
   cmds.push_back({sub, [o]() {
                     sim::SynthOptions opt;
                     if (!o->calibration.empty()) {
@@ -116,7 +122,8 @@ void AddSplit(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--split", o->kind, "image or object")->check(CLI::IsMember({"image", "object"}));
   IntOption(sub->add_option("--folds", o->folds, "Number of folds"), NumberRange::Closed(2, 1000));
   SeedOption(sub->add_option("--seed", o->seed, "Seed of the shuffle"));
-  RealOption(sub->add_option("--val-fraction", o->val, "Share of each training part held out for model selection"), {0, 1, false, true});
+  RealOption(sub->add_option("--val-fraction", o->val, "Share of each training part held out for model selection"),
+             {0, 1, false, true});
   sub->add_option("--out", o->out, "Split file to write")->required();
   cmds.push_back({sub, [o]() {
                     Dataset ds = LoadDatasetVerbose(o->dir);
@@ -143,7 +150,8 @@ void AddGroundTruth(CLI::App& app, std::vector<Command>& cmds) {
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand("gt", "Write a dataset's positive rectangles as a predictions file");
   sub->add_option("--dataset", o->dir, "Dataset folder")->required();
-  RealOption(sub->add_option("--rotate", o->rotate_deg, "Turn every rectangle about its centre by this many degrees"), NumberRange::Closed(-360, 360));
+  RealOption(sub->add_option("--rotate", o->rotate_deg, "Turn every rectangle about its centre by this many degrees"),
+             NumberRange::Closed(-360, 360));
   sub->add_option("--out", o->out, "Predictions file to write")->required();
   cmds.push_back({sub, [o]() {
                     Dataset ds = LoadDatasetVerbose(o->dir);

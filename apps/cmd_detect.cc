@@ -78,7 +78,8 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
                   "searches the frame resized to the pixel scale it was trained at");
   sub->add_option("--model", o->model,
                   "REM model file (grasp train's best.pt, or data/models/...): the whole frame is searched");
-  RealOption(sub->add_option("--threshold", o->threshold, "With --model: confidence from which a grasp is a candidate"), NumberRange::Closed(0, 1));
+  RealOption(sub->add_option("--threshold", o->threshold, "With --model: confidence from which a grasp is a candidate"),
+             NumberRange::Closed(0, 1));
   sub->add_option("--method", o->method,
                   "rem (the shipped REM model, the default when its file is there) or depth-blob (the learning-free "
                   "baseline from depth)")
@@ -91,7 +92,8 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--overlay", o->overlay, "Overlay PNG (single image)");
   sub->add_option("--overlay-dir", o->overlay_dir, "Folder for overlays (dataset)");
   sub->add_option("--intrinsics", o->intrinsics, "Camera intrinsics JSON (with --gripper-opening-mm)");
-  RealOption(sub->add_option("--gripper-opening-mm", o->opening_mm, "Rank objects wider than the gripper last"), NumberRange::NonNegative(500));
+  RealOption(sub->add_option("--gripper-opening-mm", o->opening_mm, "Rank objects wider than the gripper last"),
+             NumberRange::NonNegative(500));
   cmds.push_back({sub, [o]() {
                     // Which detector: --model, else --method, else the shipped model when its file is there.
                     if (!o->model.empty() && o->method == "depth-blob")
@@ -239,7 +241,9 @@ void AddDemo(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--calibration", o->calibration,
                   "Eye-to-hand calibration of the camera over the Dobot (default: the shipped example, "
                   "data/calibration/dobot_eye_to_hand.json); generated scenes are seen from its camera");
-  RealOption(sub->add_option("--table-z-mm", o->table_z_mm, "Height of the generated scenes' table in the arm's base frame"), NumberRange::Any(1e4));
+  RealOption(
+      sub->add_option("--table-z-mm", o->table_z_mm, "Height of the generated scenes' table in the arm's base frame"),
+      NumberRange::Any(1e4));
   sub->add_flag("--anywhere", o->anywhere,
                 "Generated scenes: objects anywhere in view and of any size (default: where the arm reaches, "
                 "170-290 mm from its base axis, and graspable by the gripper)");

@@ -31,9 +31,11 @@ void AddEval(CLI::App& app, std::vector<Command>& cmds) {
       ->check(CLI::IsMember({"image", "object"}));
   IntOption(sub->add_option("--folds", o->folds, "Folds of the split made on the fly"), NumberRange::Closed(2, 1000));
   SeedOption(sub->add_option("--seed", o->seed, "Seed of the split made on the fly"));
-  RealOption(sub->add_option("--val-fraction", o->val, "Validation share of the split made on the fly"), {0, 1, false, true});
+  RealOption(sub->add_option("--val-fraction", o->val, "Validation share of the split made on the fly"),
+             {0, 1, false, true});
   sub->add_option("--split-file", o->split_file, "Split file (from grasp split) to score its test folds");
-  IntOption(sub->add_option("--fold", o->fold, "Score only this fold (merge the per-fold reports with --merge)"), NumberRange::Closed(0, 1000));
+  IntOption(sub->add_option("--fold", o->fold, "Score only this fold (merge the per-fold reports with --merge)"),
+            NumberRange::Closed(0, 1000));
   RealOption(sub->add_option("--thresholds", o->thresholds, "IoU thresholds"), {0, 1, true, false})->delimiter(',');
   sub->add_option("--merge", o->merge, "Merge per-fold JSON reports of one split instead of scoring");
   sub->add_option("--json", o->json, "Write the report as JSON");
@@ -89,7 +91,8 @@ void AddDraw(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--predictions", o->pred, "Predictions file (optional: ground truth only without it)");
   sub->add_option("--out-dir", o->out, "Folder for <id>_overlay.png")->required();
   sub->add_option("--ids", o->ids, "Only these image ids");
-  IntOption(sub->add_option("--max-candidates", o->max_candidates, "Predictions drawn per image"), NumberRange::Closed(1, 1000));
+  IntOption(sub->add_option("--max-candidates", o->max_candidates, "Predictions drawn per image"),
+            NumberRange::Closed(1, 1000));
   cmds.push_back({sub, [o]() {
                     Dataset ds = LoadDatasetVerbose(o->dir);
                     Predictions p;

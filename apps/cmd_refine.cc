@@ -46,7 +46,8 @@ void AddRefine(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--overlay", o->overlay, "Overlay PNG (single image)");
   sub->add_option("--overlay-dir", o->overlay_dir, "Folder of overlays (dataset)");
   sub->add_option("--gripper", o->gripper, "Gripper geometry JSON (default: the Dobot Magician gripper kit)");
-  RealOption(sub->add_option("--mu", o->mu, "Friction coefficient of the friction-cone test"), NumberRange::Positive(10));
+  RealOption(sub->add_option("--mu", o->mu, "Friction coefficient of the friction-cone test"),
+             NumberRange::Positive(10));
   cmds.push_back({sub, [o]() {
                     RefineOptions opt;
                     opt.friction_mu = o->mu;

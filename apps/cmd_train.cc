@@ -130,7 +130,8 @@ void AddTrain(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--out", o->out, "Run folder")->required();
   sub->add_flag("--resume", o->resume, "Continue from the run folder's checkpoint");
   RealOption(sub->add_option("--val-fraction", o->val_fraction,
-                  "Without --split: share of the (first) dataset's samples held out to choose the epoch"), NumberRange::Closed(0, 0.9));
+                             "Without --split: share of the (first) dataset's samples held out to choose the epoch"),
+             NumberRange::Closed(0, 0.9));
   SeedOption(sub->add_option("--val-seed", o->val_seed, "Seed of that hold-out"));
   sub->add_option("--val-by", o->val_by, "Hold out images (image) or whole objects (object)")
       ->check(CLI::IsMember({"image", "object"}));
@@ -194,9 +195,12 @@ void AddStudy(CLI::App& app, std::vector<Command>& cmds) {
       ->check(CLI::IsMember({"image", "object"}));
   IntOption(sub->add_option("--k", o->k, "Folds"), NumberRange::Closed(2, 20));
   SeedOption(sub->add_option("--seed", o->seed, "Split seed"));
-  RealOption(sub->add_option("--val-fraction", o->val_fraction, "Of each training part, held out for model selection"), {0, 1, false, true});
-  IntOption(sub->add_option("--fold", o->fold, "Run only this fold (spread folds over machines; the report is written once "
-                                     "every fold's predictions are in the study folder)"), NumberRange::Closed(0, 1000));
+  RealOption(sub->add_option("--val-fraction", o->val_fraction, "Of each training part, held out for model selection"),
+             {0, 1, false, true});
+  IntOption(sub->add_option("--fold", o->fold,
+                            "Run only this fold (spread folds over machines; the report is written once "
+                            "every fold's predictions are in the study folder)"),
+            NumberRange::Closed(0, 1000));
   sub->add_option("--title", o->title, "Title of the report (default: the config's variant)");
   sub->add_option("--out", o->out, "Study folder")->required();
   sub->add_flag("--resume", o->resume, "Continue interrupted folds from their checkpoints");

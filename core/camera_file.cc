@@ -72,10 +72,13 @@ CameraFile CameraFileFromJson(const nlohmann::json& json, const JsonPlace& where
     for (size_t i = 0; i < d->size(); ++i) k[i] = (*d)[i].Number(NumberRange::Any(100));
     c.distortion = k;
   }
-  if (const auto s = j.Find("depth_scale_m_per_unit")) c.depth_scale_m_per_unit = s->Number(NumberRange::Positive(1000));
-  if (const auto k = j.Find("depth_kind")) c.depth_kind = k->OneOf({"z", "range"}) == "z" ? DepthKind::kZ : DepthKind::kRange;
+  if (const auto s = j.Find("depth_scale_m_per_unit"))
+    c.depth_scale_m_per_unit = s->Number(NumberRange::Positive(1000));
+  if (const auto k = j.Find("depth_kind"))
+    c.depth_kind = k->OneOf({"z", "range"}) == "z" ? DepthKind::kZ : DepthKind::kRange;
   if (const auto s = j.Find("intrinsics"))
-    c.source = s->OneOf({"calibrated", "nominal"}) == "nominal" ? IntrinsicsSource::kNominal : IntrinsicsSource::kCalibrated;
+    c.source =
+        s->OneOf({"calibrated", "nominal"}) == "nominal" ? IntrinsicsSource::kNominal : IntrinsicsSource::kCalibrated;
   return c;
 }
 

@@ -161,7 +161,8 @@ EvalReport EvalReportFromJson(const nlohmann::json& json, const JsonPlace& where
     const JsonIn correct = f["correct"];
     for (double t : r.thresholds) fs.correct.push_back(correct[ThresholdKey(t)].Int(NumberRange::NonNegative()));
     // Counts of the fold's n images (which of them is wrong, n or a count, the fold as a whole says).
-    if (fs.missing > fs.n) f.Fail("missing (" + std::to_string(fs.missing) + ") exceeds n (" + std::to_string(fs.n) + ")");
+    if (fs.missing > fs.n)
+      f.Fail("missing (" + std::to_string(fs.missing) + ") exceeds n (" + std::to_string(fs.n) + ")");
     for (size_t t = 0; t < fs.correct.size(); ++t)
       if (fs.correct[t] > fs.n)
         f.Fail("correct at " + ThresholdKey(r.thresholds[t]) + " (" + std::to_string(fs.correct[t]) + ") exceeds n (" +
@@ -197,7 +198,8 @@ EvalReport MergeEvalReports(const std::vector<std::filesystem::path>& paths) {
     for (size_t k = 0; k < r.folds.size(); ++k) {
       const FoldScore& f = r.folds[k];
       auto [it, ins] = fold_file.emplace(f.fold, where.source());
-      if (!ins) where.Key("folds").Index(k).Key("fold").Fail("fold " + std::to_string(f.fold) + " is also in " + it->second);
+      if (!ins)
+        where.Key("folds").Index(k).Key("fold").Fail("fold " + std::to_string(f.fold) + " is also in " + it->second);
       out.folds.push_back(f);
     }
   }

@@ -20,10 +20,10 @@ namespace {
 
 // What apps/main.cc registers, in its order (checked against main.cc below).
 const std::vector<std::string> kRegistered = {
-    "AddDemo",   "AddSynth",        "AddDataset",          "AddSplit",         "AddGroundTruth",    "AddDetect",
-    "AddEval",   "AddDraw",         "AddRefine",           "AddTrain",         "AddStudy",          "AddStudyReport",
-    "AddPlan",   "AddCalibrate",    "AddSynthRecording",   "AddSimArm",        "AddExecute",        "AddCalibrateSession",
-    "AddFrames", "AddBenchRefine",  "AddBenchRefineDataset", "AddBenchDetect", "AddBenchReal",      "AddBenchCalibrate"};
+    "AddDemo", "AddSynth", "AddDataset", "AddSplit", "AddGroundTruth", "AddDetect", "AddEval", "AddDraw",
+    "AddRefine", "AddTrain", "AddStudy", "AddStudyReport", "AddPlan", "AddCalibrate", "AddSynthRecording",
+    "AddSimArm", "AddExecute", "AddCalibrateSession", "AddFrames", "AddBenchRefine", "AddBenchRefineDataset",
+    "AddBenchDetect", "AddBenchReal", "AddBenchCalibrate"};
 
 std::unique_ptr<CLI::App> MakeApp(std::vector<Command>* cmds) {
   auto app = std::make_unique<CLI::App>("grasp");

@@ -43,7 +43,9 @@ namespace {
 
 using nlohmann::json;
 
-enum class M { kString, kNumber, kObject, kArray, kBool, kNull, kRemoved, kInf, kNegInf, kNaN, kNegative, kZero, kHuge };
+enum class M {
+  kString, kNumber, kObject, kArray, kBool, kNull, kRemoved, kInf, kNegInf, kNaN, kNegative, kZero, kHuge
+};
 
 const char* Name(M m) {
   switch (m) {
@@ -98,7 +100,8 @@ const std::vector<Allowed> kTable = {
     {"gripper", "/clearance_m", kZero, "0: no margin wanted beside the object"},
     {"predictions", "/format", kRemoved, "files written before the version key have none"},
     {"predictions", "/images/*/grasps", kRemoved, "an image without grasps is a miss"},
-    {"predictions", "/images/*/grasps/*/score", {M::kRemoved, M::kNegative, M::kZero}, "optional ranking key of any sign"},
+    {"predictions", "/images/*/grasps/*/score", {M::kRemoved, M::kNegative, M::kZero},
+     "optional ranking key of any sign"},
     {"predictions", "/images/*/grasps/*/x", kSign, "a rectangle may reach past the image's edge"},
     {"predictions", "/images/*/grasps/*/y", kSign, "a rectangle may reach past the image's edge"},
     {"predictions", "/images/*/grasps/*/theta", kSign, "any angle, wrapped into [0, pi)"},
@@ -134,7 +137,8 @@ const std::vector<Allowed> kTable = {
     {"refined", "/images/*/grasps/*/grasp3d/approach/2", {M::kNegative}, "a unit vector of any direction"},
     {"refined", "/format", kRemoved, "files written before the version key have none"},
     {"refined", "/images/*/grasps", kRemoved, "an image without grasps is a miss"},
-    {"refined", "/images/*/grasps/*/score", {M::kRemoved, M::kNegative, M::kZero}, "optional ranking key of any sign"},
+    {"refined", "/images/*/grasps/*/score", {M::kRemoved, M::kNegative, M::kZero},
+     "optional ranking key of any sign"},
     {"refined", "/images/*/grasps/*/x", kSign, "a rectangle may reach past the image's edge"},
     {"refined", "/images/*/grasps/*/y", kSign, "a rectangle may reach past the image's edge"},
     {"refined", "/images/*/grasps/*/theta", kSign, "any angle, wrapped into [0, pi)"},
@@ -464,7 +468,8 @@ void Sweep(const Reader& r) {
       } catch (const InputError& e) {
         ++tally.refused;
         const std::string msg = e.what();
-        if (allowed >= 0) ADD_FAILURE() << what << ": refused though documented (" << kAllowed[allowed].why << "): " << msg;
+        if (allowed >= 0)
+          ADD_FAILURE() << what << ": refused though documented (" << kAllowed[allowed].why << "): " << msg;
         const std::string named = PointerOf(msg, file.string());
         EXPECT_TRUE(!named.empty() && IsAtOrAbove(named, p))
             << what << ": the message must start with \"" << file.string() << ": " << p
@@ -503,7 +508,8 @@ json PredictionsSeed() {
            {{{"id", "pcd0100"},
              {"note", "kept"},
              {"grasps",
-              {{{"x", 320.5}, {"y", 240.5}, {"theta", 0.5}, {"w", 60.0}, {"h", 20.0}, {"score", 0.9}, {"candidate", true}}}}},
+              {{{"x", 320.5}, {"y", 240.5}, {"theta", 0.5}, {"w", 60.0}, {"h", 20.0}, {"score", 0.9},
+                {"candidate", true}}}}},
             {{"id", "pcd0101"}, {"grasps", json::array()}}}}};
 }
 
@@ -538,7 +544,8 @@ void LoadRefined(const std::filesystem::path& path) {
   const Predictions p = LoadPredictions(path);
   for (size_t i = 0; i < p.images.size(); ++i)
     for (size_t k = 0; k < p.images[i].grasps.size(); ++k)
-      refine::ReadGrasp3D(p.images[i].grasps[k], JsonPlace(path.string()).Key("images").Index(i).Key("grasps").Index(k));
+      refine::ReadGrasp3D(p.images[i].grasps[k],
+                          JsonPlace(path.string()).Key("images").Index(i).Key("grasps").Index(k));
 }
 
 json SplitSeed() {
@@ -712,7 +719,8 @@ TEST(EdgeValues, TrainingConfigs) {
   Sweep({"train", ToJson(c), [](const auto& p) { net::LoadTrainConfig(p); }});
 }
 TEST(EdgeValues, ModelDescriptions) {
-  Sweep({"model", ToJson(net::ModelMeta{}), [](const auto& p) { net::ModelMetaFromJson(ReadJsonFile(p), p.string()); }});
+  Sweep({"model", ToJson(net::ModelMeta{}),
+         [](const auto& p) { net::ModelMetaFromJson(ReadJsonFile(p), p.string()); }});
 }
 #endif
 
@@ -806,7 +814,9 @@ void SweepText(const TextReader& r) {
   Tallies()[r.name] = {mutations, accepted, refused};
 }
 
-bool IsPlainNumber(const std::string& v) { return v != "nan" && v != "inf" && v != "-inf" && v != "abc" && v != "1e10"; }
+bool IsPlainNumber(const std::string& v) {
+  return v != "nan" && v != "inf" && v != "-inf" && v != "abc" && v != "1e10";
+}
 
 TEST(EdgeValues, CornellRectangles) {
   // Pixel coordinates: 0 and negative ones (a corner past the image's edge) are coordinates like any other.

@@ -29,7 +29,8 @@ TEST(Gripper, JsonRoundTripsAndKeepsDefaultsForAbsentKeys) {
 
 TEST(Gripper, BadFilesNameTheFileAndTheKey) {
   EXPECT_NE(ErrorOf({{"max_opening", 0.05}}).find("g.json: /max_opening: unknown key"), std::string::npos);
-  EXPECT_NE(ErrorOf({{"finger_width_m", "wide"}}).find("g.json: /finger_width_m: must be a number, got a string"), std::string::npos);
+  EXPECT_NE(ErrorOf({{"finger_width_m", "wide"}}).find("g.json: /finger_width_m: must be a number, got a string"),
+            std::string::npos);
   EXPECT_NE(ErrorOf(nlohmann::json::array()).find("g.json"), std::string::npos);
   EXPECT_NE(ErrorOf({{"max_opening_m", -1.0}}).find("g.json: /max_opening_m: must be in (0, 0.5], got -1"),
             std::string::npos);

@@ -60,7 +60,8 @@ void ReadAugmentSizes(const JsonIn& a, AugmentOptions* o) {
   a.Get("crop_px", &o->crop_px, NumberRange::Closed(32, 8192));
   if (const auto v = a.Find("input_px")) {
     o->input_px = v->Int(NumberRange::Closed(32, 8192));
-    if (o->input_px % 32 != 0) v->Fail("must be a multiple of 32 (the network's stride), got " + std::to_string(o->input_px));
+    if (o->input_px % 32 != 0)
+      v->Fail("must be a multiple of 32 (the network's stride), got " + std::to_string(o->input_px));
   }
 }
 

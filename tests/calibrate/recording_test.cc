@@ -59,7 +59,8 @@ TEST(Recording, BadInputNamesTheField) {
     LoadRecording(dir / "r.json");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind((dir / "r.json").string() + ": /views/0: needs \"dobot\"", 0), 0u) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind((dir / "r.json").string() + ": /views/0: needs \"dobot\"", 0), 0u)
+        << e.what();
   }
   j = ToJson(Small());
   j["views"][0]["corners"][0]["id"] = 99;  // the board has 16 corners
