@@ -273,7 +273,8 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
     m << std::fixed << "  solved on " << rec.views.size() << " views: rms " << r.rms_px
       << " px, base_from_camera translation stddev " << st << " mm";
     if (!rec.truth.is_null() && rec.truth.contains("base_from_camera")) {
-      const Eigen::Isometry3d truth = calib::MatrixFromJson(rec.truth.at("base_from_camera"), "truth");
+      const Eigen::Isometry3d truth = calib::MatrixFromJson(rec.truth.at("base_from_camera"),
+                                                               JsonPlace(rec_path.string(), "/truth/base_from_camera"));
       const double et = calib::TranslationErrorMm(r.estimate.camera_pose, truth);
       const double er = calib::RotationErrorDeg(r.estimate.camera_pose, truth);
       j["error_vs_truth"] = {{"translation_mm", et}, {"rotation_deg", er}};

@@ -13,8 +13,9 @@ namespace {
 
 constexpr const char* kVerificationFormat = "grasp-verification/1";
 
-double NumberOrNan(const nlohmann::json& j, const char* key) {
-  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : NAN;
+double NumberOrNan(const JsonIn& j, const char* key) {
+  const auto v = j.Find(key);
+  return !v || v->IsNull() ? NAN : v->Number(NumberRange::NonNegative());
 }
 
 }  // namespace
@@ -134,18 +135,18 @@ nlohmann::json ToJson(const Verification& v) {
           {"max_px", v.max_px}};
 }
 
-Verification VerificationFromJson(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) throw InputError(where + ": not a JSON object");
+Verification VerificationFromJson(const nlohmann::json& j, const JsonPlace& where) {
   CheckFormatTag(j, kVerificationFormat, where, Untagged::kAccepted);
+  const JsonIn in(j, where);
   Verification v;
-  v.rms_px = NumberOrNan(j, "rms_px");
-  v.rms_mm = NumberOrNan(j, "rms_mm");
-  v.max_px = NumberOrNan(j, "max_px");
-  if (!j.contains("views") || !j["views"].is_array()) throw InputError(where + ": /views must be an array");
-  for (const auto& w : j["views"]) {
+  // A report: null (written for NaN, nothing to measure) reads as NaN.
+  v.rms_px = NumberOrNan(in, "rms_px");
+  v.rms_mm = NumberOrNan(in, "rms_mm");
+  v.max_px = NumberOrNan(in, "max_px");
+  for (const JsonIn& w : in["views"].Items()) {
     ViewVerification x;
-    x.view = w.value("view", "");
-    x.corners = w.value("corners", 0);
+    w.Get("view", &x.view);
+    w.Get("corners", &x.corners, NumberRange::NonNegative());
     x.rms_px = NumberOrNan(w, "rms_px");
     x.max_px = NumberOrNan(w, "max_px");
     x.rms_mm = NumberOrNan(w, "rms_mm");

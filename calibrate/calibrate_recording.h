@@ -68,6 +68,6 @@ Verification VerifyCalibration(const Recording& r, const HandEyeCalibration& c, 
 
 nlohmann::json ToJson(const Verification& v);
 // Accepts the "format" key, the old "schema" key or none.
-Verification VerificationFromJson(const nlohmann::json& j, const std::string& where);
+Verification VerificationFromJson(const nlohmann::json& j, const JsonPlace& where);
 
 }  // namespace grasp::calib

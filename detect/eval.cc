@@ -142,7 +142,8 @@ nlohmann::json ToJson(const EvalReport& r) {
 
 EvalReport EvalReportFromJson(const nlohmann::json& json, const JsonPlace& where) {
   const JsonIn j(json, where);
-  j.Object({"format", "schema", "split", "thresholds", "mean", "std", "folds"});
+  // A study's report.json adds its title, config and best epochs (read by grasp study-report, not here).
+  j.Object({"format", "schema", "split", "thresholds", "mean", "std", "folds", "title", "config", "best_epochs"});
   CheckFormatTag(json, "grasp-eval/1", where);
   EvalReport r;
   for (const JsonIn& t : j["thresholds"].Items()) r.thresholds.push_back(t.Number({0, 1, true, false}));

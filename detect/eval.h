@@ -60,7 +60,8 @@ SplitIdentity IdentityOf(const Split& s);
 
 std::string ThresholdKey(double t);  // "0.25"
 nlohmann::json ToJson(const EvalReport& r);
-// Unknown keys refused; mean, std and accuracy are recomputed from the counts (their values are not read). Throws
+// Unknown keys refused (but a study's "title", "config" and "best_epochs", which its report.json adds); mean, std and
+// accuracy are recomputed from the counts (their values are not read). Throws
 // InputError naming `where` and the value's pointer ("r.json: /folds/1/correct/0.30: must be an integer in
 // [0, 16], got 17").
 EvalReport EvalReportFromJson(const nlohmann::json& j, const JsonPlace& where);

@@ -211,16 +211,19 @@ StudySummary SummarizeStudies(const std::vector<fs::path>& studies) {
   md << "| study | folds | IoU 0.25 | IoU 0.30 | IoU 0.35 |\n|---|---|---|---|---|\n" << std::fixed
      << std::setprecision(1);
   for (const fs::path& s : studies) {
+    const std::string where = (s / "report.json").string();
     const nlohmann::json j = ReadJsonFile(s / "report.json");
-    const EvalReport r = EvalReportFromJson(j, s.string() + "/report.json");
-    md << "| " << j.value("title", s.string()) << " | " << r.folds.size();
+    const EvalReport r = EvalReportFromJson(j, where);
+    std::string title = s.string();
+    JsonIn(j, where).Get("title", &title);
+    md << "| " << title << " | " << r.folds.size();
     for (size_t t = 0; t < r.thresholds.size(); ++t) {
       md << " | " << 100 * r.mean[t];
       if (r.std[t]) md << " ± " << 100 * *r.std[t];
     }
     md << " |\n";
     // Mean validation curve over the folds.
-    PlotSeries mean{j.value("title", s.string()), {}, {}};
+    PlotSeries mean{title, {}, {}};
     std::vector<int> count;
     for (const FoldScore& f : r.folds) {
       const fs::path log = FoldDir(s, f.fold) / "log.csv";

@@ -430,13 +430,18 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
     }
     c10::IValue v;
     ar.read("state", v);
-    const nlohmann::json state = nlohmann::json::parse(v.toStringRef());
-    start_epoch = state.at("epoch");
-    std::istringstream r(state.at("rng").get<std::string>());
-    r >> rng;
-    res.log = LogFromJson(state.at("log"));
-    res.best_epoch = state.at("best_epoch");
-    res.best_val_accuracy = state.at("best_val");
+    const std::string where = ckpt.string() + ": state";
+    const nlohmann::json state = ParseJsonText(v.toStringRef(), where);
+    try {  // written by this function: a wrong type is a damaged file
+      start_epoch = state.at("epoch");
+      std::istringstream r(state.at("rng").get<std::string>());
+      r >> rng;
+      res.log = LogFromJson(state.at("log"));
+      res.best_epoch = state.at("best_epoch");
+      res.best_val_accuracy = state.at("best_val");
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(where + ": damaged checkpoint (" + e.what() + ")");
+    }
   } else {
     WriteFileAtomic(cfg_path, cfg_json.dump(2) + "\n");
   }
