@@ -103,11 +103,12 @@ ImagePredictions DetectImageWithModel(const std::string& model_path, const std::
 }
 
 std::function<std::vector<GraspRect>(const cv::Mat&, const cv::Mat&)> FrameDetectorWithModel(
-    const std::string& model_path, double threshold, double* px_per_m) {
+    const std::string& model_path, double threshold, double* px_per_m, int max_candidates) {
   auto det = std::make_shared<net::Detector>(net::Detector::Load(model_path));
   if (px_per_m) *px_per_m = kCornellPixelsPerM;
   net::DetectOptions opt;
   opt.candidate_threshold = threshold;
+  opt.max_candidates = max_candidates;
   return [det, opt](const cv::Mat& bgr, const cv::Mat& depth) { return det->Detect(bgr, depth, opt).ranked; };
 }
 
@@ -153,7 +154,7 @@ void AddTrain(CLI::App& app, std::vector<Command>& cmds) {
                         val.insert(val.end(), v.begin(), v.end());
                         if (!h.val.empty()) {
                           nlohmann::json j = h.val;
-                          fs::create_directories(o->out);
+                          CreateOutputFolder(o->out);
                           WriteFileAtomic(fs::path(o->out) / "val_ids.json", j.dump() + "\n");
                         }
                         continue;
@@ -213,7 +214,7 @@ void AddStudy(CLI::App& app, std::vector<Command>& cmds) {
                     so.split.Check();
                     so.only_fold = o->fold, so.resume = o->resume, so.title = o->title;
                     const fs::path out = o->out;
-                    fs::create_directories(out);
+                    CreateOutputFolder(out);
                     const net::AddedSamples added = AddedSamples(cfg, out);
                     net::StudyHooks hooks;
                     hooks.note = [](const std::string& line) { std::cerr << line << "\n"; };

@@ -1,6 +1,7 @@
 #include <grasp/pipeline/bench_real.h>
 
 #include <chrono>
+#include <map>
 #include <cmath>
 #include <random>
 
@@ -33,6 +34,31 @@ int LabelAt(const cv::Mat& labels, double x, double y) {
   const int u = static_cast<int>(std::lround(x)), v = static_cast<int>(std::lround(y));
   if (u < 0 || v < 0 || u >= labels.cols || v >= labels.rows) return -1;
   return labels.at<int>(v, u);
+}
+
+// The detections whose centre lies on an object of `seg`, round-robin over the objects: every object's best, in the
+// order of those scores, then every object's second best, and so on.
+std::vector<GraspRect> OnObjects(const std::vector<GraspRect>& ranked, const refine::TabletopSegmentation& seg) {
+  std::vector<std::vector<GraspRect>> per;  // per object, in the order of its first (best) detection
+  std::map<int, size_t> slot;
+  for (const GraspRect& g : ranked) {
+    const int label = seg.LabelAt(g.x, g.y);
+    if (label <= 0) continue;
+    const auto [it, added] = slot.emplace(label, per.size());
+    if (added) per.emplace_back();
+    per[it->second].push_back(g);
+  }
+  std::vector<GraspRect> out;
+  for (size_t round = 0;; ++round) {
+    bool any = false;
+    for (const auto& list : per)
+      if (round < list.size()) {
+        out.push_back(list[round]);
+        any = true;
+      }
+    if (!any) break;
+  }
+  return out;
 }
 
 // Objects of GraspNet's meta.mat beside the frame: poses (3 x 4 x n, camera frame) and their class ids.
@@ -73,10 +99,26 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
   r.table_inliers = scene.table.inlier_fraction;
 
   t0 = std::chrono::steady_clock::now();
-  if (opt.model_px_per_m > 0) r.scale = ScaleForFrame(f.depth.depth_m, K, opt.model_px_per_m);
+  if (opt.model_px_per_m > 0) r.scale = ScaleForFrame(f.depth.depth_m, K, opt.model_px_per_m, &scene.table);
   else r.scale.how = "the frame's own scale";
-  std::vector<GraspRect> ranked = DetectAtScale(detect, f.bgr, f.depth.depth_m, r.scale.factor);
+  const std::vector<GraspRect> detected = DetectAtScale(detect, f.bgr, f.depth.depth_m, r.scale.factor);
   r.detect_ms = Ms(t0);
+  r.detections = static_cast<int>(detected.size());
+
+  // The objects on the table, and the detections on them.
+  t0 = std::chrono::steady_clock::now();
+  const refine::TabletopSegmentation seg =
+      refine::SegmentTabletop(scene.height_m, f.depth.depth_m > 0, K, scene.table.plane, opt.tabletop);
+  const std::vector<GraspRect> on_objects = OnObjects(detected, seg);
+  r.detect_ms += Ms(t0);
+  r.tabletop_objects = static_cast<int>(seg.objects.size());
+  r.detections_on_objects = static_cast<int>(on_objects.size());
+  r.tabletop = seg.Summary();
+  std::vector<GraspRect> ranked = detected;
+  if (opt.objects_only) {
+    if (!on_objects.empty()) ranked = on_objects;
+    else r.tabletop += "; no detection on them: the detector's ranking kept";
+  }
   if (static_cast<int>(ranked.size()) > opt.top_k) ranked.resize(opt.top_k);
 
   t0 = std::chrono::steady_clock::now();
@@ -94,51 +136,59 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
   if (!f.mask.empty() && !ranked.empty()) {
     cv::Mat labels;
     cv::connectedComponents(f.mask > 0, labels, 8, CV_32S);
-    const GraspRect& top = ranked.front();
-    const int obj = LabelAt(labels, top.x, top.y);
-    r.top1_on_object = obj > 0;
-    if (obj > 0) {
-      const Eigen::Vector2d dir(std::cos(top.theta), -std::sin(top.theta));
-      const Eigen::Vector2d a = Eigen::Vector2d(top.x, top.y) - 0.5 * top.w * dir;
-      const Eigen::Vector2d b = Eigen::Vector2d(top.x, top.y) + 0.5 * top.w * dir;
-      r.top1_line_leaves_object = LabelAt(labels, a.x(), a.y()) != obj && LabelAt(labels, b.x(), b.y()) != obj;
-    }
+    const auto check = [&](const GraspRect& top, std::optional<bool>* on, std::optional<bool>* leaves) {
+      const int obj = LabelAt(labels, top.x, top.y);
+      *on = obj > 0;
+      if (obj > 0) {
+        const Eigen::Vector2d dir(std::cos(top.theta), -std::sin(top.theta));
+        const Eigen::Vector2d a = Eigen::Vector2d(top.x, top.y) - 0.5 * top.w * dir;
+        const Eigen::Vector2d b = Eigen::Vector2d(top.x, top.y) + 0.5 * top.w * dir;
+        *leaves = LabelAt(labels, a.x(), a.y()) != obj && LabelAt(labels, b.x(), b.y()) != obj;
+      }
+    };
+    check(ranked.front(), &r.top1_on_object, &r.top1_line_leaves_object);
+    check(detected.front(), &r.detector_top1_on_object, &r.detector_top1_line_leaves_object);
+    check(r.grasps.front().refined.rect, &r.refined_top1_on_object, &r.refined_top1_line_leaves_object);
   }
 
-  // Stability: the first refined grasp in force closure (else the first), perturbed and refined again.
-  const RealGrasp* base = nullptr;
-  for (const RealGrasp& g : r.grasps)
-    if (g.refined.quality.force_closure) {
-      base = &g;
-      break;
-    }
-  if (!base && !r.grasps.empty()) base = &r.grasps.front();
-  if (base && opt.stability_trials > 0) {
+  // Stability: every grasp the refiner replaced (it ends in force closure) perturbed stability_trials times and
+  // refined again; a trial the refiner does not replace comes back as perturbed and counts as spread.
+  std::vector<double> frame_c, frame_a;
+  for (RealGrasp& g : r.grasps) {
+    if (!g.refined.report.refined || opt.stability_trials <= 0) continue;
     std::mt19937_64 rng(opt.seed);
     std::normal_distribution<double> n(0, 1);
     std::vector<double> xs, ys, th;
     for (int k = 0; k < opt.stability_trials; ++k) {
-      GraspRect p = base->refined.rect;
+      GraspRect p = g.refined.rect;
       p.x += opt.sigma_center_px * n(rng);
       p.y += opt.sigma_center_px * n(rng);
       p.theta = WrapAngle(p.theta + opt.sigma_angle_deg * kDeg * n(rng));
-      const GraspRect q = refine::Refine(scene, p, opt.refine).rect;
-      xs.push_back(q.x);
-      ys.push_back(q.y);
-      th.push_back(AngleDiffModPi(q.theta, base->refined.rect.theta) / kDeg);  // signed, about the base
+      const refine::RefinedGrasp q = refine::Refine(scene, p, opt.refine);
+      xs.push_back(q.rect.x);
+      ys.push_back(q.rect.y);
+      th.push_back(AngleDiffModPi(q.rect.theta, g.refined.rect.theta) / kDeg);  // signed, about the grasp
+      g.stability_refined += q.report.refined;
     }
     std::vector<double> radial;
     const double mx = Median(xs), my = Median(ys);
     for (size_t k = 0; k < xs.size(); ++k) radial.push_back(std::hypot(xs[k] - mx, ys[k] - my));
-    r.stability_center_mad_px = Median(radial);
-    r.stability_angle_mad_deg = Mad(th);
+    g.stability_center_mad_px = Median(radial);
+    g.stability_angle_mad_deg = Mad(th);
+    frame_c.push_back(*g.stability_center_mad_px);
+    frame_a.push_back(*g.stability_angle_mad_deg);
+  }
+  if (!frame_c.empty()) {
+    r.stability_center_mad_px = Median(frame_c);
+    r.stability_angle_mad_deg = Median(frame_a);
   }
 
   const fs::path meta = paths.depth.parent_path() / "meta.mat";
   if (fs::is_regular_file(meta)) {
     r.objects = ObjectsFromMeta(meta, K);
-    // Every detection above the top-k as well: each object should be reachable by some detection.
-    std::vector<GraspRect> all = DetectAtScale(detect, f.bgr, f.depth.depth_m, r.scale.factor);
+    // Every detection kept (on the table's objects, when objects_only), not only the top-k: each object should be
+    // reachable by some detection.
+    const std::vector<GraspRect>& all = opt.objects_only && !on_objects.empty() ? on_objects : detected;
     refine::AntipodalBaselineOptions ab;
     ab.friction_mu = opt.refine.friction_mu;
     const refine::AntipodalBaselinePrepared prepared = refine::PrepareAntipodalBaseline(scene.z_filled, K, ab);
@@ -168,6 +218,11 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
       std::vector<std::vector<cv::Point>> contours;
       cv::findContours(f.mask > 0, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
       cv::drawContours(r.overlay, contours, -1, {255, 128, 0}, 1);
+    }
+    {
+      std::vector<std::vector<cv::Point>> contours;
+      cv::findContours(seg.labels > 0, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+      cv::drawContours(r.overlay, contours, -1, {0, 220, 255}, 1);  // objects found on the table (yellow)
     }
     for (const RealObject& o : r.objects)
       cv::circle(r.overlay, cv::Point(cvRound(o.pixel.x()), cvRound(o.pixel.y())), 6, {255, 128, 0}, 2);
@@ -203,6 +258,8 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
   nlohmann::json frames = nlohmann::json::array();
   std::vector<double> det_ms, ref_ms, mad_c, mad_a, table_rms;
   int grasps = 0, fc = 0, masked = 0, on_object = 0, leaves = 0, objects = 0, objects_fc = 0, objects_both = 0;
+  int det_on_object = 0, det_leaves = 0, ref_on_object = 0, ref_leaves = 0;
+  const auto opt_json = [](const auto& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
   for (const RealFrameResult& f : r.frames) {
     if (!f.error.empty()) {
       frames.push_back({{"id", f.id}, {"error", f.error}});
@@ -218,7 +275,11 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
                    {"feasible", x.refined.report.feasible},
                    {"opening_mm", x.refined.grasp3d.opening_mm},
                    {"moved_px", x.moved_px},
-                   {"turned_deg", x.turned_deg}});
+                   {"turned_deg", x.turned_deg},
+                   {"refined_replaced_input", x.refined.report.refined},
+                   {"stability_center_mad_px", opt_json(x.stability_center_mad_px)},
+                   {"stability_angle_mad_deg", opt_json(x.stability_angle_mad_deg)},
+                   {"stability_trials_refined", x.stability_refined}});
     nlohmann::json objs = nlohmann::json::array();
     for (const RealObject& o : f.objects) {
       objs.push_back({{"index", o.index}, {"class_id", o.class_id}, {"pixel", {o.pixel.x(), o.pixel.y()}},
@@ -228,7 +289,6 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
       objects_fc += o.force_closure;
       objects_both += o.force_closure && o.antipodal_baseline;
     }
-    const auto opt_json = [](const auto& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
     frames.push_back({{"id", f.id},
                       {"size", {f.width, f.height}},
                       {"approximate", f.approximate},
@@ -239,6 +299,13 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
                       {"force_closure", f.force_closure},
                       {"top1_on_object", opt_json(f.top1_on_object)},
                       {"top1_line_leaves_object", opt_json(f.top1_line_leaves_object)},
+                      {"refined_top1_on_object", opt_json(f.refined_top1_on_object)},
+                      {"refined_top1_line_leaves_object", opt_json(f.refined_top1_line_leaves_object)},
+                      {"detector_top1_on_object", opt_json(f.detector_top1_on_object)},
+                      {"detector_top1_line_leaves_object", opt_json(f.detector_top1_line_leaves_object)},
+                      {"tabletop", {{"objects", f.tabletop_objects}, {"summary", f.tabletop}}},
+                      {"detections", f.detections},
+                      {"detections_on_objects", f.detections_on_objects},
                       {"stability_center_mad_px", opt_json(f.stability_center_mad_px)},
                       {"stability_angle_mad_deg", opt_json(f.stability_angle_mad_deg)},
                       {"objects", objs},
@@ -248,19 +315,27 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
     det_ms.push_back(f.detect_ms);
     ref_ms.push_back(f.refine_ms);
     table_rms.push_back(f.table_rms_mm);
-    if (f.stability_center_mad_px) mad_c.push_back(*f.stability_center_mad_px);
-    if (f.stability_angle_mad_deg) mad_a.push_back(*f.stability_angle_mad_deg);
+    for (const RealGrasp& x : f.grasps)
+      if (x.stability_center_mad_px) {
+        mad_c.push_back(*x.stability_center_mad_px);
+        mad_a.push_back(*x.stability_angle_mad_deg);
+      }
     grasps += static_cast<int>(f.grasps.size());
     fc += f.force_closure;
     if (f.top1_on_object) {
       ++masked;
       on_object += *f.top1_on_object;
       leaves += *f.top1_on_object && f.top1_line_leaves_object.value_or(false);
+      ref_on_object += f.refined_top1_on_object.value_or(false);
+      ref_leaves += f.refined_top1_on_object.value_or(false) && f.refined_top1_line_leaves_object.value_or(false);
+      det_on_object += f.detector_top1_on_object.value_or(false);
+      det_leaves += f.detector_top1_on_object.value_or(false) && f.detector_top1_line_leaves_object.value_or(false);
     }
   }
   const auto nan_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   return {{"format", "grasp-bench-real/1"},
           {"top_k", opt.top_k},
+          {"objects_only", opt.objects_only},
           {"gripper_max_opening_mm", 1000 * opt.refine.gripper.max_opening_m},
           {"model_px_per_m", opt.model_px_per_m},
           {"frames", frames},
@@ -272,9 +347,14 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
             {"masked_frames", masked},
             {"top1_on_object", on_object},
             {"top1_on_object_line_leaves_both_sides", leaves},
+            {"refined_top1_on_object", ref_on_object},
+            {"refined_top1_on_object_line_leaves_both_sides", ref_leaves},
+            {"detector_top1_on_object", det_on_object},
+            {"detector_top1_on_object_line_leaves_both_sides", det_leaves},
             {"objects_with_pose", objects},
             {"objects_force_closure", objects_fc},
             {"objects_force_closure_and_antipodal_baseline", objects_both},
+            {"stability_grasps", mad_c.size()},
             {"stability_center_mad_px_median", nan_null(Median(mad_c))},
             {"stability_angle_mad_deg_median", nan_null(Median(mad_a))},
             {"ms_detect_median", nan_null(Median(det_ms))},

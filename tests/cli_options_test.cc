@@ -147,6 +147,8 @@ const std::vector<Row> kTable = {
     {"bench refine", "--seed", kZero, "a seed like any other"},
     {"bench real", "--top-k", {}, ""},
     {"bench real", "--trials", kZero, "no stability measure"},
+    {"bench real", "--threshold", kZero, "every detection kept"},
+    {"bench real", "--candidates", {}, ""},
     {"plan", "--max-approach-tilt-deg", kZero, "only a vertical approach"},
     {"plan", "--max-closing-tilt-deg", kZero, "only a horizontal closing axis"},
     {"plan", "--pre-grasp-mm", kZero, "no pre-grasp height"},
