@@ -43,7 +43,7 @@ TEST(Predictions, ErrorsNameTheFileAndThePath) {
   expect_error(R"({"images": [{"id": "a", "grasps": [{"x": 1, "y": "2", "theta": 0, "w": 3, "h": 4}]}]})",
                "p.json: /images/0/grasps/0/y: must be a number, got a string");
   expect_error(R"({"images": [{"id": "a", "grasps": [{"x": 1, "y": 2, "theta": 0, "w": -3, "h": 4}]}]})",
-               "positive");
+               "p.json: /images/0/grasps/0/w: must be in (0, ");
   expect_error(R"({"images": [{"id": "a"}, {"id": "a"}]})", "twice");
   TempDir t;
   WriteFileAtomic(t / "trunc.json", R"({"images": [{"id": "a", "grasps": [{"x": 1,)");
