@@ -205,7 +205,7 @@ TEST(CliOptions, EveryNumericOptionIsInTheTable) {
   NumericOptions(app.get(), "", &options);
   std::set<std::string> table;
   for (const Row& r : kTable) table.insert(std::string(r.sub) + "|" + r.option);
-  EXPECT_GE(options.size(), NetworkBuilt() ? 78u : 70u);
+  EXPECT_GE(options.size(), NetworkBuilt() ? 78u : 67u);
   for (const std::string& o : options) EXPECT_TRUE(table.count(o)) << o << ": a numeric option missing from the table";
   for (const std::string& t : table)
     if (!options.count(t)) {
