@@ -17,7 +17,7 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
     std::string dataset, method = "rem", model, gripper, out, nominal = "gqcnn_primesense", overlay_dir;
     int top_k = 5, trials = 10, candidates = 100;
     double threshold = 0.0;
-    bool json = false, all_detections = false;
+    bool json = false, all_detections = false, no_centring = false;
   };
   auto o = std::make_shared<Opt>();
   CLI::App* sub = bench.add_subcommand(
@@ -42,9 +42,12 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
   sub->add_option("--out", o->out, "Also write the JSON here");
   sub->add_option("--overlay-dir", o->overlay_dir, "Write an overlay PNG per frame here");
   sub->add_flag("--json", o->json, "Print the JSON instead of the summary");
+  sub->add_flag("--no-face-centring", o->no_centring,
+                "Leave a grasp where the solver put it along its face (an ablation of the refiner's centring)");
   cmds.push_back({sub, [o] {
                     pipeline::RealBenchOptions opt;
                     if (!o->gripper.empty()) opt.refine.gripper = LoadGripper(o->gripper);
+                    opt.refine.centre_along_face = !o->no_centring;
                     opt.top_k = o->top_k;
                     opt.stability_trials = o->trials;
                     opt.draw = !o->overlay_dir.empty();

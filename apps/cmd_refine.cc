@@ -144,7 +144,7 @@ void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds) {
   struct Opts {
     int scenes = 20;
     uint64_t seed = 0;
-    bool json = false;
+    bool json = false, no_centring = false;
     std::string out;
   };
   auto o = std::make_shared<Opts>();
@@ -154,8 +154,11 @@ void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds) {
   SeedOption(sub->add_option("--seed", o->seed, "Seed of the scenes and of the perturbations"));
   sub->add_flag("--json", o->json, "Print JSON (the default prints it too)");
   sub->add_option("--out", o->out, "Also write the JSON here");
+  sub->add_flag("--no-face-centring", o->no_centring,
+                "Leave a grasp where the solver put it along its face (an ablation of the refiner's centring)");
   cmds.push_back({sub, [o]() {
                     pipeline::BenchRefineOptions opt;
+                    opt.centre_along_face = !o->no_centring;
                     opt.scenes = o->scenes;
                     opt.seed = o->seed;
                     opt.debug = std::getenv("GRASP_BENCH_DEBUG") != nullptr;

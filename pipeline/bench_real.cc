@@ -169,6 +169,7 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
       ys.push_back(q.rect.y);
       th.push_back(AngleDiffModPi(q.rect.theta, g.refined.rect.theta) / kDeg);  // signed, about the grasp
       g.stability_refined += q.report.refined;
+      g.stability_trials.push_back({p, q.rect, q.report.refined, q.report.centred_along_face, q.quality.force_closure});
     }
     std::vector<double> radial;
     const double mx = Median(xs), my = Median(ys);
@@ -265,6 +266,16 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
       frames.push_back({{"id", f.id}, {"error", f.error}});
       continue;
     }
+    const auto rect = [](const GraspRect& r) {
+      return nlohmann::json{{"x", r.x}, {"y", r.y}, {"theta", r.theta}, {"w", r.w}, {"h", r.h}};
+    };
+    const auto trials = [&](const RealGrasp& x) {
+      nlohmann::json t = nlohmann::json::array();
+      for (const RealGrasp::Trial& k : x.stability_trials)
+        t.push_back({{"perturbed", rect(k.perturbed)}, {"result", rect(k.result)}, {"replaced", k.replaced},
+                     {"centred_along_face", k.centred}, {"force_closure", k.force_closure}});
+      return t;
+    };
     nlohmann::json g = nlohmann::json::array();
     for (const RealGrasp& x : f.grasps)
       g.push_back({{"detected", {{"x", x.detected.x}, {"y", x.detected.y}, {"theta", x.detected.theta},
@@ -277,9 +288,11 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
                    {"moved_px", x.moved_px},
                    {"turned_deg", x.turned_deg},
                    {"refined_replaced_input", x.refined.report.refined},
+                   {"centred_along_face", x.refined.report.centred_along_face},
                    {"stability_center_mad_px", opt_json(x.stability_center_mad_px)},
                    {"stability_angle_mad_deg", opt_json(x.stability_angle_mad_deg)},
-                   {"stability_trials_refined", x.stability_refined}});
+                   {"stability_trials_refined", x.stability_refined},
+                   {"stability_trials", trials(x)}});
     nlohmann::json objs = nlohmann::json::array();
     for (const RealObject& o : f.objects) {
       objs.push_back({{"index", o.index}, {"class_id", o.class_id}, {"pixel", {o.pixel.x(), o.pixel.y()}},

@@ -53,6 +53,11 @@ struct RealGrasp {
   // trials the refiner replaced in turn.
   std::optional<double> stability_center_mad_px, stability_angle_mad_deg;
   int stability_refined = 0;
+  struct Trial {
+    GraspRect perturbed, result;
+    bool replaced = false, centred = false, force_closure = false;
+  };
+  std::vector<Trial> stability_trials;  // each perturbed input and what the refiner made of it
 };
 
 struct RealObject {

@@ -101,6 +101,7 @@ BenchRefineResult BenchRefine(const BenchRefineOptions& opt) {
   const sim::SynthOptions so;
   refine::RefineOptions ro;
   ro.gripper = so.gripper;
+  ro.centre_along_face = opt.centre_along_face;
   refine::AntipodalBaselineOptions bo;
   std::mt19937_64 rng(opt.seed * 7919 + 1);
   std::normal_distribution<double> n(0, 1);

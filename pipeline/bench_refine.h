@@ -24,6 +24,7 @@ struct BenchRefineOptions {
   int scenes = 20;
   uint64_t seed = 0;  // of the scenes and of the perturbations
   bool debug = false; // one line per candidate on stderr (the refiner's verdict against the exact judge)
+  bool centre_along_face = true;  // the refiner's RefineOptions::centre_along_face (off: an ablation)
 };
 
 // One method's errors against the nearest true grasp, one entry per candidate.

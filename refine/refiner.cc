@@ -27,6 +27,8 @@ void RefineOptions::Check() const {
   if (!(friction_mu > 0)) throw InputError("refine: friction_mu must be positive");
   if (!(sigma_center_px > 0 && sigma_angle_deg > 0 && sigma_opening_frac > 0))
     throw InputError("refine: the input's sigmas must be positive");
+  if (centre_along_face && !(face_reach_m >= 0 && face_reach_m <= 1))
+    throw InputError("refine: face_reach_m must be in [0, 1] m");
   if (!(global_box_sigmas > 0) || global_evaluations < 0 || max_iterations < 1 || edge_samples < 1)
     throw InputError("refine: search box, evaluations, iterations and samples must be positive");
   if (gripper.max_opening_m <= 2 * gripper.clearance_m)
@@ -450,6 +452,73 @@ void LocalSolve(const GraspProblem& problem, const RefineOptions& opt, const Sea
   report->dominant = report->shares.front().name;
 }
 
+// Centring along the face. The residuals fix the contacts across the jaws (edges, normals) but not where along the
+// jaws' plate direction v the grasp sits: on a bottle's body or a box's side every position along the face is an
+// equally good minimum, and the solution would follow wherever the input happened to be (or wherever DIRECT's
+// sampling landed). When the solution is in force closure, the grasp is slid along v, in steps of 1 mm, closing the
+// jaws onto the object at each line, both ways until it stops being a feasible grasp in force closure (a gap of up
+// to kMaxGap steps is crossed: real depth's noise flips the verdict of single lines); the grasp moves to the middle of
+// that stretch, the point of the face with the most room on both sides, which does not depend on the input (and,
+// for an object of even density, the one that twists least under its weight). The stretch is looked for at most
+// reach_m each way. Returns whether x moved.
+bool CentreAlongFace(const PreparedScene& scene, const RefineOptions& opt, double reach_m, double* x) {
+  constexpr double kStep = 0.001;
+  constexpr int kMaxGap = 2;
+  const HeightMap& map = *scene.map;
+  const double vx = -std::sin(x[2]), vy = std::cos(x[2]);
+  // The grasp slid by t along v, its plates closed onto the object the way the edge residual sees contact: each
+  // plate moved along the closing axis by its smallest signed distance over the plate (a few passes, as the touching
+  // point may change), then the same verdict as the report's: feasible (the object's extent fits) and in force closure.
+  const JawEdgeResidual plate_pos(&map, 1, opt.gripper.plate_size_m, opt.edge_samples, 1.0, 1.0);
+  const JawEdgeResidual plate_neg(&map, -1, opt.gripper.plate_size_m, opt.edge_samples, 1.0, 1.0);
+  const double reach = 0.5 * opt.gripper.max_opening_m + opt.gripper.finger_width_m;
+  const auto holds = [&](double t, double* out) {
+    double p[4] = {x[0] + t * vx, x[1] + t * vy, x[2], x[3]};
+    if (!map.Contains(p[0], p[1], 0.01)) return false;
+    const double ux = std::cos(p[2]), uy = std::sin(p[2]);
+    for (int pass = 0; pass < 3; ++pass) {
+      double rp[2], rn[2];
+      plate_pos(p, rp);
+      plate_neg(p, rn);
+      const double shift = 0.5 * (rn[0] - rp[0]);  // towards the side with the larger gap
+      p[0] += shift * ux;
+      p[1] += shift * uy;
+      p[3] -= 0.5 * (rp[0] + rn[0]);
+      if (!(p[3] >= kMinHalfOpeningM && p[3] <= MaxHalfOpening(opt))) return false;
+    }
+    const auto ext = ObjectExtent(map, p[0], p[1], p[2], reach);
+    if (!ext || ext->second - ext->first + 2 * opt.gripper.clearance_m > opt.gripper.max_opening_m) return false;
+    if (!EvaluateGrasp(scene, p, opt).force_closure) return false;
+    if (out) std::copy(p, p + 4, out);
+    return true;
+  };
+  if (!holds(0, nullptr)) return false;
+  double end[2] = {0, 0};
+  for (int side = 0; side < 2; ++side) {
+    const double dir = side == 0 ? 1.0 : -1.0;
+    int gap = 0;
+    for (double t = kStep; t <= reach_m; t += kStep) {
+      if (holds(dir * t, nullptr)) {
+        end[side] = dir * t;
+        gap = 0;
+      } else if (++gap > kMaxGap) {
+        break;
+      }
+    }
+  }
+  const double t_mid = 0.5 * (end[0] + end[1]);
+  if (std::fabs(t_mid) < 0.5 * kStep) return false;
+  double moved[4];
+  // The middle of a stretch with gaps may itself be a gap: take the nearest line that holds.
+  for (int k = 0; k <= kMaxGap; ++k)
+    for (double sign : {1.0, -1.0})
+      if (holds(t_mid + sign * k * kStep, moved)) {
+        std::copy(moved, moved + 4, x);
+        return true;
+      }
+  return false;
+}
+
 // Acceptance: a refinement that ends without force closure replaces the input only when it is still a feasible
 // grasp and the input, measured as it stands (start: its closing line onto the object's extent), is no better;
 // otherwise the input is returned as it stands, with its verdict and the solver's report, so that refinement never
@@ -512,6 +581,29 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
 
   GlobalStep(problem, map, opt, box, reach, x, &out.report);
   LocalSolve(problem, opt, box, x, &out.report);
+  if (opt.centre_along_face) {
+    double centred[4] = {x[0], x[1], x[2], x[3]};
+    if (CentreAlongFace(scene, opt, opt.face_reach_m, centred)) {
+      // Polish where it landed: the same residuals with the prior moved there, so the local solve settles the
+      // contacts and the angle without pulling the grasp back along the face.
+      GraspProblem polish(&map, opt, centred, sigma_c, sigma_phi, sigma_s);
+      SearchBox around = box;
+      for (int i = 0; i < 2; ++i) {
+        around.lo[i] = std::min(around.lo[i], centred[i]);
+        around.hi[i] = std::max(around.hi[i], centred[i]);
+      }
+      RefineReport polished = out.report;
+      LocalSolve(polish, opt, around, centred, &polished);
+      RefinedGrasp check;
+      Describe(scene, opt, centred, &check);
+          if (check.quality.force_closure) {
+        std::copy(centred, centred + 4, x);
+        out.report.iterations += polished.iterations;
+        out.report.converged = polished.converged;
+        out.report.centred_along_face = true;
+      }
+    }
+  }
   Describe(scene, opt, x, &out);
   Accept(scene, opt, input, start, &out);
   out.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

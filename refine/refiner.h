@@ -39,6 +39,10 @@ struct RefineOptions {
   // property of the whole face, and an outline sampled by pixels needs the length to average its staircase.
   double normal_window_m = 0.045;
   int normal_samples = 13;
+  // After the local solve, a grasp in force closure is moved to the middle of the stretch of its face along which
+  // it stays in force closure (refiner.cc, CentreAlongFace), looking at most face_reach_m each way.
+  bool centre_along_face = true;
+  double face_reach_m = 0.1;
   HeightMapOptions height_map;
   TablePlaneOptions table;
   void Check() const;
@@ -77,6 +81,7 @@ struct RefineReport {
   int global_evaluations = 0;
   std::vector<ResidualShare> shares;  // at the solution, largest first
   std::string dominant;               // name of the largest share
+  bool centred_along_face = false;    // moved to the middle of its face's force-closure stretch (see RefineOptions)
   double seconds = 0;
 };
 

@@ -52,7 +52,9 @@ TEST(AntipodalBaseline, EdgesLieOnTheBoxOutlineOnly) {
   const Eigen::Vector2d c = s.scene.intrinsics.Project(s.scene.table_from_camera.inverse() * Vector3d(0, 0, 0.03));
   for (int v = 0; v < p.edges.rows; ++v)
     for (int u = 0; u < p.edges.cols; ++u)
-      if (p.edges.at<uchar>(v, u)) ASSERT_LT(std::hypot(u - c.x(), v - c.y()), 60) << u << "," << v;
+      if (p.edges.at<uchar>(v, u)) {
+        ASSERT_LT(std::hypot(u - c.x(), v - c.y()), 60) << u << "," << v;
+      }
 }
 
 TEST(AntipodalBaseline, FindsTheBoxsAntipodalPairFromAPerturbedInput) {

@@ -74,6 +74,43 @@ TEST(Refiner, PerturbedBoxGraspConvergesToItsAntipodalFamily) {
   EXPECT_EQ(tested, 6);
 }
 
+// Along a box's long side every position is an equally good grasp to the edge and antipodal residuals; the refiner
+// then takes the middle of the stretch where it stays in force closure, so grasps started anywhere along the side
+// end at one place (the box's middle), not wherever they started.
+TEST(Refiner, GraspsAlongALongFaceEndInItsMiddle) {
+  std::mt19937_64 rng(8);
+  sim::SynthScene s = test::CameraAboveTable(0.5, 0.1, Vector3d(1, 0.2, 0));
+  s.objects.push_back(test::BoxOnTable(0.09, 0.018, 0.03, 0.5, 0.0, 0.01));
+  const Rendered R = Render(s, 12);
+  const Eigen::Matrix3d Rb = s.objects[0].primitives[0].table_from_primitive.linear();
+  const Vector3d across = Rb.col(1), along = Rb.col(0);
+  const Vector3d centre = s.objects[0].primitives[0].table_from_primitive.translation() + Vector3d(0, 0, 0.015);
+  for (bool centring : {true, false}) {
+    RefineOptions opt;
+    opt.centre_along_face = centring;
+    const PreparedScene ps = PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, opt);
+    std::vector<double> offsets;
+    for (double start : {-0.025, -0.01, 0.0, 0.012, 0.025}) {
+      const GraspRect in = Perturbed(s, centre + along * start, across, 0.02, rng, 2, 4, 0.1);
+      const RefinedGrasp g = Refine(ps, in, opt);
+      ASSERT_TRUE(g.quality.force_closure) << "start " << start;
+      if (!centring) {
+        EXPECT_FALSE(g.report.centred_along_face);
+      } else if (std::fabs(start) > 0.02) {
+        EXPECT_TRUE(g.report.centred_along_face) << "start " << start;
+      }
+      offsets.push_back((s.table_from_camera * g.grasp3d.center_m - centre).dot(along));
+    }
+    const auto [lo, hi] = std::minmax_element(offsets.begin(), offsets.end());
+    if (centring) {
+      EXPECT_LT(*hi - *lo, 0.002) << "the grasps should meet in one place";
+      for (double o : offsets) EXPECT_LT(std::fabs(o), 0.002) << "the box's middle";
+    } else {
+      EXPECT_GT(*hi - *lo, 0.03) << "without centring each grasp stays where it started";
+    }
+  }
+}
+
 TEST(Refiner, CylinderOpeningEqualsDiameter) {
   RefineOptions opt;
   std::mt19937_64 rng(5);
