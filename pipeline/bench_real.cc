@@ -95,6 +95,7 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
   const refine::PreparedScene scene =
       refine::PrepareScene(f.depth.depth_m, f.camera.depth_kind, K, opt.refine, r.approximate);
   r.prepare_ms = Ms(t0);
+  r.prepare_stages = scene.timings;
   r.table_rms_mm = 1000 * scene.table.rms_m;
   r.table_inliers = scene.table.inlier_fraction;
 
@@ -257,7 +258,7 @@ RealBenchResult RunRealBench(const fs::path& root, const FrameDetector& detect, 
 
 nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
   nlohmann::json frames = nlohmann::json::array();
-  std::vector<double> det_ms, ref_ms, mad_c, mad_a, table_rms;
+  std::vector<double> det_ms, ref_ms, prep_ms, map_ms, mad_c, mad_a, table_rms;
   int grasps = 0, fc = 0, masked = 0, on_object = 0, leaves = 0, objects = 0, objects_fc = 0, objects_both = 0;
   int det_on_object = 0, det_leaves = 0, ref_on_object = 0, ref_leaves = 0;
   const auto opt_json = [](const auto& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
@@ -323,10 +324,16 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
                       {"stability_angle_mad_deg", opt_json(f.stability_angle_mad_deg)},
                       {"objects", objs},
                       {"ms_prepare", f.prepare_ms},
+                      {"ms_prepare_stages", {{"z_depth", f.prepare_stages.z_depth_ms}, {"fill", f.prepare_stages.fill_ms},
+                                             {"table", f.prepare_stages.table_ms},
+                                             {"height_map", f.prepare_stages.height_map_ms},
+                                             {"heights", f.prepare_stages.heights_ms}}},
                       {"ms_detect", f.detect_ms},
                       {"ms_refine", f.refine_ms}});
     det_ms.push_back(f.detect_ms);
     ref_ms.push_back(f.refine_ms);
+    prep_ms.push_back(f.prepare_ms);
+    map_ms.push_back(f.prepare_stages.height_map_ms);
     table_rms.push_back(f.table_rms_mm);
     for (const RealGrasp& x : f.grasps)
       if (x.stability_center_mad_px) {
@@ -371,7 +378,9 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
             {"stability_center_mad_px_median", nan_null(Median(mad_c))},
             {"stability_angle_mad_deg_median", nan_null(Median(mad_a))},
             {"ms_detect_median", nan_null(Median(det_ms))},
-            {"ms_refine_median", nan_null(Median(ref_ms))}}}};
+            {"ms_refine_median", nan_null(Median(ref_ms))},
+            {"ms_prepare_median", nan_null(Median(prep_ms))},
+            {"ms_height_map_median", nan_null(Median(map_ms))}}}};
 }
 
 }  // namespace grasp::pipeline

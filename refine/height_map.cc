@@ -52,6 +52,45 @@ void HeightMap::BuildInterpolators() {
   grad_interp_ = std::make_unique<ceres::BiCubicInterpolator<Grid2>>(*grad_grid_);
 }
 
+namespace {
+// One line of a running minimum over [i - r, i + r] (values beyond the ends are +inf), van Herk / Gil-Werman: the
+// line cut into blocks of 2r + 1, each block's prefix and suffix minima, the window's minimum the smaller of the
+// suffix minimum at its left end and the prefix minimum at its right end; three comparisons per value.
+void RunningMin(const float* in, int n, int stride, int r, float* out, int out_stride, std::vector<float>& pre,
+                std::vector<float>& suf) {
+  const int k = 2 * r + 1;
+  const int padded = ((n + 2 * r + k - 1) / k) * k;  // r infinities before, the rest after
+  pre.resize(padded);
+  suf.resize(padded);
+  const float inf = std::numeric_limits<float>::infinity();
+  const auto at = [&](int j) { return j >= r && j < r + n ? in[static_cast<size_t>(j - r) * stride] : inf; };
+  for (int b = 0; b < padded; b += k) {
+    pre[b] = at(b);
+    for (int j = b + 1; j < b + k; ++j) pre[j] = std::min(pre[j - 1], at(j));
+    suf[b + k - 1] = at(b + k - 1);
+    for (int j = b + k - 2; j >= b; --j) suf[j] = std::min(suf[j + 1], at(j));
+  }
+  for (int i = 0; i < n; ++i) out[static_cast<size_t>(i) * out_stride] = std::min(suf[i], pre[i + 2 * r]);
+}
+}  // namespace
+
+cv::Mat MinFilterSquare(const cv::Mat& src, int radius) {
+  CV_Assert(src.type() == CV_32F && radius >= 0);
+  cv::Mat rows_done(src.size(), CV_32F), out(src.size(), CV_32F);
+  cv::parallel_for_(cv::Range(0, src.rows), [&](const cv::Range& range) {
+    std::vector<float> pre, suf;
+    for (int y = range.start; y < range.end; ++y)
+      RunningMin(src.ptr<float>(y), src.cols, 1, radius, rows_done.ptr<float>(y), 1, pre, suf);
+  });
+  const int stride = static_cast<int>(rows_done.step1());
+  cv::parallel_for_(cv::Range(0, src.cols), [&](const cv::Range& range) {
+    std::vector<float> pre, suf;
+    for (int x = range.start; x < range.end; ++x)
+      RunningMin(rows_done.ptr<float>(0) + x, src.rows, stride, radius, out.ptr<float>(0) + x, stride, pre, suf);
+  });
+  return out;
+}
+
 std::unique_ptr<HeightMap> BuildHeightMap(const cv::Mat& z, const Intrinsics& K, const Plane& table,
                                           double table_sigma_m, const HeightMapOptions& opt) {
   opt.Check();
@@ -118,24 +157,25 @@ std::unique_ptr<HeightMap> BuildHeightMap(const cv::Mat& z, const Intrinsics& K,
   // Sampling gaps (cells between pixels' points, most of their neighbours observed): the median of the observed
   // neighbours, which keeps an edge where it is.
   for (int pass = 0; pass < 2; ++pass) {
-    std::vector<std::pair<size_t, double>> filled;
-    for (int r = 1; r + 1 < m.rows; ++r)
-      for (int c = 1; c + 1 < m.cols; ++c) {
-        const size_t i = static_cast<size_t>(r) * m.cols + c;
-        if (m.height[i] != kEmpty) continue;
-        double v[8];
-        int n = 0;
-        for (int dr = -1; dr <= 1; ++dr)
-          for (int dc = -1; dc <= 1; ++dc) {
-            if (dr == 0 && dc == 0) continue;
-            const double h = m.height[i + dr * m.cols + dc];
-            if (h != kEmpty) v[n++] = h;
-          }
-        if (n < 4) continue;
-        std::nth_element(v, v + n / 2, v + n);
-        filled.push_back({i, v[n / 2]});
-      }
-    for (const auto& [i, h] : filled) m.height[i] = h;
+    const std::vector<double> before = m.height;  // each pass reads the previous one (rows in parallel)
+    cv::parallel_for_(cv::Range(1, std::max(1, m.rows - 1)), [&](const cv::Range& rows) {
+      for (int r = rows.start; r < rows.end; ++r)
+        for (int c = 1; c + 1 < m.cols; ++c) {
+          const size_t i = static_cast<size_t>(r) * m.cols + c;
+          if (before[i] != kEmpty) continue;
+          double v[8];
+          int n = 0;
+          for (int dr = -1; dr <= 1; ++dr)
+            for (int dc = -1; dc <= 1; ++dc) {
+              if (dr == 0 && dc == 0) continue;
+              const double h = before[i + dr * m.cols + dc];
+              if (h != kEmpty) v[n++] = h;
+            }
+          if (n < 4) continue;
+          std::nth_element(v, v + n / 2, v + n);
+          m.height[i] = v[n / 2];
+        }
+    });
   }
   // Unobserved regions (the table behind a tall object's top edge): the lowest observed height within
   // kFillRadiusCells, a grey erosion restricted to them. Objects are taken to have vertical walls, so the hidden
@@ -148,10 +188,7 @@ std::unique_ptr<HeightMap> BuildHeightMap(const cv::Mat& z, const Intrinsics& K,
         const double v = m.height[static_cast<size_t>(r) * m.cols + c];
         h.at<float>(r, c) = v == kEmpty ? std::numeric_limits<float>::infinity() : static_cast<float>(v);
       }
-    cv::Mat lowest;
-    const int k = 2 * kFillRadiusCells + 1;
-    cv::erode(h, lowest, cv::getStructuringElement(cv::MORPH_RECT, {k, k}), {-1, -1}, 1, cv::BORDER_CONSTANT,
-              cv::Scalar(std::numeric_limits<float>::infinity()));
+    const cv::Mat lowest = MinFilterSquare(h, kFillRadiusCells);
     for (int r = 0; r < m.rows; ++r)
       for (int c = 0; c < m.cols; ++c) {
         double& v = m.height[static_cast<size_t>(r) * m.cols + c];
@@ -170,9 +207,13 @@ std::unique_ptr<HeightMap> BuildHeightMap(const cv::Mat& z, const Intrinsics& K,
       inside.at<uchar>(r, c) = obj ? 255 : 0;
       outside.at<uchar>(r, c) = obj ? 0 : 255;
     }
-  cv::Mat d_out, d_in;
-  cv::distanceTransform(outside, d_out, cv::DIST_L2, cv::DIST_MASK_PRECISE);  // outside cells: to the object
-  cv::distanceTransform(inside, d_in, cv::DIST_L2, cv::DIST_MASK_PRECISE);    // inside cells: to the outside
+  cv::Mat d_out, d_in;  // the two exact transforms are independent: one per thread
+  cv::parallel_for_(cv::Range(0, 2), [&](const cv::Range& which) {
+    for (int k = which.start; k < which.end; ++k) {
+      if (k == 0) cv::distanceTransform(outside, d_out, cv::DIST_L2, cv::DIST_MASK_PRECISE);  // outside: to the object
+      if (k == 1) cv::distanceTransform(inside, d_in, cv::DIST_L2, cv::DIST_MASK_PRECISE);    // inside: to the outside
+    }
+  });
   m.sdf.resize(m.height.size());
   for (int r = 0; r < m.rows; ++r)
     for (int c = 0; c < m.cols; ++c) {
@@ -189,12 +230,17 @@ std::unique_ptr<HeightMap> BuildHeightMap(const cv::Mat& z, const Intrinsics& K,
   }
   // Central differences of the SDF: the boundary's outward normal (unit length near the boundary).
   m.sdf_grad.assign(2 * m.height.size(), 0.0);
-  for (int r = 1; r + 1 < m.rows; ++r)
-    for (int c = 1; c + 1 < m.cols; ++c) {
-      const size_t i = static_cast<size_t>(r) * m.cols + c;
-      m.sdf_grad[2 * i] = (m.sdf[i + 1] - m.sdf[i - 1]) / (2 * m.res);
-      m.sdf_grad[2 * i + 1] = (m.sdf[i + m.cols] - m.sdf[i - m.cols]) / (2 * m.res);
+  const double inv2 = 1 / (2 * m.res);
+  cv::parallel_for_(cv::Range(1, std::max(1, m.rows - 1)), [&](const cv::Range& rows) {
+    for (int r = rows.start; r < rows.end; ++r) {
+      const double* f = m.sdf.data() + static_cast<size_t>(r) * m.cols;
+      double* g = m.sdf_grad.data() + 2 * static_cast<size_t>(r) * m.cols;
+      for (int c = 1; c + 1 < m.cols; ++c) {
+        g[2 * c] = (f[c + 1] - f[c - 1]) * inv2;
+        g[2 * c + 1] = (f[c + m.cols] - f[c - m.cols]) * inv2;
+      }
     }
+  });
   m.BuildInterpolators();
   return map;
 }

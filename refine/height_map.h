@@ -170,6 +170,11 @@ class HeightMap {
 // The table frame for a fitted plane (see the header comment).
 Eigen::Isometry3d CameraFromTable(const Plane& table);
 
+// The minimum over the (2 radius + 1)-square around each cell of a CV_32F image, cells beyond the image counting as
+// +inf: what cv::erode does with a square kernel and a constant +inf border, in three comparisons per cell at any
+// radius (cv::erode's cost grows with the kernel). Rows and columns in parallel.
+cv::Mat MinFilterSquare(const cv::Mat& src, int radius);
+
 // Builds the map from a z-depth image whose holes are filled (FillHoles). `table_sigma_m` is the table fit's noise.
 std::unique_ptr<HeightMap> BuildHeightMap(const cv::Mat& z_depth_filled, const Intrinsics& K, const Plane& table,
                                           double table_sigma_m, const HeightMapOptions& opt = {});

@@ -47,16 +47,27 @@ PreparedScene PrepareScene(const cv::Mat& depth_m, DepthKind kind, const Intrins
   s.intrinsics = K;
   s.depth_kind = kind;
   s.approximate = approximate_intrinsics;
+  auto t0 = std::chrono::steady_clock::now();
+  const auto lap = [&t0](double* ms) {
+    const auto t = std::chrono::steady_clock::now();
+    *ms = std::chrono::duration<double, std::milli>(t - t0).count();
+    t0 = t;
+  };
   const cv::Mat z = ToZDepth(depth_m, kind, K);
+  lap(&s.timings.z_depth_ms);
   s.z_filled = FillHoles(z);
+  lap(&s.timings.fill_ms);
   TablePlaneOptions table = opt.table;
   if (approximate_intrinsics) {  // a range image through nominal intrinsics: fit the flat middle, more loosely
     table.roi_fraction = std::min(table.roi_fraction, 0.5);
     table.inlier_tolerance_m = std::max(table.inlier_tolerance_m, 0.006);
   }
   s.table = FitTablePlane(z, K, table);
+  lap(&s.timings.table_ms);
   s.map = BuildHeightMap(s.z_filled, K, s.table.plane, s.table.rms_m, opt.height_map);
+  lap(&s.timings.height_map_ms);
   s.height_m = HeightAboveTable(s.z_filled, K, s.table.plane);
+  lap(&s.timings.heights_ms);
   return s;
 }
 

@@ -57,6 +57,9 @@ struct PreparedScene {
   TablePlaneResult table;
   std::unique_ptr<HeightMap> map;
   bool approximate = false;  // range depth without its own intrinsics (Cornell): metric results are approximate
+  struct Timings {           // wall-clock milliseconds of each stage of PrepareScene
+    double z_depth_ms = 0, fill_ms = 0, table_ms = 0, height_map_ms = 0, heights_ms = 0;
+  } timings;
 };
 
 // Throws InputError for an unusable depth image (no valid pixel, no table plane, size not matching K).
