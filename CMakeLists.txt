@@ -16,6 +16,23 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+# GRASP_FUZZ: the libFuzzer targets of fuzz/ (clang only), configured in its own folder (scripts/fuzz.sh: build-fuzz/).
+# Everything is compiled with -fsanitize=fuzzer-no-link,address,undefined (coverage for libFuzzer, ASan and UBSan in
+# the library code the harnesses reach), at -O1 (quicker to compile than -O2, as usual for fuzzing); only the fuzz
+# executables link libFuzzer. Off, nothing of this touches the normal build.
+option(GRASP_FUZZ "Build the libFuzzer targets of fuzz/ (clang; its own build folder)" OFF)
+if(GRASP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "GRASP_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  if(NOT CMAKE_BUILD_TYPE)
+    set(CMAKE_BUILD_TYPE Fuzz CACHE STRING "Build type" FORCE)
+  endif()
+  set(CMAKE_CXX_FLAGS_FUZZ "-O1 -gline-tables-only" CACHE STRING "Flags of the fuzz build")
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+endif()
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -57,6 +74,9 @@ add_subdirectory(calibrate)
 add_subdirectory(pipeline)
 add_subdirectory(arm)
 add_subdirectory(apps)
+if(GRASP_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 include(cmake/GraspPackage.cmake)
 

@@ -68,8 +68,10 @@ std::vector<double> Numbers(const std::string& text) {
 }  // namespace
 
 CameraModel ReadRosCameraInfo(const std::filesystem::path& yaml) {
-  const std::string w = yaml.string();
-  const std::string text = ReadTextFile(yaml);
+  return RosCameraInfoFromText(ReadTextFile(yaml), yaml.string());
+}
+
+CameraModel RosCameraInfoFromText(const std::string& text, const std::string& w) {
   CameraModel c;
   c.intrinsics.width = static_cast<int>(YamlScalar(text, "image_width", w));
   c.intrinsics.height = static_cast<int>(YamlScalar(text, "image_height", w));
@@ -111,9 +113,9 @@ CameraModel ReadOpenCvCamera(const std::filesystem::path& file) {
   return c;
 }
 
-CameraModel ReadVispCamera(const std::filesystem::path& xml) {
-  const std::string w = xml.string();
-  const std::string text = ReadTextFile(xml);
+CameraModel ReadVispCamera(const std::filesystem::path& xml) { return VispCameraFromText(ReadTextFile(xml), xml.string()); }
+
+CameraModel VispCameraFromText(const std::string& text, const std::string& w) {
   CameraModel c;
   c.intrinsics.width = static_cast<int>(XmlValue(text, "image_width", w));
   c.intrinsics.height = static_cast<int>(XmlValue(text, "image_height", w));
@@ -127,9 +129,9 @@ CameraModel ReadVispCamera(const std::filesystem::path& xml) {
   return c;
 }
 
-Eigen::Isometry3d ReadVispPose(const std::filesystem::path& yaml) {
-  const std::string w = yaml.string();
-  const std::string text = ReadTextFile(yaml);
+Eigen::Isometry3d ReadVispPose(const std::filesystem::path& yaml) { return VispPoseFromText(ReadTextFile(yaml), yaml.string()); }
+
+Eigen::Isometry3d VispPoseFromText(const std::string& text, const std::string& w) {
   const size_t d = text.find("data:");
   if (d == std::string::npos) throw InputError(w + ": no \"data:\"");
   std::string rest = text.substr(d + 5);
@@ -153,9 +155,10 @@ Eigen::Isometry3d ReadVispPose(const std::filesystem::path& yaml) {
   return t;
 }
 
-Eigen::Isometry3d ReadMatrixText(const std::filesystem::path& file) {
-  const std::string w = file.string();
-  const auto v = Numbers(ReadTextFile(file));
+Eigen::Isometry3d ReadMatrixText(const std::filesystem::path& file) { return MatrixFromText(ReadTextFile(file), file.string()); }
+
+Eigen::Isometry3d MatrixFromText(const std::string& text, const std::string& w) {
+  const auto v = Numbers(text);
   if (v.size() != 16) throw InputError(w + ": expected a 4x4 matrix (16 numbers), got " + std::to_string(v.size()));
   nlohmann::json j = nlohmann::json::array();
   for (int r = 0; r < 4; ++r) j.push_back({v[4 * r], v[4 * r + 1], v[4 * r + 2], v[4 * r + 3]});
@@ -215,8 +218,11 @@ Recording ImportVisp(const std::filesystem::path& dir, const CameraModel& camera
 }
 
 CameraModel ReadOpen3dvParams(const std::filesystem::path& param_txt, int width, int height) {
-  const std::string w = param_txt.string();
-  const auto v = Numbers(ReadTextFile(param_txt));
+  return Open3dvParamsFromText(ReadTextFile(param_txt), param_txt.string(), width, height);
+}
+
+CameraModel Open3dvParamsFromText(const std::string& text, const std::string& w, int width, int height) {
+  const auto v = Numbers(text);
   if (v.size() < 14) throw InputError(w + ": expected fx 0 cx 0 fy cy 0 0 1 k1 k2 p1 p2 k3 (14 numbers), got " +
                                       std::to_string(v.size()));
   CameraModel c;
@@ -227,8 +233,11 @@ CameraModel ReadOpen3dvParams(const std::filesystem::path& param_txt, int width,
 }
 
 Eigen::Isometry3d ReadOpen3dvPose(const std::filesystem::path& pose_txt) {
-  const std::string w = pose_txt.string();
-  const auto v = Numbers(ReadTextFile(pose_txt));
+  return Open3dvPoseFromText(ReadTextFile(pose_txt), pose_txt.string());
+}
+
+Eigen::Isometry3d Open3dvPoseFromText(const std::string& text, const std::string& w) {
+  const auto v = Numbers(text);
   if (v.size() != 6) throw InputError(w + ": expected Rx Ry Rz (deg) X Y Z (mm), 6 numbers, got " + std::to_string(v.size()));
   const double d = M_PI / 180;
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();

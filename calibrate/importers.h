@@ -21,6 +21,11 @@ CameraModel ReadVispCamera(const std::filesystem::path& xml);
 Eigen::Isometry3d ReadVispPose(const std::filesystem::path& yaml);
 // A 4x4 matrix written as 4 lines of 4 numbers (spaces or commas).
 Eigen::Isometry3d ReadMatrixText(const std::filesystem::path& file);
+// The same readers for a file's text already read, `where` naming it in errors; the readers above read through them.
+CameraModel RosCameraInfoFromText(const std::string& text, const std::string& where);
+CameraModel VispCameraFromText(const std::string& text, const std::string& where);
+Eigen::Isometry3d VispPoseFromText(const std::string& text, const std::string& where);
+Eigen::Isometry3d MatrixFromText(const std::string& text, const std::string& where);
 
 // koide3's layout: every NNN_pose.csv (or NNN.csv) with its NNN_image.jpg in `dir`, eye-in-hand.
 Recording ImportKoide(const std::filesystem::path& dir, const CameraModel& camera, const MarkerSpec& marker);
@@ -35,6 +40,8 @@ Recording ImportVisp(const std::filesystem::path& dir, const CameraModel& camera
 Recording ImportOpen3dv(const std::filesystem::path& dir, const MarkerSpec& marker, HandEyeSetup setup);
 CameraModel ReadOpen3dvParams(const std::filesystem::path& param_txt, int width, int height);
 Eigen::Isometry3d ReadOpen3dvPose(const std::filesystem::path& pose_txt);
+CameraModel Open3dvParamsFromText(const std::string& text, const std::string& where, int width, int height);
+Eigen::Isometry3d Open3dvPoseFromText(const std::string& text, const std::string& where);
 
 // One call for `grasp calibrate import`: a recording in another tool's layout, its image paths made absolute so the
 // written recording can live anywhere.

@@ -161,9 +161,9 @@ const MatArray& MatFile::Get(const std::string& name) const {
   return it->second;
 }
 
-MatFile ReadMatFile(const std::filesystem::path& path) {
-  const std::string bytes = ReadTextFile(path);
-  const std::string where = path.string();
+MatFile ReadMatFile(const std::filesystem::path& path) { return MatFileFromBytes(ReadTextFile(path), path.string()); }
+
+MatFile MatFileFromBytes(const std::string& bytes, const std::string& where) {
   if (bytes.size() < 128 || bytes.compare(0, 6, "MATLAB") != 0)
     throw InputError(where + ": not a level-5 MAT file (no \"MATLAB\" header)");
   if (bytes[126] != 'I' || bytes[127] != 'M')

@@ -27,5 +27,7 @@ struct MatFile {
 // Throws InputError naming the file (and the variable) when it is not a level-5 MAT file, is cut short, or holds a
 // malformed element.
 MatFile ReadMatFile(const std::filesystem::path& path);
+// The same for a file's bytes already read, `where` naming it in errors; ReadMatFile reads through it.
+MatFile MatFileFromBytes(const std::string& bytes, const std::string& where);
 
 }  // namespace grasp

@@ -40,8 +40,10 @@ DType ParseDescr(const std::string& d, const std::string& where) {
 }  // namespace
 
 cv::Mat ReadNpy(const std::filesystem::path& path) {
-  const std::string bytes = ReadTextFile(path);  // binary-safe: the whole file
-  const std::string where = path.string();
+  return NpyFromBytes(ReadTextFile(path) /* binary-safe: the whole file */, path.string());
+}
+
+cv::Mat NpyFromBytes(const std::string& bytes, const std::string& where) {
   static const char kMagic[] = "\x93NUMPY";
   if (bytes.size() < 10 || bytes.compare(0, 6, kMagic, 6) != 0) throw InputError(where + ": not an .npy file");
   const int major = static_cast<unsigned char>(bytes[6]);

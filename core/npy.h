@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 
 #include <opencv2/core.hpp>
 
@@ -12,6 +13,8 @@ namespace grasp {
 // CV_16S, CV_8U, CV_32S). Throws InputError naming the file and what is wrong (not an .npy file, an unsupported
 // dtype or shape, Fortran order, a header or data shorter than it says).
 cv::Mat ReadNpy(const std::filesystem::path& path);
+// The same for a file's bytes already read, `where` naming it in errors; ReadNpy reads through it.
+cv::Mat NpyFromBytes(const std::string& bytes, const std::string& where);
 
 // Writes a single-channel CV_32F or CV_64F matrix as a version 1.0 .npy file of shape (H, W), atomically.
 void WriteNpy(const std::filesystem::path& path, const cv::Mat& m);

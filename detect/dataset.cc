@@ -87,10 +87,10 @@ bool LooksBinary(const std::string& text) {
 
 }  // namespace
 
-RectFileResult ReadCornellRectFile(const fs::path& path) {
+RectFileResult ReadCornellRectFile(const fs::path& path) { return CornellRectsFromText(ReadTextFile(path), path.string()); }
+
+RectFileResult CornellRectsFromText(const std::string& text, const std::string& file) {
   RectFileResult res;
-  const std::string text = ReadTextFile(path);
-  const std::string file = path.string();
   if (LooksBinary(text)) {
     res.warnings.push_back({file, 0, "not a text file of \"x y\" lines; no rectangle read"});
     res.skipped = 1;
@@ -163,8 +163,13 @@ void WriteCornellRectFile(const fs::path& path, const std::vector<LabelledGrasp>
 }
 
 std::map<int, int> ReadCornellObjectIds(const fs::path& path, std::vector<Warning>* warnings) {
+  return CornellObjectIdsFromText(ReadTextFile(path), path.string(), warnings);
+}
+
+std::map<int, int> CornellObjectIdsFromText(const std::string& text, const std::string& file,
+                                            std::vector<Warning>* warnings) {
   std::map<int, int> ids;
-  const std::vector<std::string> lines = Lines(ReadTextFile(path));
+  const std::vector<std::string> lines = Lines(text);
   for (size_t i = 0; i < lines.size(); ++i) {
     auto tok = Tokens(lines[i]);
     if (tok.empty()) continue;
@@ -172,13 +177,13 @@ std::map<int, int> ReadCornellObjectIds(const fs::path& path, std::vector<Warnin
     if (tok.size() < 2 || !ParseDouble(tok[0], &img) || !ParseDouble(tok[1], &obj) || !std::isfinite(img) ||
         !std::isfinite(obj)) {
       if (warnings)
-        warnings->push_back({path.string(), static_cast<int>(i + 1), "expected \"imageId objectId ...\"; skipped"});
+        warnings->push_back({file, static_cast<int>(i + 1), "expected \"imageId objectId ...\"; skipped"});
       continue;
     }
     const int im = static_cast<int>(img), ob = static_cast<int>(obj);
     auto [it, inserted] = ids.emplace(im, ob);
     if (!inserted && it->second != ob)
-      throw InputError(path.string() + ":" + std::to_string(i + 1) + ": image " + std::to_string(im) +
+      throw InputError(file + ":" + std::to_string(i + 1) + ": image " + std::to_string(im) +
                        " is listed with object " + std::to_string(it->second) + " and with object " +
                        std::to_string(ob));
   }
@@ -186,7 +191,11 @@ std::map<int, int> ReadCornellObjectIds(const fs::path& path, std::vector<Warnin
 }
 
 cv::Mat ReadCornellPointCloudAsRange(const fs::path& path, int width, int height) {
-  const std::vector<std::string> lines = Lines(ReadTextFile(path));
+  return CornellPointCloudFromText(ReadTextFile(path), path.string(), width, height);
+}
+
+cv::Mat CornellPointCloudFromText(const std::string& text, const std::string& file, int width, int height) {
+  const std::vector<std::string> lines = Lines(text);
   cv::Mat range(height, width, CV_32F, cv::Scalar(0));
   bool in_data = false;
   int points = 0;
@@ -196,7 +205,7 @@ cv::Mat ReadCornellPointCloudAsRange(const fs::path& path, int width, int height
     if (!in_data) {
       if (tok[0] == "DATA") {
         if (tok.size() < 2 || tok[1] != "ascii")
-          throw InputError(path.string() + ":" + std::to_string(i + 1) + ": only ASCII point clouds are supported");
+          throw InputError(file + ":" + std::to_string(i + 1) + ": only ASCII point clouds are supported");
         in_data = true;
       }
       continue;
@@ -204,18 +213,18 @@ cv::Mat ReadCornellPointCloudAsRange(const fs::path& path, int width, int height
     double x, y, z, index;
     if (tok.size() < 4 || !ParseDouble(tok[0], &x) || !ParseDouble(tok[1], &y) || !ParseDouble(tok[2], &z) ||
         !ParseDouble(tok.back(), &index))
-      throw InputError(path.string() + ":" + std::to_string(i + 1) + ": expected \"x y z rgb index\"");
+      throw InputError(file + ":" + std::to_string(i + 1) + ": expected \"x y z rgb index\"");
     if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) continue;  // a hole
     const long idx = static_cast<long>(index);
     if (idx < 0 || idx >= static_cast<long>(width) * height)
-      throw InputError(path.string() + ":" + std::to_string(i + 1) + ": pixel index " + std::to_string(idx) +
+      throw InputError(file + ":" + std::to_string(i + 1) + ": pixel index " + std::to_string(idx) +
                        " outside a " + std::to_string(width) + "x" + std::to_string(height) + " image");
     range.at<float>(static_cast<int>(idx / width), static_cast<int>(idx % width)) =
         static_cast<float>(std::sqrt(x * x + y * y + z * z) * 1e-3);
     ++points;
   }
-  if (!in_data) throw InputError(path.string() + ": no DATA line; not a PCD point cloud");
-  if (points == 0) throw InputError(path.string() + ": point cloud holds no valid point");
+  if (!in_data) throw InputError(file + ": no DATA line; not a PCD point cloud");
+  if (points == 0) throw InputError(file + ": point cloud holds no valid point");
   return range;
 }
 
@@ -329,11 +338,12 @@ Dataset LoadCornell(const fs::path& dir, const CornellOptions& opt) {
   return ds;
 }
 
-RectFileResult ReadJacquardGraspFile(const fs::path& path) {
+RectFileResult ReadJacquardGraspFile(const fs::path& path) { return JacquardGraspsFromText(ReadTextFile(path), path.string()); }
+
+RectFileResult JacquardGraspsFromText(const std::string& text, const std::string& file) {
   RectFileResult res;
-  const std::string text = ReadTextFile(path);
   if (LooksBinary(text)) {
-    res.warnings.push_back({path.string(), 0, "not a text file of \"x;y;theta;w;h\" lines; no grasp read"});
+    res.warnings.push_back({file, 0, "not a text file of \"x;y;theta;w;h\" lines; no grasp read"});
     res.skipped = 1;
     return res;
   }
@@ -348,7 +358,7 @@ RectFileResult ReadJacquardGraspFile(const fs::path& path) {
       ok = ParseDouble(tok[k], &v[k]) && std::isfinite(v[k]) && std::abs(v[k]) <= (k == 2 ? 360 : kMaxPixel);
     if (ok && !(v[3] > 0 && v[4] > 0)) ok = false;
     if (!ok) {
-      res.warnings.push_back({path.string(), static_cast<int>(i + 1),
+      res.warnings.push_back({file, static_cast<int>(i + 1),
                               "expected \"x;y;theta;w;h\": pixels within a million, theta within +-360 degrees, "
                               "positive sizes; skipped"});
       ++res.skipped;
@@ -364,7 +374,7 @@ RectFileResult ReadJacquardGraspFile(const fs::path& path) {
     g.line = static_cast<int>(i + 1);
     res.rects.push_back(g);
   }
-  if (res.rects.empty() && res.skipped == 0) res.warnings.push_back({path.string(), 0, "file is empty"});
+  if (res.rects.empty() && res.skipped == 0) res.warnings.push_back({file, 0, "file is empty"});
   return res;
 }
 
@@ -421,9 +431,11 @@ bool IsSupplementLayout(const fs::path& dir) {
 }  // namespace
 
 RectFileResult ReadSupplementAnnotationFile(const fs::path& path) {
+  return SupplementAnnotationsFromText(ReadTextFile(path), path.string());
+}
+
+RectFileResult SupplementAnnotationsFromText(const std::string& text, const std::string& file) {
   RectFileResult res;
-  const std::string text = ReadTextFile(path);
-  const std::string file = path.string();
   if (LooksBinary(text)) throw InputError(file + ": not a text file of \"cls x_min y_min x_max y_max\" lines");
   const std::vector<std::string> lines = Lines(text);
   for (size_t i = 0; i < lines.size(); ++i) {

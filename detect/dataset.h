@@ -83,12 +83,16 @@ struct RectFileResult {
 // Parses one Cornell rectangle file. Never throws for bad content: bad rectangles are skipped and reported.
 // Throws InputError only when the file cannot be opened.
 RectFileResult ReadCornellRectFile(const std::filesystem::path& path);
+// The same for a file's text already read (`file` names it in warnings); ReadCornellRectFile reads through it.
+RectFileResult CornellRectsFromText(const std::string& text, const std::string& file);
 // Writes rectangles in Cornell's format (four "x y" lines each) atomically.
 void WriteCornellRectFile(const std::filesystem::path& path, const std::vector<LabelledGrasp>& rects);
 
 // Parses z.txt into image number -> object id. Bad lines are reported; an image listed with two different objects
 // is an error (InputError) since it would break object-wise splits.
 std::map<int, int> ReadCornellObjectIds(const std::filesystem::path& path, std::vector<Warning>* warnings);
+std::map<int, int> CornellObjectIdsFromText(const std::string& text, const std::string& file,
+                                            std::vector<Warning>* warnings);
 
 struct CornellOptions {
   std::optional<std::filesystem::path> object_ids_path;  // default: z.txt in the folder, else in its parent
@@ -100,12 +104,14 @@ Dataset LoadCornell(const std::filesystem::path& dir, const CornellOptions& opt 
 // Projects a Cornell point cloud (PCD ASCII, x y z in mm, the last column the pixel index) into a range image in
 // metres (width x height, holes 0). Throws InputError naming the file and line on malformed content.
 cv::Mat ReadCornellPointCloudAsRange(const std::filesystem::path& path, int width = 640, int height = 480);
+cv::Mat CornellPointCloudFromText(const std::string& text, const std::string& file, int width = 640, int height = 480);
 
 // The sample's depth in metres (depth image, or the projected point cloud); throws InputError naming the file.
 cv::Mat LoadSampleDepth(const Sample& s);
 
 // Parses one Jacquard grasp file.
 RectFileResult ReadJacquardGraspFile(const std::filesystem::path& path);
+RectFileResult JacquardGraspsFromText(const std::string& text, const std::string& file);
 // Loads a Jacquard folder. Depth kind: z (Jacquard renders depth from a simulated camera).
 Dataset LoadJacquard(const std::filesystem::path& dir);
 
@@ -114,6 +120,7 @@ inline constexpr double kSupplementPixelScale = 0.70;
 // Parses one supplement annotation file (see above). Throws InputError naming file and line for a bad line; an
 // empty file gives no rectangle and a warning.
 RectFileResult ReadSupplementAnnotationFile(const std::filesystem::path& path);
+RectFileResult SupplementAnnotationsFromText(const std::string& text, const std::string& file);
 // Loads a folder in the supplement's layout. Throws InputError when it does not exist or holds no view.
 Dataset LoadCornellSupplement(const std::filesystem::path& dir, const CornellOptions& opt = {});
 // 255 where a view shows no image: the exactly-black (0, 0, 0) pixels 4-connected to the image border; 0 elsewhere.

@@ -1,0 +1,59 @@
+# libFuzzer targets of every reader of outside data (GRASP_FUZZ, clang only; scripts/fuzz.sh configures build-fuzz/).
+# The targets are the entries of the one table in harnesses.cc: their names are read from it here, one executable
+# fuzz_<name> each (fuzz_main.cc with GRASP_FUZZ_TARGET), the libtorch ones (after "#ifdef GRASP_FUZZ_WITH_TORCH" in
+# the table) only with GRASP_WITH_TORCH. fuzz_seeds makes the seed corpora at run time. `grasp_fuzz_all` builds
+# them all and nothing else (no command, no tests).
+file(READ "${CMAKE_CURRENT_SOURCE_DIR}/harnesses.cc" harness_source)
+string(REGEX MATCH "targets = {.*\n  };" table "${harness_source}")
+string(FIND "${table}" "#ifdef GRASP_FUZZ_WITH_TORCH" torch_at)
+if(torch_at EQUAL -1)
+  set(plain_table "${table}")
+  set(torch_table "")
+else()
+  string(SUBSTRING "${table}" 0 ${torch_at} plain_table)
+  string(SUBSTRING "${table}" ${torch_at} -1 torch_table)
+endif()
+string(REGEX MATCHALL "\n      {\"[a-z0-9_]+\"" plain_entries "${plain_table}")
+string(REGEX MATCHALL "\n      {\"[a-z0-9_]+\"" torch_entries "${torch_table}")
+if(NOT plain_entries)
+  message(FATAL_ERROR "fuzz/CMakeLists.txt: no target found in the table of harnesses.cc")
+endif()
+
+set(fuzz_libs grasp::arm grasp::pipeline grasp::calibrate grasp::refine grasp::detect grasp::core)
+if(GRASP_WITH_TORCH)
+  list(APPEND fuzz_libs grasp::detect_net)
+endif()
+add_library(grasp_fuzz_harnesses STATIC harnesses.cc)
+target_link_libraries(grasp_fuzz_harnesses PUBLIC ${fuzz_libs})
+target_compile_definitions(grasp_fuzz_harnesses PRIVATE
+  GRASP_FUZZ_CALIBRATION="${PROJECT_SOURCE_DIR}/data/calibration/dobot_eye_to_hand.json"
+  $<$<BOOL:${GRASP_WITH_TORCH}>:GRASP_FUZZ_WITH_TORCH>)
+
+set(fuzz_link -fsanitize=fuzzer,address,undefined)
+add_custom_target(grasp_fuzz_all)
+set(names "")
+foreach(entry IN LISTS plain_entries torch_entries)
+  string(REGEX REPLACE "\n      {\"([a-z0-9_]+)\"" "\\1" name "${entry}")
+  list(FIND torch_entries "${entry}" is_torch)
+  if(NOT is_torch EQUAL -1 AND NOT GRASP_WITH_TORCH)
+    continue()
+  endif()
+  add_executable(fuzz_${name} fuzz_main.cc)
+  target_compile_definitions(fuzz_${name} PRIVATE GRASP_FUZZ_TARGET="${name}")
+  target_link_libraries(fuzz_${name} PRIVATE grasp_fuzz_harnesses)
+  target_link_options(fuzz_${name} PRIVATE ${fuzz_link})
+  add_dependencies(grasp_fuzz_all fuzz_${name})
+  list(APPEND names ${name})
+endforeach()
+message(STATUS "fuzz targets: ${names}")
+
+add_executable(fuzz_seeds seeds.cc)
+target_link_libraries(fuzz_seeds PRIVATE grasp_fuzz_harnesses)
+target_link_options(fuzz_seeds PRIVATE -fsanitize=address,undefined)
+if(GRASP_WITH_TORCH)
+  # The tiny model seeds are written through the internal model_file.h, which includes libtorch.
+  target_link_libraries(fuzz_seeds PRIVATE ${TORCH_LIBRARIES})
+  target_compile_definitions(fuzz_seeds PRIVATE GRASP_FUZZ_WITH_TORCH)
+  target_compile_options(fuzz_seeds PRIVATE -Wno-unused-parameter)
+endif()
+add_dependencies(grasp_fuzz_all fuzz_seeds)
