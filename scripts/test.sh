@@ -3,7 +3,9 @@
 #   1. the Release build and its tests (build/, configured exactly as setup.sh configures it, so nothing rebuilds);
 #   2. the installed package: `cmake --install` into build/install, then examples/ built against it with
 #      find_package(grasp), as a user's own project would, and run on a shipped frame;
-#   3. the build without the network (-DGRASP_WITH_TORCH=OFF, in build-notorch/) and its tests.
+#   3. the build without the network (-DGRASP_WITH_TORCH=OFF, in build-notorch/) and its tests;
+#   4. the fuzz smoke: every fuzz target but the libtorch ones 5 s (scripts/fuzz.sh --no-torch: clang, libFuzzer +
+#      ASan + UBSan, in build-fuzz/), failing on any crash, hang, sanitizer report or foreign exception.
 # Each step's time is printed. The real recorded data is found through GRASP_SHARED_DATA at run time (default:
 # ../shared/data beside the project); nothing of it is compiled in.
 set -euo pipefail
@@ -59,3 +61,10 @@ cmake --build build-notorch -j"$jobs"
 step "build without the network"
 (cd build-notorch && ctest --output-on-failure -j"$jobs")
 step "tests without the network"
+
+# The fuzz smoke. --no-torch: the model and training-config targets need detect_net built with clang and the
+# sanitizers, minutes of compiling for 10 s of fuzzing; they run in the campaigns (docs/reliability.md#fuzzing).
+bash scripts/fuzz.sh --no-torch --no-log --build-only
+step "fuzz build"
+bash scripts/fuzz.sh --no-torch --no-log --seconds 5
+step "fuzz smoke (5 s per target)"

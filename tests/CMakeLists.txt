@@ -118,3 +118,15 @@ foreach(mode kill disk+readonly concurrent)
   set_tests_properties(${name} PROPERTIES LABELS faults TIMEOUT 900 COST 100)
 endforeach()
 add_test(NAME layering COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
+
+# The fuzzers' findings replayed through the same harnesses (fuzz/harnesses.cc) in the normal build:
+# tests/fuzz_regressions/<target>/ (scripts/fuzz.sh, docs/reliability.md#fuzzing).
+set(fuzz_regression_libs grasp::arm grasp::pipeline grasp::calibrate grasp::refine)
+if(GRASP_WITH_TORCH)
+  list(APPEND fuzz_regression_libs grasp::detect_net)
+endif()
+grasp_test(fuzz_regressions_test fuzz_regressions_test.cc ${PROJECT_SOURCE_DIR}/fuzz/harnesses.cc
+           LIBS ${fuzz_regression_libs})
+target_compile_definitions(fuzz_regressions_test PRIVATE
+  GRASP_FUZZ_CALIBRATION="${PROJECT_SOURCE_DIR}/data/calibration/dobot_eye_to_hand.json"
+  $<$<BOOL:${GRASP_WITH_TORCH}>:GRASP_FUZZ_WITH_TORCH>)
