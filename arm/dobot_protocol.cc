@@ -153,10 +153,21 @@ Packet DecodeOne(const Bytes& b) {
                                 std::to_string(4 + len) + " bytes, got " + std::to_string(b.size()) + ": " + Hex(b));
   if (b.size() > 3 + len + 1)
     throw std::invalid_argument(std::to_string(b.size() - 4 - len) + " byte(s) after the packet: " + Hex(b));
-  Decoder d;
-  Decoder::Result r = d.Feed(b);
-  if (r.packets.size() != 1) throw std::invalid_argument("bad checksum in " + Hex(b));
-  return r.packets[0];
+  // The checksum of these bytes themselves: a streaming decoder would resynchronise inside a broken packet and could
+  // return a valid one that ends where it ends (found by fuzzing: tests/fuzz_regressions/dobot_decode/).
+  const Bytes payload(b.begin() + 3, b.begin() + 3 + static_cast<long>(len));
+  const uint8_t want = Checksum(payload);
+  if (b[3 + len] != want) {
+    char m[64];
+    std::snprintf(m, sizeof m, "bad checksum (got 0x%02X, expected 0x%02X) in ", b[3 + len], want);
+    throw std::invalid_argument(m + Hex(b));
+  }
+  Packet p;
+  p.id = payload[0];
+  p.write = payload[1] & 1;
+  p.queued = payload[1] & 2;
+  p.params.assign(payload.begin() + 2, payload.end());
+  return p;
 }
 
 ParamWriter& ParamWriter::U8(uint8_t v) {

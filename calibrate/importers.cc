@@ -93,20 +93,41 @@ CameraModel ReadOpenCvCamera(const std::filesystem::path& file) {
   } catch (const cv::Exception& e) {
     throw InputError(w + ": not an OpenCV YAML/XML file (" + std::string(e.what()) + ")");
   }
-  cv::Mat k, d;
-  fs["camera_matrix"] >> k;
-  fs["distortion_coefficients"] >> d;
-  if (k.empty() || k.total() != 9) throw InputError(w + ": no 3x3 camera_matrix");
-  k.convertTo(k, CV_64F);
+  // cv::FileStorage throws cv::Exception for a node of another kind than asked (a map or text where numbers are
+  // due): each field is read on its own so that the error names it.
+  const auto node = [&](const char* key) {
+    try {
+      return fs.root().isMap() ? fs[key] : cv::FileNode();
+    } catch (const cv::Exception& e) {
+      throw InputError(w + ": " + key + ": cannot be read (" + e.err + ")");
+    }
+  };
+  const auto matrix = [&](const char* key) {
+    cv::Mat m;
+    try {
+      node(key) >> m;
+    } catch (const cv::Exception& e) {
+      throw InputError(w + ": " + key + ": not a matrix of numbers (" + e.err + ")");
+    }
+    if (!m.empty() && m.channels() != 1) throw InputError(w + ": " + key + ": must have one channel");
+    if (!m.empty()) m.convertTo(m, CV_64F);
+    return m;
+  };
+  const auto size = [&](const char* key) {
+    const cv::FileNode n = node(key);
+    if (n.empty() || n.isNone()) return 0;  // Check() says the size is missing
+    if (!n.isInt()) throw InputError(w + ": " + key + ": must be an integer");
+    return static_cast<int>(n);
+  };
+  const cv::Mat k = matrix("camera_matrix"), d = matrix("distortion_coefficients");
+  if (k.rows != 3 || k.cols != 3) throw InputError(w + ": no 3x3 camera_matrix");
   CameraModel c;
   c.intrinsics.fx = k.at<double>(0, 0), c.intrinsics.cx = k.at<double>(0, 2);
   c.intrinsics.fy = k.at<double>(1, 1), c.intrinsics.cy = k.at<double>(1, 2);
-  int width = 0, height = 0;
-  fs["image_width"] >> width;
-  fs["image_height"] >> height;
-  c.intrinsics.width = width, c.intrinsics.height = height;
+  c.intrinsics.width = size("image_width");
+  c.intrinsics.height = size("image_height");
   if (!d.empty()) {
-    d.convertTo(d, CV_64F);
+    if (d.rows != 1 && d.cols != 1) throw InputError(w + ": distortion_coefficients: must be a row or a column");
     for (size_t i = 0; i < std::min<size_t>(5, d.total()); ++i) c.distortion[i] = d.at<double>(static_cast<int>(i));
   }
   c.intrinsics.Check(w);

@@ -129,8 +129,8 @@ for name in "${targets[@]}"; do
   read -r execs cov ft eps < <(python3 - "$out" <<'PY'
 import re, sys
 text = open(sys.argv[1], errors="replace").read()
-ex = re.findall(r"stat::number_of_executed_units: (\d+)", text)
-eps = re.findall(r"stat::average_exec_per_sec: (\d+)", text)
+ex = re.findall(r"stat::number_of_executed_units:\s+(\d+)", text)
+eps = re.findall(r"stat::average_exec_per_sec:\s+(\d+)", text)
 cov = re.findall(r"cov: (\d+) ft: (\d+)", text)
 execs = int(ex[-1]) if ex else max([int(x) for x in re.findall(r"^#(\d+)", text, re.M)] or [0])
 c, f = cov[-1] if cov else (0, 0)
