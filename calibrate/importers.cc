@@ -14,6 +14,28 @@ namespace grasp::calib {
 
 namespace {
 
+// One number of a file, whole and finite: std::stod's own exceptions (text such as "e", a value beyond a double such
+// as 1e999) become an InputError naming the file and the key (found by fuzzing: tests/fuzz_regressions/).
+double ParseNumber(const std::string& tok, const std::string& key, const std::string& where) {
+  size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(tok, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != tok.size() || !std::isfinite(v))
+    throw InputError(where + ": \"" + tok + "\" in \"" + key + "\" is not a finite number");
+  return v;
+}
+
+// An image size: whole pixels in [1, 100000] (as intrinsics files allow), checked before the cast to int.
+int ImageSize(double v, const std::string& key, const std::string& where) {
+  if (!(v >= 1 && v <= 100000 && v == std::floor(v)))
+    throw InputError(where + ": " + key + " must be a whole number of pixels in [1, 100000], got " + std::to_string(v));
+  return static_cast<int>(v);
+}
+
 // The numbers of a YAML flow list "key: [a, b, ...]" inside the block that starts at `block` (or at top level).
 std::vector<double> YamlList(const std::string& text, const std::string& block, const std::string& key,
                              const std::string& where) {
@@ -31,13 +53,7 @@ std::vector<double> YamlList(const std::string& text, const std::string& block, 
   std::istringstream is(inner);
   std::vector<double> v;
   std::string tok;
-  while (is >> tok) {
-    try {
-      v.push_back(std::stod(tok));
-    } catch (const std::exception&) {
-      throw InputError(where + ": \"" + tok + "\" in \"" + key + "\" is not a number");
-    }
-  }
+  while (is >> tok) v.push_back(ParseNumber(tok, key, where));
   return v;
 }
 
@@ -45,14 +61,14 @@ double YamlScalar(const std::string& text, const std::string& key, const std::st
   const std::regex re("(^|\\n)\\s*" + key + ":\\s*([-+0-9.eE]+)");
   std::smatch m;
   if (!std::regex_search(text, m, re)) throw InputError(where + ": no \"" + key + "\"");
-  return std::stod(m[2].str());
+  return ParseNumber(m[2].str(), key, where);
 }
 
 double XmlValue(const std::string& text, const std::string& tag, const std::string& where) {
   const std::regex re("<" + tag + ">\\s*([-+0-9.eE]+)\\s*</" + tag + ">");
   std::smatch m;
   if (!std::regex_search(text, m, re)) throw InputError(where + ": no <" + tag + ">");
-  return std::stod(m[1].str());
+  return ParseNumber(m[1].str(), tag, where);
 }
 
 std::vector<double> Numbers(const std::string& text) {
@@ -73,8 +89,8 @@ CameraModel ReadRosCameraInfo(const std::filesystem::path& yaml) {
 
 CameraModel RosCameraInfoFromText(const std::string& text, const std::string& w) {
   CameraModel c;
-  c.intrinsics.width = static_cast<int>(YamlScalar(text, "image_width", w));
-  c.intrinsics.height = static_cast<int>(YamlScalar(text, "image_height", w));
+  c.intrinsics.width = ImageSize(YamlScalar(text, "image_width", w), "image_width", w);
+  c.intrinsics.height = ImageSize(YamlScalar(text, "image_height", w), "image_height", w);
   const auto k = YamlList(text, "camera_matrix", "data", w);
   if (k.size() != 9) throw InputError(w + ": camera_matrix.data needs 9 numbers");
   c.intrinsics.fx = k[0], c.intrinsics.cx = k[2], c.intrinsics.fy = k[4], c.intrinsics.cy = k[5];
@@ -104,8 +120,19 @@ CameraModel ReadOpenCvCamera(const std::filesystem::path& file) {
   };
   const auto matrix = [&](const char* key) {
     cv::Mat m;
+    const cv::FileNode n = node(key);
+    if (n.empty() || n.isNone()) return m;
+    // OpenCV's reader allocates rows x cols before it reads the data (cols: 1e9 took seconds and gigabytes:
+    // tests/fuzz_regressions/opencv_camera/): a camera's matrices are small, their data must fill them.
     try {
-      node(key) >> m;
+      if (!n.isMap()) throw InputError(w + ": " + key + ": not a matrix (rows, cols, dt, data)");
+      const cv::FileNode rows = n["rows"], cols = n["cols"], data = n["data"];
+      if (!rows.isInt() || !cols.isInt() || static_cast<int>(rows) < 1 || static_cast<int>(cols) < 1 ||
+          static_cast<int>(rows) > 16 || static_cast<int>(cols) > 16)
+        throw InputError(w + ": " + key + ": rows and cols must be whole numbers in [1, 16]");
+      if (!data.isSeq() || data.size() != static_cast<size_t>(static_cast<int>(rows) * static_cast<int>(cols)))
+        throw InputError(w + ": " + key + ": data must be a list of rows x cols numbers");
+      n >> m;
     } catch (const cv::Exception& e) {
       throw InputError(w + ": " + key + ": not a matrix of numbers (" + e.err + ")");
     }
@@ -138,8 +165,8 @@ CameraModel ReadVispCamera(const std::filesystem::path& xml) { return VispCamera
 
 CameraModel VispCameraFromText(const std::string& text, const std::string& w) {
   CameraModel c;
-  c.intrinsics.width = static_cast<int>(XmlValue(text, "image_width", w));
-  c.intrinsics.height = static_cast<int>(XmlValue(text, "image_height", w));
+  c.intrinsics.width = ImageSize(XmlValue(text, "image_width", w), "image_width", w);
+  c.intrinsics.height = ImageSize(XmlValue(text, "image_height", w), "image_height", w);
   c.intrinsics.fx = XmlValue(text, "px", w);
   c.intrinsics.fy = XmlValue(text, "py", w);
   c.intrinsics.cx = XmlValue(text, "u0", w);

@@ -60,19 +60,21 @@ cv::Mat NpyFromBytes(const std::string& bytes, const std::string& where) {
   }
   if (header_start + header_len > bytes.size()) throw InputError(where + ": .npy header cut short");
   const std::string header = bytes.substr(header_start, header_len);
+  // Compiled once (a std::regex costs more to build than a small file to read).
+  static const std::regex kDescr(R"('descr'\s*:\s*'([^']*)')"), kFortran(R"('fortran_order'\s*:\s*(True|False))"),
+      kShape(R"('shape'\s*:\s*\(([^)]*)\))"), kNumber(R"(\d+)");
   std::smatch m;
-  if (!std::regex_search(header, m, std::regex(R"('descr'\s*:\s*'([^']*)')")))
+  if (!std::regex_search(header, m, kDescr))
     throw InputError(where + ": .npy header has no 'descr'");
   const DType t = ParseDescr(m[1].str(), where);
-  if (!std::regex_search(header, m, std::regex(R"('fortran_order'\s*:\s*(True|False))")))
+  if (!std::regex_search(header, m, kFortran))
     throw InputError(where + ": .npy header has no 'fortran_order'");
   if (m[1].str() == "True") throw InputError(where + ": Fortran-ordered arrays are not read (save in C order)");
-  if (!std::regex_search(header, m, std::regex(R"('shape'\s*:\s*\(([^)]*)\))")))
+  if (!std::regex_search(header, m, kShape))
     throw InputError(where + ": .npy header has no 'shape'");
   std::vector<long long> shape;
   const std::string dims = m[1].str();
-  const std::regex number(R"(\d+)");
-  for (std::sregex_iterator it(dims.begin(), dims.end(), number), end; it != end; ++it) {
+  for (std::sregex_iterator it(dims.begin(), dims.end(), kNumber), end; it != end; ++it) {
     const std::string s = it->str();
     if (s.size() > 9) throw InputError(where + ": .npy dimension " + s + " is too large");
     shape.push_back(std::stoll(s));

@@ -180,6 +180,15 @@ std::map<int, int> CornellObjectIdsFromText(const std::string& text, const std::
         warnings->push_back({file, static_cast<int>(i + 1), "expected \"imageId objectId ...\"; skipped"});
       continue;
     }
+    // Ids are integers; anything else (3e111, 1.5) would not survive the cast to int (found by fuzzing:
+    // tests/fuzz_regressions/cornell_object_ids/).
+    const auto is_id = [](double v) { return std::abs(v) <= kJsonAbsurdMagnitude && v == std::floor(v); };
+    if (!is_id(img) || !is_id(obj)) {
+      if (warnings)
+        warnings->push_back({file, static_cast<int>(i + 1),
+                             "image and object ids must be integers of magnitude at most 1e9; skipped"});
+      continue;
+    }
     const int im = static_cast<int>(img), ob = static_cast<int>(obj);
     auto [it, inserted] = ids.emplace(im, ob);
     if (!inserted && it->second != ob)
@@ -215,10 +224,11 @@ cv::Mat CornellPointCloudFromText(const std::string& text, const std::string& fi
         !ParseDouble(tok.back(), &index))
       throw InputError(file + ":" + std::to_string(i + 1) + ": expected \"x y z rgb index\"");
     if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) continue;  // a hole
+    // Compared as a double first: NaN or 1e300 would not survive the cast (tests/fuzz_regressions/cornell_point_cloud/).
+    if (!(index >= 0 && index < static_cast<double>(width) * height) || index != std::floor(index))
+      throw InputError(file + ":" + std::to_string(i + 1) + ": pixel index " + tok.back() + " is not a pixel of a " +
+                       std::to_string(width) + "x" + std::to_string(height) + " image");
     const long idx = static_cast<long>(index);
-    if (idx < 0 || idx >= static_cast<long>(width) * height)
-      throw InputError(file + ":" + std::to_string(i + 1) + ": pixel index " + std::to_string(idx) +
-                       " outside a " + std::to_string(width) + "x" + std::to_string(height) + " image");
     range.at<float>(static_cast<int>(idx / width), static_cast<int>(idx % width)) =
         static_cast<float>(std::sqrt(x * x + y * y + z * z) * 1e-3);
     ++points;

@@ -48,14 +48,22 @@ void SaveArchiveAtomic(torch::serialize::OutputArchive& archive, const std::file
 GraspNet LoadModel(const std::filesystem::path& path, ModelMeta* meta) {
   const std::string where = path.string();
   if (!std::filesystem::is_regular_file(path)) throw InputError(where + ": model file not found");
+  // libtorch reports a damaged archive with c10::Error, and a damaged pickle inside it with torch::jit::ErrorReport
+  // (found by fuzzing: tests/fuzz_regressions/model/); both are std::exception.
   torch::serialize::InputArchive archive;
   try {
     archive.load_from(path.string());
-  } catch (const c10::Error& e) {
+  } catch (const std::exception& e) {
     throw InputError(where + ": not a readable model archive (corrupted or truncated?)");
   }
   c10::IValue v;
-  if (!archive.try_read("grasp_config", v) || !v.isString())
+  bool found = false;
+  try {
+    found = archive.try_read("grasp_config", v);
+  } catch (const std::exception& e) {
+    throw InputError(where + ": grasp_config: unreadable (corrupted archive?)");
+  }
+  if (!found || !v.isString())
     throw InputError(where + ": model archive has no grasp_config entry (not written by grasp train)");
   const std::string config_where = where + ": grasp_config";
   *meta = ModelMetaFromJson(ParseJsonText(v.toStringRef(), config_where), config_where);
@@ -66,8 +74,9 @@ GraspNet LoadModel(const std::filesystem::path& path, ModelMeta* meta) {
   for (const auto& b : model->named_buffers()) expected[b.key()] = b.value().sizes().vec();
   try {
     model->load(archive);
-  } catch (const c10::Error& e) {
-    std::string msg = e.what_without_backtrace();
+  } catch (const std::exception& e) {
+    const auto* c10_error = dynamic_cast<const c10::Error*>(&e);
+    std::string msg = c10_error ? c10_error->what_without_backtrace() : e.what();
     throw InputError(where + ": parameters do not fit the model's config (" + msg.substr(0, msg.find('\n')) + ")");
   }
   const auto check = [&](const std::string& name, const torch::Tensor& t) {
