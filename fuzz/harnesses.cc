@@ -252,7 +252,7 @@ const std::vector<FuzzTarget>& Targets() {
       {"cornell_object_ids", "ReadCornellObjectIds", CornellObjectIds, {"shared/cornell/z.txt", "data/scenes/z.txt"},
        SeedPrep::kHeadLines, 4096},
       {"cornell_point_cloud", "ReadCornellPointCloudAsRange", CornellPointCloud,
-       {"shared/cornell/01/pcd*.txt", "gen/pcd*.txt"}, SeedPrep::kHeadLines, 4096},
+       {"shared/cornell/01/pcd[0-9][0-9][0-9][0-9].txt", "gen/pcd[0-9][0-9][0-9][0-9].txt"}, SeedPrep::kHeadLines, 4096},
       {"supplement_annotation", "ReadSupplementAnnotationFile", SupplementAnnotation,
        {"shared/cornell_supplement/annotations/pcd02*.txt", "shared/cornell_supplement/annotations/pcd09*.txt"}},
       {"jacquard_grasp", "ReadJacquardGraspFile", JacquardGrasp, {"shared/jacquard/*/*/*_grasps.txt", "gen/*_grasps.txt"}},

@@ -1,5 +1,5 @@
 // fuzz_seeds: the seed corpora of the fuzz targets, made at run time from the real files (never committed).
-//   fuzz_seeds list                              every target: "NAME image|text"
+//   fuzz_seeds list                              every target: "NAME image|text READER"
 //   fuzz_seeds gen SHARED GEN                    writes into GEN what the toolkit's own writers make from real
 //                                                files: Dobot packets, a Cornell point cloud, Jacquard labels,
 //                                                small model files (torch builds)
@@ -205,7 +205,8 @@ int main(int argc, char** argv) {
   const std::vector<std::string> a(argv + 1, argv + argc);
   try {
     if (a.size() == 1 && a[0] == "list") {
-      for (const FuzzTarget& t : grasp::fuzz::Targets()) std::cout << t.name << " " << (t.image ? "image" : "text") << "\n";
+      for (const FuzzTarget& t : grasp::fuzz::Targets())
+        std::cout << t.name << " " << (t.image ? "image" : "text") << " " << t.reader << "\n";
       return 0;
     }
     if (a.size() == 3 && a[0] == "gen") return Generate(a[1], a[2]);
