@@ -106,7 +106,12 @@ CameraModel ReadOpenCvCamera(const std::filesystem::path& file) {
   cv::FileStorage fs;
   try {
     if (!fs.open(file.string(), cv::FileStorage::READ)) throw InputError(w + ": cannot open as an OpenCV camera file");
+  } catch (const InputError&) {
+    throw;
   } catch (const cv::Exception& e) {
+    throw InputError(w + ": not an OpenCV YAML/XML file (" + e.err + ")");
+  } catch (const std::exception& e) {
+    // Its parser lets std::length_error out of a line such as " : 5" (tests/fuzz_regressions/opencv_camera/).
     throw InputError(w + ": not an OpenCV YAML/XML file (" + std::string(e.what()) + ")");
   }
   // cv::FileStorage throws cv::Exception for a node of another kind than asked (a map or text where numbers are
@@ -133,8 +138,12 @@ CameraModel ReadOpenCvCamera(const std::filesystem::path& file) {
       if (!data.isSeq() || data.size() != static_cast<size_t>(static_cast<int>(rows) * static_cast<int>(cols)))
         throw InputError(w + ": " + key + ": data must be a list of rows x cols numbers");
       n >> m;
+    } catch (const InputError&) {
+      throw;
     } catch (const cv::Exception& e) {
       throw InputError(w + ": " + key + ": not a matrix of numbers (" + e.err + ")");
+    } catch (const std::exception& e) {
+      throw InputError(w + ": " + key + ": not a matrix of numbers (" + e.what() + ")");
     }
     if (!m.empty() && m.channels() != 1) throw InputError(w + ": " + key + ": must have one channel");
     if (!m.empty()) m.convertTo(m, CV_64F);

@@ -93,7 +93,23 @@ if [ ! -f "$GEN/.done" ]; then
     cp "$GEN/grasp_demo/refined.json" "$GEN/refined/" 2>/dev/null || true
     cp "$GEN/grasp_demo/targets.json" "$GEN/targets/" 2>/dev/null || true
     cp "$GEN/grasp_demo/eval.json" "$GEN/grasp_demo/eval_refined.json" "$GEN/eval/" 2>/dev/null || true
-    "$CLI" split --dataset data/scenes --folds 3 --out "$GEN/split/scenes.json" > /dev/null 2>&1 || true
+    # The demo's files hold dozens of grasps (38 KB and more): cut copies of one image and three grasps too.
+    python3 - "$GEN" <<'PY' || true
+import json, pathlib, sys
+gen = pathlib.Path(sys.argv[1])
+for kind in ("predictions", "refined", "targets"):
+    for f in list((gen / kind).glob("*.json")):
+        j = json.loads(f.read_text())
+        j["images"] = j["images"][:1]
+        for im in j["images"]:
+            im["grasps"] = im["grasps"][:3]
+            if "best" in im and im["best"] is not None and im["best"] >= len(im["grasps"]):
+                im["best"] = None
+        (gen / kind / (f.stem + "_cut.json")).write_text(json.dumps(j, indent=1))
+PY
+    "$CLI" split --dataset "$SHARED/cornell/01" --folds 5 --out "$GEN/split/cornell_image.json" > /dev/null 2>&1 || true
+    "$CLI" split --dataset "$SHARED/cornell/01" --split object --folds 5 --out "$GEN/split/cornell_object.json" \
+      > /dev/null 2>&1 || true
     "$CLI" synth-recording --poses 4 --out "$GEN/recording/synth4.json" > /dev/null 2>&1 || true
   else
     echo "fuzz.sh: no grasp command at $CLI (build/ not built): no seeds of predictions, refined grasps, targets" >&2
