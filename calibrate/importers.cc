@@ -14,6 +14,28 @@ namespace grasp::calib {
 
 namespace {
 
+// One number of a file, whole and finite: std::stod's own exceptions (text such as "e", a value beyond a double such
+// as 1e999) become an InputError naming the file and the key (found by fuzzing: tests/fuzz_regressions/).
+double ParseNumber(const std::string& tok, const std::string& key, const std::string& where) {
+  size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(tok, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != tok.size() || !std::isfinite(v))
+    throw InputError(where + ": \"" + tok + "\" in \"" + key + "\" is not a finite number");
+  return v;
+}
+
+// An image size: whole pixels in [1, 100000] (as intrinsics files allow), checked before the cast to int.
+int ImageSize(double v, const std::string& key, const std::string& where) {
+  if (!(v >= 1 && v <= 100000 && v == std::floor(v)))
+    throw InputError(where + ": " + key + " must be a whole number of pixels in [1, 100000], got " + std::to_string(v));
+  return static_cast<int>(v);
+}
+
 // The numbers of a YAML flow list "key: [a, b, ...]" inside the block that starts at `block` (or at top level).
 std::vector<double> YamlList(const std::string& text, const std::string& block, const std::string& key,
                              const std::string& where) {
@@ -31,13 +53,7 @@ std::vector<double> YamlList(const std::string& text, const std::string& block, 
   std::istringstream is(inner);
   std::vector<double> v;
   std::string tok;
-  while (is >> tok) {
-    try {
-      v.push_back(std::stod(tok));
-    } catch (const std::exception&) {
-      throw InputError(where + ": \"" + tok + "\" in \"" + key + "\" is not a number");
-    }
-  }
+  while (is >> tok) v.push_back(ParseNumber(tok, key, where));
   return v;
 }
 
@@ -45,14 +61,14 @@ double YamlScalar(const std::string& text, const std::string& key, const std::st
   const std::regex re("(^|\\n)\\s*" + key + ":\\s*([-+0-9.eE]+)");
   std::smatch m;
   if (!std::regex_search(text, m, re)) throw InputError(where + ": no \"" + key + "\"");
-  return std::stod(m[2].str());
+  return ParseNumber(m[2].str(), key, where);
 }
 
 double XmlValue(const std::string& text, const std::string& tag, const std::string& where) {
   const std::regex re("<" + tag + ">\\s*([-+0-9.eE]+)\\s*</" + tag + ">");
   std::smatch m;
   if (!std::regex_search(text, m, re)) throw InputError(where + ": no <" + tag + ">");
-  return std::stod(m[1].str());
+  return ParseNumber(m[1].str(), tag, where);
 }
 
 std::vector<double> Numbers(const std::string& text) {
@@ -68,11 +84,13 @@ std::vector<double> Numbers(const std::string& text) {
 }  // namespace
 
 CameraModel ReadRosCameraInfo(const std::filesystem::path& yaml) {
-  const std::string w = yaml.string();
-  const std::string text = ReadTextFile(yaml);
+  return RosCameraInfoFromText(ReadTextFile(yaml), yaml.string());
+}
+
+CameraModel RosCameraInfoFromText(const std::string& text, const std::string& w) {
   CameraModel c;
-  c.intrinsics.width = static_cast<int>(YamlScalar(text, "image_width", w));
-  c.intrinsics.height = static_cast<int>(YamlScalar(text, "image_height", w));
+  c.intrinsics.width = ImageSize(YamlScalar(text, "image_width", w), "image_width", w);
+  c.intrinsics.height = ImageSize(YamlScalar(text, "image_height", w), "image_height", w);
   const auto k = YamlList(text, "camera_matrix", "data", w);
   if (k.size() != 9) throw InputError(w + ": camera_matrix.data needs 9 numbers");
   c.intrinsics.fx = k[0], c.intrinsics.cx = k[2], c.intrinsics.fy = k[4], c.intrinsics.cy = k[5];
@@ -88,35 +106,76 @@ CameraModel ReadOpenCvCamera(const std::filesystem::path& file) {
   cv::FileStorage fs;
   try {
     if (!fs.open(file.string(), cv::FileStorage::READ)) throw InputError(w + ": cannot open as an OpenCV camera file");
+  } catch (const InputError&) {
+    throw;
   } catch (const cv::Exception& e) {
+    throw InputError(w + ": not an OpenCV YAML/XML file (" + e.err + ")");
+  } catch (const std::exception& e) {
+    // Its parser lets std::length_error out of a line such as " : 5" (tests/fuzz_regressions/opencv_camera/).
     throw InputError(w + ": not an OpenCV YAML/XML file (" + std::string(e.what()) + ")");
   }
-  cv::Mat k, d;
-  fs["camera_matrix"] >> k;
-  fs["distortion_coefficients"] >> d;
-  if (k.empty() || k.total() != 9) throw InputError(w + ": no 3x3 camera_matrix");
-  k.convertTo(k, CV_64F);
+  // cv::FileStorage throws cv::Exception for a node of another kind than asked (a map or text where numbers are
+  // due): each field is read on its own so that the error names it.
+  const auto node = [&](const char* key) {
+    try {
+      return fs.root().isMap() ? fs[key] : cv::FileNode();
+    } catch (const cv::Exception& e) {
+      throw InputError(w + ": " + key + ": cannot be read (" + e.err + ")");
+    }
+  };
+  const auto matrix = [&](const char* key) {
+    cv::Mat m;
+    const cv::FileNode n = node(key);
+    if (n.empty() || n.isNone()) return m;
+    // OpenCV's reader allocates rows x cols before it reads the data (cols: 1e9 took seconds and gigabytes:
+    // tests/fuzz_regressions/opencv_camera/): a camera's matrices are small, their data must fill them.
+    try {
+      if (!n.isMap()) throw InputError(w + ": " + key + ": not a matrix (rows, cols, dt, data)");
+      const cv::FileNode rows = n["rows"], cols = n["cols"], data = n["data"];
+      if (!rows.isInt() || !cols.isInt() || static_cast<int>(rows) < 1 || static_cast<int>(cols) < 1 ||
+          static_cast<int>(rows) > 16 || static_cast<int>(cols) > 16)
+        throw InputError(w + ": " + key + ": rows and cols must be whole numbers in [1, 16]");
+      if (!data.isSeq() || data.size() != static_cast<size_t>(static_cast<int>(rows) * static_cast<int>(cols)))
+        throw InputError(w + ": " + key + ": data must be a list of rows x cols numbers");
+      n >> m;
+    } catch (const InputError&) {
+      throw;
+    } catch (const cv::Exception& e) {
+      throw InputError(w + ": " + key + ": not a matrix of numbers (" + e.err + ")");
+    } catch (const std::exception& e) {
+      throw InputError(w + ": " + key + ": not a matrix of numbers (" + e.what() + ")");
+    }
+    if (!m.empty() && m.channels() != 1) throw InputError(w + ": " + key + ": must have one channel");
+    if (!m.empty()) m.convertTo(m, CV_64F);
+    return m;
+  };
+  const auto size = [&](const char* key) {
+    const cv::FileNode n = node(key);
+    if (n.empty() || n.isNone()) return 0;  // Check() says the size is missing
+    if (!n.isInt()) throw InputError(w + ": " + key + ": must be an integer");
+    return static_cast<int>(n);
+  };
+  const cv::Mat k = matrix("camera_matrix"), d = matrix("distortion_coefficients");
+  if (k.rows != 3 || k.cols != 3) throw InputError(w + ": no 3x3 camera_matrix");
   CameraModel c;
   c.intrinsics.fx = k.at<double>(0, 0), c.intrinsics.cx = k.at<double>(0, 2);
   c.intrinsics.fy = k.at<double>(1, 1), c.intrinsics.cy = k.at<double>(1, 2);
-  int width = 0, height = 0;
-  fs["image_width"] >> width;
-  fs["image_height"] >> height;
-  c.intrinsics.width = width, c.intrinsics.height = height;
+  c.intrinsics.width = size("image_width");
+  c.intrinsics.height = size("image_height");
   if (!d.empty()) {
-    d.convertTo(d, CV_64F);
+    if (d.rows != 1 && d.cols != 1) throw InputError(w + ": distortion_coefficients: must be a row or a column");
     for (size_t i = 0; i < std::min<size_t>(5, d.total()); ++i) c.distortion[i] = d.at<double>(static_cast<int>(i));
   }
   c.intrinsics.Check(w);
   return c;
 }
 
-CameraModel ReadVispCamera(const std::filesystem::path& xml) {
-  const std::string w = xml.string();
-  const std::string text = ReadTextFile(xml);
+CameraModel ReadVispCamera(const std::filesystem::path& xml) { return VispCameraFromText(ReadTextFile(xml), xml.string()); }
+
+CameraModel VispCameraFromText(const std::string& text, const std::string& w) {
   CameraModel c;
-  c.intrinsics.width = static_cast<int>(XmlValue(text, "image_width", w));
-  c.intrinsics.height = static_cast<int>(XmlValue(text, "image_height", w));
+  c.intrinsics.width = ImageSize(XmlValue(text, "image_width", w), "image_width", w);
+  c.intrinsics.height = ImageSize(XmlValue(text, "image_height", w), "image_height", w);
   c.intrinsics.fx = XmlValue(text, "px", w);
   c.intrinsics.fy = XmlValue(text, "py", w);
   c.intrinsics.cx = XmlValue(text, "u0", w);
@@ -127,9 +186,9 @@ CameraModel ReadVispCamera(const std::filesystem::path& xml) {
   return c;
 }
 
-Eigen::Isometry3d ReadVispPose(const std::filesystem::path& yaml) {
-  const std::string w = yaml.string();
-  const std::string text = ReadTextFile(yaml);
+Eigen::Isometry3d ReadVispPose(const std::filesystem::path& yaml) { return VispPoseFromText(ReadTextFile(yaml), yaml.string()); }
+
+Eigen::Isometry3d VispPoseFromText(const std::string& text, const std::string& w) {
   const size_t d = text.find("data:");
   if (d == std::string::npos) throw InputError(w + ": no \"data:\"");
   std::string rest = text.substr(d + 5);
@@ -153,9 +212,10 @@ Eigen::Isometry3d ReadVispPose(const std::filesystem::path& yaml) {
   return t;
 }
 
-Eigen::Isometry3d ReadMatrixText(const std::filesystem::path& file) {
-  const std::string w = file.string();
-  const auto v = Numbers(ReadTextFile(file));
+Eigen::Isometry3d ReadMatrixText(const std::filesystem::path& file) { return MatrixFromText(ReadTextFile(file), file.string()); }
+
+Eigen::Isometry3d MatrixFromText(const std::string& text, const std::string& w) {
+  const auto v = Numbers(text);
   if (v.size() != 16) throw InputError(w + ": expected a 4x4 matrix (16 numbers), got " + std::to_string(v.size()));
   nlohmann::json j = nlohmann::json::array();
   for (int r = 0; r < 4; ++r) j.push_back({v[4 * r], v[4 * r + 1], v[4 * r + 2], v[4 * r + 3]});
@@ -215,8 +275,11 @@ Recording ImportVisp(const std::filesystem::path& dir, const CameraModel& camera
 }
 
 CameraModel ReadOpen3dvParams(const std::filesystem::path& param_txt, int width, int height) {
-  const std::string w = param_txt.string();
-  const auto v = Numbers(ReadTextFile(param_txt));
+  return Open3dvParamsFromText(ReadTextFile(param_txt), param_txt.string(), width, height);
+}
+
+CameraModel Open3dvParamsFromText(const std::string& text, const std::string& w, int width, int height) {
+  const auto v = Numbers(text);
   if (v.size() < 14) throw InputError(w + ": expected fx 0 cx 0 fy cy 0 0 1 k1 k2 p1 p2 k3 (14 numbers), got " +
                                       std::to_string(v.size()));
   CameraModel c;
@@ -227,8 +290,11 @@ CameraModel ReadOpen3dvParams(const std::filesystem::path& param_txt, int width,
 }
 
 Eigen::Isometry3d ReadOpen3dvPose(const std::filesystem::path& pose_txt) {
-  const std::string w = pose_txt.string();
-  const auto v = Numbers(ReadTextFile(pose_txt));
+  return Open3dvPoseFromText(ReadTextFile(pose_txt), pose_txt.string());
+}
+
+Eigen::Isometry3d Open3dvPoseFromText(const std::string& text, const std::string& w) {
+  const auto v = Numbers(text);
   if (v.size() != 6) throw InputError(w + ": expected Rx Ry Rz (deg) X Y Z (mm), 6 numbers, got " + std::to_string(v.size()));
   const double d = M_PI / 180;
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
