@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "apps/app_util.h"
 #include <grasp/core/gripper.h>
@@ -17,7 +18,8 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
     std::string dataset, method = "rem", model, gripper, out, nominal = "gqcnn_primesense", overlay_dir;
     int top_k = 5, trials = 10, candidates = 100;
     double threshold = 0.0;
-    bool json = false, all_detections = false, no_centring = false;
+    bool json = false, all_detections = false, no_centring = false, overlay_jpeg = false;
+    int overlay_width = 0;
   };
   auto o = std::make_shared<Opt>();
   CLI::App* sub = bench.add_subcommand(
@@ -41,6 +43,10 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
                   "Comma-separated folders whose intrinsics are nominal defaults, not a calibration");
   sub->add_option("--out", o->out, "Also write the JSON here");
   sub->add_option("--overlay-dir", o->overlay_dir, "Write an overlay PNG per frame here");
+  IntOption(sub->add_option("--overlay-width", o->overlay_width,
+                            "Shrink the overlays to at most this many pixels wide (0: the frame's own size)"),
+            NumberRange::Closed(0, 100000));
+  sub->add_flag("--overlay-jpeg", o->overlay_jpeg, "Write the overlays as JPEG (quality 90) instead of PNG");
   sub->add_flag("--json", o->json, "Print the JSON instead of the summary");
   sub->add_flag("--no-face-centring", o->no_centring,
                 "Leave a grasp where the solver put it along its face (an ablation of the refiner's centring)");
@@ -74,7 +80,14 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
                       std::string name = f.id;
                       for (char& c : name)
                         if (c == '/') c = '_';
-                      WriteImageAtomic(std::filesystem::path(o->overlay_dir) / (name + ".png"), f.overlay);
+                      cv::Mat img = f.overlay;
+                      if (o->overlay_width > 0 && img.cols > o->overlay_width) {
+                        const double k = static_cast<double>(o->overlay_width) / img.cols;
+                        cv::resize(f.overlay, img, cv::Size(o->overlay_width, std::max(1, cvRound(img.rows * k))), 0,
+                                   0, cv::INTER_AREA);
+                      }
+                      WriteImageAtomic(std::filesystem::path(o->overlay_dir) / (name + (o->overlay_jpeg ? ".jpg" : ".png")),
+                                       img);
                     }
                     if (!o->out.empty()) WriteFileAtomic(o->out, j.dump(2) + "\n");
                     if (o->json) {

@@ -149,6 +149,7 @@ const std::vector<Row> kTable = {
     {"bench real", "--trials", kZero, "no stability measure"},
     {"bench real", "--threshold", kZero, "every detection kept"},
     {"bench real", "--candidates", {}, ""},
+    {"bench real", "--overlay-width", kZero, "the frame's own size"},
     {"plan", "--max-approach-tilt-deg", kZero, "only a vertical approach"},
     {"plan", "--max-closing-tilt-deg", kZero, "only a horizontal closing axis"},
     {"plan", "--pre-grasp-mm", kZero, "no pre-grasp height"},
@@ -205,7 +206,7 @@ TEST(CliOptions, EveryNumericOptionIsInTheTable) {
   NumericOptions(app.get(), "", &options);
   std::set<std::string> table;
   for (const Row& r : kTable) table.insert(std::string(r.sub) + "|" + r.option);
-  EXPECT_GE(options.size(), NetworkBuilt() ? 78u : 67u);
+  EXPECT_GE(options.size(), NetworkBuilt() ? 79u : 68u);
   for (const std::string& o : options) EXPECT_TRUE(table.count(o)) << o << ": a numeric option missing from the table";
   for (const std::string& t : table)
     if (!options.count(t)) {
