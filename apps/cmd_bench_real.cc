@@ -18,7 +18,7 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
     std::string dataset, method = "rem", model, gripper, out, nominal = "gqcnn_primesense", overlay_dir;
     int top_k = 5, trials = 10, candidates = 100;
     double threshold = 0.0;
-    bool json = false, all_detections = false, no_centring = false, overlay_jpeg = false;
+    bool json = false, all_detections = false, no_centring = false, overlay_jpeg = false, no_proposals = false;
     int overlay_width = 0;
   };
   auto o = std::make_shared<Opt>();
@@ -48,12 +48,15 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
             NumberRange::Closed(0, 100000));
   sub->add_flag("--overlay-jpeg", o->overlay_jpeg, "Write the overlays as JPEG (quality 90) instead of PNG");
   sub->add_flag("--json", o->json, "Print the JSON instead of the summary");
+  sub->add_flag("--no-object-proposals", o->no_proposals,
+                "Where frames have object poses, refine only detections (no grasps from the objects' footprints)");
   sub->add_flag("--no-face-centring", o->no_centring,
                 "Leave a grasp where the solver put it along its face (an ablation of the refiner's centring)");
   cmds.push_back({sub, [o] {
                     pipeline::RealBenchOptions opt;
                     if (!o->gripper.empty()) opt.refine.gripper = LoadGripper(o->gripper);
                     opt.refine.centre_along_face = !o->no_centring;
+                    opt.object_proposals = !o->no_proposals;
                     opt.top_k = o->top_k;
                     opt.stability_trials = o->trials;
                     opt.draw = !o->overlay_dir.empty();
@@ -113,10 +116,12 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
                       std::printf("    %s; %d of %d detections on them\n", f.tabletop.c_str(), f.detections_on_objects,
                                   f.detections);
                       for (const pipeline::RealObject& ob : f.objects)
-                        std::printf("    object %d (class %d) at (%.0f, %.0f) px: %d grasps near, force closure %s, "
-                                    "Dex-Net antipodal %s\n",
+                        std::printf("    object %d (class %d) at (%.0f, %.0f) px: %d detections near, force closure %s, "
+                                    "Dex-Net antipodal %s; with %d footprint proposals near: %s, %s\n",
                                     ob.index, ob.class_id, ob.pixel.x(), ob.pixel.y(), ob.grasps_near,
-                                    ob.force_closure ? "yes" : "no", ob.antipodal_baseline ? "yes" : "no");
+                                    ob.force_closure ? "yes" : "no", ob.antipodal_baseline ? "yes" : "no",
+                                    ob.proposals_near, ob.force_closure_with_proposals ? "yes" : "no",
+                                    ob.antipodal_baseline_with_proposals ? "yes" : "no");
                     }
                     const nlohmann::json& t = j["total"];
                     std::cout << "total: " << t.dump() << "\n";

@@ -194,7 +194,16 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
     refine::AntipodalBaselineOptions ab;
     ab.friction_mu = opt.refine.friction_mu;
     const refine::AntipodalBaselinePrepared prepared = refine::PrepareAntipodalBaseline(scene.z_filled, K, ab);
-    for (const GraspRect& in : all) {
+    std::vector<std::pair<GraspRect, bool>> tried;  // (input, from a proposal)
+    for (const GraspRect& in : all) tried.push_back({in, false});
+    if (opt.object_proposals) {
+      const double px_per_mm = seg.px_per_m / 1000;
+      const double margin_px = px_per_mm * 1000 * opt.refine.gripper.clearance_m;
+      const double max_px = px_per_mm * 1000 * (opt.refine.gripper.max_opening_m - 2 * opt.refine.gripper.clearance_m);
+      for (const refine::TabletopObject& obj : seg.objects)
+        for (const GraspRect& p : refine::FootprintProposals(seg, obj, margin_px, max_px)) tried.push_back({p, true});
+    }
+    for (const auto& [in, proposal] : tried) {
       const refine::RefinedGrasp g = refine::Refine(scene, in, opt.refine);
       // The object whose origin is nearest the grasp's 3-D centre, within object_radius_m.
       int best = -1;
@@ -208,10 +217,14 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
       }
       if (best < 0) continue;
       RealObject& o = r.objects[best];
-      ++o.grasps_near;
+      (proposal ? o.proposals_near : o.grasps_near) += 1;
       if (!g.quality.force_closure) continue;
+      const bool antipodal = refine::CheckAntipodal(prepared, g.rect, opt.refine.friction_mu).antipodal;
+      o.force_closure_with_proposals = true;
+      o.antipodal_baseline_with_proposals = o.antipodal_baseline_with_proposals || antipodal;
+      if (proposal) continue;
       o.force_closure = true;
-      if (refine::CheckAntipodal(prepared, g.rect, opt.refine.friction_mu).antipodal) o.antipodal_baseline = true;
+      o.antipodal_baseline = o.antipodal_baseline || antipodal;
     }
   }
   if (opt.draw && !f.bgr.empty()) {
@@ -259,7 +272,7 @@ RealBenchResult RunRealBench(const fs::path& root, const FrameDetector& detect, 
 nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
   nlohmann::json frames = nlohmann::json::array();
   std::vector<double> det_ms, ref_ms, prep_ms, map_ms, mad_c, mad_a, table_rms;
-  int grasps = 0, fc = 0, masked = 0, on_object = 0, leaves = 0, objects = 0, objects_fc = 0, objects_both = 0;
+  int grasps = 0, fc = 0, masked = 0, on_object = 0, leaves = 0, objects = 0, objects_fc = 0, objects_both = 0, objects_fc_prop = 0, objects_both_prop = 0;
   int det_on_object = 0, det_leaves = 0, ref_on_object = 0, ref_leaves = 0;
   const auto opt_json = [](const auto& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
   for (const RealFrameResult& f : r.frames) {
@@ -298,10 +311,14 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
     for (const RealObject& o : f.objects) {
       objs.push_back({{"index", o.index}, {"class_id", o.class_id}, {"pixel", {o.pixel.x(), o.pixel.y()}},
                       {"grasps_near", o.grasps_near}, {"force_closure", o.force_closure},
-                      {"antipodal_baseline", o.antipodal_baseline}});
+                      {"antipodal_baseline", o.antipodal_baseline}, {"proposals_near", o.proposals_near},
+                      {"force_closure_with_proposals", o.force_closure_with_proposals},
+                      {"antipodal_baseline_with_proposals", o.antipodal_baseline_with_proposals}});
       ++objects;
       objects_fc += o.force_closure;
       objects_both += o.force_closure && o.antipodal_baseline;
+      objects_fc_prop += o.force_closure_with_proposals;
+      objects_both_prop += o.force_closure_with_proposals && o.antipodal_baseline_with_proposals;
     }
     frames.push_back({{"id", f.id},
                       {"size", {f.width, f.height}},
@@ -374,6 +391,8 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
             {"objects_with_pose", objects},
             {"objects_force_closure", objects_fc},
             {"objects_force_closure_and_antipodal_baseline", objects_both},
+            {"objects_force_closure_with_proposals", objects_fc_prop},
+            {"objects_force_closure_and_antipodal_baseline_with_proposals", objects_both_prop},
             {"stability_grasps", mad_c.size()},
             {"stability_center_mad_px_median", nan_null(Median(mad_c))},
             {"stability_angle_mad_deg_median", nan_null(Median(mad_a))},

@@ -42,6 +42,9 @@ struct RealBenchOptions {
   // round-robin over the objects (each object's best first, in the order of their best scores); off: the
   // detector's ranking as it stands. The detector's own top-1 is measured either way.
   bool objects_only = true;
+  // Where a frame has object poses (GraspNet's meta.mat): also refine refine::FootprintProposals for every object
+  // found on the table, reported apart from the detector's (RealObject::*_with_proposals).
+  bool object_proposals = true;
   refine::TabletopOptions tabletop;
 };
 
@@ -68,6 +71,9 @@ struct RealObject {
   int grasps_near = 0;
   bool force_closure = false;     // some refined grasp near it is in force closure
   bool antipodal_baseline = false;  // ... and passes the Dex-Net baseline's antipodal test
+  // The same from the detections and the objects' footprint proposals together (RealBenchOptions::object_proposals).
+  int proposals_near = 0;
+  bool force_closure_with_proposals = false, antipodal_baseline_with_proposals = false;
 };
 
 struct RealFrameResult {

@@ -145,3 +145,51 @@ TabletopSegmentation SegmentTabletop(const cv::Mat& height_m, const cv::Mat& val
 }
 
 }  // namespace grasp::refine
+
+namespace grasp::refine {
+
+std::vector<GraspRect> FootprintProposals(const TabletopSegmentation& seg, const TabletopObject& object,
+                                          double margin_px, double max_width_px) {
+  std::vector<GraspRect> out;
+  if (object.pixels < 3 || seg.labels.empty()) return out;
+  const cv::Rect box = object.box & cv::Rect(0, 0, seg.labels.cols, seg.labels.rows);
+  const cv::Mat mask = seg.labels(box) == object.label;
+  const cv::Moments m = cv::moments(mask, true);
+  if (m.m00 < 3) return out;
+  const double cx = box.x + m.m10 / m.m00, cy = box.y + m.m01 / m.m00;
+  // The major axis's angle in image coordinates (y down), from the central second moments.
+  const double major = 0.5 * std::atan2(2 * m.mu11, m.mu20 - m.mu02);
+  // The footprint's extent along a direction (dx, dy) through the centroid: its pixels' projections, end to end.
+  const auto extent = [&](double dx, double dy) {
+    double lo = 1e9, hi = -1e9;
+    for (int y = 0; y < mask.rows; ++y)
+      for (int x = 0; x < mask.cols; ++x)
+        if (mask.at<uchar>(y, x)) {
+          const double t = (box.x + x - cx) * dx + (box.y + y - cy) * dy;
+          lo = std::min(lo, t);
+          hi = std::max(hi, t);
+        }
+    return hi - lo + 1;
+  };
+  const auto rect = [&](double image_angle, double width) {
+    GraspRect r;
+    r.x = cx;
+    r.y = cy;
+    r.theta = WrapAngle(-image_angle);  // theta counter-clockwise with y up: the image angle negated
+    r.w = width + 2 * margin_px;
+    r.h = std::max(8.0, 0.5 * r.w);
+    r.score = 0;
+    return r;
+  };
+  const double minor = major + M_PI / 2;
+  const double across = extent(std::cos(minor), std::sin(minor));
+  for (double turn : {0.0, M_PI / 6, -M_PI / 6}) {
+    const double a = minor + turn;
+    out.push_back(rect(a, extent(std::cos(a), std::sin(a))));
+  }
+  const double along = extent(std::cos(major), std::sin(major));
+  if (along <= max_width_px && along > across) out.push_back(rect(major, along));
+  return out;
+}
+
+}  // namespace grasp::refine

@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 
 #include <grasp/core/camera.h>
+#include <grasp/detect/grasp_rect.h>
 #include <grasp/core/plane.h>
 
 namespace grasp::refine {
@@ -53,5 +54,13 @@ struct TabletopSegmentation {
 // give the pixel scale at the table for the metric options.
 TabletopSegmentation SegmentTabletop(const cv::Mat& height_m, const cv::Mat& valid, const Intrinsics& K,
                                      const Plane& table, const TabletopOptions& options = {});
+
+// Grasp proposals for one object of `seg`, from its footprint alone (nothing learned): the footprint's principal
+// axes (image moments of its pixels); a rectangle at the centroid closing across the minor axis, its width the
+// footprint's extent along that axis plus `margin_px` a side, and the same turned by +-30 degrees; when the extent
+// along the major axis is at most `max_width_px`, one closing along it too. h is half the width (at least 8 px).
+// For the refiner to start from where a detector put nothing: the refiner decides what holds.
+std::vector<GraspRect> FootprintProposals(const TabletopSegmentation& seg, const TabletopObject& object,
+                                          double margin_px, double max_width_px);
 
 }  // namespace grasp::refine

@@ -1,5 +1,7 @@
 #include <grasp/refine/tabletop.h>
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include <grasp/core/io_util.h>
@@ -48,6 +50,34 @@ TEST(Tabletop, KeepsObjectsOnTheTableAndSaysWhyOthersWereDropped) {
   EXPECT_EQ(s.LabelAt(-5, 10), 0);
   EXPECT_EQ(s.LabelAt(std::nan(""), 10), 0);
   EXPECT_NE(s.Summary().find("2 objects on the table"), std::string::npos) << s.Summary();
+}
+
+// A bar 80 x 20 px turned by 30 degrees in the image: the proposals close across it (its 20 px), at its centre,
+// also turned by +-30 degrees, and one along it when its 80 px fit the gripper.
+TEST(Tabletop, FootprintProposalsCloseAcrossTheFootprintsMinorAxis) {
+  Table t;
+  const double a = 30 * M_PI / 180;  // the bar's long axis, image angle (y down)
+  for (int y = 0; y < 480; ++y)
+    for (int x = 0; x < 640; ++x) {
+      const double dx = x - 320, dy = y - 240;
+      const double along = dx * std::cos(a) + dy * std::sin(a), across = -dx * std::sin(a) + dy * std::cos(a);
+      if (std::fabs(along) <= 40 && std::fabs(across) <= 10) t.height.at<float>(y, x) = 0.03f;
+    }
+  const TabletopSegmentation s = SegmentTabletop(t.height, t.valid, t.K, t.plane);
+  ASSERT_EQ(s.objects.size(), 1u);
+  const std::vector<GraspRect> wide = FootprintProposals(s, s.objects[0], 5, 200);
+  ASSERT_EQ(wide.size(), 4u);
+  EXPECT_NEAR(wide[0].x, 320, 1.0);
+  EXPECT_NEAR(wide[0].y, 240, 1.0);
+  // Closing across: the image angle a + 90 degrees, i.e. theta = -(a + 90 deg) (counter-clockwise, y up), mod pi.
+  const double want = WrapAngle(-(a + M_PI / 2));
+  EXPECT_NEAR(std::fabs(AngleDiffModPi(wide[0].theta, want)), 0, 0.03) << wide[0].theta << " vs " << want;
+  EXPECT_NEAR(wide[0].w, 21 + 2 * 5, 2.0);
+  EXPECT_NEAR(std::fabs(AngleDiffModPi(wide[1].theta, wide[0].theta)), M_PI / 6, 1e-9);
+  EXPECT_NEAR(wide[3].w, 81 + 2 * 5, 2.0);  // along the bar
+  EXPECT_NEAR(std::fabs(AngleDiffModPi(wide[3].theta, wide[0].theta)), M_PI / 2, 0.03);
+  // A gripper that cannot span the bar's length gets no proposal along it.
+  EXPECT_EQ(FootprintProposals(s, s.objects[0], 5, 60).size(), 3u);
 }
 
 TEST(Tabletop, HolesAreNotObjects) {
