@@ -26,19 +26,24 @@ step() { echo "== $1: $((SECONDS - t0)) s so far"; }
 # `bash scripts/test.sh --sanitize`: instead of the above, every target and test built with AddressSanitizer and
 # UndefinedBehaviorSanitizer (gcc, -O1 -g, in build-asan/) and the whole suite run under them; any report fails
 # the test that produced it. Slow (a cold build is ~25 min here), so run by hand, not by CI; see docs/reliability.md.
+# `--sanitize --no-network` does the same without the libtorch network (-DGRASP_WITH_TORCH=OFF, in
+# build-asan-notorch/): every other target, in about half the build time.
 if [ "${1:-}" = "--sanitize" ]; then
   san="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
-  cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+  asan_dir=build-asan
+  torch=ON
+  if [ "${2:-}" = "--no-network" ]; then asan_dir=build-asan-notorch; torch=OFF; fi
+  cmake -S . -B "$asan_dir" -DGRASP_WITH_TORCH=$torch -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
     -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g" -DCMAKE_CXX_FLAGS="$san" -DCMAKE_C_FLAGS="$san" \
     -DCMAKE_EXE_LINKER_FLAGS="$san" -DCMAKE_SHARED_LINKER_FLAGS="$san" > /dev/null
-  cmake --build build-asan -j"$jobs"
+  cmake --build "$asan_dir" -j"$jobs"
   step "sanitized build"
   # Leaks are checked (detect_leaks=1) with suppressions only for one-time allocations inside third-party
   # libraries that live until exit (scripts/sanitize.supp says which, and why).
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=0:check_initialization_order=1"
   export LSAN_OPTIONS="suppressions=$ROOT/scripts/sanitize.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-  (cd build-asan && ctest --output-on-failure -j"$jobs" --timeout 3000)
+  (cd "$asan_dir" && ctest --output-on-failure -j"$jobs" --timeout 3000)
   step "sanitized tests"
   exit 0
 fi
