@@ -188,10 +188,10 @@ int Generate(const fs::path& shared, const fs::path& gen) {
   int m = 0;
   for (const net::AngleHead head : {net::AngleHead::kCls, net::AngleHead::kReg}) {
     net::ModelMeta meta;
-    meta.net.width = 0.0625;
+    meta.net.width = 0.01;  // the narrowest layers the network builds
     meta.net.rem_channels = 8;
     meta.net.angle_head = head;
-    meta.net.rem = head == net::AngleHead::kCls;
+    meta.net.rem = head == net::AngleHead::kReg;
     net::GraspNet model(meta.net);
     net::SaveModel(gen / "model" / ("tiny_" + std::to_string(m++) + ".pt"), model, meta);
   }

@@ -4,6 +4,6 @@
 grasp_library(detect_net DIR detect/net
   SOURCES config.cc darknet.cc rotation_conv.cc grasp_net.cc grasp_loss.cc detector.cc trainer.cc study.cc bench.cc
   PUBLIC grasp::detect
-  PRIVATE ${TORCH_LIBRARIES}
+  PRIVATE ${TORCH_LIBRARIES} ZLIB::ZLIB
   HEADERS config.h detector.h trainer.h study.h bench.h)
 target_compile_options(grasp_detect_net PRIVATE -Wno-unused-parameter)

@@ -1,8 +1,12 @@
 #include <grasp/detect/net/detector.h>
 
+#include <zlib.h>
+
 #include <algorithm>
+#include <cstdint>
 #include <map>
 #include <optional>
+#include <sstream>
 
 #include <grasp/core/io_util.h>
 #include <grasp/core/json_io.h>
@@ -11,6 +15,56 @@
 #include <grasp/detect/net/model_file.h>
 
 namespace grasp::net {
+
+namespace {
+
+uint32_t Le(const std::string& b, size_t at, int bytes) {
+  uint32_t v = 0;
+  for (int i = bytes - 1; i >= 0; --i) v = (v << 8) | static_cast<unsigned char>(b[at + i]);
+  return v;
+}
+
+// A libtorch archive is a zip file of stored (uncompressed) entries; libtorch reads it without checking the entries'
+// CRC-32s, and some damaged archives crash it (a SIGSEGV in its TorchScript type parser, found by fuzzing:
+// tests/fuzz_regressions/model/). Every stored entry's CRC-32 is checked here first, so that a damaged or cut file is
+// an InputError naming it. (An archive made to crash libtorch with correct checksums is beyond this: a model file is
+// trusted input, as PyTorch's own documentation says of its files.)
+void CheckArchiveIntegrity(const std::string& b, const std::string& where) {
+  const auto bad = [&](const std::string& why) {
+    throw InputError(where + ": not a readable model archive (" + why + "; corrupted or truncated?)");
+  };
+  if (b.size() < 22) bad("too short for a zip archive");
+  size_t eocd = std::string::npos;
+  for (size_t i = b.size() - 22, n = 0; n <= 65535; --i, ++n) {
+    if (Le(b, i, 4) == 0x06054b50) {
+      eocd = i;
+      break;
+    }
+    if (i == 0) break;
+  }
+  if (eocd == std::string::npos) bad("no zip directory");
+  const size_t entries = Le(b, eocd + 10, 2), cd_size = Le(b, eocd + 12, 4), cd_at = Le(b, eocd + 16, 4);
+  if (entries == 0xFFFF || cd_at == 0xFFFFFFFF) return;  // zip64 (beyond 4 GB): left to libtorch
+  if (cd_at + cd_size > eocd) bad("the zip directory lies outside the file");
+  size_t at = cd_at;
+  for (size_t e = 0; e < entries; ++e) {
+    if (at + 46 > cd_at + cd_size || Le(b, at, 4) != 0x02014b50) bad("damaged zip directory");
+    const uint32_t method = Le(b, at + 10, 2), crc = Le(b, at + 16, 4), size = Le(b, at + 20, 4);
+    const size_t name_len = Le(b, at + 28, 2), entry_end = at + 46 + name_len + Le(b, at + 30, 2) + Le(b, at + 32, 2);
+    const size_t local = Le(b, at + 42, 4);
+    if (entry_end > cd_at + cd_size) bad("damaged zip directory");
+    const std::string name = b.substr(at + 46, name_len);
+    at = entry_end;
+    if (method != 0 || size == 0xFFFFFFFF || local == 0xFFFFFFFF) continue;  // compressed or zip64: not checked
+    if (local + 30 > cd_at || Le(b, local, 4) != 0x04034b50) bad("entry " + name + " has no header");
+    const size_t data = local + 30 + Le(b, local + 26, 2) + Le(b, local + 28, 2);
+    if (data + size > cd_at) bad("entry " + name + " is cut short");
+    if (crc32(0, reinterpret_cast<const Bytef*>(b.data() + data), size) != crc)
+      bad("entry " + name + " is damaged: its CRC-32 does not match");
+  }
+}
+
+}  // namespace
 
 void SaveModel(const std::filesystem::path& path, GraspNet& model, const ModelMeta& meta) {
   torch::serialize::OutputArchive archive;
@@ -50,9 +104,12 @@ GraspNet LoadModel(const std::filesystem::path& path, ModelMeta* meta) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(where + ": model file not found");
   // libtorch reports a damaged archive with c10::Error, and a damaged pickle inside it with torch::jit::ErrorReport
   // (found by fuzzing: tests/fuzz_regressions/model/); both are std::exception.
+  const std::string bytes = ReadTextFile(path);
+  CheckArchiveIntegrity(bytes, where);
   torch::serialize::InputArchive archive;
   try {
-    archive.load_from(path.string());
+    std::istringstream in(bytes);
+    archive.load_from(in);
   } catch (const std::exception& e) {
     throw InputError(where + ": not a readable model archive (corrupted or truncated?)");
   }
