@@ -150,6 +150,14 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
     check(ranked.front(), &r.top1_on_object, &r.top1_line_leaves_object);
     check(detected.front(), &r.detector_top1_on_object, &r.detector_top1_line_leaves_object);
     check(r.grasps.front().refined.rect, &r.refined_top1_on_object, &r.refined_top1_line_leaves_object);
+    // What `grasp plan` executes: the first refined grasp in force closure, in the kept ranking (none: a failure).
+    r.executed_top1_on_object = false;
+    r.executed_top1_line_leaves_object = false;
+    for (const RealGrasp& g : r.grasps)
+      if (g.refined.quality.force_closure) {
+        check(g.refined.rect, &r.executed_top1_on_object, &r.executed_top1_line_leaves_object);
+        break;
+      }
   }
 
   // Stability: every grasp the refiner replaced (it ends in force closure) perturbed stability_trials times and
@@ -273,7 +281,7 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
   nlohmann::json frames = nlohmann::json::array();
   std::vector<double> det_ms, ref_ms, prep_ms, map_ms, mad_c, mad_a, table_rms;
   int grasps = 0, fc = 0, masked = 0, on_object = 0, leaves = 0, objects = 0, objects_fc = 0, objects_both = 0, objects_fc_prop = 0, objects_both_prop = 0;
-  int det_on_object = 0, det_leaves = 0, ref_on_object = 0, ref_leaves = 0;
+  int det_on_object = 0, det_leaves = 0, ref_on_object = 0, ref_leaves = 0, exe_on_object = 0, exe_leaves = 0;
   const auto opt_json = [](const auto& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
   for (const RealFrameResult& f : r.frames) {
     if (!f.error.empty()) {
@@ -332,6 +340,8 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
                       {"top1_line_leaves_object", opt_json(f.top1_line_leaves_object)},
                       {"refined_top1_on_object", opt_json(f.refined_top1_on_object)},
                       {"refined_top1_line_leaves_object", opt_json(f.refined_top1_line_leaves_object)},
+                      {"executed_top1_on_object", opt_json(f.executed_top1_on_object)},
+                      {"executed_top1_line_leaves_object", opt_json(f.executed_top1_line_leaves_object)},
                       {"detector_top1_on_object", opt_json(f.detector_top1_on_object)},
                       {"detector_top1_line_leaves_object", opt_json(f.detector_top1_line_leaves_object)},
                       {"tabletop", {{"objects", f.tabletop_objects}, {"summary", f.tabletop}}},
@@ -365,6 +375,8 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
       leaves += *f.top1_on_object && f.top1_line_leaves_object.value_or(false);
       ref_on_object += f.refined_top1_on_object.value_or(false);
       ref_leaves += f.refined_top1_on_object.value_or(false) && f.refined_top1_line_leaves_object.value_or(false);
+      exe_on_object += f.executed_top1_on_object.value_or(false);
+      exe_leaves += f.executed_top1_on_object.value_or(false) && f.executed_top1_line_leaves_object.value_or(false);
       det_on_object += f.detector_top1_on_object.value_or(false);
       det_leaves += f.detector_top1_on_object.value_or(false) && f.detector_top1_line_leaves_object.value_or(false);
     }
@@ -386,6 +398,8 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
             {"top1_on_object_line_leaves_both_sides", leaves},
             {"refined_top1_on_object", ref_on_object},
             {"refined_top1_on_object_line_leaves_both_sides", ref_leaves},
+            {"executed_top1_on_object", exe_on_object},
+            {"executed_top1_on_object_line_leaves_both_sides", exe_leaves},
             {"detector_top1_on_object", det_on_object},
             {"detector_top1_on_object_line_leaves_both_sides", det_leaves},
             {"objects_with_pose", objects},

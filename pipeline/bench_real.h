@@ -88,6 +88,8 @@ struct RealFrameResult {
   refine::PreparedScene::Timings prepare_stages;        // prepare_ms by stage
   std::optional<bool> top1_on_object, top1_line_leaves_object;  // with a mask
   std::optional<bool> refined_top1_on_object, refined_top1_line_leaves_object;  // the top-1 after refinement
+  // The grasp `grasp plan` would execute: the first of the refined grasps in force closure (false: none is).
+  std::optional<bool> executed_top1_on_object, executed_top1_line_leaves_object;
   std::optional<bool> detector_top1_on_object, detector_top1_line_leaves_object;  // the unfiltered ranking's
   int tabletop_objects = 0;
   std::string tabletop;  // TabletopSegmentation::Summary, or why the ranking was not filtered
