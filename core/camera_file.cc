@@ -100,6 +100,7 @@ DepthFrame ReadDepthFrame(const std::filesystem::path& path, const CameraFile* c
   } else if (ext == ".png" || ext == ".tif" || ext == ".tiff") {
     std::vector<uchar> bytes;
     const std::string s = ReadTextFile(path);
+    CheckDeclaredImageSize(s, where);
     bytes.assign(s.begin(), s.end());
     try {
       raw = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);

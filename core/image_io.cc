@@ -1,6 +1,8 @@
 #include <grasp/core/image_io.h>
 
 #include <cmath>
+#include <cstdint>
+#include <string>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
@@ -32,9 +34,19 @@ std::string Lower(std::string s) {
   return s;
 }
 
+uint32_t Read(const std::string& b, size_t at, int n, bool big_endian) {
+  uint32_t v = 0;
+  for (int i = 0; i < n; ++i) {
+    const uint32_t byte = static_cast<unsigned char>(b[at + (big_endian ? i : n - 1 - i)]);
+    v = (v << 8) | byte;
+  }
+  return v;
+}
+
 cv::Mat DecodeFile(const std::filesystem::path& path, int flags) {
   const std::string bytes = ReadTextFile(path);
   if (bytes.empty()) throw InputError(path.string() + ": file is empty");
+  CheckDeclaredImageSize(bytes, path.string());
   std::vector<uchar> buf(bytes.begin(), bytes.end());
   cv::Mat img;
   try {
@@ -47,6 +59,30 @@ cv::Mat DecodeFile(const std::filesystem::path& path, int flags) {
 }
 
 }  // namespace
+
+void CheckDeclaredImageSize(const std::string& b, const std::string& where) {
+  long long width = -1, height = -1;
+  if (b.size() >= 24 && b.compare(0, 8, "\x89PNG\r\n\x1a\n", 8) == 0 && b.compare(12, 4, "IHDR") == 0) {
+    width = Read(b, 16, 4, true), height = Read(b, 20, 4, true);
+  } else if (b.size() >= 8 && (b.compare(0, 4, "II*\0", 4) == 0 || b.compare(0, 4, "MM\0*", 4) == 0)) {
+    const bool be = b[0] == 'M';
+    const size_t ifd = Read(b, 4, 4, be);
+    if (ifd + 2 > b.size()) return;  // the decoder says the file is cut short
+    const size_t n = Read(b, ifd, 2, be);
+    for (size_t i = 0; i < n && ifd + 2 + 12 * (i + 1) <= b.size(); ++i) {
+      const size_t e = ifd + 2 + 12 * i;
+      const uint32_t tag = Read(b, e, 2, be), type = Read(b, e + 2, 2, be);
+      if (tag != 256 && tag != 257) continue;  // ImageWidth, ImageLength
+      const long long v = type == 3 ? Read(b, e + 8, 2, be) : type == 4 ? Read(b, e + 8, 4, be) : -1;
+      (tag == 256 ? width : height) = v;
+    }
+  }
+  if (width < 0 || height < 0) return;
+  if (width > kMaxImageSide || height > kMaxImageSide || width * height > kMaxImagePixels)
+    throw InputError(where + ": its header declares a " + std::to_string(width) + "x" + std::to_string(height) +
+                     " image, beyond " + std::to_string(kMaxImageSide) + " pixels a side or " +
+                     std::to_string(kMaxImagePixels / 1000000) + " million pixels (a damaged file?)");
+}
 
 cv::Mat ReadDepth(const std::filesystem::path& path) {
   const std::string ext = Lower(path.extension().string());

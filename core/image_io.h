@@ -28,6 +28,12 @@ cv::Mat ReadDepth(const std::filesystem::path& path);
 // Writes depth atomically: .tiff as float32 metres, .png as 16-bit millimetres (values above 65.535 m throw).
 void WriteDepth(const std::filesystem::path& path, const cv::Mat& depth_m);
 
+// Refuses, before any decoding, an image whose header (PNG's IHDR, a TIFF's first directory) declares more than
+// kMaxImageSide pixels a side or kMaxImagePixels in all: a damaged header would otherwise make the decoder allocate
+// gigabytes for a file of a few hundred bytes. Other formats, and headers it cannot read, are left to the decoder.
+inline constexpr long long kMaxImageSide = 100000, kMaxImagePixels = 100000000;
+void CheckDeclaredImageSize(const std::string& bytes, const std::string& where);
+
 // Reads a colour image as 8-bit BGR; throws InputError naming the file on failure.
 cv::Mat ReadColor(const std::filesystem::path& path);
 // Encodes by extension and writes atomically.
