@@ -68,8 +68,9 @@ fi
 # ---- the build (only the fuzz targets and the libraries they link)
 t0=$SECONDS
 if [ ! -f "$BUILD/CMakeCache.txt" ] || ! grep -q "^GRASP_WITH_TORCH:BOOL=$torch$" "$BUILD/CMakeCache.txt"; then
+  mkdir -p "$BUILD"
   CC=clang CXX=clang++ cmake -S . -B "$BUILD" -DGRASP_FUZZ=ON -DGRASP_BUILD_TESTS=OFF -DGRASP_WITH_TORCH=$torch \
-    > "$BUILD.configure.log" 2>&1 || { cat "$BUILD.configure.log"; exit 2; }
+    > "$BUILD/configure.log" 2>&1 || { cat "$BUILD/configure.log"; exit 2; }
 fi
 nice -n 10 cmake --build "$BUILD" -j"${JOBS:-2}" --target grasp_fuzz_all
 echo "== fuzz build: $((SECONDS - t0)) s"
