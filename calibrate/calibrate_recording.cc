@@ -20,13 +20,6 @@ double NumberOrNan(const JsonIn& j, const char* key) {
 
 }  // namespace
 
-Recording LoadRecordingWithCorners(const std::filesystem::path& path, std::vector<std::string>* not_found) {
-  Recording r = LoadRecording(path);
-  const auto failed = DetectCorners(&r);
-  if (not_found) *not_found = failed;
-  return r;
-}
-
 HandEyeCalibration CalibrationFromReport(const Recording& r, const HandEyeReport& rep) {
   HandEyeCalibration c;
   c.setup = r.setup;

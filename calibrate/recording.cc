@@ -1,5 +1,7 @@
 #include <grasp/calibrate/recording.h>
 
+#include <grasp/calibrate/calibrate_recording.h>  // LoadRecordingWithCorners: defined here, with the reading
+
 #include <cmath>
 
 #include <grasp/core/image_io.h>
@@ -163,6 +165,15 @@ Recording LoadRecording(const std::filesystem::path& path) {
 
 void SaveRecording(const Recording& r, const std::filesystem::path& path) {
   WriteFileAtomic(path, ToJson(r).dump(1) + "\n");
+}
+
+// (Here rather than in calibrate_recording.cc, so that a reader of recordings, e.g. the fuzz target, links without
+// the solvers.)
+Recording LoadRecordingWithCorners(const std::filesystem::path& path, std::vector<std::string>* not_found) {
+  Recording r = LoadRecording(path);
+  const auto failed = DetectCorners(&r);
+  if (not_found) *not_found = failed;
+  return r;
 }
 
 std::vector<std::string> DetectCorners(Recording* r) {

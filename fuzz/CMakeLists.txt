@@ -19,9 +19,29 @@ if(NOT plain_entries)
   message(FATAL_ERROR "fuzz/CMakeLists.txt: no target found in the table of harnesses.cc")
 endif()
 
+# Only the library code the harnesses reach is compiled, from the libraries' own sources: the object files the
+# linker took from the whole libraries (read from a link map), about half of them; not the solvers, the refiner, the
+# simulator, the arm's link or the network, whose compiling was most of a cold fuzz build. A harness that needs more
+# fails to link naming the symbol: add the file that defines it here.
+set(fuzz_sources
+  core/camera.cc core/camera_file.cc core/gripper.cc core/image_io.cc core/io_util.cc core/json_io.cc core/mat_file.cc
+  core/npy.cc
+  detect/dataset.cc detect/eval.cc detect/grasp_rect.cc detect/metric.cc detect/polygon.cc detect/predictions.cc
+  detect/split.cc
+  refine/refined_io.cc
+  calibrate/calibration_io.cc calibrate/dobot_kinematics.cc calibrate/grasp_to_joints.cc calibrate/importers.cc
+  calibrate/markers.cc calibrate/recording.cc calibrate/rotations.cc
+  pipeline/plan.cc pipeline/targets.cc
+  arm/dobot_protocol.cc)
+list(TRANSFORM fuzz_sources PREPEND "${PROJECT_SOURCE_DIR}/")
+add_library(grasp_fuzz_code STATIC ${fuzz_sources})
+target_include_directories(grasp_fuzz_code PUBLIC ${GRASP_BUILD_INCLUDE_DIR})
+target_link_libraries(grasp_fuzz_code PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d
+                      opencv_aruco nlohmann_json::nlohmann_json Ceres::ceres NLopt::nlopt ZLIB::ZLIB Threads::Threads)
+
 # The table compiled twice: without the libtorch targets for the other executables (which then neither link nor load
 # libtorch: it costs every start half a second), with them for the torch ones and fuzz_seeds.
-set(fuzz_libs grasp::arm grasp::pipeline grasp::calibrate grasp::refine grasp::detect grasp::core)
+set(fuzz_libs grasp_fuzz_code)
 set(fuzz_calibration GRASP_FUZZ_CALIBRATION="${PROJECT_SOURCE_DIR}/data/calibration/dobot_eye_to_hand.json")
 add_library(grasp_fuzz_harnesses STATIC harnesses.cc)
 target_link_libraries(grasp_fuzz_harnesses PUBLIC ${fuzz_libs})
@@ -29,7 +49,7 @@ target_compile_definitions(grasp_fuzz_harnesses PRIVATE ${fuzz_calibration})
 set(harnesses_of_seeds grasp_fuzz_harnesses)
 if(GRASP_WITH_TORCH)
   add_library(grasp_fuzz_harnesses_torch STATIC harnesses.cc)
-  target_link_libraries(grasp_fuzz_harnesses_torch PUBLIC ${fuzz_libs} grasp::detect_net)
+  target_link_libraries(grasp_fuzz_harnesses_torch PUBLIC grasp::detect_net ${fuzz_libs})
   target_compile_definitions(grasp_fuzz_harnesses_torch PRIVATE ${fuzz_calibration} GRASP_FUZZ_WITH_TORCH)
   set(harnesses_of_seeds grasp_fuzz_harnesses_torch)
 endif()
