@@ -65,7 +65,7 @@ step "tests without the network"
 # The fuzz smoke. --no-torch: the model and training-config targets need detect_net built with clang and the
 # sanitizers, minutes of compiling for 10 s of fuzzing; they run in the campaigns (docs/reliability.md#fuzzing).
 # Its own build folder, so that a build-fuzz/ of campaigns (with the libtorch targets) is not reconfigured.
-# Measured here: a cold build 10 min (ccache empty, the 2 cores shared), the 28 runs and their seeds 4 min.
+# Measured here (the 2 cores shared with other builds): a cold build 4.5 min, the 28 runs and their seeds 4 min.
 export GRASP_FUZZ_BUILD="$ROOT/build-fuzz-ci"
 bash scripts/fuzz.sh --no-torch --no-log --build-only
 step "fuzz build"
