@@ -51,13 +51,15 @@ for r in runs:
     t["runs"] += 1; t["exec"] += r["executions"]; t["sec"] += r["seconds_run"]
     t["cov"] = max(t["cov"], r["cov"]); t["ft"] = max(t["ft"], r["ft"]); t["found"] += r["findings"]
     t["last_found"] = r["findings"]; t["last"] = r["date"][:10]
-print("| target | reader | runs | executions | fuzzing time | best cov / ft | findings (all runs) | last run clean | command |")
+print("| target | reader | runs | executions (issue's bar) | fuzzing time | best cov / ft | findings (all runs) | last run clean | command |")
 print("|---|---|---|---|---|---|---|---|---|")
 def human(n):
-    return f"{n / 1e6:.1f} M" if n >= 1e6 else f"{n / 1e3:.0f} k" if n >= 1e3 else str(n)
+    return f"{n / 1e6:.1f} M".replace(".0 M", " M") if n >= 1e6 else f"{n / 1e3:.0f} k" if n >= 1e3 else str(n)
 for name in sorted(by):
     t = by[name]
-    print(f"| {name} | {t['reader']} | {t['runs']} | {human(t['exec'])} | {t['sec'] / 60:.0f} min | {t['cov']} / {t['ft']} | "
+    bar = 1e6 if t["kind"] == "image" else 1e7
+    print(f"| {name} | {t['reader']} | {t['runs']} | {human(t['exec'])} ({human(int(bar))}{', met' if t['exec'] >= bar else ''}) | "
+          f"{t['sec'] / 60:.1f} min | {t['cov']} / {t['ft']} | "
           f"{t['found']} | {'yes' if t['last_found'] == 0 else 'no'} | `scripts/fuzz.sh --seconds 600 {name}` |")
 tot = sum(t["exec"] for t in by.values())
 print(f"\n{len(runs)} runs, {human(tot)} executions in all (bars of issue 13: 10 M per text reader, 1 M per image or model decoder).")
