@@ -46,7 +46,8 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
   IntOption(sub->add_option("--overlay-width", o->overlay_width,
                             "Shrink the overlays to at most this many pixels wide (0: the frame's own size)"),
             NumberRange::Closed(0, 100000));
-  sub->add_flag("--overlay-jpeg", o->overlay_jpeg, "Write the overlays as JPEG (quality 90) instead of PNG");
+  sub->add_flag("--overlay-jpeg", o->overlay_jpeg,
+                "Write the overlays as JPEG (OpenCV's default quality, 95) instead of PNG");
   sub->add_flag("--json", o->json, "Print the JSON instead of the summary");
   sub->add_flag("--no-object-proposals", o->no_proposals,
                 "Where frames have object poses, refine only detections (no grasps from the objects' footprints)");
