@@ -205,9 +205,9 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
     std::vector<std::pair<GraspRect, bool>> tried;  // (input, from a proposal)
     for (const GraspRect& in : all) tried.push_back({in, false});
     if (opt.object_proposals) {
-      const double px_per_mm = seg.px_per_m / 1000;
-      const double margin_px = px_per_mm * 1000 * opt.refine.gripper.clearance_m;
-      const double max_px = px_per_mm * 1000 * (opt.refine.gripper.max_opening_m - 2 * opt.refine.gripper.clearance_m);
+      const GripperModel& gr = opt.refine.gripper;
+      const double margin_px = seg.px_per_m * gr.clearance_m;
+      const double max_px = seg.px_per_m * (gr.max_opening_m - 2 * gr.clearance_m);
       for (const refine::TabletopObject& obj : seg.objects)
         for (const GraspRect& p : refine::FootprintProposals(seg, obj, margin_px, max_px)) tried.push_back({p, true});
     }
@@ -280,7 +280,8 @@ RealBenchResult RunRealBench(const fs::path& root, const FrameDetector& detect, 
 nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
   nlohmann::json frames = nlohmann::json::array();
   std::vector<double> det_ms, ref_ms, prep_ms, map_ms, mad_c, mad_a, table_rms;
-  int grasps = 0, fc = 0, masked = 0, on_object = 0, leaves = 0, objects = 0, objects_fc = 0, objects_both = 0, objects_fc_prop = 0, objects_both_prop = 0;
+  int grasps = 0, fc = 0, masked = 0, on_object = 0, leaves = 0, objects = 0, objects_fc = 0, objects_both = 0;
+  int objects_fc_prop = 0, objects_both_prop = 0;
   int det_on_object = 0, det_leaves = 0, ref_on_object = 0, ref_leaves = 0, exe_on_object = 0, exe_leaves = 0;
   const auto opt_json = [](const auto& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
   for (const RealFrameResult& f : r.frames) {
@@ -302,8 +303,7 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
     for (const RealGrasp& x : f.grasps)
       g.push_back({{"detected", {{"x", x.detected.x}, {"y", x.detected.y}, {"theta", x.detected.theta},
                                  {"w", x.detected.w}, {"h", x.detected.h}, {"score", x.detected.score}}},
-                   {"refined", {{"x", x.refined.rect.x}, {"y", x.refined.rect.y}, {"theta", x.refined.rect.theta},
-                                {"w", x.refined.rect.w}, {"h", x.refined.rect.h}}},
+                   {"refined", rect(x.refined.rect)},
                    {"force_closure", x.refined.quality.force_closure},
                    {"feasible", x.refined.report.feasible},
                    {"opening_mm", x.refined.grasp3d.opening_mm},

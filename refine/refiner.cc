@@ -269,12 +269,18 @@ namespace {
 
 // The largest half contact separation the gripper takes with its clearance on both sides.
 double MaxHalfOpening(const RefineOptions& opt) { return 0.5 * opt.gripper.max_opening_m - opt.gripper.clearance_m; }
+// How far from the grasp centre the open fingers' outer faces reach.
+double JawReach(const RefineOptions& opt) { return 0.5 * opt.gripper.max_opening_m + opt.gripper.finger_width_m; }
+// Whether an object extent along the closing line fits between the open jaws with the clearance on both sides.
+bool ExtentFits(const std::pair<double, double>& ext, const RefineOptions& opt) {
+  return ext.second - ext.first + 2 * opt.gripper.clearance_m <= opt.gripper.max_opening_m;
+}
 
 // Closes the jaws along x's line: the half opening becomes the object's extent there and the centre its middle
 // (the contacts' midpoint), when the line meets an object; the half opening is kept within the gripper's range.
 void CloseOntoObject(const HeightMap& map, const RefineOptions& opt, double* x) {
   const double s_max = MaxHalfOpening(opt);
-  const double reach = 0.5 * opt.gripper.max_opening_m + opt.gripper.finger_width_m;
+  const double reach = JawReach(opt);
   if (const auto ext = ObjectExtent(map, x[0], x[1], x[2], std::max(reach, 2 * x[3]))) {
     const double mid = 0.5 * (ext->second + ext->first);
     x[0] += mid * std::cos(x[2]);
@@ -310,7 +316,7 @@ void Describe(const PreparedScene& scene, const RefineOptions& opt, const double
     out->report.infeasible_reason = "no object between the jaws";
   } else {
     const double width = ext->second - ext->first;
-    if (ext->second >= 0.2 || ext->first <= -0.2 || width + 2 * opt.gripper.clearance_m > opt.gripper.max_opening_m) {
+    if (ext->second >= 0.2 || ext->first <= -0.2 || !ExtentFits(*ext, opt)) {
       std::snprintf(buf, sizeof buf,
                     "the object is %.1f mm wide along the closing axis; the gripper opens %.1f mm (with %.1f mm "
                     "clearance a side)",
@@ -482,7 +488,7 @@ bool CentreAlongFace(const PreparedScene& scene, const RefineOptions& opt, doubl
   // point may change), then the same verdict as the report's: feasible (the object's extent fits) and in force closure.
   const JawEdgeResidual plate_pos(&map, 1, opt.gripper.plate_size_m, opt.edge_samples, 1.0, 1.0);
   const JawEdgeResidual plate_neg(&map, -1, opt.gripper.plate_size_m, opt.edge_samples, 1.0, 1.0);
-  const double reach = 0.5 * opt.gripper.max_opening_m + opt.gripper.finger_width_m;
+  const double reach = JawReach(opt);
   const auto holds = [&](double t, double* out) {
     double p[4] = {x[0] + t * vx, x[1] + t * vy, x[2], x[3]};
     if (!map.Contains(p[0], p[1], 0.01)) return false;
@@ -498,7 +504,7 @@ bool CentreAlongFace(const PreparedScene& scene, const RefineOptions& opt, doubl
       if (!(p[3] >= kMinHalfOpeningM && p[3] <= MaxHalfOpening(opt))) return false;
     }
     const auto ext = ObjectExtent(map, p[0], p[1], p[2], reach);
-    if (!ext || ext->second - ext->first + 2 * opt.gripper.clearance_m > opt.gripper.max_opening_m) return false;
+    if (!ext || !ExtentFits(*ext, opt)) return false;
     if (!EvaluateGrasp(scene, p, opt).force_closure) return false;
     if (out) std::copy(p, p + 4, out);
     return true;
@@ -573,7 +579,7 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   const double sigma_s = std::max(opt.sigma_opening_frac * x[3], 0.003);
   const double s_max = MaxHalfOpening(opt);
   const double prior_x[4] = {x[0], x[1], x[2], std::clamp(x[3], kMinHalfOpeningM, s_max)};
-  const double reach = 0.5 * opt.gripper.max_opening_m + opt.gripper.finger_width_m;
+  const double reach = JawReach(opt);
   CloseOntoObject(map, opt, x);
   const double start[4] = {x[0], x[1], x[2], x[3]};  // the input as measured: its closing line, the object's extent
   const double k = opt.global_box_sigmas;
@@ -605,9 +611,8 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
       }
       RefineReport polished = out.report;
       LocalSolve(polish, opt, around, centred, &polished);
-      RefinedGrasp check;
-      Describe(scene, opt, centred, &check);
-          if (check.quality.force_closure) {
+      Describe(scene, opt, centred, &out);
+      if (out.quality.force_closure) {
         std::copy(centred, centred + 4, x);
         out.report.iterations += polished.iterations;
         out.report.converged = polished.converged;
@@ -615,7 +620,7 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
       }
     }
   }
-  Describe(scene, opt, x, &out);
+  if (!out.report.centred_along_face) Describe(scene, opt, x, &out);
   Accept(scene, opt, input, start, &out);
   out.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

@@ -182,10 +182,12 @@ std::vector<GraspRect> FootprintProposals(const TabletopSegmentation& seg, const
     return r;
   };
   const double minor = major + M_PI / 2;
-  const double across = extent(std::cos(minor), std::sin(minor));
+  double across = 0;
   for (double turn : {0.0, M_PI / 6, -M_PI / 6}) {
     const double a = minor + turn;
-    out.push_back(rect(a, extent(std::cos(a), std::sin(a))));
+    const double width = extent(std::cos(a), std::sin(a));
+    if (turn == 0) across = width;
+    out.push_back(rect(a, width));
   }
   const double along = extent(std::cos(major), std::sin(major));
   if (along <= max_width_px && along > across) out.push_back(rect(major, along));
