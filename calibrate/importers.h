@@ -1,6 +1,7 @@
 // Importers for the real recordings' own formats (../shared/data/handeye) into a Recording (grasp-recording/1).
 //   ROS camera_info YAML (image_width/height, camera_matrix.data, distortion_coefficients.data, plumb_bob)
-//   OpenCV camera YAML/XML (cv::FileStorage: camera_matrix, distortion_coefficients, image_width, image_height)
+//   OpenCV camera YAML/XML/JSON (as cv::FileStorage writes them: camera_matrix, distortion_coefficients, image_width,
+//   image_height), read by the project's own parser (OpenCV 4.6's YAML parser can loop forever on a damaged file)
 //   ViSP camera XML (px, py, u0, v0, kud) and pose YAML (data: [tx, ty, tz (m), theta-u (rad)])
 //   koide3/st_handeye_graph: NNN_pose.csv or NNN.csv (4x4 hand pose in the base frame, metres) + NNN_image.jpg
 // Every importer throws InputError naming the file (and line) it cannot read.
@@ -23,6 +24,7 @@ Eigen::Isometry3d ReadVispPose(const std::filesystem::path& yaml);
 Eigen::Isometry3d ReadMatrixText(const std::filesystem::path& file);
 // The same readers for a file's text already read, `where` naming it in errors; the readers above read through them.
 CameraModel RosCameraInfoFromText(const std::string& text, const std::string& where);
+CameraModel OpenCvCameraFromText(const std::string& text, const std::string& where);
 CameraModel VispCameraFromText(const std::string& text, const std::string& where);
 Eigen::Isometry3d VispPoseFromText(const std::string& text, const std::string& where);
 Eigen::Isometry3d MatrixFromText(const std::string& text, const std::string& where);

@@ -161,9 +161,7 @@ void RosCameraInfo(const uint8_t* d, size_t n) {
   Reading([&] { calib::RosCameraInfoFromText(Text(d, n), "camera_info.yaml"); });
 }
 void OpenCvCamera(const uint8_t* d, size_t n) {
-  // cv::FileStorage reads files only by name here; it tells YAML, XML and JSON apart by their first bytes.
-  const fs::path p = AsFile(d, n, "camera.yml");
-  Reading([&] { calib::ReadOpenCvCamera(p); });
+  Reading([&] { calib::OpenCvCameraFromText(Text(d, n), "camera.yml"); });
 }
 void VispCamera(const uint8_t* d, size_t n) { Reading([&] { calib::VispCameraFromText(Text(d, n), "camera.xml"); }); }
 void VispPose(const uint8_t* d, size_t n) {

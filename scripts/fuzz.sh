@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Fuzzing every reader of outside data (issue 13; the targets are the table of fuzz/harnesses.cc):
-#   scripts/fuzz.sh [--seconds N] [--no-torch] [--no-log] [TARGET...]   run each target N s (default 60; all targets
-#                                                                      when none is named)
+#   scripts/fuzz.sh [--seconds N] [--seed S] [--no-torch] [--no-log] [TARGET...]
+#                                       run each target N s (default 60; all targets when none is named); --seed:
+#                                       libFuzzer's random seed (default: a new one each run), so that a short run
+#                                       such as CI's smoke tries the same inputs every time
 #   scripts/fuzz.sh --summary                                          the table of docs/fuzz_runs.jsonl (markdown)
 #   scripts/fuzz.sh --list                                             the targets of this build
 #   scripts/fuzz.sh --build-only [--no-torch]                          only (re)build build-fuzz/
@@ -24,17 +26,18 @@ LOG="$ROOT/docs/fuzz_runs.jsonl"
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$ROOT}"
 export OMP_NUM_THREADS=1  # libtorch (the model target) in one thread
 
-seconds=60 torch=ON log=1 summary=0 list=0 build_only=0
+seconds=60 seed="" torch=ON log=1 summary=0 list=0 build_only=0
 targets=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) seconds="$2"; shift 2 ;;
+    --seed) seed="$2"; shift 2 ;;
     --no-torch) torch=OFF; shift ;;
     --no-log) log=0; shift ;;
     --summary) summary=1; shift ;;
     --list) list=1; shift ;;
     --build-only) build_only=1; shift ;;
-    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
     -*) echo "fuzz.sh: unknown option $1" >&2; exit 2 ;;
     *) targets+=("$1"); shift ;;
   esac
@@ -137,7 +140,7 @@ for name in "${targets[@]}"; do
   start=$SECONDS
   set +e
   (cd "$art" && timeout $((seconds + 120)) nice -n 10 "$exe" -timeout=5 -rss_limit_mb=2048 -max_len=$max_len \
-     -max_total_time="$seconds" -print_final_stats=1 -artifact_prefix="$art/" "$dir/run" "$dir/seeds") > "$out" 2>&1
+     -max_total_time="$seconds" ${seed:+-seed=$seed} -print_final_stats=1 -artifact_prefix="$art/" "$dir/run" "$dir/seeds") > "$out" 2>&1
   rc=$?
   set -e
   ran=$((SECONDS - start))

@@ -74,5 +74,5 @@ step "tests without the network"
 export GRASP_FUZZ_BUILD="$ROOT/build-fuzz-ci"
 bash scripts/fuzz.sh --no-torch --no-log --build-only
 step "fuzz build"
-bash scripts/fuzz.sh --no-torch --no-log --seconds 5
+bash scripts/fuzz.sh --no-torch --no-log --seconds 5 --seed 1
 step "fuzz smoke (5 s per target)"

@@ -1,6 +1,7 @@
 #include <grasp/calibrate/importers.h>
 
 #include <gtest/gtest.h>
+#include <opencv2/core/persistence.hpp>
 
 #include <grasp/calibrate/hand_eye.h>
 #include <grasp/core/io_util.h>
@@ -29,6 +30,78 @@ TEST(Importers, SmallFilesAndErrors) {
   WriteFileAtomic(dir / "m.csv", "1 0 0\n0 1 0 0\n");
   EXPECT_THROW(ReadMatrixText(dir / "m.csv"), InputError);
   EXPECT_THROW(ImportKoide(dir / "missing", c, MarkerSpec{}), InputError);
+}
+
+// OpenCV's camera files in its three formats, as cv::FileStorage writes them, read back exactly by the project's
+// own parser; a ROS-style block without "!!opencv-matrix" and dt reads too.
+TEST(Importers, OpenCvCameraFilesInYamlXmlAndJson) {
+  const cv::Mat k = (cv::Mat_<double>(3, 3) << 612.2394409179688, 0, 323.92718505859375, 0, 610.8439331054688,
+                     236.01596069335938, 0, 0, 1);
+  const cv::Mat d = (cv::Mat_<double>(1, 5) << -0.175929993391037, 0.028741199523210526, 0, 0.00012916199921164662,
+                     -0.00028496701270341873);
+  for (const char* ext : {".yml", ".xml", ".json"}) {
+    SCOPED_TRACE(ext);
+    cv::FileStorage fs(ext, cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+    fs << "calibration_time" << "Sat Dec 19" << "image_width" << 640 << "image_height" << 480 << "camera_matrix" << k
+       << "distortion_coefficients" << d << "avg_reprojection_error" << 0.21;
+    const CameraModel c = OpenCvCameraFromText(fs.releaseAndGetString(), std::string("camera") + ext);
+    EXPECT_EQ(c.intrinsics.width, 640);
+    EXPECT_EQ(c.intrinsics.height, 480);
+    EXPECT_EQ(c.intrinsics.fx, k.at<double>(0, 0));
+    EXPECT_EQ(c.intrinsics.fy, k.at<double>(1, 1));
+    EXPECT_EQ(c.intrinsics.cx, k.at<double>(0, 2));
+    EXPECT_EQ(c.intrinsics.cy, k.at<double>(1, 2));
+    for (int i = 0; i < 5; ++i) EXPECT_EQ(c.distortion[i], d.at<double>(i)) << i;
+  }
+  const CameraModel ros = OpenCvCameraFromText(
+      "# written by hand\nimage_width: 1280\nimage_height: 720\ncamera_matrix:\n  rows: 3\n  cols: 3\n"
+      "  data: [698.3, 0.0, 633.0,\n         0.0, 698.3, 369.2, 0.0, 0.0, 1.0]\nrectification_matrix:\n  rows: 3\n"
+      "  cols: 3\n  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n",
+      "info.yaml");
+  EXPECT_DOUBLE_EQ(ros.intrinsics.cy, 369.2);
+  EXPECT_EQ(ros.distortion[0], 0.0);
+}
+
+// What is wrong, and where: the file, the line (YAML) and the field.
+TEST(Importers, OpenCvCameraFileErrorsNameTheFieldAndLine) {
+  const auto message = [](const std::string& text) {
+    try {
+      OpenCvCameraFromText(text, "cam.yml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(read)");
+  };
+  const std::string head = "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n";
+  const std::string k = "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 600., 0., 320., 0., 600., 240., 0., 0., 1. ]\n";
+  EXPECT_EQ(message(head + k), "(read)");
+  EXPECT_EQ(message(head), "cam.yml: no camera_matrix");
+  EXPECT_NE(message(head + "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: 3d\n   data: [ 1, 2, 3, 4, 5, 6, 7, 8, 9 ]\n")
+                .find("cam.yml:5: camera_matrix: must have one channel"),
+            std::string::npos);
+  EXPECT_NE(message(head + "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   data: [ 1, 2, 3 ]\n")
+                .find("cam.yml:5: camera_matrix: data must be a list of rows x cols = 9 numbers, got 3"),
+            std::string::npos);
+  EXPECT_NE(message(head + "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 1000000000\n   data: [ 1 ]\n")
+                .find("rows and cols must be whole numbers in [1, 16]"),
+            std::string::npos);
+  EXPECT_NE(message(head + "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   data: [ 1, 2, 3,\n").find("cam.yml:8: camera_matrix.data: the list \"[\" is never closed"),
+            std::string::npos);
+  EXPECT_NE(message(head + k + "oops\n").find("cam.yml:10: expected \"key: value\""), std::string::npos);
+  EXPECT_NE(message(head + k + "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [ 0, 0, nan, 0, 0 ]\n")
+                .find("\"nan\" in \"distortion_coefficients.data\" is not a finite number"),
+            std::string::npos);
+  EXPECT_NE(message("%YAML:1.0\nimage_width: 640.5\nimage_height: 480\n" + k).find("image_width must be a whole number"),
+            std::string::npos);
+  EXPECT_NE(message("<?xml version=\"1.0\"?>\n<camera_matrix/>").find("no <opencv_storage>"), std::string::npos);
+  EXPECT_NE(message("{\"camera_matrix\": {\"rows\": 3, \"cols\": 3, \"data\": [1, 2, 3, 4, {}, 6, 7, 8, 9]}}")
+                .find("cam.yml: /camera_matrix/data/4: must be a number"),
+            std::string::npos);
+  EXPECT_NE(message("{\"camera_matrix\": [1, 2").find("cam.yml: not JSON"), std::string::npos);
+  // The inputs on which OpenCV 4.6's own YAML parser never returns end here with an error at once.
+  EXPECT_NE(message("%YAML:1.\n s:2\nabc-\n ").find("expected \"key: value\""), std::string::npos);
+  EXPECT_NE(message(std::string("%YAML:1.5\n   \n   datra_matrix:(!!ce%YAML:1.5\n") + "   \n").find("no camera_matrix"),
+            std::string::npos);
 }
 
 struct RealCase {
