@@ -32,6 +32,10 @@ if(GRASP_FUZZ)
   set(CMAKE_CXX_FLAGS_FUZZ "-O1 -gline-tables-only" CACHE STRING "Flags of the fuzz build")
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
+  # Under ASan Eigen stops trusting malloc's alignment and offsets its blocks, while the Debian Ceres it links does
+  # not: a matrix allocated on one side and freed on the other is freed 8 bytes off. ASan's malloc is 16-byte aligned
+  # on x86-64, so both sides may use plain malloc (the same fix as scripts/test.sh --sanitize).
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

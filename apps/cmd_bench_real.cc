@@ -16,7 +16,7 @@ namespace grasp::app {
 void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
   struct Opt {
     std::string dataset, method = "rem", model, gripper, out, nominal = "gqcnn_primesense", overlay_dir;
-    int top_k = 5, trials = 10, candidates = 100;
+    int top_k = 5, trials = 10, candidates = 100, restarts = 3;
     double threshold = 0.0;
     bool json = false, all_detections = false, no_centring = false, overlay_jpeg = false, no_proposals = false;
     int overlay_width = 0;
@@ -53,10 +53,15 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
                 "Where frames have object poses, refine only detections (no grasps from the objects' footprints)");
   sub->add_flag("--no-face-centring", o->no_centring,
                 "Leave a grasp where the solver put it along its face (an ablation of the refiner's centring)");
+  IntOption(sub->add_option("--restarts", o->restarts,
+                            "Local solves started again from the global step's next-best points when one ends outside "
+                            "force closure (0: an ablation)"),
+            NumberRange::Closed(0, 100));
   cmds.push_back({sub, [o] {
                     pipeline::RealBenchOptions opt;
                     if (!o->gripper.empty()) opt.refine.gripper = LoadGripper(o->gripper);
                     opt.refine.centre_along_face = !o->no_centring;
+                    opt.refine.restarts = o->restarts;
                     opt.object_proposals = !o->no_proposals;
                     opt.top_k = o->top_k;
                     opt.stability_trials = o->trials;

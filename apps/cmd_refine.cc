@@ -145,6 +145,7 @@ void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds) {
     int scenes = 20;
     uint64_t seed = 0;
     bool json = false, no_centring = false;
+    int restarts = 3;
     std::string out;
   };
   auto o = std::make_shared<Opts>();
@@ -156,9 +157,14 @@ void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds) {
   sub->add_option("--out", o->out, "Also write the JSON here");
   sub->add_flag("--no-face-centring", o->no_centring,
                 "Leave a grasp where the solver put it along its face (an ablation of the refiner's centring)");
+  IntOption(sub->add_option("--restarts", o->restarts,
+                            "Local solves started again from the global step's next-best points when one ends outside "
+                            "force closure (0: an ablation)"),
+            NumberRange::Closed(0, 100));
   cmds.push_back({sub, [o]() {
                     pipeline::BenchRefineOptions opt;
                     opt.centre_along_face = !o->no_centring;
+                    opt.restarts = o->restarts;
                     opt.scenes = o->scenes;
                     opt.seed = o->seed;
                     opt.debug = std::getenv("GRASP_BENCH_DEBUG") != nullptr;

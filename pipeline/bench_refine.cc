@@ -102,6 +102,7 @@ BenchRefineResult BenchRefine(const BenchRefineOptions& opt) {
   refine::RefineOptions ro;
   ro.gripper = so.gripper;
   ro.centre_along_face = opt.centre_along_face;
+  ro.restarts = opt.restarts;
   refine::AntipodalBaselineOptions bo;
   std::mt19937_64 rng(opt.seed * 7919 + 1);
   std::normal_distribution<double> n(0, 1);

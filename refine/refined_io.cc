@@ -130,7 +130,8 @@ nlohmann::json ToJson(const RefineReport& r) {
   for (const auto& s : r.shares) shares[s.name] = s.cost;
   return {{"refined", r.refined},         {"converged", r.converged},   {"cost_initial", r.cost_initial},
           {"cost_global", r.cost_global}, {"cost_final", r.cost_final}, {"iterations", r.iterations},
-          {"global_evaluations", r.global_evaluations}, {"centred_along_face", r.centred_along_face},
+          {"global_evaluations", r.global_evaluations}, {"restarts", r.restarts},
+          {"centred_along_face", r.centred_along_face},
           {"dominant", r.dominant},       {"costs", shares},            {"ms", r.seconds * 1000}};
 }
 

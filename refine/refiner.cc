@@ -1,6 +1,7 @@
 #include <grasp/refine/refiner.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 
@@ -27,6 +28,7 @@ void RefineOptions::Check() const {
   if (!(friction_mu > 0)) throw InputError("refine: friction_mu must be positive");
   if (!(sigma_center_px > 0 && sigma_angle_deg > 0 && sigma_opening_frac > 0))
     throw InputError("refine: the input's sigmas must be positive");
+  if (!(restarts >= 0 && restarts <= 100)) throw InputError("refine: restarts must be in [0, 100]");
   if (centre_along_face && !(face_reach_m >= 0 && face_reach_m <= 1))
     throw InputError("refine: face_reach_m must be in [0, 1] m");
   if (!(global_box_sigmas > 0) || global_evaluations < 0 || max_iterations < 1 || edge_samples < 1)
@@ -388,8 +390,14 @@ struct SearchBox {
 // that closing line (marching the outline from the open jaws), so the search needs no fourth dimension and every
 // point it tries is a grasp that touches. x is the start and receives the best point (the start itself unless the
 // search found a lower cost); report gets cost_global and global_evaluations.
+// A point the global step evaluated: its cost and (X, Y, phi, s).
+struct Evaluated {
+  double cost;
+  double x[4];
+};
+
 void GlobalStep(const GraspProblem& problem, const HeightMap& map, const RefineOptions& opt, const SearchBox& box,
-                double reach, double* x, RefineReport* report) {
+                double reach, double* x, RefineReport* report, std::vector<Evaluated>* evaluated) {
   double best[4] = {x[0], x[1], x[2], x[3]};
   double best_cost = report->cost_initial;
   if (opt.global_evaluations > 0) {
@@ -402,7 +410,8 @@ void GlobalStep(const GraspProblem& problem, const HeightMap& map, const RefineO
       const HeightMap* map;
       double s_fallback, s_lo, s_hi, reach;
       int evals;
-    } ctx{&problem, &map, x[3], box.lo[3], box.hi[3], reach, 0};
+      std::vector<Evaluated>* evaluated;
+    } ctx{&problem, &map, x[3], box.lo[3], box.hi[3], reach, 0, evaluated};
     const auto half_opening = [](const Ctx& c, const double* v) {
       const auto ext = ObjectExtent(*c.map, v[0], v[1], v[2], c.reach);
       const double s = ext ? std::max(-ext->first, ext->second) : c.s_fallback;
@@ -415,7 +424,9 @@ void GlobalStep(const GraspProblem& problem, const HeightMap& map, const RefineO
           const auto ext = ObjectExtent(*c->map, v[0], v[1], v[2], c->reach);
           const double s = std::clamp(ext ? std::max(-ext->first, ext->second) : c->s_fallback, c->s_lo, c->s_hi);
           const double p[4] = {v[0], v[1], v[2], s};
-          return c->p->Evaluate(p).Total();
+          const double cost = c->p->Evaluate(p).Total();
+          c->evaluated->push_back({cost, {p[0], p[1], p[2], p[3]}});
+          return cost;
         },
         &ctx);
     std::vector<double> v(x, x + 3);
@@ -467,6 +478,42 @@ void LocalSolve(const GraspProblem& problem, const RefineOptions& opt, const Sea
   std::sort(report->shares.begin(), report->shares.end(),
             [](const ResidualShare& a, const ResidualShare& b) { return a.cost > b.cost; });
   report->dominant = report->shares.front().name;
+}
+
+// Restarts: when the local solve from the global step's best point ends outside force closure (the costs' lowest
+// point is not always a grasp that holds: a narrow cone, a shadowed edge), the local solve starts again from the
+// global step's next-best points, skipping any within half a sigma (centre and angle) of a start already tried, at
+// most opt.restarts times; the first solution in force closure replaces x (and the report's solve fields). x is
+// left as it was when none is.
+void Restart(const PreparedScene& scene, const GraspProblem& problem, const RefineOptions& opt, const SearchBox& box,
+             const double* first_start, double sigma_c, double sigma_phi, std::vector<Evaluated> evaluated, double* x,
+             RefinedGrasp* out) {
+  Describe(scene, opt, x, out);
+  if (out->quality.force_closure) return;
+  std::sort(evaluated.begin(), evaluated.end(), [](const Evaluated& a, const Evaluated& b) { return a.cost < b.cost; });
+  std::vector<std::array<double, 3>> tried = {{first_start[0], first_start[1], first_start[2]}};
+  const auto near_tried = [&](const double* p) {
+    for (const auto& t : tried)
+      if (std::hypot(p[0] - t[0], p[1] - t[1]) < 0.5 * sigma_c && std::fabs(p[2] - t[2]) < 0.5 * sigma_phi) return true;
+    return false;
+  };
+  for (const Evaluated& e : evaluated) {
+    if (out->report.restarts >= opt.restarts) break;
+    if (near_tried(e.x)) continue;
+    tried.push_back({e.x[0], e.x[1], e.x[2]});
+    ++out->report.restarts;
+    double y[4] = {e.x[0], e.x[1], e.x[2], e.x[3]};
+    RefineReport rep = out->report;
+    LocalSolve(problem, opt, box, y, &rep);
+    RefinedGrasp probe;
+    probe.report = rep;
+    Describe(scene, opt, y, &probe);
+    if (probe.quality.force_closure) {
+      std::copy(y, y + 4, x);
+      *out = probe;
+      return;
+    }
+  }
 }
 
 // Centring along the face. The residuals fix the contacts across the jaws (edges, normals) but not where along the
@@ -596,8 +643,11 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   GraspProblem problem(&map, opt, prior_x, sigma_c, sigma_phi, sigma_s);
   out.report.cost_initial = problem.Evaluate(x).Total();
 
-  GlobalStep(problem, map, opt, box, reach, x, &out.report);
+  std::vector<Evaluated> evaluated;
+  GlobalStep(problem, map, opt, box, reach, x, &out.report, &evaluated);
+  const double first_start[4] = {x[0], x[1], x[2], x[3]};
   LocalSolve(problem, opt, box, x, &out.report);
+  if (opt.restarts > 0) Restart(scene, problem, opt, box, first_start, sigma_c, sigma_phi, std::move(evaluated), x, &out);
   if (opt.centre_along_face) {
     double centred[4] = {x[0], x[1], x[2], x[3]};
     if (CentreAlongFace(scene, opt, opt.face_reach_m, centred)) {

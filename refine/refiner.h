@@ -43,6 +43,10 @@ struct RefineOptions {
   // it stays in force closure (refiner.cc, CentreAlongFace), looking at most face_reach_m each way.
   bool centre_along_face = true;
   double face_reach_m = 0.1;
+  // When the local solve ends outside force closure, it starts again from the global step's next-best points (each
+  // at least half a sigma in centre or angle from the starts tried), at most this many times; the first that ends
+  // in force closure is kept. 0: one start only.
+  int restarts = 3;
   HeightMapOptions height_map;
   TablePlaneOptions table;
   void Check() const;
@@ -82,6 +86,7 @@ struct RefineReport {
   double cost_final = 0;      // after the local solve
   int iterations = 0;         // Ceres iterations
   int global_evaluations = 0;
+  int restarts = 0;           // local solves started again from other points of the global step (RefineOptions)
   std::vector<ResidualShare> shares;  // at the solution, largest first
   std::string dominant;               // name of the largest share
   bool centred_along_face = false;    // moved to the middle of its face's force-closure stretch (see RefineOptions)

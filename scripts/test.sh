@@ -29,7 +29,11 @@ step() { echo "== $1: $((SECONDS - t0)) s so far"; }
 # `--sanitize --no-network` does the same without the libtorch network (-DGRASP_WITH_TORCH=OFF, in
 # build-asan-notorch/): every other target, in about half the build time.
 if [ "${1:-}" = "--sanitize" ]; then
-  san="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
+  # EIGEN_MALLOC_ALREADY_ALIGNED=1: under -fsanitize=address Eigen stops trusting malloc's 16-byte alignment and
+  # allocates with its own offset scheme, while the Debian Ceres it links (not sanitized) uses plain malloc; a
+  # matrix Ceres allocates and our code frees (ceres::GradientChecker's results, BDCSVD's work) was then freed
+  # 8 bytes off (ASan: bad-free). ASan's malloc is 16-byte aligned on x86-64, as glibc's, so both sides agree again.
+  san="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
   asan_dir=build-asan
   torch=ON
   if [ "${2:-}" = "--no-network" ]; then asan_dir=build-asan-notorch; torch=OFF; fi

@@ -145,10 +145,12 @@ const std::vector<Row> kTable = {
     {"bench refine-dataset", "--overlays", kZero, "none"},
     {"bench refine", "--scenes", {}, ""},
     {"bench refine", "--seed", kZero, "a seed like any other"},
+    {"bench refine", "--restarts", kZero, "one start only (an ablation)"},
     {"bench real", "--top-k", {}, ""},
     {"bench real", "--trials", kZero, "no stability measure"},
     {"bench real", "--threshold", kZero, "every detection kept"},
     {"bench real", "--candidates", {}, ""},
+    {"bench real", "--restarts", kZero, "one start only (an ablation)"},
     {"bench real", "--overlay-width", kZero, "the frame's own size"},
     {"plan", "--max-approach-tilt-deg", kZero, "only a vertical approach"},
     {"plan", "--max-closing-tilt-deg", kZero, "only a horizontal closing axis"},
@@ -206,7 +208,7 @@ TEST(CliOptions, EveryNumericOptionIsInTheTable) {
   NumericOptions(app.get(), "", &options);
   std::set<std::string> table;
   for (const Row& r : kTable) table.insert(std::string(r.sub) + "|" + r.option);
-  EXPECT_GE(options.size(), NetworkBuilt() ? 79u : 68u);
+  EXPECT_GE(options.size(), NetworkBuilt() ? 81u : 70u);
   for (const std::string& o : options) EXPECT_TRUE(table.count(o)) << o << ": a numeric option missing from the table";
   for (const std::string& t : table)
     if (!options.count(t)) {

@@ -1,6 +1,7 @@
 #include <grasp/refine/refiner.h>
 
 #include <cmath>
+#include <iostream>
 #include <random>
 
 #include <ceres/gradient_checker.h>
@@ -109,6 +110,49 @@ TEST(Refiner, GraspsAlongALongFaceEndInItsMiddle) {
       EXPECT_GT(*hi - *lo, 0.03) << "without centring each grasp stays where it started";
     }
   }
+}
+
+// Restarts change nothing where the first local solve ends in force closure, and where it does not they either
+// find a grasp in force closure or leave the result as it was; of poorly started candidates some are rescued.
+TEST(Refiner, RestartsOnlyReplaceAFailedSolveByOneInForceClosure) {
+  std::mt19937_64 rng(5);
+  sim::SynthScene s = test::CameraAboveTable(0.5, 0.1, Vector3d(1, 0.2, 0));
+  s.objects.push_back(test::BoxOnTable(0.06, 0.016, 0.03, 0.4, -0.03, 0.0));
+  s.objects.push_back(test::BoxOnTable(0.05, 0.018, 0.04, 1.6, 0.05, 0.03, 2));
+  const Rendered R = Render(s, 3);
+  RefineOptions one, three;
+  one.restarts = 0;
+  three.restarts = 3;
+  const PreparedScene ps = PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, one);
+  int first_held = 0, rescued = 0, failed = 0;
+  for (int k = 0; k < 24; ++k) {
+    const auto& prim = s.objects[k % 2].primitives[0].table_from_primitive;
+    const GraspRect in = Perturbed(s, prim.translation() + Vector3d(0, 0, 0.015), prim.linear().col(1), 0.025, rng, 12, 35, 0.3);
+    const RefinedGrasp a = Refine(ps, in, one), b = Refine(ps, in, three);
+    EXPECT_EQ(a.report.restarts, 0);
+    EXPECT_LE(b.report.restarts, 3);
+    if (b.report.restarts == 0 || !b.quality.force_closure) {  // no restart, or none that held: as without them
+      EXPECT_EQ(b.rect.x, a.rect.x) << k;
+      EXPECT_EQ(b.rect.y, a.rect.y) << k;
+      EXPECT_EQ(b.rect.theta, a.rect.theta) << k;
+      EXPECT_EQ(b.quality.force_closure, a.quality.force_closure) << k;
+    }
+    if (a.quality.force_closure && a.report.refined) {  // the first solve held: no restart
+      ++first_held;
+      EXPECT_EQ(b.report.restarts, 0) << k;
+    } else if (b.quality.force_closure && b.report.refined) {
+      ++rescued;
+      EXPECT_GE(b.report.restarts, 1) << k;
+    } else {
+      ++failed;
+    }
+  }
+  std::cout << first_held << " held at once, " << rescued << " rescued by a restart, " << failed << " failed\n";
+  EXPECT_GT(first_held, 0);
+  EXPECT_GT(rescued, 0);
+  RefineOptions bad;
+  bad.restarts = -1;
+  EXPECT_THROW(bad.Check(), InputError);
 }
 
 TEST(Refiner, CylinderOpeningEqualsDiameter) {
