@@ -536,6 +536,13 @@ bool CentreAlongFace(const PreparedScene& scene, const RefineOptions& opt, doubl
   const JawEdgeResidual plate_pos(&map, 1, opt.gripper.plate_size_m, opt.edge_samples, 1.0, 1.0);
   const JawEdgeResidual plate_neg(&map, -1, opt.gripper.plate_size_m, opt.edge_samples, 1.0, 1.0);
   const double reach = JawReach(opt);
+  // Each plate is brought to the gap it has at the solution, not to contact: the solver's grasp stands off the
+  // outline by what the edge and clearance residuals agreed on, and on a ragged real outline a plate pressed to
+  // zero distance has object cells just outside it (no clearance: not in force closure), so the solution itself
+  // would not "hold" and no stretch would be found (half the grasps in force closure on the real frames).
+  double gap_pos[2], gap_neg[2];
+  plate_pos(x, gap_pos);
+  plate_neg(x, gap_neg);
   const auto holds = [&](double t, double* out) {
     double p[4] = {x[0] + t * vx, x[1] + t * vy, x[2], x[3]};
     if (!map.Contains(p[0], p[1], 0.01)) return false;
@@ -544,10 +551,11 @@ bool CentreAlongFace(const PreparedScene& scene, const RefineOptions& opt, doubl
       double rp[2], rn[2];
       plate_pos(p, rp);
       plate_neg(p, rn);
-      const double shift = 0.5 * (rn[0] - rp[0]);  // towards the side with the larger gap
+      const double dp = rp[0] - gap_pos[0], dn = rn[0] - gap_neg[0];
+      const double shift = 0.5 * (dn - dp);  // towards the side whose gap grew
       p[0] += shift * ux;
       p[1] += shift * uy;
-      p[3] -= 0.5 * (rp[0] + rn[0]);
+      p[3] -= 0.5 * (dp + dn);
       if (!(p[3] >= kMinHalfOpeningM && p[3] <= MaxHalfOpening(opt))) return false;
     }
     const auto ext = ObjectExtent(map, p[0], p[1], p[2], reach);
