@@ -39,7 +39,10 @@ std::optional<HandEyeEstimate> ClosedFormDof4(const HandEyeProblem& p,
   // Columns scaled to unit norm, so that the rank test does not depend on units.
   const Eigen::VectorXd col_norm = lhs.colwise().norm().transpose().cwiseMax(1e-12);
   Eigen::JacobiSVD<Eigen::MatrixXd> sv(lhs * col_norm.cwiseInverse().asDiagonal());
-  if (sv.singularValues()(17) < 1e-3 * sv.singularValues()(0)) {
+  // Four or five views give 12 or 15 equations for the 18 unknowns: rank-deficient by count (and only that many
+  // singular values: reading the 18th was out of bounds, found by the sanitized suite's calibration session).
+  const Eigen::VectorXd& sing = sv.singularValues();
+  if (sing.size() < 18 || sing(17) < 1e-3 * sing(0)) {
     if (method) *method = ClosedForm::kDof4Kabsch;
     return ClosedFormKabsch(p, cm, idx);
   }

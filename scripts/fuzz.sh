@@ -7,6 +7,8 @@
 #   scripts/fuzz.sh --summary                                          the table of docs/fuzz_runs.jsonl (markdown)
 #   scripts/fuzz.sh --list                                             the targets of this build
 #   scripts/fuzz.sh --build-only [--no-torch]                          only (re)build build-fuzz/
+#   --no-build: run what build-fuzz/ holds without checking it is up to date (runs started side by side after one
+#   --build-only, as scripts/test.sh's smoke does)
 # Builds build-fuzz/ (clang, -DGRASP_FUZZ=ON: libFuzzer + ASan + UBSan, only the libraries the harnesses need) when
 # needed, makes the seed corpora at run time (never committed) from the real files of GRASP_SHARED_DATA (default
 # ../shared/data), data/, and files the grasp command writes (GRASP_CLI, default build/apps/grasp, when built), then
@@ -26,7 +28,7 @@ LOG="$ROOT/docs/fuzz_runs.jsonl"
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$ROOT}"
 export OMP_NUM_THREADS=1  # libtorch (the model target) in one thread
 
-seconds=60 seed="" torch=ON log=1 summary=0 list=0 build_only=0
+seconds=60 seed="" torch=ON log=1 summary=0 list=0 build_only=0 no_build=0
 targets=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -37,7 +39,8 @@ while [ $# -gt 0 ]; do
     --summary) summary=1; shift ;;
     --list) list=1; shift ;;
     --build-only) build_only=1; shift ;;
-    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
+    --no-build) no_build=1; shift ;;
+    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
     -*) echo "fuzz.sh: unknown option $1" >&2; exit 2 ;;
     *) targets+=("$1"); shift ;;
   esac
@@ -72,13 +75,17 @@ fi
 
 # ---- the build (only the fuzz targets and the libraries they link)
 t0=$SECONDS
-if [ ! -f "$BUILD/CMakeCache.txt" ] || ! grep -q "^GRASP_WITH_TORCH:BOOL=$torch$" "$BUILD/CMakeCache.txt"; then
-  mkdir -p "$BUILD"
-  CC=clang CXX=clang++ cmake -S . -B "$BUILD" -DGRASP_FUZZ=ON -DGRASP_BUILD_TESTS=OFF -DGRASP_WITH_TORCH=$torch \
-    > "$BUILD/configure.log" 2>&1 || { cat "$BUILD/configure.log"; exit 2; }
+if [ $no_build -eq 0 ]; then
+  if [ ! -f "$BUILD/CMakeCache.txt" ] || ! grep -q "^GRASP_WITH_TORCH:BOOL=$torch$" "$BUILD/CMakeCache.txt"; then
+    mkdir -p "$BUILD"
+    CC=clang CXX=clang++ cmake -S . -B "$BUILD" -DGRASP_FUZZ=ON -DGRASP_BUILD_TESTS=OFF -DGRASP_WITH_TORCH=$torch \
+      > "$BUILD/configure.log" 2>&1 || { cat "$BUILD/configure.log"; exit 2; }
+  fi
+  nice -n 10 cmake --build "$BUILD" -j"${JOBS:-2}" --target grasp_fuzz_all
+  echo "== fuzz build: $((SECONDS - t0)) s"
+elif [ ! -x "$BUILD/fuzz/fuzz_seeds" ]; then
+  echo "fuzz.sh: --no-build, but $BUILD holds no fuzz build" >&2; exit 2
 fi
-nice -n 10 cmake --build "$BUILD" -j"${JOBS:-2}" --target grasp_fuzz_all
-echo "== fuzz build: $((SECONDS - t0)) s"
 [ $build_only -eq 0 ] || exit 0
 SEEDS="$BUILD/fuzz/fuzz_seeds"
 export ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=1"

@@ -47,6 +47,8 @@ if [ "${1:-}" = "--sanitize" ]; then
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=0:check_initialization_order=1"
   export LSAN_OPTIONS="suppressions=$ROOT/scripts/sanitize.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  # Tests whose bar is a Release measurement (peak memory) skip it under the sanitizers, saying so.
+  export GRASP_SANITIZED=1
   (cd "$asan_dir" && ctest --output-on-failure -j"$jobs" --timeout 3000)
   step "sanitized tests"
   exit 0
@@ -74,9 +76,30 @@ step "tests without the network"
 # The fuzz smoke. --no-torch: the model and training-config targets need detect_net built with clang and the
 # sanitizers, minutes of compiling for 10 s of fuzzing; they run in the campaigns (docs/reliability.md#fuzzing).
 # Its own build folder, so that a build-fuzz/ of campaigns (with the libtorch targets) is not reconfigured.
-# Measured here (the 2 cores shared with other builds): a cold build 4.5 min, the 28 runs and their seeds 4 min.
+# Measured here (the 2 cores shared with other builds): a cold build 3.5-4.5 min, the 28 runs and their seeds 4 min
+# one at a time.
 export GRASP_FUZZ_BUILD="$ROOT/build-fuzz-ci"
 bash scripts/fuzz.sh --no-torch --no-log --build-only
 step "fuzz build"
-bash scripts/fuzz.sh --no-torch --no-log --seconds 5 --seed 1
-step "fuzz smoke (5 s per target)"
+# The runs, one per core: the first target alone (it also makes the seeds the command's outputs give), then the
+# others split between $jobs runs of fuzz.sh at once, each with its own targets; any finding fails.
+mapfile -t fuzz_targets < <(ASAN_OPTIONS=detect_leaks=0 "$GRASP_FUZZ_BUILD/fuzz/fuzz_seeds" list | cut -d' ' -f1)
+[ ${#fuzz_targets[@]} -gt 0 ] || { echo "test.sh: no fuzz target listed" >&2; exit 1; }
+smoke() { bash scripts/fuzz.sh --no-torch --no-log --no-build --seconds 5 --seed 1 "$@"; }
+smoke "${fuzz_targets[0]}"
+rest=("${fuzz_targets[@]:1}")
+pids=()
+for ((k = 0; k < jobs; ++k)); do
+  mine=()
+  for ((i = k; i < ${#rest[@]}; i += jobs)); do mine+=("${rest[i]}"); done
+  [ ${#mine[@]} -gt 0 ] || continue
+  smoke "${mine[@]}" > "$GRASP_FUZZ_BUILD/smoke_$k.log" 2>&1 &
+  pids+=($!)
+done
+failed=0
+for ((k = 0; k < ${#pids[@]}; ++k)); do
+  wait "${pids[k]}" || failed=1
+done
+for ((k = 0; k < ${#pids[@]}; ++k)); do grep -v "Built target\|^== fuzz build\|^\[" "$GRASP_FUZZ_BUILD/smoke_$k.log" || true; done
+[ $failed -eq 0 ] || { echo "test.sh: the fuzz smoke found something (above; inputs in $GRASP_FUZZ_BUILD/work/artifacts/)" >&2; exit 1; }
+step "fuzz smoke (5 s per target, ${#fuzz_targets[@]} targets, $jobs at a time)"

@@ -42,7 +42,13 @@ for im in p["images"]:
     assert all(g["candidate"] for g in im["grasps"][1:])  # after the best only candidates
 PY
 peak=$(sed -n 's/^peak resident memory \([0-9]*\) MB$/\1/p' "$T/det.txt")
-[ -n "$peak" ] && [ "$peak" -le 500 ] && ok "grasp detect peak memory $peak MB <= 500" || bad "grasp detect memory '$peak'"
+if [ -n "${GRASP_SANITIZED:-}" ]; then
+  # ASan's shadow memory and quarantine add hundreds of MB (695 MB measured): the bar is the Release build's.
+  [ -n "$peak" ] && ok "grasp detect peak memory $peak MB printed (the 500 MB bar is not checked under the sanitizers)" \
+    || bad "grasp detect memory '$peak'"
+else
+  [ -n "$peak" ] && [ "$peak" -le 500 ] && ok "grasp detect peak memory $peak MB <= 500" || bad "grasp detect memory '$peak'"
+fi
 printf 'junk' > "$T/junk.pt"
 "$GRASP" detect --model "$T/junk.pt" --dataset "$T/scenes" --out "$T/none.json" > "$T/junk.txt" 2>&1 \
   && bad "corrupted model accepted" \

@@ -48,6 +48,21 @@ TEST(ClosedFormDof4, NeedsFourViewsWithAMarkerPose) {
   EXPECT_FALSE(ClosedFormDof4(p, cm));
 }
 
+// Four and five views (12 and 15 equations for the 18 unknowns of the linear form) are rank-deficient by count:
+// the Kabsch start answers (a calibration session solves after every view from the fourth on; the singular value
+// the rank test read did not exist below six views).
+TEST(ClosedFormDof4, FourAndFiveViewsTakeTheKabschStart) {
+  for (int n : {4, 5}) {
+    const SynthRecording s = Make(SynthMotion::kDobot, n, 0.3, 30 + n);
+    const HandEyeProblem p = ProblemFromRecording(s.recording);
+    ClosedForm method = ClosedForm::kNone;
+    const auto e = ClosedFormDof4(p, CameraFromMarkerPnP(p), &method);
+    ASSERT_TRUE(e) << n;
+    EXPECT_EQ(method, ClosedForm::kDof4Kabsch) << n;
+    EXPECT_LT(RotationErrorDeg(e->camera_pose, s.base_from_camera), 5.0) << n;
+  }
+}
+
 TEST(ClosedFormDof4, FallsBackToKabschOnALine) {
   const SynthRecording s = Make(SynthMotion::kCollinear, 10, 0.3, 23);
   const HandEyeProblem p = ProblemFromRecording(s.recording);
