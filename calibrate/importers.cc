@@ -37,6 +37,17 @@ int ImageSize(double v, const std::string& key, const std::string& where) {
   return static_cast<int>(v);
 }
 
+// Numbers separated by commas and white space.
+std::vector<std::string> Tokens(const std::string& text) {
+  std::string t = text;
+  std::replace(t.begin(), t.end(), ',', ' ');
+  std::istringstream is(t);
+  std::vector<std::string> v;
+  std::string tok;
+  while (is >> tok) v.push_back(tok);
+  return v;
+}
+
 // The numbers of a YAML flow list "key: [a, b, ...]" inside the block that starts at `block` (or at top level).
 std::vector<double> YamlList(const std::string& text, const std::string& block, const std::string& key,
                              const std::string& where) {
@@ -49,12 +60,8 @@ std::vector<double> YamlList(const std::string& text, const std::string& block, 
   if (k == std::string::npos) throw InputError(where + ": no \"" + key + "\" under \"" + block + "\"");
   const size_t open = text.find('[', k), close = text.find(']', open);
   if (open == std::string::npos || close == std::string::npos) throw InputError(where + ": \"" + key + "\" is not a [list]");
-  std::string inner = text.substr(open + 1, close - open - 1);
-  std::replace(inner.begin(), inner.end(), ',', ' ');
-  std::istringstream is(inner);
   std::vector<double> v;
-  std::string tok;
-  while (is >> tok) v.push_back(ParseNumber(tok, key, where));
+  for (const std::string& tok : Tokens(text.substr(open + 1, close - open - 1))) v.push_back(ParseNumber(tok, key, where));
   return v;
 }
 
@@ -150,17 +157,6 @@ std::string Trim(const std::string& s) {
 std::string Unquote(const std::string& s) {
   if (s.size() >= 2 && (s.front() == '"' || s.front() == '\'') && s.back() == s.front()) return s.substr(1, s.size() - 2);
   return s;
-}
-
-// Numbers separated by commas and white space.
-std::vector<std::string> Tokens(const std::string& text) {
-  std::string t = text;
-  std::replace(t.begin(), t.end(), ',', ' ');
-  std::istringstream is(t);
-  std::vector<std::string> v;
-  std::string tok;
-  while (is >> tok) v.push_back(tok);
-  return v;
 }
 
 // The YAML that cv::FileStorage writes: "%YAML:1.0", "---", top-level "key: value" lines, and matrices as a block

@@ -386,16 +386,16 @@ struct SearchBox {
   double lo[4], hi[4];
 };
 
-// Global step: DIRECT-L over (X, Y, phi) in the box; for each, the half opening that just clears the object along
-// that closing line (marching the outline from the open jaws), so the search needs no fourth dimension and every
-// point it tries is a grasp that touches. x is the start and receives the best point (the start itself unless the
-// search found a lower cost); report gets cost_global and global_evaluations.
 // A point the global step evaluated: its cost and (X, Y, phi, s).
 struct Evaluated {
   double cost;
   double x[4];
 };
 
+// Global step: DIRECT-L over (X, Y, phi) in the box; for each, the half opening that just clears the object along
+// that closing line (marching the outline from the open jaws), so the search needs no fourth dimension and every
+// point it tries is a grasp that touches. x is the start and receives the best point (the start itself unless the
+// search found a lower cost); report gets cost_global and global_evaluations; `evaluated` every point tried.
 void GlobalStep(const GraspProblem& problem, const HeightMap& map, const RefineOptions& opt, const SearchBox& box,
                 double reach, double* x, RefineReport* report, std::vector<Evaluated>* evaluated) {
   double best[4] = {x[0], x[1], x[2], x[3]};
@@ -484,7 +484,7 @@ void LocalSolve(const GraspProblem& problem, const RefineOptions& opt, const Sea
 // point is not always a grasp that holds: a narrow cone, a shadowed edge), the local solve starts again from the
 // global step's next-best points, skipping any within half a sigma (centre and angle) of a start already tried, at
 // most opt.restarts times; the first solution in force closure replaces x (and the report's solve fields). x is
-// left as it was when none is.
+// left as it was when none is. Either way `out` describes x on return.
 void Restart(const PreparedScene& scene, const GraspProblem& problem, const RefineOptions& opt, const SearchBox& box,
              const double* first_start, double sigma_c, double sigma_phi, std::vector<Evaluated> evaluated, double* x,
              RefinedGrasp* out) {
@@ -655,7 +655,11 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   GlobalStep(problem, map, opt, box, reach, x, &out.report, &evaluated);
   const double first_start[4] = {x[0], x[1], x[2], x[3]};
   LocalSolve(problem, opt, box, x, &out.report);
-  if (opt.restarts > 0) Restart(scene, problem, opt, box, first_start, sigma_c, sigma_phi, std::move(evaluated), x, &out);
+  bool described = false;  // whether `out` describes x (Describe is not repeated for the same point)
+  if (opt.restarts > 0) {
+    Restart(scene, problem, opt, box, first_start, sigma_c, sigma_phi, std::move(evaluated), x, &out);
+    described = true;
+  }
   if (opt.centre_along_face) {
     double centred[4] = {x[0], x[1], x[2], x[3]};
     if (CentreAlongFace(scene, opt, opt.face_reach_m, centred)) {
@@ -670,6 +674,7 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
       RefineReport polished = out.report;
       LocalSolve(polish, opt, around, centred, &polished);
       Describe(scene, opt, centred, &out);
+      described = out.quality.force_closure;
       if (out.quality.force_closure) {
         std::copy(centred, centred + 4, x);
         out.report.iterations += polished.iterations;
@@ -678,7 +683,7 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
       }
     }
   }
-  if (!out.report.centred_along_face) Describe(scene, opt, x, &out);
+  if (!described) Describe(scene, opt, x, &out);
   Accept(scene, opt, input, start, &out);
   out.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
