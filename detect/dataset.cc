@@ -204,10 +204,18 @@ cv::Mat ReadCornellPointCloudAsRange(const fs::path& path, int width, int height
 }
 
 cv::Mat CornellPointCloudFromText(const std::string& text, const std::string& file, int width, int height) {
-  const std::vector<std::string> lines = Lines(text);
+  const std::vector<CloudPoint> points = CornellPointCloudPointsFromText(text, file, width, height);
   cv::Mat range(height, width, CV_32F, cv::Scalar(0));
+  for (const CloudPoint& p : points)
+    range.at<float>(static_cast<int>(p.index / width), static_cast<int>(p.index % width)) = p.range_m;
+  return range;
+}
+
+std::vector<CloudPoint> CornellPointCloudPointsFromText(const std::string& text, const std::string& file, int width,
+                                                        int height) {
+  const std::vector<std::string> lines = Lines(text);
+  std::vector<CloudPoint> points;
   bool in_data = false;
-  int points = 0;
   for (size_t i = 0; i < lines.size(); ++i) {
     auto tok = Tokens(lines[i]);
     if (tok.empty() || tok[0][0] == '#') continue;
@@ -228,14 +236,11 @@ cv::Mat CornellPointCloudFromText(const std::string& text, const std::string& fi
     if (!(index >= 0 && index < static_cast<double>(width) * height) || index != std::floor(index))
       throw InputError(file + ":" + std::to_string(i + 1) + ": pixel index " + tok.back() + " is not a pixel of a " +
                        std::to_string(width) + "x" + std::to_string(height) + " image");
-    const long idx = static_cast<long>(index);
-    range.at<float>(static_cast<int>(idx / width), static_cast<int>(idx % width)) =
-        static_cast<float>(std::sqrt(x * x + y * y + z * z) * 1e-3);
-    ++points;
+    points.push_back({static_cast<long>(index), static_cast<float>(std::sqrt(x * x + y * y + z * z) * 1e-3)});
   }
   if (!in_data) throw InputError(file + ": no DATA line; not a PCD point cloud");
-  if (points == 0) throw InputError(file + ": point cloud holds no valid point");
-  return range;
+  if (points.empty()) throw InputError(file + ": point cloud holds no valid point");
+  return points;
 }
 
 cv::Mat LoadSampleDepth(const Sample& s) {

@@ -105,6 +105,15 @@ Dataset LoadCornell(const std::filesystem::path& dir, const CornellOptions& opt 
 // metres (width x height, holes 0). Throws InputError naming the file and line on malformed content.
 cv::Mat ReadCornellPointCloudAsRange(const std::filesystem::path& path, int width = 640, int height = 480);
 cv::Mat CornellPointCloudFromText(const std::string& text, const std::string& file, int width = 640, int height = 480);
+// One point of a Cornell point cloud: its pixel (row-major index into the width x height image) and range in metres.
+struct CloudPoint {
+  long index;
+  float range_m;
+};
+// The parse of CornellPointCloudFromText with every check it makes (each index a pixel of width x height, holes
+// left out), without the image: what it fills.
+std::vector<CloudPoint> CornellPointCloudPointsFromText(const std::string& text, const std::string& file,
+                                                        int width = 640, int height = 480);
 
 // The sample's depth in metres (depth image, or the projected point cloud); throws InputError naming the file.
 cv::Mat LoadSampleDepth(const Sample& s);

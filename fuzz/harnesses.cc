@@ -92,8 +92,17 @@ void CornellObjectIds(const uint8_t* d, size_t n) {
     CornellObjectIdsFromText(Text(d, n), "z.txt", &w);
   });
 }
+// The parse with all its checks on every input, and the whole reader (which also fills a 640 x 480 image: 1.2 MB,
+// about 4 ms per input under ASan, twenty times the parse) on one input in 16, chosen by a hash of its bytes so that
+// a replayed input takes the same path. The fill relies on one thing the parse checks: every index a pixel.
 void CornellPointCloud(const uint8_t* d, size_t n) {
-  Reading([&] { CornellPointCloudFromText(Text(d, n), "pcd0100.txt"); });
+  Reading([&] {
+    for (const CloudPoint& p : CornellPointCloudPointsFromText(Text(d, n), "pcd0100.txt"))
+      if (p.index < 0 || p.index >= 640L * 480) Finding("point index " + std::to_string(p.index) + " is not a pixel");
+  });
+  uint32_t h = 2166136261u;  // FNV-1a
+  for (size_t i = 0; i < n; ++i) h = (h ^ d[i]) * 16777619u;
+  if (h % 16 == 0) Reading([&] { CornellPointCloudFromText(Text(d, n), "pcd0100.txt"); });
 }
 void SupplementAnnotation(const uint8_t* d, size_t n) {
   Reading([&] { SupplementAnnotationsFromText(Text(d, n), "pcd0210r_preprocessed_1.txt"); });
@@ -249,7 +258,7 @@ const std::vector<FuzzTarget>& Targets() {
         "data/scenes/pcd*c*.txt"}},
       {"cornell_object_ids", "ReadCornellObjectIds", CornellObjectIds, {"shared/cornell/z.txt", "data/scenes/z.txt"},
        SeedPrep::kHeadLines, 4096},
-      {"cornell_point_cloud", "ReadCornellPointCloudAsRange", CornellPointCloud,
+      {"cornell_point_cloud", "ReadCornellPointCloudAsRange (its parse; the whole on 1 input in 16)", CornellPointCloud,
        {"shared/cornell/01/pcd[0-9][0-9][0-9][0-9].txt", "gen/pcd[0-9][0-9][0-9][0-9].txt"}, SeedPrep::kHeadLines, 4096},
       {"supplement_annotation", "ReadSupplementAnnotationFile", SupplementAnnotation,
        {"shared/cornell_supplement/annotations/pcd02*.txt", "shared/cornell_supplement/annotations/pcd09*.txt"}},

@@ -200,6 +200,11 @@ TEST(CornellFiles, PointCloudProjectsToRange) {
   EXPECT_NEAR(r.at<float>(2, 3), 1.0f, 1e-6);        // index 1283 = row 2, column 3
   EXPECT_EQ(r.at<float>(0, 5), 0.f);                 // NaN point: a hole
   EXPECT_EQ(cv::countNonZero(r), 2);
+  // The parse alone (what the fuzz target drives on every input): the same two points, the hole left out.
+  const std::vector<CloudPoint> pts = CornellPointCloudPointsFromText(ReadTextFile(t / "pcd0007.txt"), "pcd0007.txt");
+  ASSERT_EQ(pts.size(), 2u);
+  EXPECT_EQ(pts[1].index, 1283);
+  EXPECT_FLOAT_EQ(pts[1].range_m, 1.0f);
   WriteText(t / "bad.txt", "VERSION .7\nDATA ascii\n1 2 three 4 5\n");
   try {
     ReadCornellPointCloudAsRange(t / "bad.txt");
