@@ -33,6 +33,7 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds);
 void AddDemo(CLI::App& app, std::vector<Command>& cmds);
 void AddRefine(CLI::App& app, std::vector<Command>& cmds);
 void AddTrain(CLI::App& app, std::vector<Command>& cmds);
+void AddModel(CLI::App& app, std::vector<Command>& cmds);
 void AddStudy(CLI::App& app, std::vector<Command>& cmds);
 void AddStudyReport(CLI::App& app, std::vector<Command>& cmds);
 }  // namespace grasp::app
@@ -46,9 +47,6 @@ void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds);
 void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds);
 void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds);
 void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds);
-// Pixels per metre at the table of the frames the shipped models were trained at: Cornell's nominal Kinect focal
-// length (585.6 px) over its median table range (1.203 m over the 80 frames of cornell/01).
-inline constexpr double kCornellPixelsPerM = 585.6 / 1.203;
 // `grasp calibrate [verify|plan|import]`, `grasp synth-recording`, `grasp bench calibrate` (apps/cmd_calibrate.cc).
 void AddCalibrate(CLI::App& app, std::vector<Command>& cmds);
 void AddSynthRecording(CLI::App& app, std::vector<Command>& cmds);
@@ -67,10 +65,12 @@ Predictions DetectDatasetWithModel(const std::string& model_path, const Dataset&
 ImagePredictions DetectImageWithModel(const std::string& model_path, const std::string& id, const cv::Mat& bgr,
                                       const cv::Mat& depth_m, double threshold);
 // The model loaded once, as a whole-frame detector of ranked rectangles; `px_per_m` is set to the pixel scale the
-// model was trained at (pixels per metre at the table). At most `max_candidates` rectangles (after NMS), the best
-// always, the others when they score at least `threshold`.
+// model was trained at (pixels per metre at the table: recorded in the model file, else Cornell's), and `scale_note`
+// to where it came from ("487 px/m, recorded in the model file"). At most `max_candidates` rectangles (after NMS),
+// the best always, the others when they score at least `threshold`.
 std::function<std::vector<GraspRect>(const cv::Mat&, const cv::Mat&)> FrameDetectorWithModel(
-    const std::string& model_path, double threshold, double* px_per_m, int max_candidates = 20);
+    const std::string& model_path, double threshold, double* px_per_m, int max_candidates = 20,
+    std::string* scale_note = nullptr);
 
 // This process's peak resident memory (VmHWM in /proc/self/status), in kB; 0 where it cannot be read.
 long PeakResidentKb();

@@ -76,7 +76,9 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
                     if (o->method == "rem") {
                       const std::string model =
                           o->model.empty() ? (ShippedDataDir() / "models" / "rem" / "model.pt").string() : o->model;
-                      detect = FrameDetectorWithModel(model, o->threshold, &opt.model_px_per_m, o->candidates);
+                      detect = FrameDetectorWithModel(model, o->threshold, &opt.model_px_per_m, o->candidates,
+                                                      &opt.model_scale);
+                      std::cerr << "model scale: " << opt.model_scale << "\n";
                     } else {
                       detect = [](const cv::Mat&, const cv::Mat& depth) {
                         return DetectDepthBlobs(depth).grasps;

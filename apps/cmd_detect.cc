@@ -156,10 +156,11 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
                       const std::string id = o->id.empty() ? IdFromRgbPath(o->rgb) : o->id;
                       if (camera && !o->model.empty()) {
                         double px_per_m = 0;
-                        const auto detect = FrameDetectorWithModel(o->model, o->threshold, &px_per_m);
+                        std::string model_scale;
+                        const auto detect = FrameDetectorWithModel(o->model, o->threshold, &px_per_m, 20, &model_scale);
                         const pipeline::DetectionScale scale =
                             pipeline::ScaleForFrame(depth, camera->intrinsics, px_per_m);
-                        std::cerr << "scale: " << scale.how << "\n";
+                        std::cerr << "scale: " << scale.how << " (model " << model_scale << ")\n";
                         ImagePredictions ip;
                         ip.id = id;
                         for (const GraspRect& r : pipeline::DetectAtScale(detect, rgb, depth, scale.factor)) {

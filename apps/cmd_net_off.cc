@@ -26,6 +26,9 @@ void AddNotBuilt(CLI::App& parent, std::vector<Command>& cmds, const std::string
 bool NetworkBuilt() { return false; }
 
 void AddTrain(CLI::App& app, std::vector<Command>& cmds) { AddNotBuilt(app, cmds, "train", "Train the REM detector"); }
+void AddModel(CLI::App& app, std::vector<Command>& cmds) {
+  AddNotBuilt(app, cmds, "model", "Describe a model file, or record its training scale");
+}
 void AddStudy(CLI::App& app, std::vector<Command>& cmds) {
   AddNotBuilt(app, cmds, "study", "k-fold cross validation of the REM detector");
 }

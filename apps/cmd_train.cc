@@ -103,9 +103,11 @@ ImagePredictions DetectImageWithModel(const std::string& model_path, const std::
 }
 
 std::function<std::vector<GraspRect>(const cv::Mat&, const cv::Mat&)> FrameDetectorWithModel(
-    const std::string& model_path, double threshold, double* px_per_m, int max_candidates) {
+    const std::string& model_path, double threshold, double* px_per_m, int max_candidates, std::string* scale_note) {
   auto det = std::make_shared<net::Detector>(net::Detector::Load(model_path));
-  if (px_per_m) *px_per_m = kCornellPixelsPerM;
+  const net::ModelScale scale = net::ScaleOf(det->meta());
+  if (px_per_m) *px_per_m = scale.px_per_m;
+  if (scale_note) *scale_note = scale.Describe();
   net::DetectOptions opt;
   opt.candidate_threshold = threshold;
   opt.max_candidates = max_candidates;
@@ -174,6 +176,36 @@ void AddTrain(CLI::App& app, std::vector<Command>& cmds) {
                     std::cout << "best epoch " << r.best_epoch;
                     if (r.best_val_accuracy >= 0) std::cout << " (validation " << 100 * r.best_val_accuracy << " %)";
                     std::cout << " -> " << r.best_model.string() << "\n";
+                    return 0;
+                  }});
+}
+
+void AddModel(CLI::App& app, std::vector<Command>& cmds) {
+  struct Opts {
+    std::string model, out;
+    double set_scale = 0;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand(
+      "model", "Describe a model file (network, input size, training scale); with --set-scale and --out, write a copy "
+               "that records the pixel scale it was trained at");
+  sub->add_option("model", o->model, "Model file (grasp train's best.pt)")->required();
+  RealOption(sub->add_option("--set-scale", o->set_scale,
+                             "Pixels per metre at the table of the frames it was trained on (Cornell's: 486.78)"),
+             NumberRange::Positive(1e6));
+  sub->add_option("--out", o->out, "With --set-scale: the copy to write (may be the model file itself)");
+  cmds.push_back({sub, [o]() {
+                    if ((o->set_scale > 0) != !o->out.empty())
+                      throw InputError("--set-scale and --out go together");
+                    net::Detector det = net::Detector::Load(o->model);
+                    net::ModelMeta meta = det.meta();
+                    if (o->set_scale > 0) {
+                      meta.train_px_per_m = o->set_scale;
+                      det.Save(o->out, meta);
+                      std::cerr << "wrote " << o->out << "\n";
+                    }
+                    std::cout << net::ToJson(meta).dump(2) << "\n"
+                              << "training scale: " << net::ScaleOf(meta).Describe() << "\n";
                     return 0;
                   }});
 }

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   grasp::app::AddDraw(app, cmds);
   grasp::app::AddRefine(app, cmds);
   grasp::app::AddTrain(app, cmds);
+  grasp::app::AddModel(app, cmds);
   grasp::app::AddStudy(app, cmds);
   grasp::app::AddStudyReport(app, cmds);
   grasp::app::AddPlan(app, cmds);

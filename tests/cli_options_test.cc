@@ -21,7 +21,7 @@ namespace {
 // What apps/main.cc registers, in its order (checked against main.cc below).
 const std::vector<std::string> kRegistered = {
     "AddDemo", "AddSynth", "AddDataset", "AddSplit", "AddGroundTruth", "AddDetect", "AddEval", "AddDraw",
-    "AddRefine", "AddTrain", "AddStudy", "AddStudyReport", "AddPlan", "AddCalibrate", "AddSynthRecording",
+    "AddRefine", "AddTrain", "AddModel", "AddStudy", "AddStudyReport", "AddPlan", "AddCalibrate", "AddSynthRecording",
     "AddSimArm", "AddExecute", "AddCalibrateSession", "AddFrames", "AddBenchRefine", "AddBenchRefineDataset",
     "AddBenchDetect", "AddBenchReal", "AddBenchCalibrate"};
 
@@ -38,6 +38,7 @@ std::unique_ptr<CLI::App> MakeApp(std::vector<Command>* cmds) {
   AddDraw(*app, *cmds);
   AddRefine(*app, *cmds);
   AddTrain(*app, *cmds);
+  AddModel(*app, *cmds);
   AddStudy(*app, *cmds);
   AddStudyReport(*app, *cmds);
   AddPlan(*app, *cmds);
@@ -163,6 +164,7 @@ const std::vector<Row> kTable = {
     {"plan", "--tool-offset-z-mm", kSigned, "an offset, either sign"},
     {"plan", "--gripper-closing-angle-deg", kSigned, "an angle, either sign"},
     {"train", "--fold", kZero, "the first fold"},
+    {"model", "--set-scale", {}, ""},
     {"train", "--val-fraction", kZero, "no hold-out"},
     {"train", "--val-seed", kZero, "a seed like any other"},
     {"study", "--k", {}, ""},

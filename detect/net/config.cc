@@ -1,5 +1,6 @@
 #include <grasp/detect/net/config.h>
 
+#include <cstdio>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -66,15 +67,29 @@ void ReadAugmentSizes(const JsonIn& a, AugmentOptions* o) {
 }
 
 nlohmann::json ToJson(const ModelMeta& m) {
-  return {{"format", kModelFormat},
+  nlohmann::json j = {{"format", kModelFormat},
           {"net", ToJson(m.net)},
           {"augment", {{"crop_px", m.augment.crop_px}, {"input_px", m.augment.input_px}}},
           {"encoding", {{"depth_span_m", m.encoding.depth_span_m}}}};
+  if (m.train_px_per_m > 0) j["scale"] = {{"px_per_m", m.train_px_per_m}};
+  return j;
+}
+
+ModelScale ScaleOf(const ModelMeta& m) {
+  return m.train_px_per_m > 0 ? ModelScale{m.train_px_per_m, true} : ModelScale{kCornellPixelsPerM, false};
+}
+
+std::string ModelScale::Describe() const {
+  char b[160];
+  std::snprintf(b, sizeof b, recorded ? "%.0f px/m, recorded in the model file"
+                                      : "%.0f px/m, assumed (Cornell's: the model file records no scale)",
+                px_per_m);
+  return b;
 }
 
 ModelMeta ModelMetaFromJson(const nlohmann::json& json, const JsonPlace& where) {
   const JsonIn j(json, where);
-  j.Object({"format", "schema", "net", "augment", "encoding"});
+  j.Object({"format", "schema", "net", "augment", "encoding", "scale"});
   CheckFormatTag(json, kModelFormat, where);
   ModelMeta m;
   if (const auto n = j.Find("net")) m.net = GraspNetConfigFromJson(*n);
@@ -86,6 +101,10 @@ ModelMeta ModelMetaFromJson(const nlohmann::json& json, const JsonPlace& where) 
   if (const auto e = j.Find("encoding")) {
     e->Object({"depth_span_m"});
     e->Get("depth_span_m", &m.encoding.depth_span_m, NumberRange::Positive(10));
+  }
+  if (const auto s = j.Find("scale")) {
+    s->Object({"px_per_m"});
+    m.train_px_per_m = (*s)["px_per_m"].Number(NumberRange::Positive(1e6));
   }
   return m;
 }

@@ -53,14 +53,28 @@ struct LossWeights {
 
 // What a model file says about its network besides the weights:
 //   {"format": "grasp-model/1", "net": {...GraspNetConfig...}, "augment": {crop_px, input_px},
-//    "encoding": {"depth_span_m"}}
-// (files written before "format" carry "schema": "grasp-model/1" instead; both are read).
+//    "encoding": {"depth_span_m"}, "scale": {"px_per_m"}}
+// (files written before "format" carry "schema": "grasp-model/1" instead; both are read; files written before
+// "scale" record no scale).
 inline constexpr const char* kModelFormat = "grasp-model/1";
+// Pixels per metre at the table of Cornell's frames, the scale the shipped models were trained at: its nominal
+// Kinect focal length (585.6 px) over its median table range (1.203 m over the 80 frames of cornell/01).
+inline constexpr double kCornellPixelsPerM = 585.6 / 1.203;
 struct ModelMeta {
   GraspNetConfig net;
   AugmentOptions augment;      // only crop_px and input_px matter at inference
   RgbdEncodingOptions encoding;
+  // Pixels per metre at the table of the frames it was trained on (TrainConfig::train_px_per_m); 0: the file
+  // records none (written before the key), and Cornell's is assumed (ScaleOf).
+  double train_px_per_m = 0;
 };
+// The model's training scale and whether the file records it or Cornell's is assumed.
+struct ModelScale {
+  double px_per_m;
+  bool recorded;
+  std::string Describe() const;  // "487 px/m, recorded in the model file" or "... assumed (Cornell's) ..."
+};
+ModelScale ScaleOf(const ModelMeta& m);
 nlohmann::json ToJson(const ModelMeta& m);
 ModelMeta ModelMetaFromJson(const nlohmann::json& j, const JsonPlace& where);
 

@@ -167,6 +167,13 @@ Detector Detector::Load(const std::filesystem::path& path) {
 
 const ModelMeta& Detector::meta() const { return impl_->meta; }
 
+void Detector::Save(const std::filesystem::path& path, const ModelMeta& meta) {
+  if (ToJson(meta.net) != ToJson(impl_->meta.net))
+    throw InputError(path.string() + ": the description's network differs from the model's");
+  SaveModel(path, impl_->model, meta);
+  impl_->meta = meta;
+}
+
 Detection Detector::Detect(const cv::Mat& bgr, const cv::Mat& depth_m, const DetectOptions& opt) {
   return DetectEncoded(EncodeRgbd(bgr, depth_m, impl_->meta.encoding), opt);
 }

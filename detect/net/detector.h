@@ -44,6 +44,9 @@ class Detector {
   // The same on an already encoded frame (CV_32FC3 or CV_8UC3 times 255).
   Detection DetectEncoded(const cv::Mat& encoded, const DetectOptions& opt = {});
   const ModelMeta& meta() const;
+  // Writes the model to `path` (atomically) with `meta` as its description; meta.net must be the network it holds
+  // (InputError otherwise). For recording what a file lacks (the training scale of a file written before the key).
+  void Save(const std::filesystem::path& path, const ModelMeta& meta);
 
  private:
   friend Impl& ImplOf(Detector& d);

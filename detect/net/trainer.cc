@@ -67,6 +67,7 @@ nlohmann::json ToJson(const TrainConfig& c) {
   if (t.ema > 0) j["train"]["ema"] = t.ema;
   if (!t.init.empty()) j["train"]["init"] = t.init;
   if (a.depth_dropout > 0) j["augment"]["depth_dropout"] = a.depth_dropout;
+  if (c.train_px_per_m != kCornellPixelsPerM) j["data"]["px_per_m"] = c.train_px_per_m;
   if (!c.datasets.empty()) {
     nlohmann::json d = nlohmann::json::array();
     for (const ExtraDataset& e : c.datasets) d.push_back({{"path", e.path}, {"kind", ToString(e.kind)}});
@@ -130,8 +131,9 @@ TrainConfig TrainConfigFromJson(const nlohmann::json& json, const JsonPlace& whe
     t->Get("init", &o.init);
   }
   if (const auto d = j.Find("data")) {
-    d->Object({"synth_count", "synth_seed", "datasets"});
+    d->Object({"synth_count", "synth_seed", "datasets", "px_per_m"});
     d->Get("synth_count", &c.synth_count, NumberRange::Closed(0, 1e7));
+    d->Get("px_per_m", &c.train_px_per_m, NumberRange::Positive(1e6));
     d->Get("synth_seed", &c.synth_seed);
     if (const auto list = d->Find("datasets"))
       for (const JsonIn& e : list->Items()) {

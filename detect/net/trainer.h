@@ -78,10 +78,13 @@ struct TrainConfig {
   int synth_count = 0;
   uint64_t synth_seed = 1;
   std::vector<ExtraDataset> datasets;
+  // data.px_per_m: pixels per metre at the table of the training frames (Cornell's unless the frames come from
+  // another camera at another distance), recorded in the model files the run writes for detection at scale.
+  double train_px_per_m = kCornellPixelsPerM;
   std::filesystem::path base_dir;  // the config file's folder (relative paths start there); not serialised
   std::filesystem::path Resolve(const std::string& p) const;
   void Check() const;  // throws InputError naming the field
-  ModelMeta Meta() const { return {net, augment, encoding}; }
+  ModelMeta Meta() const { return {net, augment, encoding, train_px_per_m}; }
 };
 nlohmann::json ToJson(const TrainConfig& c);
 // Throws InputError naming `where` and the key.

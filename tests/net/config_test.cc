@@ -55,6 +55,54 @@ TEST(ModelMeta, TheShippedModelStillLoads) {
   Detector det = Detector::Load(path);
   EXPECT_TRUE(det.meta().net.rem);
   EXPECT_GT(det.meta().augment.input_px, 0);
+  // It records the scale it was trained at (Cornell's), which detection on frames with a camera file uses.
+  const ModelScale scale = ScaleOf(det.meta());
+  EXPECT_TRUE(scale.recorded);
+  EXPECT_DOUBLE_EQ(scale.px_per_m, kCornellPixelsPerM);
+}
+
+TEST(ModelMeta, TheTrainingScaleIsRecordedOrAssumedAndCheckedWhenRead) {
+  ModelMeta m;
+  EXPECT_FALSE(ToJson(m).contains("scale"));  // none recorded: none written
+  EXPECT_FALSE(ScaleOf(m).recorded);
+  EXPECT_DOUBLE_EQ(ScaleOf(m).px_per_m, kCornellPixelsPerM);
+  EXPECT_NE(ScaleOf(m).Describe().find("assumed"), std::string::npos);
+  m.train_px_per_m = 1303.5;
+  const nlohmann::json j = ToJson(m);
+  EXPECT_EQ(j.at("scale").at("px_per_m"), 1303.5);
+  EXPECT_EQ(ModelMetaFromJson(j, "m").train_px_per_m, 1303.5);
+  EXPECT_NE(ScaleOf(m).Describe().find("1304 px/m, recorded"), std::string::npos) << ScaleOf(m).Describe();
+  for (const nlohmann::json& bad : {nlohmann::json(-1), nlohmann::json(0), nlohmann::json("487"), nlohmann::json(2e9)}) {
+    nlohmann::json k = j;
+    k["scale"]["px_per_m"] = bad;
+    try {
+      ModelMetaFromJson(k, "m.pt: grasp_config");
+      ADD_FAILURE() << bad;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("m.pt: grasp_config: /scale/px_per_m"), std::string::npos) << e.what();
+    }
+  }
+  nlohmann::json k = j;
+  k["scale"]["px"] = 3;
+  EXPECT_THROW(ModelMetaFromJson(k, "m"), InputError);
+}
+
+TEST(Detector, SaveRecordsANewDescriptionOfTheSameNetworkOnly) {
+  test::TempDir tmp;
+  ModelMeta meta;
+  meta.net.width = 0.0625, meta.net.rem_channels = 16;
+  meta.augment.crop_px = 128, meta.augment.input_px = 64;
+  GraspNet model(meta.net);
+  SaveModel(tmp.path() / "m.pt", model, meta);
+  Detector det = Detector::Load(tmp.path() / "m.pt");
+  ModelMeta scaled = meta;
+  scaled.train_px_per_m = 900;
+  det.Save(tmp.path() / "scaled.pt", scaled);
+  EXPECT_EQ(Detector::Load(tmp.path() / "scaled.pt").meta().train_px_per_m, 900);
+  ModelMeta other = scaled;
+  other.net.width = 0.125;
+  EXPECT_THROW(det.Save(tmp.path() / "other.pt", other), InputError);
+  EXPECT_FALSE(std::filesystem::exists(tmp.path() / "other.pt"));
 }
 
 TEST(Detector, LoadsASavedModelAndAlwaysReturnsTheBest) {

@@ -168,6 +168,13 @@ TEST(TrainConfig, RoundTripsAndRejectsUnknownKeysAndBadValues) {
   EXPECT_THROW(TrainConfigFromJson(j, "cfg"), InputError);
   j = ToJson(c);
   EXPECT_FALSE(j["train"].contains("ema"));  // off: not written, so older run folders still resume
+  EXPECT_FALSE(j["data"].contains("px_per_m"));  // Cornell's (the default): not written either
+  EXPECT_DOUBLE_EQ(c.Meta().train_px_per_m, kCornellPixelsPerM);  // what the run's model files record
+  j["data"]["px_per_m"] = 1303.0;
+  EXPECT_EQ(TrainConfigFromJson(j, "cfg").Meta().train_px_per_m, 1303.0);
+  j["data"]["px_per_m"] = 0;
+  EXPECT_THROW(TrainConfigFromJson(j, "cfg"), InputError);
+  j = ToJson(c);
   c.train.ema = 0.99;
   EXPECT_EQ(TrainConfigFromJson(ToJson(c), "cfg").train.ema, 0.99);
   j = ToJson(c);
