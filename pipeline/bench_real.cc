@@ -408,6 +408,7 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
           {"objects_only", opt.objects_only},
           {"gripper_max_opening_mm", 1000 * opt.refine.gripper.max_opening_m},
           {"model_px_per_m", opt.model_px_per_m},
+          {"model_scale", opt.model_scale},
           {"frames", frames},
           {"total",
            {{"frames", frames.size()},

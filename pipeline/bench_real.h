@@ -33,6 +33,7 @@ struct RealBenchOptions {
   double sigma_center_px = 6.0, sigma_angle_deg = 12.0;
   uint64_t seed = 1;
   double model_px_per_m = 0;   // 0: detect at the frame's own scale
+  std::string model_scale;     // where model_px_per_m came from (recorded in the model file or assumed), for the JSON
   double object_radius_m = 0.06;
   // Folders (first path component of a frame's id below the root) whose intrinsics are a model's defaults, not a
   // calibration, whatever their camera files say: their grasps are flagged approximate.
