@@ -87,13 +87,19 @@ TEST(ModelMeta, TheTrainingScaleIsRecordedOrAssumedAndCheckedWhenRead) {
   EXPECT_THROW(ModelMetaFromJson(k, "m"), InputError);
 }
 
-TEST(Detector, SaveRecordsANewDescriptionOfTheSameNetworkOnly) {
-  test::TempDir tmp;
+// The description of a tiny untrained network, its model file m.pt written into `dir`.
+ModelMeta TinyModelFile(const std::filesystem::path& dir) {
   ModelMeta meta;
   meta.net.width = 0.0625, meta.net.rem_channels = 16;
   meta.augment.crop_px = 128, meta.augment.input_px = 64;
   GraspNet model(meta.net);
-  SaveModel(tmp.path() / "m.pt", model, meta);
+  SaveModel(dir / "m.pt", model, meta);
+  return meta;
+}
+
+TEST(Detector, SaveRecordsANewDescriptionOfTheSameNetworkOnly) {
+  test::TempDir tmp;
+  const ModelMeta meta = TinyModelFile(tmp.path());
   Detector det = Detector::Load(tmp.path() / "m.pt");
   ModelMeta scaled = meta;
   scaled.train_px_per_m = 900;
@@ -107,11 +113,7 @@ TEST(Detector, SaveRecordsANewDescriptionOfTheSameNetworkOnly) {
 
 TEST(Detector, LoadsASavedModelAndAlwaysReturnsTheBest) {
   test::TempDir tmp;
-  ModelMeta meta;
-  meta.net.width = 0.0625, meta.net.rem_channels = 16;
-  meta.augment.crop_px = 128, meta.augment.input_px = 64;
-  GraspNet model(meta.net);
-  SaveModel(tmp.path() / "m.pt", model, meta);
+  const ModelMeta meta = TinyModelFile(tmp.path());
   Detector det = Detector::Load(tmp.path() / "m.pt");
   EXPECT_EQ(ToJson(det.meta()), ToJson(meta));
   const cv::Mat bgr(96, 128, CV_8UC3, cv::Scalar(90, 120, 150));
