@@ -70,6 +70,7 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
   struct Opts {
     std::string method, rgb, depth, dir, out, overlay, overlay_dir, id, intrinsics, model, camera;
     double opening_mm = 0, threshold = 0.25;
+    bool all_detections = false;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand("detect", "Propose grasp rectangles on an RGB-D image or a whole dataset");
@@ -80,6 +81,9 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
                   "REM model file (grasp train's best.pt, or data/models/...): the whole frame is searched");
   RealOption(sub->add_option("--threshold", o->threshold, "With --model: confidence from which a grasp is a candidate"),
              NumberRange::Closed(0, 1));
+  sub->add_flag("--all-detections", o->all_detections,
+                "With --camera and --model: the detector's ranking as it stands (default: only the detections on "
+                "objects found on the table from depth, those whose closing line spans the object first)");
   sub->add_option("--method", o->method,
                   "rem (the shipped REM model, the default when its file is there) or depth-blob (the learning-free "
                   "baseline from depth)")
@@ -157,13 +161,30 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
                       if (camera && !o->model.empty()) {
                         double px_per_m = 0;
                         std::string model_scale;
-                        const auto detect = FrameDetectorWithModel(o->model, o->threshold, &px_per_m, 20, &model_scale);
+                        // On objects: up to 100 rectangles for the filter to choose from (bench real's ranking with --threshold 0).
+                        const auto detect = FrameDetectorWithModel(o->model, o->threshold, &px_per_m,
+                                                                   o->all_detections ? 20 : 100, &model_scale);
                         const pipeline::DetectionScale scale =
                             pipeline::ScaleForFrame(depth, camera->intrinsics, px_per_m);
                         std::cerr << "scale: " << scale.how << " (model " << model_scale << ")\n";
+                        std::vector<GraspRect> ranked = pipeline::DetectAtScale(detect, rgb, depth, scale.factor);
+                        if (!o->all_detections) {
+                          try {
+                            const refine::TabletopSegmentation seg = pipeline::SegmentFrame(
+                                depth, camera->depth_kind, camera->intrinsics);
+                            const std::vector<GraspRect> on = pipeline::OnObjects(ranked, seg);
+                            std::cerr << "objects: " << seg.Summary() << "; " << on.size() << " of " << ranked.size()
+                                      << " detections on them"
+                                      << (on.empty() ? ": the detector's ranking kept" : ", those spanning one first")
+                                      << "\n";
+                            if (!on.empty()) ranked = on;
+                          } catch (const InputError& e) {
+                            std::cerr << "objects: none found (" << e.what() << "): the detector's ranking kept\n";
+                          }
+                        }
                         ImagePredictions ip;
                         ip.id = id;
-                        for (const GraspRect& r : pipeline::DetectAtScale(detect, rgb, depth, scale.factor)) {
+                        for (const GraspRect& r : ranked) {
                           PredictedGrasp g;
                           g.rect = r;
                           g.extra["candidate"] = r.score >= o->threshold;

@@ -36,52 +36,6 @@ int LabelAt(const cv::Mat& labels, double x, double y) {
   return labels.at<int>(v, u);
 }
 
-// Whether the closing line of g (its centre +- w/2 along its closing direction, as the rectangle metric draws it)
-// ends off the object `label` of `seg` on both sides: the object fits between the open jaws along that line.
-bool LineLeavesObject(const GraspRect& g, const refine::TabletopSegmentation& seg, int label) {
-  const double dx = 0.5 * g.w * std::cos(g.theta), dy = -0.5 * g.w * std::sin(g.theta);
-  return seg.LabelAt(g.x - dx, g.y - dy) != label && seg.LabelAt(g.x + dx, g.y + dy) != label;
-}
-
-// Round-robin over the objects: every object's best, in the order of those scores, then every object's second
-// best, and so on.
-std::vector<GraspRect> RoundRobin(const std::vector<std::pair<int, GraspRect>>& labelled) {
-  std::vector<std::vector<GraspRect>> per;  // per object, in the order of its first (best) detection
-  std::map<int, size_t> slot;
-  for (const auto& [label, g] : labelled) {
-    const auto [it, added] = slot.emplace(label, per.size());
-    if (added) per.emplace_back();
-    per[it->second].push_back(g);
-  }
-  std::vector<GraspRect> out;
-  for (size_t round = 0;; ++round) {
-    bool any = false;
-    for (const auto& list : per)
-      if (round < list.size()) {
-        out.push_back(list[round]);
-        any = true;
-      }
-    if (!any) break;
-  }
-  return out;
-}
-
-// The detections whose centre lies on an object of `seg`: first those whose closing line leaves that object on
-// both sides (the object, as the depth segments it, fits the opening), round-robin over the objects, then the
-// others, round-robin too. Nothing here is learned or looks at the frames' masks.
-std::vector<GraspRect> OnObjects(const std::vector<GraspRect>& ranked, const refine::TabletopSegmentation& seg) {
-  std::vector<std::pair<int, GraspRect>> fits, rest;
-  for (const GraspRect& g : ranked) {
-    const int label = seg.LabelAt(g.x, g.y);
-    if (label <= 0) continue;
-    (LineLeavesObject(g, seg, label) ? fits : rest).emplace_back(label, g);
-  }
-  std::vector<GraspRect> out = RoundRobin(fits);
-  const std::vector<GraspRect> more = RoundRobin(rest);
-  out.insert(out.end(), more.begin(), more.end());
-  return out;
-}
-
 // Objects of GraspNet's meta.mat beside the frame: poses (3 x 4 x n, camera frame) and their class ids.
 std::vector<RealObject> ObjectsFromMeta(const fs::path& meta, const Intrinsics& K) {
   const MatFile m = ReadMatFile(meta);

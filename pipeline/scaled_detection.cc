@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 
 #include <opencv2/imgproc.hpp>
 
@@ -76,6 +77,59 @@ std::vector<GraspRect> DetectAtScale(const FrameDetector& detect, const cv::Mat&
     r.h /= f;
   }
   return rects;
+}
+
+refine::TabletopSegmentation SegmentFrame(const cv::Mat& depth_m, DepthKind kind, const Intrinsics& K,
+                                          const refine::TabletopOptions& opt) {
+  const cv::Mat z = refine::ToZDepth(depth_m, kind, K);
+  const refine::TablePlaneResult table = refine::FitTablePlane(z, K);
+  return refine::SegmentTabletop(refine::HeightAboveTable(refine::FillHoles(z), K, table.plane), depth_m > 0, K,
+                                 table.plane, opt);
+}
+
+namespace {
+
+// Round-robin over the objects: every object's best, in the order of those scores, then every object's second
+// best, and so on.
+std::vector<GraspRect> RoundRobin(const std::vector<std::pair<int, GraspRect>>& labelled) {
+  std::vector<std::vector<GraspRect>> per;  // per object, in the order of its first (best) detection
+  std::map<int, size_t> slot;
+  for (const auto& [label, g] : labelled) {
+    const auto [it, added] = slot.emplace(label, per.size());
+    if (added) per.emplace_back();
+    per[it->second].push_back(g);
+  }
+  std::vector<GraspRect> out;
+  for (size_t round = 0;; ++round) {
+    bool any = false;
+    for (const auto& list : per)
+      if (round < list.size()) {
+        out.push_back(list[round]);
+        any = true;
+      }
+    if (!any) break;
+  }
+  return out;
+}
+
+}  // namespace
+
+bool LineLeavesObject(const GraspRect& g, const refine::TabletopSegmentation& seg, int label) {
+  const double dx = 0.5 * g.w * std::cos(g.theta), dy = -0.5 * g.w * std::sin(g.theta);
+  return seg.LabelAt(g.x - dx, g.y - dy) != label && seg.LabelAt(g.x + dx, g.y + dy) != label;
+}
+
+std::vector<GraspRect> OnObjects(const std::vector<GraspRect>& ranked, const refine::TabletopSegmentation& seg) {
+  std::vector<std::pair<int, GraspRect>> fits, rest;
+  for (const GraspRect& g : ranked) {
+    const int label = seg.LabelAt(g.x, g.y);
+    if (label <= 0) continue;
+    (LineLeavesObject(g, seg, label) ? fits : rest).emplace_back(label, g);
+  }
+  std::vector<GraspRect> out = RoundRobin(fits);
+  const std::vector<GraspRect> more = RoundRobin(rest);
+  out.insert(out.end(), more.begin(), more.end());
+  return out;
 }
 
 }  // namespace grasp::pipeline

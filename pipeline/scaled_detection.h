@@ -16,6 +16,7 @@
 #include <grasp/core/camera.h>
 #include <grasp/detect/grasp_rect.h>
 #include <grasp/refine/depth_geometry.h>
+#include <grasp/refine/tabletop.h>
 
 namespace grasp::pipeline {
 
@@ -45,5 +46,20 @@ DetectionScale ScaleForFrame(const cv::Mat& depth_m, const Intrinsics& K, double
 // the table is invented), detects, and maps the rectangles back (centre, w and h divided by the factor).
 std::vector<GraspRect> DetectAtScale(const FrameDetector& detect, const cv::Mat& bgr, const cv::Mat& depth_m,
                                      double factor);
+
+// The objects on the table of a frame seen through calibrated `K` (refine::SegmentTabletop, from depth alone: the
+// heights above the fitted table plane, holes filled). Throws InputError when no table plane holds (FitTablePlane).
+refine::TabletopSegmentation SegmentFrame(const cv::Mat& depth_m, DepthKind kind, const Intrinsics& K,
+                                          const refine::TabletopOptions& opt = {});
+
+// Whether the closing line of g (its centre +- w/2 along its closing direction, as the rectangle metric draws it)
+// ends off the object `label` of `seg` on both sides: the object fits between the open jaws along that line.
+bool LineLeavesObject(const GraspRect& g, const refine::TabletopSegmentation& seg, int label);
+
+// The detections whose centre lies on an object of `seg`: first those whose closing line leaves that object on
+// both sides (the object, as the depth segments it, fits the opening), then the others, each group round-robin over
+// the objects (every object's best, in the order of those scores, then every object's second best, and so on).
+// Detections off the objects are left out. Nothing here is learned or looks at masks.
+std::vector<GraspRect> OnObjects(const std::vector<GraspRect>& ranked, const refine::TabletopSegmentation& seg);
 
 }  // namespace grasp::pipeline

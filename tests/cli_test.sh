@@ -259,6 +259,10 @@ if [ -d "$REAL/graspnet_baseline" ] && [ -d "$REAL/arc_suction" ]; then
   if [ "$NO_NET" -eq 0 ]; then
     grep -q "resized by 0.37" "$T/err.txt" && ok "detect --camera: the frame searched at the model's pixel scale" \
       || { bad "detect --camera scale"; cat "$T/err.txt"; }
+    grep -q "model 487 px/m, recorded in the model file" "$T/err.txt" \
+      && ok "detect --camera: the model's training scale read from its file" || { bad "detect --camera model scale"; cat "$T/err.txt"; }
+    grep -q "^objects: 12 objects on the table.* detections on them" "$T/err.txt" \
+      && ok "detect --camera: the detections kept on the objects found on the table" || { bad "detect --camera objects"; cat "$T/err.txt"; }
   fi
   "$GRASP" refine --in "$T/real.json" --depth "$G/depth.png" --camera "$G/intrinsics.json" --out "$T/real_ref.json" \
     > /dev/null 2>&1 && python3 -c "import json,sys; d=json.load(open(sys.argv[1])); \

@@ -1,0 +1,45 @@
+// Detections on the objects found on the table (pipeline/scaled_detection.h, OnObjects): those whose closing line
+// spans their object first, every object's best before any object's second, detections off the objects left out.
+#include <gtest/gtest.h>
+
+#include <grasp/pipeline/scaled_detection.h>
+
+namespace grasp::pipeline {
+namespace {
+
+GraspRect Rect(double x, double y, double theta, double w, double score) {
+  GraspRect r;
+  r.x = x, r.y = y, r.theta = theta, r.w = w, r.h = 10, r.score = score;
+  return r;
+}
+
+// Two objects: label 1 a 40 px wide bar (x 20..59, y 20..79), label 2 a 20 px square (x 100..119, y 20..39).
+refine::TabletopSegmentation TwoObjects() {
+  refine::TabletopSegmentation seg;
+  seg.labels = cv::Mat(100, 160, CV_32S, cv::Scalar(0));
+  seg.labels(cv::Rect(20, 20, 40, 60)).setTo(1);
+  seg.labels(cv::Rect(100, 20, 20, 20)).setTo(2);
+  return seg;
+}
+
+TEST(OnObjects, SpanningFirstRoundRobinAndOffObjectsLeftOut) {
+  const refine::TabletopSegmentation seg = TwoObjects();
+  // Closing along x (theta 0): 60 px spans the bar (ends at x 10 and 70), 20 px does not (30 and 50).
+  const GraspRect bar_short = Rect(40, 50, 0, 20, 0.9), bar_wide = Rect(40, 50, 0, 60, 0.5),
+                  bar_wide2 = Rect(40, 60, 0, 70, 0.4), square = Rect(110, 30, 0, 40, 0.6),
+                  off = Rect(140, 80, 0, 30, 0.95);
+  EXPECT_FALSE(LineLeavesObject(bar_short, seg, 1));
+  EXPECT_TRUE(LineLeavesObject(bar_wide, seg, 1));
+  // Turned a quarter (closing along the image's y): the bar's 60 px height is not spanned by 60 px from y 50.
+  EXPECT_FALSE(LineLeavesObject(Rect(40, 50, M_PI / 2, 58, 0.5), seg, 1));
+  const std::vector<GraspRect> out = OnObjects({off, bar_short, square, bar_wide, bar_wide2}, seg);
+  ASSERT_EQ(out.size(), 4u);  // `off` left out
+  EXPECT_EQ(out[0].score, 0.6);  // the first spanning detection (the square's),
+  EXPECT_EQ(out[1].score, 0.5);  // the bar's first spanning one,
+  EXPECT_EQ(out[2].score, 0.4);  // the bar's second (every object's first before any object's second),
+  EXPECT_EQ(out[3].score, 0.9);  // and last the one that does not span its object, whatever its score.
+  EXPECT_TRUE(OnObjects({off}, seg).empty());
+}
+
+}  // namespace
+}  // namespace grasp::pipeline
