@@ -47,7 +47,7 @@ ImagePredictions DetectImageWithModel(const std::string& model_path, const std::
   throw InputError(model_path + ": " + kNotBuilt);
 }
 std::function<std::vector<GraspRect>(const cv::Mat&, const cv::Mat&)> FrameDetectorWithModel(
-    const std::string& model_path, double, double*, int) {
+    const std::string& model_path, double, double*, int, std::string*) {
   throw InputError(model_path + ": " + kNotBuilt);
 }
 
