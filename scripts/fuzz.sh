@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Fuzzing every reader of outside data (issue 13; the targets are the table of fuzz/harnesses.cc):
-#   scripts/fuzz.sh [--seconds N] [--seed S] [--no-torch] [--no-log] [TARGET...]
+#   scripts/fuzz.sh [--seconds N] [--seed S] [--no-torch] [--no-log] [--leaks-per-input] [TARGET...]
 #                                       run each target N s (default 60; all targets when none is named); --seed:
 #                                       libFuzzer's random seed (default: a new one each run), so that a short run
 #                                       such as CI's smoke tries the same inputs every time
@@ -17,6 +17,12 @@
 # build-fuzz/work/artifacts/TARGET/). Each run is appended as one JSON line to docs/fuzz_runs.jsonl (commit it:
 # build-fuzz/ does not outlive a checkout, the log does). --no-torch configures without the libtorch targets
 # (train_config, model), whose build costs minutes. Exits 1 when anything was found.
+# Leaks: libFuzzer checks them after each input whose mallocs outnumber its frees, by a LeakSanitizer scan of the whole
+# heap. The model target's libtorch leaks its zip reader's state on some damaged archives (fuzz/lsan.supp), so it scans
+# after many inputs: 167 inputs a second with per-input checks, 600 without (measured 2026-12-20, same corpus, 3000
+# runs). It runs with -detect_leaks=0: LeakSanitizer then checks once, when the process exits (the same suppressions;
+# a leak there ends the run non-zero, a finding without its input: rerun with --leaks-per-input on the run's corpus
+# to get it). --leaks-per-input: per-input checks for every target. The log records which ("leak_check").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -28,7 +34,7 @@ LOG="$ROOT/docs/fuzz_runs.jsonl"
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$ROOT}"
 export OMP_NUM_THREADS=1  # libtorch (the model target) in one thread
 
-seconds=60 seed="" torch=ON log=1 summary=0 list=0 build_only=0 no_build=0
+seconds=60 seed="" torch=ON log=1 summary=0 list=0 build_only=0 no_build=0 leaks_per_input=0
 targets=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -40,7 +46,8 @@ while [ $# -gt 0 ]; do
     --list) list=1; shift ;;
     --build-only) build_only=1; shift ;;
     --no-build) no_build=1; shift ;;
-    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    --leaks-per-input) leaks_per_input=1; shift ;;
+    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
     -*) echo "fuzz.sh: unknown option $1" >&2; exit 2 ;;
     *) targets+=("$1"); shift ;;
   esac
@@ -144,10 +151,12 @@ for name in "${targets[@]}"; do
   max_len=$(( largest > 1024 ? largest : 1024 ))
   before=$(ls "$art" | wc -l)
   out="$WORK/$name.log"
+  leak_check="per input" leak_flag=""
+  if [ $leaks_per_input -eq 0 ] && [ "$name" = model ]; then leak_check="at exit" leak_flag="-detect_leaks=0"; fi
   start=$SECONDS
   set +e
   (cd "$art" && timeout $((seconds + 120)) nice -n 10 "$exe" -timeout=5 -rss_limit_mb=2048 -max_len=$max_len \
-     -max_total_time="$seconds" ${seed:+-seed=$seed} -print_final_stats=1 -artifact_prefix="$art/" "$dir/run" "$dir/seeds") > "$out" 2>&1
+     -max_total_time="$seconds" ${seed:+-seed=$seed} $leak_flag -print_final_stats=1 -artifact_prefix="$art/" "$dir/run" "$dir/seeds") > "$out" 2>&1
   rc=$?
   set -e
   ran=$((SECONDS - start))
@@ -174,13 +183,13 @@ PY
   if [ $log -eq 1 ]; then
     info=$("$SEEDS" list | awk -v n="$name" '$1 == n')
     python3 - "$LOG" "$name" "$seconds" "$ran" "$execs" "$cov" "$ft" "$eps" "$findings" "$commit" "$nseeds" "$max_len" \
-      "$(echo "$info" | cut -d' ' -f2)" "$(echo "$info" | cut -d' ' -f3-)" <<'PY'
+      "$(echo "$info" | cut -d' ' -f2)" "$(echo "$info" | cut -d' ' -f3-)" "$leak_check" <<'PY'
 import datetime, json, sys
 a = sys.argv
 rec = {"target": a[2], "seconds": int(a[3]), "seconds_run": int(a[4]), "executions": int(a[5]), "cov": int(a[6]),
        "ft": int(a[7]), "exec_per_s": int(a[8]), "findings": int(a[9]), "kind": a[13], "seeds": int(a[11]),
        "max_len": int(a[12]), "reader": a[14], "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
-       "commit": a[10]}
+       "commit": a[10], "leak_check": a[15]}
 open(a[1], "a").write(json.dumps(rec) + "\n")
 PY
   fi

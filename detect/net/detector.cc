@@ -24,15 +24,45 @@ uint32_t Le(const std::string& b, size_t at, int bytes) {
   return v;
 }
 
-// A libtorch archive is a zip file of stored (uncompressed) entries; libtorch reads it without checking the entries'
-// CRC-32s, and some damaged archives crash it (a SIGSEGV in its TorchScript type parser, found by fuzzing:
-// tests/fuzz_regressions/model/). Every stored entry's CRC-32 is checked here first, so that a damaged or cut file is
-// an InputError naming it. (An archive made to crash libtorch with correct checksums is beyond this: a model file is
-// trusted input, as PyTorch's own documentation says of its files.)
-void CheckArchiveIntegrity(const std::string& b, const std::string& where) {
-  const auto bad = [&](const std::string& why) {
-    throw InputError(where + ": not a readable model archive (" + why + "; corrupted or truncated?)");
-  };
+// A libtorch archive is a zip file of entries, most stored, some deflated (the TorchScript sources under code/).
+// libtorch reads it without checking the entries' CRC-32s, and its readers are not hardened against damage: a
+// damaged pickle (tests/fuzz_regressions/model/damaged_pickle_segv_in_libtorch.pt) and a damaged deflated source
+// (damaged_code_segv_in_libtorch.pt) each crash it with a SIGSEGV, found by fuzzing. So the bytes are checked here
+// before libtorch sees them, in two steps: ZipEntries (the directory, every entry's header and CRC-32, deflated ones
+// inflated first), then, once the grasp_config is known, CheckWrittenByGraspTrain (every entry but the tensor data is
+// byte for byte what this build writes for that network). libtorch then parses only sources and pickles it wrote
+// itself; what a file can still choose is the tensors' values.
+struct ZipEntry {
+  std::string name;  // without the archive's top folder ("archive/" or the file's stem)
+  uint32_t method = 0, crc = 0, size = 0, stored_size = 0;
+  size_t data = 0;  // offset of the entry's (stored or deflated) bytes
+};
+
+[[noreturn]] void NotAModelArchive(const std::string& where, const std::string& why) {
+  throw InputError(where + ": not a readable model archive (" + why + "; corrupted or truncated?)");
+}
+
+std::string Inflate(const std::string& b, const ZipEntry& e, const std::string& where) {
+  std::string out(e.size, '\0');
+  z_stream z{};
+  if (inflateInit2(&z, -MAX_WBITS) != Z_OK) throw std::bad_alloc();
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(b.data() + e.data));
+  z.avail_in = e.stored_size;
+  z.next_out = reinterpret_cast<Bytef*>(out.data());
+  z.avail_out = e.size;
+  const int rc = inflate(&z, Z_FINISH);
+  const bool whole = rc == Z_STREAM_END && z.avail_out == 0;
+  inflateEnd(&z);
+  if (!whole) NotAModelArchive(where, "entry " + e.name + " does not inflate to its recorded size");
+  return out;
+}
+
+std::string EntryBytes(const std::string& b, const ZipEntry& e, const std::string& where) {
+  return e.method == 0 ? b.substr(e.data, e.size) : Inflate(b, e, where);
+}
+
+std::vector<ZipEntry> ZipEntries(const std::string& b, const std::string& where) {
+  const auto bad = [&](const std::string& why) { NotAModelArchive(where, why); };
   if (b.size() < 22) bad("too short for a zip archive");
   size_t eocd = std::string::npos;
   for (size_t i = b.size() - 22, n = 0; n <= 65535; --i, ++n) {
@@ -44,23 +74,95 @@ void CheckArchiveIntegrity(const std::string& b, const std::string& where) {
   }
   if (eocd == std::string::npos) bad("no zip directory");
   const size_t entries = Le(b, eocd + 10, 2), cd_size = Le(b, eocd + 12, 4), cd_at = Le(b, eocd + 16, 4);
-  if (entries == 0xFFFF || cd_at == 0xFFFFFFFF) return;  // zip64 (beyond 4 GB): left to libtorch
+  if (entries == 0xFFFF || cd_at == 0xFFFFFFFF) bad("a zip64 archive, which grasp train does not write");
   if (cd_at + cd_size > eocd) bad("the zip directory lies outside the file");
+  std::vector<ZipEntry> out;
   size_t at = cd_at;
-  for (size_t e = 0; e < entries; ++e) {
+  for (size_t k = 0; k < entries; ++k) {
     if (at + 46 > cd_at + cd_size || Le(b, at, 4) != 0x02014b50) bad("damaged zip directory");
-    const uint32_t method = Le(b, at + 10, 2), crc = Le(b, at + 16, 4), size = Le(b, at + 20, 4);
+    ZipEntry e;
+    e.method = Le(b, at + 10, 2), e.crc = Le(b, at + 16, 4), e.stored_size = Le(b, at + 20, 4);
+    e.size = Le(b, at + 24, 4);
     const size_t name_len = Le(b, at + 28, 2), entry_end = at + 46 + name_len + Le(b, at + 30, 2) + Le(b, at + 32, 2);
     const size_t local = Le(b, at + 42, 4);
     if (entry_end > cd_at + cd_size) bad("damaged zip directory");
-    const std::string name = b.substr(at + 46, name_len);
+    const std::string full = b.substr(at + 46, name_len);
     at = entry_end;
-    if (method != 0 || size == 0xFFFFFFFF || local == 0xFFFFFFFF) continue;  // compressed or zip64: not checked
-    if (local + 30 > cd_at || Le(b, local, 4) != 0x04034b50) bad("entry " + name + " has no header");
-    const size_t data = local + 30 + Le(b, local + 26, 2) + Le(b, local + 28, 2);
-    if (data + size > cd_at) bad("entry " + name + " is cut short");
-    if (crc32(0, reinterpret_cast<const Bytef*>(b.data() + data), size) != crc)
-      bad("entry " + name + " is damaged: its CRC-32 does not match");
+    const size_t slash = full.find('/');
+    if (slash == std::string::npos || slash == 0) bad("entry " + full + " lies outside the archive's folder");
+    e.name = full.substr(slash + 1);
+    if (e.method != 0 && e.method != 8)
+      bad("entry " + e.name + " is compressed with method " + std::to_string(e.method));
+    if (e.method == 0 && e.stored_size != e.size) bad("entry " + e.name + " is stored with two sizes");
+    if (local + 30 > cd_at || Le(b, local, 4) != 0x04034b50) bad("entry " + e.name + " has no header");
+    e.data = local + 30 + Le(b, local + 26, 2) + Le(b, local + 28, 2);
+    if (e.data + e.stored_size > cd_at) bad("entry " + e.name + " is cut short");
+    const std::string bytes = e.method == 0 ? std::string() : Inflate(b, e, where);
+    const char* p = e.method == 0 ? b.data() + e.data : bytes.data();
+    if (crc32(0, reinterpret_cast<const Bytef*>(p), e.size) != e.crc)
+      bad("entry " + e.name + " is damaged: its CRC-32 does not match");
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
+const ZipEntry* Find(const std::vector<ZipEntry>& entries, const std::string& name) {
+  for (const ZipEntry& e : entries)
+    if (e.name == name) return &e;
+  return nullptr;
+}
+
+// The grasp_config string as the archive's pickle (data.pkl, libtorch's pickler, protocol 2) holds it: the key as a
+// BINUNICODE ('X', 4-byte little-endian length, UTF-8), a memo op (BINPUT 'q' + 1 byte, LONG_BINPUT 'r' + 4 bytes)
+// or none, then the value as a BINUNICODE. Empty when the pickle holds no such key.
+std::string GraspConfigFromPickle(const std::string& pkl) {
+  static const std::string key = std::string("X\x0c\0\0\0", 5) + "grasp_config";
+  for (size_t at = pkl.find(key); at != std::string::npos; at = pkl.find(key, at + 1)) {
+    size_t v = at + key.size();
+    if (v < pkl.size() && pkl[v] == 'q') v += 2;
+    else if (v < pkl.size() && pkl[v] == 'r') v += 5;
+    if (v + 5 > pkl.size() || pkl[v] != 'X') continue;
+    const size_t len = Le(pkl, v + 1, 4);
+    if (len > pkl.size() - (v + 5)) continue;
+    return pkl.substr(v + 5, len);
+  }
+  return {};
+}
+
+// The archive this build writes for `model` with this grasp_config string.
+std::string ArchiveBytes(GraspNet& model, const std::string& config) {
+  torch::serialize::OutputArchive archive;
+  model->save(archive);
+  archive.write("grasp_config", c10::IValue(config));
+  std::string out;
+  archive.save_to([&](const void* data, size_t size) -> size_t {
+    out.append(static_cast<const char*>(data), size);
+    return size;
+  });
+  return out;
+}
+
+// Every entry of the file but the tensor data (data/<n>) must be byte for byte the reference's, and every tensor
+// entry must have the reference's size; no entry may be missing or extra.
+void CheckWrittenByGraspTrain(const std::string& b, const std::vector<ZipEntry>& entries, const std::string& ref,
+                              const std::string& where) {
+  const std::vector<ZipEntry> want = ZipEntries(ref, "the reference archive");
+  const auto other = [&](const std::string& why) {
+    throw InputError(where + ": not a model archive written by grasp train for the network its grasp_config "
+                     "describes (" + why + "; written by another program or another libtorch, or damaged)");
+  };
+  for (const ZipEntry& e : entries)
+    if (!Find(want, e.name)) other("entry " + e.name + " is not one grasp train writes");
+  for (const ZipEntry& w : want) {
+    const ZipEntry* e = Find(entries, w.name);
+    if (!e) other("entry " + w.name + " is missing");
+    if (w.name.rfind("data/", 0) == 0) {
+      if (e->size != w.size)
+        throw InputError(where + ": parameters do not fit the model's config (tensor data " + w.name + " holds " +
+                         std::to_string(e->size) + " bytes, the config's network " + std::to_string(w.size) + ")");
+    } else if (e->size != w.size || e->crc != w.crc || EntryBytes(b, *e, where) != EntryBytes(ref, w, where)) {
+      other("entry " + w.name + " differs");
+    }
   }
 }
 
@@ -102,10 +204,19 @@ void SaveArchiveAtomic(torch::serialize::OutputArchive& archive, const std::file
 GraspNet LoadModel(const std::filesystem::path& path, ModelMeta* meta) {
   const std::string where = path.string();
   if (!std::filesystem::is_regular_file(path)) throw InputError(where + ": model file not found");
-  // libtorch reports a damaged archive with c10::Error, and a damaged pickle inside it with torch::jit::ErrorReport
-  // (found by fuzzing: tests/fuzz_regressions/model/); both are std::exception.
   const std::string bytes = ReadTextFile(path);
-  CheckArchiveIntegrity(bytes, where);
+  const std::vector<ZipEntry> entries = ZipEntries(bytes, where);
+  const ZipEntry* pkl = Find(entries, "data.pkl");
+  if (!pkl) NotAModelArchive(where, "no data.pkl entry");
+  const std::string config = GraspConfigFromPickle(EntryBytes(bytes, *pkl, where));
+  if (config.empty())
+    throw InputError(where + ": model archive has no grasp_config entry (not written by grasp train)");
+  const std::string config_where = where + ": grasp_config";
+  *meta = ModelMetaFromJson(ParseJsonText(config, config_where), config_where);
+  GraspNet model(meta->net);
+  CheckWrittenByGraspTrain(bytes, entries, ArchiveBytes(model, config), where);
+  // libtorch reports what it cannot read with c10::Error, or torch::jit::ErrorReport from its pickle reader; both
+  // are std::exception. After the checks above neither is expected, but a libtorch error stays an InputError.
   torch::serialize::InputArchive archive;
   try {
     std::istringstream in(bytes);
@@ -120,11 +231,8 @@ GraspNet LoadModel(const std::filesystem::path& path, ModelMeta* meta) {
   } catch (const std::exception& e) {
     throw InputError(where + ": grasp_config: unreadable (corrupted archive?)");
   }
-  if (!found || !v.isString())
+  if (!found || !v.isString() || v.toStringRef() != config)
     throw InputError(where + ": model archive has no grasp_config entry (not written by grasp train)");
-  const std::string config_where = where + ": grasp_config";
-  *meta = ModelMetaFromJson(ParseJsonText(v.toStringRef(), config_where), config_where);
-  GraspNet model(meta->net);
   // libtorch's load replaces each tensor by the stored one without comparing shapes; compare them here.
   std::map<std::string, std::vector<int64_t>> expected;
   for (const auto& p : model->named_parameters()) expected[p.key()] = p.value().sizes().vec();

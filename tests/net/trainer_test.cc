@@ -152,6 +152,35 @@ TEST(Model, CorruptedTruncatedOrMismatchedFilesGiveClearErrors) {
   ar.write("grasp_config", c10::IValue(ToJson(meta).dump()));
   ar.save_to((tmp / "mismatch.pt").string());
   expect_error(tmp / "mismatch.pt", "do not fit");
+  // An archive libtorch reads but grasp train does not write: the same network and config, one entry more.
+  GraspNet same(meta.net);
+  torch::serialize::OutputArchive extra;
+  same->save(extra);
+  extra.write("grasp_config", c10::IValue(ToJson(meta).dump()));
+  extra.write("note", c10::IValue(std::string("written by hand")));
+  extra.save_to((tmp / "extra.pt").string());
+  expect_error(tmp / "extra.pt", "not a model archive written by grasp train");
+  // A deflated entry (one of the TorchScript sources under code/, whose damage crashed libtorch's parser) with one
+  // byte changed: refused before libtorch sees it.
+  {
+    std::ifstream in(tmp / "m.pt", std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    const auto le16 = [&](size_t at) {
+      return static_cast<unsigned char>(bytes[at]) | static_cast<unsigned char>(bytes[at + 1]) << 8;
+    };
+    const std::string local_header("PK\x03\x04");
+    size_t changed = 0;
+    for (size_t at = bytes.find(local_header); at != std::string::npos && !changed;
+         at = bytes.find(local_header, at + 4))
+      if (le16(at + 8) == 8) {
+        const size_t data = at + 30 + le16(at + 26) + le16(at + 28);
+        bytes[data + 3] = static_cast<char>(bytes[data + 3] ^ 0x20);
+        changed = data + 3;
+      }
+    ASSERT_NE(changed, 0u) << "the archive holds no deflated entry";
+    std::ofstream(tmp / "deflated.pt", std::ios::binary) << bytes;
+  }
+  expect_error(tmp / "deflated.pt", "not a readable model archive");
 }
 
 TEST(TrainConfig, RoundTripsAndRejectsUnknownKeysAndBadValues) {
