@@ -164,14 +164,24 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
                         // On objects: up to 100 rectangles for the filter to choose from (bench real's ranking with --threshold 0).
                         const auto detect = FrameDetectorWithModel(o->model, o->threshold, &px_per_m,
                                                                    o->all_detections ? 20 : 100, &model_scale);
-                        const pipeline::DetectionScale scale =
-                            pipeline::ScaleForFrame(depth, camera->intrinsics, px_per_m);
+                        // The table plane, fitted once on the z depth, gives the scale and the objects.
+                        std::optional<refine::TablePlaneResult> table;
+                        std::string no_table;
+                        try {
+                          table = refine::FitTablePlane(
+                              refine::ToZDepth(depth, camera->depth_kind, camera->intrinsics), camera->intrinsics);
+                        } catch (const InputError& e) {
+                          no_table = e.what();
+                        }
+                        const pipeline::DetectionScale scale = pipeline::ScaleForFrame(
+                            depth, camera->intrinsics, px_per_m, table ? &*table : nullptr);
                         std::cerr << "scale: " << scale.how << " (model " << model_scale << ")\n";
                         std::vector<GraspRect> ranked = pipeline::DetectAtScale(detect, rgb, depth, scale.factor);
                         if (!o->all_detections) {
                           try {
+                            if (!table) throw InputError(no_table);
                             const refine::TabletopSegmentation seg = pipeline::SegmentFrame(
-                                depth, camera->depth_kind, camera->intrinsics);
+                                depth, camera->depth_kind, camera->intrinsics, {}, &*table);
                             const std::vector<GraspRect> on = pipeline::OnObjects(ranked, seg);
                             std::cerr << "objects: " << seg.Summary() << "; " << on.size() << " of " << ranked.size()
                                       << " detections on them"

@@ -80,9 +80,10 @@ std::vector<GraspRect> DetectAtScale(const FrameDetector& detect, const cv::Mat&
 }
 
 refine::TabletopSegmentation SegmentFrame(const cv::Mat& depth_m, DepthKind kind, const Intrinsics& K,
-                                          const refine::TabletopOptions& opt) {
+                                          const refine::TabletopOptions& opt,
+                                          const refine::TablePlaneResult* known) {
   const cv::Mat z = refine::ToZDepth(depth_m, kind, K);
-  const refine::TablePlaneResult table = refine::FitTablePlane(z, K);
+  const refine::TablePlaneResult table = known ? *known : refine::FitTablePlane(z, K);
   return refine::SegmentTabletop(refine::HeightAboveTable(refine::FillHoles(z), K, table.plane), depth_m > 0, K,
                                  table.plane, opt);
 }

@@ -49,8 +49,11 @@ std::vector<GraspRect> DetectAtScale(const FrameDetector& detect, const cv::Mat&
 
 // The objects on the table of a frame seen through calibrated `K` (refine::SegmentTabletop, from depth alone: the
 // heights above the fitted table plane, holes filled). Throws InputError when no table plane holds (FitTablePlane).
+// With `known`, that plane is used instead of fitting one: it must be fitted on the frame's z depth
+// (refine::ToZDepth of `depth_m`; the same thing for a z camera).
 refine::TabletopSegmentation SegmentFrame(const cv::Mat& depth_m, DepthKind kind, const Intrinsics& K,
-                                          const refine::TabletopOptions& opt = {});
+                                          const refine::TabletopOptions& opt = {},
+                                          const refine::TablePlaneResult* known = nullptr);
 
 // Whether the closing line of g (its centre +- w/2 along its closing direction, as the rectangle metric draws it)
 // ends off the object `label` of `seg` on both sides: the object fits between the open jaws along that line.

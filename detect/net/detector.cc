@@ -27,11 +27,13 @@ uint32_t Le(const std::string& b, size_t at, int bytes) {
 // A libtorch archive is a zip file of entries, most stored, some deflated (the TorchScript sources under code/).
 // libtorch reads it without checking the entries' CRC-32s, and its readers are not hardened against damage: a
 // damaged pickle (tests/fuzz_regressions/model/damaged_pickle_segv_in_libtorch.pt) and a damaged deflated source
-// (damaged_code_segv_in_libtorch.pt) each crash it with a SIGSEGV, found by fuzzing. So the bytes are checked here
-// before libtorch sees them, in two steps: ZipEntries (the directory, every entry's header and CRC-32, deflated ones
-// inflated first), then, once the grasp_config is known, CheckWrittenByGraspTrain (every entry but the tensor data is
-// byte for byte what this build writes for that network). libtorch then parses only sources and pickles it wrote
-// itself; what a file can still choose is the tensors' values.
+// (damaged_code_segv_in_libtorch*.pt) each crash it with a SIGSEGV, found by fuzzing. So the bytes are checked here
+// before libtorch sees them: ZipEntries reads the directory (every entry inside the file, none overlapping another);
+// the grasp_config is read from data.pkl (its CRC-32 checked); then CheckWrittenByGraspTrain compares the archive
+// with the one this build writes for that config's network: the same entries with the same sizes (before anything
+// is inflated, so that a small file cannot claim gigabytes), every entry but the tensor data byte for byte, the
+// tensor data's CRC-32s. libtorch then parses only sources and pickles it wrote itself; what a file can still choose
+// is the tensors' values.
 struct ZipEntry {
   std::string name;  // without the archive's top folder ("archive/" or the file's stem)
   uint32_t method = 0, crc = 0, size = 0, stored_size = 0;
@@ -42,7 +44,9 @@ struct ZipEntry {
   throw InputError(where + ": not a readable model archive (" + why + "; corrupted or truncated?)");
 }
 
-std::string Inflate(const std::string& b, const ZipEntry& e, const std::string& where) {
+// The entry's bytes (inflated when deflated). Callers bound e.size first.
+std::string EntryBytes(const std::string& b, const ZipEntry& e, const std::string& where) {
+  if (e.method == 0) return b.substr(e.data, e.size);
   std::string out(e.size, '\0');
   z_stream z{};
   if (inflateInit2(&z, -MAX_WBITS) != Z_OK) throw std::bad_alloc();
@@ -57,8 +61,8 @@ std::string Inflate(const std::string& b, const ZipEntry& e, const std::string& 
   return out;
 }
 
-std::string EntryBytes(const std::string& b, const ZipEntry& e, const std::string& where) {
-  return e.method == 0 ? b.substr(e.data, e.size) : Inflate(b, e, where);
+bool CrcMatches(const std::string& bytes, const ZipEntry& e) {
+  return crc32(0, reinterpret_cast<const Bytef*>(bytes.data()), bytes.size()) == e.crc;
 }
 
 std::vector<ZipEntry> ZipEntries(const std::string& b, const std::string& where) {
@@ -77,6 +81,7 @@ std::vector<ZipEntry> ZipEntries(const std::string& b, const std::string& where)
   if (entries == 0xFFFF || cd_at == 0xFFFFFFFF) bad("a zip64 archive, which grasp train does not write");
   if (cd_at + cd_size > eocd) bad("the zip directory lies outside the file");
   std::vector<ZipEntry> out;
+  std::vector<std::pair<size_t, size_t>> spans;  // each entry's local header to the end of its data
   size_t at = cd_at;
   for (size_t k = 0; k < entries; ++k) {
     if (at + 46 > cd_at + cd_size || Le(b, at, 4) != 0x02014b50) bad("damaged zip directory");
@@ -97,12 +102,12 @@ std::vector<ZipEntry> ZipEntries(const std::string& b, const std::string& where)
     if (local + 30 > cd_at || Le(b, local, 4) != 0x04034b50) bad("entry " + e.name + " has no header");
     e.data = local + 30 + Le(b, local + 26, 2) + Le(b, local + 28, 2);
     if (e.data + e.stored_size > cd_at) bad("entry " + e.name + " is cut short");
-    const std::string bytes = e.method == 0 ? std::string() : Inflate(b, e, where);
-    const char* p = e.method == 0 ? b.data() + e.data : bytes.data();
-    if (crc32(0, reinterpret_cast<const Bytef*>(p), e.size) != e.crc)
-      bad("entry " + e.name + " is damaged: its CRC-32 does not match");
+    spans.emplace_back(local, e.data + e.stored_size);
     out.push_back(std::move(e));
   }
+  std::sort(spans.begin(), spans.end());
+  for (size_t k = 1; k < spans.size(); ++k)
+    if (spans[k].first < spans[k - 1].second) bad("two entries overlap");
   return out;
 }
 
@@ -129,6 +134,19 @@ std::string GraspConfigFromPickle(const std::string& pkl) {
   return {};
 }
 
+// The grasp_config of an archive, from its data.pkl (stored, as libtorch writes it; CRC-32 checked).
+std::string ArchiveGraspConfig(const std::string& b, const std::vector<ZipEntry>& entries, const std::string& where) {
+  const ZipEntry* pkl = Find(entries, "data.pkl");
+  if (!pkl) NotAModelArchive(where, "no data.pkl entry");
+  if (pkl->method != 0) NotAModelArchive(where, "entry data.pkl is compressed; libtorch stores it");
+  const std::string bytes = EntryBytes(b, *pkl, where);
+  if (!CrcMatches(bytes, *pkl)) NotAModelArchive(where, "entry data.pkl is damaged: its CRC-32 does not match");
+  const std::string config = GraspConfigFromPickle(bytes);
+  if (config.empty())
+    throw InputError(where + ": model archive has no grasp_config entry (not written by grasp train)");
+  return config;
+}
+
 // The archive this build writes for `model` with this grasp_config string.
 std::string ArchiveBytes(GraspNet& model, const std::string& config) {
   torch::serialize::OutputArchive archive;
@@ -142,8 +160,8 @@ std::string ArchiveBytes(GraspNet& model, const std::string& config) {
   return out;
 }
 
-// Every entry of the file but the tensor data (data/<n>) must be byte for byte the reference's, and every tensor
-// entry must have the reference's size; no entry may be missing or extra.
+// The file's entries against the reference's (`ref`, written by ArchiveBytes): the same names, each the same size
+// and compression; then the tensor data (data/<n>) by its CRC-32, every other entry byte for byte.
 void CheckWrittenByGraspTrain(const std::string& b, const std::vector<ZipEntry>& entries, const std::string& ref,
                               const std::string& where) {
   const std::vector<ZipEntry> want = ZipEntries(ref, "the reference archive");
@@ -151,18 +169,22 @@ void CheckWrittenByGraspTrain(const std::string& b, const std::vector<ZipEntry>&
     throw InputError(where + ": not a model archive written by grasp train for the network its grasp_config "
                      "describes (" + why + "; written by another program or another libtorch, or damaged)");
   };
+  const auto is_tensor = [](const ZipEntry& e) { return e.name.rfind("data/", 0) == 0; };
   for (const ZipEntry& e : entries)
     if (!Find(want, e.name)) other("entry " + e.name + " is not one grasp train writes");
   for (const ZipEntry& w : want) {
     const ZipEntry* e = Find(entries, w.name);
     if (!e) other("entry " + w.name + " is missing");
-    if (w.name.rfind("data/", 0) == 0) {
-      if (e->size != w.size)
-        throw InputError(where + ": parameters do not fit the model's config (tensor data " + w.name + " holds " +
-                         std::to_string(e->size) + " bytes, the config's network " + std::to_string(w.size) + ")");
-    } else if (e->size != w.size || e->crc != w.crc || EntryBytes(b, *e, where) != EntryBytes(ref, w, where)) {
-      other("entry " + w.name + " differs");
-    }
+    if (is_tensor(w) && e->size != w.size)
+      throw InputError(where + ": parameters do not fit the model's config (tensor data " + w.name + " holds " +
+                       std::to_string(e->size) + " bytes, the config's network " + std::to_string(w.size) + ")");
+    if (e->size != w.size || e->method != w.method) other("entry " + w.name + " differs");
+  }
+  for (const ZipEntry& w : want) {
+    const ZipEntry& e = *Find(entries, w.name);
+    const std::string got = EntryBytes(b, e, where);  // its size is the reference's: bounded
+    if (!CrcMatches(got, e)) NotAModelArchive(where, "entry " + e.name + " is damaged: its CRC-32 does not match");
+    if (!is_tensor(w) && got != EntryBytes(ref, w, where)) other("entry " + w.name + " differs");
   }
 }
 
@@ -206,11 +228,7 @@ GraspNet LoadModel(const std::filesystem::path& path, ModelMeta* meta) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(where + ": model file not found");
   const std::string bytes = ReadTextFile(path);
   const std::vector<ZipEntry> entries = ZipEntries(bytes, where);
-  const ZipEntry* pkl = Find(entries, "data.pkl");
-  if (!pkl) NotAModelArchive(where, "no data.pkl entry");
-  const std::string config = GraspConfigFromPickle(EntryBytes(bytes, *pkl, where));
-  if (config.empty())
-    throw InputError(where + ": model archive has no grasp_config entry (not written by grasp train)");
+  const std::string config = ArchiveGraspConfig(bytes, entries, where);
   const std::string config_where = where + ": grasp_config";
   *meta = ModelMetaFromJson(ParseJsonText(config, config_where), config_where);
   GraspNet model(meta->net);

@@ -43,3 +43,32 @@ TEST(OnObjects, SpanningFirstRoundRobinAndOffObjectsLeftOut) {
 
 }  // namespace
 }  // namespace grasp::pipeline
+
+// A frame that a caller fitted the table of once (grasp detect --camera): the scale and the objects from that plane
+// are those that fitting it again inside gives.
+namespace grasp::pipeline {
+namespace {
+
+TEST(SegmentFrame, AKnownPlaneGivesWhatFittingItAgainGives) {
+  Intrinsics K;
+  K.width = 320, K.height = 240, K.fx = K.fy = 400, K.cx = 159.5, K.cy = 119.5;
+  cv::Mat depth(240, 320, CV_32F, cv::Scalar(0.6f));  // the table 0.6 m away, facing the camera
+  depth(cv::Rect(140, 100, 40, 30)).setTo(0.55f);  // a 5 cm box on it
+  depth(cv::Rect(60, 160, 16, 16)).setTo(0.57f);  // a 3 cm one
+  depth(cv::Rect(250, 20, 6, 6)).setTo(0.0f);  // a hole
+  const refine::TablePlaneResult table = refine::FitTablePlane(depth, K);
+  const refine::TabletopSegmentation fitted = SegmentFrame(depth, DepthKind::kZ, K);
+  const refine::TabletopSegmentation known = SegmentFrame(depth, DepthKind::kZ, K, {}, &table);
+  ASSERT_EQ(fitted.objects.size(), 2u) << fitted.Summary();
+  EXPECT_EQ(known.Summary(), fitted.Summary());
+  EXPECT_EQ(cv::countNonZero(known.labels != fitted.labels), 0);
+  EXPECT_EQ(known.LabelAt(160, 115), fitted.LabelAt(160, 115));
+  EXPECT_NE(known.LabelAt(160, 115), 0);
+  const DetectionScale a = ScaleForFrame(depth, K, 487, &table), b = ScaleForFrame(depth, K, 487);
+  EXPECT_NEAR(*a.table_distance_m, 0.6, 1e-3);
+  EXPECT_DOUBLE_EQ(a.factor, b.factor);
+  EXPECT_EQ(a.how, b.how);
+}
+
+}  // namespace
+}  // namespace grasp::pipeline
