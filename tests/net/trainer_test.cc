@@ -181,6 +181,30 @@ TEST(Model, CorruptedTruncatedOrMismatchedFilesGiveClearErrors) {
     std::ofstream(tmp / "deflated.pt", std::ios::binary) << bytes;
   }
   expect_error(tmp / "deflated.pt", "not a readable model archive");
+  // A deflated entry claiming 2 GB (found by fuzzing: the loader inflated it into a buffer of that size, 5 s under
+  // AddressSanitizer): refused on its size, which is not the reference archive's, before anything is inflated.
+  {
+    std::ifstream in(tmp / "m.pt", std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    const auto le16 = [&](size_t at) {
+      return static_cast<unsigned char>(bytes[at]) | static_cast<unsigned char>(bytes[at + 1]) << 8;
+    };
+    const auto set32 = [&](size_t at, uint32_t v) {
+      for (int i = 0; i < 4; ++i) bytes[at + i] = static_cast<char>((v >> (8 * i)) & 0xFF);
+    };
+    const std::string central("PK\x01\x02");
+    bool claimed = false;
+    for (size_t at = bytes.find(central); at != std::string::npos && !claimed; at = bytes.find(central, at + 4))
+      if (le16(at + 10) == 8) {
+        const size_t local = static_cast<size_t>(le16(at + 42)) | static_cast<size_t>(le16(at + 44)) << 16;
+        set32(at + 24, 0x7FFFFFF0);
+        set32(local + 22, 0x7FFFFFF0);
+        claimed = true;
+      }
+    ASSERT_TRUE(claimed) << "the archive holds no deflated entry";
+    std::ofstream(tmp / "claims.pt", std::ios::binary) << bytes;
+  }
+  expect_error(tmp / "claims.pt", "not a model archive written by grasp train");
 }
 
 TEST(TrainConfig, RoundTripsAndRejectsUnknownKeysAndBadValues) {
