@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cstdint>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <sstream>
 
@@ -147,44 +149,77 @@ std::string ArchiveGraspConfig(const std::string& b, const std::vector<ZipEntry>
   return config;
 }
 
-// The archive this build writes for `model` with this grasp_config string.
-std::string ArchiveBytes(GraspNet& model, const std::string& config) {
+// What this build writes for a network with a grasp_config string: the entries (names, sizes, compression,
+// CRC-32s) and the bytes of every entry but the tensor data (a few tens of KB; the tensor data is not kept).
+struct ReferenceArchive {
+  std::vector<ZipEntry> entries;
+  std::map<std::string, std::string> contents;
+};
+
+bool IsTensorData(const ZipEntry& e) { return e.name.rfind("data/", 0) == 0; }
+
+std::shared_ptr<const ReferenceArchive> MakeReference(const std::string& config, const GraspNetConfig& net) {
+  GraspNet model(net);
   torch::serialize::OutputArchive archive;
   model->save(archive);
   archive.write("grasp_config", c10::IValue(config));
-  std::string out;
+  std::string bytes;
   archive.save_to([&](const void* data, size_t size) -> size_t {
-    out.append(static_cast<const char*>(data), size);
+    bytes.append(static_cast<const char*>(data), size);
     return size;
   });
-  return out;
+  auto ref = std::make_shared<ReferenceArchive>();
+  ref->entries = ZipEntries(bytes, "the reference archive");
+  for (const ZipEntry& e : ref->entries)
+    if (!IsTensorData(e)) ref->contents[e.name] = EntryBytes(bytes, e, "the reference archive");
+  return ref;
 }
 
-// The file's entries against the reference's (`ref`, written by ArchiveBytes): the same names, each the same size
-// and compression; then the tensor data (data/<n>) by its CRC-32, every other entry byte for byte.
-void CheckWrittenByGraspTrain(const std::string& b, const std::vector<ZipEntry>& entries, const std::string& ref,
+// The reference for this config, made once per process and config (writing one costs a network's construction and
+// libtorch's compressor, ~20 MB of buffers under AddressSanitizer); the last few are kept.
+std::shared_ptr<const ReferenceArchive> ReferenceFor(const std::string& config, const GraspNetConfig& net) {
+  static std::mutex mutex;
+  static std::vector<std::pair<std::string, std::shared_ptr<const ReferenceArchive>>> recent;  // newest last
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    for (size_t i = 0; i < recent.size(); ++i)
+      if (recent[i].first == config) {
+        auto hit = recent[i];
+        recent.erase(recent.begin() + static_cast<std::ptrdiff_t>(i));
+        recent.push_back(hit);
+        return hit.second;
+      }
+  }
+  std::shared_ptr<const ReferenceArchive> ref = MakeReference(config, net);
+  std::lock_guard<std::mutex> lock(mutex);
+  recent.emplace_back(config, ref);
+  if (recent.size() > 4) recent.erase(recent.begin());
+  return ref;
+}
+
+// The file's entries against the reference's: the same names, each the same size and compression; then the tensor
+// data (data/<n>) by its CRC-32, every other entry byte for byte.
+void CheckWrittenByGraspTrain(const std::string& b, const std::vector<ZipEntry>& entries, const ReferenceArchive& ref,
                               const std::string& where) {
-  const std::vector<ZipEntry> want = ZipEntries(ref, "the reference archive");
   const auto other = [&](const std::string& why) {
     throw InputError(where + ": not a model archive written by grasp train for the network its grasp_config "
                      "describes (" + why + "; written by another program or another libtorch, or damaged)");
   };
-  const auto is_tensor = [](const ZipEntry& e) { return e.name.rfind("data/", 0) == 0; };
   for (const ZipEntry& e : entries)
-    if (!Find(want, e.name)) other("entry " + e.name + " is not one grasp train writes");
-  for (const ZipEntry& w : want) {
+    if (!Find(ref.entries, e.name)) other("entry " + e.name + " is not one grasp train writes");
+  for (const ZipEntry& w : ref.entries) {
     const ZipEntry* e = Find(entries, w.name);
     if (!e) other("entry " + w.name + " is missing");
-    if (is_tensor(w) && e->size != w.size)
+    if (IsTensorData(w) && e->size != w.size)
       throw InputError(where + ": parameters do not fit the model's config (tensor data " + w.name + " holds " +
                        std::to_string(e->size) + " bytes, the config's network " + std::to_string(w.size) + ")");
     if (e->size != w.size || e->method != w.method) other("entry " + w.name + " differs");
   }
-  for (const ZipEntry& w : want) {
+  for (const ZipEntry& w : ref.entries) {
     const ZipEntry& e = *Find(entries, w.name);
     const std::string got = EntryBytes(b, e, where);  // its size is the reference's: bounded
     if (!CrcMatches(got, e)) NotAModelArchive(where, "entry " + e.name + " is damaged: its CRC-32 does not match");
-    if (!is_tensor(w) && got != EntryBytes(ref, w, where)) other("entry " + w.name + " differs");
+    if (!IsTensorData(w) && got != ref.contents.at(w.name)) other("entry " + w.name + " differs");
   }
 }
 
@@ -231,8 +266,8 @@ GraspNet LoadModel(const std::filesystem::path& path, ModelMeta* meta) {
   const std::string config = ArchiveGraspConfig(bytes, entries, where);
   const std::string config_where = where + ": grasp_config";
   *meta = ModelMetaFromJson(ParseJsonText(config, config_where), config_where);
+  CheckWrittenByGraspTrain(bytes, entries, *ReferenceFor(config, meta->net), where);
   GraspNet model(meta->net);
-  CheckWrittenByGraspTrain(bytes, entries, ArchiveBytes(model, config), where);
   // libtorch reports what it cannot read with c10::Error, or torch::jit::ErrorReport from its pickle reader; both
   // are std::exception. After the checks above neither is expected, but a libtorch error stays an InputError.
   torch::serialize::InputArchive archive;
