@@ -149,6 +149,13 @@ std::string ArchiveGraspConfig(const std::string& b, const std::vector<ZipEntry>
   return config;
 }
 
+// What a model file holds: the network's parameters and buffers and the grasp_config string. SaveModel writes it,
+// and LoadModel compares a file with it.
+void FillModelArchive(torch::serialize::OutputArchive& archive, GraspNet& model, const std::string& config) {
+  model->save(archive);
+  archive.write("grasp_config", c10::IValue(config));
+}
+
 // What this build writes for a network with a grasp_config string: the entries (names, sizes, compression,
 // CRC-32s) and the bytes of every entry but the tensor data (a few tens of KB; the tensor data is not kept).
 struct ReferenceArchive {
@@ -161,8 +168,7 @@ bool IsTensorData(const ZipEntry& e) { return e.name.rfind("data/", 0) == 0; }
 std::shared_ptr<const ReferenceArchive> MakeReference(const std::string& config, const GraspNetConfig& net) {
   GraspNet model(net);
   torch::serialize::OutputArchive archive;
-  model->save(archive);
-  archive.write("grasp_config", c10::IValue(config));
+  FillModelArchive(archive, model, config);
   std::string bytes;
   archive.save_to([&](const void* data, size_t size) -> size_t {
     bytes.append(static_cast<const char*>(data), size);
@@ -227,8 +233,7 @@ void CheckWrittenByGraspTrain(const std::string& b, const std::vector<ZipEntry>&
 
 void SaveModel(const std::filesystem::path& path, GraspNet& model, const ModelMeta& meta) {
   torch::serialize::OutputArchive archive;
-  model->save(archive);
-  archive.write("grasp_config", c10::IValue(ToJson(meta).dump()));
+  FillModelArchive(archive, model, ToJson(meta).dump());
   SaveArchiveAtomic(archive, path);
 }
 
