@@ -63,9 +63,10 @@ std::string EntryBytes(const std::string& b, const ZipEntry& e, const std::strin
   return out;
 }
 
-bool CrcMatches(const std::string& bytes, const ZipEntry& e) {
-  return crc32(0, reinterpret_cast<const Bytef*>(bytes.data()), bytes.size()) == e.crc;
+bool CrcMatches(const char* bytes, size_t size, const ZipEntry& e) {
+  return crc32(0, reinterpret_cast<const Bytef*>(bytes), size) == e.crc;
 }
+bool CrcMatches(const std::string& bytes, const ZipEntry& e) { return CrcMatches(bytes.data(), bytes.size(), e); }
 
 std::vector<ZipEntry> ZipEntries(const std::string& b, const std::string& where) {
   const auto bad = [&](const std::string& why) { NotAModelArchive(where, why); };
@@ -221,10 +222,23 @@ void CheckWrittenByGraspTrain(const std::string& b, const std::vector<ZipEntry>&
                        std::to_string(e->size) + " bytes, the config's network " + std::to_string(w.size) + ")");
     if (e->size != w.size || e->method != w.method) other("entry " + w.name + " differs");
   }
+  // Every name is one of the reference's and every one of those is here: more entries means a name twice, and
+  // libtorch might read the copy not checked below.
+  if (entries.size() != ref.entries.size())
+    other(std::to_string(entries.size()) + " entries where grasp train writes " + std::to_string(ref.entries.size()));
+  const auto damaged = [&](const ZipEntry& e) {
+    NotAModelArchive(where, "entry " + e.name + " is damaged: its CRC-32 does not match");
+  };
   for (const ZipEntry& w : ref.entries) {
     const ZipEntry& e = *Find(entries, w.name);
+    if (e.method == 0) {  // checked where it lies, not copied (the tensor data: megabytes)
+      if (!CrcMatches(b.data() + e.data, e.size, e)) damaged(e);
+      if (!IsTensorData(w) && b.compare(e.data, e.size, ref.contents.at(w.name)) != 0)
+        other("entry " + w.name + " differs");
+      continue;
+    }
     const std::string got = EntryBytes(b, e, where);  // its size is the reference's: bounded
-    if (!CrcMatches(got, e)) NotAModelArchive(where, "entry " + e.name + " is damaged: its CRC-32 does not match");
+    if (!CrcMatches(got, e)) damaged(e);
     if (!IsTensorData(w) && got != ref.contents.at(w.name)) other("entry " + w.name + " differs");
   }
 }
