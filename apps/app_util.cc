@@ -69,23 +69,6 @@ CLI::Option* SeedOption(CLI::Option* o) {
       "a seed in [0, 2^64)"));
 }
 
-void PrintWarnings(const std::vector<Warning>& warnings, size_t max_shown) {
-  for (size_t i = 0; i < warnings.size() && i < max_shown; ++i)
-    std::cerr << "warning: " << warnings[i].ToString() << "\n";
-  if (warnings.size() > max_shown) std::cerr << "warning: ... and " << warnings.size() - max_shown << " more\n";
-}
-
-Dataset LoadDatasetVerbose(const std::filesystem::path& dir, bool quiet) {
-  Dataset ds = LoadDataset(dir);
-  if (!quiet) {
-    PrintWarnings(ds.warnings);
-    std::cerr << ds.root.string() << ": " << ds.samples.size() << " complete samples (" << ds.incomplete.size()
-              << " incomplete), " << ds.rects_read << " rectangles read, " << ds.rects_skipped
-              << " skipped; depth kind " << ToString(ds.depth_kind) << "\n";
-  }
-  return ds;
-}
-
 long PeakResidentKb() {
   std::ifstream in("/proc/self/status");
   for (std::string line; std::getline(in, line);)

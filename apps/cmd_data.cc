@@ -8,6 +8,7 @@
 #include "apps/app_util.h"
 #include <grasp/calibrate/calibration_io.h>
 #include <grasp/core/image_io.h>
+#include <grasp/core/math.h>
 #include <grasp/detect/predictions.h>
 #include <grasp/detect/split.h>
 #include <grasp/pipeline/dataset_report.h>
@@ -155,7 +156,7 @@ void AddGroundTruth(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--out", o->out, "Predictions file to write")->required();
   cmds.push_back({sub, [o]() {
                     Dataset ds = LoadDatasetVerbose(o->dir);
-                    const Predictions p = GroundTruthPredictions(ds, o->rotate_deg * M_PI / 180);
+                    const Predictions p = GroundTruthPredictions(ds, o->rotate_deg * kPi / 180);
                     SavePredictions(o->out, p);
                     std::cout << "wrote " << p.images.size() << " images to " << o->out << "\n";
                     return 0;

@@ -7,6 +7,7 @@
 #include <grasp/calibrate/hand_eye_costs.h>
 #include <grasp/calibrate/rotations.h>
 #include <grasp/core/io_util.h>
+#include <grasp/core/math.h>
 
 namespace grasp::calib {
 
@@ -66,7 +67,7 @@ BundleAdjustmentContents BuildHandEyeProblem(const HandEyeProblem& p, const Hand
     }
     if (options.model_arm_noise) {
       problem->AddResidualBlock(
-          costs::ArmPrior::Create(options.arm_sigma_deg * M_PI / 180, options.arm_sigma_mm * 1e-3), nullptr, arm);
+          costs::ArmPrior::Create(options.arm_sigma_deg * kPi / 180, options.arm_sigma_mm * 1e-3), nullptr, arm);
       // A 4-axis arm's pose only errs in its yaw and position.
       if (dof4) problem->SetManifold(arm, new ceres::SubsetManifold(6, {0, 1}));
       out.arm_blocks.push_back(arm);

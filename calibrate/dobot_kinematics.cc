@@ -80,7 +80,7 @@ DobotJoints InverseKinematics(const DobotPose& p, const DobotGeometry& g) {
   const double phi = std::atan2(b, a);                                   // target direction from the horizontal
   const double alpha = std::acos(std::clamp((L2 * L2 + d * d - L3 * L3) / (2 * L2 * d), -1.0, 1.0));
   const double psi = phi + alpha;                                        // rear arm from the horizontal (elbow up)
-  const double j2 = M_PI / 2 - psi;
+  const double j2 = kPi / 2 - psi;
   const double ex = L2 * std::sin(j2), ez = L2 * std::cos(j2);
   const double j3 = std::atan2(-(b - ez), a - ex);
   DobotJoints q;

@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/math.h>
 
 namespace grasp::calib {
 
@@ -513,7 +514,7 @@ Eigen::Isometry3d ReadOpen3dvPose(const std::filesystem::path& pose_txt) {
 Eigen::Isometry3d Open3dvPoseFromText(const std::string& text, const std::string& w) {
   const auto v = Numbers(text);
   if (v.size() != 6) throw InputError(w + ": expected Rx Ry Rz (deg) X Y Z (mm), 6 numbers, got " + std::to_string(v.size()));
-  const double d = M_PI / 180;
+  const double d = kPi / 180;
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.linear() = (Eigen::AngleAxisd(v[2] * d, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(v[1] * d, Eigen::Vector3d::UnitY()) *
                 Eigen::AngleAxisd(v[0] * d, Eigen::Vector3d::UnitX()))

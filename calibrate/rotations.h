@@ -7,10 +7,12 @@
 
 #include <Eigen/Geometry>
 
+#include <grasp/core/math.h>
+
 namespace grasp::calib {
 
-// Degrees per radian, as the hand-eye code has always computed it (180 / M_PI).
-inline constexpr double kDegPerRad = 180.0 / M_PI;
+// Degrees per radian, as the hand-eye code has always computed it (180 / kPi).
+inline constexpr double kDegPerRad = 180.0 / kPi;
 
 // The rotation nearest to `m` in the Frobenius norm (SVD, determinant forced to +1).
 Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& m);

@@ -87,14 +87,14 @@ SynthRecording MakeSynthRecording(const SynthRecordingOptions& o) {
 
   SynthRecording out;
   // Camera above the workspace, looking down (base_from_camera near a half turn about x), tilted up to 10 degrees.
-  out.base_from_camera.linear() = Eigen::AngleAxisd(u(-M_PI, M_PI), Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+  out.base_from_camera.linear() = Eigen::AngleAxisd(u(-kPi, kPi), Eigen::Vector3d::UnitZ()).toRotationMatrix() *
                                   Rot(Eigen::Vector3d(u(-10, 10), u(-10, 10), 0) * kDeg) *
-                                  Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+                                  Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX()).toRotationMatrix();
   out.base_from_camera.translation() = Eigen::Vector3d(u(0.19, 0.25), u(-0.03, 0.03), u(0.40, 0.50));
   // Marker on the tool, printed face up (its z, into the board, points down), a few millimetres off the flange.
-  out.flange_from_marker.linear() = Eigen::AngleAxisd(u(-M_PI, M_PI), Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+  out.flange_from_marker.linear() = Eigen::AngleAxisd(u(-kPi, kPi), Eigen::Vector3d::UnitZ()).toRotationMatrix() *
                                     Rot(Eigen::Vector3d(u(-2, 2), u(-2, 2), 0) * kDeg) *
-                                    Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+                                    Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX()).toRotationMatrix();
   out.flange_from_marker.translation() = Eigen::Vector3d(u(-0.01, 0.01), u(-0.01, 0.01), u(0.005, 0.03));
   // Centre the board on its frame's origin neighbourhood: the ChArUco frame starts at a board corner.
   const CameraModel cam{o.intrinsics, {0, 0, 0, 0, 0}};
@@ -140,7 +140,7 @@ SynthRecording MakeSynthRecording(const SynthRecordingOptions& o) {
       joints = q;
     } else if (o.motion == SynthMotion::kSixDof) {
       base_from_flange.linear() = Rot(Eigen::Vector3d(u(-1, 1), u(-1, 1), 0) * o.tilt_deg * kDeg) *
-                                  Eigen::AngleAxisd(u(-M_PI, M_PI), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+                                  Eigen::AngleAxisd(u(-kPi, kPi), Eigen::Vector3d::UnitZ()).toRotationMatrix();
       base_from_flange.translation() = Eigen::Vector3d(u(0.12, 0.32), u(-0.12, 0.12), u(-0.08, 0.12));
     } else {
       base_from_flange.linear() = Eigen::AngleAxisd(line_r * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();

@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/math.h>
 
 namespace grasp {
 
@@ -78,7 +79,7 @@ TrainingView MakeTrainingView(const cv::Mat& encoded, const std::vector<GraspRec
   const double shift = source.max_shift_px >= 0 ? source.max_shift_px : opt.max_shift_px;
   const double cx = encoded.cols / 2.0 + shift * u(*rng);
   const double cy = encoded.rows / 2.0 + shift * u(*rng);
-  const double angle = opt.rotate_deg * M_PI / 180 * u(*rng);
+  const double angle = opt.rotate_deg * kPi / 180 * u(*rng);
   const double scale = opt.scale_min + (opt.scale_max - opt.scale_min) * u01(*rng);
   const bool flip = opt.flip && u01(*rng) < 0.5;
   TrainingView v = Render(encoded, rects, ViewMap(cx, cy, angle, scale, flip, opt), opt, source.fill_no_image);

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <grasp/core/json_io.h>
+#include <grasp/core/math.h>
 #include <grasp/detect/polygon.h>
 
 namespace grasp {
@@ -382,7 +383,7 @@ RectFileResult JacquardGraspsFromText(const std::string& text, const std::string
     GraspRect r;
     r.x = v[0];
     r.y = v[1];
-    r.theta = WrapAngle(-v[2] * M_PI / 180.0);  // Jacquard: clockwise on screen; ours: counter-clockwise
+    r.theta = WrapAngle(-v[2] * kPi / 180.0);  // Jacquard: clockwise on screen; ours: counter-clockwise
     r.w = v[3];
     r.h = v[4];
     LabelledGrasp g = MakeLabelled(r);
@@ -475,7 +476,7 @@ RectFileResult SupplementAnnotationsFromText(const std::string& text, const std:
     r.y = 0.5 * (v[2] + v[4]);
     r.w = v[3] - v[1];
     r.h = v[4] - v[2];
-    r.theta = WrapAngle(((v[0] - 1) * 10.0 - 90.0) * M_PI / 180.0);
+    r.theta = WrapAngle(((v[0] - 1) * 10.0 - 90.0) * kPi / 180.0);
     LabelledGrasp g = MakeLabelled(r);
     g.line = static_cast<int>(i + 1);
     res.rects.push_back(g);

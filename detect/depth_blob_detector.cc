@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/math.h>
 
 namespace grasp {
 
@@ -151,7 +152,7 @@ DepthBlobResult DetectDepthBlobs(const cv::Mat& depth, const DepthBlobOptions& o
     }
     const double long_side = std::max(rr.size.width, rr.size.height);
     // The narrow edge's direction is the closing direction: (cos a, sin a) in y-down pixels.
-    const double a = angle_deg * M_PI / 180;
+    const double a = angle_deg * kPi / 180;
     GraspRect g;
     g.x = rr.center.x;
     g.y = rr.center.y;

@@ -17,6 +17,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include <grasp/core/math.h>
 #include <grasp/detect/dataset.h>
 #include <grasp/detect/predictions.h>
 #include <grasp/detect/split.h>
@@ -52,7 +53,7 @@ struct EvalOptions {
   std::vector<double> thresholds = {0.25, 0.30, 0.35};
   const Split* split = nullptr;  // null: all images as one set
   std::optional<int> only_fold;  // score just this fold of the split
-  double max_angle_diff_rad = 30.0 * M_PI / 180.0;
+  double max_angle_diff_rad = 30.0 * kPi / 180.0;
 };
 
 EvalReport Evaluate(const Dataset& ds, const Predictions& pred, const EvalOptions& opt);

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <grasp/core/math.h>
+
 namespace grasp {
 
 Vec2 GraspRect::ClosingAxis() const { return {std::cos(theta), -std::sin(theta)}; }
@@ -11,15 +13,15 @@ Vec2 GraspRect::PlateAxis() const {
 }
 
 double WrapAngle(double theta) {
-  double t = std::fmod(theta, M_PI);
-  if (t < 0) t += M_PI;
-  if (t >= M_PI) t -= M_PI;  // fmod can return exactly pi after the shift for tiny negatives
+  double t = std::fmod(theta, kPi);
+  if (t < 0) t += kPi;
+  if (t >= kPi) t -= kPi;  // fmod can return exactly pi after the shift for tiny negatives
   return t;
 }
 
 double AngleDiffModPi(double a, double b) {
-  double d = std::fmod(std::fabs(a - b), M_PI);
-  return std::min(d, M_PI - d);
+  double d = std::fmod(std::fabs(a - b), kPi);
+  return std::min(d, kPi - d);
 }
 
 Corners ToCorners(const GraspRect& r) {

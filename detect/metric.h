@@ -8,6 +8,7 @@
 
 #include <vector>
 
+#include <grasp/core/math.h>
 #include <grasp/detect/grasp_rect.h>
 
 namespace grasp {
@@ -23,7 +24,7 @@ LabelledGrasp MakeLabelled(const GraspRect& rect);
 
 struct MetricOptions {
   double iou_threshold = 0.25;
-  double max_angle_diff_rad = 30.0 * M_PI / 180.0;
+  double max_angle_diff_rad = 30.0 * kPi / 180.0;
 };
 
 // True when `pred` matches some rectangle in `truth` under the Cornell metric.

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <set>
 
+#include <grasp/core/math.h>
 #include <grasp/detect/dataset.h>
 #include <grasp/core/io_util.h>
 #include <grasp/core/json_io.h>
@@ -40,7 +41,7 @@ Predictions PredictionsFromJson(const nlohmann::json& json, const JsonPlace& whe
   std::set<std::string> ids;
   // Pixels of the original image: a rectangle may reach past the image's edge, but no image is a million pixels
   // wide. Angles in radians: beyond a turn either way, degrees were meant.
-  const NumberRange pixels = NumberRange::Any(1e6), radians = NumberRange::Any(2 * M_PI);
+  const NumberRange pixels = NumberRange::Any(1e6), radians = NumberRange::Any(2 * kPi);
   for (const JsonIn& im : j["images"].Items()) {
     im.Object();
     ImagePredictions ip;

@@ -8,6 +8,7 @@
 #include <grasp/calibrate/grasp_to_joints.h>
 #include <grasp/core/camera.h>
 #include <grasp/core/image_io.h>
+#include <grasp/core/math.h>
 #include <grasp/detect/dataset.h>
 #include <grasp/pipeline/plan.h>
 #include <grasp/refine/refiner.h>
@@ -23,7 +24,7 @@ int main(int argc, char** argv) try {
   const auto scene = grasp::refine::PrepareScene(grasp::ReadDepth(frame + "d.png"), grasp::DepthKind::kZ, K, opt);
   const grasp::refine::RefinedGrasp g = grasp::refine::Refine(scene, candidate, opt);
   std::printf("refined: centre (%.1f, %.1f) px, %.1f deg, opening %.1f mm, force closure %s\n", g.rect.x, g.rect.y,
-              g.rect.theta * 57.29577951308232, g.grasp3d.opening_mm, g.quality.force_closure ? "yes" : "no");
+              g.rect.theta / grasp::kDeg, g.grasp3d.opening_mm, g.quality.force_closure ? "yes" : "no");
 
   // The refined grasp as the planner's camera-frame grasp, planned with the calibration's arm and table.
   const grasp::calib::GraspPlan plan = grasp::calib::PlanGrasp(grasp::pipeline::ToCameraGrasp(g.grasp3d),

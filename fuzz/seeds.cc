@@ -28,6 +28,7 @@
 #include <grasp/core/npy.h>
 #include <grasp/detect/dataset.h>
 #ifdef GRASP_FUZZ_WITH_TORCH
+#include <grasp/core/math.h>
 #include <grasp/detect/net/model_file.h>
 #endif
 
@@ -178,7 +179,7 @@ int Generate(const fs::path& shared, const fs::path& gen) {
   for (const std::string& cpos : Glob((shared / "cornell/01/pcd010[0-4]cpos.txt").string())) {
     std::ostringstream os;
     for (const grasp::LabelledGrasp& g : grasp::ReadCornellRectFile(cpos).rects)
-      os << g.rect.x << ";" << g.rect.y << ";" << -g.rect.theta * 180 / M_PI << ";" << g.rect.w << ";" << g.rect.h
+      os << g.rect.x << ";" << g.rect.y << ";" << -g.rect.theta * 180 / grasp::kPi << ";" << g.rect.w << ";" << g.rect.h
          << "\n";
     Write(gen / (fs::path(cpos).stem().string() + "_grasps.txt"), os.str());
   }

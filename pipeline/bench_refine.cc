@@ -128,7 +128,7 @@ BenchRefineResult BenchRefine(const BenchRefineOptions& opt) {
         Eigen::Vector3d c = fam.center_from_m + t * (fam.center_to_m - fam.center_from_m);
         Eigen::Vector3d axis = fam.closing_axis;
         if (fam.type == sim::GraspFamily::Type::kRevolute) {
-          const double a = std::uniform_real_distribution<double>(0, M_PI)(rng);
+          const double a = std::uniform_real_distribution<double>(0, kPi)(rng);
           axis = Eigen::Vector3d(std::cos(a), std::sin(a), 0);
         }
         Eigen::Vector3d top_c = c;
@@ -136,7 +136,7 @@ BenchRefineResult BenchRefine(const BenchRefineOptions& opt) {
         GraspRect in = sim::ProjectGrasp(s, top_c, axis, fam.opening_m, so.gripper.plate_size_m);
         in.x += 6 * n(rng);
         in.y += 6 * n(rng);
-        in.theta = WrapAngle(in.theta + 12 * M_PI / 180 * n(rng));
+        in.theta = WrapAngle(in.theta + 12 * kPi / 180 * n(rng));
         in.w *= std::max(0.3, 1 + 0.2 * n(rng));
         const double zg = so.gripper.GraspHeight(fam.top_height_m);
         // Before: the perturbed grasp as it stands, closed from the full opening.
@@ -146,7 +146,7 @@ BenchRefineResult BenchRefine(const BenchRefineOptions& opt) {
           const auto fe = sim::NearestFamily(s, g);
           const Eigen::Vector3d cam = s.table_from_camera.inverse() * g.center;
           m->center_px.push_back(fe->center_m * s.intrinsics.fx / cam.z());
-          m->angle_deg.push_back(fe->angle_rad * 180 / M_PI);
+          m->angle_deg.push_back(fe->angle_rad * 180 / kPi);
           m->width_mm.push_back(fe->width_m * 1000);
           m->width_signed_mm.push_back((g.opening_m - s.objects[fe->object].families[fe->family].width_m) * 1000);
           m->ms.push_back(ms);
@@ -168,11 +168,11 @@ BenchRefineResult BenchRefine(const BenchRefineOptions& opt) {
           const auto fe = sim::NearestFamily(s, g);
           std::cerr << s.id << " " << obj.kind << (fam.type == sim::GraspFamily::Type::kRevolute ? " rev" : " par")
                     << " w " << fam.width_m * 1000 << " fc " << ex.force_closure << " (" << ex.why
-                    << ") exact width " << ex.width_m * 1000 << " a1 " << ex.angle1_rad * 57.3 << " a2 "
-                    << ex.angle2_rad * 57.3 << " | ours open " << rg.grasp3d.opening_mm << " fc "
+                    << ") exact width " << ex.width_m * 1000 << " a1 " << ex.angle1_rad / kDeg << " a2 "
+                    << ex.angle2_rad / kDeg << " | ours open " << rg.grasp3d.opening_mm << " fc "
                     << rg.quality.force_closure << " feas " << rg.report.feasible << " "
                     << rg.report.infeasible_reason << " c_err_mm " << fe->center_m * 1000 << " ang "
-                    << fe->angle_rad * 57.3 << " z " << g.center.z() * 1000 << "\n";
+                    << fe->angle_rad / kDeg << " z " << g.center.z() * 1000 << "\n";
         }
         // The baseline, on the same input.
         t0 = clock::now();
@@ -236,7 +236,7 @@ BenchRefineDatasetResult BenchRefineDataset(const Dataset& ds, const std::string
       if (after.report.refined) {
         ++res.refined;
         res.move_px.push_back(std::hypot(after.rect.x - g.rect.x, after.rect.y - g.rect.y));
-        res.move_deg.push_back(AngleDiffModPi(after.rect.theta, g.rect.theta) * 180 / M_PI);
+        res.move_deg.push_back(AngleDiffModPi(after.rect.theta, g.rect.theta) * 180 / kPi);
         moved.push_back(ToCorners(after.rect));
       }
     }

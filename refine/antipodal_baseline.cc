@@ -6,6 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <grasp/core/math.h>
+
 namespace grasp::refine {
 
 AntipodalBaselinePrepared PrepareAntipodalBaseline(const cv::Mat& z, const Intrinsics& K,
@@ -90,7 +92,7 @@ AntipodalBaselineResult RunAntipodalBaseline(const AntipodalBaselinePrepared& p,
   if (pairs.empty()) return r;
   // 3. Cross-entropy method seeded around the input: the initial population drawn from the antipodal pairs with
   //    a Gaussian weight around the input grasp; elites refit the Gaussian; new samples snap to the nearest pair.
-  const double sa = opt.sigma_angle_deg * M_PI / 180;
+  const double sa = opt.sigma_angle_deg * kPi / 180;
   std::vector<double> weight(pairs.size());
   for (size_t k = 0; k < pairs.size(); ++k) {
     const double dx = (pairs[k].x - input.x) / opt.sigma_center_px, dy = (pairs[k].y - input.y) / opt.sigma_center_px;
@@ -122,7 +124,7 @@ AntipodalBaselineResult RunAntipodalBaseline(const AntipodalBaselinePrepared& p,
     const int e = std::max(2, static_cast<int>(pop.size() * opt.elite_fraction));
     double m[3] = {0, 0, 0}, v[3] = {0, 0, 0};
     const double th0 = pairs[pop.front()].theta;  // angles averaged around the best, modulo pi
-    const auto rel = [&](size_t k) { return std::remainder(pairs[k].theta - th0, M_PI); };
+    const auto rel = [&](size_t k) { return std::remainder(pairs[k].theta - th0, kPi); };
     for (int k = 0; k < e; ++k) {
       m[0] += pairs[pop[k]].x;
       m[1] += pairs[pop[k]].y;

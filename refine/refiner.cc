@@ -9,6 +9,7 @@
 #include <nlopt.hpp>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/math.h>
 #include <grasp/refine/residuals.h>
 
 namespace grasp::refine {
@@ -239,7 +240,7 @@ GraspQuality EvaluateGrasp(const PreparedScene& scene, const double* x, const Re
     double sin_a, cos_a;
     contact.Angles(x, &sin_a, &cos_a);
     faces_out = faces_out && cos_a > 0;
-    worst_angle = std::max(worst_angle, cos_a > 0 ? std::asin(std::min(1.0, std::fabs(sin_a))) : M_PI / 2);
+    worst_angle = std::max(worst_angle, cos_a > 0 ? std::asin(std::min(1.0, std::fabs(sin_a))) : kPi / 2);
     const JawEdgeResidual edge(&m, side, opt.gripper.plate_size_m, opt.edge_samples, 1.0, 1.0);
     double r[2];
     edge(x, r);  // with unit scale and weight r[0] is the jaw's softmin distance itself
@@ -260,7 +261,7 @@ GraspQuality EvaluateGrasp(const PreparedScene& scene, const double* x, const Re
       }
     }
   }
-  q.antipodal_angle_deg = worst_angle * 180 / M_PI;
+  q.antipodal_angle_deg = worst_angle * 180 / kPi;
   q.edge_distance_mm = worst_edge * 1000;
   q.clearance_mm = margin * 1000;
   q.force_closure = faces_out && worst_angle < std::atan(opt.friction_mu) && margin >= 0 && worst_edge < 0.0015;
@@ -630,7 +631,7 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   const double z_c = scene.z_filled.at<float>(static_cast<int>(std::lround(input.y)), static_cast<int>(std::lround(input.x)));
   const double m_per_px = z_c / std::min(scene.intrinsics.fx, scene.intrinsics.fy);
   const double sigma_c = opt.sigma_center_px * m_per_px;
-  const double sigma_phi = opt.sigma_angle_deg * M_PI / 180;
+  const double sigma_phi = opt.sigma_angle_deg * kPi / 180;
   const double sigma_s = std::max(opt.sigma_opening_frac * x[3], 0.003);
   const double s_max = MaxHalfOpening(opt);
   const double prior_x[4] = {x[0], x[1], x[2], std::clamp(x[3], kMinHalfOpeningM, s_max)};
@@ -638,8 +639,8 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   CloseOntoObject(map, opt, x);
   const double start[4] = {x[0], x[1], x[2], x[3]};  // the input as measured: its closing line, the object's extent
   const double k = opt.global_box_sigmas;
-  SearchBox box = {{x[0] - k * sigma_c, x[1] - k * sigma_c, x[2] - std::min(k * sigma_phi, M_PI / 2), kMinHalfOpeningM},
-                   {x[0] + k * sigma_c, x[1] + k * sigma_c, x[2] + std::min(k * sigma_phi, M_PI / 2), s_max}};
+  SearchBox box = {{x[0] - k * sigma_c, x[1] - k * sigma_c, x[2] - std::min(k * sigma_phi, kPi / 2), kMinHalfOpeningM},
+                   {x[0] + k * sigma_c, x[1] + k * sigma_c, x[2] + std::min(k * sigma_phi, kPi / 2), s_max}};
   double* lo = box.lo;
   double* hi = box.hi;
   for (int i = 0; i < 2; ++i) {  // stay on the map

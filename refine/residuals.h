@@ -12,6 +12,7 @@
 #include <ceres/ceres.h>
 
 #include <grasp/core/gripper.h>
+#include <grasp/core/math.h>
 #include <grasp/refine/height_map.h>
 
 namespace grasp::refine {
@@ -248,9 +249,9 @@ class PriorResidual : public ceres::SizedCostFunction<4, 4> {
       : x0_{x0[0], x0[1], x0[2], x0[3]}, sigma_{sigma_c, sigma_c, sigma_phi, sigma_s} {}
 
   static double WrapHalfPi(double a) {
-    a = std::fmod(a + M_PI / 2, M_PI);
-    if (a < 0) a += M_PI;
-    return a - M_PI / 2;
+    a = std::fmod(a + kPi / 2, kPi);
+    if (a < 0) a += kPi;
+    return a - kPi / 2;
   }
 
   bool Evaluate(double const* const* p, double* r, double** J) const override {

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/math.h>
 
 namespace grasp::refine {
 
@@ -181,9 +182,9 @@ std::vector<GraspRect> FootprintProposals(const TabletopSegmentation& seg, const
     r.score = 0;
     return r;
   };
-  const double minor = major + M_PI / 2;
+  const double minor = major + kPi / 2;
   double across = 0;
-  for (double turn : {0.0, M_PI / 6, -M_PI / 6}) {
+  for (double turn : {0.0, kPi / 6, -kPi / 6}) {
     const double a = minor + turn;
     const double width = extent(std::cos(a), std::sin(a));
     if (turn == 0) across = width;

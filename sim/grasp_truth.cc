@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <grasp/core/math.h>
+
 namespace grasp::sim {
 
 using Eigen::Vector3d;
@@ -28,7 +30,7 @@ std::optional<FamilyError> NearestFamily(const SynthScene& scene, const TableGra
         e.angle_rad = std::acos(std::min(1.0, c));
       }
       e.width_m = std::fabs(g.opening_m - fam.width_m);
-      const double score = e.center_m + e.angle_rad * 180 / M_PI * 0.001;
+      const double score = e.center_m + e.angle_rad * 180 / kPi * 0.001;
       if (score < best_score) {
         best_score = score;
         best = e;

@@ -7,6 +7,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <grasp/core/math.h>
 #include <grasp/sim/sampling.h>
 
 namespace grasp::sim {
@@ -126,9 +127,9 @@ std::vector<LabelledGrasp> PositiveRects(const SynthScene& s, const SynthOptions
       Vector3d top_c0 = f.center_from_m, top_c1 = f.center_to_m;
       top_c0.z() = top_c1.z() = f.top_height_m;  // rectangles are drawn where the camera sees the jaws close in
       if (f.type == GraspFamily::Type::kRevolute) {
-        const double phase = Uniform(*rng, 0, M_PI / 4);
+        const double phase = Uniform(*rng, 0, kPi / 4);
         for (int k = 0; k < 4; ++k) {
-          const double a = phase + M_PI * k / 4;
+          const double a = phase + kPi * k / 4;
           const Vector3d axis(std::cos(a), std::sin(a), 0);
           if (!JawsFree(s.objects, f.center_from_m, axis, f.width_m + 2 * opt.gripper.clearance_m, f.grasp_height_m,
                         f.top_height_m, opt.gripper))

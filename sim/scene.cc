@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/math.h>
 #include <grasp/sim/sampling.h>
 
 namespace grasp::sim {
@@ -101,7 +102,7 @@ void SynthOptions::Check() const {
   if (!(camera_tilt_max_deg >= 0 && camera_tilt_max_deg < 45)) throw InputError("synth: tilt must be in [0, 45) deg");
   if (table_from_camera &&
       !(table_from_camera->matrix().allFinite() && table_from_camera->translation().z() > 0.1 &&
-        table_from_camera->linear().col(2).z() < -std::cos(45 * M_PI / 180)))
+        table_from_camera->linear().col(2).z() < -std::cos(45 * kPi / 180)))
     throw InputError("synth: the fixed camera pose must be above the table (z > 0.1 m) looking down (within 45 deg)");
   if (min_objects < 1 || max_objects < min_objects || max_objects > 8)
     throw InputError("synth: object count range must satisfy 1 <= min <= max <= 8");
@@ -151,7 +152,7 @@ Vector3d HsvToRgb(double h, double s, double v) {
 SynthObject MakeObject(std::mt19937_64& rng, double x, double y, double yaw, double* radius) {
   SynthObject o;
   const int kind = UniformInt(rng, 0, 5);
-  const Eigen::Matrix3d lying = AngleAxisd(M_PI / 2, Vector3d::UnitY()).toRotationMatrix();  // local z -> table x
+  const Eigen::Matrix3d lying = AngleAxisd(kPi / 2, Vector3d::UnitY()).toRotationMatrix();  // local z -> table x
   switch (kind) {
     case 0: {  // box: mostly gripper-sized widths, sometimes wider than the gripper
       o.kind = "box";
@@ -323,7 +324,7 @@ void ComputeGraspFamilies(std::vector<SynthObject>* objects, const GripperModel&
         // Keep the family when at least one closing direction is free.
         int free = 0;
         for (int k = 0; k < 12; ++k) {
-          const double a = M_PI * k / 12;
+          const double a = kPi * k / 12;
           if (JawsFree(*objects, c, {std::cos(a), std::sin(a), 0}, width + 2 * g.clearance_m, grasp_h, top, g)) ++free;
         }
         if (free == 0) continue;
@@ -352,9 +353,9 @@ SynthScene GenerateScene(const std::string& id, uint64_t seed, int first_object_
     s.intrinsics = opt.intrinsics;
     // Camera: above the table looking down, tilted by up to camera_tilt_max_deg, any yaw.
     const double height = Uniform(rng, opt.camera_height_min_m, opt.camera_height_max_m);
-    const double yaw = Uniform(rng, -M_PI, M_PI);
-    const double tilt = Uniform(rng, 0, opt.camera_tilt_max_deg) * M_PI / 180;
-    const double tilt_dir = Uniform(rng, -M_PI, M_PI);
+    const double yaw = Uniform(rng, -kPi, kPi);
+    const double tilt = Uniform(rng, 0, opt.camera_tilt_max_deg) * kPi / 180;
+    const double tilt_dir = Uniform(rng, -kPi, kPi);
     Eigen::Matrix3d down;  // camera axes in the table frame for a camera looking straight down
     down.col(0) = Vector3d(1, 0, 0);
     down.col(1) = Vector3d(0, -1, 0);
@@ -376,11 +377,11 @@ SynthScene GenerateScene(const std::string& id, uint64_t seed, int first_object_
     for (int i = 0; i < n; ++i) {
       const int max_tries = opt.reach ? 400 : 40;  // the annulus rejects more draws
       for (int tries = 0; tries < max_tries; ++tries) {
-        const double r0 = spread * std::sqrt(Uniform(rng, 0, 1)), a0 = Uniform(rng, -M_PI, M_PI);
+        const double r0 = spread * std::sqrt(Uniform(rng, 0, 1)), a0 = Uniform(rng, -kPi, kPi);
         const double x = centre.x() + r0 * std::cos(a0), y = centre.y() + r0 * std::sin(a0);
         double radius = 0;
         std::mt19937_64 probe = rng;  // sample the object, check its footprint, keep it if it fits
-        SynthObject obj = MakeObject(probe, x, y, Uniform(probe, -M_PI, M_PI), &radius);
+        SynthObject obj = MakeObject(probe, x, y, Uniform(probe, -kPi, kPi), &radius);
         bool clash = false;
         for (const auto& [p, r] : placed)
           if ((p.head<2>() - Eigen::Vector2d(x, y)).norm() < r + radius + 0.01) clash = true;
@@ -420,7 +421,7 @@ SynthScene GenerateScene(const std::string& id, uint64_t seed, int first_object_
     if (std::none_of(s.objects.begin(), s.objects.end(), [](const SynthObject& ob) { return ob.graspable(); }))
       continue;
     // Lighting and table.
-    const double el = Uniform(rng, 35, 85) * M_PI / 180, az = Uniform(rng, -M_PI, M_PI);
+    const double el = Uniform(rng, 35, 85) * kPi / 180, az = Uniform(rng, -kPi, kPi);
     s.light_dir = Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
     s.ambient = Uniform(rng, 0.25, 0.5);
     s.diffuse = Uniform(rng, 0.45, 0.75);

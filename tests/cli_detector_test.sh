@@ -28,6 +28,21 @@ JSON
   || { grep -q "resume" "$T/again.txt" && ok "existing run refused without --resume"; }
 "$GRASP" train --config "$T/tiny.json" --dataset "$T/scenes" --out "$T/run" --resume > /dev/null 2>&1 \
   && ok "resume of a finished run" || bad "resume of a finished run"
+# A damaged checkpoint (one byte changed in the middle, or cut short) is refused with exit 2, the file named.
+cp -r "$T/run" "$T/damaged"
+python3 - "$T/damaged/last.pt" <<'PY'
+import sys
+b = bytearray(open(sys.argv[1], "rb").read()); b[len(b) // 2] ^= 0x10; open(sys.argv[1], "wb").write(b)
+PY
+for kind in changed cut; do
+  [ $kind = cut ] && head -c 5000 "$T/run/last.pt" > "$T/damaged/last.pt"
+  set +e
+  "$GRASP" train --config "$T/tiny.json" --dataset "$T/scenes" --out "$T/damaged" --resume > "$T/damaged.txt" 2>&1
+  rc=$?
+  set -e
+  [ $rc -eq 2 ] && grep -q "$T/damaged/last.pt: " "$T/damaged.txt" && ok "a $kind checkpoint: exit 2, the file named" \
+    || { bad "a $kind checkpoint (rc $rc)"; cat "$T/damaged.txt"; }
+done
 
 # 2. Detection with the model: every image gets at least one grasp, in the frame, marked candidate or not.
 "$GRASP" detect --model "$T/run/best.pt" --dataset "$T/scenes" --out "$T/pred.json" --overlay-dir "$T/ov" > "$T/det.txt" 2>&1 \

@@ -194,8 +194,12 @@ TEST(CliOptions, MainRegistersWhatTheTestRegisters) {
   std::ifstream in(std::string(GRASP_SOURCE_DIR) + "/apps/main.cc");
   std::stringstream text;
   text << in.rdbuf();
-  const std::string s = text.str();
+  std::string s = text.str();
   ASSERT_FALSE(s.empty());
+  // The small `grasp` (GRASP_TIER_SMALL) registers only the verbs it runs itself; the full list follows its #else.
+  const size_t small = s.find("#if defined(GRASP_TIER_SMALL)\n  grasp::app::");
+  ASSERT_NE(small, std::string::npos) << "apps/main.cc: the small command's registrations not found";
+  s.erase(small, s.find("#else", small) - small);
   std::vector<std::string> found;
   const std::regex call(R"(grasp::app::(Add\w+)\()");
   for (auto it = std::sregex_iterator(s.begin(), s.end(), call); it != std::sregex_iterator(); ++it)

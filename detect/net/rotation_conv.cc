@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <grasp/core/math.h>
+
 namespace grasp::net {
 
 torch::Tensor KernelRotationMatrix(int k, double degrees) {
@@ -10,7 +12,7 @@ torch::Tensor KernelRotationMatrix(int k, double degrees) {
   const int n = k * k;
   torch::Tensor m = torch::zeros({n, n}, torch::kFloat64);
   auto a = m.accessor<double, 2>();
-  const double c = (k - 1) / 2.0, t = degrees * M_PI / 180;
+  const double c = (k - 1) / 2.0, t = degrees * kPi / 180;
   // Screen coordinates: column x to the right, row y down; a counter-clockwise turn on screen by t maps
   // (x, y) -> (x cos t + y sin t, -x sin t + y cos t). The rotated kernel's tap (x, y) takes the base kernel at the
   // inverse turn of (x, y).

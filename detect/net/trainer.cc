@@ -12,7 +12,9 @@
 #include <grasp/core/image_io.h>
 #include <grasp/core/io_util.h>
 #include <grasp/core/json_io.h>
+#include <grasp/core/math.h>
 #include <grasp/core/plot.h>
+#include <grasp/detect/net/checkpoint.h>
 #include <grasp/detect/net/darknet.h>
 #include <grasp/detect/net/grasp_loss.h>
 #include <grasp/detect/net/grasp_net.h>
@@ -332,7 +334,7 @@ double LearningRate(const TrainOptions& t, double epoch_progress) {
     return t.lr * (0.1 + 0.9 * epoch_progress / t.warmup_epochs);
   const double span = std::max(1, t.epochs - t.warmup_epochs);
   const double p = std::clamp((epoch_progress - t.warmup_epochs) / span, 0.0, 1.0);
-  return t.lr * 0.5 * (1 + std::cos(M_PI * p));
+  return t.lr * 0.5 * (1 + std::cos(kPi * p));
 }
 
 // ema += (1 - decay) (model - ema) for every parameter and floating-point buffer; integer buffers are copied.
@@ -348,27 +350,6 @@ void UpdateAverage(GraspNet& ema, GraspNet& model, double decay) {
     else
       e.copy_(kv.value());
   }
-}
-
-void SaveCheckpoint(const std::filesystem::path& path, GraspNet& model, GraspNet* ema, torch::optim::Adam& opt,
-                    int epoch, const std::mt19937_64& rng, const std::vector<EpochLog>& log, int best_epoch,
-                    double best_val) {
-  torch::serialize::OutputArchive ar;
-  torch::serialize::OutputArchive m, o, a;
-  model->save(m);
-  opt.save(o);
-  ar.write("model", m);
-  ar.write("optimizer", o);
-  if (ema) {
-    (*ema)->save(a);
-    ar.write("ema", a);
-  }
-  std::ostringstream r;
-  r << rng;
-  const nlohmann::json state = {{"epoch", epoch}, {"rng", r.str()}, {"log", LogToJson(log)},
-                                {"best_epoch", best_epoch}, {"best_val", best_val}};
-  ar.write("state", c10::IValue(state.dump()));
-  SaveArchiveAtomic(ar, path);
 }
 
 }  // namespace
@@ -412,26 +393,9 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
     const nlohmann::json was = ReadJsonFile(cfg_path);
     if (WithoutFormatTag(was) != WithoutFormatTag(cfg_json))
       throw InputError(cfg_path.string() + ": the run was started with a different config; resume needs the same");
-    torch::serialize::InputArchive ar, m, o;
-    try {
-      ar.load_from(ckpt.string());
-      ar.read("model", m);
-      ar.read("optimizer", o);
-      model->load(m);
-      opt.load(o);
-      if (ema) {
-        torch::serialize::InputArchive a;
-        ar.read("ema", a);
-        (*ema)->load(a);
-      }
-    } catch (const c10::Error& e) {
-      throw InputError(ckpt.string() + ": unreadable checkpoint (" +
-                       std::string(e.what_without_backtrace()).substr(0, 200) + ")");
-    }
-    c10::IValue v;
-    ar.read("state", v);
+    const std::string state_text = LoadCheckpoint(ckpt, cfg, model, ema ? &*ema : nullptr, opt);
     const std::string where = ckpt.string() + ": state";
-    const nlohmann::json state = ParseJsonText(v.toStringRef(), where);
+    const nlohmann::json state = ParseJsonText(state_text, where);
     try {  // written by this function: a wrong type is a damaged file
       start_epoch = state.at("epoch");
       std::istringstream r(state.at("rng").get<std::string>());
@@ -512,7 +476,12 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
       res.best_val_accuracy = e.val_accuracy[0];
       SaveModel(res.best_model, judged, meta);
     }
-    SaveCheckpoint(ckpt, model, ema ? &*ema : nullptr, opt, epoch + 1, rng, res.log, res.best_epoch, res.best_val_accuracy);
+    std::ostringstream rng_text;
+    rng_text << rng;
+    const nlohmann::json state = {{"epoch", epoch + 1},          {"rng", rng_text.str()},
+                                  {"log", LogToJson(res.log)},    {"best_epoch", res.best_epoch},
+                                  {"best_val", res.best_val_accuracy}};
+    SaveCheckpoint(ckpt, model, ema ? &*ema : nullptr, opt, state.dump());
     WriteTrainLog(run_dir, res.log);
     if (progress) {
       TrainProgress p;

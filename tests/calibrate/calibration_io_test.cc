@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/math.h>
 #include "tests/test_util.h"
 
 namespace grasp::calib {
@@ -12,7 +13,7 @@ namespace {
 
 Eigen::Isometry3d SomePose(double yaw, Eigen::Vector3d t) {
   Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
-  p.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))
+  p.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX()))
                    .toRotationMatrix();
   p.translation() = t;
   return p;

@@ -4,6 +4,7 @@
 
 #include <grasp/calibrate/rotations.h>
 #include <grasp/calibrate/synth_recording.h>
+#include <grasp/core/math.h>
 
 namespace grasp::calib {
 namespace {
@@ -34,7 +35,7 @@ TEST(ClosedFormDof6, SurvivesAFlippedMarkerPoseAndNeedsThreeViews) {
   const HandEyeProblem p = ProblemFromRecording(s.recording);
   auto cm = CameraFromMarkerPnP(p);
   // One PnP rotation flipped by 180 degrees about the marker's x: the second pass leaves it out.
-  cm[4]->linear() = cm[4]->linear() * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  cm[4]->linear() = cm[4]->linear() * Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX()).toRotationMatrix();
   const auto e = ClosedFormDof6(p, cm);
   ASSERT_TRUE(e);
   EXPECT_LT(RotationErrorDeg(e->camera_pose, s.base_from_camera), 2.0);

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <grasp/core/math.h>
+
 namespace grasp::net {
 namespace {
 
@@ -38,7 +40,7 @@ TEST(RotationConv, KernelTurnsAreExactAtRightAnglesAndCloseAtFortyFive) {
   const torch::Tensor g45 = torch::matmul(m45, g.reshape({25})).reshape({5, 5});
   // Compared where the turned tap still falls inside the base kernel's 5 x 5 support (the square turned by 45
   // degrees pokes out of itself at the corners, where there is no base kernel to sample).
-  const double t = M_PI / 4;
+  const double t = kPi / 4;
   int compared = 0;
   for (int r = 0; r < 5; ++r)
     for (int c = 0; c < 5; ++c) {

@@ -1,12 +1,16 @@
 #include <grasp/detect/net/trainer.h>
 
 #include <fstream>
+#include <sstream>
+
+#include <zlib.h>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/math.h>
 #include <grasp/detect/net/darknet.h>
 #include <grasp/detect/net/grasp_loss.h>
 #include <grasp/detect/net/grasp_net.h>
@@ -70,7 +74,7 @@ TEST(GraspLoss, DecodedTruthHasNoCoordinateOrAngleError) {
   // Set the head's outputs by hand so that the decoded rectangle equals the ground truth: coordinate terms vanish
   // and z^g is 1.
   const GraspNetConfig cfg = Tiny(AngleHead::kReg, false);
-  const GraspRect g{40, 20, M_PI / 3, 1.99 * 32 * std::exp(0.2), 1.99 * 32 * std::exp(-0.1), 1};
+  const GraspRect g{40, 20, kPi / 3, 1.99 * 32 * std::exp(0.2), 1.99 * 32 * std::exp(-0.1), 1};
   torch::Tensor f = torch::full({1, 1, 6, 2, 2}, -20.0);
   auto logit = [](double p) { return std::log(p / (1 - p)); };
   // Cell (i, j) = (1, 0): x = 40 / 32 = 1.25 -> sigmoid 0.25; y = 20 / 32 = 0.625.
@@ -253,12 +257,12 @@ std::vector<TrainSample> BarSamples(int n, uint64_t seed) {
     TrainSample s;
     s.id = "bar" + std::to_string(i);
     s.encoded = cv::Mat(480, 640, CV_8UC3, cv::Scalar(60, 60, 128));
-    GraspRect bar{280 + 80 * u(rng), 200 + 80 * u(rng), M_PI * u(rng), 120, 30, 1};
+    GraspRect bar{280 + 80 * u(rng), 200 + 80 * u(rng), kPi * u(rng), 120, 30, 1};
     std::vector<cv::Point> pts;
     for (const Vec2& p : ToCorners(bar)) pts.emplace_back(int(p.x()), int(p.y()));
     cv::fillConvexPoly(s.encoded, pts, cv::Scalar(200, 200, 230));
     GraspRect g = bar;  // across the bar: closing along the bar's short side
-    g.theta = WrapAngle(bar.theta + M_PI / 2), g.w = 45, g.h = 20;
+    g.theta = WrapAngle(bar.theta + kPi / 2), g.w = 45, g.h = 20;
     s.positives = {g};
     s.labelled = {MakeLabelled(g)};
     out.push_back(s);
@@ -405,6 +409,91 @@ TEST(Train, WeightAverageIsCheckpointedAndIsWhatGetsSaved) {
   const float raw_diff = (DetectorModel(raw)->forward(x).final - ya).abs().max().item<float>();
   EXPECT_LT(resumed_diff, 1e-3 * ya.abs().max().item<float>());
   EXPECT_GT(raw_diff, 100 * resumed_diff + 1e-4);
+}
+
+// A damaged checkpoint is an InputError naming it, never handed to libtorch (checkpoint.h): cut short, a changed
+// byte in a deflated entry, another configuration's checkpoint, one of grasp train before 2026-12-21 (Adam's own
+// serialisation), or the right structure with a changed byte outside the training state. The undamaged file
+// still resumes.
+TEST(Train, ADamagedCheckpointIsAnErrorNamingIt) {
+  test::TempDir tmp, other_run;
+  TrainConfig cfg;
+  cfg.net = Tiny();
+  cfg.augment.crop_px = 360, cfg.augment.input_px = 96;
+  cfg.train.epochs = 1, cfg.train.batch = 4, cfg.train.views_per_sample = 1, cfg.train.warmup_epochs = 0;
+  cfg.train.threads = 1;
+  const auto train = BarSamples(4, 1);
+  Train(cfg, train, {}, tmp.path(), false);
+  const std::filesystem::path ckpt = tmp / "last.pt";
+  const std::string good = ReadTextFile(ckpt);
+  const auto expect_refused = [&](const std::string& bytes, const std::string& part) {
+    std::ofstream(ckpt, std::ios::binary | std::ios::trunc) << bytes;
+    try {
+      Train(cfg, train, {}, tmp.path(), true);
+      ADD_FAILURE() << "resumed from a checkpoint that should be refused (" << part << ")";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(ckpt.string() + ": "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+    }
+  };
+  expect_refused(good.substr(0, good.size() / 2), "not a readable checkpoint");
+  const auto le16 = [](const std::string& b, size_t at) {
+    return static_cast<size_t>(static_cast<unsigned char>(b[at]) | static_cast<unsigned char>(b[at + 1]) << 8);
+  };
+  {  // one byte of a deflated entry (a TorchScript source under code/)
+    std::string b = good;
+    const std::string local_header("PK\x03\x04");
+    bool changed = false;
+    for (size_t at = b.find(local_header); at != std::string::npos && !changed; at = b.find(local_header, at + 4))
+      if (le16(b, at + 8) == 8) {
+        const size_t data = at + 30 + le16(b, at + 26) + le16(b, at + 28);
+        b[data + 3] = static_cast<char>(b[data + 3] ^ 0x20);
+        changed = true;
+      }
+    ASSERT_TRUE(changed) << "the checkpoint holds no deflated entry";
+    expect_refused(b, "not a readable checkpoint");
+  }
+  {  // data.pkl changed outside the state string, its CRC-32 made to match (as a fuzzer would): not what grasp
+     // train writes
+    std::string b = good;
+    size_t central = std::string::npos;
+    for (size_t at = b.find("PK\x01\x02"); at != std::string::npos; at = b.find("PK\x01\x02", at + 4)) {
+      const std::string n = b.substr(at + 46, le16(b, at + 28));
+      if (n.size() >= 9 && n.compare(n.size() - 9, 9, "/data.pkl") == 0) central = at;
+    }
+    ASSERT_NE(central, std::string::npos);
+    const size_t local = le16(b, central + 42) | le16(b, central + 44) << 16;
+    const size_t data = local + 30 + le16(b, local + 26) + le16(b, local + 28);
+    const size_t size = le16(b, central + 24) | le16(b, central + 26) << 16;
+    b[data + 2] = static_cast<char>(b[data + 2] ^ 0x01);  // inside the pickle's first ops, before any string
+    const uint32_t crc = static_cast<uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(b.data() + data), size));
+    for (int i = 0; i < 4; ++i) {
+      b[central + 16 + i] = static_cast<char>((crc >> (8 * i)) & 0xFF);
+      b[local + 14 + i] = static_cast<char>((crc >> (8 * i)) & 0xFF);
+    }
+    expect_refused(b, "not a checkpoint written by grasp train");
+  }
+  {  // another configuration's checkpoint (a wider network) in this run folder
+    TrainConfig wide = cfg;
+    wide.net.width = 0.25;
+    Train(wide, train, {}, other_run.path(), false);
+    expect_refused(ReadTextFile(other_run / "last.pt"), "do not fit");
+  }
+  {  // the format of grasp train before 2026-12-21: Adam's own serialisation
+    GraspNet model(cfg.net);
+    torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(1e-3));
+    torch::serialize::OutputArchive ar, m, o;
+    model->save(m);
+    opt.save(o);
+    ar.write("model", m);
+    ar.write("optimizer", o);
+    ar.write("state", c10::IValue(std::string("{}")));
+    std::ostringstream out;
+    ar.save_to(out);
+    expect_refused(out.str(), "before 2026-12-21");
+  }
+  std::ofstream(ckpt, std::ios::binary | std::ios::trunc) << good;
+  EXPECT_EQ(Train(cfg, train, {}, tmp.path(), true).log.size(), 1u);
 }
 
 TEST(TrainConfig, WritesFormatAndResumesARunFolderWrittenWithTheOldSchemaKey) {

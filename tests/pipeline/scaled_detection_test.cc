@@ -2,6 +2,7 @@
 // spans their object first, every object's best before any object's second, detections off the objects left out.
 #include <gtest/gtest.h>
 
+#include <grasp/core/math.h>
 #include <grasp/pipeline/scaled_detection.h>
 
 namespace grasp::pipeline {
@@ -31,7 +32,7 @@ TEST(OnObjects, SpanningFirstRoundRobinAndOffObjectsLeftOut) {
   EXPECT_FALSE(LineLeavesObject(bar_short, seg, 1));
   EXPECT_TRUE(LineLeavesObject(bar_wide, seg, 1));
   // Turned a quarter (closing along the image's y): the bar's 60 px height is not spanned by 60 px from y 50.
-  EXPECT_FALSE(LineLeavesObject(Rect(40, 50, M_PI / 2, 58, 0.5), seg, 1));
+  EXPECT_FALSE(LineLeavesObject(Rect(40, 50, kPi / 2, 58, 0.5), seg, 1));
   const std::vector<GraspRect> out = OnObjects({off, bar_short, square, bar_wide, bar_wide2}, seg);
   ASSERT_EQ(out.size(), 4u);  // `off` left out
   EXPECT_EQ(out[0].score, 0.6);  // the first spanning detection (the square's),

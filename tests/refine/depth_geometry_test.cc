@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/math.h>
 #include <grasp/sim/synth.h>
 #include "tests/synth_fixtures.h"
 
@@ -23,7 +24,7 @@ struct BoxScene {
 // A 60 x 18 x 30 mm box under a camera 0.5 m up, tilted by 8 degrees, with the sensor model's noise and holes.
 BoxScene MakeBoxScene() {
   BoxScene b;
-  b.scene = test::CameraAboveTable(0.5, 8 * M_PI / 180, Vector3d(1, 1, 0), 0.02, -0.01);
+  b.scene = test::CameraAboveTable(0.5, 8 * kPi / 180, Vector3d(1, 1, 0), 0.02, -0.01);
   b.scene.seed = 9;
   b.scene.objects.push_back(test::BoxOnTable(0.06, 0.018, b.box_height, 0.7, 0.03, -0.04));
   const sim::SynthScene& s = b.scene;
@@ -32,7 +33,7 @@ BoxScene MakeBoxScene() {
 }
 
 double Deg(const Vector3d& a, const Vector3d& b) {
-  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180 / M_PI;
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180 / kPi;
 }
 
 TEST(DepthGeometry, TablePlaneAndHeights) {
@@ -164,7 +165,7 @@ TEST(DepthGeometry, RangeIntrinsicsFlattenTheTable) {
   std::vector<cv::Mat> images;
   sim::SynthScene s;
   for (int k = 0; k < 3; ++k) {
-    s = test::CameraAboveTable(0.7, (25 + 5 * k) * M_PI / 180, Vector3d(1, 0.2 * k, 0));
+    s = test::CameraAboveTable(0.7, (25 + 5 * k) * kPi / 180, Vector3d(1, 0.2 * k, 0));
     s.intrinsics = Intrinsics{520, 520, 350, 220, 640, 480};
     s.seed = 30 + k;
     s.objects.push_back(test::BoxOnTable(0.06, 0.03, 0.04, 0.3 * k, 0.0, 0.25));

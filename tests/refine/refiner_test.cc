@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/math.h>
 #include <grasp/sim/synth.h>
 #include <grasp/refine/residuals.h>
 #include "tests/synth_fixtures.h"
@@ -36,7 +37,7 @@ GraspRect Perturbed(const sim::SynthScene& s, const Vector3d& center_t, const Ve
   std::normal_distribution<double> n(0, 1);
   r.x += sc_px * n(rng);
   r.y += sc_px * n(rng);
-  r.theta = WrapAngle(r.theta + sa_deg * M_PI / 180 * n(rng));
+  r.theta = WrapAngle(r.theta + sa_deg * kPi / 180 * n(rng));
   r.w *= std::max(0.3, 1 + sw * n(rng));
   return r;
 }
@@ -62,7 +63,7 @@ TEST(Refiner, PerturbedBoxGraspConvergesToItsAntipodalFamily) {
     // Closing axis against the face normal, in the scene's table frame.
     const Eigen::Isometry3d& T = s.table_from_camera;
     const Vector3d axis_t = T.linear() * g.grasp3d.closing_axis;
-    const double angle = std::acos(std::min(1.0, std::fabs(axis_t.normalized().dot(across)))) * 180 / M_PI;
+    const double angle = std::acos(std::min(1.0, std::fabs(axis_t.normalized().dot(across)))) * 180 / kPi;
     EXPECT_LT(angle, 1.0) << "trial " << trial;
     // Centre on the mid-plane between the faces, in pixels at the object's distance.
     const Vector3d c_t = T * g.grasp3d.center_m;
@@ -222,7 +223,7 @@ TEST(Refiner, ObjectExtentFindsWhatACellByCellMarchFinds) {
   // Lines through points around the objects (the table frame's origin is the camera's foot, not the scene's).
   const Vector3d box_t = m.CameraToTable(s.table_from_camera.inverse() * Vector3d(0, 0, 0.03));
   std::mt19937_64 rng(2);
-  std::uniform_real_distribution<double> off(-0.04, 0.04), ang(0, M_PI), reach(0.02, 0.08);
+  std::uniform_real_distribution<double> off(-0.04, 0.04), ang(0, kPi), reach(0.02, 0.08);
   int hits = 0, inside = 0;
   for (int k = 0; k < 1000; ++k) {
     const double X = box_t.x() + off(rng), Y = box_t.y() + off(rng), phi = ang(rng), r = reach(rng);
@@ -267,7 +268,7 @@ TEST(Refiner, HolesInTheDepthNeitherCrashNorBias) {
     const double off_px = std::fabs((T * g->grasp3d.center_m - centre).dot(across)) * s.intrinsics.fx /
                           g->grasp3d.center_m.z();
     EXPECT_LT(off_px, 1.0);
-    EXPECT_LT(std::acos(std::min(1.0, std::fabs((T.linear() * g->grasp3d.closing_axis).dot(across)))) * 180 / M_PI, 1.0);
+    EXPECT_LT(std::acos(std::min(1.0, std::fabs((T.linear() * g->grasp3d.closing_axis).dot(across)))) * 180 / kPi, 1.0);
   }
   // All holes: a clear error, not a number.
   EXPECT_THROW(PrepareScene(cv::Mat::zeros(480, 640, CV_32F), DepthKind::kZ, s.intrinsics, opt), InputError);
@@ -339,7 +340,7 @@ TEST(Residuals, GradientCheckerPassesForTheHandWrittenPrior) {
     EXPECT_TRUE(checker.Probe(params, 1e-6, &res)) << res.error_log;
     double r[4];
     prior.Evaluate(params, r, nullptr);
-    EXPECT_LE(std::fabs(r[2] * 0.2), M_PI / 2 + 1e-12);  // wrapped: a grasp turned by pi is the same grasp
+    EXPECT_LE(std::fabs(r[2] * 0.2), kPi / 2 + 1e-12);  // wrapped: a grasp turned by pi is the same grasp
   }
 }
 

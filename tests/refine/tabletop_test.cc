@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/math.h>
 
 namespace grasp::refine {
 namespace {
@@ -56,7 +57,7 @@ TEST(Tabletop, KeepsObjectsOnTheTableAndSaysWhyOthersWereDropped) {
 // also turned by +-30 degrees, and one along it when its 80 px fit the gripper.
 TEST(Tabletop, FootprintProposalsCloseAcrossTheFootprintsMinorAxis) {
   Table t;
-  const double a = 30 * M_PI / 180;  // the bar's long axis, image angle (y down)
+  const double a = 30 * kPi / 180;  // the bar's long axis, image angle (y down)
   for (int y = 0; y < 480; ++y)
     for (int x = 0; x < 640; ++x) {
       const double dx = x - 320, dy = y - 240;
@@ -70,12 +71,12 @@ TEST(Tabletop, FootprintProposalsCloseAcrossTheFootprintsMinorAxis) {
   EXPECT_NEAR(wide[0].x, 320, 1.0);
   EXPECT_NEAR(wide[0].y, 240, 1.0);
   // Closing across: the image angle a + 90 degrees, i.e. theta = -(a + 90 deg) (counter-clockwise, y up), mod pi.
-  const double want = WrapAngle(-(a + M_PI / 2));
+  const double want = WrapAngle(-(a + kPi / 2));
   EXPECT_NEAR(std::fabs(AngleDiffModPi(wide[0].theta, want)), 0, 0.03) << wide[0].theta << " vs " << want;
   EXPECT_NEAR(wide[0].w, 21 + 2 * 5, 2.0);
-  EXPECT_NEAR(std::fabs(AngleDiffModPi(wide[1].theta, wide[0].theta)), M_PI / 6, 1e-9);
+  EXPECT_NEAR(std::fabs(AngleDiffModPi(wide[1].theta, wide[0].theta)), kPi / 6, 1e-9);
   EXPECT_NEAR(wide[3].w, 81 + 2 * 5, 2.0);  // along the bar
-  EXPECT_NEAR(std::fabs(AngleDiffModPi(wide[3].theta, wide[0].theta)), M_PI / 2, 0.03);
+  EXPECT_NEAR(std::fabs(AngleDiffModPi(wide[3].theta, wide[0].theta)), kPi / 2, 0.03);
   // A gripper that cannot span the bar's length gets no proposal along it.
   EXPECT_EQ(FootprintProposals(s, s.objects[0], 5, 60).size(), 3u);
 }

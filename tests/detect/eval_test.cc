@@ -7,6 +7,8 @@
 
 #include "tests/test_util.h"
 
+#include <grasp/core/math.h>
+
 namespace grasp {
 namespace {
 
@@ -53,7 +55,7 @@ TEST(Eval, GroundTruthScoresFullMarksOnRealCornell) {
     }
   }
   // Turned by 90 degrees, no ground truth matches.
-  const EvalReport turned = Evaluate(ds, GroundTruthAsPredictions(ds, M_PI / 2), {});
+  const EvalReport turned = Evaluate(ds, GroundTruthAsPredictions(ds, kPi / 2), {});
   EXPECT_LT(turned.mean[0], 0.2);
 }
 

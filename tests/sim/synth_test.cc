@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <grasp/core/math.h>
 #include <grasp/detect/dataset.h>
 #include "tests/synth_fixtures.h"
 #include "tests/test_util.h"
@@ -156,7 +157,7 @@ TEST(Synth, DatasetOnDiskIsCornellLayoutAndRepeatable) {
 
 TEST(Synth, AFixedCameraPoseIsUsedForEveryScene) {
   sim::SynthOptions opt;
-  Eigen::Isometry3d T = test::CameraAboveTable(0.5, 3 * M_PI / 180, Vector3d::UnitY(), 0.24, 0.0).table_from_camera;
+  Eigen::Isometry3d T = test::CameraAboveTable(0.5, 3 * kPi / 180, Vector3d::UnitY(), 0.24, 0.0).table_from_camera;
   opt.table_from_camera = T;
   for (uint64_t seed : {1, 2, 3}) {
     const sim::SynthScene s = sim::GenerateScene("pcd5000", seed, 100, opt);

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/math.h>
 #include <grasp/core/plot.h>
 #include <grasp/detect/polygon.h>
 
@@ -81,7 +82,7 @@ TEST(Augment, FlipMirrorsTheAngle) {
     ASSERT_EQ(v.rects.size(), 1u);
     const double th = v.rects[0].theta;
     if (AngleDiffModPi(th, 0.3) < 1e-6) saw_plain = true;
-    else if (AngleDiffModPi(th, M_PI - 0.3) < 1e-6) saw_flip = true;
+    else if (AngleDiffModPi(th, kPi - 0.3) < 1e-6) saw_flip = true;
     else ADD_FAILURE() << "unexpected angle " << th;
   }
   EXPECT_TRUE(saw_flip && saw_plain);

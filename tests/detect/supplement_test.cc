@@ -128,7 +128,7 @@ TEST(SupplementReal, LoadsEveryViewWithObjectsAndReportsTheEmptyFiles) {
     for (const LabelledGrasp& g : s.positives) {
       EXPECT_GT(g.rect.w, 0);
       EXPECT_GE(g.rect.theta, 0);
-      EXPECT_LT(g.rect.theta, M_PI);
+      EXPECT_LT(g.rect.theta, kPi);
     }
   }
   EXPECT_EQ(images.size(), 626u);

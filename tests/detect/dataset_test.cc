@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <grasp/core/image_io.h>
+#include <grasp/core/math.h>
 #include "tests/test_util.h"
 
 namespace grasp {
@@ -248,12 +249,12 @@ TEST(Jacquard, AngleSignAndFields) {
   // Jacquard's +30 degrees turns clockwise on screen (towards +y): the closing line runs right-and-down (or, the
   // same line, left-and-up), at 30 degrees below the +x axis.
   const GraspRect& r = s.positives[0].rect;
-  EXPECT_NEAR(r.theta, 150 * M_PI / 180, 1e-12);
+  EXPECT_NEAR(r.theta, 150 * kPi / 180, 1e-12);
   const Vec2 d = s.positives[0].corners[1] - s.positives[0].corners[0];
   EXPECT_GT(d.x() * d.y(), 0);
-  EXPECT_NEAR(d.y() / d.x(), std::tan(30 * M_PI / 180), 1e-12);
+  EXPECT_NEAR(d.y() / d.x(), std::tan(30 * kPi / 180), 1e-12);
   EXPECT_NEAR(d.norm(), 40, 1e-9);
-  EXPECT_NEAR(s.positives[1].rect.theta, M_PI / 2, 1e-12);
+  EXPECT_NEAR(s.positives[1].rect.theta, kPi / 2, 1e-12);
   EXPECT_EQ(ds.depth_kind, DepthKind::kZ);
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/math.h>
 #include "tests/test_util.h"
 
 namespace grasp {
@@ -17,7 +18,7 @@ TEST(Predictions, RoundTripKeepsExtraFields) {
       {"x": 5, "y": 6, "theta": 0.1, "w": 30, "h": 15}]}, {"id": "pcd0101", "grasps": []}]})";
   const Predictions p = PredictionsFromJson(nlohmann::json::parse(text), "p.json");
   ASSERT_EQ(p.images.size(), 2u);
-  EXPECT_NEAR(p.images[0].grasps[0].rect.theta, 3.5 - M_PI, 1e-12);  // wrapped into [0, pi)
+  EXPECT_NEAR(p.images[0].grasps[0].rect.theta, 3.5 - kPi, 1e-12);  // wrapped into [0, pi)
   EXPECT_EQ(p.images[0].grasps[1].rect.score, 1.0);                  // default score
   SavePredictions(t / "out.json", p);
   const Predictions q = LoadPredictions(t / "out.json");

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/math.h>
 #include <grasp/sim/synth.h>
 #include "tests/synth_fixtures.h"
 #include "tests/test_util.h"
@@ -32,7 +33,7 @@ TEST(DepthBlob, FindsABoxAndClosesAcrossItsNarrowSide) {
   // Closing across the 18 mm width: in the image, the across direction of the box.
   const Vector3d across(-std::sin(yaw), std::cos(yaw), 0);
   const Eigen::Vector2d a = s.intrinsics.Project(s.table_from_camera.inverse() * (top + 0.01 * across)) - c;
-  EXPECT_LT(AngleDiffModPi(g.theta, WrapAngle(std::atan2(-a.y(), a.x()))), 8 * M_PI / 180);
+  EXPECT_LT(AngleDiffModPi(g.theta, WrapAngle(std::atan2(-a.y(), a.x()))), 8 * kPi / 180);
 }
 
 TEST(DepthBlob, RefusesAnEmptyDepth) {

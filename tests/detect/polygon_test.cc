@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <grasp/core/math.h>
+
 namespace grasp {
 namespace {
 
@@ -39,13 +41,13 @@ TEST(RectIoU, AxisAlignedOffsetMatchesClosedForm) {
 
 TEST(RectIoU, SquareAndItsFortyFiveDegreeTurn) {
   // Intersection is a regular octagon of area (2 sqrt2 - 2) s^2; IoU = 1 / sqrt(2).
-  EXPECT_NEAR(RectIoU(Rect(10, 10, 0, 30, 30), Rect(10, 10, M_PI / 4, 30, 30)), 1 / std::sqrt(2.0), 1e-9);
+  EXPECT_NEAR(RectIoU(Rect(10, 10, 0, 30, 30), Rect(10, 10, kPi / 4, 30, 30)), 1 / std::sqrt(2.0), 1e-9);
 }
 
 TEST(RectIoU, QuarterTurnOfRectangle) {
   // w x h and its 90-degree turn about the centre: overlap h x h, union 2wh - h^2.
   const double w = 50, h = 20;
-  EXPECT_NEAR(RectIoU(Rect(0, 0, 0.4, w, h), Rect(0, 0, 0.4 + M_PI / 2, w, h)), h * h / (2 * w * h - h * h), 1e-9);
+  EXPECT_NEAR(RectIoU(Rect(0, 0, 0.4, w, h), Rect(0, 0, 0.4 + kPi / 2, w, h)), h * h / (2 * w * h - h * h), 1e-9);
 }
 
 TEST(RectIoU, ContainedAndDisjoint) {
@@ -57,7 +59,7 @@ TEST(RectIoU, ContainedAndDisjoint) {
 
 TEST(RectIoU, CrossShapedOverlap) {
   // A 60x10 bar and a 10x60 bar crossing at their centres: overlap 100, union 1100.
-  EXPECT_NEAR(RectIoU(Rect(0, 0, 0, 60, 10), Rect(0, 0, M_PI / 2, 60, 10)), 100.0 / 1100.0, 1e-9);
+  EXPECT_NEAR(RectIoU(Rect(0, 0, 0, 60, 10), Rect(0, 0, kPi / 2, 60, 10)), 100.0 / 1100.0, 1e-9);
 }
 
 TEST(ConvexIoU, OrientationDoesNotMatter) {
