@@ -24,7 +24,9 @@ void AddPlan(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--calibration", o->calibration, "Eye-to-hand calibration (grasp-calibration/1)")->required();
   sub->add_option("--in", o->in, "Refined grasps (grasp refine's output, with grasp3d)")->required();
   sub->add_option("--out", o->out, "Joint targets to write (grasp-targets/1)")->required();
-  sub->add_option("--gripper", o->gripper, "Gripper geometry JSON (default: the Dobot Magician gripper kit)");
+  sub->add_option("--gripper", o->gripper,
+                  "Gripper geometry JSON (default: the one the grasps were refined for, else the Dobot Magician "
+                  "gripper kit; another than the refinement's is refused)");
   RealOption(sub->add_option("--max-approach-tilt-deg", o->max_approach_tilt_deg,
                              "Largest angle of the approach from vertical"),
              {0, 90, false, true});
@@ -56,7 +58,6 @@ void AddPlan(CLI::App& app, std::vector<Command>& cmds) {
   cmds.push_back({sub, [o]() {
                     const calib::HandEyeCalibration cal = calib::LoadCalibration(o->calibration);
                     calib::PlanOptions opt = pipeline::PlanOptionsFor(cal);
-                    if (!o->gripper.empty()) opt.gripper = LoadGripper(o->gripper);
                     opt.max_approach_tilt_deg = o->max_approach_tilt_deg;
                     opt.max_closing_axis_tilt_deg = o->max_closing_tilt_deg;
                     opt.pre_grasp_height_mm = o->pre_mm;
@@ -68,6 +69,9 @@ void AddPlan(CLI::App& app, std::vector<Command>& cmds) {
                     if (!std::isnan(o->tool_y)) opt.arm.tool_offset_y_mm = o->tool_y;
                     if (!std::isnan(o->tool_z)) opt.arm.tool_offset_z_mm = o->tool_z;
                     const Predictions p = LoadPredictions(o->in);
+                    std::optional<GripperModel> given;
+                    if (!o->gripper.empty()) given = LoadGripper(o->gripper);
+                    opt.gripper = pipeline::GripperForPlan(p, given, o->in, o->gripper);
                     pipeline::Targets t = pipeline::PlanTargets(p, cal, opt, !o->allow_no_force_closure, o->in);
                     t.calibration = o->calibration;
                     t.refined = o->in;

@@ -80,10 +80,16 @@ void AddRefine(CLI::App& app, std::vector<Command>& cmds) {
                         depth = f.depth_m;
                         kind = camera.depth_kind;
                         approximate = camera.source == IntrinsicsSource::kNominal;
+                        p.camera = camera;
                       } else {
                         K = LoadIntrinsics(o->intrinsics);
                         depth = ReadDepth(o->depth);
+                        CameraFile camera;
+                        camera.intrinsics = K;
+                        camera.depth_kind = kind;
+                        p.camera = camera;
                       }
+                      p.gripper = opt.gripper;
                       const PreparedScene scene = refine::PrepareScene(depth, kind, K, opt, approximate);
                       const auto rects = refine::RefineImagePredictions(scene, &p.images[0], opt, &counts);
                       if (!o->overlay.empty()) {

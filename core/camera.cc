@@ -9,6 +9,22 @@
 
 namespace grasp {
 
+std::string ToString(DepthKind k) {
+  switch (k) {
+    case DepthKind::kZ: return "z";
+    case DepthKind::kRange: return "range";
+    default: return "unknown";
+  }
+}
+
+DepthKind DepthKindFromString(const std::string& s) {
+  if (s == "z") return DepthKind::kZ;
+  if (s == "range") return DepthKind::kRange;
+  if (s == "unknown") return DepthKind::kUnknown;
+  throw InputError("depth kind \"" + s + "\" is not one of z, range, unknown");
+}
+
+
 void Intrinsics::Check(const std::string& where) const {
   auto bad = [&](const std::string& what) { throw InputError(where + ": " + what); };
   if (!(std::isfinite(fx) && fx > 0)) bad("fx must be a positive number");

@@ -27,6 +27,12 @@ struct GripperModel {
   double GraspHeight(double top_m) const;
 };
 
+// Every dimension equal.
+bool operator==(const GripperModel& a, const GripperModel& b);
+inline bool operator!=(const GripperModel& a, const GripperModel& b) { return !(a == b); }
+// The keys whose values differ, with both values: "max_opening_m 0.0275 / 0.085, clearance_m 0.004 / 0.006".
+std::string GripperDifferences(const GripperModel& a, const GripperModel& b);
+
 nlohmann::json ToJson(const GripperModel& g);
 // Keys missing from the object keep their defaults; unknown keys are an error (a typo would go unnoticed).
 // Lengths in metres, positive and at most 0.5 (clearance_m may be 0); errors name the key's pointer.

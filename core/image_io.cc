@@ -12,21 +12,6 @@
 
 namespace grasp {
 
-std::string ToString(DepthKind k) {
-  switch (k) {
-    case DepthKind::kZ: return "z";
-    case DepthKind::kRange: return "range";
-    default: return "unknown";
-  }
-}
-
-DepthKind DepthKindFromString(const std::string& s) {
-  if (s == "z") return DepthKind::kZ;
-  if (s == "range") return DepthKind::kRange;
-  if (s == "unknown") return DepthKind::kUnknown;
-  throw InputError("depth kind \"" + s + "\" is not one of z, range, unknown");
-}
-
 namespace {
 
 std::string Lower(std::string s) {

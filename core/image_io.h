@@ -11,16 +11,9 @@
 
 #include <opencv2/core.hpp>
 
-namespace grasp {
+#include <grasp/core/camera.h>  // DepthKind
 
-// What a depth value measures.
-enum class DepthKind {
-  kZ,        // z-depth along the optical axis (RealSense, synthetic scenes)
-  kRange,    // Euclidean distance from the camera centre along the pixel's ray (Cornell's d.tiff)
-  kUnknown,
-};
-std::string ToString(DepthKind k);
-DepthKind DepthKindFromString(const std::string& s);  // "z", "range", "unknown"; throws on anything else
+namespace grasp {
 
 // Reads a depth image (.tif/.tiff float metres, .png 16-bit millimetres, or .npy float metres). Throws InputError
 // naming the file when it is missing, empty, truncated, not decodable or of an unexpected type.

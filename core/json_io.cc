@@ -289,15 +289,18 @@ bool JsonIn::Get(const std::string& key, std::string* v) const {
 
 void CheckFormatTag(const nlohmann::json& j, const std::string& expected, const JsonPlace& where, Untagged untagged) {
   if (!j.is_object()) where.Fail("must be a JSON object, got " + JsonKind(j));
-  const char* key = j.contains("format") ? "format" : j.contains("schema") ? "schema" : nullptr;
-  if (!key) {
+  if (!j.contains("format") && !j.contains("schema")) {
     if (untagged == Untagged::kAccepted) return;
     where.Key("format").Fail("missing (expected \"" + expected + "\")");
   }
-  const nlohmann::json& tag = j.at(key);
-  if (!tag.is_string()) where.Key(key).Fail("must be \"" + expected + "\", got " + JsonKind(tag));
-  if (tag.get<std::string>() != expected)
-    where.Key(key).Fail("must be \"" + expected + "\", not \"" + tag.get<std::string>() + "\"");
+  // Both keys when both are there: a file may not say two things of itself.
+  for (const char* key : {"format", "schema"}) {
+    if (!j.contains(key)) continue;
+    const nlohmann::json& tag = j.at(key);
+    if (!tag.is_string()) where.Key(key).Fail("must be \"" + expected + "\", got " + JsonKind(tag));
+    if (tag.get<std::string>() != expected)
+      where.Key(key).Fail("must be \"" + expected + "\", not \"" + tag.get<std::string>() + "\"");
+  }
 }
 
 }  // namespace grasp

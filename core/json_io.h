@@ -163,8 +163,8 @@ inline std::string FormatTag(const nlohmann::json& j) {
 enum class Untagged { kRefused, kAccepted };
 
 // Throws InputError naming `where` and the key ("f.json: /format: must be \"grasp-x/1\", not \"grasp-y/1\"") unless
-// the file's "format" (else its older "schema") is the string `expected`; a tag of another type is refused, and an
-// untagged file is refused unless `untagged` says otherwise.
+// the file's "format" and its older "schema" (each that is present) are the string `expected`; a tag of another type
+// is refused, and an untagged file is refused unless `untagged` says otherwise. The one checker of every format.
 void CheckFormatTag(const nlohmann::json& j, const std::string& expected, const JsonPlace& where,
                     Untagged untagged = Untagged::kRefused);
 

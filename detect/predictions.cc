@@ -68,6 +68,8 @@ Predictions PredictionsFromJson(const nlohmann::json& json, const JsonPlace& whe
     ip.extra.erase("grasps");
     p.images.push_back(std::move(ip));
   }
+  if (j.Has("gripper")) p.gripper = GripperFromJson(json.at("gripper"), where.Key("gripper"));
+  if (j.Has("camera")) p.camera = CameraFileFromJson(json.at("camera"), where.Key("camera"));
   return p;
 }
 
@@ -85,7 +87,10 @@ nlohmann::json ToJson(const Predictions& p) {
     for (auto it = im.extra.begin(); it != im.extra.end(); ++it) o[it.key()] = it.value();
     images.push_back(std::move(o));
   }
-  return {{"format", kPredictionsFormat}, {"images", images}};
+  nlohmann::json out = {{"format", kPredictionsFormat}, {"images", images}};
+  if (p.gripper) out["gripper"] = ToJson(*p.gripper);
+  if (p.camera) out["camera"] = ToJson(*p.camera);
+  return out;
 }
 
 Predictions LoadPredictions(const std::filesystem::path& path) {

@@ -7,11 +7,14 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include <grasp/core/camera_file.h>
+#include <grasp/core/gripper.h>
 #include <grasp/core/json_io.h>
 #include <grasp/detect/grasp_rect.h>
 
@@ -32,6 +35,12 @@ struct ImagePredictions {
 
 struct Predictions {
   std::vector<ImagePredictions> images;
+  // What the grasps were refined for, written by grasp refine (top-level "gripper" and "camera", the formats of
+  // core/gripper.h and core/camera_file.h): the gripper, and the camera the depth was read with when one camera was
+  // given (--camera, or --intrinsics as a camera file with only those). A detector's file has neither; grasp plan
+  // plans for the recorded gripper and refuses another one.
+  std::optional<GripperModel> gripper;
+  std::optional<CameraFile> camera;
   const ImagePredictions* Find(const std::string& id) const;
 };
 

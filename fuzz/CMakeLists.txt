@@ -24,7 +24,7 @@ endif()
 # simulator, the arm's link or the network, whose compiling was most of a cold fuzz build. A harness that needs more
 # fails to link naming the symbol: add the file that defines it here.
 set(fuzz_sources
-  core/camera.cc core/camera_file.cc core/gripper.cc core/image_io.cc core/io_util.cc core/json_io.cc core/mat_file.cc
+  core/camera.cc core/camera_file.cc core/depth_frame.cc core/gripper.cc core/image_io.cc core/io_util.cc core/json_io.cc core/mat_file.cc
   core/npy.cc
   detect/dataset.cc detect/eval.cc detect/grasp_rect.cc detect/metric.cc detect/polygon.cc detect/predictions.cc
   detect/split.cc

@@ -23,6 +23,16 @@ calib::GraspPoseInCamera ToCameraGrasp(const refine::Grasp3D& g) {
   return pose;
 }
 
+GripperModel GripperForPlan(const Predictions& refined, const std::optional<GripperModel>& given,
+                            const std::string& refined_where, const std::string& given_where) {
+  if (!refined.gripper) return given ? *given : GripperModel{};
+  if (given && *given != *refined.gripper)
+    throw InputError(given_where + ": not the gripper the grasps of " + refined_where + " were refined for (" +
+                     GripperDifferences(*refined.gripper, *given) + ", refined for / given): refine them for this " +
+                     "gripper, or plan without --gripper");
+  return *refined.gripper;
+}
+
 calib::PlanOptions PlanOptionsFor(const calib::HandEyeCalibration& cal) {
   calib::PlanOptions o;
   if (cal.arm.dobot) o.arm = *cal.arm.dobot;

@@ -3,6 +3,7 @@
 // file that gives the targets (targets.h).
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include <Eigen/Geometry>
@@ -40,6 +41,13 @@ sim::SynthOptions SceneOptionsForCalibratedCamera(const calib::HandEyeCalibratio
 // grasp3d: where: images[0].grasps[1].grasp3d.center_m). Throws InputError unless the calibration is eye-to-hand.
 Targets PlanTargets(const Predictions& refined, const calib::HandEyeCalibration& cal, const calib::PlanOptions& opt,
                     bool require_force_closure, const std::string& where);
+
+// The gripper to plan `refined` for: the one its grasps were refined for when the file records it (grasp refine
+// writes it), else `given` (--gripper), else the default (the Dobot Magician's kit). Throws InputError naming both
+// files and the dimensions that differ when `given` is not the recorded one: a plan for another gripper than the
+// refinement's would check the opening and the clearance against the wrong jaws.
+GripperModel GripperForPlan(const Predictions& refined, const std::optional<GripperModel>& given,
+                            const std::string& refined_where, const std::string& given_where);
 
 // What an arm should try first: in each image, the grasps the refiner found in force closure ahead of the rest,
 // the order kept within each group.

@@ -108,6 +108,7 @@ DatasetRefineResult RefineDatasetPredictions(const Dataset& ds, const RefineOpti
   DatasetRefineResult res;
   res.intrinsics = ChooseDatasetIntrinsics(ds, dopt.intrinsics, RangeModel::kTable);
   const Intrinsics& K = res.intrinsics.intrinsics;
+  p->gripper = opt.gripper;
   for (auto& im : p->images) {
     const Sample* s = ds.Find(im.id);
     if (!s) throw InputError("predictions: image " + im.id + " is not in " + ds.root.string());

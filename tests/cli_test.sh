@@ -155,6 +155,12 @@ PY
   rc=0; "$GRASP" plan --calibration "$CAL" --in "$T/bad_refined.json" --out "$T/never.json" 2> "$T/err.txt" || rc=$?
   [ $rc -eq 2 ] && grep -q "bad_refined.json: /images/0/grasps/0/grasp3d/center_m: " "$T/err.txt" && [ ! -e "$T/never.json" ] \
     && ok "plan: malformed grasp3d named by its JSON pointer" || { bad "plan: malformed grasp3d (rc $rc)"; cat "$T/err.txt"; }
+  # refined.json records the gripper it was refined for: plan refuses another one, naming both files (exit 2).
+  rc=0; "$GRASP" plan --calibration "$CAL" --in "$T/refined.json" --gripper "$SRC/data/grippers/wide_parallel_jaw.json" \
+    --out "$T/never.json" 2> "$T/err.txt" || rc=$?
+  [ $rc -eq 2 ] && grep -q "wide_parallel_jaw.json: not the gripper the grasps of $T/refined.json were refined for" "$T/err.txt" \
+    && [ ! -e "$T/never.json" ] && ok "plan: another gripper than the refinement's refused, both named" \
+    || { bad "plan: another gripper (rc $rc)"; cat "$T/err.txt"; }
 fi
 
 # 9. Calibrated chain end to end: a synthetic Dobot recording and its calibration; scenes seen from the recording's

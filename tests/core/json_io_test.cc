@@ -62,6 +62,14 @@ TEST(JsonIo, FormatTagReadsFormatThenTheOldSchemaKey) {
   EXPECT_NO_THROW(CheckFormatTag({{"schema", "grasp-x/1"}}, "grasp-x/1", "f"));
   EXPECT_NO_THROW(CheckFormatTag({{"a", 1}}, "grasp-x/1", "f", Untagged::kAccepted));
   EXPECT_THROW(CheckFormatTag({{"a", 1}}, "grasp-x/1", "f"), InputError);
+  // Both keys: each must say the format (a camera file used to check both, every other reader only "format").
+  EXPECT_NO_THROW(CheckFormatTag({{"format", "grasp-x/1"}, {"schema", "grasp-x/1"}}, "grasp-x/1", "f"));
+  try {
+    CheckFormatTag({{"format", "grasp-x/1"}, {"schema", "grasp-y/1"}}, "grasp-x/1", "both.json");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("both.json: /schema"), std::string::npos) << e.what();
+  }
   try {
     CheckFormatTag({{"format", "grasp-y/1"}}, "grasp-x/1", "file.json", Untagged::kAccepted);
     ADD_FAILURE();

@@ -27,6 +27,32 @@ TEST(Predictions, RoundTripKeepsExtraFields) {
   EXPECT_TRUE(q.images[1].grasps.empty());
 }
 
+// The record of what the grasps were refined for round-trips; a bad one is named by its pointer.
+TEST(Predictions, TheGripperAndCameraRecordRoundTrips) {
+  Predictions p;
+  p.images.push_back({"a", {}, nlohmann::json::object()});
+  EXPECT_FALSE(ToJson(p).contains("gripper"));
+  EXPECT_FALSE(ToJson(p).contains("camera"));
+  GripperModel g;
+  g.max_opening_m = 0.085;
+  CameraFile c;
+  c.intrinsics = Intrinsics::RealSenseD435();
+  c.depth_kind = DepthKind::kRange;
+  p.gripper = g, p.camera = c;
+  const Predictions back = PredictionsFromJson(ToJson(p), "r.json");
+  ASSERT_TRUE(back.gripper && back.camera);
+  EXPECT_EQ(*back.gripper, g);
+  EXPECT_EQ(ToJson(*back.camera), ToJson(c));
+  nlohmann::json bad = ToJson(p);
+  bad["gripper"]["max_opening_m"] = -1;
+  try {
+    PredictionsFromJson(bad, "r.json");
+    ADD_FAILURE() << "a negative opening was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("r.json: /gripper/max_opening_m"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Predictions, ErrorsNameTheFileAndThePath) {
   const auto expect_error = [](const std::string& text, const std::string& part) {
     try {

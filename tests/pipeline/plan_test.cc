@@ -144,6 +144,28 @@ TEST(PlanTargets, AMalformedGrasp3DIsNamedByItsPointer) {
   }
 }
 
+// A refined-grasps file records its gripper: plan takes it, and refuses another one naming both files and the
+// dimensions that differ; a file without one (a detector's, or one written before the record) plans for --gripper or
+// the default.
+TEST(GripperForPlan, TheRefinementsGripperOrARefusalNamingBoth) {
+  Predictions refined;
+  GripperModel wide;
+  wide.max_opening_m = 0.085;
+  EXPECT_EQ(GripperForPlan(refined, std::nullopt, "r.json", ""), GripperModel{});
+  EXPECT_EQ(GripperForPlan(refined, wide, "r.json", "wide.json"), wide);
+  refined.gripper = wide;
+  EXPECT_EQ(GripperForPlan(refined, std::nullopt, "r.json", ""), wide);
+  EXPECT_EQ(GripperForPlan(refined, wide, "r.json", "wide.json"), wide);
+  try {
+    GripperForPlan(refined, GripperModel{}, "r.json", "dobot.json");
+    ADD_FAILURE() << "another gripper was accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("dobot.json: not the gripper the grasps of r.json were refined for"), std::string::npos) << m;
+    EXPECT_NE(m.find("max_opening_m 0.085 / 0.0275"), std::string::npos) << m;
+  }
+}
+
 TEST(RankForceClosureFirst, ForceClosureAheadOrderKept) {
   const calib::HandEyeCalibration cal = Calibration();
   refine::Grasp3DRecord no = GraspAt(cal, Vector3d(250, 0, -40));
