@@ -18,19 +18,6 @@ namespace grasp::refine {
 
 namespace detail {
 
-// The search box of both steps around the measured input: the centre within global_box_sigmas of its uncertainty
-// (kept on the height map), the angle within as many sigmas (at most a quarter turn), the half opening within the
-// gripper's range.
-struct SearchBox {
-  double lo[4], hi[4];
-};
-
-// A point the global step evaluated: its cost and (X, Y, phi, s).
-struct Evaluated {
-  double cost;
-  double x[4];
-};
-
 // Global step: DIRECT-L over (X, Y, phi) in the box; for each, the half opening that just clears the object along
 // that closing line (marching the outline from the open jaws), so the search needs no fourth dimension and every
 // point it tries is a grasp that touches. x is the start and receives the best point (the start itself unless the
