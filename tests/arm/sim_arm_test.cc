@@ -226,7 +226,11 @@ TEST(SimArmExecute, AlarmsPresentBeforeTheStartStopItUnlessCleared) {
   {
     SerialPort port(s.link());
     CommandLog log;
-    DobotClient c(port, log);
+    // The answers' deadline is not what this checks: 2 s instead of the default 300 ms, which a loaded two-core
+    // machine missed once (CI check of 2026-12-21, two suites at once: "no valid answer to SetPTPCmd").
+    ClientOptions co;
+    co.answer_timeout = std::chrono::milliseconds(2000);
+    DobotClient c(port, log, co);
     PtpCmd far;
     far.mode = PtpMode::kMovjXyz, far.x = 500;
     c.StartQueue();
