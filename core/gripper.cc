@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -36,24 +37,24 @@ void GripperModel::Check(const std::string& where) const {
 
 double GripperModel::GraspHeight(double top_m) const { return std::max(top_m - finger_depth_m, top_m / 2); }
 
+namespace {
+// Every dimension of a gripper, by its key: what comparing two grippers walks.
+constexpr std::pair<const char*, double GripperModel::*> kDimensions[] = {
+    {"max_opening_m", &GripperModel::max_opening_m},     {"finger_width_m", &GripperModel::finger_width_m},
+    {"plate_size_m", &GripperModel::plate_size_m},       {"finger_length_m", &GripperModel::finger_length_m},
+    {"clearance_m", &GripperModel::clearance_m},         {"finger_depth_m", &GripperModel::finger_depth_m}};
+}  // namespace
+
 bool operator==(const GripperModel& a, const GripperModel& b) {
-  return a.max_opening_m == b.max_opening_m && a.finger_width_m == b.finger_width_m &&
-         a.plate_size_m == b.plate_size_m && a.finger_length_m == b.finger_length_m &&
-         a.clearance_m == b.clearance_m && a.finger_depth_m == b.finger_depth_m;
+  for (const auto& [key, m] : kDimensions)
+    if (a.*m != b.*m) return false;
+  return true;
 }
 
 std::string GripperDifferences(const GripperModel& a, const GripperModel& b) {
   std::string out;
-  const auto one = [&](const char* key, double x, double y) {
-    if (x == y) return;
-    out += (out.empty() ? "" : ", ") + std::string(key) + " " + Fmt(x) + " / " + Fmt(y);
-  };
-  one("max_opening_m", a.max_opening_m, b.max_opening_m);
-  one("finger_width_m", a.finger_width_m, b.finger_width_m);
-  one("plate_size_m", a.plate_size_m, b.plate_size_m);
-  one("finger_length_m", a.finger_length_m, b.finger_length_m);
-  one("clearance_m", a.clearance_m, b.clearance_m);
-  one("finger_depth_m", a.finger_depth_m, b.finger_depth_m);
+  for (const auto& [key, m] : kDimensions)
+    if (a.*m != b.*m) out += (out.empty() ? "" : ", ") + std::string(key) + " " + Fmt(a.*m) + " / " + Fmt(b.*m);
   return out;
 }
 

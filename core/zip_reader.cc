@@ -10,15 +10,11 @@
 
 namespace grasp {
 
-namespace {
-
-uint32_t Le(const std::string& b, size_t at, int bytes) {
+uint32_t LittleEndian(const std::string& b, size_t at, int bytes) {
   uint32_t v = 0;
   for (int i = bytes - 1; i >= 0; --i) v = (v << 8) | static_cast<unsigned char>(b[at + i]);
   return v;
 }
-
-}  // namespace
 
 void NotAReadableArchive(const std::string& where, const std::string& what, const std::string& why) {
   throw InputError(where + ": not a readable " + what + " (" + why + "; corrupted or truncated?)");
@@ -56,26 +52,26 @@ std::vector<ZipEntry> ZipEntries(const std::string& b, const std::string& where,
   if (b.size() < 22) bad("too short for a zip archive");
   size_t eocd = std::string::npos;
   for (size_t i = b.size() - 22, n = 0; n <= 65535; --i, ++n) {
-    if (Le(b, i, 4) == 0x06054b50) {
+    if (LittleEndian(b, i, 4) == 0x06054b50) {
       eocd = i;
       break;
     }
     if (i == 0) break;
   }
   if (eocd == std::string::npos) bad("no zip directory");
-  const size_t entries = Le(b, eocd + 10, 2), cd_size = Le(b, eocd + 12, 4), cd_at = Le(b, eocd + 16, 4);
+  const size_t entries = LittleEndian(b, eocd + 10, 2), cd_size = LittleEndian(b, eocd + 12, 4), cd_at = LittleEndian(b, eocd + 16, 4);
   if (entries == 0xFFFF || cd_at == 0xFFFFFFFF) bad("a zip64 archive, which grasp train does not write");
   if (cd_at + cd_size > eocd) bad("the zip directory lies outside the file");
   std::vector<ZipEntry> out;
   std::vector<std::pair<size_t, size_t>> spans;  // each entry's local header to the end of its data
   size_t at = cd_at;
   for (size_t k = 0; k < entries; ++k) {
-    if (at + 46 > cd_at + cd_size || Le(b, at, 4) != 0x02014b50) bad("damaged zip directory");
+    if (at + 46 > cd_at + cd_size || LittleEndian(b, at, 4) != 0x02014b50) bad("damaged zip directory");
     ZipEntry e;
-    e.method = Le(b, at + 10, 2), e.crc = Le(b, at + 16, 4), e.stored_size = Le(b, at + 20, 4);
-    e.size = Le(b, at + 24, 4);
-    const size_t name_len = Le(b, at + 28, 2), entry_end = at + 46 + name_len + Le(b, at + 30, 2) + Le(b, at + 32, 2);
-    const size_t local = Le(b, at + 42, 4);
+    e.method = LittleEndian(b, at + 10, 2), e.crc = LittleEndian(b, at + 16, 4), e.stored_size = LittleEndian(b, at + 20, 4);
+    e.size = LittleEndian(b, at + 24, 4);
+    const size_t name_len = LittleEndian(b, at + 28, 2), entry_end = at + 46 + name_len + LittleEndian(b, at + 30, 2) + LittleEndian(b, at + 32, 2);
+    const size_t local = LittleEndian(b, at + 42, 4);
     if (entry_end > cd_at + cd_size) bad("damaged zip directory");
     const std::string full = b.substr(at + 46, name_len);
     at = entry_end;
@@ -85,8 +81,8 @@ std::vector<ZipEntry> ZipEntries(const std::string& b, const std::string& where,
     if (e.method != 0 && e.method != 8)
       bad("entry " + e.name + " is compressed with method " + std::to_string(e.method));
     if (e.method == 0 && e.stored_size != e.size) bad("entry " + e.name + " is stored with two sizes");
-    if (local + 30 > cd_at || Le(b, local, 4) != 0x04034b50) bad("entry " + e.name + " has no header");
-    e.data = local + 30 + Le(b, local + 26, 2) + Le(b, local + 28, 2);
+    if (local + 30 > cd_at || LittleEndian(b, local, 4) != 0x04034b50) bad("entry " + e.name + " has no header");
+    e.data = local + 30 + LittleEndian(b, local + 26, 2) + LittleEndian(b, local + 28, 2);
     if (e.data + e.stored_size > cd_at) bad("entry " + e.name + " is cut short");
     spans.emplace_back(local, e.data + e.stored_size);
     out.push_back(std::move(e));

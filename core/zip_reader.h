@@ -30,6 +30,10 @@ inline bool ZipCrcMatches(const std::string& data, const ZipEntry& e) {
   return ZipCrcMatches(data.data(), data.size(), e);
 }
 
+// The unsigned little-endian integer of `bytes` (1 to 4) bytes at `at` of `b` (as zip directories and libtorch's
+// pickles store them); the caller bounds `at + bytes` by b.size().
+uint32_t LittleEndian(const std::string& b, size_t at, int bytes);
+
 // The entry called `name`, or nullptr.
 const ZipEntry* FindZipEntry(const std::vector<ZipEntry>& entries, const std::string& name);
 

@@ -18,12 +18,6 @@ namespace {
 // The grasp_config string as the archive's pickle (data.pkl, libtorch's pickler, protocol 2) holds it: the key as a
 // BINUNICODE ('X', 4-byte little-endian length, UTF-8), a memo op (BINPUT 'q' + 1 byte, LONG_BINPUT 'r' + 4 bytes)
 // or none, then the value as a BINUNICODE. Empty when the pickle holds no such key.
-uint32_t Le4(const std::string& b, size_t at) {
-  uint32_t v = 0;
-  for (int i = 3; i >= 0; --i) v = (v << 8) | static_cast<unsigned char>(b[at + i]);
-  return v;
-}
-
 std::string GraspConfigFromPickle(const std::string& pkl) {
   static const std::string key = std::string("X\x0c\0\0\0", 5) + "grasp_config";
   for (size_t at = pkl.find(key); at != std::string::npos; at = pkl.find(key, at + 1)) {
@@ -31,7 +25,7 @@ std::string GraspConfigFromPickle(const std::string& pkl) {
     if (v < pkl.size() && pkl[v] == 'q') v += 2;
     else if (v < pkl.size() && pkl[v] == 'r') v += 5;
     if (v + 5 > pkl.size() || pkl[v] != 'X') continue;
-    const size_t len = Le4(pkl, v + 1);
+    const size_t len = LittleEndian(pkl, v + 1, 4);
     if (len > pkl.size() - (v + 5)) continue;
     return pkl.substr(v + 5, len);
   }
@@ -151,7 +145,7 @@ void CheckArchive(const std::string& b, const std::vector<ZipEntry>& entries, co
       const size_t head = ref.free_at, tail = want.size() - ref.free_at - ref.free_size;
       if (e.size < head + 5 + tail || b.compare(e.data, head, want, 0, head) != 0 || b[e.data + head] != 'X')
         other("entry data.pkl differs");
-      const size_t len = Le4(b, e.data + head + 1);
+      const size_t len = LittleEndian(b, e.data + head + 1, 4);
       if (len != e.size - head - 5 - tail || b.compare(e.data + e.size - tail, tail, want, want.size() - tail, tail) != 0)
         other("entry data.pkl differs");
       continue;
