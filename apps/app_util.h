@@ -40,7 +40,7 @@ void AddStudyReport(CLI::App& app, std::vector<Command>& cmds);
 namespace grasp {
 struct Predictions;
 struct ImagePredictions;
-}
+}  // namespace grasp
 namespace grasp::app {
 // `grasp bench ...`: benchmarks that print JSON.
 void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds);

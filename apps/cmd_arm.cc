@@ -107,8 +107,9 @@ void AddExecute(CLI::App& app, std::vector<Command>& cmds) {
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
-      "execute", "Execute a planned grasp on a Dobot Magician: pre-grasp, open, grasp, close, lift, each waypoint "
-                 "read back; any fault force-stops the queue");
+      "execute",
+      "Execute a planned grasp on a Dobot Magician: pre-grasp, open, grasp, close, lift, each waypoint "
+      "read back; any fault force-stops the queue");
   sub->add_option("--targets", o->targets, "Joint targets (grasp-targets/1, from grasp plan or grasp demo)")
       ->required();
   sub->add_option("--port", o->port, "Serial device of the arm (or the --link of grasp sim-arm)");
@@ -127,55 +128,54 @@ void AddExecute(CLI::App& app, std::vector<Command>& cmds) {
   RealOption(sub->add_option("--answer-timeout-ms", o->answer_timeout_ms, "Longest wait for one answer"),
              NumberRange::Closed(10, 10000));
   sub->add_option("--log", o->log, "JSON-lines log of every packet (default: TARGETS.execute.jsonl)");
-  cmds.push_back({sub, [o]() {
-                    const arm::TargetsFile t = arm::LoadTargets(o->targets);
-                    const arm::PlannedGrasp g = arm::SelectGrasp(
-                        t, o->image.empty() ? std::nullopt : std::optional<std::string>(o->image), o->rank);
-                    std::cout << "grasp " << g.index << " of image " << g.image_id << ":\n";
-                    for (const arm::Waypoint& w : g.waypoints)
-                      std::cout << "  " << std::left << std::setw(10) << w.name << " (" << Fixed(w.pose.x_mm) << ", "
-                                << Fixed(w.pose.y_mm) << ", " << Fixed(w.pose.z_mm) << ") mm  r "
-                                << Fixed(w.pose.r_deg) << " deg  J " << Fixed(w.joints.j1_deg) << " "
-                                << Fixed(w.joints.j2_deg) << " " << Fixed(w.joints.j3_deg) << " "
-                                << Fixed(w.joints.j4_deg) << "  gripper " << w.gripper << "\n";
-                    const std::vector<std::string> problems = arm::CheckWaypoints(g, t);
-                    if (!problems.empty()) {
-                      for (const std::string& p : problems) std::cerr << "error: " << p << "\n";
-                      std::cerr << "nothing sent: the grasp fails " << problems.size() << " check(s)\n";
-                      return 2;
-                    }
-                    std::cout << "every waypoint passes the limits, workspace and table checks\n";
-                    if (o->dry_run) {
-                      std::cout << "dry run: nothing sent\n";
-                      return 0;
-                    }
-                    if (o->port.empty()) throw InputError("--port is required unless --dry-run");
-                    const std::string log_path = o->log.empty() ? o->targets + ".execute.jsonl" : o->log;
-                    CatchInterrupts();
-                    arm::ArmLink link(o->port, log_path, ClientOptionsFor(o->answer_timeout_ms));
-                    arm::ExecuteOptions eo;
-                    eo.speed_pct = o->speed, eo.tolerance_mm = o->tolerance, eo.move_timeout_s = o->move_timeout;
-                    eo.home = o->home, eo.clear_alarms = o->clear_alarms;
-                    eo.cancelled = []() { return g_interrupted.load(); };
-                    eo.on_step = [](const std::string& s) { std::cout << "  " << s << "\n" << std::flush; };
-                    const arm::ExecuteResult r = arm::Execute(link.client, g, eo);
-                    if (r.ok) {
-                      std::cout << "executed: every waypoint within " << o->tolerance << " mm (log " << log_path
-                                << ")\n";
-                      link.log.ThrowIfFailed();  // an incomplete log: exit 1 naming it
-                      return 0;
-                    }
-                    std::cerr << "error: stopped at " << r.failed_step << ": " << r.cause << "\n"
-                              << (r.queue_stopped ? "the arm's queue was force-stopped"
-                                                  : "the force stop could not be confirmed: use the emergency stop")
-                              << " (log " << log_path << ")\n";
-                    try {
-                      link.log.ThrowIfFailed();
-                    } catch (const OutputError& e) {
-                      std::cerr << "error: " << e.what() << "\n";
-                    }
-                    return g_interrupted.load() ? 130 : 1;
-                  }});
+  cmds.push_back(
+      {sub, [o]() {
+         const arm::TargetsFile t = arm::LoadTargets(o->targets);
+         const arm::PlannedGrasp g =
+             arm::SelectGrasp(t, o->image.empty() ? std::nullopt : std::optional<std::string>(o->image), o->rank);
+         std::cout << "grasp " << g.index << " of image " << g.image_id << ":\n";
+         for (const arm::Waypoint& w : g.waypoints)
+           std::cout << "  " << std::left << std::setw(10) << w.name << " (" << Fixed(w.pose.x_mm) << ", "
+                     << Fixed(w.pose.y_mm) << ", " << Fixed(w.pose.z_mm) << ") mm  r " << Fixed(w.pose.r_deg)
+                     << " deg  J " << Fixed(w.joints.j1_deg) << " " << Fixed(w.joints.j2_deg) << " "
+                     << Fixed(w.joints.j3_deg) << " " << Fixed(w.joints.j4_deg) << "  gripper " << w.gripper << "\n";
+         const std::vector<std::string> problems = arm::CheckWaypoints(g, t);
+         if (!problems.empty()) {
+           for (const std::string& p : problems) std::cerr << "error: " << p << "\n";
+           std::cerr << "nothing sent: the grasp fails " << problems.size() << " check(s)\n";
+           return 2;
+         }
+         std::cout << "every waypoint passes the limits, workspace and table checks\n";
+         if (o->dry_run) {
+           std::cout << "dry run: nothing sent\n";
+           return 0;
+         }
+         if (o->port.empty()) throw InputError("--port is required unless --dry-run");
+         const std::string log_path = o->log.empty() ? o->targets + ".execute.jsonl" : o->log;
+         CatchInterrupts();
+         arm::ArmLink link(o->port, log_path, ClientOptionsFor(o->answer_timeout_ms));
+         arm::ExecuteOptions eo;
+         eo.speed_pct = o->speed, eo.tolerance_mm = o->tolerance, eo.move_timeout_s = o->move_timeout;
+         eo.home = o->home, eo.clear_alarms = o->clear_alarms;
+         eo.cancelled = []() { return g_interrupted.load(); };
+         eo.on_step = [](const std::string& s) { std::cout << "  " << s << "\n" << std::flush; };
+         const arm::ExecuteResult r = arm::Execute(link.client, g, eo);
+         if (r.ok) {
+           std::cout << "executed: every waypoint within " << o->tolerance << " mm (log " << log_path << ")\n";
+           link.log.ThrowIfFailed();  // an incomplete log: exit 1 naming it
+           return 0;
+         }
+         std::cerr << "error: stopped at " << r.failed_step << ": " << r.cause << "\n"
+                   << (r.queue_stopped ? "the arm's queue was force-stopped"
+                                       : "the force stop could not be confirmed: use the emergency stop")
+                   << " (log " << log_path << ")\n";
+         try {
+           link.log.ThrowIfFailed();
+         } catch (const OutputError& e) {
+           std::cerr << "error: " << e.what() << "\n";
+         }
+         return g_interrupted.load() ? 130 : 1;
+       }});
 }
 
 void AddCalibrateSession(CLI::App& app, std::vector<Command>& cmds) {
@@ -190,8 +190,9 @@ void AddCalibrateSession(CLI::App& app, std::vector<Command>& cmds) {
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = cal->add_subcommand(
-      "session", "Run a whole eye-to-hand calibration session on a Dobot Magician: built-in poses, then the most "
-                 "informative ones, a view recorded and solved after each; resumable");
+      "session",
+      "Run a whole eye-to-hand calibration session on a Dobot Magician: built-in poses, then the most "
+      "informative ones, a view recorded and solved after each; resumable");
   sub->add_option("--port", o->port, "Serial device of the arm (or the --link of grasp sim-arm)")->required();
   sub->add_option("--capture", o->capture,
                   "Frames: an OpenCV capture index or device, a folder another program fills with numbered frames, "
@@ -222,55 +223,57 @@ void AddCalibrateSession(CLI::App& app, std::vector<Command>& cmds) {
   RealOption(sub->add_option("--answer-timeout-ms", o->answer_timeout_ms, "Longest wait for one answer"),
              NumberRange::Closed(10, 10000));
   // Registered in front: `grasp calibrate` itself is parsed too when its subcommand is.
-  cmds.insert(cmds.begin(), {sub, [o]() {
-    calib::MarkerSpec marker = calib::SynthRecordingOptions::DefaultMarker();
-    if (!o->marker.empty()) {
-      marker = calib::MarkerSpecFromJson(ParseJsonText(o->marker, "--marker"), "--marker");
-    }
-    calib::CameraModel camera;
-    if (!o->camera.empty()) {
-      std::string fmt = o->camera_format;
-      const std::string ext = std::filesystem::path(o->camera).extension().string();
-      if (fmt.empty()) fmt = ext == ".json" ? "json" : (ext == ".yaml" || ext == ".yml") ? "ros" : ext == ".xml" ? "visp" : "opencv";
-      if (fmt == "json") camera.intrinsics = LoadIntrinsics(o->camera);
-      else if (fmt == "ros") camera = calib::ReadRosCameraInfo(o->camera);
-      else if (fmt == "visp") camera = calib::ReadVispCamera(o->camera);
-      else camera = calib::ReadOpenCvCamera(o->camera);
-    } else if (o->capture == "sim") {
-      camera.intrinsics = arm::MakeSimCameraScene(marker, o->seed, o->marker_z_m).intrinsics;
-    } else {
-      throw InputError("--camera is required unless --capture sim");
-    }
-    std::unique_ptr<arm::FrameSource> frames;
-    if (o->capture == "sim") frames = arm::SimCameraSource(o->port, marker, o->seed, o->marker_z_m);
-    else if (std::filesystem::is_directory(o->capture)) frames = arm::FolderSource(o->capture, std::chrono::seconds(10));
-    else frames = arm::OpenCvCaptureSource(o->capture);
-    CreateOutputFolder(o->out);
-    CatchInterrupts();
-    arm::ArmLink link(o->port, (std::filesystem::path(o->out) / "arm_log.jsonl").string(),
-                      ClientOptionsFor(o->answer_timeout_ms));
-    arm::SessionOptions so;
-    so.marker = marker, so.camera = camera, so.marker_z_m = o->marker_z_m, so.poses = o->poses;
-    if (o->target_mm > 0) so.target_mm = o->target_mm;
-    so.out_dir = o->out, so.resume = o->resume, so.speed_pct = o->speed, so.move_timeout_s = o->move_timeout;
-    so.cancelled = []() { return g_interrupted.load(); };
-    so.say = [](const std::string& s) { std::cout << s << "\n" << std::flush; };
-    std::cout << "calibration session: " << frames->Describe() << ", arm on " << o->port << ", " << o->poses
-              << " views -> " << o->out << "\n";
-    const arm::SessionResult r = arm::RunCalibrationSession(link.client, *frames, so);
-    link.log.ThrowIfFailed();  // the session's own files are written; its packet log is not whole: exit 1
-    std::cout << r.views << " views recorded in " << r.attempts << " attempts (" << r.skipped.size() << " skipped)"
-              << (r.reached_target ? ", target reached" : "") << "\n";
-    if (!r.report) {
-      std::cerr << "error: the recording does not determine the calibration yet: "
-                << r.solve.value("message", std::string("too few views")) << "\n";
-      return 2;
-    }
-    std::cout << "solve: " << (std::filesystem::path(o->out) / "solve.json").string()
-              << "; the calibration file: grasp calibrate --recording "
-              << (std::filesystem::path(o->out) / "recording.json").string() << " --out calibration.json\n";
-    return 0;
-  }});
+  cmds.insert(
+      cmds.begin(),
+      {sub, [o]() {
+         calib::MarkerSpec marker = calib::SynthRecordingOptions::DefaultMarker();
+         if (!o->marker.empty()) {
+           marker = calib::MarkerSpecFromJson(ParseJsonText(o->marker, "--marker"), "--marker");
+         }
+         calib::CameraModel camera;
+         if (!o->camera.empty()) {
+           camera = calib::ReadCameraModel(
+               o->camera, o->camera_format.empty()
+                              ? calib::CameraFileFormatOf(o->camera)
+                              : calib::CameraFileFormatFromString(o->camera_format, "--camera-format"));
+         } else if (o->capture == "sim") {
+           camera.intrinsics = arm::MakeSimCameraScene(marker, o->seed, o->marker_z_m).intrinsics;
+         } else {
+           throw InputError("--camera is required unless --capture sim");
+         }
+         std::unique_ptr<arm::FrameSource> frames;
+         if (o->capture == "sim")
+           frames = arm::SimCameraSource(o->port, marker, o->seed, o->marker_z_m);
+         else if (std::filesystem::is_directory(o->capture))
+           frames = arm::FolderSource(o->capture, std::chrono::seconds(10));
+         else
+           frames = arm::OpenCvCaptureSource(o->capture);
+         CreateOutputFolder(o->out);
+         CatchInterrupts();
+         arm::ArmLink link(o->port, (std::filesystem::path(o->out) / "arm_log.jsonl").string(),
+                           ClientOptionsFor(o->answer_timeout_ms));
+         arm::SessionOptions so;
+         so.marker = marker, so.camera = camera, so.marker_z_m = o->marker_z_m, so.poses = o->poses;
+         if (o->target_mm > 0) so.target_mm = o->target_mm;
+         so.out_dir = o->out, so.resume = o->resume, so.speed_pct = o->speed, so.move_timeout_s = o->move_timeout;
+         so.cancelled = []() { return g_interrupted.load(); };
+         so.say = [](const std::string& s) { std::cout << s << "\n" << std::flush; };
+         std::cout << "calibration session: " << frames->Describe() << ", arm on " << o->port << ", " << o->poses
+                   << " views -> " << o->out << "\n";
+         const arm::SessionResult r = arm::RunCalibrationSession(link.client, *frames, so);
+         link.log.ThrowIfFailed();  // the session's own files are written; its packet log is not whole: exit 1
+         std::cout << r.views << " views recorded in " << r.attempts << " attempts (" << r.skipped.size() << " skipped)"
+                   << (r.reached_target ? ", target reached" : "") << "\n";
+         if (!r.report) {
+           std::cerr << "error: the recording does not determine the calibration yet: "
+                     << r.solve.value("message", std::string("too few views")) << "\n";
+           return 2;
+         }
+         std::cout << "solve: " << (std::filesystem::path(o->out) / "solve.json").string()
+                   << "; the calibration file: grasp calibrate --recording "
+                   << (std::filesystem::path(o->out) / "recording.json").string() << " --out calibration.json\n";
+         return 0;
+       }});
 }
 
 }  // namespace grasp::app

@@ -23,8 +23,9 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
   };
   auto o = std::make_shared<Opt>();
   CLI::App* sub = bench.add_subcommand(
-      "real", "Detect and refine on real RGB-D frames with camera files (e.g. ../shared/data/rgbd_real): table fit, "
-              "top-1 on a masked object, force closure, movement, stability, time per frame");
+      "real",
+      "Detect and refine on real RGB-D frames with camera files (e.g. ../shared/data/rgbd_real): table fit, "
+      "top-1 on a masked object, force closure, movement, stability, time per frame");
   sub->add_option("--dataset", o->dataset, "Folder of frames (grasp frames finds them)")->required();
   sub->add_option("--method", o->method, "rem (the shipped model or --model) or depth-blob")
       ->check(CLI::IsMember({"rem", "depth-blob"}));
@@ -57,84 +58,80 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
                             "Local solves started again from the global step's next-best points when one ends outside "
                             "force closure (0: an ablation)"),
             NumberRange::Closed(0, 100));
-  cmds.push_back({sub, [o] {
-                    pipeline::RealBenchOptions opt;
-                    if (!o->gripper.empty()) opt.refine.gripper = LoadGripper(o->gripper);
-                    opt.refine.centre_along_face = !o->no_centring;
-                    opt.refine.restarts = o->restarts;
-                    opt.object_proposals = !o->no_proposals;
-                    opt.top_k = o->top_k;
-                    opt.stability_trials = o->trials;
-                    opt.draw = !o->overlay_dir.empty();
-                    opt.objects_only = !o->all_detections;
-                    for (size_t a = 0; a < o->nominal.size();) {
-                      const size_t b = std::min(o->nominal.find(',', a), o->nominal.size());
-                      if (b > a) opt.nominal_folders.insert(o->nominal.substr(a, b - a));
-                      a = b + 1;
-                    }
-                    pipeline::FrameDetector detect;
-                    if (o->method == "rem") {
-                      const std::string model =
-                          o->model.empty() ? (ShippedDataDir() / "models" / "rem" / "model.pt").string() : o->model;
-                      detect = FrameDetectorWithModel(model, o->threshold, &opt.model_px_per_m, o->candidates,
-                                                      &opt.model_scale);
-                      std::cerr << "model scale: " << opt.model_scale << "\n";
-                    } else {
-                      detect = [](const cv::Mat&, const cv::Mat& depth) {
-                        return DetectDepthBlobs(depth).grasps;
-                      };
-                    }
-                    const pipeline::RealBenchResult r = pipeline::RunRealBench(o->dataset, detect, opt);
-                    const nlohmann::json j = pipeline::ToJson(r, opt);
-                    for (const pipeline::RealFrameResult& f : r.frames) {
-                      if (f.overlay.empty()) continue;
-                      std::string name = f.id;
-                      for (char& c : name)
-                        if (c == '/') c = '_';
-                      cv::Mat img = f.overlay;
-                      if (o->overlay_width > 0 && img.cols > o->overlay_width) {
-                        const double k = static_cast<double>(o->overlay_width) / img.cols;
-                        cv::resize(f.overlay, img, cv::Size(o->overlay_width, std::max(1, cvRound(img.rows * k))), 0,
-                                   0, cv::INTER_AREA);
-                      }
-                      WriteImageAtomic(std::filesystem::path(o->overlay_dir) / (name + (o->overlay_jpeg ? ".jpg" : ".png")),
-                                       img);
-                    }
-                    if (!o->out.empty()) WriteFileAtomic(o->out, j.dump(2) + "\n");
-                    if (o->json) {
-                      std::cout << j.dump(2) << "\n";
-                      return 0;
-                    }
-                    for (const pipeline::RealFrameResult& f : r.frames) {
-                      if (!f.error.empty()) {
-                        std::printf("%-34s error: %s\n", f.id.c_str(), f.error.c_str());
-                        continue;
-                      }
-                      std::printf("%-34s table %.1f mm, scale %.2f, %d/%zu in force closure", f.id.c_str(),
-                                  f.table_rms_mm, f.scale.factor, f.force_closure, f.grasps.size());
-                      if (f.top1_on_object)
-                        std::printf(", top-1 %s", *f.top1_on_object ? (f.top1_line_leaves_object.value_or(false)
-                                                                          ? "on an object, line leaves it"
-                                                                          : "on an object, line inside it")
-                                                                    : "off the objects");
-                      if (f.stability_center_mad_px)
-                        std::printf(", stability %.2f px / %.2f deg", *f.stability_center_mad_px,
-                                    *f.stability_angle_mad_deg);
-                      std::printf(", detect %.0f ms, refine %.0f ms\n", f.detect_ms, f.refine_ms);
-                      std::printf("    %s; %d of %d detections on them\n", f.tabletop.c_str(), f.detections_on_objects,
-                                  f.detections);
-                      for (const pipeline::RealObject& ob : f.objects)
-                        std::printf("    object %d (class %d) at (%.0f, %.0f) px: %d detections near, force closure %s, "
-                                    "Dex-Net antipodal %s; with %d footprint proposals near: %s, %s\n",
-                                    ob.index, ob.class_id, ob.pixel.x(), ob.pixel.y(), ob.grasps_near,
-                                    ob.force_closure ? "yes" : "no", ob.antipodal_baseline ? "yes" : "no",
-                                    ob.proposals_near, ob.force_closure_with_proposals ? "yes" : "no",
-                                    ob.antipodal_baseline_with_proposals ? "yes" : "no");
-                    }
-                    const nlohmann::json& t = j["total"];
-                    std::cout << "total: " << t.dump() << "\n";
-                    return 0;
-                  }});
+  cmds.push_back(
+      {sub, [o] {
+         pipeline::RealBenchOptions opt;
+         if (!o->gripper.empty()) opt.refine.gripper = LoadGripper(o->gripper);
+         opt.refine.centre_along_face = !o->no_centring;
+         opt.refine.restarts = o->restarts;
+         opt.object_proposals = !o->no_proposals;
+         opt.top_k = o->top_k;
+         opt.stability_trials = o->trials;
+         opt.draw = !o->overlay_dir.empty();
+         opt.objects_only = !o->all_detections;
+         for (size_t a = 0; a < o->nominal.size();) {
+           const size_t b = std::min(o->nominal.find(',', a), o->nominal.size());
+           if (b > a) opt.nominal_folders.insert(o->nominal.substr(a, b - a));
+           a = b + 1;
+         }
+         pipeline::FrameDetector detect;
+         if (o->method == "rem") {
+           const std::string model =
+               o->model.empty() ? (ShippedDataDir() / "models" / "rem" / "model.pt").string() : o->model;
+           detect = FrameDetectorWithModel(model, o->threshold, &opt.model_px_per_m, o->candidates, &opt.model_scale);
+           std::cerr << "model scale: " << opt.model_scale << "\n";
+         } else {
+           detect = [](const cv::Mat&, const cv::Mat& depth) { return DetectDepthBlobs(depth).grasps; };
+         }
+         const pipeline::RealBenchResult r = pipeline::RunRealBench(o->dataset, detect, opt);
+         const nlohmann::json j = pipeline::ToJson(r, opt);
+         for (const pipeline::RealFrameResult& f : r.frames) {
+           if (f.overlay.empty()) continue;
+           std::string name = f.id;
+           for (char& c : name)
+             if (c == '/') c = '_';
+           cv::Mat img = f.overlay;
+           if (o->overlay_width > 0 && img.cols > o->overlay_width) {
+             const double k = static_cast<double>(o->overlay_width) / img.cols;
+             cv::resize(f.overlay, img, cv::Size(o->overlay_width, std::max(1, cvRound(img.rows * k))), 0, 0,
+                        cv::INTER_AREA);
+           }
+           WriteImageAtomic(std::filesystem::path(o->overlay_dir) / (name + (o->overlay_jpeg ? ".jpg" : ".png")), img);
+         }
+         if (!o->out.empty()) WriteFileAtomic(o->out, j.dump(2) + "\n");
+         if (o->json) {
+           std::cout << j.dump(2) << "\n";
+           return 0;
+         }
+         for (const pipeline::RealFrameResult& f : r.frames) {
+           if (!f.error.empty()) {
+             std::printf("%-34s error: %s\n", f.id.c_str(), f.error.c_str());
+             continue;
+           }
+           std::printf("%-34s table %.1f mm, scale %.2f, %d/%zu in force closure", f.id.c_str(), f.table_rms_mm,
+                       f.scale.factor, f.force_closure, f.grasps.size());
+           if (f.top1_on_object)
+             std::printf(", top-1 %s", *f.top1_on_object ? (f.top1_line_leaves_object.value_or(false)
+                                                                ? "on an object, line leaves it"
+                                                                : "on an object, line inside it")
+                                                         : "off the objects");
+           if (f.stability_center_mad_px)
+             std::printf(", stability %.2f px / %.2f deg", *f.stability_center_mad_px, *f.stability_angle_mad_deg);
+           std::printf(", detect %.0f ms, refine %.0f ms\n", f.detect_ms, f.refine_ms);
+           std::printf("    %s; %d of %d detections on them\n", f.tabletop.c_str(), f.detections_on_objects,
+                       f.detections);
+           for (const pipeline::RealObject& ob : f.objects)
+             std::printf(
+                 "    object %d (class %d) at (%.0f, %.0f) px: %d detections near, force closure %s, "
+                 "Dex-Net antipodal %s; with %d footprint proposals near: %s, %s\n",
+                 ob.index, ob.class_id, ob.pixel.x(), ob.pixel.y(), ob.grasps_near, ob.force_closure ? "yes" : "no",
+                 ob.antipodal_baseline ? "yes" : "no", ob.proposals_near,
+                 ob.force_closure_with_proposals ? "yes" : "no", ob.antipodal_baseline_with_proposals ? "yes" : "no");
+         }
+         const nlohmann::json& t = j["total"];
+         std::cout << "total: " << t.dump() << "\n";
+         return 0;
+       }});
 }
 
 }  // namespace grasp::app

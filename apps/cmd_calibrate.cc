@@ -87,8 +87,8 @@ void AddSolve(CLI::App* cal, std::vector<Command>& cmds) {
                     if (std::isfinite(o->camera_z_m)) co.camera_z_in_flange_m = o->camera_z_m;
                     co.corner_sigma_px = o->sigma_px;
                     co.leave_one_out = !o->no_loo;
-                    const CalibrateResult res = CalibrateRecording(LoadRecordingVerbose(o->recording), co,
-                                                                   o->recording);
+                    const CalibrateResult res =
+                        CalibrateRecording(LoadRecordingVerbose(o->recording), co, o->recording);
                     SaveCalibration(res.calibration, o->out);
                     PrintSummary(res.calibration, std::cerr);
                     std::cerr << "wrote " << o->out << " (" << res.report.views_used << " views, "
@@ -184,8 +184,8 @@ void AddImport(CLI::App* cal, std::vector<Command>& cmds) {
 }  // namespace
 
 void AddCalibrate(CLI::App& app, std::vector<Command>& cmds) {
-  CLI::App* cal = app.add_subcommand(
-      "calibrate", "Hand-eye calibration from a recording (subcommands: verify, plan, import)");
+  CLI::App* cal =
+      app.add_subcommand("calibrate", "Hand-eye calibration from a recording (subcommands: verify, plan, import)");
   cal->require_subcommand(0, 1);
   AddVerify(cal, cmds);
   AddPlan(cal, cmds);

@@ -67,9 +67,9 @@ void AddSynth(CLI::App& app, std::vector<Command>& cmds) {
                     opt.camera_tilt_max_deg = o->tilt_deg;
                     opt.depth_format = o->depth_format;
                     const sim::SynthSummary s = sim::WriteSynthDataset(o->out, o->count, o->seed, opt, o->first_id);
-                    std::cout << "wrote " << s.scenes << " scenes to " << o->out << ": " << s.objects
-                              << " objects (" << s.graspable_objects << " graspable), " << s.positives
-                              << " positive and " << s.negatives << " negative rectangles\n";
+                    std::cout << "wrote " << s.scenes << " scenes to " << o->out << ": " << s.objects << " objects ("
+                              << s.graspable_objects << " graspable), " << s.positives << " positive and "
+                              << s.negatives << " negative rectangles\n";
                     return 0;
                   }});
 }
@@ -81,7 +81,9 @@ void AddDataset(CLI::App& app, std::vector<Command>& cmds) {
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand("dataset", "Load a dataset and report what it holds and what was skipped");
-  sub->add_option("--dataset", o->dir, "Dataset folder (Cornell layout, synthetic scenes, the Cornell supplement, or Jacquard)")->required();
+  sub->add_option("--dataset", o->dir,
+                  "Dataset folder (Cornell layout, synthetic scenes, the Cornell supplement, or Jacquard)")
+      ->required();
   sub->add_flag("--check-images", o->check_images, "Also decode every colour and depth image");
   sub->add_option("--json", o->json, "Write the per-sample counts as JSON");
   cmds.push_back({sub, [o]() {

@@ -74,7 +74,7 @@ void AddEval(CLI::App& app, std::vector<Command>& cmds) {
                     }
                     PrintWarnings(r.warnings);
                     std::cout << FormatEvalTable(r);
-                    if (!o->json.empty()) WriteFileAtomic(o->json, ToJson(r).dump(1) + "\n");
+                    if (!o->json.empty()) SaveEvalReport(o->json, r);
                     return 0;
                   }});
 }

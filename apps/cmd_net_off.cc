@@ -54,8 +54,8 @@ void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds) {
 Predictions DetectDatasetWithModel(const std::string& model_path, const Dataset&, double) {
   throw InputError(model_path + ": " + kNotBuilt);
 }
-ImagePredictions DetectImageWithModel(const std::string& model_path, const std::string&, const cv::Mat&,
-                                      const cv::Mat&, double) {
+ImagePredictions DetectImageWithModel(const std::string& model_path, const std::string&, const cv::Mat&, const cv::Mat&,
+                                      double) {
   throw InputError(model_path + ": " + kNotBuilt);
 }
 std::function<std::vector<GraspRect>(const cv::Mat&, const cv::Mat&)> FrameDetectorWithModel(

@@ -19,8 +19,9 @@ void AddPlan(CLI::App& app, std::vector<Command>& cmds) {
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
-      "plan", "Map refined 3-D grasps into the Dobot Magician's base frame and write joint targets (pre-grasp, grasp, "
-              "lift) for those a 4-axis arm can execute; the others with their reasons");
+      "plan",
+      "Map refined 3-D grasps into the Dobot Magician's base frame and write joint targets (pre-grasp, grasp, "
+      "lift) for those a 4-axis arm can execute; the others with their reasons");
   sub->add_option("--calibration", o->calibration, "Eye-to-hand calibration (grasp-calibration/1)")->required();
   sub->add_option("--in", o->in, "Refined grasps (grasp refine's output, with grasp3d)")->required();
   sub->add_option("--out", o->out, "Joint targets to write (grasp-targets/1)")->required();

@@ -1,5 +1,5 @@
 // grasp refine | bench refine | bench refine-dataset: option parsing and printing; the work is in refine/
-// (refiner.h, refined_io.h, dataset_refine.h) and pipeline/bench_refine.h.
+// (refiner.h, dataset_refine.h) and pipeline/bench_refine.h.
 #include <cstdlib>
 #include <iostream>
 
@@ -98,8 +98,8 @@ void AddRefine(CLI::App& app, std::vector<Command>& cmds) {
                       }
                     }
                     SavePredictions(o->out, p);
-                    std::cout << "refined " << counts.grasps << " grasps (" << counts.force_closure << " in force closure) -> " << o->out
-                              << "\n";
+                    std::cout << "refined " << counts.grasps << " grasps (" << counts.force_closure
+                              << " in force closure) -> " << o->out << "\n";
                     return 0;
                   }});
 }
@@ -111,11 +111,13 @@ void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds) {
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = bench.add_subcommand(
-      "refine-dataset", "Refine a dataset's labelled positive rectangles: antipodal test before and after, movement, "
-                        "and how many still pass the rectangle metric against the labels");
+      "refine-dataset",
+      "Refine a dataset's labelled positive rectangles: antipodal test before and after, movement, "
+      "and how many still pass the rectangle metric against the labels");
   sub->add_option("--dataset", o->dir, "Dataset folder (Cornell layout)")->required();
   sub->add_option("--gripper", o->gripper, "Gripper geometry JSON");
-  sub->add_option("--intrinsics", o->intrinsics, "Camera intrinsics JSON (default: the dataset's, else nominal Kinect)");
+  sub->add_option("--intrinsics", o->intrinsics,
+                  "Camera intrinsics JSON (default: the dataset's, else nominal Kinect)");
   sub->add_option("--range-model", o->range_model,
                   "Without intrinsics, read range depth through the intrinsics that flatten the table (table) or "
                   "the nominal Kinect ones (nominal)")

@@ -29,9 +29,12 @@ namespace {
 std::string Duration(double s) {
   std::ostringstream o;
   const long t = static_cast<long>(s);
-  if (t >= 3600) o << t / 3600 << "h" << std::setw(2) << std::setfill('0') << (t % 3600) / 60 << "m";
-  else if (t >= 60) o << t / 60 << "m" << std::setw(2) << std::setfill('0') << t % 60 << "s";
-  else o << t << "s";
+  if (t >= 3600)
+    o << t / 3600 << "h" << std::setw(2) << std::setfill('0') << (t % 3600) / 60 << "m";
+  else if (t >= 60)
+    o << t / 60 << "m" << std::setw(2) << std::setfill('0') << t % 60 << "s";
+  else
+    o << t << "s";
   return o.str();
 }
 
@@ -46,8 +49,7 @@ std::function<void(const net::TrainProgress&)> ProgressPrinter(const std::string
       if (tty) std::cerr << "\r\033[K";
       std::cerr << label << "epoch " << e.epoch << "/" << p.epochs << "  loss " << std::fixed << std::setprecision(3)
                 << e.loss << "  lr " << std::scientific << std::setprecision(2) << e.lr << std::fixed;
-      if (e.val_accuracy[0] >= 0)
-        std::cerr << "  val@0.25 " << std::setprecision(1) << 100 * e.val_accuracy[0] << "%";
+      if (e.val_accuracy[0] >= 0) std::cerr << "  val@0.25 " << std::setprecision(1) << 100 * e.val_accuracy[0] << "%";
       std::cerr << "  " << std::setprecision(1) << e.seconds << " s  ETA " << Duration(p.eta_s) << "\n";
       return;
     }
@@ -140,34 +142,16 @@ void AddTrain(CLI::App& app, std::vector<Command>& cmds) {
       ->check(CLI::IsMember({"image", "object"}));
   cmds.push_back({sub, [o]() {
                     const net::TrainConfig cfg = net::LoadTrainConfig(o->config);
-                    if (!o->split.empty() && o->datasets.size() != 1)
-                      throw InputError("--split goes with exactly one --dataset");
-                    std::vector<net::TrainSample> train, val;
-                    for (const std::string& d : o->datasets) {
-                      const Dataset ds = LoadDatasetVerbose(d);
-                      if (o->split.empty()) {
-                        // A seeded hold-out of the first dataset for model selection; the rest trains.
-                        const bool first = val.empty() && &d == &o->datasets.front();
-                        const net::HoldOut h = net::HoldOutForValidation(ds, first ? o->val_fraction : 0.0,
-                                                                         o->val_seed, o->val_by == "object");
-                        const auto t = net::EncodeSamples(ds, h.train, cfg.encoding);
-                        const auto v = net::EncodeSamples(ds, h.val, cfg.encoding);
-                        train.insert(train.end(), t.begin(), t.end());
-                        val.insert(val.end(), v.begin(), v.end());
-                        if (!h.val.empty()) {
-                          nlohmann::json j = h.val;
-                          CreateOutputFolder(o->out);
-                          WriteFileAtomic(fs::path(o->out) / "val_ids.json", j.dump() + "\n");
-                        }
-                        continue;
-                      }
-                      const Split split = LoadSplit(o->split);
-                      ValidateSplit(split, o->split, &ds);
-                      if (o->fold < 0 || o->fold >= static_cast<int>(split.folds.size()))
-                        throw InputError("--fold must be in [0, " + std::to_string(split.folds.size()) + ")");
-                      const Fold& f = split.folds[o->fold];
-                      train = net::EncodeSamples(ds, f.train, cfg.encoding);
-                      val = net::EncodeSamples(ds, f.val, cfg.encoding);
+                    std::vector<Dataset> datasets;
+                    for (const std::string& d : o->datasets) datasets.push_back(LoadDatasetVerbose(d));
+                    net::TrainingSetOptions to;
+                    to.split_file = o->split, to.fold = o->fold, to.val_fraction = o->val_fraction;
+                    to.val_seed = o->val_seed, to.val_by_object = o->val_by == "object";
+                    net::TrainingSet set = net::AssembleTrainingSet(cfg, datasets, to);
+                    std::vector<net::TrainSample>&train = set.train, &val = set.val;
+                    if (!set.val_ids.empty()) {
+                      CreateOutputFolder(o->out);
+                      WriteFileAtomic(fs::path(o->out) / "val_ids.json", nlohmann::json(set.val_ids).dump() + "\n");
                     }
                     const auto added = AddedSamples(cfg, o->out).samples;
                     train.insert(train.end(), added.begin(), added.end());
@@ -187,16 +171,16 @@ void AddModel(CLI::App& app, std::vector<Command>& cmds) {
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
-      "model", "Describe a model file (network, input size, training scale); with --set-scale and --out, write a copy "
-               "that records the pixel scale it was trained at");
+      "model",
+      "Describe a model file (network, input size, training scale); with --set-scale and --out, write a copy "
+      "that records the pixel scale it was trained at");
   sub->add_option("model", o->model, "Model file (grasp train's best.pt)")->required();
   RealOption(sub->add_option("--set-scale", o->set_scale,
                              "Pixels per metre at the table of the frames it was trained on (Cornell's: 486.78)"),
              NumberRange::Positive(1e6));
   sub->add_option("--out", o->out, "With --set-scale: the copy to write (may be the model file itself)");
   cmds.push_back({sub, [o]() {
-                    if ((o->set_scale > 0) != !o->out.empty())
-                      throw InputError("--set-scale and --out go together");
+                    if ((o->set_scale > 0) != !o->out.empty()) throw InputError("--set-scale and --out go together");
                     net::Detector det = net::Detector::Load(o->model);
                     net::ModelMeta meta = det.meta();
                     if (o->set_scale > 0) {
@@ -220,8 +204,9 @@ void AddStudy(CLI::App& app, std::vector<Command>& cmds) {
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
-      "study", "k-fold cross validation: train each fold (model chosen on its validation part), predict its test "
-               "part, score, and write a Markdown + JSON report");
+      "study",
+      "k-fold cross validation: train each fold (model chosen on its validation part), predict its test "
+      "part, score, and write a Markdown + JSON report");
   sub->add_option("--config", o->config, "Training config (grasp-train/1 JSON)")->required();
   sub->add_option("--dataset", o->dataset, "Cornell-layout dataset folder")->required();
   sub->add_option("--kind", o->kind, "image or object (no object in two parts of a fold)")
@@ -274,9 +259,10 @@ void AddStudyReport(CLI::App& app, std::vector<Command>& cmds) {
     std::string out, plot;
   };
   auto o = std::make_shared<Opts>();
-  CLI::App* sub = app.add_subcommand(
-      "study-report", "One table over several studies (the paper's Tables I/II) and their mean validation curves "
-                      "(its Fig. 5)");
+  CLI::App* sub =
+      app.add_subcommand("study-report",
+                         "One table over several studies (the paper's Tables I/II) and their mean validation curves "
+                         "(its Fig. 5)");
   sub->add_option("--study", o->studies, "Study folders (each with report.json)")->required();
   sub->add_option("--out", o->out, "Markdown file to write")->required();
   sub->add_option("--plot", o->plot, "PNG of the mean validation curve per study");

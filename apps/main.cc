@@ -39,7 +39,9 @@ namespace {
 }
 
 // The verbs the small `grasp` runs itself (they read no image).
-[[maybe_unused]] bool RunsInTheSmallCommand(int argc, char** argv) { return argc >= 2 && std::string(argv[1]) == "plan"; }
+[[maybe_unused]] bool RunsInTheSmallCommand(int argc, char** argv) {
+  return argc >= 2 && std::string(argv[1]) == "plan";
+}
 
 // Replaces this process with `partner` from this program's own folder (found through /proc/self/exe, so an
 // installed or copied set works from anywhere), with the same arguments; returns only when that fails.

@@ -118,7 +118,9 @@ class FolderFrames : public FrameSource {
 class SimCamera : public FrameSource {
  public:
   SimCamera(std::string link, calib::MarkerSpec marker, uint64_t seed, double marker_z_m)
-      : link_(std::move(link)), marker_(std::move(marker)), seed_(seed),
+      : link_(std::move(link)),
+        marker_(std::move(marker)),
+        seed_(seed),
         scene_(MakeSimCameraScene(marker_, seed, marker_z_m)),
         target_(calib::RenderTarget(marker_, calib::kTargetPxPerM)) {}
   cv::Mat Grab(int view) override {
@@ -128,8 +130,8 @@ class SimCamera : public FrameSource {
       try {
         s = ReadJsonFile(path);
       } catch (const InputError& e) {
-        throw LinkError("--capture sim: " + std::string(e.what()) + " (is grasp sim-arm running with --link " +
-                        link_ + "?)");
+        throw LinkError("--capture sim: " + std::string(e.what()) + " (is grasp sim-arm running with --link " + link_ +
+                        "?)");
       }
       const JsonIn state(s, path);
       bool moving = true;
@@ -164,7 +166,9 @@ class SimCamera : public FrameSource {
 
 }  // namespace
 
-std::unique_ptr<FrameSource> OpenCvCaptureSource(const std::string& spec) { return std::make_unique<OpenCvSource>(spec); }
+std::unique_ptr<FrameSource> OpenCvCaptureSource(const std::string& spec) {
+  return std::make_unique<OpenCvSource>(spec);
+}
 std::unique_ptr<FrameSource> FolderSource(const fs::path& dir, std::chrono::milliseconds timeout) {
   return std::make_unique<FolderFrames>(dir, timeout);
 }
@@ -186,7 +190,7 @@ SimCameraScene MakeSimCameraScene(const calib::MarkerSpec& marker, uint64_t seed
 }
 
 std::vector<calib::DobotPose> BuiltInSessionPoses() {
-  return {{200, -50, 0, -40}, {260, 40, 20, 30},  {230, 0, 50, 0},    {190, 40, -20, 60},
+  return {{200, -50, 0, -40},   {260, 40, 20, 30},  {230, 0, 50, 0},   {190, 40, -20, 60},
           {270, -40, -10, -60}, {220, -60, 40, 45}, {250, 60, 0, -30}, {210, 0, -30, 20}};
 }
 
@@ -274,7 +278,7 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
       << " px, base_from_camera translation stddev " << st << " mm";
     if (!rec.truth.is_null() && rec.truth.contains("base_from_camera")) {
       const Eigen::Isometry3d truth = calib::MatrixFromJson(rec.truth.at("base_from_camera"),
-                                                               JsonPlace(rec_path.string(), "/truth/base_from_camera"));
+                                                            JsonPlace(rec_path.string(), "/truth/base_from_camera"));
       const double et = calib::TranslationErrorMm(r.estimate.camera_pose, truth);
       const double er = calib::RotationErrorDeg(r.estimate.camera_pose, truth);
       j["error_vs_truth"] = {{"translation_mm", et}, {"rotation_deg", er}};
@@ -330,14 +334,16 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
           if (pp.pose.z_mm < opt.min_z_mm) continue;
           const calib::JointLimitsDeg& L = opt.arm.limits;
           const double q[4] = {pp.joints.j1_deg, pp.joints.j2_deg, pp.joints.j3_deg, pp.joints.j4_deg};
-          const double lo[4] = {L.j1_min, L.j2_min, L.j3_min, L.j4_min}, hi[4] = {L.j1_max, L.j2_max, L.j3_max, L.j4_max};
+          const double lo[4] = {L.j1_min, L.j2_min, L.j3_min, L.j4_min},
+                       hi[4] = {L.j1_max, L.j2_max, L.j3_max, L.j4_max};
           bool near_limit = false;  // within 1 degree of a limit: the firmware's rounding may refuse it
           for (int i = 0; i < 4; ++i) near_limit |= q[i] < lo[i] + 1 || q[i] > hi[i] - 1;
           if (near_limit) continue;
           bool failed_before = false;
           for (const calib::DobotPose& f : failed)
-            failed_before |= std::hypot(std::hypot(f.x_mm - pp.pose.x_mm, f.y_mm - pp.pose.y_mm), f.z_mm - pp.pose.z_mm) < 5 &&
-                             std::fabs(f.r_deg - pp.pose.r_deg) < 5;
+            failed_before |=
+                std::hypot(std::hypot(f.x_mm - pp.pose.x_mm, f.y_mm - pp.pose.y_mm), f.z_mm - pp.pose.z_mm) < 5 &&
+                std::fabs(f.r_deg - pp.pose.r_deg) < 5;
           if (failed_before) continue;
           target = pp.pose, source = "planned", found = true;
           break;
@@ -368,8 +374,9 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
         settled = Dist(p, q) <= opt.settle_mm;
         p = q;
       }
-      if (!settled) throw TimeoutError("view " + std::to_string(k) + ": the arm's pose did not settle within " +
-                                       std::to_string(opt.settle_mm) + " mm");
+      if (!settled)
+        throw TimeoutError("view " + std::to_string(k) + ": the arm's pose did not settle within " +
+                           std::to_string(opt.settle_mm) + " mm");
       const cv::Mat frame = frames.Grab(k);
       const calib::CornerObservation obs = calib::DetectMarker(frame, opt.marker, opt.camera);
       if (obs.ids.size() < 6) {
@@ -407,8 +414,7 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
   } catch (...) {
     try {
       arm.ForceStopQueue();
-    } catch (const std::exception&) {
-    }
+    } catch (const std::exception&) {}
     throw;
   }
   res.attempts = static_cast<int>(attempts.size());

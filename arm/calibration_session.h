@@ -74,7 +74,7 @@ struct SessionOptions {
   std::optional<double> target_mm;  // stop once the translation stddev of base_from_camera is at most this
   std::filesystem::path out_dir;
   bool resume = false;
-  double min_z_mm = -50;             // planned poses lower than this are not used (keep the marker above the table)
+  double min_z_mm = -50;  // planned poses lower than this are not used (keep the marker above the table)
   double speed_pct = 50;
   double move_timeout_s = 30;
   double settle_mm = 0.1;

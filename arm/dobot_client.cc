@@ -62,21 +62,36 @@ std::string AlarmName(int bit) {
   std::snprintf(hex, sizeof hex, "0x%02X", bit);
   const std::string h = hex;
   switch (bit) {
-    case 0x00: return h + " COMMON_RESETTED (the controller was reset)";
-    case 0x11: return h + " PLAN_INV_CALC (inverse kinematics failed: target out of reach)";
-    case 0x12: return h + " PLAN_INV_LIMIT (target beyond a joint limit)";
-    case 0x15: return h + " PLAN_LINE_LIMIT (straight line leaves the workspace)";
-    case 0x21: return h + " MOVE_INV_CALC (out of reach during a move)";
-    case 0x22: return h + " MOVE_INV_LIMIT (joint limit during a move)";
-    case 0x40: return h + " LIMIT_AXIS1_POS";
-    case 0x41: return h + " LIMIT_AXIS1_NEG";
-    case 0x42: return h + " LIMIT_AXIS2_POS";
-    case 0x43: return h + " LIMIT_AXIS2_NEG";
-    case 0x44: return h + " LIMIT_AXIS3_POS";
-    case 0x45: return h + " LIMIT_AXIS3_NEG";
-    case 0x46: return h + " LIMIT_AXIS4_POS";
-    case 0x47: return h + " LIMIT_AXIS4_NEG";
-    case 0x50: return h + " LOSE_STEP_AXIS1 (a motor lost steps)";
+    case 0x00:
+      return h + " COMMON_RESETTED (the controller was reset)";
+    case 0x11:
+      return h + " PLAN_INV_CALC (inverse kinematics failed: target out of reach)";
+    case 0x12:
+      return h + " PLAN_INV_LIMIT (target beyond a joint limit)";
+    case 0x15:
+      return h + " PLAN_LINE_LIMIT (straight line leaves the workspace)";
+    case 0x21:
+      return h + " MOVE_INV_CALC (out of reach during a move)";
+    case 0x22:
+      return h + " MOVE_INV_LIMIT (joint limit during a move)";
+    case 0x40:
+      return h + " LIMIT_AXIS1_POS";
+    case 0x41:
+      return h + " LIMIT_AXIS1_NEG";
+    case 0x42:
+      return h + " LIMIT_AXIS2_POS";
+    case 0x43:
+      return h + " LIMIT_AXIS2_NEG";
+    case 0x44:
+      return h + " LIMIT_AXIS3_POS";
+    case 0x45:
+      return h + " LIMIT_AXIS3_NEG";
+    case 0x46:
+      return h + " LIMIT_AXIS4_POS";
+    case 0x47:
+      return h + " LIMIT_AXIS4_NEG";
+    case 0x50:
+      return h + " LOSE_STEP_AXIS1 (a motor lost steps)";
   }
   return h;
 }
@@ -93,7 +108,8 @@ Packet DobotClient::Call(const Packet& request) {
     log_.Packet("tx", request);
     const auto deadline = std::chrono::steady_clock::now() + opt_.answer_timeout;
     while (true) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
       if (left.count() <= 0) break;
       const Bytes in = port_.Read(left);
       if (in.empty()) continue;
@@ -147,7 +163,8 @@ void DobotClient::WaitForIndex(uint64_t index, std::chrono::milliseconds timeout
   Check(poll.count() > 0, "WaitForIndex: poll must be positive");
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (true) {
-    if (cancelled && cancelled()) throw CancelledError("interrupted while waiting for queue index " + std::to_string(index));
+    if (cancelled && cancelled())
+      throw CancelledError("interrupted while waiting for queue index " + std::to_string(index));
     const std::vector<int> alarms = ActiveAlarms(GetAlarms());
     if (!alarms.empty()) {
       std::string names;

@@ -30,21 +30,36 @@ void ExpectId(const Packet& p, CommandId id) {
 
 std::string CommandName(uint8_t id) {
   switch (static_cast<CommandId>(id)) {
-    case CommandId::kGetPose: return "GetPose (10)";
-    case CommandId::kGetAlarmsState: return "GetAlarmsState (20)";
-    case CommandId::kClearAllAlarmsState: return "ClearAllAlarmsState (21)";
-    case CommandId::kSetHomeCmd: return "SetHOMECmd (31)";
-    case CommandId::kSetEndEffectorSuctionCup: return "SetEndEffectorSuctionCup (62)";
-    case CommandId::kSetEndEffectorGripper: return "SetEndEffectorGripper (63)";
-    case CommandId::kSetPtpJointParams: return "SetPTPJointParams (80)";
-    case CommandId::kSetPtpCommonParams: return "SetPTPCommonParams (83)";
-    case CommandId::kSetPtpCmd: return "SetPTPCmd (84)";
-    case CommandId::kSetWaitCmd: return "SetWAITCmd (110)";
-    case CommandId::kSetQueuedCmdStartExec: return "SetQueuedCmdStartExec (240)";
-    case CommandId::kSetQueuedCmdStopExec: return "SetQueuedCmdStopExec (241)";
-    case CommandId::kSetQueuedCmdForceStopExec: return "SetQueuedCmdForceStopExec (242)";
-    case CommandId::kSetQueuedCmdClear: return "SetQueuedCmdClear (245)";
-    case CommandId::kGetQueuedCmdCurrentIndex: return "GetQueuedCmdCurrentIndex (246)";
+    case CommandId::kGetPose:
+      return "GetPose (10)";
+    case CommandId::kGetAlarmsState:
+      return "GetAlarmsState (20)";
+    case CommandId::kClearAllAlarmsState:
+      return "ClearAllAlarmsState (21)";
+    case CommandId::kSetHomeCmd:
+      return "SetHOMECmd (31)";
+    case CommandId::kSetEndEffectorSuctionCup:
+      return "SetEndEffectorSuctionCup (62)";
+    case CommandId::kSetEndEffectorGripper:
+      return "SetEndEffectorGripper (63)";
+    case CommandId::kSetPtpJointParams:
+      return "SetPTPJointParams (80)";
+    case CommandId::kSetPtpCommonParams:
+      return "SetPTPCommonParams (83)";
+    case CommandId::kSetPtpCmd:
+      return "SetPTPCmd (84)";
+    case CommandId::kSetWaitCmd:
+      return "SetWAITCmd (110)";
+    case CommandId::kSetQueuedCmdStartExec:
+      return "SetQueuedCmdStartExec (240)";
+    case CommandId::kSetQueuedCmdStopExec:
+      return "SetQueuedCmdStopExec (241)";
+    case CommandId::kSetQueuedCmdForceStopExec:
+      return "SetQueuedCmdForceStopExec (242)";
+    case CommandId::kSetQueuedCmdClear:
+      return "SetQueuedCmdClear (245)";
+    case CommandId::kGetQueuedCmdCurrentIndex:
+      return "GetQueuedCmdCurrentIndex (246)";
   }
   return "command " + std::to_string(id);
 }
@@ -144,7 +159,8 @@ Decoder::Result Decoder::Feed(const uint8_t* data, size_t n) {
 }
 
 Packet DecodeOne(const Bytes& b) {
-  if (b.size() < 6) throw std::invalid_argument("packet too short (" + std::to_string(b.size()) + " bytes: " + Hex(b) + ")");
+  if (b.size() < 6)
+    throw std::invalid_argument("packet too short (" + std::to_string(b.size()) + " bytes: " + Hex(b) + ")");
   if (b[0] != kHeader || b[1] != kHeader) throw std::invalid_argument("packet does not start with AA AA: " + Hex(b));
   const size_t len = b[2];
   if (len < 2) throw std::invalid_argument("packet length " + std::to_string(len) + " is below 2: " + Hex(b));

@@ -126,7 +126,7 @@ class ParamReader {
 // ---- The commands: requests the client sends, and the answers' parameters. ----
 
 struct Pose {
-  float x = 0, y = 0, z = 0, r = 0;      // mm, mm, mm, degrees (tool rotation in the base frame)
+  float x = 0, y = 0, z = 0, r = 0;         // mm, mm, mm, degrees (tool rotation in the base frame)
   std::array<float, 4> joints{0, 0, 0, 0};  // J1..J4 degrees (J3 in the firmware's absolute convention)
 };
 struct PtpJointParams {

@@ -92,7 +92,8 @@ ExecuteResult Execute(DobotClient& arm, const PlannedGrasp& g, const ExecuteOpti
     if (!alarms.empty()) {
       std::string names;
       for (int a : alarms) names += (names.empty() ? "" : ", ") + AlarmName(a);
-      if (!opt.clear_alarms) throw AlarmError("alarms present before the start: " + names + " (check the arm, then clear them)", alarms);
+      if (!opt.clear_alarms)
+        throw AlarmError("alarms present before the start: " + names + " (check the arm, then clear them)", alarms);
       say("clearing alarms present before the start: " + names);
       arm.ClearAlarms();
     }
@@ -128,12 +129,12 @@ ExecuteResult Execute(DobotClient& arm, const PlannedGrasp& g, const ExecuteOpti
       r.name = w.name;
       r.target = w.pose;
       r.reported = p;
-      r.error_mm = std::sqrt(std::pow(p.x - w.pose.x_mm, 2) + std::pow(p.y - w.pose.y_mm, 2) +
-                             std::pow(p.z - w.pose.z_mm, 2));
+      r.error_mm =
+          std::sqrt(std::pow(p.x - w.pose.x_mm, 2) + std::pow(p.y - w.pose.y_mm, 2) + std::pow(p.z - w.pose.z_mm, 2));
       std::ostringstream m;
       m.precision(3);
-      m << std::fixed << w.name << ": reached (" << p.x << ", " << p.y << ", " << p.z << ") mm, r " << p.r
-        << " deg; " << r.error_mm << " mm from the target";
+      m << std::fixed << w.name << ": reached (" << p.x << ", " << p.y << ", " << p.z << ") mm, r " << p.r << " deg; "
+        << r.error_mm << " mm from the target";
       say(m.str());
       if (r.error_mm > opt.tolerance_mm) {
         std::ostringstream e;

@@ -33,14 +33,14 @@ PlannedGrasp SelectGrasp(const TargetsFile& t, const std::optional<std::string>&
 std::vector<std::string> CheckWaypoints(const PlannedGrasp& g, const TargetsFile& t);
 
 struct ExecuteOptions {
-  double speed_pct = 30;     // velocity and acceleration ratio of every move
-  double tolerance_mm = 0.5; // read-back pose against the target
+  double speed_pct = 30;      // velocity and acceleration ratio of every move
+  double tolerance_mm = 0.5;  // read-back pose against the target
   double move_timeout_s = 30;
   double gripper_timeout_s = 5;
-  bool home = false;         // home the arm first (SetHOMECmd)
-  bool clear_alarms = false; // clear alarms present before starting (else they stop the run)
-  std::function<bool()> cancelled;                     // asked while waiting (Ctrl-C)
-  std::function<void(const std::string&)> on_step;     // progress lines
+  bool home = false;                                // home the arm first (SetHOMECmd)
+  bool clear_alarms = false;                        // clear alarms present before starting (else they stop the run)
+  std::function<bool()> cancelled;                  // asked while waiting (Ctrl-C)
+  std::function<void(const std::string&)> on_step;  // progress lines
 };
 
 struct WaypointResult {

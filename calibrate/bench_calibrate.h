@@ -34,19 +34,19 @@ ErrorSummary Summarise(const ErrorStats& s, int trials);
 nlohmann::json ToJson(const ErrorSummary& s);
 
 struct BenchCalibrateOptions {
-  int trials = 50;      // per setting
+  int trials = 50;  // per setting
   uint64_t seed = 0;
-  bool dof6 = true;     // also the 6-DOF settings (else only the 4-axis ones)
+  bool dof6 = true;  // also the 6-DOF settings (else only the 4-axis ones)
   void Check() const;
 };
 
 struct BenchSetting {
-  std::string name;     // "dof4-n10-px0.3"
+  std::string name;  // "dof4-n10-px0.3"
   int poses = 0;
   double corner_noise_px = 0;
   bool height_given = false;
   ErrorSummary ours;
-  double ms_per_solve = 0;  // ours, mean over the trials
+  double ms_per_solve = 0;                     // ours, mean over the trials
   std::map<std::string, ErrorSummary> opencv;  // by OpenCvMethods() name
 };
 

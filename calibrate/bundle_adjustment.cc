@@ -66,8 +66,8 @@ BundleAdjustmentContents BuildHandEyeProblem(const HandEyeProblem& p, const Hand
       ++out.corners;
     }
     if (options.model_arm_noise) {
-      problem->AddResidualBlock(
-          costs::ArmPrior::Create(options.arm_sigma_deg * kPi / 180, options.arm_sigma_mm * 1e-3), nullptr, arm);
+      problem->AddResidualBlock(costs::ArmPrior::Create(options.arm_sigma_deg * kPi / 180, options.arm_sigma_mm * 1e-3),
+                                nullptr, arm);
       // A 4-axis arm's pose only errs in its yaw and position.
       if (dof4) problem->SetManifold(arm, new ceres::SubsetManifold(6, {0, 1}));
       out.arm_blocks.push_back(arm);
@@ -246,9 +246,8 @@ HandEyeReport RefineHandEye(const HandEyeProblem& p, const HandEyeEstimate& star
   ceres::Problem plain;
   const BundleAdjustmentContents plain_contents = BuildHandEyeProblem(p, options, false, &x, &plain);
   const std::vector<ParameterName> names = FreeParameterNames(p);
-  const InformationAnalysis ia =
-      AnalyseInformationMatrix(MarginalInformation(p, &x, plain_contents.arm_blocks, &plain), names,
-                               options.observability);
+  const InformationAnalysis ia = AnalyseInformationMatrix(MarginalInformation(p, &x, plain_contents.arm_blocks, &plain),
+                                                          names, options.observability);
   rep.observability = ia.observability;
   rep.observability.fixed = plain_contents.fixed;
   if (!rep.observability.observable) {
@@ -258,8 +257,8 @@ HandEyeReport RefineHandEye(const HandEyeProblem& p, const HandEyeEstimate& star
   rep.success = true;
   // Covariance.
   if (options.compute_covariance)
-    rep.stddev = CovarianceStddev(p, options, x, contents.corners, static_cast<int>(names.size()),
-                                  summary.final_cost, &problem);
+    rep.stddev =
+        CovarianceStddev(p, options, x, contents.corners, static_cast<int>(names.size()), summary.final_cost, &problem);
   return rep;
 }
 

@@ -34,9 +34,9 @@ struct BundleAdjustmentParameters {
 
 // What BuildHandEyeProblem put into a problem.
 struct BundleAdjustmentContents {
-  int views = 0, corners = 0;           // views with corners, corners over them
-  std::vector<std::string> fixed;       // the facts used, in words
-  std::vector<double*> arm_blocks;      // the per-view corrections that are free (model_arm_noise)
+  int views = 0, corners = 0;       // views with corners, corners over them
+  std::vector<std::string> fixed;   // the facts used, in words
+  std::vector<double*> arm_blocks;  // the per-view corrections that are free (model_arm_noise)
 };
 
 // Adds every residual of `p` to `problem` over the blocks of `x`: with the Huber loss (`robust`, for the solve) or

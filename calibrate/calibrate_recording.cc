@@ -83,8 +83,7 @@ CalibrateResult CalibrateRecording(Recording r, const CalibrateOptions& options,
 
 Verification VerifyCalibration(const Recording& r, const HandEyeCalibration& c, const std::string& calibration_name) {
   if (c.setup != r.setup)
-    throw InputError(calibration_name + ": setup " + ToString(c.setup) + " but the recording is " +
-                     ToString(r.setup));
+    throw InputError(calibration_name + ": setup " + ToString(c.setup) + " but the recording is " + ToString(r.setup));
   HandEyeProblem p = ProblemFromRecording(r);
   p.camera.intrinsics = c.intrinsics;
   p.camera.distortion = c.distortion;

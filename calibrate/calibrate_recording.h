@@ -43,7 +43,7 @@ struct CalibrateOptions {
 
 struct CalibrateResult {
   HandEyeReport report;
-  HandEyeCalibration calibration;  // valid when report.success
+  HandEyeCalibration calibration;    // valid when report.success
   std::vector<std::string> dropped;  // views with fewer than 4 corners
 };
 

@@ -101,8 +101,8 @@ nlohmann::json DobotGeometryToJson(const DobotGeometry& g) {
 }
 
 DobotGeometry DobotGeometryFromJson(const JsonIn& j) {
-  j.Object({"rear_arm_mm", "forearm_mm", "end_offset_x_mm", "end_offset_z_mm", "j2_axis_height_mm",
-            "tool_offset_x_mm", "tool_offset_y_mm", "tool_offset_z_mm", "limits_deg"});
+  j.Object({"rear_arm_mm", "forearm_mm", "end_offset_x_mm", "end_offset_z_mm", "j2_axis_height_mm", "tool_offset_x_mm",
+            "tool_offset_y_mm", "tool_offset_z_mm", "limits_deg"});
   DobotGeometry g;
   j.Get("rear_arm_mm", &g.rear_arm_mm, NumberRange::Positive(1e4));
   j.Get("forearm_mm", &g.forearm_mm, NumberRange::Positive(1e4));
@@ -128,8 +128,8 @@ DobotGeometry DobotGeometryFromJson(const JsonIn& j) {
     pair("j3", &g.limits.j3_min, &g.limits.j3_max);
     pair("j4", &g.limits.j4_min, &g.limits.j4_max);
     if (const auto c = l->Find("j3_convention"))
-      g.limits.j3_convention = c->OneOf({"absolute", "relative"}) == "absolute" ? J3Convention::kAbsolute
-                                                                                  : J3Convention::kRelative;
+      g.limits.j3_convention =
+          c->OneOf({"absolute", "relative"}) == "absolute" ? J3Convention::kAbsolute : J3Convention::kRelative;
   }
   try {
     g.Check();
@@ -148,8 +148,10 @@ ArmDescription ArmFromJson(const JsonIn& j) {
   ArmDescription arm;
   const JsonIn kind = j["kind"];
   arm.kind = ArmKindFromString(kind.String(), kind.at().ToString());
-  if (const auto g = j.Find("geometry")) arm.dobot = DobotGeometryFromJson(*g);
-  else if (arm.kind == ArmKind::kDobotMagician) arm.dobot = DobotGeometry{};
+  if (const auto g = j.Find("geometry"))
+    arm.dobot = DobotGeometryFromJson(*g);
+  else if (arm.kind == ArmKind::kDobotMagician)
+    arm.dobot = DobotGeometry{};
   return arm;
 }
 
@@ -187,9 +189,10 @@ nlohmann::json ToJson(const HandEyeCalibration& c) {
   j["intrinsics"] = grasp::ToJson(c.intrinsics);
   j["distortion"] = c.distortion;
   if (c.table_plane_in_base)
-    j["table_plane_in_base"] = {{"normal", {c.table_plane_in_base->normal.x(), c.table_plane_in_base->normal.y(),
-                                            c.table_plane_in_base->normal.z()}},
-                                {"offset_m", c.table_plane_in_base->offset_m}};
+    j["table_plane_in_base"] = {
+        {"normal",
+         {c.table_plane_in_base->normal.x(), c.table_plane_in_base->normal.y(), c.table_plane_in_base->normal.z()}},
+        {"offset_m", c.table_plane_in_base->offset_m}};
   j["stddev"] = c.stddev;
   j["rms_px"] = c.rms_px;
   if (c.rms_mm) j["rms_mm"] = *c.rms_mm;
@@ -218,7 +221,7 @@ HandEyeCalibration CalibrationFromJson(const nlohmann::json& json, const JsonPla
   CheckFormatTag(json, kFormat, where);
   HandEyeCalibration c;
   c.setup = j["setup"].OneOf({"eye_to_hand", "eye_in_hand"}) == "eye_to_hand" ? HandEyeSetup::kEyeToHand
-                                                                               : HandEyeSetup::kEyeInHand;
+                                                                              : HandEyeSetup::kEyeInHand;
   if (c.setup == HandEyeSetup::kEyeToHand) {
     c.base_from_camera = MatrixFromJson(j["base_from_camera"]);
     c.flange_from_marker = MatrixFromJson(j["flange_from_marker"]);

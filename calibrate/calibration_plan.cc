@@ -16,10 +16,14 @@ namespace {
 HandEyeEstimate Perturb(const HandEyeEstimate& e, int k, double h) {
   HandEyeEstimate out = e;
   const Eigen::Vector3d axis = Eigen::Vector3d::Unit(k % 3);
-  if (k < 3) out.camera_pose.linear() = Eigen::AngleAxisd(h, axis).toRotationMatrix() * e.camera_pose.linear();
-  else if (k < 6) out.camera_pose.translation() += h * axis;
-  else if (k < 9) out.marker_pose.linear() = Eigen::AngleAxisd(h, axis).toRotationMatrix() * e.marker_pose.linear();
-  else out.marker_pose.translation() += h * axis;
+  if (k < 3)
+    out.camera_pose.linear() = Eigen::AngleAxisd(h, axis).toRotationMatrix() * e.camera_pose.linear();
+  else if (k < 6)
+    out.camera_pose.translation() += h * axis;
+  else if (k < 9)
+    out.marker_pose.linear() = Eigen::AngleAxisd(h, axis).toRotationMatrix() * e.marker_pose.linear();
+  else
+    out.marker_pose.translation() += h * axis;
   return out;
 }
 
@@ -29,8 +33,8 @@ bool Predict(const HandEyeProblem& p, const HandEyeEstimate& e, const Eigen::Iso
   const Eigen::Isometry3d cm = e.camera_pose.inverse() * b * e.marker_pose;
   const std::vector<int> ids = p.marker.CornerIds();
   px->resize(2 * ids.size());
-  const Eigen::Vector3d mid = cm * Eigen::Vector3d(p.marker.cols * p.marker.square_m / 2,
-                                                   p.marker.rows * p.marker.square_m / 2, 0);
+  const Eigen::Vector3d mid =
+      cm * Eigen::Vector3d(p.marker.cols * p.marker.square_m / 2, p.marker.rows * p.marker.square_m / 2, 0);
   if (mid.z() <= 0 || cm.linear().col(2).dot(mid.normalized()) < 0.5) return false;
   for (size_t i = 0; i < ids.size(); ++i) {
     const Eigen::Vector3d pc = cm * p.marker.CornerInMarker(ids[i]);
@@ -172,11 +176,11 @@ constexpr const char* kPlanFormat = "grasp-calibration-plan/1";
 nlohmann::json ToJson(const CalibrationPlan& plan) {
   nlohmann::json poses = nlohmann::json::array();
   for (const auto& q : plan.poses)
-    poses.push_back({{"joints_deg", {q.joints.j1_deg, q.joints.j2_deg, q.joints.j3_deg, q.joints.j4_deg}},
-                     {"dobot", {{"x_mm", q.pose.x_mm}, {"y_mm", q.pose.y_mm}, {"z_mm", q.pose.z_mm},
-                                {"r_deg", q.pose.r_deg}}},
-                     {"log_det_after", q.log_det_after},
-                     {"min_eigenvalue_after", q.min_eigenvalue_after}});
+    poses.push_back(
+        {{"joints_deg", {q.joints.j1_deg, q.joints.j2_deg, q.joints.j3_deg, q.joints.j4_deg}},
+         {"dobot", {{"x_mm", q.pose.x_mm}, {"y_mm", q.pose.y_mm}, {"z_mm", q.pose.z_mm}, {"r_deg", q.pose.r_deg}}},
+         {"log_det_after", q.log_det_after},
+         {"min_eigenvalue_after", q.min_eigenvalue_after}});
   return {{"format", kPlanFormat},
           {"criterion", "D-optimal (log det of the information)"},
           {"log_det_before", plan.log_det_before},

@@ -28,7 +28,7 @@ struct PlanCalibrationOptions {
   int count = 5;              // poses to propose
   int max_evaluations = 600;  // NLopt evaluations per pose
   double corner_sigma_px = 0.5;
-  int margin_px = 10;         // the marker's corners must be this far inside the image
+  int margin_px = 10;  // the marker's corners must be this far inside the image
   void Check() const;
 };
 

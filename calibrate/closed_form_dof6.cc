@@ -48,8 +48,10 @@ std::optional<HandEyeEstimate> ClosedFormDof6(const HandEyeProblem& p,
     const Eigen::Matrix3d d = (rz * p.arm_poses[i].linear() * rmt.transpose()).transpose() * cm[i]->linear();
     if (std::acos(std::clamp((d.trace() - 1) / 2, -1.0, 1.0)) < 5 / kDegPerRad) good.push_back(i);
   }
-  if (good.size() >= 3 && good.size() < idx.size()) solve_rot(good, &rz, &rmt);
-  else good = idx;
+  if (good.size() >= 3 && good.size() < idx.size())
+    solve_rot(good, &rz, &rmt);
+  else
+    good = idx;
   const Eigen::Matrix3d rm = rmt.transpose();
   // Translations: c_i = R_Z R_Bi t_M + t_Z + R_Z t_Bi  (6 unknowns).
   Eigen::MatrixXd l = Eigen::MatrixXd::Zero(3 * good.size(), 6);

@@ -35,8 +35,10 @@ void CheckJointLimits(const DobotJoints& q, const DobotGeometry& g) {
   };
   check("J1", q.j1_deg, l.j1_min, l.j1_max);
   check("J2", q.j2_deg, l.j2_min, l.j2_max);
-  if (l.j3_convention == J3Convention::kAbsolute) check("J3 (absolute)", q.j3_deg, l.j3_min, l.j3_max);
-  else check("J3 (relative, J3 - J2)", q.J3RelativeDeg(), l.j3_min, l.j3_max);
+  if (l.j3_convention == J3Convention::kAbsolute)
+    check("J3 (absolute)", q.j3_deg, l.j3_min, l.j3_max);
+  else
+    check("J3 (relative, J3 - J2)", q.J3RelativeDeg(), l.j3_min, l.j3_max);
   check("J4", q.j4_deg, l.j4_min, l.j4_max);
   // The parallel linkage keeps the elbow above the line from the J2 axis to the wrist: J3 - J2 > -90 degrees.
   if (!(q.J3RelativeDeg() > -90))
@@ -65,8 +67,7 @@ DobotJoints InverseKinematics(const DobotPose& p, const DobotGeometry& g) {
   const double fx = p.x_mm - (g.tool_offset_x_mm * std::cos(r) - g.tool_offset_y_mm * std::sin(r));
   const double fy = p.y_mm - (g.tool_offset_x_mm * std::sin(r) + g.tool_offset_y_mm * std::cos(r));
   const double horizontal = std::hypot(fx, fy);
-  if (horizontal < 1e-9)
-    throw InputError("dobot: target on the base's vertical axis: J1 is not determined there");
+  if (horizontal < 1e-9) throw InputError("dobot: target on the base's vertical axis: J1 is not determined there");
   const double j1 = std::atan2(fy, fx);
   // Planar two-link problem in the arm's vertical plane, from the J2 axis to the forearm's end.
   const double a = horizontal - g.end_offset_x_mm;
@@ -77,9 +78,9 @@ DobotJoints InverseKinematics(const DobotPose& p, const DobotGeometry& g) {
     throw InputError("dobot: target (" + Fmt(p.x_mm) + ", " + Fmt(p.y_mm) + ", " + Fmt(p.z_mm) +
                      ") mm is out of reach: the wrist would be " + Fmt(d) + " mm from the J2 axis, the arm spans " +
                      Fmt(std::fabs(L2 - L3)) + " to " + Fmt(L2 + L3) + " mm");
-  const double phi = std::atan2(b, a);                                   // target direction from the horizontal
+  const double phi = std::atan2(b, a);  // target direction from the horizontal
   const double alpha = std::acos(std::clamp((L2 * L2 + d * d - L3 * L3) / (2 * L2 * d), -1.0, 1.0));
-  const double psi = phi + alpha;                                        // rear arm from the horizontal (elbow up)
+  const double psi = phi + alpha;  // rear arm from the horizontal (elbow up)
   const double j2 = kPi / 2 - psi;
   const double ex = L2 * std::sin(j2), ez = L2 * std::cos(j2);
   const double j3 = std::atan2(-(b - ez), a - ex);

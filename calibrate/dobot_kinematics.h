@@ -43,7 +43,7 @@ struct DobotGeometry {
   double j2_axis_height_mm = 0.0;  // the firmware's z = 0 is taken at the J2 axis
   double tool_offset_x_mm = 0.0;   // tool point in the tool flange frame (x along the forearm's direction at J4 = 0)
   double tool_offset_y_mm = 0.0;
-  double tool_offset_z_mm = 0.0;   // positive: further down
+  double tool_offset_z_mm = 0.0;  // positive: further down
   JointLimitsDeg limits;
   void Check() const;  // throws grasp::InputError on nonsense (non-positive lengths, inverted limits)
 };

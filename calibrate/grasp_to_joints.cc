@@ -12,14 +12,15 @@ namespace grasp::calib {
 
 namespace {
 
-
 std::string Fmt(double v, int digits = 1) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
   return buf;
 }
 
-std::string FmtPoint(const Eigen::Vector3d& p) { return "(" + Fmt(p.x()) + ", " + Fmt(p.y()) + ", " + Fmt(p.z()) + ")"; }
+std::string FmtPoint(const Eigen::Vector3d& p) {
+  return "(" + Fmt(p.x()) + ", " + Fmt(p.y()) + ", " + Fmt(p.z()) + ")";
+}
 
 bool Finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
@@ -69,20 +70,19 @@ void PlanOptions::Check() const {
   if (!(max_approach_tilt_deg >= 0 && max_approach_tilt_deg < 90))
     throw InputError("plan: max_approach_tilt_deg must be in [0, 90) (got " + Fmt(max_approach_tilt_deg) + ")");
   if (!(max_closing_axis_tilt_deg >= 0 && max_closing_axis_tilt_deg < 90))
-    throw InputError("plan: max_closing_axis_tilt_deg must be in [0, 90) (got " + Fmt(max_closing_axis_tilt_deg) +
-                     ")");
+    throw InputError("plan: max_closing_axis_tilt_deg must be in [0, 90) (got " + Fmt(max_closing_axis_tilt_deg) + ")");
   if (!(pre_grasp_height_mm >= 0) || !(lift_height_mm >= 0))
     throw InputError("plan: pre_grasp_height_mm and lift_height_mm must be >= 0");
   if (!std::isfinite(table_clearance_mm)) throw InputError("plan: table_clearance_mm must be finite");
-  if (table_in_base && (!table_in_base->normal.allFinite() || !std::isfinite(table_in_base->offset_m) ||
-                        std::fabs(table_in_base->normal.norm() - 1) > 1e-6 || std::fabs(table_in_base->normal.z()) < 0.5))
+  if (table_in_base &&
+      (!table_in_base->normal.allFinite() || !std::isfinite(table_in_base->offset_m) ||
+       std::fabs(table_in_base->normal.norm() - 1) > 1e-6 || std::fabs(table_in_base->normal.z()) < 0.5))
     throw InputError("plan: the table plane in the base frame needs a finite unit normal within 60 deg of vertical");
   if (!std::isfinite(gripper_closing_angle_deg)) throw InputError("plan: gripper_closing_angle_deg must be finite");
   if (!(path_step_mm > 0)) throw InputError("plan: path_step_mm must be positive");
 }
 
-GraspPlan PlanGrasp(const GraspPoseInCamera& grasp, const Eigen::Isometry3d& base_from_camera,
-                    const PlanOptions& opt) {
+GraspPlan PlanGrasp(const GraspPoseInCamera& grasp, const Eigen::Isometry3d& base_from_camera, const PlanOptions& opt) {
   opt.Check();
   if (!Finite(grasp.center_m)) throw InputError("grasp pose: center_m is not finite");
   if (!std::isfinite(grasp.opening_mm)) throw InputError("grasp pose: opening_mm is not finite");
@@ -129,9 +129,9 @@ GraspPlan PlanGrasp(const GraspPoseInCamera& grasp, const Eigen::Isometry3d& bas
   if (!(grasp.opening_mm > 0))
     reject("no_object", "the contact separation is " + Fmt(grasp.opening_mm) + " mm: nothing between the jaws");
   else if (plan.side_margin_mm < 0)
-    reject("object_too_wide", "the object is " + Fmt(grasp.opening_mm) + " mm wide between the contacts; the gripper opens " +
-                                  Fmt(plan.max_opening_mm) + " mm and wants " + Fmt(g.clearance_m * 1000) +
-                                  " mm clearance a side");
+    reject("object_too_wide", "the object is " + Fmt(grasp.opening_mm) +
+                                  " mm wide between the contacts; the gripper opens " + Fmt(plan.max_opening_mm) +
+                                  " mm and wants " + Fmt(g.clearance_m * 1000) + " mm clearance a side");
 
   // Waypoints of the tool point.
   const Eigen::Vector3d c = plan.center_in_base_mm;
@@ -157,8 +157,9 @@ GraspPlan PlanGrasp(const GraspPoseInCamera& grasp, const Eigen::Isometry3d& bas
   }
   const std::vector<Eigen::Vector3d> corners = FingerCorners(c, u, g);
   if (!table) {
-    reject("table_unknown", "no table plane (neither one in the base frame nor one measured with the grasp): the "
-                            "fingers cannot be checked against it");
+    reject("table_unknown",
+           "no table plane (neither one in the base frame nor one measured with the grasp): the "
+           "fingers cannot be checked against it");
   } else {
     double lowest = INFINITY;
     for (const auto& p : corners) lowest = std::min(lowest, 1000.0 * table->SignedDistance(p / 1000.0));
@@ -176,13 +177,18 @@ GraspPlan PlanGrasp(const GraspPoseInCamera& grasp, const Eigen::Isometry3d& bas
     if (!outside.empty()) return;
     const double r = std::hypot(p.x(), p.y());
     std::string why;
-    if (r < w.radius_min_mm) why = Fmt(r) + " mm from the base's axis (at least " + Fmt(w.radius_min_mm) + ")";
-    else if (r > w.radius_max_mm) why = Fmt(r) + " mm from the base's axis (at most " + Fmt(w.radius_max_mm) + ")";
-    else if (p.z() < w.z_min_mm) why = "z = " + Fmt(p.z()) + " mm (at least " + Fmt(w.z_min_mm) + ")";
-    else if (p.z() > w.z_max_mm) why = "z = " + Fmt(p.z()) + " mm (at most " + Fmt(w.z_max_mm) + ")";
+    if (r < w.radius_min_mm)
+      why = Fmt(r) + " mm from the base's axis (at least " + Fmt(w.radius_min_mm) + ")";
+    else if (r > w.radius_max_mm)
+      why = Fmt(r) + " mm from the base's axis (at most " + Fmt(w.radius_max_mm) + ")";
+    else if (p.z() < w.z_min_mm)
+      why = "z = " + Fmt(p.z()) + " mm (at least " + Fmt(w.z_min_mm) + ")";
+    else if (p.z() > w.z_max_mm)
+      why = "z = " + Fmt(p.z()) + " mm (at most " + Fmt(w.z_max_mm) + ")";
     if (!why.empty()) outside = what + " at " + FmtPoint(p) + " mm is outside the workspace: " + why;
   };
-  for (const auto& [name, tcp] : {std::pair<std::string, Eigen::Vector3d>{"pre_grasp", pre}, {"grasp", c}, {"lift", lift}}) {
+  for (const auto& [name, tcp] :
+       {std::pair<std::string, Eigen::Vector3d>{"pre_grasp", pre}, {"grasp", c}, {"lift", lift}}) {
     check_in(tcp, "the tool point at " + name);
     for (const auto& p : FingerCorners(tcp, u, g)) check_in(p, "a finger at " + name);
   }
@@ -204,8 +210,9 @@ GraspPlan PlanGrasp(const GraspPoseInCamera& grasp, const Eigen::Isometry3d& bas
           try {
             InverseKinematics({c.x(), c.y(), c.z() + h, r}, opt.arm);
           } catch (const InputError& e) {
-            throw InputError((h == 0 ? std::string("at the grasp: ") : "on the way up, " + Fmt(h) + " mm above the grasp: ") +
-                             e.what());
+            throw InputError(
+                (h == 0 ? std::string("at the grasp: ") : "on the way up, " + Fmt(h) + " mm above the grasp: ") +
+                e.what());
           }
         }
         const auto make = [&](const std::string& name, const std::string& grip, const Eigen::Vector3d& p) {
@@ -230,8 +237,8 @@ GraspPlan PlanGrasp(const GraspPoseInCamera& grasp, const Eigen::Isometry3d& bas
       if (errors[0] == errors[1])
         reject("unreachable", errors[0]);
       else
-        reject("unreachable", "with r = " + Fmt(plan.yaw_choices_deg[0]) + " deg: " + errors[0] + "; with r = " +
-                                  Fmt(plan.yaw_choices_deg[1]) + " deg: " + errors[1]);
+        reject("unreachable", "with r = " + Fmt(plan.yaw_choices_deg[0]) + " deg: " + errors[0] +
+                                  "; with r = " + Fmt(plan.yaw_choices_deg[1]) + " deg: " + errors[1]);
     } else {
       plan.yaw_choice = margin[1] > margin[0] ? 1 : 0;
       if (plan.rejections.empty()) plan.waypoints = found[plan.yaw_choice];

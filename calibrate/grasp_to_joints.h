@@ -36,10 +36,10 @@ namespace grasp::calib {
 
 // A grasp in the camera frame (OpenCV axes, metres).
 struct GraspPoseInCamera {
-  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();  // grasp point: midpoint of the contacts
+  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();       // grasp point: midpoint of the contacts
   Eigen::Vector3d closing_axis = Eigen::Vector3d::UnitX();  // unit; the sign does not matter
   Eigen::Vector3d approach = Eigen::Vector3d::UnitZ();      // unit, pointing from the gripper towards the object
-  double opening_mm = 0;  // contact separation: the object's width between the jaws
+  double opening_mm = 0;                                    // contact separation: the object's width between the jaws
   // The table under the grasp as the grasp source measured it (e.g. the refiner's table plane; n.p + d = 0 in the
   // camera frame, metres); used when PlanOptions::table_in_base is not set. Its up side is the camera's side.
   std::optional<Plane> table_in_camera;
@@ -61,7 +61,7 @@ struct PlanOptions {
   double max_closing_axis_tilt_deg = 10.0;  // the closing axis's angle from horizontal, at most
   double pre_grasp_height_mm = 40.0;        // pre-grasp and lift: this far straight above the grasp point
   double lift_height_mm = 40.0;
-  double table_clearance_mm = 1.0;          // the fingers' lowest corner at least this far above the table
+  double table_clearance_mm = 1.0;  // the fingers' lowest corner at least this far above the table
   // The table in the base frame (metres; a calibration's table_plane_in_base, or TableAtHeight). Its up side is
   // +z. When unset, each grasp's own measured table (GraspPoseInCamera::table_in_camera) is used; a grasp with
   // neither is rejected (the fingers cannot be checked against the table).
@@ -93,10 +93,10 @@ struct GraspPlan {
   Eigen::Vector3d center_in_base_mm = Eigen::Vector3d::Zero();
   Eigen::Vector3d approach_in_base = Eigen::Vector3d::Zero();
   Eigen::Vector3d closing_axis_in_base = Eigen::Vector3d::Zero();
-  double approach_tilt_deg = 0;       // from straight down
-  double closing_axis_tilt_deg = 0;   // from horizontal
-  double yaw_choices_deg[2] = {0, 0}; // the two equivalent tool angles r, in (-180, 180]
-  int yaw_choice = -1;                // index into yaw_choices_deg, -1 when none works
+  double approach_tilt_deg = 0;        // from straight down
+  double closing_axis_tilt_deg = 0;    // from horizontal
+  double yaw_choices_deg[2] = {0, 0};  // the two equivalent tool angles r, in (-180, 180]
+  int yaw_choice = -1;                 // index into yaw_choices_deg, -1 when none works
   // Gripper: what the jaws must clear and what is left.
   double max_opening_mm = 0;
   double object_width_mm = 0;
@@ -107,8 +107,7 @@ struct GraspPlan {
 };
 
 // Throws InputError for a malformed pose (non-finite numbers, zero-length axes) or options.
-GraspPlan PlanGrasp(const GraspPoseInCamera& grasp, const Eigen::Isometry3d& base_from_camera,
-                    const PlanOptions& opt);
+GraspPlan PlanGrasp(const GraspPoseInCamera& grasp, const Eigen::Isometry3d& base_from_camera, const PlanOptions& opt);
 
 // r wrapped into (-180, 180].
 double WrapDeg(double a);

@@ -39,10 +39,14 @@ void HandEyeOptions::Check() const {
 
 std::string ToString(ClosedForm f) {
   switch (f) {
-    case ClosedForm::kNone: return "";
-    case ClosedForm::kDof4Linear: return "dof4_linear";
-    case ClosedForm::kDof4Kabsch: return "dof4_kabsch";
-    case ClosedForm::kDof6Kronecker: return "dof6_kronecker";
+    case ClosedForm::kNone:
+      return "";
+    case ClosedForm::kDof4Linear:
+      return "dof4_linear";
+    case ClosedForm::kDof4Kabsch:
+      return "dof4_kabsch";
+    case ClosedForm::kDof6Kronecker:
+      return "dof6_kronecker";
   }
   return "";
 }

@@ -33,8 +33,13 @@ void ProjectDistorted(const CameraModel& cam, const T* p, T* uv) {
 struct CornerReprojection {
   CornerReprojection(const Eigen::Vector3d& p_marker, const Eigen::Isometry3d& b, const CameraModel* cam,
                      const Eigen::Vector2d& observed, double sigma_px, bool b_is_inverse)
-      : p_marker_(p_marker), r_b_(b.linear()), t_b_(b.translation()), cam_(cam), observed_(observed),
-        inv_sigma_(1.0 / sigma_px), inverse_(b_is_inverse) {
+      : p_marker_(p_marker),
+        r_b_(b.linear()),
+        t_b_(b.translation()),
+        cam_(cam),
+        observed_(observed),
+        inv_sigma_(1.0 / sigma_px),
+        inverse_(b_is_inverse) {
     if (inverse_) {  // keep base_from_flange
       r_b_ = b.linear().transpose();
       t_b_ = -r_b_ * b.translation();

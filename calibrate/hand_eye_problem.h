@@ -24,8 +24,8 @@ struct HandEyeProblem {
   CameraModel camera;
   CalibrationFacts facts;
   std::vector<std::string> view_names;
-  std::vector<Eigen::Isometry3d> arm_poses;    // B_i (hand_eye.h): base_from_flange_i | flange_from_base_i
-  std::vector<CornerObservation> corners;      // per view (may be empty: the view is then left out)
+  std::vector<Eigen::Isometry3d> arm_poses;  // B_i (hand_eye.h): base_from_flange_i | flange_from_base_i
+  std::vector<CornerObservation> corners;    // per view (may be empty: the view is then left out)
   int NumViews() const { return static_cast<int>(arm_poses.size()); }
 };
 
@@ -51,7 +51,7 @@ struct HandEyeOptions {
   bool model_arm_noise = true;
   double arm_sigma_mm = 0.2;
   double arm_sigma_deg = 0.05;
-  double huber_sigmas = 3.0;     // Huber loss threshold, in units of corner_sigma_px
+  double huber_sigmas = 3.0;  // Huber loss threshold, in units of corner_sigma_px
   bool compute_covariance = true;
   bool leave_one_out = false;
   ObservabilityOptions observability;
@@ -71,7 +71,7 @@ enum class ClosedForm {
 std::string ToString(ClosedForm f);  // "", "dof4_linear", "dof4_kabsch", "dof6_kronecker"
 
 struct HandEyeReport {
-  bool success = false;   // false: see `message` (unobservable directions are named there and in observability)
+  bool success = false;  // false: see `message` (unobservable directions are named there and in observability)
   std::string message;
   ClosedForm closed_form = ClosedForm::kNone;
   HandEyeEstimate start;

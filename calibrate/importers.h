@@ -49,12 +49,17 @@ Eigen::Isometry3d Open3dvPoseFromText(const std::string& text, const std::string
 // written recording can live anywhere.
 enum class RecordingLayout { kKoide, kVisp, kOpen3dv };
 RecordingLayout RecordingLayoutFromString(const std::string& s, const std::string& where);  // koide|visp|open3dv
-enum class CameraFileFormat { kRos, kOpenCv, kVisp };
-CameraFileFormat CameraFileFormatFromString(const std::string& s, const std::string& where);  // ros|opencv|visp
+// The camera files read: ROS camera_info YAML, OpenCV FileStorage (YAML, XML or JSON), ViSP's XML, and the toolkit's
+// own intrinsics JSON (core/camera.h, no distortion).
+enum class CameraFileFormat { kRos, kOpenCv, kVisp, kJson };
+CameraFileFormat CameraFileFormatFromString(const std::string& s, const std::string& where);  // ros|opencv|visp|json
+// From the file's extension: .json the toolkit's, .yaml/.yml ROS, .xml ViSP, anything else OpenCV's.
+CameraFileFormat CameraFileFormatOf(const std::filesystem::path& file);
+CameraModel ReadCameraModel(const std::filesystem::path& file, CameraFileFormat format);
 
 struct ImportOptions {
   RecordingLayout layout = RecordingLayout::kKoide;
-  std::filesystem::path dir;                   // the recording's folder
+  std::filesystem::path dir;                    // the recording's folder
   std::optional<std::filesystem::path> camera;  // intrinsics file: required for koide and visp (open3dv has its own)
   CameraFileFormat camera_format = CameraFileFormat::kRos;
   MarkerSpec marker;

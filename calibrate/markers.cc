@@ -18,18 +18,25 @@ namespace grasp::calib {
 namespace {
 
 const std::map<std::string, int>& Dictionaries() {
-  static const std::map<std::string, int> m = {
-      {"DICT_4X4_50", cv::aruco::DICT_4X4_50},         {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
-      {"DICT_4X4_250", cv::aruco::DICT_4X4_250},       {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
-      {"DICT_5X5_50", cv::aruco::DICT_5X5_50},         {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
-      {"DICT_5X5_250", cv::aruco::DICT_5X5_250},       {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
-      {"DICT_6X6_50", cv::aruco::DICT_6X6_50},         {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
-      {"DICT_6X6_250", cv::aruco::DICT_6X6_250},       {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
-      {"DICT_7X7_50", cv::aruco::DICT_7X7_50},         {"DICT_7X7_250", cv::aruco::DICT_7X7_250},
-      {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL},
-      {"DICT_APRILTAG_16h5", cv::aruco::DICT_APRILTAG_16h5}, {"DICT_APRILTAG_25h9", cv::aruco::DICT_APRILTAG_25h9},
-      {"DICT_APRILTAG_36h10", cv::aruco::DICT_APRILTAG_36h10},
-      {"DICT_APRILTAG_36h11", cv::aruco::DICT_APRILTAG_36h11}};
+  static const std::map<std::string, int> m = {{"DICT_4X4_50", cv::aruco::DICT_4X4_50},
+                                               {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
+                                               {"DICT_4X4_250", cv::aruco::DICT_4X4_250},
+                                               {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
+                                               {"DICT_5X5_50", cv::aruco::DICT_5X5_50},
+                                               {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
+                                               {"DICT_5X5_250", cv::aruco::DICT_5X5_250},
+                                               {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
+                                               {"DICT_6X6_50", cv::aruco::DICT_6X6_50},
+                                               {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
+                                               {"DICT_6X6_250", cv::aruco::DICT_6X6_250},
+                                               {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
+                                               {"DICT_7X7_50", cv::aruco::DICT_7X7_50},
+                                               {"DICT_7X7_250", cv::aruco::DICT_7X7_250},
+                                               {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL},
+                                               {"DICT_APRILTAG_16h5", cv::aruco::DICT_APRILTAG_16h5},
+                                               {"DICT_APRILTAG_25h9", cv::aruco::DICT_APRILTAG_25h9},
+                                               {"DICT_APRILTAG_36h10", cv::aruco::DICT_APRILTAG_36h10},
+                                               {"DICT_APRILTAG_36h11", cv::aruco::DICT_APRILTAG_36h11}};
   return m;
 }
 
@@ -42,8 +49,8 @@ cv::Ptr<cv::aruco::Dictionary> GetDictionary(const std::string& name) {
 }
 
 cv::Ptr<cv::aruco::CharucoBoard> MakeCharuco(const MarkerSpec& s) {
-  return cv::aruco::CharucoBoard::create(s.cols, s.rows, static_cast<float>(s.square_m),
-                                         static_cast<float>(s.marker_m), GetDictionary(s.dictionary));
+  return cv::aruco::CharucoBoard::create(s.cols, s.rows, static_cast<float>(s.square_m), static_cast<float>(s.marker_m),
+                                         GetDictionary(s.dictionary));
 }
 
 bool IsGrid(MarkerKind k) {
@@ -54,12 +61,18 @@ bool IsGrid(MarkerKind k) {
 
 std::string ToString(MarkerKind k) {
   switch (k) {
-    case MarkerKind::kCharuco: return "charuco";
-    case MarkerKind::kChessboard: return "chessboard";
-    case MarkerKind::kCirclesSymmetric: return "circles_symmetric";
-    case MarkerKind::kCirclesAsymmetric: return "circles_asymmetric";
-    case MarkerKind::kAruco: return "aruco";
-    case MarkerKind::kAprilTag: return "apriltag";
+    case MarkerKind::kCharuco:
+      return "charuco";
+    case MarkerKind::kChessboard:
+      return "chessboard";
+    case MarkerKind::kCirclesSymmetric:
+      return "circles_symmetric";
+    case MarkerKind::kCirclesAsymmetric:
+      return "circles_asymmetric";
+    case MarkerKind::kAruco:
+      return "aruco";
+    case MarkerKind::kAprilTag:
+      return "apriltag";
   }
   return "?";
 }
@@ -191,9 +204,12 @@ CornerObservation DetectMarker(const cv::Mat& image, const MarkerSpec& spec, con
   spec.Check();
   if (image.empty()) throw InputError("marker detection: empty image");
   cv::Mat grey;
-  if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-  else if (image.channels() == 4) cv::cvtColor(image, grey, cv::COLOR_BGRA2GRAY);
-  else grey = image;
+  if (image.channels() == 3)
+    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  else if (image.channels() == 4)
+    cv::cvtColor(image, grey, cv::COLOR_BGRA2GRAY);
+  else
+    grey = image;
   if (grey.depth() != CV_8U) grey.convertTo(grey, CV_8U);
   CornerObservation obs;
   std::vector<cv::Point2f> pts;
@@ -202,7 +218,8 @@ CornerObservation DetectMarker(const cv::Mat& image, const MarkerSpec& spec, con
       const cv::Size size(spec.cols, spec.rows);
       bool found = cv::findChessboardCorners(
           grey, size, pts, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK);
-      if (!found) found = cv::findChessboardCornersSB(grey, size, pts, cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
+      if (!found)
+        found = cv::findChessboardCornersSB(grey, size, pts, cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
       else
         cv::cornerSubPix(grey, pts, cv::Size(5, 5), cv::Size(-1, -1),
                          cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 0.001));
@@ -211,8 +228,8 @@ CornerObservation DetectMarker(const cv::Mat& image, const MarkerSpec& spec, con
     }
     case MarkerKind::kCirclesSymmetric:
     case MarkerKind::kCirclesAsymmetric: {
-      const int flags = spec.kind == MarkerKind::kCirclesSymmetric ? cv::CALIB_CB_SYMMETRIC_GRID
-                                                                    : cv::CALIB_CB_ASYMMETRIC_GRID;
+      const int flags =
+          spec.kind == MarkerKind::kCirclesSymmetric ? cv::CALIB_CB_SYMMETRIC_GRID : cv::CALIB_CB_ASYMMETRIC_GRID;
       cv::SimpleBlobDetector::Params bp;
       bp.maxArea = static_cast<float>(grey.total()) / 20.0f;
       bp.minArea = 15;
@@ -272,7 +289,7 @@ CornerObservation DetectMarker(const cv::Mat& image, const MarkerSpec& spec, con
 }
 
 std::optional<Eigen::Isometry3d> EstimateCameraFromMarker(const CornerObservation& obs, const MarkerSpec& spec,
-                                                         const CameraModel& camera) {
+                                                          const CameraModel& camera) {
   if (obs.size() < 4) return std::nullopt;
   std::vector<cv::Point3d> obj;
   std::vector<cv::Point2d> img;
@@ -307,7 +324,8 @@ CornerPoints3d CornersFromDepth(const CornerObservation& obs, const cv::Mat& dep
   if (depth_m.type() != CV_32F) throw InputError("corners from depth: the depth image must be CV_32F metres");
   CornerPoints3d out;
   for (size_t i = 0; i < obs.size(); ++i) {
-    const int u = static_cast<int>(std::lround(obs.pixels[i].x())), v = static_cast<int>(std::lround(obs.pixels[i].y()));
+    const int u = static_cast<int>(std::lround(obs.pixels[i].x())),
+              v = static_cast<int>(std::lround(obs.pixels[i].y()));
     std::vector<float> vals;
     for (int dv = -window_px; dv <= window_px; ++dv)
       for (int du = -window_px; du <= window_px; ++du) {
@@ -386,8 +404,9 @@ TargetImage RenderTarget(const MarkerSpec& spec, double px_per_m) {
         if (((i + j) % 2 + 2) % 2 == 0) {
           const cv::Point2d a = px(i * spec.square_m, j * spec.square_m),
                             b = px((i + 1) * spec.square_m, (j + 1) * spec.square_m);
-          cv::rectangle(out.image, cv::Rect(cv::Point(static_cast<int>(std::lround(a.x)), static_cast<int>(std::lround(a.y))),
-                                            cv::Point(static_cast<int>(std::lround(b.x)), static_cast<int>(std::lround(b.y)))),
+          cv::rectangle(out.image,
+                        cv::Rect(cv::Point(static_cast<int>(std::lround(a.x)), static_cast<int>(std::lround(a.y))),
+                                 cv::Point(static_cast<int>(std::lround(b.x)), static_cast<int>(std::lround(b.y)))),
                         cv::Scalar(0), cv::FILLED);
         }
   } else if (spec.kind == MarkerKind::kCirclesSymmetric || spec.kind == MarkerKind::kCirclesAsymmetric) {
@@ -404,14 +423,15 @@ TargetImage RenderTarget(const MarkerSpec& spec, double px_per_m) {
     const int side = static_cast<int>(std::lround(spec.square_m * px_per_m));
     cv::aruco::drawMarker(GetDictionary(spec.dictionary), std::max(spec.marker_id, 0), side, tag, 1);
     const cv::Point2d tl = px(-spec.square_m / 2, -spec.square_m / 2);
-    tag.copyTo(out.image(cv::Rect(static_cast<int>(std::lround(tl.x)), static_cast<int>(std::lround(tl.y)), side, side)));
+    tag.copyTo(
+        out.image(cv::Rect(static_cast<int>(std::lround(tl.x)), static_cast<int>(std::lround(tl.y)), side, side)));
   }
   // Filled squares and tags cover whole pixels: an edge at pixel index a lies at a - 0.5 in pixel-centre
   // coordinates. Circles are drawn about their exact (sub-pixel) centres.
   const bool circles = spec.kind == MarkerKind::kCirclesSymmetric || spec.kind == MarkerKind::kCirclesAsymmetric;
   const double half = circles ? 0.0 : -0.5;
-  out.image_from_marker << px_per_m, 0, margin - x0 * px_per_m + half, 0, px_per_m, margin - y0 * px_per_m + half, 0,
-      0, 1;
+  out.image_from_marker << px_per_m, 0, margin - x0 * px_per_m + half, 0, px_per_m, margin - y0 * px_per_m + half, 0, 0,
+      1;
   return out;
 }
 

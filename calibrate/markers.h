@@ -29,12 +29,12 @@ enum class MarkerKind { kCharuco, kChessboard, kCirclesSymmetric, kCirclesAsymme
 
 struct MarkerSpec {
   MarkerKind kind = MarkerKind::kCharuco;
-  int cols = 5;  // ChArUco: squares along x; chessboard/circles: inner corners / circles along x
-  int rows = 5;  // ChArUco: squares along y; chessboard/circles: along y
-  double square_m = 0.01;  // square side (chessboard, ChArUco), circle spacing (grids), marker side (single marker)
+  int cols = 5;             // ChArUco: squares along x; chessboard/circles: inner corners / circles along x
+  int rows = 5;             // ChArUco: squares along y; chessboard/circles: along y
+  double square_m = 0.01;   // square side (chessboard, ChArUco), circle spacing (grids), marker side (single marker)
   double marker_m = 0.007;  // ChArUco: the ArUco marker's side inside a square
   std::string dictionary = "DICT_4X4_50";  // ChArUco/ArUco: OpenCV's predefined dictionary name
-  int marker_id = -1;  // single marker: the id to use (-1: the first one found)
+  int marker_id = -1;                      // single marker: the id to use (-1: the first one found)
 
   void Check(const std::string& where = "marker") const;  // throws InputError
   // Every corner the target has, by id, in the marker frame (metres).
@@ -79,7 +79,7 @@ CornerObservation DetectMarker(const cv::Mat& image, const MarkerSpec& spec, con
 // Marker pose in the camera from corners (OpenCV solvePnP, iterative, planar start); nullopt with fewer than 4
 // corners or when the solve fails.
 std::optional<Eigen::Isometry3d> EstimateCameraFromMarker(const CornerObservation& obs, const MarkerSpec& spec,
-                                                         const CameraModel& camera);
+                                                          const CameraModel& camera);
 
 // The marker's corners in the camera from a z-depth image (CV_32F metres, 0 = no measurement, same size and
 // intrinsics as the colour image): each observed corner's pixel back-projected at the median depth of a small

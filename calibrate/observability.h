@@ -32,8 +32,8 @@ struct ParameterName {
 };
 
 struct NullDirection {
-  std::vector<int> parameters;        // tangent indices involved
-  std::vector<double> weights;        // their components (scaled units), same order
+  std::vector<int> parameters;  // tangent indices involved
+  std::vector<double> weights;  // their components (scaled units), same order
   std::string words;
 };
 

@@ -15,13 +15,20 @@ constexpr OpenCvMethod kAll[] = {OpenCvMethod::kTsai,    OpenCvMethod::kPark,   
 
 std::string ToString(OpenCvMethod m) {
   switch (m) {
-    case OpenCvMethod::kTsai: return "TSAI";
-    case OpenCvMethod::kPark: return "PARK";
-    case OpenCvMethod::kHoraud: return "HORAUD";
-    case OpenCvMethod::kAndreff: return "ANDREFF";
-    case OpenCvMethod::kDaniilidis: return "DANIILIDIS";
-    case OpenCvMethod::kShah: return "SHAH";
-    case OpenCvMethod::kLi: return "LI";
+    case OpenCvMethod::kTsai:
+      return "TSAI";
+    case OpenCvMethod::kPark:
+      return "PARK";
+    case OpenCvMethod::kHoraud:
+      return "HORAUD";
+    case OpenCvMethod::kAndreff:
+      return "ANDREFF";
+    case OpenCvMethod::kDaniilidis:
+      return "DANIILIDIS";
+    case OpenCvMethod::kShah:
+      return "SHAH";
+    case OpenCvMethod::kLi:
+      return "LI";
   }
   return "";
 }
@@ -77,17 +84,21 @@ std::optional<HandEyeEstimate> SolveOpenCv(const HandEyeProblem& p, OpenCvMethod
     cv::Mat r1, t1, r2, t2;
     if (method == OpenCvMethod::kShah || method == OpenCvMethod::kLi) {
       // A X = Z B with A = camera_from_marker_i, B = B_i: X = inverse(M), Z = inverse(C).
-      cv::calibrateRobotWorldHandEye(ra, ta, rb, tb, r1, t1, r2, t2,
-                                     method == OpenCvMethod::kShah ? cv::CALIB_ROBOT_WORLD_HAND_EYE_SHAH
-                                                                   : cv::CALIB_ROBOT_WORLD_HAND_EYE_LI);
+      cv::calibrateRobotWorldHandEye(
+          ra, ta, rb, tb, r1, t1, r2, t2,
+          method == OpenCvMethod::kShah ? cv::CALIB_ROBOT_WORLD_HAND_EYE_SHAH : cv::CALIB_ROBOT_WORLD_HAND_EYE_LI);
       e.marker_pose = from_cv(r1, t1).inverse();
       e.camera_pose = from_cv(r2, t2).inverse();
     } else {
       cv::HandEyeCalibrationMethod m = cv::CALIB_HAND_EYE_TSAI;
-      if (method == OpenCvMethod::kPark) m = cv::CALIB_HAND_EYE_PARK;
-      else if (method == OpenCvMethod::kHoraud) m = cv::CALIB_HAND_EYE_HORAUD;
-      else if (method == OpenCvMethod::kAndreff) m = cv::CALIB_HAND_EYE_ANDREFF;
-      else if (method == OpenCvMethod::kDaniilidis) m = cv::CALIB_HAND_EYE_DANIILIDIS;
+      if (method == OpenCvMethod::kPark)
+        m = cv::CALIB_HAND_EYE_PARK;
+      else if (method == OpenCvMethod::kHoraud)
+        m = cv::CALIB_HAND_EYE_HORAUD;
+      else if (method == OpenCvMethod::kAndreff)
+        m = cv::CALIB_HAND_EYE_ANDREFF;
+      else if (method == OpenCvMethod::kDaniilidis)
+        m = cv::CALIB_HAND_EYE_DANIILIDIS;
       // calibrateHandEye's "gripper2base" is inverse(B_i) in our notation; its answer is C.
       cv::calibrateHandEye(rbi, tbi, ra, ta, r1, t1, m);
       e.camera_pose = from_cv(r1, t1);

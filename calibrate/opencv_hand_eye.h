@@ -11,7 +11,7 @@ namespace grasp::calib {
 
 // calib3d's calibrateHandEye: TSAI, PARK, HORAUD, ANDREFF, DANIILIDIS; calibrateRobotWorldHandEye: SHAH, LI.
 enum class OpenCvMethod { kTsai, kPark, kHoraud, kAndreff, kDaniilidis, kShah, kLi };
-std::string ToString(OpenCvMethod m);  // "TSAI", ... as OpenCV names them
+std::string ToString(OpenCvMethod m);                       // "TSAI", ... as OpenCV names them
 OpenCvMethod OpenCvMethodFromString(const std::string& s);  // throws InputError naming an unknown method
 // Every method's name, in the order above (the benchmark's JSON keys).
 std::vector<std::string> OpenCvMethods();

@@ -59,9 +59,11 @@ nlohmann::json ToJson(const Recording& r) {
   nlohmann::json views = nlohmann::json::array();
   for (const auto& v : r.views) {
     nlohmann::json jv = {{"name", v.name}};
-    if (v.dobot) jv["dobot"] = {{"x_mm", v.dobot->x_mm}, {"y_mm", v.dobot->y_mm}, {"z_mm", v.dobot->z_mm},
-                                {"r_deg", v.dobot->r_deg}};
-    else jv["base_from_flange"] = MatrixToJson(v.base_from_flange);
+    if (v.dobot)
+      jv["dobot"] = {
+          {"x_mm", v.dobot->x_mm}, {"y_mm", v.dobot->y_mm}, {"z_mm", v.dobot->z_mm}, {"r_deg", v.dobot->r_deg}};
+    else
+      jv["base_from_flange"] = MatrixToJson(v.base_from_flange);
     if (v.joints) jv["joints_deg"] = {v.joints->j1_deg, v.joints->j2_deg, v.joints->j3_deg, v.joints->j4_deg};
     if (!v.image.empty()) jv["image"] = v.image;
     if (!v.depth.empty()) jv["depth"] = v.depth;
@@ -85,7 +87,7 @@ Recording RecordingFromJson(const nlohmann::json& json, const JsonPlace& where, 
   Recording r;
   r.folder = folder;
   r.setup = j["setup"].OneOf({"eye_to_hand", "eye_in_hand"}) == "eye_to_hand" ? HandEyeSetup::kEyeToHand
-                                                                               : HandEyeSetup::kEyeInHand;
+                                                                              : HandEyeSetup::kEyeInHand;
   r.marker = MarkerSpecFromJson(j["marker"]);
   r.camera.intrinsics = IntrinsicsFromJson(j["intrinsics"]);
   if (const auto d = j.Find("distortion")) r.camera.distortion = DistortionFromJson(*d);

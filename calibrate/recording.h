@@ -35,7 +35,7 @@
 namespace grasp::calib {
 
 struct TablePlaneFact {
-  Plane plane_in_camera;  // the table's plane seen by the camera (from depth or a board lying on it)
+  Plane plane_in_camera;   // the table's plane seen by the camera (from depth or a board lying on it)
   double z_in_base_m = 0;  // the table's height in the base frame (touched with the tool)
   double sigma_m = 0.001;
 };
@@ -52,9 +52,7 @@ struct CalibrationFacts {
   std::optional<double> camera_z_in_flange_m;  // eye_in_hand
   std::optional<TablePlaneFact> table_plane;
   std::vector<TouchedPoint> touched_points;
-  bool Any() const {
-    return marker_z_in_flange_m || camera_z_in_flange_m || table_plane || !touched_points.empty();
-  }
+  bool Any() const { return marker_z_in_flange_m || camera_z_in_flange_m || table_plane || !touched_points.empty(); }
 };
 
 struct RecordingView {
@@ -74,7 +72,7 @@ struct Recording {
   ArmDescription arm;
   CalibrationFacts facts;
   std::vector<RecordingView> views;
-  nlohmann::json truth;  // null unless synthetic
+  nlohmann::json truth;          // null unless synthetic
   std::filesystem::path folder;  // where relative image paths start
 
   std::filesystem::path Resolve(const std::string& p) const;

@@ -173,21 +173,21 @@ SynthRecording MakeSynthRecording(const SynthRecordingOptions& o) {
     Eigen::Isometry3d reported = base_from_flange;
     reported.translation() += Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)) * o.robot_noise_mm * 1e-3;
     if (o.motion == SynthMotion::kSixDof) {
-      reported.linear() = Rot(Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)) * o.robot_noise_deg * kDeg) *
-                          reported.linear();
+      reported.linear() =
+          Rot(Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)) * o.robot_noise_deg * kDeg) * reported.linear();
       v.base_from_flange = reported;
     } else {
       const double r = std::atan2(base_from_flange.linear()(1, 0), base_from_flange.linear()(0, 0)) / kDeg +
                        gauss(rng) * o.robot_noise_deg;
-      DobotPose dp{reported.translation().x() * 1e3, reported.translation().y() * 1e3,
-                   reported.translation().z() * 1e3, r};
+      DobotPose dp{reported.translation().x() * 1e3, reported.translation().y() * 1e3, reported.translation().z() * 1e3,
+                   r};
       v.dobot = dp;
       v.base_from_flange = BaseFromFlange(dp);
       v.joints = joints;
     }
     if (!o.image_dir.empty()) {
-      const cv::Mat img = RenderMarkerView(*target, o.intrinsics, camera_from_marker, o.image_noise_grey,
-                                           o.seed * 1000003 + idx);
+      const cv::Mat img =
+          RenderMarkerView(*target, o.intrinsics, camera_from_marker, o.image_noise_grey, o.seed * 1000003 + idx);
       const std::filesystem::path p = o.image_dir / (v.name + ".png");
       WriteImageAtomic(p, img);  // creates the folder; OutputError naming the image when it cannot be written
       v.image = p.filename().string();
@@ -214,9 +214,12 @@ SynthRecording MakeSynthRecording(const SynthRecordingOptions& o) {
 
 std::string ToString(SynthMotion m) {
   switch (m) {
-    case SynthMotion::kDobot: return "dobot";
-    case SynthMotion::kSixDof: return "6dof";
-    case SynthMotion::kCollinear: return "collinear";
+    case SynthMotion::kDobot:
+      return "dobot";
+    case SynthMotion::kSixDof:
+      return "6dof";
+    case SynthMotion::kCollinear:
+      return "collinear";
   }
   return "";
 }

@@ -28,10 +28,10 @@ struct SynthRecordingOptions {
   SynthMotion motion = SynthMotion::kDobot;
   int num_poses = 20;
   double corner_noise_px = 0.3;
-  double robot_noise_mm = 0.2;    // per axis, in the reported position
-  double robot_noise_deg = 0.05;  // the reported r (Dobot) or each rotation axis (6-DOF)
-  double tilt_deg = 30;           // 6-DOF: the flange's tilt range
-  bool give_marker_height = true; // write the true marker height on the flange into the facts
+  double robot_noise_mm = 0.2;     // per axis, in the reported position
+  double robot_noise_deg = 0.05;   // the reported r (Dobot) or each rotation axis (6-DOF)
+  double tilt_deg = 30;            // 6-DOF: the flange's tilt range
+  bool give_marker_height = true;  // write the true marker height on the flange into the facts
   MarkerSpec marker = DefaultMarker();
   Intrinsics intrinsics = Intrinsics::RealSenseD435();
   DobotGeometry dobot;

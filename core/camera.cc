@@ -11,9 +11,12 @@ namespace grasp {
 
 std::string ToString(DepthKind k) {
   switch (k) {
-    case DepthKind::kZ: return "z";
-    case DepthKind::kRange: return "range";
-    default: return "unknown";
+    case DepthKind::kZ:
+      return "z";
+    case DepthKind::kRange:
+      return "range";
+    default:
+      return "unknown";
   }
 }
 
@@ -23,7 +26,6 @@ DepthKind DepthKindFromString(const std::string& s) {
   if (s == "unknown") return DepthKind::kUnknown;
   throw InputError("depth kind \"" + s + "\" is not one of z, range, unknown");
 }
-
 
 void Intrinsics::Check(const std::string& where) const {
   auto bad = [&](const std::string& what) { throw InputError(where + ": " + what); };

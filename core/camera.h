@@ -15,13 +15,12 @@ namespace grasp {
 
 // What a depth value measures.
 enum class DepthKind {
-  kZ,        // z-depth along the optical axis (RealSense, synthetic scenes)
-  kRange,    // Euclidean distance from the camera centre along the pixel's ray (Cornell's d.tiff)
+  kZ,      // z-depth along the optical axis (RealSense, synthetic scenes)
+  kRange,  // Euclidean distance from the camera centre along the pixel's ray (Cornell's d.tiff)
   kUnknown,
 };
 std::string ToString(DepthKind k);
 DepthKind DepthKindFromString(const std::string& s);  // "z", "range", "unknown"; throws on anything else
-
 
 struct Intrinsics {
   double fx = 0, fy = 0, cx = 0, cy = 0;

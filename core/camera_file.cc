@@ -14,8 +14,9 @@
 namespace grasp {
 namespace {
 
-const char* const kDefinedKeys[] = {"format", "schema", "fx", "fy", "cx", "cy", "width", "height", "distortion",
-                                     "depth_scale_m_per_unit", "depth_kind", "intrinsics"};
+const char* const kDefinedKeys[] = {"format",     "schema",    "fx",     "fy",         "cx",
+                                    "cy",         "width",     "height", "distortion", "depth_scale_m_per_unit",
+                                    "depth_kind", "intrinsics"};
 
 }  // namespace
 

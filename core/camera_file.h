@@ -43,7 +43,7 @@ struct CameraFile {
   DepthKind depth_kind = DepthKind::kZ;
   IntrinsicsSource source = IntrinsicsSource::kCalibrated;
   std::map<std::string, std::string> notes;  // text keys the format does not define
-  bool HasDistortion() const;  // a distortion with any non-zero coefficient
+  bool HasDistortion() const;                // a distortion with any non-zero coefficient
 };
 
 inline constexpr const char* kCameraFormat = "grasp-camera/1";

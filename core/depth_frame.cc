@@ -79,8 +79,10 @@ DepthFrame ReadDepthFrame(const std::filesystem::path& path, const CameraFile* c
   for (int r = 0; r < f.depth_m.rows; ++r) {
     float* p = f.depth_m.ptr<float>(r);
     for (int c = 0; c < f.depth_m.cols; ++c) {
-      if (!std::isfinite(p[c]) || p[c] <= 0) p[c] = 0.f;
-      else valid.push_back(p[c]);
+      if (!std::isfinite(p[c]) || p[c] <= 0)
+        p[c] = 0.f;
+      else
+        valid.push_back(p[c]);
     }
   }
   if (camera) {
@@ -93,9 +95,9 @@ DepthFrame ReadDepthFrame(const std::filesystem::path& path, const CameraFile* c
   if (valid.empty()) throw InputError(where + ": no valid depth pixel");
   f.median_depth_m = Median(valid);
   if (f.median_depth_m < kMinMedianDepthM || f.median_depth_m > kMaxMedianDepthM)
-    throw InputError(where + ": median valid depth " + Fmt(f.median_depth_m, "%.4g") + " m (read as " +
-                     f.stored_as + " x " + Fmt(f.scale_m_per_unit) + " m" + (f.scale_assumed ? ", assumed" : "") +
-                     ") is outside " + Fmt(kMinMedianDepthM) + "-" + Fmt(kMaxMedianDepthM) +
+    throw InputError(where + ": median valid depth " + Fmt(f.median_depth_m, "%.4g") + " m (read as " + f.stored_as +
+                     " x " + Fmt(f.scale_m_per_unit) + " m" + (f.scale_assumed ? ", assumed" : "") + ") is outside " +
+                     Fmt(kMinMedianDepthM) + "-" + Fmt(kMaxMedianDepthM) +
                      " m: set the camera file's depth_scale_m_per_unit");
   if (camera && camera->HasDistortion()) f.depth_m = Undistort(f.depth_m, *camera, true);
   return f;

@@ -64,8 +64,10 @@ std::vector<FramePaths> FindFrames(const fs::path& root, const std::optional<fs:
     f.id = fs::relative(f.depth, root).string();
     f.id.resize(f.id.size() - ext.size());
     if (f.camera.empty())
-      throw InputError(f.depth.string() + ": no camera file (give one, or put intrinsics.json beside the frame or in a "
-                                          "folder above it, up to " + root.string() + ")");
+      throw InputError(f.depth.string() +
+                       ": no camera file (give one, or put intrinsics.json beside the frame or in a "
+                       "folder above it, up to " +
+                       root.string() + ")");
     out.push_back(std::move(f));
   }
   if (out.empty()) throw InputError(root.string() + ": no depth image found (a file named *depth*.png/.npy/.tiff)");

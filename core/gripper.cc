@@ -31,8 +31,7 @@ void GripperModel::Check(const std::string& where) const {
   positive("finger_depth_m", finger_depth_m);
   if (!(clearance_m >= 0)) throw InputError(where + ": clearance_m must be >= 0");
   if (max_opening_m > 0.5) throw InputError(where + ": max_opening_m above 0.5 m: metres expected, not mm?");
-  if (finger_depth_m > finger_length_m)
-    throw InputError(where + ": finger_depth_m cannot exceed finger_length_m");
+  if (finger_depth_m > finger_length_m) throw InputError(where + ": finger_depth_m cannot exceed finger_length_m");
 }
 
 double GripperModel::GraspHeight(double top_m) const { return std::max(top_m - finger_depth_m, top_m / 2); }
@@ -40,9 +39,9 @@ double GripperModel::GraspHeight(double top_m) const { return std::max(top_m - f
 namespace {
 // Every dimension of a gripper, by its key: what comparing two grippers walks.
 constexpr std::pair<const char*, double GripperModel::*> kDimensions[] = {
-    {"max_opening_m", &GripperModel::max_opening_m},     {"finger_width_m", &GripperModel::finger_width_m},
-    {"plate_size_m", &GripperModel::plate_size_m},       {"finger_length_m", &GripperModel::finger_length_m},
-    {"clearance_m", &GripperModel::clearance_m},         {"finger_depth_m", &GripperModel::finger_depth_m}};
+    {"max_opening_m", &GripperModel::max_opening_m}, {"finger_width_m", &GripperModel::finger_width_m},
+    {"plate_size_m", &GripperModel::plate_size_m},   {"finger_length_m", &GripperModel::finger_length_m},
+    {"clearance_m", &GripperModel::clearance_m},     {"finger_depth_m", &GripperModel::finger_depth_m}};
 }  // namespace
 
 bool operator==(const GripperModel& a, const GripperModel& b) {
@@ -59,9 +58,9 @@ std::string GripperDifferences(const GripperModel& a, const GripperModel& b) {
 }
 
 nlohmann::json ToJson(const GripperModel& g) {
-  return {{"max_opening_m", g.max_opening_m},     {"finger_width_m", g.finger_width_m},
-          {"plate_size_m", g.plate_size_m},       {"finger_length_m", g.finger_length_m},
-          {"clearance_m", g.clearance_m},         {"finger_depth_m", g.finger_depth_m}};
+  return {{"max_opening_m", g.max_opening_m}, {"finger_width_m", g.finger_width_m},
+          {"plate_size_m", g.plate_size_m},   {"finger_length_m", g.finger_length_m},
+          {"clearance_m", g.clearance_m},     {"finger_depth_m", g.finger_depth_m}};
 }
 
 GripperModel GripperFromJson(const nlohmann::json& json, const JsonPlace& where) {
@@ -84,6 +83,8 @@ GripperModel GripperFromJson(const nlohmann::json& json, const JsonPlace& where)
   return g;
 }
 
-GripperModel LoadGripper(const std::filesystem::path& path) { return GripperFromJson(ReadJsonFile(path), path.string()); }
+GripperModel LoadGripper(const std::filesystem::path& path) {
+  return GripperFromJson(ReadJsonFile(path), path.string());
+}
 
 }  // namespace grasp

@@ -85,8 +85,8 @@ AtomicFileWriter::AtomicFileWriter(const std::filesystem::path& path) : path_(pa
 #endif
   std::random_device rd;
   for (int attempt = 0; fd_ < 0; ++attempt) {
-    named_tmp_ = parent / ("." + path.filename().string() + ".tmp" + std::to_string(::getpid()) + "_" +
-                           std::to_string(rd()));
+    named_tmp_ =
+        parent / ("." + path.filename().string() + ".tmp" + std::to_string(::getpid()) + "_" + std::to_string(rd()));
     fd_ = ::open(named_tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd_ < 0 && (errno != EEXIST || attempt > 8)) {
       const int err = errno;
@@ -143,8 +143,8 @@ void AtomicFileWriter::Commit() {
     std::random_device rd;
     const std::string proc = "/proc/self/fd/" + std::to_string(fd_);
     for (int attempt = 0; named_tmp_.empty(); ++attempt) {
-      const std::filesystem::path t = parent / ("." + path_.filename().string() + ".tmp" +
-                                                std::to_string(::getpid()) + "_" + std::to_string(rd()));
+      const std::filesystem::path t =
+          parent / ("." + path_.filename().string() + ".tmp" + std::to_string(::getpid()) + "_" + std::to_string(rd()));
       if (::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, t.c_str(), AT_SYMLINK_FOLLOW) == 0) {
         named_tmp_ = t;
       } else if (errno != EEXIST || attempt > 8) {

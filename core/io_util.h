@@ -69,5 +69,4 @@ class AtomicFileWriter {
 // Creates `dir` and its missing parents; throws OutputError naming `dir` when that fails.
 void CreateOutputFolder(const std::filesystem::path& dir);
 
-
 }  // namespace grasp

@@ -19,9 +19,12 @@ std::string Num(double v) {
 std::string Escape(const std::string& key) {
   std::string out;
   for (char c : key) {
-    if (c == '~') out += "~0";
-    else if (c == '/') out += "~1";
-    else out += c;
+    if (c == '~')
+      out += "~0";
+    else if (c == '/')
+      out += "~1";
+    else
+      out += c;
   }
   return out;
 }
@@ -38,8 +41,10 @@ struct ParseTrail {
 
   void Completed() {  // a value of the innermost container is complete
     if (frames.empty()) return;
-    if (frames.back().array) ++frames.back().index;
-    else frames.back().key.reset();
+    if (frames.back().array)
+      ++frames.back().index;
+    else
+      frames.back().key.reset();
   }
   std::string Pointer() const {
     std::string p;
@@ -72,15 +77,23 @@ nlohmann::json ParseJsonText(const std::string& text, const std::string& source)
   using E = nlohmann::json::parse_event_t;
   const nlohmann::json::parser_callback_t track = [&trail](int, E event, nlohmann::json& parsed) {
     switch (event) {
-      case E::object_start: trail.frames.push_back({false, 0, std::nullopt}); break;
-      case E::array_start: trail.frames.push_back({true, 0, std::nullopt}); break;
-      case E::key: trail.frames.back().key = parsed.get<std::string>(); break;
+      case E::object_start:
+        trail.frames.push_back({false, 0, std::nullopt});
+        break;
+      case E::array_start:
+        trail.frames.push_back({true, 0, std::nullopt});
+        break;
+      case E::key:
+        trail.frames.back().key = parsed.get<std::string>();
+        break;
       case E::object_end:
       case E::array_end:
         trail.frames.pop_back();
         trail.Completed();
         break;
-      case E::value: trail.Completed(); break;
+      case E::value:
+        trail.Completed();
+        break;
     }
     return true;
   };
@@ -110,13 +123,20 @@ void JsonPlace::Fail(const std::string& reason) const {
 
 std::string JsonKind(const nlohmann::json& v) {
   switch (v.type()) {
-    case nlohmann::json::value_t::object: return "an object";
-    case nlohmann::json::value_t::array: return "an array";
-    case nlohmann::json::value_t::string: return "a string";
-    case nlohmann::json::value_t::boolean: return v.get<bool>() ? "true" : "false";
-    case nlohmann::json::value_t::null: return "null";
-    case nlohmann::json::value_t::discarded: return "nothing";
-    default: return "a number";
+    case nlohmann::json::value_t::object:
+      return "an object";
+    case nlohmann::json::value_t::array:
+      return "an array";
+    case nlohmann::json::value_t::string:
+      return "a string";
+    case nlohmann::json::value_t::boolean:
+      return v.get<bool>() ? "true" : "false";
+    case nlohmann::json::value_t::null:
+      return "null";
+    case nlohmann::json::value_t::discarded:
+      return "nothing";
+    default:
+      return "a number";
   }
 }
 

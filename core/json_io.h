@@ -87,7 +87,7 @@ class JsonIn {
 
   // Members of an object (which it checks).
   bool Has(const std::string& key) const { return Object().j_->contains(key); }
-  JsonIn operator[](const std::string& key) const;  // required
+  JsonIn operator[](const std::string& key) const;           // required
   std::optional<JsonIn> Find(const std::string& key) const;  // nullopt when absent
   std::vector<std::pair<std::string, JsonIn>> Members() const;
   // Entries of an array (which it checks).

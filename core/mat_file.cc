@@ -13,8 +13,18 @@ namespace {
 
 // Element data types (the MAT-File Format, table 1-1) and array classes (table 1-3).
 enum : uint32_t {
-  miINT8 = 1, miUINT8 = 2, miINT16 = 3, miUINT16 = 4, miINT32 = 5, miUINT32 = 6, miSINGLE = 7, miDOUBLE = 9,
-  miINT64 = 12, miUINT64 = 13, miMATRIX = 14, miCOMPRESSED = 15,
+  miINT8 = 1,
+  miUINT8 = 2,
+  miINT16 = 3,
+  miUINT16 = 4,
+  miINT32 = 5,
+  miUINT32 = 6,
+  miSINGLE = 7,
+  miDOUBLE = 9,
+  miINT64 = 12,
+  miUINT64 = 13,
+  miMATRIX = 14,
+  miCOMPRESSED = 15,
 };
 enum : uint32_t { mxDOUBLE = 6, mxUINT64 = 15 };
 constexpr size_t kMaxInflated = size_t{1} << 30;  // a 1 GB variable is not metadata: refuse rather than allocate
@@ -55,26 +65,70 @@ struct Reader {
 
 double Number(uint32_t type, const char* p, size_t i) {
   switch (type) {
-    case miINT8: return reinterpret_cast<const int8_t*>(p)[i];
-    case miUINT8: return reinterpret_cast<const uint8_t*>(p)[i];
-    case miINT16: { int16_t v; std::memcpy(&v, p + 2 * i, 2); return v; }
-    case miUINT16: { uint16_t v; std::memcpy(&v, p + 2 * i, 2); return v; }
-    case miINT32: { int32_t v; std::memcpy(&v, p + 4 * i, 4); return v; }
-    case miUINT32: { uint32_t v; std::memcpy(&v, p + 4 * i, 4); return v; }
-    case miSINGLE: { float v; std::memcpy(&v, p + 4 * i, 4); return v; }
-    case miDOUBLE: { double v; std::memcpy(&v, p + 8 * i, 8); return v; }
-    case miINT64: { int64_t v; std::memcpy(&v, p + 8 * i, 8); return static_cast<double>(v); }
-    case miUINT64: { uint64_t v; std::memcpy(&v, p + 8 * i, 8); return static_cast<double>(v); }
+    case miINT8:
+      return reinterpret_cast<const int8_t*>(p)[i];
+    case miUINT8:
+      return reinterpret_cast<const uint8_t*>(p)[i];
+    case miINT16: {
+      int16_t v;
+      std::memcpy(&v, p + 2 * i, 2);
+      return v;
+    }
+    case miUINT16: {
+      uint16_t v;
+      std::memcpy(&v, p + 2 * i, 2);
+      return v;
+    }
+    case miINT32: {
+      int32_t v;
+      std::memcpy(&v, p + 4 * i, 4);
+      return v;
+    }
+    case miUINT32: {
+      uint32_t v;
+      std::memcpy(&v, p + 4 * i, 4);
+      return v;
+    }
+    case miSINGLE: {
+      float v;
+      std::memcpy(&v, p + 4 * i, 4);
+      return v;
+    }
+    case miDOUBLE: {
+      double v;
+      std::memcpy(&v, p + 8 * i, 8);
+      return v;
+    }
+    case miINT64: {
+      int64_t v;
+      std::memcpy(&v, p + 8 * i, 8);
+      return static_cast<double>(v);
+    }
+    case miUINT64: {
+      uint64_t v;
+      std::memcpy(&v, p + 8 * i, 8);
+      return static_cast<double>(v);
+    }
   }
   return 0;
 }
 
 size_t TypeSize(uint32_t type) {
   switch (type) {
-    case miINT8: case miUINT8: return 1;
-    case miINT16: case miUINT16: return 2;
-    case miINT32: case miUINT32: case miSINGLE: return 4;
-    case miDOUBLE: case miINT64: case miUINT64: return 8;
+    case miINT8:
+    case miUINT8:
+      return 1;
+    case miINT16:
+    case miUINT16:
+      return 2;
+    case miINT32:
+    case miUINT32:
+    case miSINGLE:
+      return 4;
+    case miDOUBLE:
+    case miINT64:
+    case miUINT64:
+      return 8;
   }
   return 0;
 }
@@ -166,14 +220,17 @@ MatFile ReadMatFile(const std::filesystem::path& path) { return MatFileFromBytes
 MatFile MatFileFromBytes(const std::string& bytes, const std::string& where) {
   if (bytes.size() < 128 || bytes.compare(0, 6, "MATLAB") != 0)
     throw InputError(where + ": not a level-5 MAT file (no \"MATLAB\" header)");
-  if (bytes[126] != 'I' || bytes[127] != 'M')
-    throw InputError(where + ": big-endian MAT files are not read");
+  if (bytes[126] != 'I' || bytes[127] != 'M') throw InputError(where + ": big-endian MAT files are not read");
   MatFile out;
   out.path = where;
   Reader r{where, reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), 128};
   while (r.at + 8 <= r.n) {
     // Compressed elements are not padded; matrices are.
-    const uint32_t peek = [&] { uint32_t v; std::memcpy(&v, r.p + r.at, 4); return v; }();
+    const uint32_t peek = [&] {
+      uint32_t v;
+      std::memcpy(&v, r.p + r.at, 4);
+      return v;
+    }();
     const auto [type, data] = r.Element(peek != miCOMPRESSED);
     if (type == miCOMPRESSED) {
       const std::string inner = Inflate(data, where);

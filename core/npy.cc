@@ -27,13 +27,21 @@ DType ParseDescr(const std::string& d, const std::string& where) {
   t.big_endian = order == '>';
   if (order != '<' && order != '>' && order != '|' && order != '=')
     throw InputError(where + ": unsupported byte order in dtype '" + d + "'");
-  if (kind == "f4") t = {CV_32F, 4, t.big_endian};
-  else if (kind == "f8") t = {CV_64F, 8, t.big_endian};
-  else if (kind == "u2") t = {CV_16U, 2, t.big_endian};
-  else if (kind == "i2") t = {CV_16S, 2, t.big_endian};
-  else if (kind == "u1") t = {CV_8U, 1, false};
-  else if (kind == "i4") t = {CV_32S, 4, t.big_endian};
-  else throw InputError(where + ": unsupported dtype '" + d + "' (float32, float64, uint16, int16, uint8, int32 are read)");
+  if (kind == "f4")
+    t = {CV_32F, 4, t.big_endian};
+  else if (kind == "f8")
+    t = {CV_64F, 8, t.big_endian};
+  else if (kind == "u2")
+    t = {CV_16U, 2, t.big_endian};
+  else if (kind == "i2")
+    t = {CV_16S, 2, t.big_endian};
+  else if (kind == "u1")
+    t = {CV_8U, 1, false};
+  else if (kind == "i4")
+    t = {CV_32S, 4, t.big_endian};
+  else
+    throw InputError(where + ": unsupported dtype '" + d +
+                     "' (float32, float64, uint16, int16, uint8, int32 are read)");
   return t;
 }
 
@@ -64,14 +72,11 @@ cv::Mat NpyFromBytes(const std::string& bytes, const std::string& where) {
   static const std::regex kDescr(R"('descr'\s*:\s*'([^']*)')"), kFortran(R"('fortran_order'\s*:\s*(True|False))"),
       kShape(R"('shape'\s*:\s*\(([^)]*)\))"), kNumber(R"(\d+)");
   std::smatch m;
-  if (!std::regex_search(header, m, kDescr))
-    throw InputError(where + ": .npy header has no 'descr'");
+  if (!std::regex_search(header, m, kDescr)) throw InputError(where + ": .npy header has no 'descr'");
   const DType t = ParseDescr(m[1].str(), where);
-  if (!std::regex_search(header, m, kFortran))
-    throw InputError(where + ": .npy header has no 'fortran_order'");
+  if (!std::regex_search(header, m, kFortran)) throw InputError(where + ": .npy header has no 'fortran_order'");
   if (m[1].str() == "True") throw InputError(where + ": Fortran-ordered arrays are not read (save in C order)");
-  if (!std::regex_search(header, m, kShape))
-    throw InputError(where + ": .npy header has no 'shape'");
+  if (!std::regex_search(header, m, kShape)) throw InputError(where + ": .npy header has no 'shape'");
   std::vector<long long> shape;
   const std::string dims = m[1].str();
   for (std::sregex_iterator it(dims.begin(), dims.end(), kNumber), end; it != end; ++it) {

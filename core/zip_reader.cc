@@ -20,8 +20,7 @@ void NotAReadableArchive(const std::string& where, const std::string& what, cons
   throw InputError(where + ": not a readable " + what + " (" + why + "; corrupted or truncated?)");
 }
 
-std::string ZipEntryBytes(const std::string& b, const ZipEntry& e, const std::string& where,
-                          const std::string& what) {
+std::string ZipEntryBytes(const std::string& b, const ZipEntry& e, const std::string& where, const std::string& what) {
   if (e.method == 0) return b.substr(e.data, e.size);
   std::string out(e.size, '\0');
   z_stream z{};
@@ -59,7 +58,8 @@ std::vector<ZipEntry> ZipEntries(const std::string& b, const std::string& where,
     if (i == 0) break;
   }
   if (eocd == std::string::npos) bad("no zip directory");
-  const size_t entries = LittleEndian(b, eocd + 10, 2), cd_size = LittleEndian(b, eocd + 12, 4), cd_at = LittleEndian(b, eocd + 16, 4);
+  const size_t entries = LittleEndian(b, eocd + 10, 2), cd_size = LittleEndian(b, eocd + 12, 4),
+               cd_at = LittleEndian(b, eocd + 16, 4);
   if (entries == 0xFFFF || cd_at == 0xFFFFFFFF) bad("a zip64 archive, which grasp train does not write");
   if (cd_at + cd_size > eocd) bad("the zip directory lies outside the file");
   std::vector<ZipEntry> out;
@@ -68,9 +68,11 @@ std::vector<ZipEntry> ZipEntries(const std::string& b, const std::string& where,
   for (size_t k = 0; k < entries; ++k) {
     if (at + 46 > cd_at + cd_size || LittleEndian(b, at, 4) != 0x02014b50) bad("damaged zip directory");
     ZipEntry e;
-    e.method = LittleEndian(b, at + 10, 2), e.crc = LittleEndian(b, at + 16, 4), e.stored_size = LittleEndian(b, at + 20, 4);
+    e.method = LittleEndian(b, at + 10, 2), e.crc = LittleEndian(b, at + 16, 4),
+    e.stored_size = LittleEndian(b, at + 20, 4);
     e.size = LittleEndian(b, at + 24, 4);
-    const size_t name_len = LittleEndian(b, at + 28, 2), entry_end = at + 46 + name_len + LittleEndian(b, at + 30, 2) + LittleEndian(b, at + 32, 2);
+    const size_t name_len = LittleEndian(b, at + 28, 2),
+                 entry_end = at + 46 + name_len + LittleEndian(b, at + 30, 2) + LittleEndian(b, at + 32, 2);
     const size_t local = LittleEndian(b, at + 42, 4);
     if (entry_end > cd_at + cd_size) bad("damaged zip directory");
     const std::string full = b.substr(at + 46, name_len);

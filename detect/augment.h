@@ -25,15 +25,15 @@ namespace grasp {
 struct AugmentOptions {
   int crop_px = 360;
   int input_px = 320;
-  double max_shift_px = 80;      // crop centre within this of the frame centre (x and y), uniform
-  double rotate_deg = 180;       // uniform in [-rotate_deg, rotate_deg]
+  double max_shift_px = 80;  // crop centre within this of the frame centre (x and y), uniform
+  double rotate_deg = 180;   // uniform in [-rotate_deg, rotate_deg]
   double scale_min = 0.9, scale_max = 1.1;
-  bool flip = true;              // horizontal flip with probability 1/2
-  double depth_noise = 0.01;     // Gaussian noise on the encoded depth channel (0.01 = 2 mm at the 0.10 m span)
+  bool flip = true;           // horizontal flip with probability 1/2
+  double depth_noise = 0.01;  // Gaussian noise on the encoded depth channel (0.01 = 2 mm at the 0.10 m span)
   // Probability that a view of an RGB-D frame loses its depth: the D channel becomes the "no depth" value 0.5
   // everywhere (what an RGB-only view carries), so the network also learns to rank grasps from R and G alone.
   double depth_dropout = 0;
-  void Check() const;            // throws InputError naming the field
+  void Check() const;  // throws InputError naming the field
 };
 
 // Where a sample's training views come from. Whole frames (the default) are cropped anywhere within max_shift_px
@@ -48,8 +48,8 @@ struct ViewSource {
 inline constexpr float kNoImageDepth = 0.5f;
 
 struct TrainingView {
-  cv::Mat image;                  // input_px x input_px, CV_32FC3 (R, G, D) in [0, 1]
-  std::vector<GraspRect> rects;   // in view pixels
+  cv::Mat image;                 // input_px x input_px, CV_32FC3 (R, G, D) in [0, 1]
+  std::vector<GraspRect> rects;  // in view pixels
 };
 
 // `encoded`: CV_32FC3 from EncodeRgbd (or CV_8UC3 holding it times 255). `rects` in frame pixels.
@@ -59,8 +59,8 @@ TrainingView MakeTrainingView(const cv::Mat& encoded, const std::vector<GraspRec
 TrainingView MakeCentreView(const cv::Mat& encoded, const std::vector<GraspRect>& rects, const AugmentOptions& opt);
 
 struct FrameInput {
-  cv::Mat image;   // CV_32FC3, width and height multiples of `stride`
-  double scale;    // input pixels per frame pixel
+  cv::Mat image;  // CV_32FC3, width and height multiples of `stride`
+  double scale;   // input pixels per frame pixel
 };
 FrameInput FrameToInput(const cv::Mat& encoded, const AugmentOptions& opt, int stride = 32);
 

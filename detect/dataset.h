@@ -52,7 +52,7 @@ struct Sample {
   std::string id;  // "pcd0100" for Cornell, "0_<object>" for Jacquard
   std::filesystem::path rgb_path, depth_path, cloud_path, pos_path, neg_path;
   std::vector<LabelledGrasp> positives, negatives;
-  int object_id = -1;  // -1 when unknown
+  int object_id = -1;        // -1 when unknown
   int image_number = -1;     // Cornell's image id (XXXX of pcdXXXX) when known, else -1
   bool rgb_only = false;     // a dataset kind without depth (the Cornell supplement)
   double pixel_scale = 1.0;  // pixels of this image per pixel of the original camera frame (supplement: 0.70)

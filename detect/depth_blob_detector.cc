@@ -136,9 +136,10 @@ DepthBlobResult DetectDepthBlobs(const cv::Mat& depth, const DepthBlobOptions& o
   for (const Blob& b : blobs) {
     std::vector<cv::Point> px;
     std::vector<float> depths;
-    for (int v = stats.at<int>(b.label, cv::CC_STAT_TOP), ve = v + stats.at<int>(b.label, cv::CC_STAT_HEIGHT); v < ve; ++v)
-      for (int u = stats.at<int>(b.label, cv::CC_STAT_LEFT), ue = u + stats.at<int>(b.label, cv::CC_STAT_WIDTH);
-           u < ue; ++u)
+    for (int v = stats.at<int>(b.label, cv::CC_STAT_TOP), ve = v + stats.at<int>(b.label, cv::CC_STAT_HEIGHT); v < ve;
+         ++v)
+      for (int u = stats.at<int>(b.label, cv::CC_STAT_LEFT), ue = u + stats.at<int>(b.label, cv::CC_STAT_WIDTH); u < ue;
+           ++u)
         if (labels.at<int>(v, u) == b.label) {
           px.emplace_back(u, v);
           depths.push_back(depth.at<float>(v, u));
@@ -170,6 +171,32 @@ DepthBlobResult DetectDepthBlobs(const cv::Mat& depth, const DepthBlobOptions& o
   std::stable_sort(res.grasps.begin(), res.grasps.end(),
                    [](const GraspRect& a, const GraspRect& b) { return a.score > b.score; });
   return res;
+}
+
+ImagePredictions DepthBlobPredictions(const std::string& id, const cv::Mat& depth_m, const DepthBlobOptions& opt) {
+  ImagePredictions ip;
+  ip.id = id;
+  for (const GraspRect& g : DetectDepthBlobs(depth_m, opt).grasps) {
+    PredictedGrasp pg;
+    pg.rect = g;
+    ip.grasps.push_back(pg);
+  }
+  return ip;
+}
+
+Predictions DetectDatasetDepthBlobs(const Dataset& ds, const DepthBlobOptions& opt, std::vector<Warning>* warnings) {
+  Predictions p;
+  for (const Sample& s : ds.samples) {
+    try {
+      p.images.push_back(DepthBlobPredictions(s.id, LoadSampleDepth(s), opt));
+    } catch (const InputError& e) {
+      warnings->push_back({"", 0, std::string(e.what()) + " (no prediction for " + s.id + ")"});
+      ImagePredictions empty;
+      empty.id = s.id;
+      p.images.push_back(empty);
+    }
+  }
+  return p;
 }
 
 }  // namespace grasp

@@ -17,7 +17,9 @@
 
 #include <opencv2/core.hpp>
 
+#include <grasp/detect/dataset.h>
 #include <grasp/detect/grasp_rect.h>
+#include <grasp/detect/predictions.h>
 
 namespace grasp {
 
@@ -26,7 +28,7 @@ struct DepthBlobOptions {
   int min_area_px = 60;
   double table_tolerance_m = 0.006;  // RANSAC inlier band of the table surface
   int ransac_iterations = 300;
-  double opening_scale = 1.2;   // opening = scale * narrow side + margin
+  double opening_scale = 1.2;  // opening = scale * narrow side + margin
   double opening_margin_px = 6;
   double plate_fraction = 0.5;  // rectangle h as a fraction of the opening
   int max_candidates = 10;
@@ -46,5 +48,10 @@ struct DepthBlobResult {
 
 // Throws InputError when the depth holds too few valid pixels to fit a surface.
 DepthBlobResult DetectDepthBlobs(const cv::Mat& depth_m, const DepthBlobOptions& opt = {});
+
+// The detections of one image as predictions (`grasp detect --method depth-blob`), and of every sample of a
+// dataset: a sample whose depth cannot be read gets an empty list and a warning naming it.
+ImagePredictions DepthBlobPredictions(const std::string& id, const cv::Mat& depth_m, const DepthBlobOptions& opt);
+Predictions DetectDatasetDepthBlobs(const Dataset& ds, const DepthBlobOptions& opt, std::vector<Warning>* warnings);
 
 }  // namespace grasp

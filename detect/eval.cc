@@ -91,7 +91,8 @@ EvalReport Evaluate(const Dataset& ds, const Predictions& pred, const EvalOption
   EvalReport r;
   r.thresholds = opt.thresholds;
   for (const auto& im : pred.images)
-    if (!ds.Find(im.id)) r.warnings.push_back({"", 0, "prediction for image " + im.id + " which is not in the dataset"});
+    if (!ds.Find(im.id))
+      r.warnings.push_back({"", 0, "prediction for image " + im.id + " which is not in the dataset"});
   if (!opt.split) {
     if (opt.only_fold) throw InputError("only_fold: scoring one fold needs a split");
     std::vector<std::string> ids;
@@ -112,12 +113,16 @@ EvalReport Evaluate(const Dataset& ds, const Predictions& pred, const EvalOption
   return r;
 }
 
+void SaveEvalReport(const std::filesystem::path& path, const EvalReport& r) {
+  WriteFileAtomic(path, ToJson(r).dump(1) + "\n");
+}
+
 nlohmann::json ToJson(const EvalReport& r) {
   nlohmann::json j;
   j["format"] = "grasp-eval/1";
   if (r.split)
-    j["split"] = {{"kind", r.split->kind}, {"k", r.split->k}, {"seed", r.split->seed},
-                  {"fingerprint", r.split->fingerprint}};
+    j["split"] = {
+        {"kind", r.split->kind}, {"k", r.split->k}, {"seed", r.split->seed}, {"fingerprint", r.split->fingerprint}};
   else
     j["split"] = nullptr;
   j["thresholds"] = r.thresholds;
@@ -206,8 +211,9 @@ EvalReport MergeEvalReports(const std::vector<std::filesystem::path>& paths) {
   }
   std::sort(out.folds.begin(), out.folds.end(), [](const FoldScore& a, const FoldScore& b) { return a.fold < b.fold; });
   if (static_cast<int>(out.folds.size()) != out.split->k)
-    out.warnings.push_back({"", 0, "only " + std::to_string(out.folds.size()) + " of " +
-                                       std::to_string(out.split->k) + " folds merged; the summary covers those"});
+    out.warnings.push_back({"", 0,
+                            "only " + std::to_string(out.folds.size()) + " of " + std::to_string(out.split->k) +
+                                " folds merged; the summary covers those"});
   out.Summarize();
   return out;
 }
@@ -230,8 +236,10 @@ std::string FormatEvalTable(const EvalReport& r) {
   }
   os << "mean ± std              ";
   for (size_t t = 0; t < r.thresholds.size(); ++t) {
-    if (r.std[t]) std::snprintf(buf, sizeof buf, "  %5.1f±%.1f%%", 100.0 * r.mean[t], 100.0 * *r.std[t]);
-    else std::snprintf(buf, sizeof buf, "  %5.1f%% ± —  ", 100.0 * r.mean[t]);
+    if (r.std[t])
+      std::snprintf(buf, sizeof buf, "  %5.1f±%.1f%%", 100.0 * r.mean[t], 100.0 * *r.std[t]);
+    else
+      std::snprintf(buf, sizeof buf, "  %5.1f%% ± —  ", 100.0 * r.mean[t]);
     os << buf;
   }
   os << "\n";

@@ -25,9 +25,9 @@
 namespace grasp {
 
 struct FoldScore {
-  int fold = -1;  // -1: all images as one set
-  int n = 0;      // labelled images scored
-  int missing = 0;  // of which had no prediction (counted as misses)
+  int fold = -1;             // -1: all images as one set
+  int n = 0;                 // labelled images scored
+  int missing = 0;           // of which had no prediction (counted as misses)
   std::vector<int> correct;  // per threshold
   double Accuracy(size_t t) const { return n > 0 ? static_cast<double>(correct[t]) / n : 0.0; }
 };
@@ -43,10 +43,10 @@ struct EvalReport {
   std::vector<double> thresholds;
   std::optional<SplitIdentity> split;
   std::vector<FoldScore> folds;
-  std::vector<double> mean;                 // per threshold
-  std::vector<std::optional<double>> std;   // per threshold; empty optional when not determined
-  std::vector<Warning> warnings;            // e.g. predictions for images the dataset does not hold
-  void Summarize();                         // recomputes mean and std from folds
+  std::vector<double> mean;                // per threshold
+  std::vector<std::optional<double>> std;  // per threshold; empty optional when not determined
+  std::vector<Warning> warnings;           // e.g. predictions for images the dataset does not hold
+  void Summarize();                        // recomputes mean and std from folds
 };
 
 struct EvalOptions {
@@ -61,6 +61,8 @@ SplitIdentity IdentityOf(const Split& s);
 
 std::string ThresholdKey(double t);  // "0.25"
 nlohmann::json ToJson(const EvalReport& r);
+// ToJson written atomically (one-space indent, a final newline).
+void SaveEvalReport(const std::filesystem::path& path, const EvalReport& r);
 // Unknown keys refused (but a study's "title", "config" and "best_epochs", which its report.json adds); mean, std and
 // accuracy are recomputed from the counts (their values are not read). Throws
 // InputError naming `where` and the value's pointer ("r.json: /folds/1/correct/0.30: must be an integer in

@@ -8,7 +8,7 @@
 namespace grasp {
 
 struct NmsOptions {
-  double iou_threshold = 0.3;        // a candidate overlapping a better one by more than this ...
+  double iou_threshold = 0.3;         // a candidate overlapping a better one by more than this ...
   double angle_threshold_rad = 0.52;  // ... at an angle closer than this (30 degrees) is suppressed
   int max_keep = 100;
 };

@@ -20,8 +20,10 @@ cv::Mat DrawOverlay(const cv::Mat& bgr, const std::vector<LabelledGrasp>& truth,
   for (const auto& t : truth) DrawRect(out, t.corners, {255, 128, 0}, {255, 128, 0}, 1);
   for (size_t i = preds.size(); i-- > 0;) {
     const Corners c = ToCorners(preds[i]);
-    if (i == 0 && mark_best) DrawRect(out, c, {0, 200, 0}, {0, 0, 255}, 2);
-    else DrawRect(out, c, {0, 0, 0}, {0, 0, 0}, 1);
+    if (i == 0 && mark_best)
+      DrawRect(out, c, {0, 200, 0}, {0, 0, 255}, 2);
+    else
+      DrawRect(out, c, {0, 0, 0}, {0, 0, 0}, 1);
   }
   return out;
 }

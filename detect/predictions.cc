@@ -5,6 +5,7 @@
 
 #include <grasp/core/math.h>
 #include <grasp/detect/dataset.h>
+#include <grasp/detect/grasp_record_io.h>
 #include <grasp/core/io_util.h>
 #include <grasp/core/json_io.h>
 
@@ -14,6 +15,18 @@ const ImagePredictions* Predictions::Find(const std::string& id) const {
   for (const auto& im : images)
     if (im.id == id) return &im;
   return nullptr;
+}
+
+ImagePredictions RankedPredictions(const std::string& id, const std::vector<GraspRect>& ranked, double threshold) {
+  ImagePredictions ip;
+  ip.id = id;
+  for (const GraspRect& r : ranked) {
+    PredictedGrasp g;
+    g.rect = r;
+    g.candidate = r.score >= threshold;
+    ip.grasps.push_back(g);
+  }
+  return ip;
 }
 
 Predictions GroundTruthPredictions(const Dataset& ds, double rotate_rad) {
@@ -59,7 +72,22 @@ Predictions PredictionsFromJson(const nlohmann::json& json, const JsonPlace& whe
         pg.rect.h = g["h"].Number(NumberRange::Positive(1e6));
         pg.rect.score = 1.0;
         g.Get("score", &pg.rect.score);  // a ranking key of any sign (not every detector's is a probability)
-        for (const char* key : {"x", "y", "theta", "w", "h", "score"}) pg.extra.erase(key);
+        if (const auto c = g.Find("candidate")) pg.candidate = c->Bool();
+        if (const auto in = g.Find("input")) {
+          in->Object({"x", "y", "theta", "w", "h"});
+          GraspRect r;
+          r.x = (*in)["x"].Number(pixels);
+          r.y = (*in)["y"].Number(pixels);
+          r.theta = WrapAngle((*in)["theta"].Number(radians));
+          r.w = (*in)["w"].Number(NumberRange::Positive(1e6));
+          r.h = (*in)["h"].Number(NumberRange::Positive(1e6));
+          r.score = pg.rect.score;
+          pg.input = r;
+        }
+        if (const auto r = g.Find("grasp3d")) pg.grasp3d = Grasp3DFromJson(*r);
+        if (const auto r = g.Find("refine_report")) pg.refine_report = RefineReportFromJson(*r);
+        for (const char* key : {"x", "y", "theta", "w", "h", "score", "candidate", "input", "grasp3d", "refine_report"})
+          pg.extra.erase(key);
         ip.grasps.push_back(std::move(pg));
       }
     }
@@ -80,6 +108,11 @@ nlohmann::json ToJson(const Predictions& p) {
     for (const auto& g : im.grasps) {
       nlohmann::json o = {{"x", g.rect.x}, {"y", g.rect.y}, {"theta", g.rect.theta},
                           {"w", g.rect.w}, {"h", g.rect.h}, {"score", g.rect.score}};
+      if (g.candidate) o["candidate"] = *g.candidate;
+      if (const auto& in = g.input)
+        o["input"] = {{"x", in->x}, {"y", in->y}, {"theta", in->theta}, {"w", in->w}, {"h", in->h}};
+      if (g.grasp3d) o["grasp3d"] = ToJson(*g.grasp3d);
+      if (g.refine_report) o["refine_report"] = ToJson(*g.refine_report);
       for (auto it = g.extra.begin(); it != g.extra.end(); ++it) o[it.key()] = it.value();
       gs.push_back(std::move(o));
     }

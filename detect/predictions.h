@@ -1,8 +1,10 @@
 // The predictions format, shared by every stage that emits rectangles:
 //   {"format": "grasp-predictions/1", "images": [{"id": "pcd0100", "grasps": [{"x":..,"y":..,"theta":..,"w":..,"h":..,"score":..}, ...]}, ...]}
 // Pixels of the original image; theta in radians, the closing direction's angle from +x, counter-clockwise on
-// screen (theta = atan2(-dy, dx) with y down); w along theta; grasps ranked best first. Extra fields on an image or
-// a grasp (a refiner's "grasp3d", a detector's "candidate") are kept as they are when a file is read and written.
+// screen (theta = atan2(-dy, dx) with y down); w along theta; grasps ranked best first. A grasp may carry a
+// detector's "candidate" flag and a refiner's "input", "grasp3d" and "refine_report" (read typed, checked, and
+// named by their JSON pointer when malformed); other fields on an image or a grasp are kept as they are when a file
+// is read and written.
 // Files without "format" (written before it) are read as this format; another format is an InputError.
 #pragma once
 
@@ -17,14 +19,22 @@
 #include <grasp/core/gripper.h>
 #include <grasp/core/json_io.h>
 #include <grasp/detect/grasp_rect.h>
+#include <grasp/detect/grasp_record.h>
 
 namespace grasp {
 
 inline constexpr const char* kPredictionsFormat = "grasp-predictions/1";
 
+// One grasp of the format, typed: what each stage adds is a member of its own (the rectangle and score from the
+// detector, its candidate flag, and after refinement the input rectangle, the refiner's record and report);
+// `extra` holds any other field of the grasp object, kept as it is.
 struct PredictedGrasp {
   GraspRect rect;
-  nlohmann::json extra = nlohmann::json::object();  // any other fields of the grasp object
+  std::optional<bool> candidate;              // "candidate": the detector's score reached its threshold
+  std::optional<GraspRect> input;             // "input": the rectangle before refinement (its score: rect's)
+  std::optional<Grasp3DRecord> grasp3d;       // "grasp3d" (grasp_record_io.h)
+  std::optional<RefineReport> refine_report;  // "refine_report"
+  nlohmann::json extra = nlohmann::json::object();
 };
 
 struct ImagePredictions {
@@ -48,6 +58,9 @@ struct Predictions {
 // scorer or an upper bound.
 struct Dataset;
 Predictions GroundTruthPredictions(const Dataset& ds, double rotate_rad = 0);
+// Ranked rectangles (best first) as one image's predictions, each marked "candidate" when its score reaches
+// `threshold` (a detector's output: grasp detect, the study's test predictions).
+ImagePredictions RankedPredictions(const std::string& id, const std::vector<GraspRect>& ranked, double threshold);
 
 // Throws InputError naming `where` and the JSON pointer of the first bad value ("p.json: /images/3/grasps/0/theta:
 // must be a number, got a string"): x, y within a million pixels, theta within a turn (radians), w and h positive,

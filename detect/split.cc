@@ -36,7 +36,8 @@ std::vector<size_t> SeededPermutation(size_t n, uint64_t seed) {
     const uint64_t bound = i;
     const uint64_t limit = std::numeric_limits<uint64_t>::max() - std::numeric_limits<uint64_t>::max() % bound;
     uint64_t r;
-    do r = rng(); while (r >= limit);
+    do r = rng();
+    while (r >= limit);
     std::swap(p[i - 1], p[r % bound]);
   }
   return p;
@@ -46,8 +47,7 @@ namespace {
 
 // Carves a validation part of about `fraction` of `train` out of it. Groups are kept whole (images for image-wise,
 // objects for object-wise): `groups` maps each group to its ids.
-void CarveValidation(const std::vector<std::vector<std::string>>& groups, double fraction, uint64_t seed,
-                     Fold* fold) {
+void CarveValidation(const std::vector<std::vector<std::string>>& groups, double fraction, uint64_t seed, Fold* fold) {
   size_t total = 0;
   for (const auto& g : groups) total += g.size();
   const size_t want = static_cast<size_t>(std::llround(fraction * static_cast<double>(total)));
@@ -99,8 +99,7 @@ Split MakeSplit(const Dataset& ds, const SplitOptions& opt) {
   // Assign groups to test folds: shuffled, then largest first (stable), each to the fold with the fewest images.
   const auto perm = SeededPermutation(groups.size(), opt.seed);
   std::vector<size_t> order(perm.begin(), perm.end());
-  std::stable_sort(order.begin(), order.end(),
-                   [&](size_t a, size_t b) { return groups[a].size() > groups[b].size(); });
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return groups[a].size() > groups[b].size(); });
   std::vector<size_t> load(opt.k, 0);
   std::vector<int> fold_of(groups.size(), 0);
   for (size_t g : order) {
@@ -113,8 +112,10 @@ Split MakeSplit(const Dataset& ds, const SplitOptions& opt) {
     fold.index = f;
     std::vector<std::vector<std::string>> rest;
     for (size_t g = 0; g < groups.size(); ++g) {
-      if (fold_of[g] == f) fold.test.insert(fold.test.end(), groups[g].begin(), groups[g].end());
-      else rest.push_back(groups[g]);
+      if (fold_of[g] == f)
+        fold.test.insert(fold.test.end(), groups[g].begin(), groups[g].end());
+      else
+        rest.push_back(groups[g]);
     }
     CarveValidation(rest, opt.val_fraction, opt.seed * 1000003ULL + 17 + static_cast<uint64_t>(f), &fold);
     std::sort(fold.test.begin(), fold.test.end());
@@ -147,8 +148,10 @@ void ValidateSplit(const Split& s, const JsonPlace& where, const Dataset* ds) {
     for (size_t i = 0; i < fold.test.size(); ++i)
       if (!all_tests.insert(fold.test[i]).second)
         at.Key("test").Index(i).Fail(fold.test[i] + " is in the test part of two folds");
-    if (f == 0) universe = seen;
-    else if (seen != universe) at.Fail("fold " + std::to_string(f) + " does not cover the same samples as fold 0");
+    if (f == 0)
+      universe = seen;
+    else if (seen != universe)
+      at.Fail("fold " + std::to_string(f) + " does not cover the same samples as fold 0");
   }
   if (all_tests != universe) folds.Fail("the test parts do not cover every sample");
   if (!ds) return;
@@ -184,8 +187,12 @@ nlohmann::json ToJson(const Split& s) {
   nlohmann::json folds = nlohmann::json::array();
   for (const Fold& f : s.folds)
     folds.push_back({{"fold", f.index}, {"test", f.test}, {"train", f.train}, {"val", f.val}});
-  return {{"format", "grasp-split/1"}, {"kind", ToString(s.kind)}, {"k", s.k},
-          {"seed", s.seed},            {"val_fraction", s.val_fraction}, {"folds", folds}};
+  return {{"format", "grasp-split/1"},
+          {"kind", ToString(s.kind)},
+          {"k", s.k},
+          {"seed", s.seed},
+          {"val_fraction", s.val_fraction},
+          {"folds", folds}};
 }
 
 Split SplitFromJson(const nlohmann::json& json, const JsonPlace& where) {

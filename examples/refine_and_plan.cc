@@ -27,12 +27,13 @@ int main(int argc, char** argv) try {
               g.rect.theta / grasp::kDeg, g.grasp3d.opening_mm, g.quality.force_closure ? "yes" : "no");
 
   // The refined grasp as the planner's camera-frame grasp, planned with the calibration's arm and table.
-  const grasp::calib::GraspPlan plan = grasp::calib::PlanGrasp(grasp::pipeline::ToCameraGrasp(g.grasp3d),
-                                                               cal.BaseFromCamera(), grasp::pipeline::PlanOptionsFor(cal));
+  const grasp::calib::GraspPlan plan = grasp::calib::PlanGrasp(
+      grasp::pipeline::ToCameraGrasp(g.grasp3d), cal.BaseFromCamera(), grasp::pipeline::PlanOptionsFor(cal));
   if (!plan.executable) return std::printf("not executable: %s\n", plan.rejections.at(0).message.c_str()), 1;
   for (const auto& w : plan.waypoints)
-    std::printf("%-9s x %.1f y %.1f z %.1f r %.1f | J1..J4 %.2f %.2f %.2f %.2f\n", w.name.c_str(), w.pose.x_mm, w.pose.y_mm,
-                w.pose.z_mm, w.pose.r_deg, w.joints.j1_deg, w.joints.j2_deg, w.joints.j3_deg, w.joints.j4_deg);
+    std::printf("%-9s x %.1f y %.1f z %.1f r %.1f | J1..J4 %.2f %.2f %.2f %.2f\n", w.name.c_str(), w.pose.x_mm,
+                w.pose.y_mm, w.pose.z_mm, w.pose.r_deg, w.joints.j1_deg, w.joints.j2_deg, w.joints.j3_deg,
+                w.joints.j4_deg);
   return 0;
 } catch (const std::exception& e) {
   std::fprintf(stderr, "error: %s\n", e.what());

@@ -25,11 +25,10 @@ endif()
 # fails to link naming the symbol: add the file that defines it here.
 set(fuzz_sources
   core/camera.cc core/camera_file.cc core/depth_frame.cc core/gripper.cc core/image_io.cc core/io_util.cc core/json_io.cc core/mat_file.cc
-  core/npy.cc
-  detect/dataset.cc detect/eval.cc detect/grasp_rect.cc detect/metric.cc detect/polygon.cc detect/predictions.cc
+  core/npy.cc core/text.cc
+  detect/dataset.cc detect/label_files.cc detect/grasp_record_io.cc detect/eval.cc detect/grasp_rect.cc detect/metric.cc detect/polygon.cc detect/predictions.cc
   detect/split.cc
-  refine/refined_io.cc
-  calibrate/calibration_io.cc calibrate/dobot_kinematics.cc calibrate/grasp_to_joints.cc calibrate/importers.cc
+  calibrate/calibration_io.cc calibrate/dobot_kinematics.cc calibrate/grasp_to_joints.cc calibrate/importers.cc calibrate/camera_importers.cc
   calibrate/markers.cc calibrate/recording.cc calibrate/rotations.cc
   pipeline/plan.cc pipeline/targets.cc
   arm/dobot_protocol.cc)

@@ -28,7 +28,6 @@
 #include <grasp/detect/split.h>
 #include <grasp/pipeline/plan.h>
 #include <grasp/pipeline/targets.h>
-#include <grasp/refine/refined_io.h>
 #ifdef GRASP_FUZZ_WITH_TORCH
 #include <grasp/detect/net/detector.h>
 #include <grasp/detect/net/trainer.h>
@@ -74,8 +73,7 @@ template <typename F>
 void Reading(F&& f) {
   try {
     f();
-  } catch (const InputError&) {
-  }
+  } catch (const InputError&) {}
 }
 
 // The JSON readers: ReadJsonFile is ReadTextFile + ParseJsonText, the Load* functions XFromJson(ReadJsonFile(path)).
@@ -85,7 +83,9 @@ nlohmann::json Json(const uint8_t* data, size_t size, const std::string& name) {
 
 // ---- detect: datasets' labels
 
-void CornellRect(const uint8_t* d, size_t n) { Reading([&] { CornellRectsFromText(Text(d, n), "pcd0100cpos.txt"); }); }
+void CornellRect(const uint8_t* d, size_t n) {
+  Reading([&] { CornellRectsFromText(Text(d, n), "pcd0100cpos.txt"); });
+}
 void CornellObjectIds(const uint8_t* d, size_t n) {
   Reading([&] {
     std::vector<Warning> w;
@@ -107,14 +107,18 @@ void CornellPointCloud(const uint8_t* d, size_t n) {
 void SupplementAnnotation(const uint8_t* d, size_t n) {
   Reading([&] { SupplementAnnotationsFromText(Text(d, n), "pcd0210r_preprocessed_1.txt"); });
 }
-void JacquardGrasp(const uint8_t* d, size_t n) { Reading([&] { JacquardGraspsFromText(Text(d, n), "0_a_grasps.txt"); }); }
+void JacquardGrasp(const uint8_t* d, size_t n) {
+  Reading([&] { JacquardGraspsFromText(Text(d, n), "0_a_grasps.txt"); });
+}
 
 // ---- detect, refine, pipeline: JSON files of the stages
 
 void PredictionsFile(const uint8_t* d, size_t n) {
   Reading([&] { PredictionsFromJson(Json(d, n, "pred.json"), "pred.json"); });
 }
-void SplitFile(const uint8_t* d, size_t n) { Reading([&] { SplitFromJson(Json(d, n, "split.json"), "split.json"); }); }
+void SplitFile(const uint8_t* d, size_t n) {
+  Reading([&] { SplitFromJson(Json(d, n, "split.json"), "split.json"); });
+}
 void EvalReportFile(const uint8_t* d, size_t n) {
   Reading([&] { EvalReportFromJson(Json(d, n, "eval.json"), "eval.json"); });
 }
@@ -172,15 +176,21 @@ void RosCameraInfo(const uint8_t* d, size_t n) {
 void OpenCvCamera(const uint8_t* d, size_t n) {
   Reading([&] { calib::OpenCvCameraFromText(Text(d, n), "camera.yml"); });
 }
-void VispCamera(const uint8_t* d, size_t n) { Reading([&] { calib::VispCameraFromText(Text(d, n), "camera.xml"); }); }
+void VispCamera(const uint8_t* d, size_t n) {
+  Reading([&] { calib::VispCameraFromText(Text(d, n), "camera.xml"); });
+}
 void VispPose(const uint8_t* d, size_t n) {
   Reading([&] { calib::VispPoseFromText(Text(d, n), "franka_pose_rPe_1.yaml"); });
 }
-void KoidePose(const uint8_t* d, size_t n) { Reading([&] { calib::MatrixFromText(Text(d, n), "000_pose.csv"); }); }
+void KoidePose(const uint8_t* d, size_t n) {
+  Reading([&] { calib::MatrixFromText(Text(d, n), "000_pose.csv"); });
+}
 void Open3dvParams(const uint8_t* d, size_t n) {
   Reading([&] { calib::Open3dvParamsFromText(Text(d, n), "param.txt", 1280, 1024); });
 }
-void Open3dvPose(const uint8_t* d, size_t n) { Reading([&] { calib::Open3dvPoseFromText(Text(d, n), "pos0.txt"); }); }
+void Open3dvPose(const uint8_t* d, size_t n) {
+  Reading([&] { calib::Open3dvPoseFromText(Text(d, n), "pos0.txt"); });
+}
 
 // ---- core: depth images and arrays. Both readers the command uses: ReadDepth (--intrinsics) and ReadDepthFrame
 // (--camera; without a camera file here: default scales, no size check).
@@ -212,21 +222,21 @@ void DobotDecode(const uint8_t* d, size_t n) {
   const arm::Bytes b(d, d + n);
   try {
     const arm::Packet p = arm::DecodeOne(b);
-    if (b.size() != p.params.size() + 6 || b[3] != p.id || !std::equal(p.params.begin(), p.params.end(), b.begin() + 5) ||
+    if (b.size() != p.params.size() + 6 || b[3] != p.id ||
+        !std::equal(p.params.begin(), p.params.end(), b.begin() + 5) ||
         arm::Checksum(arm::Bytes(b.begin() + 3, b.end() - 1)) != b.back())
       Finding("DecodeOne returned a packet that is not the bytes it was given: " + arm::Hex(b));
-    for (auto parse : {+[](const arm::Packet& q) { arm::ParsePose(q); }, +[](const arm::Packet& q) { arm::ParseAlarms(q); },
-                       +[](const arm::Packet& q) { arm::ParsePtpCmd(q); },
-                       +[](const arm::Packet& q) { arm::ParsePtpJointParams(q); },
-                       +[](const arm::Packet& q) { arm::ParsePtpCommonParams(q); },
-                       +[](const arm::Packet& q) { arm::ParseEndEffector(q); }}) {
+    for (auto parse :
+         {+[](const arm::Packet& q) { arm::ParsePose(q); }, +[](const arm::Packet& q) { arm::ParseAlarms(q); },
+          +[](const arm::Packet& q) { arm::ParsePtpCmd(q); },
+          +[](const arm::Packet& q) { arm::ParsePtpJointParams(q); },
+          +[](const arm::Packet& q) { arm::ParsePtpCommonParams(q); },
+          +[](const arm::Packet& q) { arm::ParseEndEffector(q); }}) {
       try {
         parse(p);
-      } catch (const std::invalid_argument&) {
-      }
+      } catch (const std::invalid_argument&) {}
     }
-  } catch (const std::invalid_argument&) {
-  }
+  } catch (const std::invalid_argument&) {}
   // The same bytes streamed whole and split in two: the same packets.
   arm::Decoder whole, split;
   const arm::Decoder::Result a = whole.Feed(b);
@@ -253,66 +263,138 @@ void ModelFile(const uint8_t* d, size_t n) {
 
 const std::vector<FuzzTarget>& Targets() {
   static const std::vector<FuzzTarget> targets = {
-      {"cornell_rect", "ReadCornellRectFile", CornellRect,
+      {"cornell_rect",
+       "ReadCornellRectFile",
+       CornellRect,
        {"shared/cornell/01/pcd*cpos.txt", "shared/cornell/01/pcd*cneg.txt", "shared/cornell/extra/*.txt",
         "data/scenes/pcd*c*.txt"}},
-      {"cornell_object_ids", "ReadCornellObjectIds", CornellObjectIds, {"shared/cornell/z.txt", "data/scenes/z.txt"},
-       SeedPrep::kHeadLines, 4096},
-      {"cornell_point_cloud", "ReadCornellPointCloudAsRange (its parse; the whole on 1 input in 16)", CornellPointCloud,
-       {"shared/cornell/01/pcd[0-9][0-9][0-9][0-9].txt", "gen/pcd[0-9][0-9][0-9][0-9].txt"}, SeedPrep::kHeadLines, 4096},
-      {"supplement_annotation", "ReadSupplementAnnotationFile", SupplementAnnotation,
+      {"cornell_object_ids",
+       "ReadCornellObjectIds",
+       CornellObjectIds,
+       {"shared/cornell/z.txt", "data/scenes/z.txt"},
+       SeedPrep::kHeadLines,
+       4096},
+      {"cornell_point_cloud",
+       "ReadCornellPointCloudAsRange (its parse; the whole on 1 input in 16)",
+       CornellPointCloud,
+       {"shared/cornell/01/pcd[0-9][0-9][0-9][0-9].txt", "gen/pcd[0-9][0-9][0-9][0-9].txt"},
+       SeedPrep::kHeadLines,
+       4096},
+      {"supplement_annotation",
+       "ReadSupplementAnnotationFile",
+       SupplementAnnotation,
        {"shared/cornell_supplement/annotations/pcd02*.txt", "shared/cornell_supplement/annotations/pcd09*.txt"}},
-      {"jacquard_grasp", "ReadJacquardGraspFile", JacquardGrasp, {"shared/jacquard/*/*/*_grasps.txt", "gen/*_grasps.txt"}},
-      {"predictions", "LoadPredictions", PredictionsFile,
-       {"data/models/*/study_image/fold_0/test_predictions.json", "gen/predictions/*.json"}, SeedPrep::kCopy, 24 * 1024},
-      {"refined_grasps", "LoadPredictions + PlanTargets (grasp plan)", RefinedGrasps, {"gen/refined/*.json"},
-       SeedPrep::kCopy, 32 * 1024},
+      {"jacquard_grasp",
+       "ReadJacquardGraspFile",
+       JacquardGrasp,
+       {"shared/jacquard/*/*/*_grasps.txt", "gen/*_grasps.txt"}},
+      {"predictions",
+       "LoadPredictions",
+       PredictionsFile,
+       {"data/models/*/study_image/fold_0/test_predictions.json", "gen/predictions/*.json"},
+       SeedPrep::kCopy,
+       24 * 1024},
+      {"refined_grasps",
+       "LoadPredictions + PlanTargets (grasp plan)",
+       RefinedGrasps,
+       {"gen/refined/*.json"},
+       SeedPrep::kCopy,
+       32 * 1024},
       {"split", "LoadSplit", SplitFile, {"data/models/*/study_*/split.json", "gen/split/*.json"}},
-      {"eval_report", "LoadEvalReport (--merge)", EvalReportFile,
+      {"eval_report",
+       "LoadEvalReport (--merge)",
+       EvalReportFile,
        {"data/models/*/study_image/report.json", "gen/eval/*.json"}},
-      {"intrinsics", "LoadIntrinsics", IntrinsicsFile,
+      {"intrinsics",
+       "LoadIntrinsics",
+       IntrinsicsFile,
        {"shared/rgbd_real/*/intrinsics*.json", "data/scenes/intrinsics.json"}},
-      {"camera_file", "LoadCameraFile", CameraFileFile,
+      {"camera_file",
+       "LoadCameraFile",
+       CameraFileFile,
        {"shared/rgbd_real/*/intrinsics*.json", "shared/rgbd_real/*/camera_params.json", "data/scenes/intrinsics.json",
         "gen/camera/*.json"}},
       {"gripper", "LoadGripper", GripperFile, {"data/grippers/*.json", "gen/gripper/*.json"}},
-      {"recording", "LoadRecording", RecordingFile,
+      {"recording", "LoadRecording", RecordingFile, {"data/calibration/dobot_recording.json", "gen/recording/*.json"}},
+      {"recording_with_corners",
+       "LoadRecordingWithCorners (grasp calibrate)",
+       RecordingWithCorners,
        {"data/calibration/dobot_recording.json", "gen/recording/*.json"}},
-      {"recording_with_corners", "LoadRecordingWithCorners (grasp calibrate)", RecordingWithCorners,
-       {"data/calibration/dobot_recording.json", "gen/recording/*.json"}},
-      {"calibration", "LoadCalibration", CalibrationFile, {"data/calibration/dobot_eye_to_hand.json", "gen/calibration/*.json"}},
+      {"calibration",
+       "LoadCalibration",
+       CalibrationFile,
+       {"data/calibration/dobot_eye_to_hand.json", "gen/calibration/*.json"}},
       {"targets", "LoadTargets", TargetsFile, {"gen/targets/*.json"}, SeedPrep::kCopy, 32 * 1024},
-      {"ros_camera_info", "ReadRosCameraInfo", RosCameraInfo, {"shared/handeye/koide_st_handeye_graph/calibration_data/*.yaml"}},
-      {"opencv_camera", "ReadOpenCvCamera", OpenCvCamera,
-       {"shared/handeye/koide_st_handeye_graph/calibration_data/*.yaml"}, SeedPrep::kOpenCvCamera},
-      {"visp_camera", "ReadVispCamera", VispCamera, {"shared/handeye/visp_franka/*/*/*/*/*.xml",
-                                                     "shared/handeye/visp_franka/*/*/*/*.xml"}},
-      {"visp_pose", "ReadVispPose (ImportVisp)", VispPose,
+      {"ros_camera_info",
+       "ReadRosCameraInfo",
+       RosCameraInfo,
+       {"shared/handeye/koide_st_handeye_graph/calibration_data/*.yaml"}},
+      {"opencv_camera",
+       "ReadOpenCvCamera",
+       OpenCvCamera,
+       {"shared/handeye/koide_st_handeye_graph/calibration_data/*.yaml"},
+       SeedPrep::kOpenCvCamera},
+      {"visp_camera",
+       "ReadVispCamera",
+       VispCamera,
+       {"shared/handeye/visp_franka/*/*/*/*/*.xml", "shared/handeye/visp_franka/*/*/*/*.xml"}},
+      {"visp_pose",
+       "ReadVispPose (ImportVisp)",
+       VispPose,
        {"shared/handeye/visp_franka/apps/calibration/hand-eye/*/franka_pose_rPe_*.yaml",
         "shared/handeye/visp_franka/legacy_b678d104/tutorial/calibration/pose_fPe_*.yaml"}},
-      {"koide_pose", "ReadMatrixText (ImportKoide)", KoidePose,
+      {"koide_pose",
+       "ReadMatrixText (ImportKoide)",
+       KoidePose,
        {"shared/handeye/koide_st_handeye_graph/calibration_data/calib_a/*_pose.csv",
         "shared/handeye/koide_st_handeye_graph/calibration_data/20230920/*.csv"}},
-      {"open3dv_params", "ReadOpen3dvParams (ImportOpen3dv)", Open3dvParams,
+      {"open3dv_params",
+       "ReadOpen3dvParams (ImportOpen3dv)",
+       Open3dvParams,
        {"shared/handeye/open3dv_yaskawa/*/param.txt"}},
       {"open3dv_pose", "ReadOpen3dvPose (ImportOpen3dv)", Open3dvPose, {"shared/handeye/open3dv_yaskawa/*/pos*.txt"}},
-      {"depth_png", "ReadDepth, ReadDepthFrame (16-bit PNG)", DepthPng,
+      {"depth_png",
+       "ReadDepth, ReadDepthFrame (16-bit PNG)",
+       DepthPng,
        {"shared/rgbd_real/ucn_demo/00000[0-2]-depth.png", "shared/rgbd_real/arc_suction/test-image.depth.png",
         "shared/rgbd_real/graspnet_baseline/depth.png", "data/scenes/pcd5000d.png"},
-       SeedPrep::kDepthCrop, 16 * 1024, true},
-      {"depth_tiff", "ReadDepth, ReadDepthFrame (float TIFF)", DepthTiff,
-       {"shared/cornell/01/pcd010[0-2]d.tiff", "shared/jacquard/*/*/0_*_perfect_depth.tiff"}, SeedPrep::kDepthCrop,
-       16 * 1024, true},
-      {"depth_npy", "ReadDepth, ReadDepthFrame, ReadNpy (.npy)", DepthNpy,
-       {"shared/rgbd_real/gqcnn_primesense/*/depth_[0-2].npy"}, SeedPrep::kDepthCrop, 16 * 1024, true},
-      {"mat_file", "ReadMatFile (meta.mat)", MatFileBytes, {"shared/rgbd_real/graspnet_baseline/meta.mat"},
-       SeedPrep::kCopy, 64 * 1024, true},
+       SeedPrep::kDepthCrop,
+       16 * 1024,
+       true},
+      {"depth_tiff",
+       "ReadDepth, ReadDepthFrame (float TIFF)",
+       DepthTiff,
+       {"shared/cornell/01/pcd010[0-2]d.tiff", "shared/jacquard/*/*/0_*_perfect_depth.tiff"},
+       SeedPrep::kDepthCrop,
+       16 * 1024,
+       true},
+      {"depth_npy",
+       "ReadDepth, ReadDepthFrame, ReadNpy (.npy)",
+       DepthNpy,
+       {"shared/rgbd_real/gqcnn_primesense/*/depth_[0-2].npy"},
+       SeedPrep::kDepthCrop,
+       16 * 1024,
+       true},
+      {"mat_file",
+       "ReadMatFile (meta.mat)",
+       MatFileBytes,
+       {"shared/rgbd_real/graspnet_baseline/meta.mat"},
+       SeedPrep::kCopy,
+       64 * 1024,
+       true},
       {"dobot_decode", "DecodeOne, Decoder (Dobot serial protocol)", DobotDecode, {"gen/dobot/*.bin"}},
 #ifdef GRASP_FUZZ_WITH_TORCH
-      {"train_config", "LoadTrainConfig", TrainConfigFile,
+      {"train_config",
+       "LoadTrainConfig",
+       TrainConfigFile,
        {"data/models/*/train_config.json", "data/models/*/*_config.json"}},
-      {"model", "LoadModel, Detector::Load (libtorch archive)", ModelFile, {"gen/model/*.pt"}, SeedPrep::kSmallModel,
-       256 * 1024, true},
+      {"model",
+       "LoadModel, Detector::Load (libtorch archive)",
+       ModelFile,
+       {"gen/model/*.pt"},
+       SeedPrep::kSmallModel,
+       256 * 1024,
+       true},
 #endif
   };
   return targets;

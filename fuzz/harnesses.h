@@ -19,11 +19,11 @@ namespace grasp::fuzz {
 
 // How scripts/fuzz.sh turns the files a seed glob matches into seeds (fuzz_seeds, seeds.cc).
 enum class SeedPrep {
-  kCopy,       // the file as it is, when it is at most max_seed_bytes (bigger ones are left out)
-  kHeadLines,  // text cut at a line end to at most max_seed_bytes
-  kDepthCrop,  // an image or .npy read and cropped to small windows, written back in its own format and type
+  kCopy,          // the file as it is, when it is at most max_seed_bytes (bigger ones are left out)
+  kHeadLines,     // text cut at a line end to at most max_seed_bytes
+  kDepthCrop,     // an image or .npy read and cropped to small windows, written back in its own format and type
   kOpenCvCamera,  // a ROS camera_info YAML rewritten through cv::FileStorage as OpenCV YAML, XML and JSON
-  kSmallModel,  // model files made by the toolkit's own writer with a tiny network (torch builds only)
+  kSmallModel,    // model files made by the toolkit's own writer with a tiny network (torch builds only)
 };
 
 struct FuzzTarget {

@@ -87,8 +87,8 @@ std::vector<std::string> DepthCrops(const fs::path& src) {
 // A ROS camera_info file rewritten as OpenCV's own camera files (YAML, XML, JSON).
 std::vector<std::string> OpenCvCameras(const fs::path& src) {
   const grasp::calib::CameraModel c = grasp::calib::ReadRosCameraInfo(src);
-  const cv::Mat k = (cv::Mat_<double>(3, 3) << c.intrinsics.fx, 0, c.intrinsics.cx, 0, c.intrinsics.fy,
-                     c.intrinsics.cy, 0, 0, 1);
+  const cv::Mat k =
+      (cv::Mat_<double>(3, 3) << c.intrinsics.fx, 0, c.intrinsics.cx, 0, c.intrinsics.fy, c.intrinsics.cy, 0, 0, 1);
   const cv::Mat d = cv::Mat(1, 5, CV_64F, const_cast<double*>(c.distortion.data())).clone();
   std::vector<std::string> out;
   for (const char* ext : {".yml", ".xml", ".json"}) {
@@ -106,7 +106,8 @@ std::string HeadLines(const std::string& text, size_t max_bytes) {
   return text.substr(0, cut == std::string::npos ? max_bytes : cut + 1);
 }
 
-int Corpus(const FuzzTarget& t, const fs::path& shared, const fs::path& data, const fs::path& gen, const fs::path& out) {
+int Corpus(const FuzzTarget& t, const fs::path& shared, const fs::path& data, const fs::path& gen,
+           const fs::path& out) {
   fs::create_directories(out);
   size_t count = 0, largest = 0;
   auto add = [&](const std::string& bytes) {
@@ -121,8 +122,12 @@ int Corpus(const FuzzTarget& t, const fs::path& shared, const fs::path& data, co
       try {
         switch (t.prep) {
           case SeedPrep::kCopy:
-          case SeedPrep::kSmallModel: add(grasp::ReadTextFile(f)); break;
-          case SeedPrep::kHeadLines: add(HeadLines(grasp::ReadTextFile(f), t.max_seed_bytes)); break;
+          case SeedPrep::kSmallModel:
+            add(grasp::ReadTextFile(f));
+            break;
+          case SeedPrep::kHeadLines:
+            add(HeadLines(grasp::ReadTextFile(f), t.max_seed_bytes));
+            break;
           case SeedPrep::kDepthCrop:
             for (const std::string& s : DepthCrops(f)) add(s);
             break;
@@ -151,8 +156,8 @@ int Generate(const fs::path& shared, const fs::path& gen) {
     Write(gen / "dobot" / ("packet_" + std::to_string(n++) + ".bin"), std::string(b.begin(), b.end()));
   };
   packet(arm::CommandId::kGetPose, false, false, {});
-  packet(arm::CommandId::kGetPose, false, false, arm::ParamWriter().F32(200).F32(0).F32(50).F32(0).F32(0).F32(30)
-                                                     .F32(40).F32(0).bytes());
+  packet(arm::CommandId::kGetPose, false, false,
+         arm::ParamWriter().F32(200).F32(0).F32(50).F32(0).F32(0).F32(30).F32(40).F32(0).bytes());
   packet(arm::CommandId::kGetAlarmsState, false, false, arm::Bytes(16, 0));
   packet(arm::CommandId::kSetPtpCmd, true, true, arm::ParamWriter().U8(1).F32(200).F32(10).F32(30).F32(5).bytes());
   packet(arm::CommandId::kSetPtpCmd, true, true, arm::ParamWriter().U64(42).bytes());

@@ -12,6 +12,7 @@
 #include <grasp/core/mat_file.h>
 #include <grasp/core/math.h>
 #include <grasp/detect/overlay.h>
+#include <grasp/pipeline/detect_frame.h>
 #include <grasp/refine/antipodal_check.h>
 
 namespace grasp::pipeline {
@@ -74,27 +75,24 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
   r.table_rms_mm = 1000 * scene.table.rms_m;
   r.table_inliers = scene.table.inlier_fraction;
 
+  // The chain of `grasp detect --camera` (detect_frame.h) on the prepared scene's table.
   t0 = std::chrono::steady_clock::now();
-  if (opt.model_px_per_m > 0) r.scale = ScaleForFrame(f.depth.depth_m, K, opt.model_px_per_m, &scene.table);
-  else r.scale.how = "the frame's own scale";
-  const std::vector<GraspRect> detected = DetectAtScale(detect, f.bgr, f.depth.depth_m, r.scale.factor);
+  FrameDetectOptions fo;
+  fo.model_px_per_m = opt.model_px_per_m;
+  fo.objects_only = opt.objects_only;
+  fo.tabletop = opt.tabletop;
+  const FrameDetection fd = DetectFrame(detect, f.bgr, f.depth.depth_m, f.camera.depth_kind, K, fo, &scene);
   r.detect_ms = Ms(t0);
+  r.scale = fd.scale;
+  const std::vector<GraspRect>& detected = fd.detected;
+  const std::vector<GraspRect>& on_objects = fd.on_objects;
+  const refine::TabletopSegmentation& seg = *fd.objects;
   r.detections = static_cast<int>(detected.size());
-
-  // The objects on the table, and the detections on them.
-  t0 = std::chrono::steady_clock::now();
-  const refine::TabletopSegmentation seg =
-      refine::SegmentTabletop(scene.height_m, f.depth.depth_m > 0, K, scene.table.plane, opt.tabletop);
-  const std::vector<GraspRect> on_objects = OnObjects(detected, seg);
-  r.detect_ms += Ms(t0);
   r.tabletop_objects = static_cast<int>(seg.objects.size());
   r.detections_on_objects = static_cast<int>(on_objects.size());
   r.tabletop = seg.Summary();
-  std::vector<GraspRect> ranked = detected;
-  if (opt.objects_only) {
-    if (!on_objects.empty()) ranked = on_objects;
-    else r.tabletop += "; no detection on them: the detector's ranking kept";
-  }
+  std::vector<GraspRect> ranked = fd.ranked;
+  if (opt.objects_only && on_objects.empty()) r.tabletop += "; no detection on them: the detector's ranking kept";
   if (static_cast<int>(ranked.size()) > opt.top_k) ranked.resize(opt.top_k);
 
   t0 = std::chrono::steady_clock::now();
@@ -270,14 +268,22 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
     const auto trials = [&](const RealGrasp& x) {
       nlohmann::json t = nlohmann::json::array();
       for (const RealGrasp::Trial& k : x.stability_trials)
-        t.push_back({{"perturbed", rect(k.perturbed)}, {"result", rect(k.result)}, {"replaced", k.replaced},
-                     {"centred_along_face", k.centred}, {"force_closure", k.force_closure}});
+        t.push_back({{"perturbed", rect(k.perturbed)},
+                     {"result", rect(k.result)},
+                     {"replaced", k.replaced},
+                     {"centred_along_face", k.centred},
+                     {"force_closure", k.force_closure}});
       return t;
     };
     nlohmann::json g = nlohmann::json::array();
     for (const RealGrasp& x : f.grasps)
-      g.push_back({{"detected", {{"x", x.detected.x}, {"y", x.detected.y}, {"theta", x.detected.theta},
-                                 {"w", x.detected.w}, {"h", x.detected.h}, {"score", x.detected.score}}},
+      g.push_back({{"detected",
+                    {{"x", x.detected.x},
+                     {"y", x.detected.y},
+                     {"theta", x.detected.theta},
+                     {"w", x.detected.w},
+                     {"h", x.detected.h},
+                     {"score", x.detected.score}}},
                    {"refined", rect(x.refined.rect)},
                    {"force_closure", x.refined.quality.force_closure},
                    {"feasible", x.refined.report.feasible},
@@ -292,9 +298,13 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
                    {"stability_trials", trials(x)}});
     nlohmann::json objs = nlohmann::json::array();
     for (const RealObject& o : f.objects) {
-      objs.push_back({{"index", o.index}, {"class_id", o.class_id}, {"pixel", {o.pixel.x(), o.pixel.y()}},
-                      {"grasps_near", o.grasps_near}, {"force_closure", o.force_closure},
-                      {"antipodal_baseline", o.antipodal_baseline}, {"proposals_near", o.proposals_near},
+      objs.push_back({{"index", o.index},
+                      {"class_id", o.class_id},
+                      {"pixel", {o.pixel.x(), o.pixel.y()}},
+                      {"grasps_near", o.grasps_near},
+                      {"force_closure", o.force_closure},
+                      {"antipodal_baseline", o.antipodal_baseline},
+                      {"proposals_near", o.proposals_near},
                       {"force_closure_with_proposals", o.force_closure_with_proposals},
                       {"antipodal_baseline_with_proposals", o.antipodal_baseline_with_proposals}});
       ++objects;
@@ -326,10 +336,12 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
                       {"stability_angle_mad_deg", opt_json(f.stability_angle_mad_deg)},
                       {"objects", objs},
                       {"ms_prepare", f.prepare_ms},
-                      {"ms_prepare_stages", {{"z_depth", f.prepare_stages.z_depth_ms}, {"fill", f.prepare_stages.fill_ms},
-                                             {"table", f.prepare_stages.table_ms},
-                                             {"height_map", f.prepare_stages.height_map_ms},
-                                             {"heights", f.prepare_stages.heights_ms}}},
+                      {"ms_prepare_stages",
+                       {{"z_depth", f.prepare_stages.z_depth_ms},
+                        {"fill", f.prepare_stages.fill_ms},
+                        {"table", f.prepare_stages.table_ms},
+                        {"height_map", f.prepare_stages.height_map_ms},
+                        {"heights", f.prepare_stages.heights_ms}}},
                       {"ms_detect", f.detect_ms},
                       {"ms_refine", f.refine_ms}});
     det_ms.push_back(f.detect_ms);

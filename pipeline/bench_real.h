@@ -32,8 +32,8 @@ struct RealBenchOptions {
   int stability_trials = 10;
   double sigma_center_px = 6.0, sigma_angle_deg = 12.0;
   uint64_t seed = 1;
-  double model_px_per_m = 0;   // 0: detect at the frame's own scale
-  std::string model_scale;     // where model_px_per_m came from (recorded in the model file or assumed), for the JSON
+  double model_px_per_m = 0;  // 0: detect at the frame's own scale
+  std::string model_scale;    // where model_px_per_m came from (recorded in the model file or assumed), for the JSON
   double object_radius_m = 0.06;
   // Folders (first path component of a frame's id below the root) whose intrinsics are a model's defaults, not a
   // calibration, whatever their camera files say: their grasps are flagged approximate.
@@ -70,7 +70,7 @@ struct RealObject {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // camera frame
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
   int grasps_near = 0;
-  bool force_closure = false;     // some refined grasp near it is in force closure
+  bool force_closure = false;       // some refined grasp near it is in force closure
   bool antipodal_baseline = false;  // ... and passes the Dex-Net baseline's antipodal test
   // The same from the detections and the objects' footprint proposals together (RealBenchOptions::object_proposals).
   int proposals_near = 0;
@@ -85,9 +85,9 @@ struct RealFrameResult {
   DetectionScale scale;
   std::vector<RealGrasp> grasps;  // top_k, best first
   int force_closure = 0;
-  double prepare_ms = 0, detect_ms = 0, refine_ms = 0;  // refine_ms: all top_k, with prepare_ms
-  refine::PreparedScene::Timings prepare_stages;        // prepare_ms by stage
-  std::optional<bool> top1_on_object, top1_line_leaves_object;  // with a mask
+  double prepare_ms = 0, detect_ms = 0, refine_ms = 0;                          // refine_ms: all top_k, with prepare_ms
+  refine::PreparedScene::Timings prepare_stages;                                // prepare_ms by stage
+  std::optional<bool> top1_on_object, top1_line_leaves_object;                  // with a mask
   std::optional<bool> refined_top1_on_object, refined_top1_line_leaves_object;  // the top-1 after refinement
   // The grasp `grasp plan` would execute: the first of the refined grasps in force closure (false: none is).
   std::optional<bool> executed_top1_on_object, executed_top1_line_leaves_object;
@@ -96,8 +96,8 @@ struct RealFrameResult {
   std::string tabletop;  // TabletopSegmentation::Summary, or why the ranking was not filtered
   int detections = 0, detections_on_objects = 0;
   std::optional<double> stability_center_mad_px, stability_angle_mad_deg;  // median over its grasps
-  std::vector<RealObject> objects;  // with object poses
-  std::string error;                // the frame could not be used (said, not skipped silently)
+  std::vector<RealObject> objects;                                         // with object poses
+  std::string error;  // the frame could not be used (said, not skipped silently)
   // With RealBenchOptions::draw: the colour image with the mask's outlines and object poses (blue), the detections
   // (thin black) and their refinements (green in force closure, red not).
   cv::Mat overlay;

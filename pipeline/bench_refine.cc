@@ -94,7 +94,8 @@ cv::Mat CropAround(const cv::Mat& img, const std::vector<LabelledGrasp>& labels,
 }  // namespace
 
 BenchRefineResult BenchRefine(const BenchRefineOptions& opt) {
-  if (opt.scenes < 1) throw InputError("bench refine: scenes must be at least 1 (got " + std::to_string(opt.scenes) + ")");
+  if (opt.scenes < 1)
+    throw InputError("bench refine: scenes must be at least 1 (got " + std::to_string(opt.scenes) + ")");
   cv::setNumThreads(1);  // one core, as the target is stated
   BenchRefineResult res;
   res.options = opt;
@@ -167,12 +168,11 @@ BenchRefineResult BenchRefine(const BenchRefineOptions& opt) {
           const auto ex = sim::ExactForceClosure(s, g, so.gripper, ro.friction_mu);
           const auto fe = sim::NearestFamily(s, g);
           std::cerr << s.id << " " << obj.kind << (fam.type == sim::GraspFamily::Type::kRevolute ? " rev" : " par")
-                    << " w " << fam.width_m * 1000 << " fc " << ex.force_closure << " (" << ex.why
-                    << ") exact width " << ex.width_m * 1000 << " a1 " << ex.angle1_rad / kDeg << " a2 "
-                    << ex.angle2_rad / kDeg << " | ours open " << rg.grasp3d.opening_mm << " fc "
-                    << rg.quality.force_closure << " feas " << rg.report.feasible << " "
-                    << rg.report.infeasible_reason << " c_err_mm " << fe->center_m * 1000 << " ang "
-                    << fe->angle_rad / kDeg << " z " << g.center.z() * 1000 << "\n";
+                    << " w " << fam.width_m * 1000 << " fc " << ex.force_closure << " (" << ex.why << ") exact width "
+                    << ex.width_m * 1000 << " a1 " << ex.angle1_rad / kDeg << " a2 " << ex.angle2_rad / kDeg
+                    << " | ours open " << rg.grasp3d.opening_mm << " fc " << rg.quality.force_closure << " feas "
+                    << rg.report.feasible << " " << rg.report.infeasible_reason << " c_err_mm " << fe->center_m * 1000
+                    << " ang " << fe->angle_rad / kDeg << " z " << g.center.z() * 1000 << "\n";
         }
         // The baseline, on the same input.
         t0 = clock::now();

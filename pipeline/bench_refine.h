@@ -22,8 +22,8 @@ namespace grasp::pipeline {
 
 struct BenchRefineOptions {
   int scenes = 20;
-  uint64_t seed = 0;  // of the scenes and of the perturbations
-  bool debug = false; // one line per candidate on stderr (the refiner's verdict against the exact judge)
+  uint64_t seed = 0;              // of the scenes and of the perturbations
+  bool debug = false;             // one line per candidate on stderr (the refiner's verdict against the exact judge)
   bool centre_along_face = true;  // the refiner's RefineOptions::centre_along_face (off: an ablation)
   int restarts = 3;               // the refiner's RefineOptions::restarts (0: an ablation)
 };
@@ -52,7 +52,7 @@ struct BenchRefineDatasetOptions {
   GripperModel gripper;
   std::filesystem::path intrinsics;  // empty: the dataset's, else by range_model
   refine::RangeModel range_model = refine::RangeModel::kTable;
-  std::filesystem::path overlay_dir; // overlays of the first images where something was refined (empty: none)
+  std::filesystem::path overlay_dir;  // overlays of the first images where something was refined (empty: none)
   OverlayBackground overlay_background = OverlayBackground::kRgb;
   int overlays = 4;
 };

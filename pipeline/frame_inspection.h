@@ -17,13 +17,13 @@ inline constexpr int kMinObjectPx = 50;
 struct FrameInspection {
   std::string id;
   int width = 0, height = 0;
-  std::string depth;              // DepthFrame::Describe()
+  std::string depth;  // DepthFrame::Describe()
   bool depth_scale_assumed = false;
-  double valid_fraction = 0;      // of the depth pixels
+  double valid_fraction = 0;  // of the depth pixels
   IntrinsicsSource intrinsics = IntrinsicsSource::kCalibrated;
-  bool distortion = false;        // the camera file has a non-zero distortion (frames were undistorted)
+  bool distortion = false;  // the camera file has a non-zero distortion (frames were undistorted)
   bool has_color = false, has_mask = false;
-  int mask_objects = 0;           // connected parts of the mask of at least kMinObjectPx pixels
+  int mask_objects = 0;                           // connected parts of the mask of at least kMinObjectPx pixels
   std::optional<refine::TablePlaneResult> table;  // unset when no plane holds 20 % of the valid pixels
   std::string table_error;                        // why, then
   // Distance from the camera centre to the table along the optical axis (metres), where the table was found.

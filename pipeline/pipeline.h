@@ -1,4 +1,4 @@
-// The stages joined through typed values: predictions -> refined grasps (refine/refined_io.h) -> arm targets
+// The stages joined through typed values: predictions -> refined grasps (detect/predictions.h, typed grasp3d) -> arm targets
 // (plan.h, targets.h), and the refinement benchmarks that run them against the simulator (bench_refine.h).
 #pragma once
 

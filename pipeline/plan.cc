@@ -4,11 +4,10 @@
 #include <cmath>
 
 #include <grasp/core/io_util.h>
-#include <grasp/refine/refined_io.h>
 
 namespace grasp::pipeline {
 
-calib::GraspPoseInCamera ToCameraGrasp(const refine::Grasp3D& g) {
+calib::GraspPoseInCamera ToCameraGrasp(const Grasp3D& g) {
   calib::GraspPoseInCamera pose;
   pose.center_m = g.center_m;
   pose.closing_axis = g.closing_axis;
@@ -61,15 +60,16 @@ Eigen::Isometry3d TableFromCamera(const calib::HandEyeCalibration& cal, double t
 namespace {
 
 // The reasons the refiner's record gives for not moving the arm to this grasp.
-void RefinerReasons(const refine::Grasp3DRecord& g, bool require_force_closure, std::vector<calib::Rejection>* out) {
+void RefinerReasons(const Grasp3DRecord& g, bool require_force_closure, std::vector<calib::Rejection>* out) {
   if (!g.feasible)
     out->push_back({"refiner_infeasible",
                     "the refiner: " + (g.infeasible_reason.empty() ? std::string("infeasible") : g.infeasible_reason)});
   else if (require_force_closure && !g.force_closure)
     out->push_back({"not_force_closure", "the refiner found no force closure for this grasp"});
   if (g.approximate)
-    out->push_back({"approximate_geometry", "refined on nominal intrinsics (range depth without its own): its "
-                                            "metric position is not trustworthy enough to move an arm"});
+    out->push_back({"approximate_geometry",
+                    "refined on nominal intrinsics (range depth without its own): its "
+                    "metric position is not trustworthy enough to move an arm"});
 }
 
 }  // namespace
@@ -96,7 +96,7 @@ Targets PlanTargets(const Predictions& refined, const calib::HandEyeCalibration&
       TargetGrasp out;
       out.index = static_cast<int>(k);
       out.rect = pg.rect;
-      const std::optional<refine::Grasp3DRecord> g = refine::ReadGrasp3D(pg, grasp_at);
+      const std::optional<Grasp3DRecord>& g = pg.grasp3d;
       if (!g) {
         out.reasons.push_back({"not_refined", "no grasp3d: run grasp refine first"});
       } else {
@@ -127,10 +127,8 @@ Targets PlanTargets(const Predictions& refined, const calib::HandEyeCalibration&
 
 void RankForceClosureFirst(Predictions* refined) {
   for (auto& im : refined->images)
-    std::stable_partition(im.grasps.begin(), im.grasps.end(), [&](const PredictedGrasp& g) {
-      const std::optional<refine::Grasp3DRecord> r = refine::ReadGrasp3D(g, JsonPlace("refined grasps of " + im.id));
-      return r && r->force_closure;
-    });
+    std::stable_partition(im.grasps.begin(), im.grasps.end(),
+                          [&](const PredictedGrasp& g) { return g.grasp3d && g.grasp3d->force_closure; });
 }
 
 sim::SynthOptions SceneOptionsForCalibratedCamera(const calib::HandEyeCalibration& cal, double table_z_mm,

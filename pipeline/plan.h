@@ -12,7 +12,7 @@
 #include <grasp/calibrate/grasp_to_joints.h>
 #include <grasp/detect/predictions.h>
 #include <grasp/pipeline/targets.h>
-#include <grasp/refine/refiner.h>
+#include <grasp/detect/grasp_record.h>
 #include <grasp/sim/synth.h>
 
 namespace grasp::pipeline {
@@ -20,7 +20,7 @@ namespace grasp::pipeline {
 // The refiner's 3-D grasp as the planner's grasp: centre, closing axis, approach and opening as they are, and the
 // refiner's table, grasp_height_mm below the grasp point along the approach (its table normal), when that height is
 // known (finite).
-calib::GraspPoseInCamera ToCameraGrasp(const refine::Grasp3D& g);
+calib::GraspPoseInCamera ToCameraGrasp(const Grasp3D& g);
 
 // The arm's geometry and the table plane from the calibration where it has them, the rest the defaults.
 calib::PlanOptions PlanOptionsFor(const calib::HandEyeCalibration& cal);
@@ -35,7 +35,7 @@ Eigen::Isometry3d TableFromCamera(const calib::HandEyeCalibration& cal, double t
 sim::SynthOptions SceneOptionsForCalibratedCamera(const calib::HandEyeCalibration& cal, double table_z_mm,
                                                   bool arm_reach);
 
-// Plans every grasp of every image of a refined-grasps file (refine/refined_io.h): a grasp is rejected, with its
+// Plans every grasp of every image of a refined-grasps file (detect/predictions.h, with grasp3d): a grasp is rejected, with its
 // reasons, when it was not refined, the refiner found it infeasible or (require_force_closure) not in force closure,
 // it was refined on approximate geometry, or the planner rejects it. `where` names the input in errors (a malformed
 // grasp3d: where: images[0].grasps[1].grasp3d.center_m). Throws InputError unless the calibration is eye-to-hand.

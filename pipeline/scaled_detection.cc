@@ -34,8 +34,7 @@ double TableDistanceAlongAxis(const cv::Mat& depth_m, const Intrinsics& K, std::
         return z;
       }
     }
-  } catch (const InputError&) {
-  }
+  } catch (const InputError&) {}
   const double z = MedianValidDepth(depth_m);
   if (how) *how = Fmt("no table plane: median valid depth %.3f m", z);
   return z;
@@ -51,8 +50,7 @@ DetectionScale ScaleForFrame(const cv::Mat& depth_m, const Intrinsics& K, double
   s.frame_px_per_m = 0.5 * (K.fx + K.fy) / *s.table_distance_m;
   const double raw = model_px_per_m / *s.frame_px_per_m;
   s.factor = std::clamp(raw, 0.2, 5.0);
-  s.how = how + Fmt("; frame %.0f px/m, model %.0f px/m: resized by %.3f", *s.frame_px_per_m, model_px_per_m,
-                    s.factor);
+  s.how = how + Fmt("; frame %.0f px/m, model %.0f px/m: resized by %.3f", *s.frame_px_per_m, model_px_per_m, s.factor);
   if (s.factor != raw) s.how += Fmt(" (clamped from %.3f)", raw);
   return s;
 }
@@ -66,7 +64,8 @@ std::vector<GraspRect> DetectAtScale(const FrameDetector& detect, const cv::Mat&
   if (!bgr.empty()) cv::resize(bgr, small_bgr, size, 0, 0, factor < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
   cv::resize(depth_m, small_depth, size, 0, 0, cv::INTER_NEAREST);
   // The exact factors per axis (the size was rounded).
-  const double fx = static_cast<double>(size.width) / depth_m.cols, fy = static_cast<double>(size.height) / depth_m.rows;
+  const double fx = static_cast<double>(size.width) / depth_m.cols,
+               fy = static_cast<double>(size.height) / depth_m.rows;
   std::vector<GraspRect> rects = detect(small_bgr, small_depth);
   for (GraspRect& r : rects) {
     // A rectangle of the resized frame: its centre maps per axis; its sides (nearly isotropic factors) by the mean.
@@ -80,8 +79,7 @@ std::vector<GraspRect> DetectAtScale(const FrameDetector& detect, const cv::Mat&
 }
 
 refine::TabletopSegmentation SegmentFrame(const cv::Mat& depth_m, DepthKind kind, const Intrinsics& K,
-                                          const refine::TabletopOptions& opt,
-                                          const refine::TablePlaneResult* known) {
+                                          const refine::TabletopOptions& opt, const refine::TablePlaneResult* known) {
   const cv::Mat z = refine::ToZDepth(depth_m, kind, K);
   const refine::TablePlaneResult table = known ? *known : refine::FitTablePlane(z, K);
   return refine::SegmentTabletop(refine::HeightAboveTable(refine::FillHoles(z), K, table.plane), depth_m > 0, K,

@@ -24,11 +24,11 @@ namespace grasp::pipeline {
 using FrameDetector = std::function<std::vector<GraspRect>(const cv::Mat& bgr, const cv::Mat& depth_m)>;
 
 struct DetectionScale {
-  double factor = 1.0;                  // frame pixels -> detector pixels
+  double factor = 1.0;                   // frame pixels -> detector pixels
   std::optional<double> frame_px_per_m;  // f / z_table of the frame (unset without intrinsics)
   std::optional<double> table_distance_m;
   double model_px_per_m = 0;
-  std::string how;                      // a line for people: what was measured and used
+  std::string how;  // a line for people: what was measured and used
 };
 
 // The table's distance along the optical axis from a robust plane fit (refine::FitTablePlane); the median valid

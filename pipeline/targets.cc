@@ -42,8 +42,9 @@ nlohmann::json PlanJson(const calib::GraspPlan& p, bool planned) {
            {{"max_opening_mm", p.max_opening_mm},
             {"object_width_mm", p.object_width_mm},
             {"side_margin_mm", p.side_margin_mm},
-            {"command", "pneumatic: open before the descent, close at the grasp until the jaws meet the object "
-                        "(the opening is checked, not commanded)"}}},
+            {"command",
+             "pneumatic: open before the descent, close at the grasp until the jaws meet the object "
+             "(the opening is checked, not commanded)"}}},
           {"fingers_above_table_mm",
            p.fingers_above_table_mm ? nlohmann::json(*p.fingers_above_table_mm) : nlohmann::json()},
           {"waypoints", wps}};
@@ -79,8 +80,9 @@ nlohmann::json ToJson(const Targets& t) {
     nlohmann::json list = nlohmann::json::array();
     for (const TargetGrasp& g : im.grasps) {
       const GraspRect& r = g.rect;
-      nlohmann::json out = {{"index", g.index},
-                            {"rect", {{"x", r.x}, {"y", r.y}, {"theta", r.theta}, {"w", r.w}, {"h", r.h}, {"score", r.score}}}};
+      nlohmann::json out = {
+          {"index", g.index},
+          {"rect", {{"x", r.x}, {"y", r.y}, {"theta", r.theta}, {"w", r.w}, {"h", r.h}, {"score", r.score}}}};
       if (g.plan) out.update(PlanJson(*g.plan, g.reasons.empty()));
       nlohmann::json rj = nlohmann::json::array();
       for (const auto& x : g.reasons) rj.push_back({{"code", x.code}, {"message", x.message}});
@@ -88,13 +90,15 @@ nlohmann::json ToJson(const Targets& t) {
       out["reasons"] = rj;
       list.push_back(out);
     }
-    images.push_back({{"id", im.id}, {"best", im.best ? nlohmann::json(*im.best) : nlohmann::json()}, {"grasps", list}});
+    images.push_back(
+        {{"id", im.id}, {"best", im.best ? nlohmann::json(*im.best) : nlohmann::json()}, {"grasps", list}});
   }
   const TargetsSummary& s = t.summary;
   nlohmann::json j = {
       {"format", kTargetsFormat},
-      {"frame", "the Dobot's base frame as the firmware reports it: x, y, z of the tool point in mm, r = J1 + J4 "
-                "and the joints in degrees, J3 in the firmware's absolute convention"},
+      {"frame",
+       "the Dobot's base frame as the firmware reports it: x, y, z of the tool point in mm, r = J1 + J4 "
+       "and the joints in degrees, J3 in the firmware's absolute convention"},
       {"options", OptionsJson(t.options, t.require_force_closure)},
       {"images", images},
       {"summary",
@@ -144,9 +148,8 @@ std::string FormatPlanSummary(const Targets& t, size_t max_images) {
     }
     const calib::Waypoint& w = g.plan->waypoints[1];
     os << "grasp #" << g.index << " at (" << w.pose.x_mm << ", " << w.pose.y_mm << ", " << w.pose.z_mm << ") mm, r "
-       << w.pose.r_deg << " deg; J1..J4 " << w.joints.j1_deg << " " << w.joints.j2_deg << " " << w.joints.j3_deg
-       << " " << w.joints.j4_deg << " deg; object " << g.plan->object_width_mm << " mm of " << g.plan->max_opening_mm
-       << "\n";
+       << w.pose.r_deg << " deg; J1..J4 " << w.joints.j1_deg << " " << w.joints.j2_deg << " " << w.joints.j3_deg << " "
+       << w.joints.j4_deg << " deg; object " << g.plan->object_width_mm << " mm of " << g.plan->max_opening_mm << "\n";
   }
   return os.str();
 }

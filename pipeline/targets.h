@@ -38,10 +38,10 @@ std::string ToString(TargetStatus s);  // "planned", "rejected"
 
 // One grasp of the refined file, planned or rejected with its reasons.
 struct TargetGrasp {
-  int index = 0;                            // its rank in the refined file
+  int index = 0;  // its rank in the refined file
   GraspRect rect;
-  std::optional<calib::GraspPlan> plan;     // absent when the refiner gave no 3-D grasp
-  std::vector<calib::Rejection> reasons;    // the refiner's and the planner's; empty when planned
+  std::optional<calib::GraspPlan> plan;   // absent when the refiner gave no 3-D grasp
+  std::vector<calib::Rejection> reasons;  // the refiner's and the planner's; empty when planned
   TargetStatus status() const { return reasons.empty() ? TargetStatus::kPlanned : TargetStatus::kRejected; }
 };
 

@@ -51,8 +51,10 @@ AntipodalBaselineResult RunAntipodalBaseline(const AntipodalBaselinePrepared& p,
     Eigen::Vector2d p, n;
   };
   std::vector<Edge> edges;
-  for (int v = std::max(0, static_cast<int>(input.y - radius)); v <= std::min(H - 1, static_cast<int>(input.y + radius)); ++v)
-    for (int u = std::max(0, static_cast<int>(input.x - radius)); u <= std::min(W - 1, static_cast<int>(input.x + radius)); ++u) {
+  for (int v = std::max(0, static_cast<int>(input.y - radius));
+       v <= std::min(H - 1, static_cast<int>(input.y + radius)); ++v)
+    for (int u = std::max(0, static_cast<int>(input.x - radius));
+         u <= std::min(W - 1, static_cast<int>(input.x + radius)); ++u) {
       if (!p.edges.at<uchar>(v, u)) continue;
       if (std::hypot(u - input.x, v - input.y) > radius) continue;
       const Eigen::Vector2d g(p.gx.at<float>(v, u), p.gy.at<float>(v, u));
@@ -162,7 +164,9 @@ AntipodalBaselineResult RunAntipodalBaseline(const AntipodalBaselinePrepared& p,
     return static_cast<double>(p.z_filled.at<float>(v, u));
   };
   const double z1 = depth_at(b.c1, d), z2 = depth_at(b.c2, -d);
-  r.opening_mm = (p.intrinsics.BackProject(b.c1.x(), b.c1.y(), z1) - p.intrinsics.BackProject(b.c2.x(), b.c2.y(), z2)).norm() * 1000;
+  r.opening_mm =
+      (p.intrinsics.BackProject(b.c1.x(), b.c1.y(), z1) - p.intrinsics.BackProject(b.c2.x(), b.c2.y(), z2)).norm() *
+      1000;
   return r;
 }
 

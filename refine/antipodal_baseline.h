@@ -28,29 +28,29 @@ struct AntipodalBaselineOptions {
   double edge_gradient_m_per_px = 0.002;  // a depth step steeper than this is an edge
   double friction_mu = 0.5;
   int max_edge_pixels = 1000;
-  int initial_samples = 100;   // Dex-Net 2.0's CEM: 100 initial samples,
-  int resamples = 50;          // 50 per iteration,
+  int initial_samples = 100;     // Dex-Net 2.0's CEM: 100 initial samples,
+  int resamples = 50;            // 50 per iteration,
   double elite_fraction = 0.25;  // the top 25 % refit,
-  int iterations = 3;          // 3 iterations
+  int iterations = 3;            // 3 iterations
   double sigma_center_px = 6.0, sigma_angle_deg = 12.0;
   uint64_t seed = 0;
 };
 
 struct AntipodalBaselinePrepared {
   Intrinsics intrinsics;
-  cv::Mat z_filled;      // filled z-depth, CV_32F
-  cv::Mat gx, gy;        // blurred depth gradients (m / px)
-  cv::Mat edges;         // CV_8U
+  cv::Mat z_filled;  // filled z-depth, CV_32F
+  cv::Mat gx, gy;    // blurred depth gradients (m / px)
+  cv::Mat edges;     // CV_8U
 };
 
 AntipodalBaselinePrepared PrepareAntipodalBaseline(const cv::Mat& z_filled, const Intrinsics& K,
                                                    const AntipodalBaselineOptions& opt);
 
 struct AntipodalBaselineResult {
-  bool found = false;          // a sample passed the friction-cone test
-  GraspRect rect;              // centre at the contacts' midpoint, w the contact distance in pixels
+  bool found = false;                  // a sample passed the friction-cone test
+  GraspRect rect;                      // centre at the contacts' midpoint, w the contact distance in pixels
   Eigen::Vector2d contact1, contact2;  // pixels
-  double opening_mm = 0;       // contact distance in metres from back-projected contacts
+  double opening_mm = 0;               // contact distance in metres from back-projected contacts
   double angle1_rad = 0, angle2_rad = 0;
 };
 

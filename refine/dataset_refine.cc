@@ -8,9 +8,34 @@
 #include <grasp/core/math.h>
 #include <grasp/detect/overlay.h>
 #include <grasp/refine/depth_geometry.h>
-#include <grasp/refine/refined_io.h>
 
 namespace grasp::refine {
+
+Grasp3DRecord RecordOf(const RefinedGrasp& g, bool approximate) {
+  Grasp3DRecord r;
+  r.feasible = g.report.feasible;
+  r.force_closure = g.quality.force_closure;
+  r.approximate = approximate;
+  r.infeasible_reason = g.report.infeasible_reason;
+  r.pose = g.grasp3d;
+  r.quality = g.quality;
+  return r;
+}
+
+Grasp3DRecord UnusableDepthRecord(const std::string& why) {
+  Grasp3DRecord r;
+  r.infeasible_reason = "depth unusable: " + why;
+  return r;
+}
+
+void StoreRefinement(const RefinedGrasp& r, bool approximate, PredictedGrasp* g) {
+  const GraspRect in = g->rect;
+  g->input = in;
+  g->grasp3d = RecordOf(r, approximate);
+  g->refine_report = r.report;
+  g->rect = r.rect;
+  g->rect.score = in.score;
+}
 
 std::string ToString(RangeModel m) { return m == RangeModel::kTable ? "table" : "nominal"; }
 
@@ -117,7 +142,7 @@ DatasetRefineResult RefineDatasetPredictions(const Dataset& ds, const RefineOpti
       scene = PrepareScene(LoadSampleDepth(*s), ds.depth_kind, K, opt, res.intrinsics.approximate);
     } catch (const InputError& e) {  // this image's grasps are reported, the others go on
       res.warnings.push_back(im.id + ": " + e.what() + "; its grasps are not refined");
-      for (auto& g : im.grasps) g.extra["grasp3d"] = ToJson(UnusableDepthRecord(e.what()));
+      for (auto& g : im.grasps) g.grasp3d = UnusableDepthRecord(e.what());
       res.counts.grasps += im.grasps.size();
       continue;
     }

@@ -41,7 +41,7 @@ struct DatasetIntrinsics {
   Intrinsics intrinsics;
   bool approximate = false;  // unless the intrinsics came with the data as z-depth
   IntrinsicsSource source;
-  std::string note;          // for the user when the intrinsics were estimated or nominal (empty otherwise)
+  std::string note;  // for the user when the intrinsics were estimated or nominal (empty otherwise)
 };
 
 // The intrinsics for a dataset's depth: the given file (path, when not empty), else the dataset's intrinsics.json,
@@ -59,14 +59,22 @@ struct RefineCounts {
   size_t force_closure = 0;
 };
 
-// Refines every grasp of one image's predictions in place (refined_io.h: StoreRefinement); returns the refined
+// The record of a refinement (approximate: the scene's geometry was approximate).
+Grasp3DRecord RecordOf(const RefinedGrasp& g, bool approximate);
+// The record of a grasp that could not be refined because its image's depth was unusable (`why`).
+Grasp3DRecord UnusableDepthRecord(const std::string& why);
+// Writes a refinement into a grasp of a predictions file: its rectangle becomes the refined one (keeping the input's
+// score); its input, grasp3d and refine_report are set.
+void StoreRefinement(const RefinedGrasp& r, bool approximate, PredictedGrasp* g);
+
+// Refines every grasp of one image's predictions in place (StoreRefinement); returns the refined
 // rectangles and adds to *counts.
 std::vector<GraspRect> RefineImagePredictions(const PreparedScene& scene, ImagePredictions* im,
                                               const RefineOptions& opt, RefineCounts* counts);
 
 struct DatasetRefineOptions {
-  std::filesystem::path intrinsics;  // empty: the dataset's, else as ChooseDatasetIntrinsics with kTable
-  std::filesystem::path overlay_dir; // empty: no overlays
+  std::filesystem::path intrinsics;   // empty: the dataset's, else as ChooseDatasetIntrinsics with kTable
+  std::filesystem::path overlay_dir;  // empty: no overlays
 };
 
 struct DatasetRefineResult {

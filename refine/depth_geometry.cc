@@ -113,8 +113,8 @@ cv::Mat ComputeNormals(const cv::Mat& z, const Intrinsics& K, int radius_px, dou
       if (!(es.eigenvalues()[1] > 1e-12)) continue;
       Eigen::Vector3d nn = es.eigenvectors().col(0);
       if (nn.dot(P[v * z.cols + u]) > 0) nn = -nn;  // towards the camera
-      n.at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(nn.x()), static_cast<float>(nn.y()),
-                                        static_cast<float>(nn.z()));
+      n.at<cv::Vec3f>(v, u) =
+          cv::Vec3f(static_cast<float>(nn.x()), static_cast<float>(nn.y()), static_cast<float>(nn.z()));
     }
   return n;
 }
@@ -155,7 +155,8 @@ TablePlaneResult FitTablePlane(const cv::Mat& z, const Intrinsics& K, const Tabl
     throw InputError("FitTablePlane: tolerance, iterations and stride must be positive");
   if (!(opt.roi_fraction > 0 && opt.roi_fraction <= 1)) throw InputError("FitTablePlane: roi_fraction in (0, 1]");
   std::vector<Eigen::Vector3d> pts;
-  const int u0 = static_cast<int>(z.cols * (1 - opt.roi_fraction) / 2), v0 = static_cast<int>(z.rows * (1 - opt.roi_fraction) / 2);
+  const int u0 = static_cast<int>(z.cols * (1 - opt.roi_fraction) / 2),
+            v0 = static_cast<int>(z.rows * (1 - opt.roi_fraction) / 2);
   for (int v = v0; v < z.rows - v0; v += opt.stride_px)
     for (int u = u0; u < z.cols - u0; u += opt.stride_px)
       if (z.at<float>(v, u) > 0) pts.push_back(K.BackProject(u, v, z.at<float>(v, u)));
@@ -297,9 +298,9 @@ RangeIntrinsicsFit FitRangeIntrinsics(const cv::Mat& range_m, const Intrinsics& 
 
   ceres::Problem problem;
   for (const auto& s : samples)
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RangePlaneResidual, 1, 3, 3>(
-                                 new RangePlaneResidual{s.u, s.v, s.r}),
-                             new ceres::CauchyLoss(opt.loss_scale_m), k, q);
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<RangePlaneResidual, 1, 3, 3>(new RangePlaneResidual{s.u, s.v, s.r}),
+        new ceres::CauchyLoss(opt.loss_scale_m), k, q);
   problem.SetParameterLowerBound(k, 0, opt.min_focal_px);
   problem.SetParameterUpperBound(k, 0, opt.max_focal_px);
   ceres::Solver::Options so;
@@ -331,8 +332,8 @@ RangeIntrinsicsFit FitRangeIntrinsics(const cv::Mat& range_m, const Intrinsics& 
   return fit;
 }
 
-DatasetRangeIntrinsics EstimateDatasetRangeIntrinsics(const std::vector<cv::Mat>& range_images,
-                                                      const Intrinsics& start, const RangeIntrinsicsOptions& opt) {
+DatasetRangeIntrinsics EstimateDatasetRangeIntrinsics(const std::vector<cv::Mat>& range_images, const Intrinsics& start,
+                                                      const RangeIntrinsicsOptions& opt) {
   if (range_images.empty()) throw InputError("range intrinsics: no images to estimate from");
   DatasetRangeIntrinsics out;
   std::vector<double> f, cx, cy;

@@ -79,13 +79,13 @@ struct RangeIntrinsicsOptions {
   double loss_scale_m = 0.003;  // Cauchy scale of the range residual
   int max_iterations = 200;
   double min_focal_px = 100, max_focal_px = 5000;
-  double within_m = 0.005;      // a sample fits the plane when its residual is below this
+  double within_m = 0.005;  // a sample fits the plane when its residual is below this
   void Check() const;
 };
 
 struct RangeIntrinsicsFit {
-  Intrinsics intrinsics;        // the effective intrinsics (fx = fy)
-  Plane table;                  // the table in the camera frame of these intrinsics
+  Intrinsics intrinsics;  // the effective intrinsics (fx = fy)
+  Plane table;            // the table in the camera frame of these intrinsics
   bool converged = false;
   double median_residual_before_m = 0, median_residual_after_m = 0;  // |r - r_plane| over the samples
   double within_before = 0, within_after = 0;                        // fraction of samples within within_m
@@ -105,8 +105,8 @@ struct DatasetRangeIntrinsics {
 
 // A dataset's range images from one fixed camera: each fitted alone, the intrinsics their median. Throws
 // InputError when no image's fit flattens its table (the intrinsics cannot be determined from these images).
-DatasetRangeIntrinsics EstimateDatasetRangeIntrinsics(const std::vector<cv::Mat>& range_images,
-                                                      const Intrinsics& start, const RangeIntrinsicsOptions& opt = {});
+DatasetRangeIntrinsics EstimateDatasetRangeIntrinsics(const std::vector<cv::Mat>& range_images, const Intrinsics& start,
+                                                      const RangeIntrinsicsOptions& opt = {});
 
 // Height of every pixel's point above the plane (CV_32F metres, positive towards the camera; 0 at holes).
 cv::Mat HeightAboveTable(const cv::Mat& z_depth_m, const Intrinsics& K, const Plane& table);

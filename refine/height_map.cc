@@ -140,8 +140,10 @@ std::unique_ptr<HeightMap> BuildHeightMap(const cv::Mat& z, const Intrinsics& K,
     const Eigen::Vector3d& p = pts[i];
     const double r0 = (p.y() - m.y0) / m.res, c0 = (p.x() - m.x0) / m.res;
     const double hw = 0.5 * kFootprintScale * footprint[i] / m.res;  // the pixel's half footprint in cells
-    const int rl = std::max(0, static_cast<int>(std::ceil(r0 - hw))), rh = std::min(m.rows - 1, static_cast<int>(r0 + hw));
-    const int cl = std::max(0, static_cast<int>(std::ceil(c0 - hw))), ch = std::min(m.cols - 1, static_cast<int>(c0 + hw));
+    const int rl = std::max(0, static_cast<int>(std::ceil(r0 - hw))),
+              rh = std::min(m.rows - 1, static_cast<int>(r0 + hw));
+    const int cl = std::max(0, static_cast<int>(std::ceil(c0 - hw))),
+              ch = std::min(m.cols - 1, static_cast<int>(c0 + hw));
     const auto put = [&](int r, int c) {
       double& h = m.height[static_cast<size_t>(r) * m.cols + c];
       h = std::max(h, p.z());

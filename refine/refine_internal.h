@@ -31,14 +31,14 @@ struct Costs {
 // the derivative-free global step.
 class GraspProblem {
  public:
-  GraspProblem(const HeightMap* map, const RefineOptions& opt, const double* prior_x, double sigma_c,
-               double sigma_phi, double sigma_s)
+  GraspProblem(const HeightMap* map, const RefineOptions& opt, const double* prior_x, double sigma_c, double sigma_phi,
+               double sigma_s)
       : edge_{JawEdgeResidual(map, 1, opt.gripper.plate_size_m, opt.edge_samples, kSigmaEdgeM, kInsideWeight),
               JawEdgeResidual(map, -1, opt.gripper.plate_size_m, opt.edge_samples, kSigmaEdgeM, kInsideWeight)},
-        anti_{AntipodalResidual(map, 1, opt.friction_mu, kSigmaSin, kSigmaCone, opt.normal_window_m,
-                                opt.normal_samples),
-              AntipodalResidual(map, -1, opt.friction_mu, kSigmaSin, kSigmaCone, opt.normal_window_m,
-                                opt.normal_samples)},
+        anti_{
+            AntipodalResidual(map, 1, opt.friction_mu, kSigmaSin, kSigmaCone, opt.normal_window_m, opt.normal_samples),
+            AntipodalResidual(map, -1, opt.friction_mu, kSigmaSin, kSigmaCone, opt.normal_window_m,
+                              opt.normal_samples)},
         clear_{ClearanceResidual(map, 1, opt.gripper, kClearMarginM, kSigmaClearM),
                ClearanceResidual(map, -1, opt.gripper, kClearMarginM, kSigmaClearM)},
         prior_(prior_x, sigma_c, sigma_phi, sigma_s),
@@ -80,7 +80,8 @@ class GraspProblem {
                                     new ClearanceResidual(clear_[s])),
                                 nullptr, x);
     }
-    problem->AddResidualBlock(new PriorResidual(prior_x_, prior_sigma_[0], prior_sigma_[1], prior_sigma_[2]), nullptr, x);
+    problem->AddResidualBlock(new PriorResidual(prior_x_, prior_sigma_[0], prior_sigma_[1], prior_sigma_[2]), nullptr,
+                              x);
     for (int i = 0; i < 4; ++i) {
       problem->SetParameterLowerBound(x, i, lo[i]);
       problem->SetParameterUpperBound(x, i, hi[i]);
@@ -97,11 +98,14 @@ class GraspProblem {
   ceres::CauchyLoss anti_loss_;
 };
 
-
 // The largest half contact separation the gripper takes with its clearance on both sides.
-inline double MaxHalfOpening(const RefineOptions& opt) { return 0.5 * opt.gripper.max_opening_m - opt.gripper.clearance_m; }
+inline double MaxHalfOpening(const RefineOptions& opt) {
+  return 0.5 * opt.gripper.max_opening_m - opt.gripper.clearance_m;
+}
 // How far from the grasp centre the open fingers' outer faces reach.
-inline double JawReach(const RefineOptions& opt) { return 0.5 * opt.gripper.max_opening_m + opt.gripper.finger_width_m; }
+inline double JawReach(const RefineOptions& opt) {
+  return 0.5 * opt.gripper.max_opening_m + opt.gripper.finger_width_m;
+}
 // Whether an object extent along the closing line fits between the open jaws with the clearance on both sides.
 bool ExtentFits(const std::pair<double, double>& ext, const RefineOptions& opt);
 

@@ -13,7 +13,6 @@
 #include <grasp/core/math.h>
 #include <grasp/refine/refine_internal.h>
 
-
 namespace grasp::refine {
 
 using namespace detail;
@@ -134,7 +133,8 @@ void Describe(const PreparedScene& scene, const RefineOptions& opt, const double
   const Eigen::Vector3d mid = 0.5 * (p1 + p2);
   const Eigen::Vector3d top_c(mid.x(), mid.y(), top);
   const double half_open = x[3] + opt.gripper.clearance_m;
-  const Eigen::Vector2d pc = project(top_c), pa = project(top_c + half_open * u_t), pb = project(top_c - half_open * u_t);
+  const Eigen::Vector2d pc = project(top_c), pa = project(top_c + half_open * u_t),
+                        pb = project(top_c - half_open * u_t);
   const Eigen::Vector2d d = pa - pb;
   out->rect.x = pc.x();
   out->rect.y = pc.y();
@@ -143,9 +143,9 @@ void Describe(const PreparedScene& scene, const RefineOptions& opt, const double
   // h: the gripper's plate as seen at the object's top (the rectangle is the gripper's footprint).
   const Eigen::Vector3d v_top(-uy, ux, 0);
   out->rect.h = (project(top_c + 0.5 * opt.gripper.plate_size_m * v_top) -
-                project(top_c - 0.5 * opt.gripper.plate_size_m * v_top)).norm();
+                 project(top_c - 0.5 * opt.gripper.plate_size_m * v_top))
+                    .norm();
 }
-
 
 }  // namespace detail
 

@@ -13,7 +13,6 @@
 #include <grasp/core/math.h>
 #include <grasp/refine/refine_internal.h>
 
-
 namespace grasp::refine {
 
 namespace detail {

@@ -12,7 +12,6 @@
 #include <grasp/core/math.h>
 #include <grasp/refine/refine_internal.h>
 
-
 namespace grasp::refine {
 
 using namespace detail;
@@ -86,7 +85,8 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
     return out;
   }
   // Metres per pixel at the candidate, for the pixel-valued uncertainty.
-  const double z_c = scene.z_filled.at<float>(static_cast<int>(std::lround(input.y)), static_cast<int>(std::lround(input.x)));
+  const double z_c =
+      scene.z_filled.at<float>(static_cast<int>(std::lround(input.y)), static_cast<int>(std::lround(input.x)));
   const double m_per_px = z_c / std::min(scene.intrinsics.fx, scene.intrinsics.fy);
   const double sigma_c = opt.sigma_center_px * m_per_px;
   const double sigma_phi = opt.sigma_angle_deg * kPi / 180;
@@ -103,7 +103,8 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   double* hi = box.hi;
   for (int i = 0; i < 2; ++i) {  // stay on the map
     lo[i] = std::max(lo[i], i == 0 ? map.x0 + 0.01 : map.y0 + 0.01);
-    hi[i] = std::min(hi[i], i == 0 ? map.x0 + (map.cols - 1) * map.res - 0.01 : map.y0 + (map.rows - 1) * map.res - 0.01);
+    hi[i] =
+        std::min(hi[i], i == 0 ? map.x0 + (map.cols - 1) * map.res - 0.01 : map.y0 + (map.rows - 1) * map.res - 0.01);
     if (lo[i] > hi[i]) lo[i] = hi[i] = std::clamp(x[i], hi[i], lo[i]);
     x[i] = std::clamp(x[i], lo[i], hi[i]);
   }
@@ -147,6 +148,5 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   out.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
-
 
 }  // namespace grasp::refine

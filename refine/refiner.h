@@ -18,6 +18,7 @@
 
 #include <grasp/core/camera.h>
 #include <grasp/detect/grasp_rect.h>
+#include <grasp/detect/grasp_record.h>
 #include <grasp/core/gripper.h>
 #include <grasp/core/image_io.h>
 #include <grasp/refine/height_map.h>
@@ -70,43 +71,11 @@ struct PreparedScene {
 PreparedScene PrepareScene(const cv::Mat& depth_m, DepthKind kind, const Intrinsics& K, const RefineOptions& opt,
                            bool approximate_intrinsics = false);
 
-struct ResidualShare {
-  std::string name;  // "edge", "antipodal", "clearance", "prior"
-  double cost = 0;
-};
-
-struct RefineReport {
-  bool refined = false;       // the refined grasp replaced the input (it ends in force closure); when false the
-                              // input is returned as it stands, measured, with its verdict
-  bool converged = false;     // Ceres reached a convergence criterion
-  bool feasible = false;      // the object fits the gripper along the final closing axis
-  std::string infeasible_reason;
-  double cost_initial = 0;    // total cost at the input
-  double cost_global = 0;     // after the global step
-  double cost_final = 0;      // after the local solve
-  int iterations = 0;         // Ceres iterations
-  int global_evaluations = 0;
-  int restarts = 0;           // local solves started again from other points of the global step (RefineOptions)
-  std::vector<ResidualShare> shares;  // at the solution, largest first
-  std::string dominant;               // name of the largest share
-  bool centred_along_face = false;    // moved to the middle of its face's force-closure stretch (see RefineOptions)
-  double seconds = 0;
-};
-
-struct Grasp3D {
-  Eigen::Vector3d center_m, contact1_m, contact2_m;  // camera frame (OpenCV), metres
-  Eigen::Vector3d closing_axis, approach;            // unit vectors, camera frame; approach points into the table
-  double opening_mm = 0;                             // contact separation: what the jaws close to
-  double approach_depth_mm = 0;                      // how far below the object's top the fingers close
-  double grasp_height_mm = 0;                        // closing height above the table
-};
-
-struct GraspQuality {
-  double antipodal_angle_deg = 0;  // the larger angle between a contact normal and the closing axis
-  double edge_distance_mm = 0;     // the larger |sdf| at the contacts
-  double clearance_mm = 0;         // the smallest free margin below the fingers' path (negative: a collision)
-  bool force_closure = false;      // both contacts inside the friction cone, fingers free, object fits
-};
+// The report, the 3-D grasp and its quality are the predictions format's values (detect/grasp_record.h).
+using ::grasp::Grasp3D;
+using ::grasp::GraspQuality;
+using ::grasp::RefineReport;
+using ::grasp::ResidualShare;
 
 struct RefinedGrasp {
   GraspRect rect;  // refined rectangle in the original image's pixels

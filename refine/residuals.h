@@ -41,7 +41,11 @@ T SoftHinge(const T& x, double sharpness) {  // ~ max(0, x), error below log(2) 
 struct JawEdgeResidual {
   static constexpr int kMaxSamples = 32;
   JawEdgeResidual(const HeightMap* map, double side, double plate_m, int samples, double sigma_m, double inside_weight)
-      : map_(map), side_(side), plate_(plate_m), samples_(std::clamp(samples, 1, kMaxSamples)), sigma_(sigma_m),
+      : map_(map),
+        side_(side),
+        plate_(plate_m),
+        samples_(std::clamp(samples, 1, kMaxSamples)),
+        sigma_(sigma_m),
         inside_weight_(inside_weight) {}
 
   template <typename T>
@@ -183,8 +187,8 @@ struct AntipodalResidual {
     return true;
   }
 
-  static ceres::CostFunction* Create(const HeightMap* map, double side, double mu, double sigma_sin,
-                                     double sigma_cone, double plate_m = 0.015, int samples = 7) {
+  static ceres::CostFunction* Create(const HeightMap* map, double side, double mu, double sigma_sin, double sigma_cone,
+                                     double plate_m = 0.015, int samples = 7) {
     return new ceres::AutoDiffCostFunction<AntipodalResidual, 2, 4>(
         new AntipodalResidual(map, side, mu, sigma_sin, sigma_cone, plate_m, samples));
   }
@@ -214,7 +218,7 @@ struct ClearanceResidual {
     const T vx = -uy, vy = ux;
     const T top = map_->Height(x[0], x[1]);
     const T zg = T(0.5) * top + SoftHinge(T(0.5 * top - g_.finger_depth_m), 2000.0);  // max(top - depth, top / 2)
-    const double gap = 0.0008;  // start just outside the contact
+    const double gap = 0.0008;                                                        // start just outside the contact
     const T outer = T(0.5 * g_.max_opening_m + g_.finger_width_m);
     for (int j = 0; j < kAlong; ++j) {
       const T d = x[3] + gap + (outer - x[3] - gap) * (static_cast<double>(j) / (kAlong - 1));

@@ -40,7 +40,7 @@ struct TabletopObject {
 };
 
 struct TabletopSegmentation {
-  cv::Mat labels;  // CV_32S: 0 where no object on the table, else TabletopObject::label
+  cv::Mat labels;                       // CV_32S: 0 where no object on the table, else TabletopObject::label
   std::vector<TabletopObject> objects;  // largest first
   double px_per_m = 0;                  // at the table (f / distance): the scale the metric options were read at
   int dropped_small = 0, dropped_border = 0, dropped_off_table = 0, dropped_tall = 0;

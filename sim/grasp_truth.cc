@@ -98,8 +98,8 @@ ExactClosure ExactForceClosure(const SynthScene& scene, const TableGrasp& g, con
     const double t = prim.Intersect(Vector3d(g.center.x(), g.center.y(), 10.0), Vector3d(0, 0, -1), &n);
     if (t > 0) top = std::max(top, 10.0 - t);
   }
-  if (!JawsFree(scene.objects, g.center, u, gripper.max_opening_m, g.center.z(),
-                std::max(top, g.center.z()), gripper)) {
+  if (!JawsFree(scene.objects, g.center, u, gripper.max_opening_m, g.center.z(), std::max(top, g.center.z()),
+                gripper)) {
     out.why = "an open finger collides with something";
     return out;
   }

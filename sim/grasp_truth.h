@@ -19,11 +19,11 @@ struct TableGrasp {
 };
 
 struct FamilyError {
-  int object = -1;           // index into scene.objects
-  int family = -1;           // index into that object's families
-  double center_m = 0;       // horizontal distance to the family's centre segment (or point)
-  double angle_rad = 0;      // to the family's closing axis modulo pi; 0 for a revolute family
-  double width_m = 0;        // |opening - the object's width between the contacts|
+  int object = -1;       // index into scene.objects
+  int family = -1;       // index into that object's families
+  double center_m = 0;   // horizontal distance to the family's centre segment (or point)
+  double angle_rad = 0;  // to the family's closing axis modulo pi; 0 for a revolute family
+  double width_m = 0;    // |opening - the object's width between the contacts|
 };
 
 // The family member nearest to the grasp over every graspable object (by centre distance plus angle, 1 degree
@@ -32,8 +32,8 @@ std::optional<FamilyError> NearestFamily(const SynthScene& scene, const TableGra
 
 struct ExactClosure {
   bool force_closure = false;
-  std::string why;                      // the reason when not
-  double width_m = 0;                   // true contact separation
+  std::string why;                        // the reason when not
+  double width_m = 0;                     // true contact separation
   double angle1_rad = 0, angle2_rad = 0;  // contact normals against the closing axis
 };
 

@@ -63,9 +63,9 @@ RenderedScene RenderScene(const SynthScene& s, const SynthOptions& opt) {
       const double spec = hit >= 0 ? 0.25 * std::pow(std::max(0.0, n.dot(half)), 40) : 0.0;
       Vector3d c = albedo * (s.ambient + s.diffuse * lambert) + Vector3d::Constant(spec);
       for (int k = 0; k < 3; ++k) c[k] = std::clamp(c[k] + 0.012 * gauss(rng), 0.0, 1.0);
-      out.bgr.at<cv::Vec3b>(v, u) = cv::Vec3b(static_cast<uchar>(std::lround(255 * c[2])),
-                                              static_cast<uchar>(std::lround(255 * c[1])),
-                                              static_cast<uchar>(std::lround(255 * c[0])));
+      out.bgr.at<cv::Vec3b>(v, u) =
+          cv::Vec3b(static_cast<uchar>(std::lround(255 * c[2])), static_cast<uchar>(std::lround(255 * c[1])),
+                    static_cast<uchar>(std::lround(255 * c[0])));
     }
   }
   // Sensor model.
@@ -102,7 +102,8 @@ RenderedScene RenderScene(const SynthScene& s, const SynthOptions& opt) {
 // ---------------------------------------------------------------------------------------------------------------
 // Labels
 
-GraspRect ProjectGrasp(const SynthScene& s, const Vector3d& center, const Vector3d& axis, double opening, double plate) {
+GraspRect ProjectGrasp(const SynthScene& s, const Vector3d& center, const Vector3d& axis, double opening,
+                       double plate) {
   const Isometry3d camera_from_table = s.table_from_camera.inverse();
   const auto px = [&](const Vector3d& p) { return s.intrinsics.Project(camera_from_table * p); };
   const Vector3d across = Vector3d::UnitZ().cross(axis).normalized();

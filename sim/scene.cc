@@ -100,9 +100,8 @@ void SynthOptions::Check() const {
   if (!(camera_height_min_m > 0.1 && camera_height_max_m >= camera_height_min_m))
     throw InputError("synth: camera height range must be above 0.1 m and ordered");
   if (!(camera_tilt_max_deg >= 0 && camera_tilt_max_deg < 45)) throw InputError("synth: tilt must be in [0, 45) deg");
-  if (table_from_camera &&
-      !(table_from_camera->matrix().allFinite() && table_from_camera->translation().z() > 0.1 &&
-        table_from_camera->linear().col(2).z() < -std::cos(45 * kPi / 180)))
+  if (table_from_camera && !(table_from_camera->matrix().allFinite() && table_from_camera->translation().z() > 0.1 &&
+                             table_from_camera->linear().col(2).z() < -std::cos(45 * kPi / 180)))
     throw InputError("synth: the fixed camera pose must be above the table (z > 0.1 m) looking down (within 45 deg)");
   if (min_objects < 1 || max_objects < min_objects || max_objects > 8)
     throw InputError("synth: object count range must satisfy 1 <= min <= max <= 8");
@@ -115,7 +114,6 @@ void SynthOptions::Check() const {
 // Scene sampling
 
 namespace {
-
 
 Isometry3d Pose(double x, double y, double z, double yaw, const Eigen::Matrix3d& extra = Eigen::Matrix3d::Identity()) {
   Isometry3d T = Isometry3d::Identity();
@@ -211,7 +209,6 @@ SynthObject MakeObject(std::mt19937_64& rng, double x, double y, double yaw, dou
   o.albedo = HsvToRgb(Uniform(rng, 0, 1), Uniform(rng, 0.4, 0.95), Uniform(rng, 0.35, 0.95));
   return o;
 }
-
 
 // Families of a flat-lying box or lying cylinder primitive `prim` of object `oi`.
 void AddLinearFamilies(const std::vector<SynthObject>& objects, const Primitive& prim, const GripperModel& g,
@@ -312,8 +309,8 @@ void ComputeGraspFamilies(std::vector<SynthObject>* objects, const GripperModel&
   for (auto& o : *objects) {
     o.families.clear();
     for (const auto& prim : o.primitives) {
-      const bool upright = prim.type == Primitive::Type::kCylinder &&
-                           std::fabs(prim.table_from_primitive.linear()(2, 2)) > 0.99;
+      const bool upright =
+          prim.type == Primitive::Type::kCylinder && std::fabs(prim.table_from_primitive.linear()(2, 2)) > 0.99;
       if (upright) {
         const double width = 2 * prim.radius_m;
         if (width + 2 * g.clearance_m > g.max_opening_m) continue;

@@ -53,11 +53,13 @@ nlohmann::json ToJson(const SynthScene& s) {
     nlohmann::json prims = nlohmann::json::array(), fams = nlohmann::json::array();
     for (const auto& p : o.primitives) {
       if (p.type == Primitive::Type::kBox)
-        prims.push_back({{"type", "box"}, {"table_from_primitive", Mat4(p.table_from_primitive)},
-                         {"size_m", Vec(p.size_m)}});
+        prims.push_back(
+            {{"type", "box"}, {"table_from_primitive", Mat4(p.table_from_primitive)}, {"size_m", Vec(p.size_m)}});
       else
-        prims.push_back({{"type", "cylinder"}, {"table_from_primitive", Mat4(p.table_from_primitive)},
-                         {"radius_m", p.radius_m}, {"length_m", p.length_m}});
+        prims.push_back({{"type", "cylinder"},
+                         {"table_from_primitive", Mat4(p.table_from_primitive)},
+                         {"radius_m", p.radius_m},
+                         {"length_m", p.length_m}});
     }
     for (const auto& f : o.families) {
       nlohmann::json fj = {{"type", f.type == GraspFamily::Type::kParallel ? "parallel" : "revolute"},
@@ -74,8 +76,11 @@ nlohmann::json ToJson(const SynthScene& s) {
       }
       fams.push_back(fj);
     }
-    objects.push_back({{"object_id", o.object_id}, {"kind", o.kind}, {"albedo_rgb", Vec(o.albedo)},
-                       {"primitives", prims}, {"families", fams}});
+    objects.push_back({{"object_id", o.object_id},
+                       {"kind", o.kind},
+                       {"albedo_rgb", Vec(o.albedo)},
+                       {"primitives", prims},
+                       {"families", fams}});
   }
   return {{"id", s.id},
           {"seed", s.seed},

@@ -32,8 +32,8 @@ namespace grasp::sim {
 struct Primitive {
   enum class Type { kBox, kCylinder } type = Type::kBox;
   Eigen::Isometry3d table_from_primitive = Eigen::Isometry3d::Identity();  // box centred, cylinder axis along z
-  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  // box: full extents along x, y, z
-  double radius_m = 0, length_m = 0;                 // cylinder
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();                        // box: full extents along x, y, z
+  double radius_m = 0, length_m = 0;                                       // cylinder
   bool Contains(const Eigen::Vector3d& p_in_table, double inflate_m = 0) const;
   // Ray (origin, unit direction) in the table frame; returns the hit distance or a negative number, and the outward
   // normal at the hit.
@@ -44,7 +44,7 @@ struct GraspFamily {
   enum class Type { kParallel, kRevolute } type = Type::kParallel;
   Eigen::Vector3d center_from_m, center_to_m;  // parallel: the centre's segment; revolute: both the fixed centre
   Eigen::Vector3d closing_axis = Eigen::Vector3d::UnitX();  // parallel only (unit, horizontal)
-  double width_m = 0;         // object's extent between the contacts
+  double width_m = 0;                                       // object's extent between the contacts
   double opening_m = 0;       // the labelled opening (width plus clearance, at most the gripper's maximum)
   double grasp_height_m = 0;  // height of the fingers' closing line above the table
   double top_height_m = 0;    // height of the object's top surface there
@@ -99,10 +99,10 @@ struct SynthScene {
 };
 
 struct RenderedScene {
-  cv::Mat bgr;          // CV_8UC3
-  cv::Mat depth_true_m; // CV_32F z-depth, exact
-  cv::Mat depth_m;      // CV_32F z-depth with sensor noise and holes (0)
-  cv::Mat object_index; // CV_32S: -1 table/background, else index into scene.objects
+  cv::Mat bgr;           // CV_8UC3
+  cv::Mat depth_true_m;  // CV_32F z-depth, exact
+  cv::Mat depth_m;       // CV_32F z-depth with sensor noise and holes (0)
+  cv::Mat object_index;  // CV_32S: -1 table/background, else index into scene.objects
 };
 
 // Fills each object's grasp families from its primitives and the gripper (jaw collisions checked against every
@@ -136,7 +136,7 @@ struct SynthSummary {
 // Writes `count` scenes in Cornell's layout into `out_dir` (ids from first_id, default 5000), plus scene.json,
 // intrinsics.json and z.txt. Each scene's own seed derives from `seed` and its index, so scene i is the same
 // whatever `count` is.
-SynthSummary WriteSynthDataset(const std::filesystem::path& out_dir, int count, uint64_t seed,
-                               const SynthOptions& opt, int first_id = 5000);
+SynthSummary WriteSynthDataset(const std::filesystem::path& out_dir, int count, uint64_t seed, const SynthOptions& opt,
+                               int first_id = 5000);
 
 }  // namespace grasp::sim

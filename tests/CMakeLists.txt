@@ -59,6 +59,8 @@ foreach(mode kill disk+readonly concurrent)
   set_tests_properties(${name} PROPERTIES LABELS faults TIMEOUT 900 COST 100)
 endforeach()
 add_test(NAME layering COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
+# Every C++ source laid out as .clang-format says (bash scripts/check_format.sh --fix rewrites them).
+add_test(NAME format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_format.sh ${PROJECT_SOURCE_DIR})
 
 # The fuzzers' findings replayed through the same harnesses (fuzz/harnesses.cc) in the normal build:
 # tests/fuzz_regressions/<target>/ (scripts/fuzz.sh, docs/reliability.md#fuzzing).

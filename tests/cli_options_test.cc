@@ -19,11 +19,31 @@ namespace grasp::app {
 namespace {
 
 // What apps/main.cc registers, in its order (checked against main.cc below).
-const std::vector<std::string> kRegistered = {
-    "AddDemo", "AddSynth", "AddDataset", "AddSplit", "AddGroundTruth", "AddDetect", "AddEval", "AddDraw",
-    "AddRefine", "AddTrain", "AddModel", "AddStudy", "AddStudyReport", "AddPlan", "AddCalibrate", "AddSynthRecording",
-    "AddSimArm", "AddExecute", "AddCalibrateSession", "AddFrames", "AddBenchRefine", "AddBenchRefineDataset",
-    "AddBenchDetect", "AddBenchReal", "AddBenchCalibrate"};
+const std::vector<std::string> kRegistered = {"AddDemo",
+                                              "AddSynth",
+                                              "AddDataset",
+                                              "AddSplit",
+                                              "AddGroundTruth",
+                                              "AddDetect",
+                                              "AddEval",
+                                              "AddDraw",
+                                              "AddRefine",
+                                              "AddTrain",
+                                              "AddModel",
+                                              "AddStudy",
+                                              "AddStudyReport",
+                                              "AddPlan",
+                                              "AddCalibrate",
+                                              "AddSynthRecording",
+                                              "AddSimArm",
+                                              "AddExecute",
+                                              "AddCalibrateSession",
+                                              "AddFrames",
+                                              "AddBenchRefine",
+                                              "AddBenchRefineDataset",
+                                              "AddBenchDetect",
+                                              "AddBenchReal",
+                                              "AddBenchCalibrate"};
 
 std::unique_ptr<CLI::App> MakeApp(std::vector<Command>* cmds) {
   auto app = std::make_unique<CLI::App>("grasp");

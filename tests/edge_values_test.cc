@@ -31,7 +31,8 @@
 #include <grasp/detect/predictions.h>
 #include <grasp/detect/split.h>
 #include <grasp/pipeline/targets.h>
-#include <grasp/refine/refined_io.h>
+#include <grasp/detect/grasp_record_io.h>
+#include <grasp/refine/dataset_refine.h>
 #include <grasp/sim/synth.h>
 #ifdef GRASP_EDGE_WITH_NET
 #include <grasp/detect/net/config.h>
@@ -44,31 +45,56 @@ namespace {
 using nlohmann::json;
 
 enum class M {
-  kString, kNumber, kObject, kArray, kBool, kNull, kRemoved, kInf, kNegInf, kNaN, kNegative, kZero, kHuge
+  kString,
+  kNumber,
+  kObject,
+  kArray,
+  kBool,
+  kNull,
+  kRemoved,
+  kInf,
+  kNegInf,
+  kNaN,
+  kNegative,
+  kZero,
+  kHuge
 };
 
 const char* Name(M m) {
   switch (m) {
-    case M::kString: return "a string";
-    case M::kNumber: return "a number";
-    case M::kObject: return "an object";
-    case M::kArray: return "an array";
-    case M::kBool: return "a bool";
-    case M::kNull: return "null";
-    case M::kRemoved: return "removed";
-    case M::kInf: return "1e999";
-    case M::kNegInf: return "-1e999";
-    case M::kNaN: return "NaN";
-    case M::kNegative: return "negated";
-    case M::kZero: return "0";
-    case M::kHuge: return "1e10";
+    case M::kString:
+      return "a string";
+    case M::kNumber:
+      return "a number";
+    case M::kObject:
+      return "an object";
+    case M::kArray:
+      return "an array";
+    case M::kBool:
+      return "a bool";
+    case M::kNull:
+      return "null";
+    case M::kRemoved:
+      return "removed";
+    case M::kInf:
+      return "1e999";
+    case M::kNegInf:
+      return "-1e999";
+    case M::kNaN:
+      return "NaN";
+    case M::kNegative:
+      return "negated";
+    case M::kZero:
+      return "0";
+    case M::kHuge:
+      return "1e10";
   }
   return "?";
 }
 
 // Any value at all (a field kept as written, or not read). 1e999, -1e999 and NaN are never allowed: they are not
 // JSON, and the file is refused as a whole wherever they stand.
-const std::set<M> kAll = {M::kString, M::kNumber, M::kObject,   M::kArray, M::kBool,
+const std::set<M> kAll = {M::kString, M::kNumber,  M::kObject,   M::kArray, M::kBool,
                           M::kNull,   M::kRemoved, M::kNegative, M::kZero,  M::kHuge};
 const std::set<M> kRemoved = {M::kRemoved};
 const std::set<M> kZero = {M::kZero};
@@ -100,25 +126,34 @@ const std::vector<Allowed> kTable = {
     {"gripper", "/clearance_m", kZero, "0: no margin wanted beside the object"},
     {"predictions", "/format", kRemoved, "files written before the version key have none"},
     {"predictions", "/images/*/grasps", kRemoved, "an image without grasps is a miss"},
-    {"predictions", "/images/*/grasps/*/score", {M::kRemoved, M::kNegative, M::kZero},
+    {"predictions",
+     "/images/*/grasps/*/score",
+     {M::kRemoved, M::kNegative, M::kZero},
      "optional ranking key of any sign"},
     {"predictions", "/images/*/grasps/*/x", kSign, "a rectangle may reach past the image's edge"},
     {"predictions", "/images/*/grasps/*/y", kSign, "a rectangle may reach past the image's edge"},
     {"predictions", "/images/*/grasps/*/theta", kSign, "any angle, wrapped into [0, pi)"},
-    {"predictions", "/images/*/grasps/*/candidate", kAll, "other fields are kept as written, not read"},
+    {"predictions", "/images/*/grasps/*/candidate", kRemoved, "optional: the detector's flag, read as a boolean"},
     {"predictions", "/images/*/note", kAll, "other fields are kept as written, not read"},
-    {"refined", "/images/*/grasps/*/refine_report/**", kAll, "the solver's report: kept, not read"},
-    {"refined", "/images/*/grasps/*/refine_report", kAll, "the solver's report: kept, not read"},
-    {"refined", "/images/*/grasps/*/input/**", kAll, "the rectangle before refinement: kept, not read"},
-    {"refined", "/images/*/grasps/*/input", kAll, "the rectangle before refinement: kept, not read"},
+    {"refined", "/images/*/grasps/*/refine_report", kRemoved, "optional: the solver's report"},
+    {"refined", "/images/*/grasps/*/refine_report/*", kRemoved, "every key of the report optional"},
+    {"refined", "/images/*/grasps/*/refine_report/cost_final", kZero, "a cost of zero: an exact fit"},
+    {"refined", "/images/*/grasps/*/input", kRemoved, "optional: the rectangle before refinement"},
+    {"refined", "/images/*/grasps/*/input/x", kSign, "a rectangle may reach past the image's edge"},
+    {"refined", "/images/*/grasps/*/input/y", kSign, "a rectangle may reach past the image's edge"},
+    {"refined", "/images/*/grasps/*/input/theta", kSign, "any angle, wrapped into [0, pi)"},
     {"refined", "/images/*/grasps/*/grasp3d", kRemoved, "a grasp without grasp3d is not refined (plan says so)"},
     {"refined", "/images/*/grasps/*/grasp3d/feasible", kRemoved, "absent flags read as false"},
     {"refined", "/images/*/grasps/*/grasp3d/force_closure", kRemoved, "absent flags read as false"},
     {"refined", "/images/*/grasps/*/grasp3d/approximate", kRemoved, "absent flags read as false (older files)"},
     {"refined", "/images/*/grasps/*/grasp3d/infeasible_reason", kRemoved, "only an infeasible grasp has one"},
-    {"refined", "/images/*/grasps/*/grasp3d/grasp_height_mm", {M::kRemoved, M::kNegative, M::kZero},
+    {"refined",
+     "/images/*/grasps/*/grasp3d/grasp_height_mm",
+     {M::kRemoved, M::kNegative, M::kZero},
      "optional (NaN: the table unknown); either sign where no object is under the jaws"},
-    {"refined", "/images/*/grasps/*/grasp3d/approach_depth_mm", {M::kRemoved, M::kNegative, M::kZero},
+    {"refined",
+     "/images/*/grasps/*/grasp3d/approach_depth_mm",
+     {M::kRemoved, M::kNegative, M::kZero},
      "optional (0); either sign where no object is under the jaws"},
     {"refined", "/images/*/grasps/*/grasp3d/contacts_m", kRemoved, "optional: the centre"},
     {"refined", "/images/*/grasps/*/grasp3d/quality", kRemoved, "optional: a reader takes what is there"},
@@ -137,8 +172,7 @@ const std::vector<Allowed> kTable = {
     {"refined", "/images/*/grasps/*/grasp3d/approach/2", {M::kNegative}, "a unit vector of any direction"},
     {"refined", "/format", kRemoved, "files written before the version key have none"},
     {"refined", "/images/*/grasps", kRemoved, "an image without grasps is a miss"},
-    {"refined", "/images/*/grasps/*/score", {M::kRemoved, M::kNegative, M::kZero},
-     "optional ranking key of any sign"},
+    {"refined", "/images/*/grasps/*/score", {M::kRemoved, M::kNegative, M::kZero}, "optional ranking key of any sign"},
     {"refined", "/images/*/grasps/*/x", kSign, "a rectangle may reach past the image's edge"},
     {"refined", "/images/*/grasps/*/y", kSign, "a rectangle may reach past the image's edge"},
     {"refined", "/images/*/grasps/*/theta", kSign, "any angle, wrapped into [0, pi)"},
@@ -203,9 +237,13 @@ const std::vector<Allowed> kTable = {
     {"calibration", "/loo/per_view/*/*", kZero, "a report: 0 on exact data"},
     {"calibration", "/observability", kRemoved, "a report: optional (observable)"},
     {"calibration", "/observability/*", kRemoved, "a report: optional"},
-    {"calibration", "/observability/eigenvalues/*", {M::kNegative, M::kZero, M::kHuge},
+    {"calibration",
+     "/observability/eigenvalues/*",
+     {M::kNegative, M::kZero, M::kHuge},
      "a report: any finite value, of any magnitude"},
-    {"calibration", "/observability/condition", {M::kNegative, M::kZero, M::kHuge},
+    {"calibration",
+     "/observability/condition",
+     {M::kNegative, M::kZero, M::kHuge},
      "a report: any finite value (a condition of 1e12 is a finding)"},
     {"calibration", "/solver/**", kAll, "a free-form report"},
     {"calibration", "/solver", kAll, "a free-form report"},
@@ -238,7 +276,9 @@ const std::vector<Allowed> kTable = {
     {"targets", "/images/*/grasps/*/tool_r_*/**", kAll, "the yaw choice: in the waypoints already"},
     {"targets", "/images/*/grasps/*/gripper", kAll, "the gripper's margins: for people"},
     {"targets", "/images/*/grasps/*/gripper/**", kAll, "the gripper's margins: for people"},
-    {"targets", "/images/*/grasps/*/fingers_above_table_mm", {M::kRemoved, M::kNull, M::kNegative, M::kZero},
+    {"targets",
+     "/images/*/grasps/*/fingers_above_table_mm",
+     {M::kRemoved, M::kNull, M::kNegative, M::kZero},
      "optional (null: the table unknown); its sign is what execution checks"},
     {"targets", "/images/*/grasps/*/waypoints/*/*_mm", kSign, "a position in the base frame, either sign"},
     {"targets", "/images/*/grasps/*/waypoints/*/*_deg", kSign, "an angle, either sign"},
@@ -373,29 +413,54 @@ std::string Mutated(const json& seed, const std::string& pointer, M m) {
   json& v = doc[ptr];
   std::string literal;
   switch (m) {
-    case M::kString: v = "abc"; break;
-    case M::kNumber: v = 7; break;
-    case M::kObject: v = json::object({{"a", 1}}); break;
-    case M::kArray: v = json::array({1}); break;
-    case M::kBool: v = true; break;
-    case M::kNull: v = nullptr; break;
+    case M::kString:
+      v = "abc";
+      break;
+    case M::kNumber:
+      v = 7;
+      break;
+    case M::kObject:
+      v = json::object({{"a", 1}});
+      break;
+    case M::kArray:
+      v = json::array({1});
+      break;
+    case M::kBool:
+      v = true;
+      break;
+    case M::kNull:
+      v = nullptr;
+      break;
     case M::kRemoved: {
       json& parent = doc[ptr.parent_pointer()];
       parent.erase(ptr.back());
       break;
     }
-    case M::kInf: literal = "1e999"; break;
-    case M::kNegInf: literal = "-1e999"; break;
-    case M::kNaN: literal = "NaN"; break;
+    case M::kInf:
+      literal = "1e999";
+      break;
+    case M::kNegInf:
+      literal = "-1e999";
+      break;
+    case M::kNaN:
+      literal = "NaN";
+      break;
     case M::kNegative: {
       const double x = v.get<double>();
-      if (x == 0) v = -1;
-      else if (v.is_number_integer()) v = -v.get<int64_t>();
-      else v = -x;
+      if (x == 0)
+        v = -1;
+      else if (v.is_number_integer())
+        v = -v.get<int64_t>();
+      else
+        v = -x;
       break;
     }
-    case M::kZero: v = 0; break;
-    case M::kHuge: v = 1e10; break;
+    case M::kZero:
+      v = 0;
+      break;
+    case M::kHuge:
+      v = 1e10;
+      break;
   }
   if (literal.empty()) return doc.dump(1);
   v = kSentinel;
@@ -508,15 +573,20 @@ json PredictionsSeed() {
            {{{"id", "pcd0100"},
              {"note", "kept"},
              {"grasps",
-              {{{"x", 320.5}, {"y", 240.5}, {"theta", 0.5}, {"w", 60.0}, {"h", 20.0}, {"score", 0.9},
+              {{{"x", 320.5},
+                {"y", 240.5},
+                {"theta", 0.5},
+                {"w", 60.0},
+                {"h", 20.0},
+                {"score", 0.9},
                 {"candidate", true}}}}},
             {{"id", "pcd0101"}, {"grasps", json::array()}}}}};
 }
 
 json RefinedSeed() {
-  refine::Grasp3DRecord ok;
+  Grasp3DRecord ok;
   ok.feasible = ok.force_closure = true;
-  refine::Grasp3D g;
+  Grasp3D g;
   g.center_m = {0.01, -0.02, 0.6};
   g.contact1_m = {0.025, -0.02, 0.6};
   g.contact2_m = {-0.005, -0.02, 0.6};
@@ -526,7 +596,7 @@ json RefinedSeed() {
   g.approach_depth_mm = 15;
   g.grasp_height_mm = 20;
   ok.pose = g;
-  refine::GraspQuality q;
+  GraspQuality q;
   q.antipodal_angle_deg = 5;
   q.edge_distance_mm = 1.5;
   q.clearance_mm = 3;
@@ -540,13 +610,8 @@ json RefinedSeed() {
   return {{"format", kPredictionsFormat}, {"images", {{{"id", "pcd0100"}, {"grasps", {grasp0, grasp1}}}}}};
 }
 
-void LoadRefined(const std::filesystem::path& path) {
-  const Predictions p = LoadPredictions(path);
-  for (size_t i = 0; i < p.images.size(); ++i)
-    for (size_t k = 0; k < p.images[i].grasps.size(); ++k)
-      refine::ReadGrasp3D(p.images[i].grasps[k],
-                          JsonPlace(path.string()).Key("images").Index(i).Key("grasps").Index(k));
-}
+// The refiner's keys are read typed with the predictions (detect/predictions.h).
+void LoadRefined(const std::filesystem::path& path) { LoadPredictions(path); }
 
 json SplitSeed() {
   Split s;
@@ -689,18 +754,34 @@ json SceneSeed() {
   return ToJson(sim::GenerateScene("pcd5000", 3, 0, opt));
 }
 
-TEST(EdgeValues, Intrinsics) { Sweep({"intrinsics", IntrinsicsSeed(), [](const auto& p) { LoadIntrinsics(p); }}); }
-TEST(EdgeValues, CameraFiles) { Sweep({"camera", CameraSeed(), [](const auto& p) { LoadCameraFile(p); }}); }
-TEST(EdgeValues, Grippers) { Sweep({"gripper", ToJson(GripperModel{}), [](const auto& p) { LoadGripper(p); }}); }
-TEST(EdgeValues, Predictions) { Sweep({"predictions", PredictionsSeed(), [](const auto& p) { LoadPredictions(p); }}); }
+TEST(EdgeValues, Intrinsics) {
+  Sweep({"intrinsics", IntrinsicsSeed(), [](const auto& p) { LoadIntrinsics(p); }});
+}
+TEST(EdgeValues, CameraFiles) {
+  Sweep({"camera", CameraSeed(), [](const auto& p) { LoadCameraFile(p); }});
+}
+TEST(EdgeValues, Grippers) {
+  Sweep({"gripper", ToJson(GripperModel{}), [](const auto& p) { LoadGripper(p); }});
+}
+TEST(EdgeValues, Predictions) {
+  Sweep({"predictions", PredictionsSeed(), [](const auto& p) { LoadPredictions(p); }});
+}
 TEST(EdgeValues, RefinedGrasps) { Sweep({"refined", RefinedSeed(), LoadRefined}); }
-TEST(EdgeValues, Splits) { Sweep({"split", SplitSeed(), [](const auto& p) { LoadSplit(p); }}); }
-TEST(EdgeValues, EvaluationReports) { Sweep({"eval", EvalSeed(), [](const auto& p) { LoadEvalReport(p); }}); }
-TEST(EdgeValues, Recordings) { Sweep({"recording", RecordingSeed(), [](const auto& p) { calib::LoadRecording(p); }}); }
+TEST(EdgeValues, Splits) {
+  Sweep({"split", SplitSeed(), [](const auto& p) { LoadSplit(p); }});
+}
+TEST(EdgeValues, EvaluationReports) {
+  Sweep({"eval", EvalSeed(), [](const auto& p) { LoadEvalReport(p); }});
+}
+TEST(EdgeValues, Recordings) {
+  Sweep({"recording", RecordingSeed(), [](const auto& p) { calib::LoadRecording(p); }});
+}
 TEST(EdgeValues, Calibrations) {
   Sweep({"calibration", CalibrationSeed(), [](const auto& p) { calib::LoadCalibration(p); }});
 }
-TEST(EdgeValues, Targets) { Sweep({"targets", TargetsSeed(), [](const auto& p) { pipeline::LoadTargets(p); }}); }
+TEST(EdgeValues, Targets) {
+  Sweep({"targets", TargetsSeed(), [](const auto& p) { pipeline::LoadTargets(p); }});
+}
 TEST(EdgeValues, CalibrationPlans) {
   Sweep({"plan", PlanSeed(), [](const auto& p) { calib::CalibrationPlanFromJson(ReadJsonFile(p), p.string()); }});
 }
@@ -719,8 +800,8 @@ TEST(EdgeValues, TrainingConfigs) {
   Sweep({"train", ToJson(c), [](const auto& p) { net::LoadTrainConfig(p); }});
 }
 TEST(EdgeValues, ModelDescriptions) {
-  Sweep({"model", ToJson(net::ModelMeta{}),
-         [](const auto& p) { net::ModelMetaFromJson(ReadJsonFile(p), p.string()); }});
+  Sweep(
+      {"model", ToJson(net::ModelMeta{}), [](const auto& p) { net::ModelMetaFromJson(ReadJsonFile(p), p.string()); }});
 }
 #endif
 
@@ -773,8 +854,10 @@ void SweepText(const TextReader& r) {
       if (k == tok.size()) values = {"removed"};
       for (const std::string& v : values) {
         std::vector<std::string> t = tok;
-        if (k == tok.size()) t.pop_back();  // the last number missing
-        else t[k] = v;
+        if (k == tok.size())
+          t.pop_back();  // the last number missing
+        else
+          t[k] = v;
         if (t == tok) continue;
         std::string line;
         for (size_t x = 0; x < t.size(); ++x) line += (x ? std::string(1, r.sep) : "") + t[x];
@@ -793,9 +876,8 @@ void SweepText(const TextReader& r) {
             continue;
           }
           ASSERT_FALSE(r.strict) << what << ": accepted";
-          const bool named = std::any_of(res.warnings.begin(), res.warnings.end(), [&](const Warning& w) {
-            return w.ToString().rfind(at, 0) == 0;
-          });
+          const bool named = std::any_of(res.warnings.begin(), res.warnings.end(),
+                                         [&](const Warning& w) { return w.ToString().rfind(at, 0) == 0; });
           EXPECT_TRUE(named && res.skipped > 0) << what << ": no warning naming " << at;
           ++refused;
         } catch (const InputError& e) {
@@ -820,19 +902,31 @@ bool IsPlainNumber(const std::string& v) {
 
 TEST(EdgeValues, CornellRectangles) {
   // Pixel coordinates: 0 and negative ones (a corner past the image's edge) are coordinates like any other.
-  SweepText({"cornell", {"253.0 319.7", "309.0 324.0", "307.0 350.0", "251.0 345.7"}, ' ', false,
-             ReadCornellRectFile, [](size_t, const std::string& v) { return IsPlainNumber(v); }});
+  SweepText({"cornell",
+             {"253.0 319.7", "309.0 324.0", "307.0 350.0", "251.0 345.7"},
+             ' ',
+             false,
+             ReadCornellRectFile,
+             [](size_t, const std::string& v) { return IsPlainNumber(v); }});
 }
 
 TEST(EdgeValues, JacquardLines) {
   // x, y: a centre may lie past the edge; theta any angle; w and h must be positive.
-  SweepText({"jacquard", {"512.0;480.5;-30.0;60.0;20.0", "100.0;120.0;45.0;40.0;15.0"}, ';', false,
-             ReadJacquardGraspFile, [](size_t k, const std::string& v) { return k < 3 && IsPlainNumber(v); }});
+  SweepText({"jacquard",
+             {"512.0;480.5;-30.0;60.0;20.0", "100.0;120.0;45.0;40.0;15.0"},
+             ';',
+             false,
+             ReadJacquardGraspFile,
+             [](size_t k, const std::string& v) { return k < 3 && IsPlainNumber(v); }});
 }
 
 TEST(EdgeValues, SupplementAnnotations) {
   // cls 1..19; x_min < x_max, y_min < y_max; a box may start at 0 or before the edge.
-  SweepText({"supplement", {"5 10 20 60 45", "12 100.5 80 150 140"}, ' ', true, ReadSupplementAnnotationFile,
+  SweepText({"supplement",
+             {"5 10 20 60 45", "12 100.5 80 150 140"},
+             ' ',
+             true,
+             ReadSupplementAnnotationFile,
              [](size_t k, const std::string& v) { return (k == 1 || k == 2) && IsPlainNumber(v); }});
 }
 

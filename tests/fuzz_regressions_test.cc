@@ -57,7 +57,8 @@ TEST(FuzzRegressions, EveryFindingIsReadOrRefusedWithAnInputError) {
       const std::string b = Bytes(f);
       // Minimised (-minimize_crash=1) to a few KB; a model file is a zip archive whose structure alone takes more
       // (its tensor entries are dropped, the 64-byte aligned code entries stay): 40 KB there.
-      EXPECT_LE(b.size(), (TorchOnly(d.filename().string()) ? 40u : 8u) * 1024) << "a regression input should be minimised";
+      EXPECT_LE(b.size(), (TorchOnly(d.filename().string()) ? 40u : 8u) * 1024)
+          << "a regression input should be minimised";
       EXPECT_NO_THROW(t->run(reinterpret_cast<const uint8_t*>(b.data()), b.size()));
       ++replayed;
     }

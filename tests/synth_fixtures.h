@@ -10,8 +10,8 @@ namespace grasp::test {
 // A camera `height_m` above the table point (x, y), looking straight down and then tilted by `tilt_rad` about
 // `tilt_axis` (table frame).
 inline sim::SynthScene CameraAboveTable(double height_m = 0.5, double tilt_rad = 0,
-                                   const Eigen::Vector3d& tilt_axis = Eigen::Vector3d::UnitX(), double x = 0,
-                                   double y = 0) {
+                                        const Eigen::Vector3d& tilt_axis = Eigen::Vector3d::UnitX(), double x = 0,
+                                        double y = 0) {
   sim::SynthScene s;
   s.id = "pcd5000";
   s.intrinsics = Intrinsics::RealSenseD435();

@@ -17,12 +17,12 @@ inline std::filesystem::path SharedData() {
 }
 
 // Skips the test (loudly) when the shared data is absent; CI always has it.
-#define REQUIRE_SHARED_DATA(sub)                                                                 \
-  do {                                                                                           \
-    if (!std::filesystem::exists(::grasp::test::SharedData() / (sub))) {                         \
+#define REQUIRE_SHARED_DATA(sub)                                                                     \
+  do {                                                                                               \
+    if (!std::filesystem::exists(::grasp::test::SharedData() / (sub))) {                             \
       if (std::getenv("CI")) FAIL() << "shared data missing in CI: " << ::grasp::test::SharedData(); \
-      GTEST_SKIP() << "shared data not found at " << ::grasp::test::SharedData();               \
-    }                                                                                            \
+      GTEST_SKIP() << "shared data not found at " << ::grasp::test::SharedData();                    \
+    }                                                                                                \
   } while (0)
 
 // A fresh temporary folder, removed when the object goes out of scope.

@@ -2,7 +2,7 @@
 # (-D_GLIBCXX_USE_CXX11_ABI among them): the installed headers (HEADERS) include no libtorch; darknet.h,
 # rotation_conv.h, grasp_net.h, grasp_loss.h, model_file.h and checkpoint.h are internal (tests of them link torch themselves).
 grasp_library(detect_net DIR detect/net
-  SOURCES config.cc darknet.cc rotation_conv.cc grasp_net.cc grasp_loss.cc model_file.cc checkpoint.cc detector.cc trainer.cc study.cc bench.cc
+  SOURCES config.cc darknet.cc rotation_conv.cc grasp_net.cc grasp_loss.cc model_file.cc checkpoint.cc detector.cc trainer.cc train_config.cc train_data.cc study.cc bench.cc
   PUBLIC grasp::detect
   PRIVATE ${TORCH_LIBRARIES}
   HEADERS config.h detector.h trainer.h study.h bench.h)

@@ -66,8 +66,10 @@ nlohmann::json Paired(const BenchDetectOptions& o, GraspNet a, GraspNet b, int s
   std::vector<double> ratio;
   for (int i = 0; i < o.runs; ++i) {
     double ta, tb;
-    if (i % 2 == 0) ta = time(a), tb = time(b);
-    else tb = time(b), ta = time(a);
+    if (i % 2 == 0)
+      ta = time(a), tb = time(b);
+    else
+      tb = time(b), ta = time(a);
     ratio.push_back(ta / tb);
   }
   std::sort(ratio.begin(), ratio.end());
@@ -76,8 +78,8 @@ nlohmann::json Paired(const BenchDetectOptions& o, GraspNet a, GraspNet b, int s
   std::vector<double> dev;
   for (double r : ratio) dev.push_back(std::fabs(r - med));
   std::sort(dev.begin(), dev.end());
-  return nlohmann::json{{"median", med}, {"p10", q(0.1)}, {"p90", q(0.9)}, {"mad", dev[dev.size() / 2]},
-                        {"pairs", ratio.size()}};
+  return nlohmann::json{
+      {"median", med}, {"p10", q(0.1)}, {"p90", q(0.9)}, {"mad", dev[dev.size() / 2]}, {"pairs", ratio.size()}};
 }
 
 }  // namespace
@@ -109,7 +111,9 @@ nlohmann::json BenchDetect(const BenchDetectOptions& o) {
       j["shipped_rem_over_plain_paired"] = Paired(o, shipped, GraspNet(plain), o.size);
     }
   } else {  // the key is present and says why there is no number
-    j["shipped"] = {{"latency_ms_median", nullptr}, {"gflop", nullptr}, {"gflops_per_s", nullptr},
+    j["shipped"] = {{"latency_ms_median", nullptr},
+                    {"gflop", nullptr},
+                    {"gflops_per_s", nullptr},
                     {"note", "no model file at " + o.model.string()}};
   }
   if (!o.sweep_widths.empty()) {

@@ -15,11 +15,11 @@ struct BenchDetectOptions {
   int warmup = 5;
   int size = 320;  // input pixels (square)
   int threads = 2;
-  int rem_channels = 256;           // REM width of the full networks
-  std::filesystem::path model;      // measured under "shipped" when the file exists
-  std::vector<double> sweep_widths; // also time the shipped network (untrained weights) at these widths...
-  std::vector<int> sweep_sizes;     // ...and input sizes (multiples of 32; empty: `size`)
-  void Check() const;               // throws InputError naming the field
+  int rem_channels = 256;            // REM width of the full networks
+  std::filesystem::path model;       // measured under "shipped" when the file exists
+  std::vector<double> sweep_widths;  // also time the shipped network (untrained weights) at these widths...
+  std::vector<int> sweep_sizes;      // ...and input sizes (multiples of 32; empty: `size`)
+  void Check() const;                // throws InputError naming the field
 };
 
 // The report: {"input": {size, batch}, "threads", "runs", "full_rem", "full_plain", "rem_over_plain_paired",

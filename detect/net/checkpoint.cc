@@ -79,7 +79,8 @@ std::string LoadCheckpoint(const std::filesystem::path& path, const TrainConfig&
   // grasp train before 2026-12-21 wrote Adam's own serialisation, which names its version.
   if (const ZipEntry* pkl = FindZipEntry(entries, "data.pkl");
       pkl && pkl->method == 0 && bytes.find("pytorch_version", pkl->data) < pkl->data + pkl->size)
-    throw InputError(where + ": a checkpoint of grasp train before 2026-12-21 (Adam's state keyed by memory "
+    throw InputError(where +
+                     ": a checkpoint of grasp train before 2026-12-21 (Adam's state keyed by memory "
                      "addresses, which cannot be checked): start the run again in a new folder");
   CheckArchive(bytes, entries, CheckpointReference(cfg), where, kWhat, "run's config.json");
   torch::serialize::InputArchive ar, m, a;

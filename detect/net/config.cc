@@ -28,8 +28,11 @@ void GraspNetConfig::Check() const {
 }
 
 nlohmann::json ToJson(const GraspNetConfig& c) {
-  return {{"width", c.width},   {"anchors", c.anchors}, {"angle_head", ToString(c.angle_head)},
-          {"rem", c.rem},       {"rotation_activation", c.rotation_activation},
+  return {{"width", c.width},
+          {"anchors", c.anchors},
+          {"angle_head", ToString(c.angle_head)},
+          {"rem", c.rem},
+          {"rotation_activation", c.rotation_activation},
           {"rem_channels", c.rem_channels}};
 }
 
@@ -68,9 +71,9 @@ void ReadAugmentSizes(const JsonIn& a, AugmentOptions* o) {
 
 nlohmann::json ToJson(const ModelMeta& m) {
   nlohmann::json j = {{"format", kModelFormat},
-          {"net", ToJson(m.net)},
-          {"augment", {{"crop_px", m.augment.crop_px}, {"input_px", m.augment.input_px}}},
-          {"encoding", {{"depth_span_m", m.encoding.depth_span_m}}}};
+                      {"net", ToJson(m.net)},
+                      {"augment", {{"crop_px", m.augment.crop_px}, {"input_px", m.augment.input_px}}},
+                      {"encoding", {{"depth_span_m", m.encoding.depth_span_m}}}};
   if (m.train_px_per_m > 0) j["scale"] = {{"px_per_m", m.train_px_per_m}};
   return j;
 }
@@ -81,8 +84,9 @@ ModelScale ScaleOf(const ModelMeta& m) {
 
 std::string ModelScale::Describe() const {
   char b[160];
-  std::snprintf(b, sizeof b, recorded ? "%.0f px/m, recorded in the model file"
-                                      : "%.0f px/m, assumed (Cornell's: the model file records no scale)",
+  std::snprintf(b, sizeof b,
+                recorded ? "%.0f px/m, recorded in the model file"
+                         : "%.0f px/m, assumed (Cornell's: the model file records no scale)",
                 px_per_m);
   return b;
 }

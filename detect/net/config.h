@@ -18,7 +18,7 @@ namespace grasp::net {
 enum class AngleHead { kReg, kCls, kRot };
 AngleHead AngleHeadFromString(const std::string& s);  // "reg", "cls", "rot"; std::invalid_argument otherwise
 std::string ToString(AngleHead h);
-int AngleOutputs(AngleHead h);                         // 1, 18, 6
+int AngleOutputs(AngleHead h);  // 1, 18, 6
 
 struct GraspNetConfig {
   double width = 1.0;
@@ -43,12 +43,12 @@ double GraspNetGflop(const GraspNetConfig& cfg, int size);
 
 // The loss's weights (grasp_loss.h says where each term comes from).
 struct LossWeights {
-  double coord = 1.0;        // lambda_cd
-  double angle = 1.0;        // lambda_ag
-  double confidence = 5.0;   // lambda_pr
-  double no_object = 1.0;    // YOLO9000's noobject_scale
-  double ignore_iou = 0.6;   // YOLO9000's thresh
-  double intermediate = 0.5; // the paper's half weight of the REM's intermediate terms
+  double coord = 1.0;         // lambda_cd
+  double angle = 1.0;         // lambda_ag
+  double confidence = 5.0;    // lambda_pr
+  double no_object = 1.0;     // YOLO9000's noobject_scale
+  double ignore_iou = 0.6;    // YOLO9000's thresh
+  double intermediate = 0.5;  // the paper's half weight of the REM's intermediate terms
 };
 
 // What a model file says about its network besides the weights:
@@ -62,7 +62,7 @@ inline constexpr const char* kModelFormat = "grasp-model/1";
 inline constexpr double kCornellPixelsPerM = 585.6 / 1.203;
 struct ModelMeta {
   GraspNetConfig net;
-  AugmentOptions augment;      // only crop_px and input_px matter at inference
+  AugmentOptions augment;  // only crop_px and input_px matter at inference
   RgbdEncodingOptions encoding;
   // Pixels per metre at the table of the frames it was trained on (TrainConfig::train_px_per_m); 0: the file
   // records none (written before the key), and Cornell's is assumed (ScaleOf).

@@ -7,19 +7,17 @@ namespace grasp::net {
 
 const std::vector<ConvSpec>& DarkNet19Specs() {
   static const std::vector<ConvSpec> specs = {
-      {3, 32, true},    {3, 64, true},    {3, 128, false}, {1, 64, false},  {3, 128, true},  {3, 256, false},
-      {1, 128, false},  {3, 256, true},   {3, 512, false}, {1, 256, false}, {3, 512, false}, {1, 256, false},
-      {3, 512, true},   {3, 1024, false}, {1, 512, false}, {3, 1024, false}, {1, 512, false}, {3, 1024, false}};
+      {3, 32, true},   {3, 64, true},    {3, 128, false}, {1, 64, false},   {3, 128, true},  {3, 256, false},
+      {1, 128, false}, {3, 256, true},   {3, 512, false}, {1, 256, false},  {3, 512, false}, {1, 256, false},
+      {3, 512, true},  {3, 1024, false}, {1, 512, false}, {3, 1024, false}, {1, 512, false}, {3, 1024, false}};
   return specs;
 }
 
-int ScaledChannels(int channels, double width) {
-  return std::max(8, static_cast<int>(std::lround(channels * width)));
-}
+int ScaledChannels(int channels, double width) { return std::max(8, static_cast<int>(std::lround(channels * width))); }
 
 ConvBnLeakyImpl::ConvBnLeakyImpl(int in, int out, int kernel) {
-  conv_ = register_module(
-      "conv", torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, kernel).padding(kernel / 2).bias(false)));
+  conv_ = register_module("conv",
+                          torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, kernel).padding(kernel / 2).bias(false)));
   bn_ = register_module("bn", torch::nn::BatchNorm2d(out));
 }
 

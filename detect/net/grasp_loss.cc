@@ -74,8 +74,7 @@ struct Assignment {
 };
 
 // Confidence targets and the no-object mask for one head. Returns (zg per assignment, noobj mask N x A x S x S).
-std::pair<torch::Tensor, torch::Tensor> ConfidenceTargets(const torch::Tensor& out,
-                                                          const std::vector<Assignment>& as,
+std::pair<torch::Tensor, torch::Tensor> ConfidenceTargets(const torch::Tensor& out, const std::vector<Assignment>& as,
                                                           const std::vector<std::vector<GraspRect>>& truth,
                                                           const std::vector<std::pair<double, double>>& anchors,
                                                           bool intermediate, AngleHead head, double stride,
@@ -182,8 +181,8 @@ LossParts GraspLoss(const GraspNetOutput& out, const std::vector<std::vector<Gra
     const torch::Tensor w = pw * torch::exp(sel.select(1, 2).clamp(-kMaxLogScale, kMaxLogScale));
     const torch::Tensor h = ph * torch::exp(sel.select(1, 3).clamp(-kMaxLogScale, kMaxLogScale));
     const torch::Tensor z = torch::sigmoid(sel.select(1, 4));
-    const auto [zg, noobj] = ConfidenceTargets(o, as, truth, anchors, intermediate, cfg.angle_head, stride,
-                                               wt.ignore_iou);
+    const auto [zg, noobj] =
+        ConfidenceTargets(o, as, truth, anchors, intermediate, cfg.angle_head, stride, wt.ignore_iou);
     const torch::Tensor zall = torch::sigmoid(o.select(2, 4));
     torch::Tensor coord = ((x - gx).pow(2) + (y - gy).pow(2) + (w - gw).pow(2) + (h - gh).pow(2)).sum();
     torch::Tensor conf = (z - zg).pow(2).sum();
@@ -223,8 +222,7 @@ LossParts GraspLoss(const GraspNetOutput& out, const std::vector<std::vector<Gra
       mang = torch::nn::functional::cross_entropy(
           msel.slice(1, 5, 9), cls4, torch::nn::functional::CrossEntropyFuncOptions().reduction(torch::kSum));
     }
-    const torch::Tensor mid =
-        wt.coord * mcoord + wt.confidence * mconf + wt.no_object * mnobj + wt.angle * mang;
+    const torch::Tensor mid = wt.coord * mcoord + wt.confidence * mconf + wt.no_object * mnobj + wt.angle * mang;
     total = total + wt.intermediate * mid;
     parts.intermediate = wt.intermediate * mid.item<double>() * inv_n;
   }

@@ -40,9 +40,9 @@ namespace grasp::net {
 std::vector<std::pair<double, double>> AnchorShapes(int anchors);
 
 struct LossParts {
-  torch::Tensor total;  // scalar, differentiable
+  torch::Tensor total;                                                           // scalar, differentiable
   double coord = 0, confidence = 0, no_object = 0, angle = 0, intermediate = 0;  // values, for logs
-  int assigned = 0;  // ground truths assigned to a cell
+  int assigned = 0;                                                              // ground truths assigned to a cell
 };
 
 // `truth[n]`: image n's positive rectangles in input pixels. `stride`: input pixels per grid cell.

@@ -19,9 +19,9 @@ double GraspNetGflop(const GraspNetConfig& cfg, int size) {
   const int A = cfg.anchors, out_final = A * (5 + AngleOutputs(cfg.angle_head));
   if (cfg.rem) {
     const int r = ScaledChannels(cfg.rem_channels, cfg.width), dec = std::max(8, r / 4);
-    conv(5, c, 4 * r, s);   // the four turned kernels
-    conv(1, r, A * 9, s);   // intermediate head
-    conv(1, A * 9, dec, s); // decompression
+    conv(5, c, 4 * r, s);    // the four turned kernels
+    conv(1, r, A * 9, s);    // intermediate head
+    conv(1, A * 9, dec, s);  // decompression
     conv(1, r + dec, out_final, s);
   } else {
     const int out = ScaledChannels(specs.back().channels, cfg.width);

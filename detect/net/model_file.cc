@@ -22,8 +22,10 @@ std::string GraspConfigFromPickle(const std::string& pkl) {
   static const std::string key = std::string("X\x0c\0\0\0", 5) + "grasp_config";
   for (size_t at = pkl.find(key); at != std::string::npos; at = pkl.find(key, at + 1)) {
     size_t v = at + key.size();
-    if (v < pkl.size() && pkl[v] == 'q') v += 2;
-    else if (v < pkl.size() && pkl[v] == 'r') v += 5;
+    if (v < pkl.size() && pkl[v] == 'q')
+      v += 2;
+    else if (v < pkl.size() && pkl[v] == 'r')
+      v += 5;
     if (v + 5 > pkl.size() || pkl[v] != 'X') continue;
     const size_t len = LittleEndian(pkl, v + 1, 4);
     if (len > pkl.size() - (v + 5)) continue;
@@ -40,7 +42,8 @@ std::string ArchiveGraspConfig(const std::string& b, const std::vector<ZipEntry>
   if (!pkl) NotAReadableArchive(where, kModel, "no data.pkl entry");
   if (pkl->method != 0) NotAReadableArchive(where, kModel, "entry data.pkl is compressed; libtorch stores it");
   const std::string bytes = ZipEntryBytes(b, *pkl, where, kModel);
-  if (!ZipCrcMatches(bytes, *pkl)) NotAReadableArchive(where, kModel, "entry data.pkl is damaged: its CRC-32 does not match");
+  if (!ZipCrcMatches(bytes, *pkl))
+    NotAReadableArchive(where, kModel, "entry data.pkl is damaged: its CRC-32 does not match");
   const std::string config = GraspConfigFromPickle(bytes);
   if (config.empty())
     throw InputError(where + ": model archive has no grasp_config entry (not written by grasp train)");
@@ -122,8 +125,8 @@ void CheckArchive(const std::string& b, const std::vector<ZipEntry>& entries, co
     if (!e) other("entry " + w.name + " is missing");
     if (IsTensorData(w) && e->size != w.size)
       throw InputError(where + ": parameters do not fit the " + config_name + " (tensor data " + w.name + " holds " +
-                       std::to_string(e->size) + " bytes, the " + config_name + "'s network " +
-                       std::to_string(w.size) + ")");
+                       std::to_string(e->size) + " bytes, the " + config_name + "'s network " + std::to_string(w.size) +
+                       ")");
     const bool sized_freely = free && w.name == "data.pkl";
     if ((!sized_freely && e->size != w.size) || e->method != w.method) other("entry " + w.name + " differs");
   }
@@ -146,7 +149,8 @@ void CheckArchive(const std::string& b, const std::vector<ZipEntry>& entries, co
       if (e.size < head + 5 + tail || b.compare(e.data, head, want, 0, head) != 0 || b[e.data + head] != 'X')
         other("entry data.pkl differs");
       const size_t len = LittleEndian(b, e.data + head + 1, 4);
-      if (len != e.size - head - 5 - tail || b.compare(e.data + e.size - tail, tail, want, want.size() - tail, tail) != 0)
+      if (len != e.size - head - 5 - tail ||
+          b.compare(e.data + e.size - tail, tail, want, want.size() - tail, tail) != 0)
         other("entry data.pkl differs");
       continue;
     }

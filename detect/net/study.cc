@@ -68,16 +68,35 @@ HoldOut HoldOutForValidation(const Dataset& ds, double fraction, uint64_t seed, 
   return h;
 }
 
-ImagePredictions ToImagePredictions(const std::string& id, const Detection& d, double threshold) {
-  ImagePredictions ip;
-  ip.id = id;
-  for (const GraspRect& r : d.ranked) {
-    PredictedGrasp g;
-    g.rect = r;
-    g.extra["candidate"] = r.score >= threshold;
-    ip.grasps.push_back(g);
+TrainingSet AssembleTrainingSet(const TrainConfig& cfg, const std::vector<Dataset>& datasets,
+                                const TrainingSetOptions& opt) {
+  TrainingSet set;
+  if (!opt.split_file.empty()) {
+    if (datasets.size() != 1) throw InputError("--split goes with exactly one --dataset");
+    const Dataset& ds = datasets.front();
+    const Split split = LoadSplit(opt.split_file);
+    ValidateSplit(split, opt.split_file.string(), &ds);
+    if (opt.fold < 0 || opt.fold >= static_cast<int>(split.folds.size()))
+      throw InputError("--fold must be in [0, " + std::to_string(split.folds.size()) + ")");
+    const Fold& f = split.folds[opt.fold];
+    set.train = EncodeSamples(ds, f.train, cfg.encoding);
+    set.val = EncodeSamples(ds, f.val, cfg.encoding);
+    return set;
   }
-  return ip;
+  for (const Dataset& ds : datasets) {
+    const bool first = &ds == &datasets.front();
+    const HoldOut h = HoldOutForValidation(ds, first ? opt.val_fraction : 0.0, opt.val_seed, opt.val_by_object);
+    const auto t = EncodeSamples(ds, h.train, cfg.encoding);
+    const auto v = EncodeSamples(ds, h.val, cfg.encoding);
+    set.train.insert(set.train.end(), t.begin(), t.end());
+    set.val.insert(set.val.end(), v.begin(), v.end());
+    set.val_ids.insert(set.val_ids.end(), h.val.begin(), h.val.end());
+  }
+  return set;
+}
+
+ImagePredictions ToImagePredictions(const std::string& id, const Detection& d, double threshold) {
+  return RankedPredictions(id, d.ranked, threshold);
 }
 
 std::string StudyTitle(const TrainConfig& cfg, SplitKind kind) {
@@ -97,7 +116,8 @@ PlotSeries ValidationCurve(const fs::path& log_csv, const std::string& label) {
 std::string StudyMarkdown(const std::string& title, const EvalReport& r, const std::vector<int>& best_epochs) {
   std::ostringstream o;
   o << "### " << title << "\n\n| fold | test images | IoU 0.25 | IoU 0.30 | IoU 0.35 | best epoch (validation) |\n"
-    << "|---|---|---|---|---|---|\n" << std::fixed << std::setprecision(1);
+    << "|---|---|---|---|---|---|\n"
+    << std::fixed << std::setprecision(1);
   for (size_t f = 0; f < r.folds.size(); ++f) {
     const FoldScore& s = r.folds[f];
     o << "| " << s.fold << " | " << s.n;
@@ -127,9 +147,8 @@ void RunFold(const TrainConfig& cfg, const Dataset& ds, const Fold& fold, const 
   const std::vector<TrainSample> val = EncodeSamples(ds, fold.val, cfg.encoding);
   if (hooks.note)
     hooks.note("[fold " + std::to_string(fold.index) + "] " + std::to_string(fold.train.size()) +
-               " training images (+" + std::to_string(added.size()) +
-               " synthetic or from the config's datasets), " + std::to_string(fold.val.size()) + " validation, " +
-               std::to_string(fold.test.size()) + " test");
+               " training images (+" + std::to_string(added.size()) + " synthetic or from the config's datasets), " +
+               std::to_string(fold.val.size()) + " validation, " + std::to_string(fold.test.size()) + " test");
   std::function<void(const TrainProgress&)> progress;
   if (hooks.progress) progress = [&](const TrainProgress& p) { hooks.progress(fold.index, p); };
   const TrainResult result = Train(cfg, train, val, dir, resume, progress);
@@ -208,8 +227,8 @@ std::optional<StudyReport> RunStudy(const TrainConfig& cfg, const Dataset& ds, c
 StudySummary SummarizeStudies(const std::vector<fs::path>& studies) {
   StudySummary sum;
   std::ostringstream md;
-  md << "| study | folds | IoU 0.25 | IoU 0.30 | IoU 0.35 |\n|---|---|---|---|---|\n" << std::fixed
-     << std::setprecision(1);
+  md << "| study | folds | IoU 0.25 | IoU 0.30 | IoU 0.35 |\n|---|---|---|---|---|\n"
+     << std::fixed << std::setprecision(1);
   for (const fs::path& s : studies) {
     const std::string where = (s / "report.json").string();
     const nlohmann::json j = ReadJsonFile(s / "report.json");

@@ -52,13 +52,31 @@ struct HoldOut {
 };
 HoldOut HoldOutForValidation(const Dataset& ds, double fraction, uint64_t seed, bool by_object);
 
+// The images `grasp train` trains and selects on. With `split_file` (grasp split; exactly one dataset, checked
+// against it): fold `fold`'s train and val parts. Without: every dataset's samples train, but for a seeded hold-out
+// of `val_fraction` of the first's (images, or whole objects with val_by_object) for model selection.
+struct TrainingSetOptions {
+  std::filesystem::path split_file;
+  int fold = -1;
+  double val_fraction = 0.2;
+  uint64_t val_seed = 0;
+  bool val_by_object = false;
+};
+struct TrainingSet {
+  std::vector<TrainSample> train, val;
+  std::vector<std::string> val_ids;  // the hold-out's ids, sorted (empty with a split file)
+};
+// Throws InputError naming the option (--split, --fold) or the file.
+TrainingSet AssembleTrainingSet(const TrainConfig& cfg, const std::vector<Dataset>& datasets,
+                                const TrainingSetOptions& opt);
+
 // A detection as a predictions entry: every rectangle, ranked, marked "candidate" when its score reaches threshold.
 ImagePredictions ToImagePredictions(const std::string& id, const Detection& d, double threshold);
 
 // What a study run reports to its caller (the library prints nothing).
 struct StudyHooks {
-  std::function<void(const std::string& line)> note;                // one line of news (a fold skipped, sizes)
-  std::function<void(int fold, const TrainProgress&)> progress;      // Train's progress, per fold
+  std::function<void(const std::string& line)> note;             // one line of news (a fold skipped, sizes)
+  std::function<void(int fold, const TrainProgress&)> progress;  // Train's progress, per fold
 };
 
 struct StudyOptions {

@@ -58,7 +58,7 @@ struct TrainOptions {
   int warmup_epochs = 2;
   uint64_t seed = 0;
   int threads = 2;
-  double ema = 0;  // decay of the weight average per step; 0 = off
+  double ema = 0;    // decay of the weight average per step; 0 = off
   std::string init;  // model file to start from (as written in the config); empty = random initialisation
 };
 
@@ -99,8 +99,8 @@ struct TrainSample {
   std::string id;
   ViewSource source;
   cv::Mat encoded;
-  std::vector<GraspRect> positives;      // for the loss
-  std::vector<LabelledGrasp> labelled;   // for the metric (exact corners)
+  std::vector<GraspRect> positives;     // for the loss
+  std::vector<LabelledGrasp> labelled;  // for the metric (exact corners)
 };
 TrainSample EncodeSample(const Sample& s, const RgbdEncodingOptions& enc);
 // The samples `ids` of `ds` encoded (InputError naming the dataset for an id it lacks); every sample with no ids.
@@ -120,9 +120,9 @@ struct EpochLog {
 
 struct TrainProgress {
   int epoch = 0, epochs = 0, step = 0, steps = 0;
-  double loss = 0;        // running mean over the epoch so far
+  double loss = 0;  // running mean over the epoch so far
   double images_per_s = 0;
-  double eta_s = 0;       // for the whole run
+  double eta_s = 0;                    // for the whole run
   const EpochLog* finished = nullptr;  // set once per epoch, after validation
 };
 

@@ -32,9 +32,9 @@ void ExpectRoundTrip(const Packet& p, const std::string& hex) {
 }
 
 TEST(DobotProtocol, RequestsWorkedByHand) {
-  ExpectRoundTrip(GetPoseRequest(), "AA AA 02 0A 00 F6");             // 0x0A -> 256 - 10 = 246
-  ExpectRoundTrip(GetAlarmsStateRequest(), "AA AA 02 14 00 EC");      // 20 -> 236
-  ExpectRoundTrip(ClearAllAlarmsStateRequest(), "AA AA 02 15 01 EA"); // 21 + 1 = 22 -> 234
+  ExpectRoundTrip(GetPoseRequest(), "AA AA 02 0A 00 F6");                     // 0x0A -> 256 - 10 = 246
+  ExpectRoundTrip(GetAlarmsStateRequest(), "AA AA 02 14 00 EC");              // 20 -> 236
+  ExpectRoundTrip(ClearAllAlarmsStateRequest(), "AA AA 02 15 01 EA");         // 21 + 1 = 22 -> 234
   ExpectRoundTrip(SetHomeCmdRequest(true), "AA AA 06 1F 03 00 00 00 00 DE");  // 31 + 3 = 34 -> 222
   ExpectRoundTrip(SetEndEffectorSuctionCupRequest(true, true, true), "AA AA 04 3E 03 01 01 BD");  // 62+3+2 = 67
   ExpectRoundTrip(SetEndEffectorGripperRequest(true, false, true), "AA AA 04 3F 03 01 00 BD");    // 63+3+1 = 67
@@ -66,8 +66,9 @@ TEST(DobotProtocol, RequestsWorkedByHand) {
 
 TEST(DobotProtocol, AnswersWorkedByHand) {
   // GetPose's answer: x 200, y 0, z 50, r 0, joints 0: sum 10 + 139 + 138 = 287 = 31 -> 225 = 0xE1.
-  const Packet pose = DecodeOne(H("AA AA 22 0A 00 00 00 48 43 00 00 00 00 00 00 48 42 00 00 00 00 00 00 00 00 00 00 00 "
-                                  "00 00 00 00 00 00 00 00 00 E1"));
+  const Packet pose =
+      DecodeOne(H("AA AA 22 0A 00 00 00 48 43 00 00 00 00 00 00 48 42 00 00 00 00 00 00 00 00 00 00 00 "
+                  "00 00 00 00 00 00 00 00 00 E1"));
   const Pose p = ParsePose(pose);
   EXPECT_EQ(p.x, 200.f);
   EXPECT_EQ(p.y, 0.f);

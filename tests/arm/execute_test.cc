@@ -31,8 +31,8 @@ PlannedGrasp Grasp(const std::string& image, int index, double y_mm) {
   g.fingers_above_table_mm = 3;
   const calib::DobotGeometry geo;
   for (const auto& [name, grip, z] : {std::tuple<const char*, const char*, double>{"pre_grasp", "open", 10},
-                                     {"grasp", "close", -40},
-                                     {"lift", "closed", 10}}) {
+                                      {"grasp", "close", -40},
+                                      {"lift", "closed", 10}}) {
     Waypoint w;
     w.name = name, w.gripper = grip;
     w.pose = {240, y_mm, z, 15};
@@ -55,9 +55,9 @@ TEST(SelectGrasp, FirstImageWithAPlanOrTheNamedOneAndRank) {
   EXPECT_EQ(SelectGrasp(t, std::nullopt).index, 2);
   EXPECT_EQ(SelectGrasp(t, std::nullopt, 1).index, 5);
   EXPECT_EQ(SelectGrasp(t, std::string("b"), 1).index, 5);
-  EXPECT_THROW(SelectGrasp(t, std::string("a")), InputError);   // no planned grasp
-  EXPECT_THROW(SelectGrasp(t, std::string("c")), InputError);   // no such image
-  EXPECT_THROW(SelectGrasp(t, std::nullopt, 2), InputError);    // no such rank
+  EXPECT_THROW(SelectGrasp(t, std::string("a")), InputError);  // no planned grasp
+  EXPECT_THROW(SelectGrasp(t, std::string("c")), InputError);  // no such image
+  EXPECT_THROW(SelectGrasp(t, std::nullopt, 2), InputError);   // no such rank
   EXPECT_THROW(SelectGrasp(t, std::nullopt, -1), InputError);
   TargetsFile none;
   none.images.push_back({"a", {}});

@@ -21,8 +21,8 @@ namespace {
 
 // The sim's own kinematics and calibrate's agree (two implementations of the same published geometry).
 TEST(SimArmKinematics, AgreesWithCalibrateAndInverts) {
-  for (const std::array<double, 4> j : {std::array<double, 4>{0, 0, 0, 0}, {30, 40, 10, -20}, {-80, 10, 50, 100},
-                                        {100, 70, -10, 0}}) {
+  for (const std::array<double, 4> j :
+       {std::array<double, 4>{0, 0, 0, 0}, {30, 40, 10, -20}, {-80, 10, 50, 100}, {100, 70, -10, 0}}) {
     const Pose p = SimArm::Forward(j);
     const calib::DobotPose c = calib::ForwardKinematics({j[0], j[1], j[2], j[3]}, calib::DobotGeometry{});
     EXPECT_NEAR(p.x, c.x_mm, 1e-3);
@@ -72,7 +72,8 @@ class ServedArm {
     link_ = (dir_.path() / "dobot.pty").string();
     std::atomic<bool> ready{false};
     thread_ = std::thread([this, opt, &ready]() {
-      ServeSimArm(link_, opt, stop_, [&](const std::string&) { ready = true; }, &arm_);
+      ServeSimArm(
+          link_, opt, stop_, [&](const std::string&) { ready = true; }, &arm_);
     });
     while (!ready) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
@@ -99,8 +100,8 @@ PlannedGrasp TestGrasp() {
   g.fingers_above_table_mm = 3;
   const calib::DobotGeometry geo;
   for (const auto& [name, grip, z] : {std::tuple<const char*, const char*, double>{"pre_grasp", "open", 10},
-                                     {"grasp", "close", -40},
-                                     {"lift", "closed", 10}}) {
+                                      {"grasp", "close", -40},
+                                      {"lift", "closed", 10}}) {
     Waypoint w;
     w.name = name, w.gripper = grip;
     w.pose = {240, -60, z, 15};
@@ -197,7 +198,9 @@ TEST(SimArmExecute, EveryInjectedFaultStopsTheQueueAndNamesTheStep) {
     const ExecRun r = ExecuteOn(s);
     ExpectStopped(r, "grasp", cause, stopped);
     ASSERT_EQ(r.result.reached.size(), 1u);  // the pre-grasp was reached, the grasp was not
-    if (stopped) EXPECT_LT(s.arm()->TruePose().z, 10.001f);  // the arm is no lower than it was told to go
+    if (stopped) {
+      EXPECT_LT(s.arm()->TruePose().z, 10.001f);  // the arm is no lower than it was told to go
+    }
   }
 }
 

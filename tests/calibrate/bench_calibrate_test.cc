@@ -15,9 +15,9 @@ TEST(BenchCalibrate, SummaryCountsFailuresAsInfinitelyWrong) {
   s.trans_mm = {10, 20, 30, 40};
   s.failures = 1;
   ErrorSummary m = Summarise(s, 5);
-  EXPECT_DOUBLE_EQ(m.rot_deg_median, 3.0);          // of {1, 2, 3, 4, inf}
+  EXPECT_DOUBLE_EQ(m.rot_deg_median, 3.0);  // of {1, 2, 3, 4, inf}
   EXPECT_DOUBLE_EQ(m.trans_mm_median, 30.0);
-  EXPECT_FALSE(std::isfinite(m.rot_deg_p90));       // between 4 and inf
+  EXPECT_FALSE(std::isfinite(m.rot_deg_p90));  // between 4 and inf
   EXPECT_EQ(m.failures, 1);
   nlohmann::json j = ToJson(m);
   EXPECT_EQ(j.at("rot_err_deg_median"), 3.0);

@@ -26,8 +26,8 @@ Eigen::Isometry3d TopCamera(double tilt_deg = 0) {
 }
 
 // A grasp given in the base frame (mm, unit vectors), expressed in the camera frame as a grasp source would.
-GraspPoseInCamera FromBase(const Eigen::Isometry3d& base_from_camera, const Eigen::Vector3d& center_mm,
-                           double yaw_deg, double opening_mm = 15,
+GraspPoseInCamera FromBase(const Eigen::Isometry3d& base_from_camera, const Eigen::Vector3d& center_mm, double yaw_deg,
+                           double opening_mm = 15,
                            const Eigen::Vector3d& approach_in_base = -Eigen::Vector3d::UnitZ()) {
   const Eigen::Isometry3d camera_from_base = base_from_camera.inverse();
   GraspPoseInCamera g;
@@ -244,7 +244,7 @@ TEST(GraspToJoints, EveryReasonIsReportedNotOnlyTheFirst) {
 TEST(GraspToJoints, ToolOffsetAndGripperMountingAngle) {
   const Eigen::Isometry3d T = TopCamera();
   PlanOptions o = TableOptions();
-  o.arm.tool_offset_x_mm = 20;  // the fingertips 20 mm out along the flange's x
+  o.arm.tool_offset_x_mm = 20;       // the fingertips 20 mm out along the flange's x
   o.gripper_closing_angle_deg = 90;  // the jaws close along the tool's y
   const Eigen::Vector3d c(250, 30, -40);
   const GraspPlan p = PlanGrasp(FromBase(T, c, 45), T, o);

@@ -37,20 +37,18 @@ TEST(HandEyeCosts, CornerReprojectionIsZeroAtTheTruthAndScaledBySigma) {
   const Pose c(s.base_from_camera), m(s.flange_from_marker);
   const double arm[6] = {0, 0, 0, 0, 0, 0};
   const Eigen::Vector3d p_k = p.marker.CornerInMarker(obs.ids[0]);
-  auto r = Evaluate(CornerReprojection::Create(p_k, p.arm_poses[1], &p.camera,
-                                               obs.pixels[0], 0.5, false),
+  auto r = Evaluate(CornerReprojection::Create(p_k, p.arm_poses[1], &p.camera, obs.pixels[0], 0.5, false),
                     {c.q, c.t, m.q, m.t, arm});
   EXPECT_NEAR(r[0], 0, 1e-6);
   EXPECT_NEAR(r[1], 0, 1e-6);
   // The same corner seen 1 px to the right: -1 px / 0.5 px sigma = -2.
-  r = Evaluate(CornerReprojection::Create(p_k, p.arm_poses[1], &p.camera,
-                                          obs.pixels[0] + Eigen::Vector2d(1, 0), 0.5, false),
-               {c.q, c.t, m.q, m.t, arm});
+  r = Evaluate(
+      CornerReprojection::Create(p_k, p.arm_poses[1], &p.camera, obs.pixels[0] + Eigen::Vector2d(1, 0), 0.5, false),
+      {c.q, c.t, m.q, m.t, arm});
   EXPECT_NEAR(r[0], -2, 1e-6);
   // eye_in_hand form (B_i a flange_from_base, kept inverted inside so that the arm's correction acts on
   // base_from_flange): B_i itself is applied, so with no correction the residual is the same.
-  r = Evaluate(CornerReprojection::Create(p_k, p.arm_poses[1], &p.camera,
-                                          obs.pixels[0], 0.5, true),
+  r = Evaluate(CornerReprojection::Create(p_k, p.arm_poses[1], &p.camera, obs.pixels[0], 0.5, true),
                {c.q, c.t, m.q, m.t, arm});
   EXPECT_NEAR(r[0], 0, 1e-6);
 }

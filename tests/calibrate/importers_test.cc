@@ -21,7 +21,9 @@ TEST(Importers, SmallFilesAndErrors) {
   const CameraModel c = ReadRosCameraInfo(dir / "info.yaml");
   EXPECT_DOUBLE_EQ(c.intrinsics.fy, 601);
   EXPECT_DOUBLE_EQ(c.distortion[4], 0.03);
-  WriteFileAtomic(dir / "pose.yaml", "rows: 6\ncols: 1\ndata:\n  - [0.1]\n  - [-0.2]\n  - [0.3]\n  - [0]\n  - [0]\n  - [1.5707963267948966]\n");
+  WriteFileAtomic(
+      dir / "pose.yaml",
+      "rows: 6\ncols: 1\ndata:\n  - [0.1]\n  - [-0.2]\n  - [0.3]\n  - [0]\n  - [0]\n  - [1.5707963267948966]\n");
   const Eigen::Isometry3d p = ReadVispPose(dir / "pose.yaml");
   EXPECT_NEAR(p.translation().y(), -0.2, 1e-15);
   EXPECT_NEAR(p.linear()(1, 0), 1.0, 1e-12);  // a quarter turn about z
@@ -42,8 +44,10 @@ TEST(Importers, OpenCvCameraFilesInYamlXmlAndJson) {
   for (const char* ext : {".yml", ".xml", ".json"}) {
     SCOPED_TRACE(ext);
     cv::FileStorage fs(ext, cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-    fs << "calibration_time" << "Sat Dec 19" << "image_width" << 640 << "image_height" << 480 << "camera_matrix" << k
-       << "distortion_coefficients" << d << "avg_reprojection_error" << 0.21;
+    fs << "calibration_time"
+       << "Sat Dec 19"
+       << "image_width" << 640 << "image_height" << 480 << "camera_matrix" << k << "distortion_coefficients" << d
+       << "avg_reprojection_error" << 0.21;
     const CameraModel c = OpenCvCameraFromText(fs.releaseAndGetString(), std::string("camera") + ext);
     EXPECT_EQ(c.intrinsics.width, 640);
     EXPECT_EQ(c.intrinsics.height, 480);
@@ -73,26 +77,35 @@ TEST(Importers, OpenCvCameraFileErrorsNameTheFieldAndLine) {
     return std::string("(read)");
   };
   const std::string head = "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n";
-  const std::string k = "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 600., 0., 320., 0., 600., 240., 0., 0., 1. ]\n";
+  const std::string k =
+      "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 600., 0., 320., 0., 600., 240., 0., 0., 1. ]\n";
   EXPECT_EQ(message(head + k), "(read)");
   EXPECT_EQ(message(head), "cam.yml: no camera_matrix");
-  EXPECT_NE(message(head + "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: 3d\n   data: [ 1, 2, 3, 4, 5, 6, 7, 8, 9 ]\n")
-                .find("cam.yml:5: camera_matrix: must have one channel"),
-            std::string::npos);
+  EXPECT_NE(
+      message(
+          head +
+          "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: 3d\n   data: [ 1, 2, 3, 4, 5, 6, 7, 8, 9 ]\n")
+          .find("cam.yml:5: camera_matrix: must have one channel"),
+      std::string::npos);
   EXPECT_NE(message(head + "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   data: [ 1, 2, 3 ]\n")
                 .find("cam.yml:5: camera_matrix: data must be a list of rows x cols = 9 numbers, got 3"),
             std::string::npos);
   EXPECT_NE(message(head + "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 1000000000\n   data: [ 1 ]\n")
                 .find("rows and cols must be whole numbers in [1, 16]"),
             std::string::npos);
-  EXPECT_NE(message(head + "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   data: [ 1, 2, 3,\n").find("cam.yml:8: camera_matrix.data: the list \"[\" is never closed"),
+  EXPECT_NE(message(head + "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   data: [ 1, 2, 3,\n")
+                .find("cam.yml:8: camera_matrix.data: the list \"[\" is never closed"),
             std::string::npos);
   EXPECT_NE(message(head + k + "oops\n").find("cam.yml:10: expected \"key: value\""), std::string::npos);
-  EXPECT_NE(message(head + k + "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [ 0, 0, nan, 0, 0 ]\n")
-                .find("\"nan\" in \"distortion_coefficients.data\" is not a finite number"),
-            std::string::npos);
-  EXPECT_NE(message("%YAML:1.0\nimage_width: 640.5\nimage_height: 480\n" + k).find("image_width must be a whole number"),
-            std::string::npos);
+  EXPECT_NE(
+      message(
+          head + k +
+          "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [ 0, 0, nan, 0, 0 ]\n")
+          .find("\"nan\" in \"distortion_coefficients.data\" is not a finite number"),
+      std::string::npos);
+  EXPECT_NE(
+      message("%YAML:1.0\nimage_width: 640.5\nimage_height: 480\n" + k).find("image_width must be a whole number"),
+      std::string::npos);
   EXPECT_NE(message("<?xml version=\"1.0\"?>\n<camera_matrix/>").find("no <opencv_storage>"), std::string::npos);
   EXPECT_NE(message("{\"camera_matrix\": {\"rows\": 3, \"cols\": 3, \"data\": [1, 2, 3, 4, {}, 6, 7, 8, 9]}}")
                 .find("cam.yml: /camera_matrix/data/4: must be a number"),
@@ -125,9 +138,8 @@ void CompareWithOpenCv(Recording rec, const std::string& name, int min_views) {
   double best_px = INFINITY, best_mm = INFINITY;
   std::string best;
   for (const auto& m : OpenCvMethods()) {
-    const LeaveOneOut l = LeaveOneOutResiduals(p, [&](const HandEyeProblem& q) {
-      return SolveOpenCv(q, m, CameraFromMarkerPnP(q));
-    });
+    const LeaveOneOut l =
+        LeaveOneOutResiduals(p, [&](const HandEyeProblem& q) { return SolveOpenCv(q, m, CameraFromMarkerPnP(q)); });
     if (std::isfinite(l.rms_px) && l.rms_px < best_px) best_px = l.rms_px, best_mm = l.rms_mm, best = m;
   }
   ASSERT_TRUE(std::isfinite(best_px)) << name;
@@ -193,8 +205,8 @@ std::filesystem::path Gunzipped(const std::filesystem::path& src, const test::Te
   for (const auto& e : std::filesystem::directory_iterator(src)) {
     const std::string name = e.path().filename().string();
     if (name.size() > 7 && name.substr(name.size() - 7) == ".bmp.gz") {
-      const std::string cmd = "gzip -dc '" + e.path().string() + "' > '" +
-                              (dir.path() / name.substr(0, name.size() - 3)).string() + "'";
+      const std::string cmd =
+          "gzip -dc '" + e.path().string() + "' > '" + (dir.path() / name.substr(0, name.size() - 3)).string() + "'";
       if (std::system(cmd.c_str()) != 0) ADD_FAILURE() << cmd;
     } else if (name.size() > 4 && name.substr(name.size() - 4) == ".txt") {
       std::filesystem::copy_file(e.path(), dir.path() / name);
@@ -246,7 +258,12 @@ TEST(Importers, ImportRecordingNeedsACameraAndNamesLayouts) {
   EXPECT_EQ(RecordingLayoutFromString("open3dv", "format"), RecordingLayout::kOpen3dv);
   EXPECT_EQ(CameraFileFormatFromString("opencv", "camera_format"), CameraFileFormat::kOpenCv);
   EXPECT_THROW(RecordingLayoutFromString("kalibr", "format"), InputError);
-  EXPECT_THROW(CameraFileFormatFromString("json", "camera_format"), InputError);
+  EXPECT_EQ(CameraFileFormatFromString("json", "camera_format"), CameraFileFormat::kJson);
+  EXPECT_THROW(CameraFileFormatFromString("yaml", "camera_format"), InputError);
+  EXPECT_EQ(CameraFileFormatOf("cam.yml"), CameraFileFormat::kRos);
+  EXPECT_EQ(CameraFileFormatOf("cam.xml"), CameraFileFormat::kVisp);
+  EXPECT_EQ(CameraFileFormatOf("intrinsics.json"), CameraFileFormat::kJson);
+  EXPECT_EQ(CameraFileFormatOf("cam.yaml.gz"), CameraFileFormat::kOpenCv);
   // Image paths come out absolute, resolved against the recording's folder.
   Recording r;
   r.folder = dir.path();

@@ -10,7 +10,8 @@ namespace grasp::calib {
 namespace {
 
 std::vector<ParameterName> Names() {
-  return {{"camera z in the base", true}, {"marker z on the flange", true}, {"camera rotation about the base's z", false}};
+  return {
+      {"camera z in the base", true}, {"marker z on the flange", true}, {"camera rotation about the base's z", false}};
 }
 
 TEST(Observability, FullRankIsObservable) {
@@ -53,7 +54,8 @@ TEST(Observability, AMissingParameterIsNotObservable) {
 }
 
 TEST(Observability, WordsAndOptions) {
-  EXPECT_EQ(DescribeNullDirection({"a", "b"}, {1, -1}), "a and b are not separately observable (they move in opposite directions)");
+  EXPECT_EQ(DescribeNullDirection({"a", "b"}, {1, -1}),
+            "a and b are not separately observable (they move in opposite directions)");
   EXPECT_EQ(DescribeNullDirection({"a", "b", "c"}, {1, 1, 1}), "a, b and c are not separately observable");
   ObservabilityOptions o;
   o.null_ratio = 0;

@@ -137,10 +137,13 @@ void CheckChain(const Eigen::Isometry3d& truth, const Eigen::Isometry3d& calibra
       const Eigen::Vector3d at(w.pose.x_mm, w.pose.y_mm, w.pose.z_mm);
       // The true grasp: the family's points at its grasp height (for a box, the centre may slide along the face
       // and it is the same grasp; an upright cylinder's centre is one point).
-      const Eigen::Vector3d a = (BaseFromTable() * Eigen::Vector3d(l.family->center_from_m.x(), l.family->center_from_m.y(),
-                                                                   l.family->grasp_height_m)) * 1000;
+      const Eigen::Vector3d a =
+          (BaseFromTable() *
+           Eigen::Vector3d(l.family->center_from_m.x(), l.family->center_from_m.y(), l.family->grasp_height_m)) *
+          1000;
       const Eigen::Vector3d b = (BaseFromTable() * Eigen::Vector3d(l.family->center_to_m.x(), l.family->center_to_m.y(),
-                                                                   l.family->grasp_height_m)) * 1000;
+                                                                   l.family->grasp_height_m)) *
+                                1000;
       const double err = ToSegment(at, a, b);
       EXPECT_LT(err, 2.0) << "planned " << at.transpose() << " true " << truth_mm.transpose();
       // Along the face the refiner moves a grasp in force closure to the face's middle (centring along the face),

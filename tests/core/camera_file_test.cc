@@ -84,7 +84,7 @@ TEST(CameraFile, ReadsEveryIntrinsicsFileOfTheRealFrames) {
 TEST(DepthFrame, ScalesUnitsAndRejectsAWrongScale) {
   test::TempDir dir;
   cv::Mat mm(48, 64, CV_16U, cv::Scalar(450));  // a table 0.45 m away, in mm
-  mm(cv::Rect(0, 0, 8, 8)).setTo(0);           // a hole
+  mm(cv::Rect(0, 0, 8, 8)).setTo(0);            // a hole
   cv::imwrite((dir.path() / "mm.png").string(), mm);
   const DepthFrame assumed = ReadDepthFrame(dir.path() / "mm.png", nullptr);
   EXPECT_TRUE(assumed.scale_assumed);

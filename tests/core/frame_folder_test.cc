@@ -70,8 +70,8 @@ TEST(FrameFolder, TwoCamerasInOneFolderAndClearErrors) {
 
 TEST(FrameFolder, ReadsAllFiveRealFoldersWithTheirUnits) {
   REQUIRE_SHARED_DATA("rgbd_real");
-  const std::map<std::string, int> expected = {{"graspnet_baseline", 1}, {"ucn_demo", 9}, {"gqcnn_primesense", 8},
-                                               {"arc_parallel_jaw", 4}, {"arc_suction", 2}};
+  const std::map<std::string, int> expected = {
+      {"graspnet_baseline", 1}, {"ucn_demo", 9}, {"gqcnn_primesense", 8}, {"arc_parallel_jaw", 4}, {"arc_suction", 2}};
   for (const auto& [folder, count] : expected) {
     const std::vector<FramePaths> frames = FindFrames(test::SharedData() / "rgbd_real" / folder);
     EXPECT_EQ(static_cast<int>(frames.size()), count) << folder;
@@ -81,7 +81,9 @@ TEST(FrameFolder, ReadsAllFiveRealFoldersWithTheirUnits) {
       EXPECT_FALSE(f.bgr.empty()) << p.depth;
       EXPECT_GT(f.depth.median_depth_m, 0.3) << p.depth;
       EXPECT_LT(f.depth.median_depth_m, 1.5) << p.depth;
-      if (folder == "gqcnn_primesense") EXPECT_FALSE(f.mask.empty()) << p.depth;
+      if (folder == "gqcnn_primesense") {
+        EXPECT_FALSE(f.mask.empty()) << p.depth;
+      }
     }
   }
 }

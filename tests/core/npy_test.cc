@@ -72,14 +72,13 @@ TEST(Npy, BadFilesNameTheFileAndTheProblem) {
     }
   };
   expect_error("magic.npy", "PK\x03\x04 not numpy at all", "not an .npy file");
-  expect_error("fortran.npy", Header("{'descr': '<f4', 'fortran_order': True, 'shape': (1, 1), }") + "abcd",
-               "Fortran");
+  expect_error("fortran.npy", Header("{'descr': '<f4', 'fortran_order': True, 'shape': (1, 1), }") + "abcd", "Fortran");
   expect_error("short.npy", Header("{'descr': '<f4', 'fortran_order': False, 'shape': (4, 4), }") + "abcd",
                "cut short");
   expect_error("dtype.npy", Header("{'descr': '<c16', 'fortran_order': False, 'shape': (1, 1), }") + std::string(16, 0),
                "unsupported dtype");
-  expect_error("shape.npy", Header("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 2, 3), }") +
-                                std::string(48, 0), "shape");
+  expect_error("shape.npy",
+               Header("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 2, 3), }") + std::string(48, 0), "shape");
   expect_error("huge.npy", Header("{'descr': '<f4', 'fortran_order': False, 'shape': (99999999999, 2), }"),
                "too large");
   expect_error("header.npy", std::string("\x93NUMPY\x01\x00\xff\x00", 10) + "{'descr'", "cut short");

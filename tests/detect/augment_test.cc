@@ -81,9 +81,12 @@ TEST(Augment, FlipMirrorsTheAngle) {
     const TrainingView v = MakeTrainingView(frame, {r}, opt, &rng);
     ASSERT_EQ(v.rects.size(), 1u);
     const double th = v.rects[0].theta;
-    if (AngleDiffModPi(th, 0.3) < 1e-6) saw_plain = true;
-    else if (AngleDiffModPi(th, kPi - 0.3) < 1e-6) saw_flip = true;
-    else ADD_FAILURE() << "unexpected angle " << th;
+    if (AngleDiffModPi(th, 0.3) < 1e-6)
+      saw_plain = true;
+    else if (AngleDiffModPi(th, kPi - 0.3) < 1e-6)
+      saw_flip = true;
+    else
+      ADD_FAILURE() << "unexpected angle " << th;
   }
   EXPECT_TRUE(saw_flip && saw_plain);
 }

@@ -170,8 +170,8 @@ TEST(CornellFiles, MissingDepthMarksSampleIncomplete) {
 TEST(DepthIo, SixteenBitPngIsMillimetres) {
   TempDir t;
   cv::Mat d(10, 12, CV_32F, cv::Scalar(0.5126f));
-  d.at<float>(3, 4) = 0;                     // a hole stays a hole
-  d.at<float>(5, 6) = std::nanf("");          // NaN becomes a hole
+  d.at<float>(3, 4) = 0;              // a hole stays a hole
+  d.at<float>(5, 6) = std::nanf("");  // NaN becomes a hole
   WriteDepth(t / "d.png", d);
   const cv::Mat raw = cv::imread((t / "d.png").string(), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(raw.type(), CV_16U);
@@ -197,9 +197,9 @@ TEST(CornellFiles, PointCloudProjectsToRange) {
             "300 400 0 4.8e-39 0\n0 0 1000 4.8e-39 1283\nnan nan nan 0 5\n");
   const cv::Mat r = ReadCornellPointCloudAsRange(t / "pcd0007.txt");
   ASSERT_EQ(r.size(), cv::Size(640, 480));
-  EXPECT_NEAR(r.at<float>(0, 0), 0.5f, 1e-6);        // |(300, 400, 0)| mm
-  EXPECT_NEAR(r.at<float>(2, 3), 1.0f, 1e-6);        // index 1283 = row 2, column 3
-  EXPECT_EQ(r.at<float>(0, 5), 0.f);                 // NaN point: a hole
+  EXPECT_NEAR(r.at<float>(0, 0), 0.5f, 1e-6);  // |(300, 400, 0)| mm
+  EXPECT_NEAR(r.at<float>(2, 3), 1.0f, 1e-6);  // index 1283 = row 2, column 3
+  EXPECT_EQ(r.at<float>(0, 5), 0.f);           // NaN point: a hole
   EXPECT_EQ(cv::countNonZero(r), 2);
   // The parse alone (what the fuzz target drives on every input): the same two points, the hole left out.
   const std::vector<CloudPoint> pts = CornellPointCloudPointsFromText(ReadTextFile(t / "pcd0007.txt"), "pcd0007.txt");

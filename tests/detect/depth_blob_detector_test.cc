@@ -36,9 +36,7 @@ TEST(DepthBlob, FindsABoxAndClosesAcrossItsNarrowSide) {
   EXPECT_LT(AngleDiffModPi(g.theta, WrapAngle(std::atan2(-a.y(), a.x()))), 8 * kPi / 180);
 }
 
-TEST(DepthBlob, RefusesAnEmptyDepth) {
-  EXPECT_THROW(DetectDepthBlobs(cv::Mat::zeros(480, 640, CV_32F)), InputError);
-}
+TEST(DepthBlob, RefusesAnEmptyDepth) { EXPECT_THROW(DetectDepthBlobs(cv::Mat::zeros(480, 640, CV_32F)), InputError); }
 
 }  // namespace
 }  // namespace grasp

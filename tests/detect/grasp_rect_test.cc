@@ -18,8 +18,8 @@ TEST(GraspRect, AngleIsCounterClockwiseOnScreen) {
   const Corners c = ToCorners(r);
   const Vec2 d = c[1] - c[0];
   EXPECT_NEAR(std::atan2(-d.y(), d.x()), kPi / 4, 1e-12);
-  EXPECT_NEAR(d.norm(), 20, 1e-12);               // first edge: opening w
-  EXPECT_NEAR((c[2] - c[1]).norm(), 10, 1e-12);   // second edge: plate h
+  EXPECT_NEAR(d.norm(), 20, 1e-12);              // first edge: opening w
+  EXPECT_NEAR((c[2] - c[1]).norm(), 10, 1e-12);  // second edge: plate h
 }
 
 TEST(GraspRect, CornersRoundTrip) {

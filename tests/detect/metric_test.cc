@@ -10,7 +10,6 @@
 namespace grasp {
 namespace {
 
-
 TEST(CornellMetric, TwoToOneRectangleTurnedByTwentyNineDegreesPasses) {
   const GraspRect gt{200, 150, 20 * kDeg, 60, 30};
   const std::vector<LabelledGrasp> truth = {MakeLabelled(gt)};

@@ -12,12 +12,11 @@ namespace {
 GraspRect R(double x, double y, double th, double score) { return {x, y, th, 40, 20, score}; }
 
 TEST(RotatedNms, SuppressesOverlapsAtCloseAnglesOnly) {
-  const std::vector<GraspRect> in = {
-      R(100, 100, 0.0, 0.5),            // overlapped by the better one below, same angle: dropped
-      R(102, 101, 0.05, 0.9),           // best
-      R(100, 100, kPi / 2, 0.8),       // same spot, a quarter turn: another grasp, kept
-      R(300, 300, 0.0, 0.1),            // elsewhere: kept
-      R(101, 100, kPi - 0.05, 0.7)};   // 0.1 rad from the best across the wrap: dropped
+  const std::vector<GraspRect> in = {R(100, 100, 0.0, 0.5),   // overlapped by the better one below, same angle: dropped
+                                     R(102, 101, 0.05, 0.9),  // best
+                                     R(100, 100, kPi / 2, 0.8),      // same spot, a quarter turn: another grasp, kept
+                                     R(300, 300, 0.0, 0.1),          // elsewhere: kept
+                                     R(101, 100, kPi - 0.05, 0.7)};  // 0.1 rad from the best across the wrap: dropped
   const auto out = RotatedNms(in);
   ASSERT_EQ(out.size(), 3u);
   EXPECT_DOUBLE_EQ(out[0].score, 0.9);

@@ -14,17 +14,51 @@ using test::TempDir;
 TEST(Predictions, RoundTripKeepsExtraFields) {
   TempDir t;
   const std::string text = R"({"images": [{"id": "pcd0100", "camera": "k1", "grasps": [
-      {"x": 1.5, "y": 2, "theta": 3.5, "w": 40, "h": 20, "score": 0.9, "grasp3d": {"opening_mm": 21.5}},
+      {"x": 1.5, "y": 2, "theta": 3.5, "w": 40, "h": 20, "score": 0.9, "gripper_note": {"opening_mm": 21.5}},
       {"x": 5, "y": 6, "theta": 0.1, "w": 30, "h": 15}]}, {"id": "pcd0101", "grasps": []}]})";
   const Predictions p = PredictionsFromJson(nlohmann::json::parse(text), "p.json");
   ASSERT_EQ(p.images.size(), 2u);
   EXPECT_NEAR(p.images[0].grasps[0].rect.theta, 3.5 - kPi, 1e-12);  // wrapped into [0, pi)
-  EXPECT_EQ(p.images[0].grasps[1].rect.score, 1.0);                  // default score
+  EXPECT_EQ(p.images[0].grasps[1].rect.score, 1.0);                 // default score
   SavePredictions(t / "out.json", p);
   const Predictions q = LoadPredictions(t / "out.json");
-  EXPECT_EQ(q.images[0].grasps[0].extra["grasp3d"]["opening_mm"], 21.5);
+  EXPECT_EQ(q.images[0].grasps[0].extra["gripper_note"]["opening_mm"], 21.5);
   EXPECT_EQ(q.images[0].extra["camera"], "k1");
   EXPECT_TRUE(q.images[1].grasps.empty());
+}
+
+// The stages' own keys are read typed, and a malformed one is named by its pointer from the file's name.
+TEST(Predictions, TheRefinersKeysAreCheckedWhereTheyAre) {
+  nlohmann::json j = nlohmann::json::parse(R"({"images": [{"id": "a", "grasps": [
+      {"x": 1, "y": 2, "theta": 0.5, "w": 40, "h": 20, "candidate": false,
+       "grasp3d": {"center_m": [0, 0, 0.5], "closing_axis": [1, 0, 0], "approach": [0, 0, 1], "opening_mm": 30,
+                   "feasible": true, "force_closure": true}}]}]})");
+  const Predictions p = PredictionsFromJson(j, "r.json");
+  const PredictedGrasp& g = p.images.at(0).grasps.at(0);
+  ASSERT_TRUE(g.candidate && g.grasp3d && g.grasp3d->pose);
+  EXPECT_FALSE(*g.candidate);
+  EXPECT_EQ(g.grasp3d->pose->opening_mm, 30);
+  EXPECT_TRUE(g.extra.empty()) << g.extra.dump();
+  const auto message = [](const nlohmann::json& bad) {
+    try {
+      PredictionsFromJson(bad, "r.json");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  nlohmann::json bad = j;
+  bad["images"][0]["grasps"][0]["grasp3d"]["approach"] = {0, 1};
+  EXPECT_EQ(message(bad).rfind("r.json: /images/0/grasps/0/grasp3d/approach: ", 0), 0u) << message(bad);
+  bad = j;
+  bad["images"][0]["grasps"][0]["candidate"] = "yes";
+  EXPECT_EQ(message(bad).rfind("r.json: /images/0/grasps/0/candidate: ", 0), 0u) << message(bad);
+  bad = j;
+  bad["images"][0]["grasps"][0]["input"] = {{"x", 1}};
+  EXPECT_EQ(message(bad).rfind("r.json: /images/0/grasps/0/input/y: ", 0), 0u) << message(bad);
+  bad = j;
+  bad["images"][0]["grasps"][0]["refine_report"] = {{"iterations", -1}};
+  EXPECT_EQ(message(bad).rfind("r.json: /images/0/grasps/0/refine_report/iterations: ", 0), 0u) << message(bad);
 }
 
 // The record of what the grasps were refined for round-trips; a bad one is named by its pointer.

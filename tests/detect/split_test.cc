@@ -126,7 +126,7 @@ TEST(Split, JsonRoundTripAndValidation) {
   const nlohmann::json j = nlohmann::json::parse(text);
   Split bad = SplitFromJson(j, "edited.json");  // structurally fine...
   try {
-    ValidateSplit(bad, "edited.json", &ds);     // ...but it mixes an object across train and test
+    ValidateSplit(bad, "edited.json", &ds);  // ...but it mixes an object across train and test
     ADD_FAILURE() << "accepted a split mixing objects";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("object"), std::string::npos) << e.what();
@@ -146,8 +146,8 @@ TEST(Split, JsonRoundTripAndValidation) {
 TEST(Split, RefusesWhatCannotBeSplit) {
   SplitOptions opt;
   opt.kind = SplitKind::kObject;
-  EXPECT_THROW(MakeSplit(FakeDataset(20, 4), opt), InputError);   // 4 objects, 5 folds
-  EXPECT_THROW(MakeSplit(FakeDataset(20, 0), opt), InputError);   // no object ids
+  EXPECT_THROW(MakeSplit(FakeDataset(20, 4), opt), InputError);  // 4 objects, 5 folds
+  EXPECT_THROW(MakeSplit(FakeDataset(20, 0), opt), InputError);  // no object ids
   opt.kind = SplitKind::kImage;
   opt.k = 1;
   EXPECT_THROW(MakeSplit(FakeDataset(20, 0), opt), InputError);

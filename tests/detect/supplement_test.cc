@@ -14,7 +14,6 @@
 namespace grasp {
 namespace {
 
-
 std::filesystem::path WriteFile(const std::filesystem::path& dir, const std::string& name, const std::string& text) {
   std::filesystem::create_directories(dir);
   std::ofstream(dir / name) << text;
@@ -27,9 +26,9 @@ TEST(SupplementLine, HandWorkedLines) {
   // Line 1 of the real pcd0201r_preprocessed_1.txt: cls 5 -> 40° - 90° = -50° -> 130°.
   const auto p = WriteFile(t.path(), "a.txt",
                            "5 127.238301 158.119972 155.633691 172.886488\n"
-                           "1 10 20 30 25\n"    // cls 1: -90° -> 90°
-                           "10 0 0 4 2\n"       // cls 10: 0°
-                           "19 10 20 30 25\n"   // cls 19: 90°, the same orientation as cls 1
+                           "1 10 20 30 25\n"   // cls 1: -90° -> 90°
+                           "10 0 0 4 2\n"      // cls 10: 0°
+                           "19 10 20 30 25\n"  // cls 19: 90°, the same orientation as cls 1
                            "\n"
                            "14 50.5 60 70.5 61\n");  // cls 14: 130° - 90° = 40°
   const RectFileResult r = ReadSupplementAnnotationFile(p);
@@ -61,11 +60,10 @@ TEST(SupplementLine, HandWorkedLines) {
 TEST(SupplementLine, BadLinesNameFileAndLine) {
   test::TempDir t;
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"0 1 2 3 4\n", "outside 1...19"},       {"20 1 2 3 4\n", "outside 1...19"},
-      {"2.5 1 2 3 4\n", "outside 1...19"},     {"3 nan 2 3 4\n", "not finite"},
-      {"3 1 2 inf 4\n", "not finite"},         {"3 5 2 3 4\n", "inverted"},
-      {"3 1 4 3 4\n", "inverted"},             {"3 1 2 3\n", "expected 5 values"},
-      {"3 1 2 3 4 5\n", "expected 5 values"},  {"3 1 2 x 4\n", "not a number"}};
+      {"0 1 2 3 4\n", "outside 1...19"}, {"20 1 2 3 4\n", "outside 1...19"}, {"2.5 1 2 3 4\n", "outside 1...19"},
+      {"3 nan 2 3 4\n", "not finite"},   {"3 1 2 inf 4\n", "not finite"},    {"3 5 2 3 4\n", "inverted"},
+      {"3 1 4 3 4\n", "inverted"},       {"3 1 2 3\n", "expected 5 values"}, {"3 1 2 3 4 5\n", "expected 5 values"},
+      {"3 1 2 x 4\n", "not a number"}};
   int k = 0;
   for (const auto& [text, what] : cases) {
     const auto p = WriteFile(t.path(), "b" + std::to_string(k++) + ".txt", "7 1 1 5 5\n" + text);

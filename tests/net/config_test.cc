@@ -72,7 +72,8 @@ TEST(ModelMeta, TheTrainingScaleIsRecordedOrAssumedAndCheckedWhenRead) {
   EXPECT_EQ(j.at("scale").at("px_per_m"), 1303.5);
   EXPECT_EQ(ModelMetaFromJson(j, "m").train_px_per_m, 1303.5);
   EXPECT_NE(ScaleOf(m).Describe().find("1304 px/m, recorded"), std::string::npos) << ScaleOf(m).Describe();
-  for (const nlohmann::json& bad : {nlohmann::json(-1), nlohmann::json(0), nlohmann::json("487"), nlohmann::json(2e9)}) {
+  for (const nlohmann::json& bad :
+       {nlohmann::json(-1), nlohmann::json(0), nlohmann::json("487"), nlohmann::json(2e9)}) {
     nlohmann::json k = j;
     k["scale"]["px_per_m"] = bad;
     try {

@@ -41,9 +41,9 @@ TEST(DarkNet19, EncodedImagesBecomeChannelsFirst) {
   const cv::Mat e = grasp::EncodeRgbd(bgr, d);
   const torch::Tensor t = EncodedToTensor({e, e});
   ASSERT_EQ(t.sizes(), (std::vector<int64_t>{2, 3, 2, 3}));
-  EXPECT_FLOAT_EQ(t[1][0][0][0].item<float>(), 1.0f);        // R
-  EXPECT_FLOAT_EQ(t[1][1][0][0].item<float>(), 0.2f);        // G = 51/255
-  EXPECT_NEAR(t[0][2][1][2].item<float>(), 0.75f, 1e-6);     // D
+  EXPECT_FLOAT_EQ(t[1][0][0][0].item<float>(), 1.0f);     // R
+  EXPECT_FLOAT_EQ(t[1][1][0][0].item<float>(), 0.2f);     // G = 51/255
+  EXPECT_NEAR(t[0][2][1][2].item<float>(), 0.75f, 1e-6);  // D
   EXPECT_THROW(EncodedToTensor({}), std::invalid_argument);
 }
 

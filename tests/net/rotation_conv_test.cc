@@ -80,7 +80,7 @@ TEST(RotationConv, GradientsReachTheBaseKernel) {
 TEST(RotationConv, ActivationWeightsTheOrientations) {
   const torch::Tensor r = torch::arange(4, torch::kFloat32).reshape({1, 4, 1, 1, 1}).expand({1, 4, 2, 3, 3}).clone();
   torch::Tensor logits = torch::zeros({1, 4, 3, 3});
-  logits.select(1, 2).fill_(50.0);  // certain: 90 degrees
+  logits.select(1, 2).fill_(50.0);                                                  // certain: 90 degrees
   EXPECT_NEAR(RotationActivation(r, logits).mean().item<float>(), 2.0f / 4, 1e-4);  // p = (0, 0, 1, 0), / 4
   EXPECT_NEAR(RotationMean(r).mean().item<float>(), 1.5f, 1e-6);
 }

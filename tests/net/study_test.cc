@@ -91,8 +91,8 @@ TEST(Study, TitlePredictionsAndTables) {
   d.ranked = {{1, 2, 0.1, 10, 5, 0.9}, {3, 4, 0.2, 10, 5, 0.1}};
   const ImagePredictions ip = ToImagePredictions("pcd1", d, 0.25);
   ASSERT_EQ(ip.grasps.size(), 2u);
-  EXPECT_TRUE(ip.grasps[0].extra["candidate"].get<bool>());
-  EXPECT_FALSE(ip.grasps[1].extra["candidate"].get<bool>());
+  EXPECT_TRUE(ip.grasps[0].candidate.value_or(false));
+  EXPECT_FALSE(ip.grasps[1].candidate.value_or(true));
   EvalReport r;
   r.thresholds = {0.25};
   FoldScore f;

@@ -67,7 +67,8 @@ TEST_P(OverfitTest, LossFallsByNinetyPercentOnAFixedBatch) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Heads, OverfitTest,
-                         ::testing::Values(std::make_pair(AngleHead::kCls, true), std::make_pair(AngleHead::kReg, false),
+                         ::testing::Values(std::make_pair(AngleHead::kCls, true),
+                                           std::make_pair(AngleHead::kReg, false),
                                            std::make_pair(AngleHead::kRot, false)));
 
 TEST(GraspLoss, DecodedTruthHasNoCoordinateOrAngleError) {
@@ -82,7 +83,7 @@ TEST(GraspLoss, DecodedTruthHasNoCoordinateOrAngleError) {
   f[0][0][1][0][1] = logit(0.625);
   f[0][0][2][0][1] = 0.2;
   f[0][0][3][0][1] = -0.1;
-  f[0][0][4][0][1] = 20.0;  // z = 1
+  f[0][0][4][0][1] = 20.0;              // z = 1
   f[0][0][5][0][1] = logit(1.0 / 3.0);  // theta = pi * sigmoid = pi / 3
   GraspNetOutput out;
   out.final = f;
@@ -224,8 +225,8 @@ TEST(TrainConfig, RoundTripsAndRejectsUnknownKeysAndBadValues) {
   j["net"]["angle_head"] = "polar";
   EXPECT_THROW(TrainConfigFromJson(j, "cfg"), InputError);
   j = ToJson(c);
-  EXPECT_FALSE(j["train"].contains("ema"));  // off: not written, so older run folders still resume
-  EXPECT_FALSE(j["data"].contains("px_per_m"));  // Cornell's (the default): not written either
+  EXPECT_FALSE(j["train"].contains("ema"));                       // off: not written, so older run folders still resume
+  EXPECT_FALSE(j["data"].contains("px_per_m"));                   // Cornell's (the default): not written either
   EXPECT_DOUBLE_EQ(c.Meta().train_px_per_m, kCornellPixelsPerM);  // what the run's model files record
   j["data"]["px_per_m"] = 1303.0;
   EXPECT_EQ(TrainConfigFromJson(j, "cfg").Meta().train_px_per_m, 1303.0);
@@ -320,7 +321,8 @@ TEST(Train, RgbOnlyViewsAndFineTuning) {
   GraspNet c = LoadModel(third.best_model, &mc);
   const auto pc = c->named_parameters(true);
   double diff_scratch = 0;
-  for (const auto& kv : pa) diff_scratch = std::max(diff_scratch, (kv.value() - pc[kv.key()]).abs().max().item<double>());
+  for (const auto& kv : pa)
+    diff_scratch = std::max(diff_scratch, (kv.value() - pc[kv.key()]).abs().max().item<double>());
   EXPECT_GT(diff_scratch, 1e-3);
   // A model of another shape is refused, naming the file.
   TrainConfig other = ft;
@@ -401,7 +403,8 @@ TEST(Train, WeightAverageIsCheckpointedAndIsWhatGetsSaved) {
   const TrainResult d = Train(cfg, train, {}, raw_dir.path(), false);
   EXPECT_NEAR(b.log[1].loss, a.log[1].loss, 1e-4 * std::abs(a.log[1].loss));
   EXPECT_NEAR(d.log[1].loss, a.log[1].loss, 1e-4 * std::abs(a.log[1].loss));  // the average does not train
-  Detector avg = Detector::Load(a.best_model), resumed = Detector::Load(b.best_model), raw = Detector::Load(d.best_model);
+  Detector avg = Detector::Load(a.best_model), resumed = Detector::Load(b.best_model),
+           raw = Detector::Load(d.best_model);
   torch::NoGradGuard ng;
   const torch::Tensor x = torch::rand({1, 3, 96, 96});
   const torch::Tensor ya = DetectorModel(avg)->forward(x).final;

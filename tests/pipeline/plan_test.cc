@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <grasp/core/io_util.h>
-#include <grasp/refine/refined_io.h>
+#include <grasp/refine/refiner.h>
 
 namespace grasp::pipeline {
 namespace {
@@ -20,7 +20,7 @@ calib::HandEyeCalibration Calibration() {
 }
 
 // A top-down grasp at `base_mm` (the base frame), 15 mm above the table, as the refiner would report it.
-refine::Grasp3DRecord GraspAt(const calib::HandEyeCalibration& cal, const Vector3d& base_mm) {
+Grasp3DRecord GraspAt(const calib::HandEyeCalibration& cal, const Vector3d& base_mm) {
   const Eigen::Isometry3d camera_from_base = cal.BaseFromCamera().inverse();
   refine::Grasp3D g;
   g.center_m = camera_from_base * (base_mm / 1000);
@@ -29,7 +29,7 @@ refine::Grasp3DRecord GraspAt(const calib::HandEyeCalibration& cal, const Vector
   g.opening_mm = 16;
   g.grasp_height_mm = 15;
   g.contact1_m = g.contact2_m = g.center_m;
-  refine::Grasp3DRecord r;
+  Grasp3DRecord r;
   r.feasible = r.force_closure = true;
   r.pose = g;
   r.quality = refine::GraspQuality{};
@@ -37,10 +37,10 @@ refine::Grasp3DRecord GraspAt(const calib::HandEyeCalibration& cal, const Vector
   return r;
 }
 
-PredictedGrasp With(const refine::Grasp3DRecord& r) {
+PredictedGrasp With(const Grasp3DRecord& r) {
   PredictedGrasp g;
   g.rect = {320, 240, 0.2, 40, 20, 0.9};
-  g.extra["grasp3d"] = refine::ToJson(r);
+  g.grasp3d = r;
   return g;
 }
 
@@ -65,9 +65,9 @@ TEST(PlanTargets, PlansAReachableGraspAndNamesEveryRejection) {
   Predictions p;
   ImagePredictions im;
   im.id = "pcd0100";
-  refine::Grasp3DRecord approx = GraspAt(cal, at);
+  Grasp3DRecord approx = GraspAt(cal, at);
   approx.approximate = true;
-  refine::Grasp3DRecord infeasible = GraspAt(cal, at);
+  Grasp3DRecord infeasible = GraspAt(cal, at);
   infeasible.feasible = false;
   infeasible.infeasible_reason = "too wide";
   im.grasps = {PredictedGrasp{}, With(approx), With(infeasible), With(GraspAt(cal, at))};
@@ -127,23 +127,6 @@ TEST(PlanTargets, PlansAReachableGraspAndNamesEveryRejection) {
   EXPECT_THROW(TargetsFromJson(j, "t.json"), InputError);
 }
 
-TEST(PlanTargets, AMalformedGrasp3DIsNamedByItsPointer) {
-  const calib::HandEyeCalibration cal = Calibration();
-  Predictions p;
-  ImagePredictions im;
-  im.id = "a";
-  PredictedGrasp g = With(GraspAt(cal, Vector3d(250, 0, -40)));
-  g.extra["grasp3d"]["approach"] = {0, 1};
-  im.grasps.push_back(g);
-  p.images.push_back(im);
-  try {
-    PlanTargets(p, cal, PlanOptionsFor(cal), true, "r.json");
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("r.json: /images/0/grasps/0/grasp3d/approach: ", 0), 0u) << e.what();
-  }
-}
-
 // A refined-grasps file records its gripper: plan takes it, and refuses another one naming both files and the
 // dimensions that differ; a file without one (a detector's, or one written before the record) plans for --gripper or
 // the default.
@@ -168,7 +151,7 @@ TEST(GripperForPlan, TheRefinementsGripperOrARefusalNamingBoth) {
 
 TEST(RankForceClosureFirst, ForceClosureAheadOrderKept) {
   const calib::HandEyeCalibration cal = Calibration();
-  refine::Grasp3DRecord no = GraspAt(cal, Vector3d(250, 0, -40));
+  Grasp3DRecord no = GraspAt(cal, Vector3d(250, 0, -40));
   no.force_closure = false;
   Predictions p;
   ImagePredictions im;

@@ -34,7 +34,7 @@ TEST(OnObjects, SpanningFirstRoundRobinAndOffObjectsLeftOut) {
   // Turned a quarter (closing along the image's y): the bar's 60 px height is not spanned by 60 px from y 50.
   EXPECT_FALSE(LineLeavesObject(Rect(40, 50, kPi / 2, 58, 0.5), seg, 1));
   const std::vector<GraspRect> out = OnObjects({off, bar_short, square, bar_wide, bar_wide2}, seg);
-  ASSERT_EQ(out.size(), 4u);  // `off` left out
+  ASSERT_EQ(out.size(), 4u);     // `off` left out
   EXPECT_EQ(out[0].score, 0.6);  // the first spanning detection (the square's),
   EXPECT_EQ(out[1].score, 0.5);  // the bar's first spanning one,
   EXPECT_EQ(out[2].score, 0.4);  // the bar's second (every object's first before any object's second),
@@ -54,9 +54,9 @@ TEST(SegmentFrame, AKnownPlaneGivesWhatFittingItAgainGives) {
   Intrinsics K;
   K.width = 320, K.height = 240, K.fx = K.fy = 400, K.cx = 159.5, K.cy = 119.5;
   cv::Mat depth(240, 320, CV_32F, cv::Scalar(0.6f));  // the table 0.6 m away, facing the camera
-  depth(cv::Rect(140, 100, 40, 30)).setTo(0.55f);  // a 5 cm box on it
-  depth(cv::Rect(60, 160, 16, 16)).setTo(0.57f);  // a 3 cm one
-  depth(cv::Rect(250, 20, 6, 6)).setTo(0.0f);  // a hole
+  depth(cv::Rect(140, 100, 40, 30)).setTo(0.55f);     // a 5 cm box on it
+  depth(cv::Rect(60, 160, 16, 16)).setTo(0.57f);      // a 3 cm one
+  depth(cv::Rect(250, 20, 6, 6)).setTo(0.0f);         // a hole
   const refine::TablePlaneResult table = refine::FitTablePlane(depth, K);
   const refine::TabletopSegmentation fitted = SegmentFrame(depth, DepthKind::kZ, K);
   const refine::TabletopSegmentation known = SegmentFrame(depth, DepthKind::kZ, K, {}, &table);

@@ -127,7 +127,7 @@ TEST(DepthGeometry, EdgesOutlineTheBoxAndDistanceIsExact) {
         ++total;
         on_box += b.r.object_index.at<int>(v, u) == 0;
       }
-  EXPECT_GT(total, 80);     // the box's outline against the table is about 150 px long
+  EXPECT_GT(total, 80);      // the box's outline against the table is about 150 px long
   EXPECT_EQ(on_box, total);  // every edge pixel is on the nearer side: the box
   cv::Mat one = cv::Mat::zeros(50, 50, CV_8U);
   one.at<uchar>(20, 10) = 255;

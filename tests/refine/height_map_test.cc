@@ -88,7 +88,8 @@ TEST(MinFilterSquare, EqualsOpenCvErosionWithAnInfiniteBorder) {
            {1, 1, 0}, {1, 7, 2}, {9, 1, 3}, {40, 53, 5}, {31, 20, 32}, {120, 97, 32}}) {
     cv::Mat a(rows, cols, CV_32F);
     for (int y = 0; y < rows; ++y)
-      for (int x = 0; x < cols; ++x) a.at<float>(y, x) = u(rng) > 0.7f ? std::numeric_limits<float>::infinity() : u(rng);
+      for (int x = 0; x < cols; ++x)
+        a.at<float>(y, x) = u(rng) > 0.7f ? std::numeric_limits<float>::infinity() : u(rng);
     cv::Mat want;
     const int k = 2 * radius + 1;
     cv::erode(a, want, cv::getStructuringElement(cv::MORPH_RECT, {k, k}), {-1, -1}, 1, cv::BORDER_CONSTANT,
@@ -97,7 +98,8 @@ TEST(MinFilterSquare, EqualsOpenCvErosionWithAnInfiniteBorder) {
     ASSERT_EQ(got.size(), a.size());
     for (int y = 0; y < rows; ++y)
       for (int x = 0; x < cols; ++x)
-        ASSERT_EQ(got.at<float>(y, x), want.at<float>(y, x)) << rows << "x" << cols << " r " << radius << " at " << x << "," << y;
+        ASSERT_EQ(got.at<float>(y, x), want.at<float>(y, x))
+            << rows << "x" << cols << " r " << radius << " at " << x << "," << y;
   }
 }
 

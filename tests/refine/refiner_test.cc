@@ -128,7 +128,8 @@ TEST(Refiner, RestartsOnlyReplaceAFailedSolveByOneInForceClosure) {
   int first_held = 0, rescued = 0, failed = 0;
   for (int k = 0; k < 24; ++k) {
     const auto& prim = s.objects[k % 2].primitives[0].table_from_primitive;
-    const GraspRect in = Perturbed(s, prim.translation() + Vector3d(0, 0, 0.015), prim.linear().col(1), 0.025, rng, 12, 35, 0.3);
+    const GraspRect in =
+        Perturbed(s, prim.translation() + Vector3d(0, 0, 0.015), prim.linear().col(1), 0.025, rng, 12, 35, 0.3);
     const RefinedGrasp a = Refine(ps, in, one), b = Refine(ps, in, three);
     EXPECT_EQ(a.report.restarts, 0);
     EXPECT_LE(b.report.restarts, 3);
@@ -249,7 +250,7 @@ TEST(Refiner, HolesInTheDepthNeitherCrashNorBias) {
   std::uniform_real_distribution<double> u(0, 1);
   for (int v = 0; v < holey.rows; ++v)
     for (int c = 0; c < holey.cols; ++c)
-      if (u(rng) < 0.15) holey.at<float>(v, c) = 0;  // 15 % random dropouts
+      if (u(rng) < 0.15) holey.at<float>(v, c) = 0;     // 15 % random dropouts
   cv::circle(holey, {330, 250}, 6, cv::Scalar(0), -1);  // and a hole on the object
   holey.at<float>(0, 0) = std::nanf("");
   const Eigen::Matrix3d Rb = s.objects[0].primitives[0].table_from_primitive.linear();
@@ -265,8 +266,8 @@ TEST(Refiner, HolesInTheDepthNeitherCrashNorBias) {
   const Eigen::Isometry3d& T = s.table_from_camera;
   const Vector3d across = Rb.col(1), centre = s.objects[0].primitives[0].table_from_primitive.translation();
   for (const RefinedGrasp* g : {&clean, &holes}) {
-    const double off_px = std::fabs((T * g->grasp3d.center_m - centre).dot(across)) * s.intrinsics.fx /
-                          g->grasp3d.center_m.z();
+    const double off_px =
+        std::fabs((T * g->grasp3d.center_m - centre).dot(across)) * s.intrinsics.fx / g->grasp3d.center_m.z();
     EXPECT_LT(off_px, 1.0);
     EXPECT_LT(std::acos(std::min(1.0, std::fabs((T.linear() * g->grasp3d.closing_axis).dot(across)))) * 180 / kPi, 1.0);
   }
@@ -293,8 +294,8 @@ TEST(Residuals, AutodiffMatchesCentralDifferences) {
   fns.emplace_back(ClearanceResidual::Create(m, 1, opt.gripper, 0.001, 0.001));
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-1, 1);
-  const auto lifted = LiftRect(ps, sim::ProjectGrasp(s, Vector3d(0, 0, 0.03), Vector3d(-std::sin(0.8), std::cos(0.8), 0),
-                                                0.02, 0.015));
+  const auto lifted =
+      LiftRect(ps, sim::ProjectGrasp(s, Vector3d(0, 0, 0.03), Vector3d(-std::sin(0.8), std::cos(0.8), 0), 0.02, 0.015));
   ASSERT_TRUE(lifted.has_value());
   int checked = 0;
   for (int trial = 0; trial < 10; ++trial) {

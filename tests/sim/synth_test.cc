@@ -18,7 +18,9 @@ using test::TempDir;
 
 sim::SynthScene TopDownScene() { return test::CameraAboveTable(); }
 
-sim::SynthObject BoxObject(double l, double w, double h, double yaw, int id) { return test::BoxOnTable(l, w, h, yaw, 0, 0, id); }
+sim::SynthObject BoxObject(double l, double w, double h, double yaw, int id) {
+  return test::BoxOnTable(l, w, h, yaw, 0, 0, id);
+}
 
 TEST(Synth, BoxFamilyIsAcrossItsWidth) {
   sim::SynthScene s = TopDownScene();
@@ -152,7 +154,8 @@ TEST(Synth, DatasetOnDiskIsCornellLayoutAndRepeatable) {
   const sim::SynthScene s0 = sim::SynthSceneFromJson(j["scenes"][0], "scene.json");
   EXPECT_EQ(ToJson(s0)["objects"], j["scenes"][0]["objects"]);
   EXPECT_EQ(LoadIntrinsics(a / "intrinsics.json").fx, Intrinsics::RealSenseD435().fx);
-  EXPECT_THROW(sim::WriteSynthDataset(a.path(), 1, 0, sim::SynthOptions{}, 100), InputError);  // would collide with Cornell
+  EXPECT_THROW(sim::WriteSynthDataset(a.path(), 1, 0, sim::SynthOptions{}, 100),
+               InputError);  // would collide with Cornell
 }
 
 TEST(Synth, AFixedCameraPoseIsUsedForEveryScene) {

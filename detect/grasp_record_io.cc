@@ -1,11 +1,10 @@
-#include <grasp/refine/refined_io.h>
+#include <grasp/detect/grasp_record_io.h>
 
 #include <cmath>
 
 #include <grasp/core/io_util.h>
-#include <grasp/core/json_io.h>
 
-namespace grasp::refine {
+namespace grasp {
 
 namespace {
 
@@ -25,50 +24,32 @@ Eigen::Vector3d ReadDirection(const JsonIn& j) {
 
 }  // namespace
 
-Grasp3DRecord RecordOf(const RefinedGrasp& g, bool approximate) {
-  Grasp3DRecord r;
-  r.feasible = g.report.feasible;
-  r.force_closure = g.quality.force_closure;
-  r.approximate = approximate;
-  r.infeasible_reason = g.report.infeasible_reason;
-  r.pose = g.grasp3d;
-  r.quality = g.quality;
-  return r;
-}
-
-Grasp3DRecord UnusableDepthRecord(const std::string& why) {
-  Grasp3DRecord r;
-  r.infeasible_reason = "depth unusable: " + why;
-  return r;
-}
-
 nlohmann::json ToJson(const Grasp3DRecord& r) {
   if (!r.pose)
     return {{"feasible", r.feasible}, {"force_closure", r.force_closure}, {"infeasible_reason", r.infeasible_reason}};
   const Grasp3D& g = *r.pose;
   const GraspQuality q = r.quality.value_or(GraspQuality{});
-  nlohmann::json j = {
-      {"center_m", Vec3(g.center_m)},
-      {"contacts_m", {Vec3(g.contact1_m), Vec3(g.contact2_m)}},
-      {"closing_axis", Vec3(g.closing_axis)},
-      {"approach", Vec3(g.approach)},
-      {"opening_mm", g.opening_mm},
-      {"approach_depth_mm", g.approach_depth_mm},
-      {"grasp_height_mm", g.grasp_height_mm},
-      {"quality",
-       {{"antipodal_angle_deg", q.antipodal_angle_deg},
-        {"edge_distance_mm", q.edge_distance_mm},
-        {"clearance_mm", q.clearance_mm}}},
-      {"force_closure", r.force_closure},
-      {"feasible", r.feasible},
-      {"approximate", r.approximate}};
+  nlohmann::json j = {{"center_m", Vec3(g.center_m)},
+                      {"contacts_m", {Vec3(g.contact1_m), Vec3(g.contact2_m)}},
+                      {"closing_axis", Vec3(g.closing_axis)},
+                      {"approach", Vec3(g.approach)},
+                      {"opening_mm", g.opening_mm},
+                      {"approach_depth_mm", g.approach_depth_mm},
+                      {"grasp_height_mm", g.grasp_height_mm},
+                      {"quality",
+                       {{"antipodal_angle_deg", q.antipodal_angle_deg},
+                        {"edge_distance_mm", q.edge_distance_mm},
+                        {"clearance_mm", q.clearance_mm}}},
+                      {"force_closure", r.force_closure},
+                      {"feasible", r.feasible},
+                      {"approximate", r.approximate}};
   if (!r.feasible) j["infeasible_reason"] = r.infeasible_reason;
   return j;
 }
 
 Grasp3DRecord Grasp3DFromJson(const JsonIn& j) {
-  j.Object({"center_m", "contacts_m", "closing_axis", "approach", "opening_mm", "approach_depth_mm",
-            "grasp_height_mm", "quality", "force_closure", "feasible", "approximate", "infeasible_reason"});
+  j.Object({"center_m", "contacts_m", "closing_axis", "approach", "opening_mm", "approach_depth_mm", "grasp_height_mm",
+            "quality", "force_closure", "feasible", "approximate", "infeasible_reason"});
   Grasp3DRecord r;
   j.Get("feasible", &r.feasible);
   j.Get("force_closure", &r.force_closure);
@@ -98,8 +79,8 @@ Grasp3DRecord Grasp3DFromJson(const JsonIn& j) {
     r.pose = g;
   } else {
     // Without a pose the record says why (an image whose depth was unusable): nothing else may be there.
-    for (const char* key : {"contacts_m", "closing_axis", "approach", "opening_mm", "approach_depth_mm",
-                            "grasp_height_mm", "quality"})
+    for (const char* key :
+         {"contacts_m", "closing_axis", "approach", "opening_mm", "approach_depth_mm", "grasp_height_mm", "quality"})
       if (j.Has(key)) j["center_m"].Fail(std::string("missing (the record has \"") + key + "\")");
     if (r.feasible) j["center_m"].Fail("missing (a feasible grasp has a pose)");
   }
@@ -119,29 +100,43 @@ Grasp3DRecord Grasp3DFromJson(const nlohmann::json& j, const JsonPlace& where) {
   return Grasp3DFromJson(JsonIn(j, where));
 }
 
-std::optional<Grasp3DRecord> ReadGrasp3D(const PredictedGrasp& g, const JsonPlace& grasp) {
-  const auto it = g.extra.find("grasp3d");
-  if (it == g.extra.end()) return std::nullopt;
-  return Grasp3DFromJson(JsonIn(*it, grasp.Key("grasp3d")));
-}
-
 nlohmann::json ToJson(const RefineReport& r) {
   nlohmann::json shares = nlohmann::json::object();
   for (const auto& s : r.shares) shares[s.name] = s.cost;
-  return {{"refined", r.refined},         {"converged", r.converged},   {"cost_initial", r.cost_initial},
-          {"cost_global", r.cost_global}, {"cost_final", r.cost_final}, {"iterations", r.iterations},
-          {"global_evaluations", r.global_evaluations}, {"restarts", r.restarts},
+  return {{"refined", r.refined},
+          {"converged", r.converged},
+          {"cost_initial", r.cost_initial},
+          {"cost_global", r.cost_global},
+          {"cost_final", r.cost_final},
+          {"iterations", r.iterations},
+          {"global_evaluations", r.global_evaluations},
+          {"restarts", r.restarts},
           {"centred_along_face", r.centred_along_face},
-          {"dominant", r.dominant},       {"costs", shares},            {"ms", r.seconds * 1000}};
+          {"dominant", r.dominant},
+          {"costs", shares},
+          {"ms", r.seconds * 1000}};
 }
 
-void StoreRefinement(const RefinedGrasp& r, bool approximate, PredictedGrasp* g) {
-  const GraspRect in = g->rect;
-  g->extra["input"] = {{"x", in.x}, {"y", in.y}, {"theta", in.theta}, {"w", in.w}, {"h", in.h}};
-  g->extra["grasp3d"] = ToJson(RecordOf(r, approximate));
-  g->extra["refine_report"] = ToJson(r.report);
-  g->rect = r.rect;
-  g->rect.score = in.score;
+RefineReport RefineReportFromJson(const JsonIn& j) {
+  j.Object({"refined", "converged", "cost_initial", "cost_global", "cost_final", "iterations", "global_evaluations",
+            "restarts", "centred_along_face", "dominant", "costs", "ms"});
+  RefineReport r;
+  j.Get("refined", &r.refined);
+  j.Get("converged", &r.converged);
+  j.Get("cost_initial", &r.cost_initial, NumberRange::NonNegative());
+  j.Get("cost_global", &r.cost_global, NumberRange::NonNegative());
+  j.Get("cost_final", &r.cost_final, NumberRange::NonNegative());
+  j.Get("iterations", &r.iterations, NumberRange::NonNegative());
+  j.Get("global_evaluations", &r.global_evaluations, NumberRange::NonNegative());
+  j.Get("restarts", &r.restarts, NumberRange::NonNegative());
+  j.Get("centred_along_face", &r.centred_along_face);
+  j.Get("dominant", &r.dominant);
+  if (const auto c = j.Find("costs"))
+    for (const auto& [name, cost] : c->Members()) r.shares.push_back({name, cost.Number()});
+  double ms = 0;
+  j.Get("ms", &ms, NumberRange::NonNegative());
+  r.seconds = ms / 1000;
+  return r;
 }
 
-}  // namespace grasp::refine
+}  // namespace grasp

@@ -1,13 +1,15 @@
-// The refined-grasps file's grasp3d record: what the refiner writes reads back as the same typed record, a file
-// without the optional fields still reads, and a malformed field is named by its JSON path.
-#include <grasp/refine/refined_io.h>
+// A refinement as a predictions grasp (dataset_refine.h) and its grasp3d record (detect/grasp_record_io.h): what the
+// refiner writes reads back as the same typed record, a file without the optional fields still reads, and a
+// malformed field is named by its JSON path.
+#include <grasp/refine/dataset_refine.h>
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 
 #include <grasp/core/io_util.h>
-#include <grasp/refine/dataset_refine.h>
+#include <grasp/detect/grasp_record_io.h>
+#include <grasp/detect/predictions.h>
 
 namespace grasp::refine {
 namespace {
@@ -56,8 +58,9 @@ TEST(RefinedIo, RecordRoundTrips) {
 
 TEST(RefinedIo, UnusableDepthHasNoPose) {
   const nlohmann::json j = ToJson(UnusableDepthRecord("no table plane"));
-  EXPECT_EQ(j, nlohmann::json({{"feasible", false}, {"force_closure", false},
-                               {"infeasible_reason", "depth unusable: no table plane"}}));
+  EXPECT_EQ(
+      j, nlohmann::json(
+             {{"feasible", false}, {"force_closure", false}, {"infeasible_reason", "depth unusable: no table plane"}}));
   const Grasp3DRecord r = Grasp3DFromJson(j, "x");
   EXPECT_FALSE(r.pose);
   EXPECT_FALSE(r.feasible);
@@ -65,8 +68,11 @@ TEST(RefinedIo, UnusableDepthHasNoPose) {
 }
 
 TEST(RefinedIo, AMinimalRecordReadsWithItsTableUnknown) {
-  const nlohmann::json j = {{"center_m", {0, 0, 0.5}}, {"closing_axis", {1, 0, 0}}, {"approach", {0, 0, 1}},
-                            {"opening_mm", 18}, {"feasible", true}};
+  const nlohmann::json j = {{"center_m", {0, 0, 0.5}},
+                            {"closing_axis", {1, 0, 0}},
+                            {"approach", {0, 0, 1}},
+                            {"opening_mm", 18},
+                            {"feasible", true}};
   const Grasp3DRecord r = Grasp3DFromJson(j, "x");
   ASSERT_TRUE(r.pose);
   EXPECT_TRUE(std::isnan(r.pose->grasp_height_mm));
@@ -92,20 +98,34 @@ TEST(RefinedIo, AMalformedFieldIsNamedByItsPath) {
 TEST(RefinedIo, StoreRefinementKeepsTheInputAndItsScore) {
   PredictedGrasp g;
   g.rect = {90, 110, 0.1, 50, 20, 0.75};
-  g.extra["candidate"] = true;
+  g.candidate = true;
   const RefinedGrasp r = Sample();
   StoreRefinement(r, false, &g);
   EXPECT_EQ(g.rect.x, 100);
   EXPECT_EQ(g.rect.score, 0.75);
-  EXPECT_EQ(g.extra.at("input").at("x"), 90);
-  EXPECT_TRUE(g.extra.at("candidate").get<bool>());
-  EXPECT_EQ(g.extra.at("refine_report").at("dominant"), "edge");
-  EXPECT_EQ(g.extra.at("refine_report").at("costs").at("edge"), 0.5);
-  const auto back = ReadGrasp3D(g, "x");
-  ASSERT_TRUE(back);
-  EXPECT_TRUE(back->force_closure);
-  PredictedGrasp plain;
-  EXPECT_FALSE(ReadGrasp3D(plain, "x"));
+  ASSERT_TRUE(g.input && g.grasp3d && g.refine_report);
+  EXPECT_EQ(g.input->x, 90);
+  EXPECT_TRUE(*g.candidate);
+  EXPECT_TRUE(g.grasp3d->force_closure);
+  EXPECT_EQ(g.refine_report->dominant, "edge");
+  // In the file: the refinement's keys beside the rectangle, and they read back as the same values.
+  Predictions p;
+  p.images.push_back({"a", {g}, nlohmann::json::object()});
+  const nlohmann::json j = ToJson(p);
+  const nlohmann::json& o = j.at("images").at(0).at("grasps").at(0);
+  EXPECT_EQ(o.at("input").at("x"), 90);
+  EXPECT_TRUE(o.at("candidate").get<bool>());
+  EXPECT_EQ(o.at("refine_report").at("dominant"), "edge");
+  EXPECT_EQ(o.at("refine_report").at("costs").at("edge"), 0.5);
+  const Predictions back = PredictionsFromJson(j, "x");
+  const PredictedGrasp& b = back.images.at(0).grasps.at(0);
+  ASSERT_TRUE(b.input && b.grasp3d && b.refine_report && b.candidate);
+  EXPECT_EQ(b.input->x, 90);
+  EXPECT_EQ(b.input->score, 0.75);
+  EXPECT_TRUE(b.grasp3d->force_closure);
+  EXPECT_EQ(b.refine_report->shares.size(), 2u);
+  EXPECT_TRUE(b.extra.empty()) << b.extra.dump();
+  EXPECT_EQ(ToJson(back), j);
 }
 
 TEST(DatasetRefine, RangeModelNamesItsParameter) {
