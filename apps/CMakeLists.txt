@@ -13,7 +13,7 @@ set(common_sources app_util.cc app_dataset.cc cmd_data.cc cmd_eval.cc cmd_detect
 add_library(grasp_app_common STATIC ${common_sources})
 target_include_directories(grasp_app_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(grasp_app_common PUBLIC grasp::core grasp::detect grasp::sim grasp::refine grasp::calibrate
-                      grasp::pipeline grasp::arm CLI11::CLI11)
+                      grasp::pipeline grasp::bench grasp::arm CLI11::CLI11)
 target_compile_definitions(grasp_app_common PRIVATE GRASP_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 
 add_library(grasp_app_off STATIC cmd_net_off.cc)

@@ -1,4 +1,4 @@
-// grasp bench real: detection and refinement on the real frames of calibrated cameras (pipeline/bench_real.h).
+// grasp bench real: detection and refinement on the real frames of calibrated cameras (bench/bench_real.h).
 #include <cstdio>
 #include <iostream>
 
@@ -9,7 +9,7 @@
 #include <grasp/core/gripper.h>
 #include <grasp/core/image_io.h>
 #include <grasp/detect/depth_blob_detector.h>
-#include <grasp/pipeline/bench_real.h>
+#include <grasp/bench/bench_real.h>
 
 namespace grasp::app {
 
@@ -60,7 +60,7 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
             NumberRange::Closed(0, 100));
   cmds.push_back(
       {sub, [o] {
-         pipeline::RealBenchOptions opt;
+         bench::RealBenchOptions opt;
          if (!o->gripper.empty()) opt.refine.gripper = LoadGripper(o->gripper);
          opt.refine.centre_along_face = !o->no_centring;
          opt.refine.restarts = o->restarts;
@@ -83,9 +83,9 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
          } else {
            detect = [](const cv::Mat&, const cv::Mat& depth) { return DetectDepthBlobs(depth).grasps; };
          }
-         const pipeline::RealBenchResult r = pipeline::RunRealBench(o->dataset, detect, opt);
-         const nlohmann::json j = pipeline::ToJson(r, opt);
-         for (const pipeline::RealFrameResult& f : r.frames) {
+         const bench::RealBenchResult r = bench::RunRealBench(o->dataset, detect, opt);
+         const nlohmann::json j = bench::ToJson(r, opt);
+         for (const bench::RealFrameResult& f : r.frames) {
            if (f.overlay.empty()) continue;
            std::string name = f.id;
            for (char& c : name)
@@ -103,7 +103,7 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
            std::cout << j.dump(2) << "\n";
            return 0;
          }
-         for (const pipeline::RealFrameResult& f : r.frames) {
+         for (const bench::RealFrameResult& f : r.frames) {
            if (!f.error.empty()) {
              std::printf("%-34s error: %s\n", f.id.c_str(), f.error.c_str());
              continue;
@@ -120,7 +120,7 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
            std::printf(", detect %.0f ms, refine %.0f ms\n", f.detect_ms, f.refine_ms);
            std::printf("    %s; %d of %d detections on them\n", f.tabletop.c_str(), f.detections_on_objects,
                        f.detections);
-           for (const pipeline::RealObject& ob : f.objects)
+           for (const bench::RealObject& ob : f.objects)
              std::printf(
                  "    object %d (class %d) at (%.0f, %.0f) px: %d detections near, force closure %s, "
                  "Dex-Net antipodal %s; with %d footprint proposals near: %s, %s\n",

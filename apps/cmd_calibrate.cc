@@ -1,5 +1,5 @@
 // grasp calibrate [verify | plan | import] | synth-recording | bench calibrate: option parsing, calls into
-// grasp::calibrate (calibrate_recording.h, calibration_plan.h, importers.h, synth_recording.h, bench_calibrate.h)
+// grasp::calibrate (calibrate_recording.h, calibration_plan.h, importers.h, synth_recording.h) and bench/bench_calibrate.h
 // and printing.
 #include <cmath>
 #include <iostream>
@@ -9,7 +9,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include "apps/app_util.h"
-#include <grasp/calibrate/bench_calibrate.h>
+#include <grasp/bench/bench_calibrate.h>
 #include <grasp/calibrate/calibrate_recording.h>
 #include <grasp/calibrate/calibration_io.h>
 #include <grasp/calibrate/calibration_plan.h>
@@ -250,12 +250,12 @@ void AddBenchCalibrate(CLI::App& bench, std::vector<Command>& cmds) {
   sub->add_option("--out", o->out, "Also write the JSON here");
   cmds.push_back({sub, [o]() {
                     cv::setNumThreads(1);
-                    BenchCalibrateOptions bo;
+                    bench::BenchCalibrateOptions bo;
                     bo.trials = o->trials;
                     bo.seed = o->seed;
                     bo.dof6 = !o->no_dof6;
-                    const BenchCalibrateResult r =
-                        RunBenchCalibrate(bo, [](const std::string& name) { std::cerr << name << " done\n"; });
+                    const bench::BenchCalibrateResult r =
+                        bench::RunBenchCalibrate(bo, [](const std::string& name) { std::cerr << name << " done\n"; });
                     Emit(ToJson(r), o->out);
                     return 0;
                   }});

@@ -1,5 +1,5 @@
 // grasp refine | bench refine | bench refine-dataset: option parsing and printing; the work is in refine/
-// (refiner.h, dataset_refine.h) and pipeline/bench_refine.h.
+// (refiner.h, dataset_refine.h) and bench/bench_refine.h.
 #include <cstdlib>
 #include <iostream>
 
@@ -10,7 +10,7 @@
 #include <grasp/core/image_io.h>
 #include <grasp/detect/overlay.h>
 #include <grasp/detect/predictions.h>
-#include <grasp/pipeline/bench_refine.h>
+#include <grasp/bench/bench_refine.h>
 #include <grasp/refine/dataset_refine.h>
 #include <grasp/refine/refiner.h>
 
@@ -130,18 +130,18 @@ void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds) {
   IntOption(sub->add_option("--overlays", o->overlays, "How many overlays"), NumberRange::Closed(0, 1000));
   sub->add_option("--out", o->out, "Also write the JSON here");
   cmds.push_back({sub, [o]() {
-                    pipeline::BenchRefineDatasetOptions opt;
+                    bench::BenchRefineDatasetOptions opt;
                     if (!o->gripper.empty()) opt.gripper = LoadGripper(o->gripper);
                     opt.intrinsics = o->intrinsics;
                     opt.range_model = refine::RangeModelFromString(o->range_model);
                     opt.overlay_dir = o->overlay_dir;
-                    opt.overlay_background = pipeline::OverlayBackgroundFromString(o->overlay_background);
+                    opt.overlay_background = bench::OverlayBackgroundFromString(o->overlay_background);
                     opt.overlays = o->overlays;
                     Dataset ds = LoadDatasetVerbose(o->dir);
-                    const pipeline::BenchRefineDatasetResult r = pipeline::BenchRefineDataset(ds, o->dir, opt);
+                    const bench::BenchRefineDatasetResult r = bench::BenchRefineDataset(ds, o->dir, opt);
                     if (!r.intrinsics.note.empty()) std::cerr << r.intrinsics.note << "\n";
                     for (const auto& w : r.warnings) std::cerr << "warning: " << w << "\n";
-                    const std::string text = pipeline::ToJson(r).dump(1);
+                    const std::string text = bench::ToJson(r).dump(1);
                     std::cout << text << "\n";
                     if (!o->out.empty()) WriteFileAtomic(o->out, text + "\n");
                     return 0;
@@ -170,13 +170,13 @@ void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds) {
                             "force closure (0: an ablation)"),
             NumberRange::Closed(0, 100));
   cmds.push_back({sub, [o]() {
-                    pipeline::BenchRefineOptions opt;
+                    bench::BenchRefineOptions opt;
                     opt.centre_along_face = !o->no_centring;
                     opt.restarts = o->restarts;
                     opt.scenes = o->scenes;
                     opt.seed = o->seed;
                     opt.debug = std::getenv("GRASP_BENCH_DEBUG") != nullptr;
-                    const std::string text = pipeline::ToJson(pipeline::BenchRefine(opt)).dump(1);
+                    const std::string text = bench::ToJson(bench::BenchRefine(opt)).dump(1);
                     std::cout << text << "\n";
                     if (!o->out.empty()) WriteFileAtomic(o->out, text + "\n");
                     return 0;

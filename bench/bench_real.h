@@ -24,7 +24,10 @@
 #include <grasp/refine/refiner.h>
 #include <grasp/refine/tabletop.h>
 
-namespace grasp::pipeline {
+namespace grasp::bench {
+
+using pipeline::DetectionScale;
+using pipeline::FrameDetector;
 
 struct RealBenchOptions {
   refine::RefineOptions refine;
@@ -113,4 +116,4 @@ RealBenchResult RunRealBench(const std::filesystem::path& root, const FrameDetec
                              const RealBenchOptions& options);
 nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& options);
 
-}  // namespace grasp::pipeline
+}  // namespace grasp::bench

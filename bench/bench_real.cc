@@ -1,4 +1,4 @@
-#include <grasp/pipeline/bench_real.h>
+#include <grasp/bench/bench_real.h>
 
 #include <chrono>
 #include <map>
@@ -15,7 +15,8 @@
 #include <grasp/pipeline/detect_frame.h>
 #include <grasp/refine/antipodal_check.h>
 
-namespace grasp::pipeline {
+namespace grasp::bench {
+using namespace pipeline;
 namespace fs = std::filesystem;
 namespace {
 
@@ -404,4 +405,4 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
             {"ms_height_map_median", nan_null(Median(map_ms))}}}};
 }
 
-}  // namespace grasp::pipeline
+}  // namespace grasp::bench

@@ -18,7 +18,7 @@
 #include <grasp/core/gripper.h>
 #include <grasp/refine/dataset_refine.h>
 
-namespace grasp::pipeline {
+namespace grasp::bench {
 
 struct BenchRefineOptions {
   int scenes = 20;
@@ -71,4 +71,4 @@ BenchRefineDatasetResult BenchRefineDataset(const Dataset& ds, const std::string
                                             const BenchRefineDatasetOptions& opt);
 nlohmann::json ToJson(const BenchRefineDatasetResult& r);
 
-}  // namespace grasp::pipeline
+}  // namespace grasp::bench

@@ -1,4 +1,4 @@
-#include <grasp/calibrate/bench_calibrate.h>
+#include <grasp/bench/bench_calibrate.h>
 
 #include <cmath>
 
@@ -6,7 +6,7 @@
 
 #include <grasp/core/io_util.h>
 
-namespace grasp::calib {
+namespace grasp::bench {
 namespace {
 
 TEST(BenchCalibrate, SummaryCountsFailuresAsInfinitelyWrong) {
@@ -64,4 +64,4 @@ TEST(BenchCalibrate, OneTrialOfTheFourAxisSettings) {
 }
 
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::bench

@@ -1,4 +1,4 @@
-#include <grasp/calibrate/bench_calibrate.h>
+#include <grasp/bench/bench_calibrate.h>
 
 #include <chrono>
 #include <cmath>
@@ -9,7 +9,8 @@
 #include <grasp/core/io_util.h>
 #include <grasp/core/math.h>
 
-namespace grasp::calib {
+namespace grasp::bench {
+using namespace calib;
 
 namespace {
 
@@ -143,4 +144,4 @@ nlohmann::json ToJson(const BenchCalibrateResult& r) {
           {"settings", settings}};
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::bench

@@ -16,7 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace grasp::calib {
+namespace grasp::bench {
 
 // The errors of one method over the trials of a setting.
 struct ErrorStats {
@@ -64,4 +64,4 @@ BenchCalibrateResult RunBenchCalibrate(const BenchCalibrateOptions& options,
 
 nlohmann::json ToJson(const BenchCalibrateResult& r);
 
-}  // namespace grasp::calib
+}  // namespace grasp::bench

@@ -1,4 +1,4 @@
-#include <grasp/pipeline/bench_refine.h>
+#include <grasp/bench/bench_refine.h>
 
 #include <algorithm>
 #include <chrono>
@@ -19,7 +19,7 @@
 #include <grasp/sim/grasp_truth.h>
 #include <grasp/sim/synth.h>
 
-namespace grasp::pipeline {
+namespace grasp::bench {
 
 namespace {
 
@@ -282,4 +282,4 @@ nlohmann::json ToJson(const BenchRefineDatasetResult& r) {
           {"metric_0.25_after", frac(r.metric_after)}};
 }
 
-}  // namespace grasp::pipeline
+}  // namespace grasp::bench
