@@ -15,6 +15,7 @@
 #include <grasp/detect/metric.h>
 #include <grasp/detect/overlay.h>
 #include <grasp/refine/antipodal_baseline.h>
+#include <grasp/refine/antipodal_check.h>
 #include <grasp/refine/refiner.h>
 #include <grasp/sim/grasp_truth.h>
 #include <grasp/sim/synth.h>
@@ -122,6 +123,9 @@ BenchRefineResult BenchRefine(const BenchRefineOptions& opt) {
     t0 = clock::now();
     const auto bp = refine::PrepareAntipodalBaseline(ps.z_filled, s.intrinsics, bo);
     base.ms_image.push_back(ms_since(t0));
+    refine::AntipodalBaselineOptions bo_px = bo;  // the check's thresholds in pixels, for the agreement
+    bo_px.pixel_units = true;
+    const auto bp_px = refine::PrepareAntipodalBaseline(ps.z_filled, s.intrinsics, bo_px);
     for (const auto& obj : s.objects)
       for (const auto& fam : obj.families) {
         // A ground-truth grasp of the family, then a detector's errors.
@@ -164,6 +168,15 @@ BenchRefineResult BenchRefine(const BenchRefineOptions& opt) {
         g.axis = s.table_from_camera.linear() * rg.grasp3d.closing_axis;
         g.opening_m = rg.grasp3d.opening_mm / 1000;
         score(&ref, g, ms_ref);
+        {
+          const bool metric = refine::CheckAntipodal(bp, rg.rect, ro.friction_mu).antipodal;
+          const bool pixels = refine::CheckAntipodal(bp_px, rg.rect, ro.friction_mu).antipodal;
+          CheckAgreement& a = res.dexnet_check;
+          ++a.grasps;
+          a.agree += metric == pixels;
+          a.antipodal_metric += metric;
+          a.antipodal_pixels += pixels;
+        }
         if (opt.debug) {
           const auto ex = sim::ExactForceClosure(s, g, so.gripper, ro.friction_mu);
           const auto fe = sim::NearestFamily(s, g);
@@ -194,6 +207,12 @@ nlohmann::json ToJson(const BenchRefineResult& r) {
                       {"refiner", StatsJson(r.refiner)},
                       {"baseline", StatsJson(r.baseline)}};
   j["speedup_per_candidate"] = Median(r.baseline.ms) / Median(r.refiner.ms);
+  const CheckAgreement& a = r.dexnet_check;
+  j["dexnet_check"] = {{"grasps", a.grasps},
+                       {"agree", a.agree},
+                       {"agreement", a.grasps ? static_cast<double>(a.agree) / a.grasps : 0.0},
+                       {"antipodal_metric", a.antipodal_metric},
+                       {"antipodal_pixels", a.antipodal_pixels}};
   return j;
 }
 

@@ -35,13 +35,22 @@ struct MethodStats {
   int force_closure_before = 0, force_closure_after = 0, candidates = 0;
 };
 
+// The Dex-Net antipodal check (refine/antipodal_check.h) on every refined grasp, with its thresholds in the scene's
+// units (the default) and in pixels (as until 2026-12-21): how often the two verdicts agree.
+struct CheckAgreement {
+  int grasps = 0, agree = 0;
+  int antipodal_metric = 0, antipodal_pixels = 0;
+};
+
 struct BenchRefineResult {
   BenchRefineOptions options;
   MethodStats refiner, baseline;
+  CheckAgreement dexnet_check;
 };
 
 BenchRefineResult BenchRefine(const BenchRefineOptions& opt);
-// {"scenes", "seed", "perturbation", "refiner": {...}, "baseline": {...}, "speedup_per_candidate"}
+// {"scenes", "seed", "perturbation", "refiner": {...}, "baseline": {...}, "speedup_per_candidate",
+//  "dexnet_check": {"grasps", "agree", "agreement", "antipodal_metric", "antipodal_pixels"}}
 nlohmann::json ToJson(const BenchRefineResult& r);
 
 enum class OverlayBackground { kRgb, kHeight };

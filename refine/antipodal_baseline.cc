@@ -13,15 +13,38 @@ namespace grasp::refine {
 AntipodalBaselinePrepared PrepareAntipodalBaseline(const cv::Mat& z, const Intrinsics& K,
                                                    const AntipodalBaselineOptions& opt) {
   AntipodalBaselinePrepared p;
+  p.options = opt;
   p.intrinsics = K;
   p.z_filled = z;
+  const double f = 0.5 * (K.fx + K.fy);
+  // The blur's width in pixels: blur_sigma_mm at the median depth (a pixel there spans z / f metres).
+  double sigma_px = opt.blur_sigma_px;
+  if (!opt.pixel_units) {
+    std::vector<float> valid;  // every fourth pixel each way: the median of a smooth depth needs no more
+    for (int v = 0; v < z.rows; v += 4)
+      for (int u = 0; u < z.cols; u += 4)
+        if (const float d = z.at<float>(v, u); d > 0) valid.push_back(d);
+    double z_median = 0;
+    if (!valid.empty()) {
+      std::nth_element(valid.begin(), valid.begin() + valid.size() / 2, valid.end());
+      z_median = valid[valid.size() / 2];
+    }
+    sigma_px = std::isfinite(z_median) && z_median > 0 ? opt.blur_sigma_mm / 1000 * f / z_median : opt.blur_sigma_px;
+  }
   cv::Mat blurred;
-  cv::GaussianBlur(z, blurred, cv::Size(0, 0), opt.blur_sigma_px);
+  cv::GaussianBlur(z, blurred, cv::Size(0, 0), sigma_px);
   cv::Sobel(blurred, p.gx, CV_32F, 1, 0, 3, 1.0 / 8);
   cv::Sobel(blurred, p.gy, CV_32F, 0, 1, 3, 1.0 / 8);
   cv::Mat mag;
   cv::magnitude(p.gx, p.gy, mag);
-  p.edges = mag > opt.edge_gradient_m_per_px;
+  if (opt.pixel_units) {
+    p.edges = mag > opt.edge_gradient_m_per_px;
+  } else {
+    // The slope: depth per pixel over the pixel's width at its own depth (z / f metres).
+    cv::Mat slope;
+    cv::divide(mag * f, cv::max(blurred, 1e-3), slope);
+    p.edges = (slope > opt.edge_slope) & (blurred > 0);
+  }
   return p;
 }
 

@@ -24,8 +24,23 @@
 namespace grasp::refine {
 
 struct AntipodalBaselineOptions {
+  // The edge test in the scene's units, so that it finds the same contacts at any resolution and distance (fixed
+  // before they were measured, docs/refinement.md): the depth blurred by a Gaussian of blur_sigma_mm across (at the
+  // frame's median depth), and a pixel is an edge where the blurred depth falls more steeply than edge_slope metres
+  // of depth per metre across at that pixel's own depth (2.75: a surface 70 degrees from the image plane). On the
+  // simulated scenes (615 px focal length, objects about 0.45 m away, 0.73 mm a pixel) they are the pixel
+  // thresholds below.
+  double blur_sigma_mm = 0.75;
+  double edge_slope = 2.75;
+  // The thresholds in pixels, as the check had them until 2026-12-21 (a blur of 1 px, 0.002 m of depth per pixel,
+  // CheckAntipodal's walk from 2 px beyond the jaws): what they mean in the scene changes with the pixel's size.
+  // Kept for the comparison `grasp bench refine` reports.
+  bool pixel_units = false;
   double blur_sigma_px = 1.0;
-  double edge_gradient_m_per_px = 0.002;  // a depth step steeper than this is an edge
+  double edge_gradient_m_per_px = 0.002;
+  // CheckAntipodal walks in from this far beyond each jaw (check_margin_px with pixel_units).
+  double check_margin_mm = 1.5;
+  double check_margin_px = 2.0;
   double friction_mu = 0.5;
   int max_edge_pixels = 1000;
   int initial_samples = 100;     // Dex-Net 2.0's CEM: 100 initial samples,
@@ -37,6 +52,7 @@ struct AntipodalBaselineOptions {
 };
 
 struct AntipodalBaselinePrepared {
+  AntipodalBaselineOptions options;
   Intrinsics intrinsics;
   cv::Mat z_filled;  // filled z-depth, CV_32F
   cv::Mat gx, gy;    // blurred depth gradients (m / px)

@@ -7,9 +7,15 @@
 
 namespace grasp::refine {
 
-AntipodalCheck CheckAntipodal(const AntipodalBaselinePrepared& p, const GraspRect& grasp, double friction_mu,
-                              double margin_px) {
+AntipodalCheck CheckAntipodal(const AntipodalBaselinePrepared& p, const GraspRect& grasp, double friction_mu) {
   AntipodalCheck r;
+  double margin_px = p.options.check_margin_px;
+  if (!p.options.pixel_units) {
+    const int cu = std::clamp(static_cast<int>(std::lround(grasp.x)), 0, p.z_filled.cols - 1);
+    const int cv_ = std::clamp(static_cast<int>(std::lround(grasp.y)), 0, p.z_filled.rows - 1);
+    const double z = p.z_filled.at<float>(cv_, cu);
+    if (z > 0) margin_px = p.options.check_margin_mm / 1000 * 0.5 * (p.intrinsics.fx + p.intrinsics.fy) / z;
+  }
   // The closing direction on screen: theta counter-clockwise with the image's y pointing down.
   const Eigen::Vector2d dir(std::cos(grasp.theta), -std::sin(grasp.theta));
   const Eigen::Vector2d c(grasp.x, grasp.y);

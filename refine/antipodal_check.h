@@ -19,8 +19,8 @@ struct AntipodalCheck {
   double angle1_deg = 0, angle2_deg = 0;  // each normal's angle from the closing line
 };
 
-// `grasp.w` is the jaws' opening in pixels along `grasp.theta`; the walk starts that far out (plus `margin_px`).
-AntipodalCheck CheckAntipodal(const AntipodalBaselinePrepared& p, const GraspRect& grasp, double friction_mu,
-                              double margin_px = 2.0);
+// `grasp.w` is the jaws' opening in pixels along `grasp.theta`; the walk starts that far out plus the prepared
+// options' check_margin_mm (at the depth under the grasp's centre; check_margin_px with pixel_units).
+AntipodalCheck CheckAntipodal(const AntipodalBaselinePrepared& p, const GraspRect& grasp, double friction_mu);
 
 }  // namespace grasp::refine

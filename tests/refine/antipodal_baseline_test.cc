@@ -2,11 +2,14 @@
 // finding the box's antipodal pair from a perturbed input, as the refiner is asked to.
 #include <grasp/refine/antipodal_baseline.h>
 
+#include <tuple>
+
 #include <cmath>
 
 #include <gtest/gtest.h>
 
 #include <grasp/core/math.h>
+#include <grasp/refine/antipodal_check.h>
 #include <grasp/refine/refiner.h>
 #include "tests/synth_fixtures.h"
 
@@ -110,6 +113,43 @@ TEST(AntipodalBaseline, AnEmptyTableHasNoCandidate) {
   GraspRect in;
   in.x = s.scene.intrinsics.cx, in.y = s.scene.intrinsics.cy, in.theta = 0, in.w = 40, in.h = 20;
   EXPECT_FALSE(RunAntipodalBaseline(p, in, GripperModel{}, opt).found);
+}
+
+// The check's thresholds are in the scene's units: the same objects seen 0.45 m away at 640x480 and at 1280x720
+// (twice the focal length) give the same verdicts and contacts the same millimetres apart.
+TEST(AntipodalCheck, FindsTheSameContactsAtAnyResolution) {
+  struct View {
+    bool antipodal = false;
+    double separation_mm = 0;
+  };
+  const auto look = [](const sim::SynthObject& object, double closing_yaw, double opening_m, double scale) {
+    sim::SynthScene s = test::CameraAboveTable(0.45);
+    Intrinsics& K = s.intrinsics;
+    K.fx *= scale, K.fy *= scale, K.cx = (K.cx + 0.5) * scale - 0.5, K.cy = (K.cy + 0.5) * scale - 0.5;
+    K.width = static_cast<int>(std::lround(640 * scale)), K.height = static_cast<int>(std::lround(480 * scale));
+    if (scale > 1) K.height = 720, K.cy = 359.5;  // 1280 x 720: the middle of the taller frame, cropped
+    s.objects.push_back(object);
+    const sim::RenderedScene r = sim::RenderScene(s, sim::SynthOptions{});
+    const cv::Mat z = PrepareScene(r.depth_m, DepthKind::kZ, K, RefineOptions{}).z_filled;
+    const AntipodalBaselinePrepared p = PrepareAntipodalBaseline(z, K, AntipodalBaselineOptions{});
+    const double top = object.primitives[0].table_from_primitive.translation().z() * 2;
+    const GraspRect g = sim::ProjectGrasp(s, Vector3d(0, 0, top),
+                                          Vector3d(std::cos(closing_yaw), std::sin(closing_yaw), 0), opening_m, 0.015);
+    const AntipodalCheck c = CheckAntipodal(p, g, 0.5);
+    EXPECT_TRUE(c.contacts_found) << object.kind << " at x" << scale;
+    const double z_top = 0.45 - top;
+    return View{c.antipodal, (c.contact2 - c.contact1).norm() * z_top / K.fx * 1000};
+  };
+  for (const auto& [object, yaw, opening] :
+       {std::tuple{test::BoxOnTable(0.06, kWidth, 0.03, 0.0), kPi / 2, kWidth + 0.008},
+        std::tuple{test::BoxOnTable(0.06, kWidth, 0.03, 0.5), 0.5 + kPi / 2, kWidth + 0.008},
+        std::tuple{test::UprightCylinderOnTable(0.015, 0.05), 0.0, 0.038},
+        std::tuple{test::UprightCylinderOnTable(0.02, 0.04), 1.0, 0.048}}) {
+    const View low = look(object, yaw, opening, 1.0), high = look(object, yaw, opening, 2.0);
+    EXPECT_EQ(low.antipodal, high.antipodal) << object.kind;
+    EXPECT_TRUE(low.antipodal) << object.kind;
+    EXPECT_NEAR(low.separation_mm, high.separation_mm, 1.5) << object.kind;
+  }
 }
 
 }  // namespace
