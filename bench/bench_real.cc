@@ -1,5 +1,6 @@
 #include <grasp/bench/bench_real.h>
 
+#include <algorithm>
 #include <chrono>
 #include <map>
 #include <cmath>
@@ -12,6 +13,7 @@
 #include <grasp/core/mat_file.h>
 #include <grasp/core/math.h>
 #include <grasp/detect/overlay.h>
+#include <grasp/detect/polygon.h>
 #include <grasp/pipeline/detect_frame.h>
 #include <grasp/refine/antipodal_check.h>
 
@@ -134,11 +136,12 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
       }
   }
 
-  // Stability: every grasp the refiner replaced (it ends in force closure) perturbed stability_trials times and
-  // refined again; a trial the refiner does not replace comes back as perturbed and counts as spread.
-  std::vector<double> frame_c, frame_a;
+  // Stability: every refined grasp perturbed stability_trials times and refined again, each trial counted where it
+  // lands (trials_*: over every grasp; stability_*, as before: over the grasps the refiner replaced, a trial it does
+  // not replace coming back as perturbed).
+  std::vector<double> frame_c, frame_a, all_c, all_a;
   for (RealGrasp& g : r.grasps) {
-    if (!g.refined.report.refined || opt.stability_trials <= 0) continue;
+    if (opt.stability_trials <= 0) continue;
     std::mt19937_64 rng(opt.seed);
     std::normal_distribution<double> n(0, 1);
     std::vector<double> xs, ys, th;
@@ -151,20 +154,49 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
       xs.push_back(q.rect.x);
       ys.push_back(q.rect.y);
       th.push_back(AngleDiffModPi(q.rect.theta, g.refined.rect.theta) / kDeg);  // signed, about the grasp
-      g.stability_refined += q.report.refined;
-      g.stability_trials.push_back({p, q.rect, q.report.refined, q.report.centred_along_face, q.quality.force_closure});
+      if (g.refined.report.refined) {
+        g.stability_refined += q.report.refined;
+        g.stability_trials.push_back(
+            {p, q.rect, q.report.refined, q.report.centred_along_face, q.quality.force_closure});
+      }
     }
     std::vector<double> radial;
     const double mx = Median(xs), my = Median(ys);
     for (size_t k = 0; k < xs.size(); ++k) radial.push_back(std::hypot(xs[k] - mx, ys[k] - my));
-    g.stability_center_mad_px = Median(radial);
-    g.stability_angle_mad_deg = Mad(th);
+    g.trials_center_mad_px = Median(radial);
+    g.trials_angle_mad_deg = Mad(th);
+    all_c.push_back(*g.trials_center_mad_px);
+    all_a.push_back(*g.trials_angle_mad_deg);
+    if (!g.refined.report.refined) continue;
+    g.stability_center_mad_px = g.trials_center_mad_px;
+    g.stability_angle_mad_deg = g.trials_angle_mad_deg;
     frame_c.push_back(*g.stability_center_mad_px);
     frame_a.push_back(*g.stability_angle_mad_deg);
   }
   if (!frame_c.empty()) {
     r.stability_center_mad_px = Median(frame_c);
     r.stability_angle_mad_deg = Median(frame_a);
+  }
+  if (!all_c.empty()) {
+    r.stability_all_center_mad_px = Median(all_c);
+    r.stability_all_angle_mad_deg = Median(all_a);
+  }
+
+  // Force closure where it matters: grasps on objects (the mask's, else the segmentation's), duplicates left out.
+  {
+    cv::Mat mask_labels;
+    if (!f.mask.empty()) cv::connectedComponents(f.mask > 0, mask_labels, 8, CV_32S);
+    std::vector<GraspRect> kept;
+    for (RealGrasp& g : r.grasps) {
+      const GraspRect& q = g.refined.rect;
+      g.on_object = mask_labels.empty() ? seg.LabelAt(q.x, q.y) > 0 : LabelAt(mask_labels, q.x, q.y) > 0;
+      g.duplicate = std::any_of(kept.begin(), kept.end(), [&](const GraspRect& k) { return RectIoU(k, q) > 0.5; });
+      if (g.duplicate) continue;
+      kept.push_back(q);
+      if (!g.on_object) continue;
+      ++r.unique_on_object;
+      r.unique_on_object_force_closure += g.refined.quality.force_closure;
+    }
   }
 
   const fs::path meta = paths.depth.parent_path() / "meta.mat";
@@ -253,7 +285,8 @@ RealBenchResult RunRealBench(const fs::path& root, const FrameDetector& detect, 
 
 nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
   nlohmann::json frames = nlohmann::json::array();
-  std::vector<double> det_ms, ref_ms, prep_ms, map_ms, mad_c, mad_a, table_rms;
+  std::vector<double> det_ms, ref_ms, prep_ms, map_ms, mad_c, mad_a, table_rms, frame_ms, all_c, all_a, moved, turned;
+  int unique_on_object = 0, unique_on_object_fc = 0;
   int grasps = 0, fc = 0, masked = 0, on_object = 0, leaves = 0, objects = 0, objects_fc = 0, objects_both = 0;
   int objects_fc_prop = 0, objects_both_prop = 0;
   int det_on_object = 0, det_leaves = 0, ref_on_object = 0, ref_leaves = 0, exe_on_object = 0, exe_leaves = 0;
@@ -296,6 +329,10 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
                    {"stability_center_mad_px", opt_json(x.stability_center_mad_px)},
                    {"stability_angle_mad_deg", opt_json(x.stability_angle_mad_deg)},
                    {"stability_trials_refined", x.stability_refined},
+                   {"trials_center_mad_px", opt_json(x.trials_center_mad_px)},
+                   {"trials_angle_mad_deg", opt_json(x.trials_angle_mad_deg)},
+                   {"on_object", x.on_object},
+                   {"duplicate", x.duplicate},
                    {"stability_trials", trials(x)}});
     nlohmann::json objs = nlohmann::json::array();
     for (const RealObject& o : f.objects) {
@@ -335,6 +372,10 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
                       {"detections_on_objects", f.detections_on_objects},
                       {"stability_center_mad_px", opt_json(f.stability_center_mad_px)},
                       {"stability_angle_mad_deg", opt_json(f.stability_angle_mad_deg)},
+                      {"stability_all_center_mad_px", opt_json(f.stability_all_center_mad_px)},
+                      {"stability_all_angle_mad_deg", opt_json(f.stability_all_angle_mad_deg)},
+                      {"unique_on_object", f.unique_on_object},
+                      {"unique_on_object_force_closure", f.unique_on_object_force_closure},
                       {"objects", objs},
                       {"ms_prepare", f.prepare_ms},
                       {"ms_prepare_stages",
@@ -344,17 +385,28 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
                         {"height_map", f.prepare_stages.height_map_ms},
                         {"heights", f.prepare_stages.heights_ms}}},
                       {"ms_detect", f.detect_ms},
-                      {"ms_refine", f.refine_ms}});
+                      {"ms_refine", f.refine_ms},
+                      {"ms_frame", f.detect_ms + f.refine_ms}});
     det_ms.push_back(f.detect_ms);
     ref_ms.push_back(f.refine_ms);
     prep_ms.push_back(f.prepare_ms);
     map_ms.push_back(f.prepare_stages.height_map_ms);
     table_rms.push_back(f.table_rms_mm);
-    for (const RealGrasp& x : f.grasps)
+    frame_ms.push_back(f.detect_ms + f.refine_ms);
+    unique_on_object += f.unique_on_object;
+    unique_on_object_fc += f.unique_on_object_force_closure;
+    for (const RealGrasp& x : f.grasps) {
       if (x.stability_center_mad_px) {
         mad_c.push_back(*x.stability_center_mad_px);
         mad_a.push_back(*x.stability_angle_mad_deg);
       }
+      if (x.trials_center_mad_px) {
+        all_c.push_back(*x.trials_center_mad_px);
+        all_a.push_back(*x.trials_angle_mad_deg);
+      }
+      moved.push_back(x.moved_px);
+      turned.push_back(std::abs(x.turned_deg));
+    }
     grasps += static_cast<int>(f.grasps.size());
     fc += f.force_closure;
     if (f.top1_on_object) {
@@ -399,6 +451,14 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
             {"stability_grasps", mad_c.size()},
             {"stability_center_mad_px_median", nan_null(Median(mad_c))},
             {"stability_angle_mad_deg_median", nan_null(Median(mad_a))},
+            {"stability_all_grasps", all_c.size()},
+            {"stability_all_center_mad_px_median", nan_null(Median(all_c))},
+            {"stability_all_angle_mad_deg_median", nan_null(Median(all_a))},
+            {"unique_on_object_grasps", unique_on_object},
+            {"unique_on_object_force_closure", unique_on_object_fc},
+            {"moved_px_median", nan_null(Median(moved))},
+            {"turned_deg_median", nan_null(Median(turned))},
+            {"ms_frame_median", nan_null(Median(frame_ms))},
             {"ms_detect_median", nan_null(Median(det_ms))},
             {"ms_refine_median", nan_null(Median(ref_ms))},
             {"ms_prepare_median", nan_null(Median(prep_ms))},

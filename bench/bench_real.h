@@ -7,6 +7,9 @@
 //   scene preparation); the refinement's stability (each grasp the refiner replaced, perturbed `stability_trials`
 //   times by sigma_center_px / sigma_angle_deg and refined again: median absolute deviation of the refined centres
 //   and angles about their median; the total is the median over those grasps);
+//   the same spread over every refined grasp, replaced or not (trials_*, stability_all_*); the refined grasps on
+//   objects without duplicates and how many end in force closure (unique_on_object*); time per frame, preparation
+//   included (ms_frame);
 //   where object poses exist (GraspNet's meta.mat): per object, whether some refined grasp within
 //   object_radius_m of its origin is in force closure and passes the Dex-Net baseline's antipodal test.
 #pragma once
@@ -65,6 +68,11 @@ struct RealGrasp {
     bool replaced = false, centred = false, force_closure = false;
   };
   std::vector<Trial> stability_trials;  // each perturbed input and what the refiner made of it
+  // The same spread over every refined grasp, replaced or not: each trial counts where it lands.
+  std::optional<double> trials_center_mad_px, trials_angle_mad_deg;
+  // Its refined centre lies on an object (the frame's mask where it has one, else the tabletop segmentation), and
+  // it is not a duplicate: no better-ranked grasp of the frame kept so far overlaps it by rotated IoU > 0.5.
+  bool on_object = false, duplicate = false;
 };
 
 struct RealObject {
@@ -98,8 +106,10 @@ struct RealFrameResult {
   int tabletop_objects = 0;
   std::string tabletop;  // TabletopSegmentation::Summary, or why the ranking was not filtered
   int detections = 0, detections_on_objects = 0;
-  std::optional<double> stability_center_mad_px, stability_angle_mad_deg;  // median over its grasps
-  std::vector<RealObject> objects;                                         // with object poses
+  std::optional<double> stability_center_mad_px, stability_angle_mad_deg;          // median over its grasps
+  std::optional<double> stability_all_center_mad_px, stability_all_angle_mad_deg;  // over every refined grasp
+  int unique_on_object = 0, unique_on_object_force_closure = 0;  // grasps on objects, duplicates left out
+  std::vector<RealObject> objects;                               // with object poses
   std::string error;  // the frame could not be used (said, not skipped silently)
   // With RealBenchOptions::draw: the colour image with the mask's outlines and object poses (blue), the detections
   // (thin black) and their refinements (green in force closure, red not).
