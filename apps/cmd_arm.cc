@@ -226,16 +226,16 @@ void AddCalibrateSession(CLI::App& app, std::vector<Command>& cmds) {
   cmds.insert(
       cmds.begin(),
       {sub, [o]() {
-         calib::MarkerSpec marker = calib::SynthRecordingOptions::DefaultMarker();
+         calibrate::MarkerSpec marker = calibrate::SynthRecordingOptions::DefaultMarker();
          if (!o->marker.empty()) {
-           marker = calib::MarkerSpecFromJson(ParseJsonText(o->marker, "--marker"), "--marker");
+           marker = calibrate::MarkerSpecFromJson(ParseJsonText(o->marker, "--marker"), "--marker");
          }
-         calib::CameraModel camera;
+         calibrate::CameraModel camera;
          if (!o->camera.empty()) {
-           camera = calib::ReadCameraModel(
+           camera = calibrate::ReadCameraModel(
                o->camera, o->camera_format.empty()
-                              ? calib::CameraFileFormatOf(o->camera)
-                              : calib::CameraFileFormatFromString(o->camera_format, "--camera-format"));
+                              ? calibrate::CameraFileFormatOf(o->camera)
+                              : calibrate::CameraFileFormatFromString(o->camera_format, "--camera-format"));
          } else if (o->capture == "sim") {
            camera.intrinsics = arm::MakeSimCameraScene(marker, o->seed, o->marker_z_m).intrinsics;
          } else {

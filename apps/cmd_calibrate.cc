@@ -23,7 +23,7 @@ namespace grasp::app {
 
 namespace {
 
-using namespace grasp::calib;
+using namespace grasp::calibrate;
 
 // Loads a recording, detects its corners where only images are stored, and says where the marker was not found.
 Recording LoadRecordingVerbose(const std::string& path) {

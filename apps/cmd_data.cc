@@ -57,7 +57,7 @@ void AddSynth(CLI::App& app, std::vector<Command>& cmds) {
   cmds.push_back({sub, [o]() {
                     sim::SynthOptions opt;
                     if (!o->calibration.empty()) {
-                      const calib::HandEyeCalibration cal = calib::LoadCalibration(o->calibration);
+                      const calibrate::HandEyeCalibration cal = calibrate::LoadCalibration(o->calibration);
                       opt.intrinsics = cal.intrinsics;
                       opt.table_from_camera = pipeline::TableFromCamera(cal, o->table_z_mm);
                     }

@@ -33,12 +33,12 @@ std::string ViewName(int attempt) {
   return b;
 }
 
-nlohmann::json PoseJson(const calib::DobotPose& p) {
+nlohmann::json PoseJson(const calibrate::DobotPose& p) {
   return {{"x_mm", p.x_mm}, {"y_mm", p.y_mm}, {"z_mm", p.z_mm}, {"r_deg", p.r_deg}};
 }
 
-calib::DobotPose PoseFromJson(const JsonIn& j) {
-  calib::DobotPose p;
+calibrate::DobotPose PoseFromJson(const JsonIn& j) {
+  calibrate::DobotPose p;
   j.Object({"x_mm", "y_mm", "z_mm", "r_deg"});
   const NumberRange mm = NumberRange::Any(1e4);
   j.Get("x_mm", &p.x_mm, mm), j.Get("y_mm", &p.y_mm, mm), j.Get("z_mm", &p.z_mm, mm);
@@ -117,12 +117,12 @@ class FolderFrames : public FrameSource {
 
 class SimCamera : public FrameSource {
  public:
-  SimCamera(std::string link, calib::MarkerSpec marker, uint64_t seed, double marker_z_m)
+  SimCamera(std::string link, calibrate::MarkerSpec marker, uint64_t seed, double marker_z_m)
       : link_(std::move(link)),
         marker_(std::move(marker)),
         seed_(seed),
         scene_(MakeSimCameraScene(marker_, seed, marker_z_m)),
-        target_(calib::RenderTarget(marker_, calib::kTargetPxPerM)) {}
+        target_(calibrate::RenderTarget(marker_, calibrate::kTargetPxPerM)) {}
   cv::Mat Grab(int view) override {
     const std::string path = SimArmStatePath(link_);
     for (int tries = 0;; ++tries) {
@@ -138,11 +138,11 @@ class SimCamera : public FrameSource {
       state.Get("moving", &moving);
       if (!moving) {
         const std::vector<double> p = state["true_pose"].Numbers(4, NumberRange::Any(1e4), "[x_mm, y_mm, z_mm, r_deg]");
-        const calib::DobotPose dp{p[0], p[1], p[2], p[3]};
+        const calibrate::DobotPose dp{p[0], p[1], p[2], p[3]};
         const Eigen::Isometry3d camera_from_marker =
-            scene_.base_from_camera.inverse() * calib::BaseFromFlange(dp) * scene_.flange_from_marker;
-        return calib::RenderMarkerView(target_, scene_.intrinsics, camera_from_marker, 2.0,
-                                       seed_ * 1000003 + static_cast<uint64_t>(view));
+            scene_.base_from_camera.inverse() * calibrate::BaseFromFlange(dp) * scene_.flange_from_marker;
+        return calibrate::RenderMarkerView(target_, scene_.intrinsics, camera_from_marker, 2.0,
+                                           seed_ * 1000003 + static_cast<uint64_t>(view));
       }
       if (tries > 500) throw LinkError("--capture sim: the simulated arm never came to rest");
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -150,18 +150,18 @@ class SimCamera : public FrameSource {
   }
   std::string Describe() const override { return "simulated camera (seed " + std::to_string(seed_) + ")"; }
   nlohmann::json Truth() const override {
-    return {{"base_from_camera", calib::MatrixToJson(scene_.base_from_camera)},
-            {"flange_from_marker", calib::MatrixToJson(scene_.flange_from_marker)},
+    return {{"base_from_camera", calibrate::MatrixToJson(scene_.base_from_camera)},
+            {"flange_from_marker", calibrate::MatrixToJson(scene_.flange_from_marker)},
             {"seed", seed_},
             {"source", "grasp calibrate session --capture sim"}};
   }
 
  private:
   std::string link_;
-  calib::MarkerSpec marker_;
+  calibrate::MarkerSpec marker_;
   uint64_t seed_;
   SimCameraScene scene_;
-  calib::TargetImage target_;
+  calibrate::TargetImage target_;
 };
 
 }  // namespace
@@ -172,24 +172,24 @@ std::unique_ptr<FrameSource> OpenCvCaptureSource(const std::string& spec) {
 std::unique_ptr<FrameSource> FolderSource(const fs::path& dir, std::chrono::milliseconds timeout) {
   return std::make_unique<FolderFrames>(dir, timeout);
 }
-std::unique_ptr<FrameSource> SimCameraSource(const std::string& link, const calib::MarkerSpec& marker, uint64_t seed,
-                                             double marker_z_m) {
+std::unique_ptr<FrameSource> SimCameraSource(const std::string& link, const calibrate::MarkerSpec& marker,
+                                             uint64_t seed, double marker_z_m) {
   return std::make_unique<SimCamera>(link, marker, seed, marker_z_m);
 }
 std::string SimArmStatePath(const std::string& link) { return link + ".state.json"; }
 
-SimCameraScene MakeSimCameraScene(const calib::MarkerSpec& marker, uint64_t seed, double marker_z_m) {
-  calib::SynthRecordingOptions o;
+SimCameraScene MakeSimCameraScene(const calibrate::MarkerSpec& marker, uint64_t seed, double marker_z_m) {
+  calibrate::SynthRecordingOptions o;
   o.marker = marker;
   o.num_poses = 2;
   o.seed = seed;
-  const calib::SynthRecording s = calib::MakeSynthRecording(o);
+  const calibrate::SynthRecording s = calibrate::MakeSynthRecording(o);
   SimCameraScene scene{o.intrinsics, s.base_from_camera, s.flange_from_marker};
   scene.flange_from_marker.translation().z() = marker_z_m;  // the height the user measured is the truth here
   return scene;
 }
 
-std::vector<calib::DobotPose> BuiltInSessionPoses() {
+std::vector<calibrate::DobotPose> BuiltInSessionPoses() {
   return {{200, -50, 0, -40},   {260, 40, 20, 30},  {230, 0, 50, 0},   {190, 40, -20, 60},
           {270, -40, -10, -60}, {220, -60, 40, 45}, {250, 60, 0, -30}, {210, 0, -30, 20}};
 }
@@ -205,12 +205,12 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
                  solve_path = opt.out_dir / "solve.json";
   CreateOutputFolder(opt.out_dir / "views");
 
-  calib::Recording rec;
+  calibrate::Recording rec;
   nlohmann::json attempts = nlohmann::json::array();
   if (fs::exists(rec_path)) {
     if (!opt.resume)
       throw InputError(rec_path.string() + ": the folder holds a session already (resume the session to continue it)");
-    rec = calib::LoadRecording(rec_path);
+    rec = calibrate::LoadRecording(rec_path);
     if (fs::exists(ses_path)) {
       const nlohmann::json s = ReadJsonFile(ses_path);
       CheckFormatTag(s, kSessionFormat, ses_path.string());  // "schema" accepted too
@@ -225,15 +225,15 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
     say("resuming: " + std::to_string(rec.views.size()) + " views recorded in " + std::to_string(attempts.size()) +
         " attempts");
   } else {
-    rec.setup = calib::HandEyeSetup::kEyeToHand;
+    rec.setup = calibrate::HandEyeSetup::kEyeToHand;
     rec.marker = opt.marker;
     rec.camera = opt.camera;
-    rec.arm.kind = calib::ArmKind::kDobotMagician;
+    rec.arm.kind = calibrate::ArmKind::kDobotMagician;
     rec.arm.dobot = opt.arm;
     rec.facts.marker_z_in_flange_m = opt.marker_z_m;
     rec.truth = frames.Truth();
     rec.folder = opt.out_dir;
-    calib::SaveRecording(rec, rec_path);
+    calibrate::SaveRecording(rec, rec_path);
   }
   rec.folder = opt.out_dir;
 
@@ -247,11 +247,11 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
     WriteFileAtomic(ses_path, s.dump(1) + "\n");
   };
   // Solves the recording; prints the error and what is still unobservable.
-  auto solve = [&]() -> std::optional<calib::HandEyeReport> {
+  auto solve = [&]() -> std::optional<calibrate::HandEyeReport> {
     if (rec.views.size() < 3) return std::nullopt;
-    calib::HandEyeReport r;
+    calibrate::HandEyeReport r;
     try {
-      r = calib::SolveHandEye(calib::ProblemFromRecording(rec));
+      r = calibrate::SolveHandEye(calibrate::ProblemFromRecording(rec));
     } catch (const InputError& e) {
       say("  not solvable yet: " + std::string(e.what()));
       return std::nullopt;
@@ -267,8 +267,8 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
     const double st = 1e3 * std::sqrt(std::pow(r.stddev["base_from_camera.tx_m"], 2) +
                                       std::pow(r.stddev["base_from_camera.ty_m"], 2) +
                                       std::pow(r.stddev["base_from_camera.tz_m"], 2));
-    j["base_from_camera"] = calib::MatrixToJson(r.estimate.camera_pose);
-    j["flange_from_marker"] = calib::MatrixToJson(r.estimate.marker_pose);
+    j["base_from_camera"] = calibrate::MatrixToJson(r.estimate.camera_pose);
+    j["flange_from_marker"] = calibrate::MatrixToJson(r.estimate.marker_pose);
     j["stddev"] = r.stddev;
     j["translation_stddev_mm"] = st;
     j["rms_px"] = r.rms_px;
@@ -277,10 +277,10 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
     m << std::fixed << "  solved on " << rec.views.size() << " views: rms " << r.rms_px
       << " px, base_from_camera translation stddev " << st << " mm";
     if (!rec.truth.is_null() && rec.truth.contains("base_from_camera")) {
-      const Eigen::Isometry3d truth = calib::MatrixFromJson(rec.truth.at("base_from_camera"),
-                                                            JsonPlace(rec_path.string(), "/truth/base_from_camera"));
-      const double et = calib::TranslationErrorMm(r.estimate.camera_pose, truth);
-      const double er = calib::RotationErrorDeg(r.estimate.camera_pose, truth);
+      const Eigen::Isometry3d truth = calibrate::MatrixFromJson(
+          rec.truth.at("base_from_camera"), JsonPlace(rec_path.string(), "/truth/base_from_camera"));
+      const double et = calibrate::TranslationErrorMm(r.estimate.camera_pose, truth);
+      const double er = calibrate::RotationErrorDeg(r.estimate.camera_pose, truth);
       j["error_vs_truth"] = {{"translation_mm", et}, {"rotation_deg", er}};
       m << "; against the simulation's truth " << et << " mm, " << er << " deg";
     }
@@ -291,8 +291,8 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
     return r;
   };
 
-  const std::vector<calib::DobotPose> built_in = BuiltInSessionPoses();
-  std::vector<calib::DobotPose> failed;  // poses where the marker was not found
+  const std::vector<calibrate::DobotPose> built_in = BuiltInSessionPoses();
+  std::vector<calibrate::DobotPose> failed;  // poses where the marker was not found
   for (const JsonIn& a : JsonIn(attempts, JsonPlace(ses_path.string()).Key("attempts")).Items()) {
     std::string result;
     a.Get("result", &result);
@@ -305,7 +305,7 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
     arm.SetJointParams(PtpJointParams{});
     arm.SetCommonParams({static_cast<float>(opt.speed_pct), static_cast<float>(opt.speed_pct)});
     arm.StartQueue();
-    std::optional<calib::HandEyeReport> last = solve();
+    std::optional<calibrate::HandEyeReport> last = solve();
     auto reached = [&]() {
       if (!opt.target_mm || !last) return false;
       return res.solve.value("translation_stddev_mm", 1e9) <= *opt.target_mm;
@@ -317,7 +317,7 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
                          std::to_string(rec.views.size()) + " views: the camera does not see the marker at most poses");
       if (opt.cancelled && opt.cancelled()) throw CancelledError("interrupted between views");
       // The next pose: built-in first, then the planner's most informative one.
-      calib::DobotPose target;
+      calibrate::DobotPose target;
       std::string source = "built_in";
       if (k < static_cast<int>(built_in.size()) || !last) {
         target = built_in[k % built_in.size()];
@@ -325,14 +325,14 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
       } else {
         // The planner's best poses, skipping any below min_z (the table) or where the marker was not found before
         // (the planner's estimate may be wrong about what the camera sees); none left: the built-in cycle again.
-        calib::PlanCalibrationOptions po;
+        calibrate::PlanCalibrationOptions po;
         po.count = 3;
-        const calib::CalibrationPlan plan =
-            calib::PlanCalibration(calib::ProblemFromRecording(rec), last->estimate, opt.arm, po);
+        const calibrate::CalibrationPlan plan =
+            calibrate::PlanCalibration(calibrate::ProblemFromRecording(rec), last->estimate, opt.arm, po);
         bool found = false;
-        for (const calib::PlannedPose& pp : plan.poses) {
+        for (const calibrate::PlannedPose& pp : plan.poses) {
           if (pp.pose.z_mm < opt.min_z_mm) continue;
-          const calib::JointLimitsDeg& L = opt.arm.limits;
+          const calibrate::JointLimitsDeg& L = opt.arm.limits;
           const double q[4] = {pp.joints.j1_deg, pp.joints.j2_deg, pp.joints.j3_deg, pp.joints.j4_deg};
           const double lo[4] = {L.j1_min, L.j2_min, L.j3_min, L.j4_min},
                        hi[4] = {L.j1_max, L.j2_max, L.j3_max, L.j4_max};
@@ -340,7 +340,7 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
           for (int i = 0; i < 4; ++i) near_limit |= q[i] < lo[i] + 1 || q[i] > hi[i] - 1;
           if (near_limit) continue;
           bool failed_before = false;
-          for (const calib::DobotPose& f : failed)
+          for (const calibrate::DobotPose& f : failed)
             failed_before |=
                 std::hypot(std::hypot(f.x_mm - pp.pose.x_mm, f.y_mm - pp.pose.y_mm), f.z_mm - pp.pose.z_mm) < 5 &&
                 std::fabs(f.r_deg - pp.pose.r_deg) < 5;
@@ -378,7 +378,7 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
         throw TimeoutError("view " + std::to_string(k) + ": the arm's pose did not settle within " +
                            std::to_string(opt.settle_mm) + " mm");
       const cv::Mat frame = frames.Grab(k);
-      const calib::CornerObservation obs = calib::DetectMarker(frame, opt.marker, opt.camera);
+      const calibrate::CornerObservation obs = calibrate::DetectMarker(frame, opt.marker, opt.camera);
       if (obs.ids.size() < 6) {
         const std::string why = "marker not found (" + std::to_string(obs.ids.size()) + " corners); skipped";
         say("  " + why);
@@ -392,15 +392,15 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
       const std::string name = ViewName(k);
       const fs::path img = opt.out_dir / "views" / (name + ".png");
       WriteImageAtomic(img, frame);
-      calib::RecordingView v;
+      calibrate::RecordingView v;
       v.name = name;
-      v.dobot = calib::DobotPose{p.x, p.y, p.z, p.r};
-      v.joints = calib::DobotJoints{p.joints[0], p.joints[1], p.joints[2], p.joints[3]};
-      v.base_from_flange = calib::BaseFromFlange(*v.dobot);
+      v.dobot = calibrate::DobotPose{p.x, p.y, p.z, p.r};
+      v.joints = calibrate::DobotJoints{p.joints[0], p.joints[1], p.joints[2], p.joints[3]};
+      v.base_from_flange = calibrate::BaseFromFlange(*v.dobot);
       v.image = "views/" + name + ".png";
       v.corners = obs;
       rec.views.push_back(v);
-      calib::SaveRecording(rec, rec_path);
+      calibrate::SaveRecording(rec, rec_path);
       a["result"] = "recorded";
       a["reported"] = PoseJson(*v.dobot);
       a["corners"] = obs.ids.size();

@@ -60,15 +60,15 @@ struct SimCameraScene {
   Eigen::Isometry3d flange_from_marker = Eigen::Isometry3d::Identity();
 };
 // The marker sits `marker_z_m` above the flange (the height the session is told).
-SimCameraScene MakeSimCameraScene(const calib::MarkerSpec& marker, uint64_t seed, double marker_z_m);
-std::unique_ptr<FrameSource> SimCameraSource(const std::string& arm_link, const calib::MarkerSpec& marker,
+SimCameraScene MakeSimCameraScene(const calibrate::MarkerSpec& marker, uint64_t seed, double marker_z_m);
+std::unique_ptr<FrameSource> SimCameraSource(const std::string& arm_link, const calibrate::MarkerSpec& marker,
                                              uint64_t seed, double marker_z_m);
 // The state file of a simulated arm served at `link`.
 std::string SimArmStatePath(const std::string& link);
 
 struct SessionOptions {
-  calib::MarkerSpec marker;
-  calib::CameraModel camera;
+  calibrate::MarkerSpec marker;
+  calibrate::CameraModel camera;
   double marker_z_m = 0;            // the marker's height above the flange (the 4-axis arm cannot observe it)
   int poses = 20;                   // views to record
   std::optional<double> target_mm;  // stop once the translation stddev of base_from_camera is at most this
@@ -80,7 +80,7 @@ struct SessionOptions {
   double settle_mm = 0.1;
   std::chrono::milliseconds settle_interval{100};
   int settle_tries = 50;
-  calib::DobotGeometry arm;
+  calibrate::DobotGeometry arm;
   std::function<bool()> cancelled;
   std::function<void(const std::string&)> say;
 };
@@ -89,13 +89,13 @@ struct SessionResult {
   int attempts = 0, views = 0;
   std::vector<std::string> skipped;  // attempts without a view, and why
   bool reached_target = false;
-  std::optional<calib::HandEyeReport> report;  // the last successful solve
-  nlohmann::json solve;                        // what solve.json holds
+  std::optional<calibrate::HandEyeReport> report;  // the last successful solve
+  nlohmann::json solve;                            // what solve.json holds
 };
 
 // The built-in poses a session starts with (x, y, z mm, r deg): eight, spread over the workspace in front of the
 // base and over the tool angle.
-std::vector<calib::DobotPose> BuiltInSessionPoses();
+std::vector<calibrate::DobotPose> BuiltInSessionPoses();
 
 // Runs (or resumes) a session. Throws InputError for bad options or a folder that holds another session (without
 // `resume`), LinkError / TimeoutError / AlarmError when the arm fails (the queue is force-stopped first).

@@ -17,8 +17,8 @@
 namespace grasp::arm {
 
 // The targets file as execution reads it (pipeline/targets.h, the one reader of the format).
-using Waypoint = calib::Waypoint;
-using Workspace = calib::Workspace;
+using Waypoint = calibrate::Waypoint;
+using Workspace = calibrate::Workspace;
 using pipeline::LoadTargets;
 using pipeline::PlannedGrasp;
 using pipeline::TargetsFile;
@@ -45,7 +45,7 @@ struct ExecuteOptions {
 
 struct WaypointResult {
   std::string name;
-  calib::DobotPose target;
+  calibrate::DobotPose target;
   Pose reported;
   double error_mm = 0;
 };

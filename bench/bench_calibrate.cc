@@ -10,7 +10,7 @@
 #include <grasp/core/math.h>
 
 namespace grasp::bench {
-using namespace calib;
+using namespace calibrate;
 
 namespace {
 

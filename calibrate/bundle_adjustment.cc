@@ -9,7 +9,7 @@
 #include <grasp/core/io_util.h>
 #include <grasp/core/math.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 namespace {
 
@@ -262,4 +262,4 @@ HandEyeReport RefineHandEye(const HandEyeProblem& p, const HandEyeEstimate& star
   return rep;
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

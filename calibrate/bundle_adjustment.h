@@ -18,7 +18,7 @@
 
 #include <grasp/calibrate/hand_eye_problem.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 // Throws InputError when a fact does not belong to the problem's setup (a table plane for eye_in_hand, ...).
 void CheckFactsFitSetup(const HandEyeProblem& p);
@@ -77,4 +77,4 @@ std::map<std::string, double> CovarianceStddev(const HandEyeProblem& p, const Ha
 // solve, observability and (options.compute_covariance) covariance. The report's closed_form is kNone.
 HandEyeReport RefineHandEye(const HandEyeProblem& p, const HandEyeEstimate& start, const HandEyeOptions& options);
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -7,7 +7,7 @@
 #include <grasp/core/io_util.h>
 #include <grasp/core/json_io.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 namespace {
 
@@ -147,4 +147,4 @@ Verification VerificationFromJson(const nlohmann::json& j, const JsonPlace& wher
   return v;
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -18,7 +18,7 @@
 #include <grasp/calibrate/hand_eye.h>
 #include <grasp/calibrate/recording.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 // LoadRecording, then DetectCorners where only images are stored; the views where the marker was not found are
 // returned in `not_found` (they are left out of the solve).
@@ -70,4 +70,4 @@ nlohmann::json ToJson(const Verification& v);
 // Accepts the "format" key, the old "schema" key or none.
 Verification VerificationFromJson(const nlohmann::json& j, const JsonPlace& where);
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -7,7 +7,7 @@
 #include <grasp/core/io_util.h>
 #include <grasp/core/json_io.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 namespace {
 constexpr const char* kFormat = "grasp-calibration/1";
@@ -279,4 +279,4 @@ void SaveCalibration(const HandEyeCalibration& c, const std::filesystem::path& p
   WriteFileAtomic(path, ToJson(c).dump(2) + "\n");
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -33,7 +33,7 @@
 #include <grasp/core/camera.h>
 #include <grasp/core/json_io.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 // Every file calibrate writes carries its version as "format": "grasp-<name>/<N>"; files written before that key
 // was settled may carry it under "schema", which readers still accept (grasp::CheckFormatTag, core/json_io.h).
@@ -135,4 +135,4 @@ HandEyeCalibration LoadCalibration(const std::filesystem::path& path);
 // Atomic write.
 void SaveCalibration(const HandEyeCalibration& c, const std::filesystem::path& path);
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -7,7 +7,7 @@
 
 #include <grasp/core/io_util.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 namespace {
 
@@ -215,4 +215,4 @@ CalibrationPlan CalibrationPlanFromJson(const nlohmann::json& json, const JsonPl
   return plan;
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -22,7 +22,7 @@
 #include <grasp/calibrate/dobot_kinematics.h>
 #include <grasp/calibrate/hand_eye.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 struct PlanCalibrationOptions {
   int count = 5;              // poses to propose
@@ -53,4 +53,4 @@ nlohmann::json ToJson(const CalibrationPlan& plan);
 // Accepts the "format" key, the old "schema" key or none; throws InputError naming `where` and the field.
 CalibrationPlan CalibrationPlanFromJson(const nlohmann::json& j, const JsonPlace& where);
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

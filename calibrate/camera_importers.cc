@@ -12,7 +12,7 @@
 #include <grasp/core/math.h>
 #include <grasp/core/text.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 namespace {
 
@@ -409,4 +409,4 @@ CameraModel Open3dvParamsFromText(const std::string& text, const std::string& w,
   return c;
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -8,7 +8,7 @@
 #include <grasp/calibrate/closed_form_kabsch.h>
 #include <grasp/calibrate/rotations.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 std::optional<HandEyeEstimate> ClosedFormDof4(const HandEyeProblem& p,
                                               const std::vector<std::optional<Eigen::Isometry3d>>& cm,
@@ -92,4 +92,4 @@ std::optional<HandEyeEstimate> ClosedFormDof4(const HandEyeProblem& p,
   return e;
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

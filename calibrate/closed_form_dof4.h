@@ -6,7 +6,7 @@
 
 #include <grasp/calibrate/hand_eye_problem.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 // Translation equations only (no per-view PnP rotation is trusted for the camera's rotation). M's height along the
 // vertical is set from the facts, else 0 (it is not observable). When the motions are too poor for the linear
@@ -17,4 +17,4 @@ std::optional<HandEyeEstimate> ClosedFormDof4(const HandEyeProblem& p,
                                               const std::vector<std::optional<Eigen::Isometry3d>>& camera_from_marker,
                                               ClosedForm* method = nullptr);
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

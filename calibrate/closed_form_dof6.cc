@@ -7,7 +7,7 @@
 
 #include <grasp/calibrate/rotations.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 std::optional<HandEyeEstimate> ClosedFormDof6(const HandEyeProblem& p,
                                               const std::vector<std::optional<Eigen::Isometry3d>>& cm) {
@@ -74,4 +74,4 @@ std::optional<HandEyeEstimate> ClosedFormDof6(const HandEyeProblem& p,
   return e;
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

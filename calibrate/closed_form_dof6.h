@@ -6,7 +6,7 @@
 
 #include <grasp/calibrate/hand_eye_problem.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 // Rotations by the Kronecker-product linear solve of R_Z R_B = R_A R_X (with a second pass over the views that
 // agree within 5 degrees), translations by linear least squares. nullopt with fewer than 3 views with a marker pose
@@ -14,4 +14,4 @@ namespace grasp::calib {
 std::optional<HandEyeEstimate> ClosedFormDof6(const HandEyeProblem& p,
                                               const std::vector<std::optional<Eigen::Isometry3d>>& camera_from_marker);
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

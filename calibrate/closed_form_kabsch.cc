@@ -7,7 +7,7 @@
 
 #include <grasp/calibrate/rotations.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 std::optional<HandEyeEstimate> ClosedFormKabsch(const HandEyeProblem& p,
                                                 const std::vector<std::optional<Eigen::Isometry3d>>& cm,
@@ -33,4 +33,4 @@ std::optional<HandEyeEstimate> ClosedFormKabsch(const HandEyeProblem& p,
   return e;
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -6,7 +6,7 @@
 
 #include <grasp/calibrate/hand_eye_problem.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 // The camera's rotation by Kabsch between the arm's displacements and the marker's displacements seen by the camera
 // (exact when the flange never turns; a line leaves the rotation about it to the completion of the nearest
@@ -16,4 +16,4 @@ std::optional<HandEyeEstimate> ClosedFormKabsch(const HandEyeProblem& p,
                                                 const std::vector<std::optional<Eigen::Isometry3d>>& camera_from_marker,
                                                 const std::vector<int>& idx);
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -7,7 +7,7 @@
 
 #include <grasp/core/io_util.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 namespace {
 
@@ -96,4 +96,4 @@ DobotJoints InverseKinematics(const DobotPose& p, const DobotGeometry& g) {
   return q;
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

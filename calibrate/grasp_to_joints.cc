@@ -8,7 +8,7 @@
 
 #include <grasp/core/io_util.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 namespace {
 
@@ -249,4 +249,4 @@ GraspPlan PlanGrasp(const GraspPoseInCamera& grasp, const Eigen::Isometry3d& bas
   return plan;
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -32,7 +32,7 @@
 #include <grasp/calibrate/dobot_kinematics.h>
 #include <grasp/core/gripper.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 // A grasp in the camera frame (OpenCV axes, metres).
 struct GraspPoseInCamera {
@@ -114,4 +114,4 @@ double WrapDeg(double a);
 // The horizontal plane z = z_mm of the base frame.
 Plane TableAtHeight(double z_mm);
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

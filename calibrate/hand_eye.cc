@@ -5,7 +5,7 @@
 
 #include <grasp/core/io_util.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 ceres::Solver::Options DefaultHandEyeSolverOptions() {
   ceres::Solver::Options so;
@@ -176,4 +176,4 @@ HandEyeReport SolveHandEye(const HandEyeProblem& p, const HandEyeOptions& option
   return rep;
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

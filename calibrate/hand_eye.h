@@ -32,11 +32,11 @@
 #include <grasp/calibrate/opencv_hand_eye.h>
 #include <grasp/calibrate/rotations.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 // The whole solve: closed-form start (ClosedFormDof4 for 4-axis motion, else or when it gives nothing
 // ClosedFormDof6; the report's closed_form names the one that ran), bundle adjustment, observability, covariance,
 // optional leave-one-out.
 HandEyeReport SolveHandEye(const HandEyeProblem& p, const HandEyeOptions& options = {});
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

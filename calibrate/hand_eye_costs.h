@@ -9,7 +9,7 @@
 
 #include <grasp/calibrate/markers.h>
 
-namespace grasp::calib::costs {
+namespace grasp::calibrate::costs {
 
 template <typename T>
 void ProjectDistorted(const CameraModel& cam, const T* p, T* uv) {
@@ -137,4 +137,4 @@ struct TouchedPointResidual {
   double inv_sigma_;
 };
 
-}  // namespace grasp::calib::costs
+}  // namespace grasp::calibrate::costs

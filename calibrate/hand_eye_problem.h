@@ -15,7 +15,7 @@
 #include <grasp/calibrate/observability.h>
 #include <grasp/calibrate/recording.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 // The problem, stripped to what the solvers need.
 struct HandEyeProblem {
@@ -113,4 +113,4 @@ std::vector<ParameterName> TangentNames(HandEyeSetup setup);
 std::string CameraPoseName(HandEyeSetup s);  // "base_from_camera" | "flange_from_camera"
 std::string MarkerPoseName(HandEyeSetup s);  // "flange_from_marker" | "base_from_marker"
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -14,7 +14,7 @@
 #include <grasp/core/math.h>
 #include <grasp/core/text.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 Eigen::Isometry3d ReadVispPose(const std::filesystem::path& yaml) {
   return VispPoseFromText(ReadTextFile(yaml), yaml.string());
@@ -213,4 +213,4 @@ Recording ImportRecording(const ImportOptions& o) {
   return r;
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -13,7 +13,7 @@
 
 #include <grasp/calibrate/recording.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 CameraModel ReadRosCameraInfo(const std::filesystem::path& yaml);
 CameraModel ReadOpenCvCamera(const std::filesystem::path& file);
@@ -71,4 +71,4 @@ Recording ImportRecording(const ImportOptions& options);
 // Every view's image path made absolute (resolved against the recording's folder).
 void MakeImagePathsAbsolute(Recording* r);
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 LeaveOneOut LeaveOneOutResiduals(const HandEyeProblem& p,
                                  const std::function<std::optional<HandEyeEstimate>(const HandEyeProblem&)>& solve) {
@@ -41,4 +41,4 @@ LeaveOneOut LeaveOneOutResiduals(const HandEyeProblem& p,
   return out;
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -13,7 +13,7 @@
 #include <grasp/core/io_util.h>
 #include <grasp/core/json_io.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 namespace {
 
@@ -435,4 +435,4 @@ TargetImage RenderTarget(const MarkerSpec& spec, double px_per_m) {
   return out;
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

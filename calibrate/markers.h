@@ -23,7 +23,7 @@
 #include <grasp/core/camera.h>
 #include <grasp/core/json_io.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 enum class MarkerKind { kCharuco, kChessboard, kCirclesSymmetric, kCirclesAsymmetric, kAruco, kAprilTag };
 
@@ -99,4 +99,4 @@ struct TargetImage {
 };
 TargetImage RenderTarget(const MarkerSpec& spec, double px_per_m);
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -8,7 +8,7 @@
 
 #include <grasp/core/io_util.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 void ObservabilityOptions::Check() const {
   if (!(null_ratio > 0 && null_ratio < 1)) throw InputError("observability: null_ratio must be in (0, 1)");
@@ -96,4 +96,4 @@ InformationAnalysis AnalyseInformationMatrix(const Eigen::MatrixXd& information,
   return out;
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

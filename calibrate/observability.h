@@ -10,7 +10,7 @@
 
 #include <grasp/calibrate/calibration_io.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 struct ObservabilityOptions {
   // An eigenvalue of the scaled information matrix below `null_ratio` times the largest is a null direction.
@@ -56,4 +56,4 @@ InformationAnalysis AnalyseInformationMatrix(const Eigen::MatrixXd& information,
 // (they move together)", "A is not observable", "A, B and C are not separately observable".
 std::string DescribeNullDirection(const std::vector<std::string>& names, const std::vector<double>& weights);
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -5,7 +5,7 @@
 #include <grasp/calibrate/rotations.h>
 #include <grasp/core/io_util.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 namespace {
 constexpr OpenCvMethod kAll[] = {OpenCvMethod::kTsai,    OpenCvMethod::kPark,       OpenCvMethod::kHoraud,
@@ -125,4 +125,4 @@ std::optional<HandEyeEstimate> SolveOpenCv(const HandEyeProblem& p, OpenCvMethod
   return e;
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

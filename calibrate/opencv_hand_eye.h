@@ -7,7 +7,7 @@
 
 #include <grasp/calibrate/hand_eye_problem.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 // calib3d's calibrateHandEye: TSAI, PARK, HORAUD, ANDREFF, DANIILIDIS; calibrateRobotWorldHandEye: SHAH, LI.
 enum class OpenCvMethod { kTsai, kPark, kHoraud, kAndreff, kDaniilidis, kShah, kLi };
@@ -25,4 +25,4 @@ std::optional<HandEyeEstimate> SolveOpenCv(const HandEyeProblem& p, OpenCvMethod
 std::optional<HandEyeEstimate> SolveOpenCv(const HandEyeProblem& p, const std::string& method,
                                            const std::vector<std::optional<Eigen::Isometry3d>>& camera_from_marker);
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -10,7 +10,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 namespace {
 constexpr const char* kFormat = "grasp-recording/1";
@@ -191,4 +191,4 @@ std::vector<std::string> DetectCorners(Recording* r) {
   return failed;
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -32,7 +32,7 @@
 #include <grasp/calibrate/calibration_io.h>
 #include <grasp/calibrate/markers.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 struct TablePlaneFact {
   Plane plane_in_camera;   // the table's plane seen by the camera (from depth or a board lying on it)
@@ -91,4 +91,4 @@ nlohmann::json ToJson(const Plane& p);
 // usable detection keep an empty observation; their names come back.
 std::vector<std::string> DetectCorners(Recording* r);
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -5,7 +5,7 @@
 
 #include <Eigen/SVD>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& m) {
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -42,4 +42,4 @@ double TranslationErrorMm(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b
   return (a.translation() - b.translation()).norm() * 1e3;
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

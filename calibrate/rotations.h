@@ -9,7 +9,7 @@
 
 #include <grasp/core/math.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 // Degrees per radian, as the hand-eye code has always computed it (180 / kPi).
 inline constexpr double kDegPerRad = 180.0 / kPi;
@@ -25,4 +25,4 @@ std::optional<Eigen::Matrix3d> RobustRotationMean(const std::vector<Eigen::Matri
 double RotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b);
 double TranslationErrorMm(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b);
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

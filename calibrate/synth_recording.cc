@@ -9,7 +9,7 @@
 #include <grasp/core/image_io.h>
 #include <grasp/core/io_util.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 namespace {
 
@@ -239,4 +239,4 @@ void SaveSynthRecording(SynthRecording s, const SynthRecordingOptions& options, 
   SaveRecording(s.recording, path);
 }
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

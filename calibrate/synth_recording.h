@@ -13,7 +13,7 @@
 
 #include <grasp/calibrate/recording.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 
 enum class SynthMotion {
   kDobot,      // a Dobot Magician: joints drawn within its limits, the flange only yaws (4-axis)
@@ -69,4 +69,4 @@ cv::Mat RenderMarkerView(const TargetImage& target, const Intrinsics& k, const E
 // The resolution targets are drawn at for rendering (pixels per metre).
 constexpr double kTargetPxPerM = 20000.0;
 
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -17,7 +17,7 @@ int main(int argc, char** argv) try {
   if (argc != 4) return std::fprintf(stderr, "usage: %s FRAME_PREFIX INTRINSICS.json CALIBRATION.json\n", argv[0]), 2;
   const std::string frame = argv[1];
   const grasp::Intrinsics K = grasp::LoadIntrinsics(argv[2]);
-  const grasp::calib::HandEyeCalibration cal = grasp::calib::LoadCalibration(argv[3]);
+  const grasp::calibrate::HandEyeCalibration cal = grasp::calibrate::LoadCalibration(argv[3]);
   const grasp::GraspRect candidate = grasp::ReadCornellRectFile(frame + "cpos.txt").rects.at(0).rect;
 
   grasp::refine::RefineOptions opt;  // the Dobot's gripper
@@ -27,7 +27,7 @@ int main(int argc, char** argv) try {
               g.rect.theta / grasp::kDeg, g.grasp3d.opening_mm, g.quality.force_closure ? "yes" : "no");
 
   // The refined grasp as the planner's camera-frame grasp, planned with the calibration's arm and table.
-  const grasp::calib::GraspPlan plan = grasp::calib::PlanGrasp(
+  const grasp::calibrate::GraspPlan plan = grasp::calibrate::PlanGrasp(
       grasp::pipeline::ToCameraGrasp(g.grasp3d), cal.BaseFromCamera(), grasp::pipeline::PlanOptionsFor(cal));
   if (!plan.executable) return std::printf("not executable: %s\n", plan.rejections.at(0).message.c_str()), 1;
   for (const auto& w : plan.waypoints)

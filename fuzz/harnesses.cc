@@ -125,12 +125,12 @@ void EvalReportFile(const uint8_t* d, size_t n) {
 
 // `grasp plan`'s reading of a refined-grasps file: the predictions, every grasp3d record, the ranking and the
 // planning loop through a fixed eye-to-hand calibration (the shipped one).
-const calib::HandEyeCalibration& ShippedCalibration() {
-  static const calib::HandEyeCalibration cal = calib::LoadCalibration(GRASP_FUZZ_CALIBRATION);
+const calibrate::HandEyeCalibration& ShippedCalibration() {
+  static const calibrate::HandEyeCalibration cal = calibrate::LoadCalibration(GRASP_FUZZ_CALIBRATION);
   return cal;
 }
 void RefinedGrasps(const uint8_t* d, size_t n) {
-  const calib::HandEyeCalibration& cal = ShippedCalibration();
+  const calibrate::HandEyeCalibration& cal = ShippedCalibration();
   Reading([&] {
     Predictions p = PredictionsFromJson(Json(d, n, "refined.json"), "refined.json");
     pipeline::RankForceClosureFirst(&p);
@@ -156,7 +156,7 @@ void GripperFile(const uint8_t* d, size_t n) {
 // ---- calibrate: recordings, calibrations, importers
 
 void RecordingFile(const uint8_t* d, size_t n) {
-  Reading([&] { calib::RecordingFromJson(Json(d, n, "rec.json"), "rec.json", ScratchDir()); });
+  Reading([&] { calibrate::RecordingFromJson(Json(d, n, "rec.json"), "rec.json", ScratchDir()); });
 }
 // `grasp calibrate`'s own call: the recording file, then the marker detected in the images it names that have no
 // stored corners.
@@ -164,32 +164,32 @@ void RecordingWithCorners(const uint8_t* d, size_t n) {
   const fs::path p = AsFile(d, n, "rec.json");
   Reading([&] {
     std::vector<std::string> not_found;
-    calib::LoadRecordingWithCorners(p, &not_found);
+    calibrate::LoadRecordingWithCorners(p, &not_found);
   });
 }
 void CalibrationFile(const uint8_t* d, size_t n) {
-  Reading([&] { calib::CalibrationFromJson(Json(d, n, "cal.json"), "cal.json"); });
+  Reading([&] { calibrate::CalibrationFromJson(Json(d, n, "cal.json"), "cal.json"); });
 }
 void RosCameraInfo(const uint8_t* d, size_t n) {
-  Reading([&] { calib::RosCameraInfoFromText(Text(d, n), "camera_info.yaml"); });
+  Reading([&] { calibrate::RosCameraInfoFromText(Text(d, n), "camera_info.yaml"); });
 }
 void OpenCvCamera(const uint8_t* d, size_t n) {
-  Reading([&] { calib::OpenCvCameraFromText(Text(d, n), "camera.yml"); });
+  Reading([&] { calibrate::OpenCvCameraFromText(Text(d, n), "camera.yml"); });
 }
 void VispCamera(const uint8_t* d, size_t n) {
-  Reading([&] { calib::VispCameraFromText(Text(d, n), "camera.xml"); });
+  Reading([&] { calibrate::VispCameraFromText(Text(d, n), "camera.xml"); });
 }
 void VispPose(const uint8_t* d, size_t n) {
-  Reading([&] { calib::VispPoseFromText(Text(d, n), "franka_pose_rPe_1.yaml"); });
+  Reading([&] { calibrate::VispPoseFromText(Text(d, n), "franka_pose_rPe_1.yaml"); });
 }
 void KoidePose(const uint8_t* d, size_t n) {
-  Reading([&] { calib::MatrixFromText(Text(d, n), "000_pose.csv"); });
+  Reading([&] { calibrate::MatrixFromText(Text(d, n), "000_pose.csv"); });
 }
 void Open3dvParams(const uint8_t* d, size_t n) {
-  Reading([&] { calib::Open3dvParamsFromText(Text(d, n), "param.txt", 1280, 1024); });
+  Reading([&] { calibrate::Open3dvParamsFromText(Text(d, n), "param.txt", 1280, 1024); });
 }
 void Open3dvPose(const uint8_t* d, size_t n) {
-  Reading([&] { calib::Open3dvPoseFromText(Text(d, n), "pos0.txt"); });
+  Reading([&] { calibrate::Open3dvPoseFromText(Text(d, n), "pos0.txt"); });
 }
 
 // ---- core: depth images and arrays. Both readers the command uses: ReadDepth (--intrinsics) and ReadDepthFrame

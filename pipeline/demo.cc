@@ -38,10 +38,10 @@ DemoResult RunDemo(const DemoOptions& opt, const DemoHooks& hooks) {
   const fs::path& out = opt.out;
   DemoResult result;
   const bool plan = !opt.calibration.empty();
-  calib::HandEyeCalibration cal;
+  calibrate::HandEyeCalibration cal;
   sim::SynthOptions so;
   if (plan) {
-    cal = calib::LoadCalibration(opt.calibration);
+    cal = calibrate::LoadCalibration(opt.calibration);
     so = SceneOptionsForCalibratedCamera(cal, opt.table_z_mm, opt.dataset.empty() && !opt.anywhere);
   }
   fs::path data = opt.dataset;
@@ -91,7 +91,7 @@ DemoResult RunDemo(const DemoOptions& opt, const DemoHooks& hooks) {
            " mm gripper -> ", result.refined.string(), "\n"));
 
   if (plan) {
-    calib::PlanOptions popt = PlanOptionsFor(cal);
+    calibrate::PlanOptions popt = PlanOptionsFor(cal);
     popt.gripper = ropt.gripper;
     Targets t = PlanTargets(refined, cal, popt, true, result.refined.string());
     t.calibration = opt.calibration.string();

@@ -7,8 +7,8 @@
 
 namespace grasp::pipeline {
 
-calib::GraspPoseInCamera ToCameraGrasp(const Grasp3D& g) {
-  calib::GraspPoseInCamera pose;
+calibrate::GraspPoseInCamera ToCameraGrasp(const Grasp3D& g) {
+  calibrate::GraspPoseInCamera pose;
   pose.center_m = g.center_m;
   pose.closing_axis = g.closing_axis;
   pose.approach = g.approach;
@@ -17,7 +17,7 @@ calib::GraspPoseInCamera ToCameraGrasp(const Grasp3D& g) {
     const double h = g.grasp_height_mm / 1000;
     const Eigen::Vector3d n = -pose.approach.normalized();
     const Eigen::Vector3d on_table = pose.center_m - h * n;
-    pose.table_in_camera = calib::Plane{n, -n.dot(on_table)};
+    pose.table_in_camera = calibrate::Plane{n, -n.dot(on_table)};
   }
   return pose;
 }
@@ -32,19 +32,19 @@ GripperModel GripperForPlan(const Predictions& refined, const std::optional<Grip
   return *refined.gripper;
 }
 
-calib::PlanOptions PlanOptionsFor(const calib::HandEyeCalibration& cal) {
-  calib::PlanOptions o;
+calibrate::PlanOptions PlanOptionsFor(const calibrate::HandEyeCalibration& cal) {
+  calibrate::PlanOptions o;
   if (cal.arm.dobot) o.arm = *cal.arm.dobot;
   if (cal.table_plane_in_base) o.table_in_base = *cal.table_plane_in_base;
   return o;
 }
 
-Eigen::Isometry3d TableFromCamera(const calib::HandEyeCalibration& cal, double table_z_mm) {
-  if (cal.setup != calib::HandEyeSetup::kEyeToHand)
+Eigen::Isometry3d TableFromCamera(const calibrate::HandEyeCalibration& cal, double table_z_mm) {
+  if (cal.setup != calibrate::HandEyeSetup::kEyeToHand)
     throw InputError("a scene seen from a calibrated camera needs an eye-to-hand calibration (this one is " +
-                     calib::ToString(cal.setup) + ")");
-  calib::Plane plane = cal.table_plane_in_base ? *cal.table_plane_in_base : calib::TableAtHeight(table_z_mm);
-  if (plane.normal.z() < 0) plane = calib::Plane{-plane.normal, -plane.offset_m};
+                     calibrate::ToString(cal.setup) + ")");
+  calibrate::Plane plane = cal.table_plane_in_base ? *cal.table_plane_in_base : calibrate::TableAtHeight(table_z_mm);
+  if (plane.normal.z() < 0) plane = calibrate::Plane{-plane.normal, -plane.offset_m};
   // The table frame: z along the plane's normal, origin where the base's vertical axis meets the plane, x as close
   // to the base's x as the plane allows.
   Eigen::Isometry3d base_from_table = Eigen::Isometry3d::Identity();
@@ -60,7 +60,7 @@ Eigen::Isometry3d TableFromCamera(const calib::HandEyeCalibration& cal, double t
 namespace {
 
 // The reasons the refiner's record gives for not moving the arm to this grasp.
-void RefinerReasons(const Grasp3DRecord& g, bool require_force_closure, std::vector<calib::Rejection>* out) {
+void RefinerReasons(const Grasp3DRecord& g, bool require_force_closure, std::vector<calibrate::Rejection>* out) {
   if (!g.feasible)
     out->push_back({"refiner_infeasible",
                     "the refiner: " + (g.infeasible_reason.empty() ? std::string("infeasible") : g.infeasible_reason)});
@@ -74,11 +74,11 @@ void RefinerReasons(const Grasp3DRecord& g, bool require_force_closure, std::vec
 
 }  // namespace
 
-Targets PlanTargets(const Predictions& refined, const calib::HandEyeCalibration& cal, const calib::PlanOptions& opt,
-                    bool require_force_closure, const std::string& where) {
-  if (cal.setup != calib::HandEyeSetup::kEyeToHand)
+Targets PlanTargets(const Predictions& refined, const calibrate::HandEyeCalibration& cal,
+                    const calibrate::PlanOptions& opt, bool require_force_closure, const std::string& where) {
+  if (cal.setup != calibrate::HandEyeSetup::kEyeToHand)
     throw InputError("grasp plan needs an eye-to-hand calibration (the camera fixed above the table); this one is " +
-                     calib::ToString(cal.setup) + ", whose camera moves with the flange");
+                     calibrate::ToString(cal.setup) + ", whose camera moves with the flange");
   opt.Check();
   const Eigen::Isometry3d base_from_camera = cal.BaseFromCamera();
   Targets t;
@@ -103,7 +103,7 @@ Targets PlanTargets(const Predictions& refined, const calib::HandEyeCalibration&
         RefinerReasons(*g, require_force_closure, &out.reasons);
         if (g->pose) {
           try {
-            out.plan = calib::PlanGrasp(ToCameraGrasp(*g->pose), base_from_camera, opt);
+            out.plan = calibrate::PlanGrasp(ToCameraGrasp(*g->pose), base_from_camera, opt);
           } catch (const InputError& e) {
             throw InputError(at + ": " + e.what());
           }
@@ -131,7 +131,7 @@ void RankForceClosureFirst(Predictions* refined) {
                           [&](const PredictedGrasp& g) { return g.grasp3d && g.grasp3d->force_closure; });
 }
 
-sim::SynthOptions SceneOptionsForCalibratedCamera(const calib::HandEyeCalibration& cal, double table_z_mm,
+sim::SynthOptions SceneOptionsForCalibratedCamera(const calibrate::HandEyeCalibration& cal, double table_z_mm,
                                                   bool arm_reach) {
   sim::SynthOptions so;
   so.intrinsics = cal.intrinsics;

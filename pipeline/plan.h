@@ -20,27 +20,27 @@ namespace grasp::pipeline {
 // The refiner's 3-D grasp as the planner's grasp: centre, closing axis, approach and opening as they are, and the
 // refiner's table, grasp_height_mm below the grasp point along the approach (its table normal), when that height is
 // known (finite).
-calib::GraspPoseInCamera ToCameraGrasp(const Grasp3D& g);
+calibrate::GraspPoseInCamera ToCameraGrasp(const Grasp3D& g);
 
 // The arm's geometry and the table plane from the calibration where it has them, the rest the defaults.
-calib::PlanOptions PlanOptionsFor(const calib::HandEyeCalibration& cal);
+calibrate::PlanOptions PlanOptionsFor(const calibrate::HandEyeCalibration& cal);
 
 // Where a calibrated camera sits over the arm's table (table frame: z up, surface z = 0): the calibration's table
 // plane, else the plane z = table_z_mm of the base frame. For synthetic scenes seen by that camera. Throws
 // InputError unless the calibration is eye-to-hand.
-Eigen::Isometry3d TableFromCamera(const calib::HandEyeCalibration& cal, double table_z_mm);
+Eigen::Isometry3d TableFromCamera(const calibrate::HandEyeCalibration& cal, double table_z_mm);
 
 // Synthetic scenes as the calibrated camera sees them over the arm's table (TableFromCamera); with `arm_reach`,
 // objects only where the arm works (an annulus of 170-290 mm about its base axis) and only graspable ones.
-sim::SynthOptions SceneOptionsForCalibratedCamera(const calib::HandEyeCalibration& cal, double table_z_mm,
+sim::SynthOptions SceneOptionsForCalibratedCamera(const calibrate::HandEyeCalibration& cal, double table_z_mm,
                                                   bool arm_reach);
 
 // Plans every grasp of every image of a refined-grasps file (detect/predictions.h, with grasp3d): a grasp is rejected, with its
 // reasons, when it was not refined, the refiner found it infeasible or (require_force_closure) not in force closure,
 // it was refined on approximate geometry, or the planner rejects it. `where` names the input in errors (a malformed
 // grasp3d: where: images[0].grasps[1].grasp3d.center_m). Throws InputError unless the calibration is eye-to-hand.
-Targets PlanTargets(const Predictions& refined, const calib::HandEyeCalibration& cal, const calib::PlanOptions& opt,
-                    bool require_force_closure, const std::string& where);
+Targets PlanTargets(const Predictions& refined, const calibrate::HandEyeCalibration& cal,
+                    const calibrate::PlanOptions& opt, bool require_force_closure, const std::string& where);
 
 // The gripper to plan `refined` for: the one its grasps were refined for when the file records it (grasp refine
 // writes it), else `given` (--gripper), else the default (the Dobot Magician's kit). Throws InputError naming both

@@ -642,49 +642,49 @@ Eigen::Isometry3d SomePose(double tx, double ty, double tz, double angle) {
 }
 
 json ArmSeed() {
-  calib::DobotGeometry g;
+  calibrate::DobotGeometry g;
   g.tool_offset_x_mm = 5;
   g.tool_offset_z_mm = 10;
   g.j2_axis_height_mm = 3;
-  return {{"kind", "dobot_magician"}, {"geometry", calib::DobotGeometryToJson(g)}};
+  return {{"kind", "dobot_magician"}, {"geometry", calibrate::DobotGeometryToJson(g)}};
 }
 
 json RecordingSeed() {
-  calib::Recording r;
-  r.setup = calib::HandEyeSetup::kEyeToHand;
+  calibrate::Recording r;
+  r.setup = calibrate::HandEyeSetup::kEyeToHand;
   r.camera.intrinsics = Intrinsics::RealSenseD435();
   r.camera.distortion = {0.05, -0.1, 0.001, -0.002, 0.01};
   r.marker.marker_id = 3;
   r.facts.marker_z_in_flange_m = 0.012;
-  calib::TablePlaneFact tp;
+  calibrate::TablePlaneFact tp;
   tp.plane_in_camera = Plane{Eigen::Vector3d(0.1, -0.2, -0.97).normalized(), 0.55};
   tp.z_in_base_m = -0.05;
   r.facts.table_plane = tp;
-  calib::TouchedPoint t;
+  calibrate::TouchedPoint t;
   t.p_in_camera = {0.05, -0.03, 0.5};
   t.p_in_base = {0.2, 0.1, -0.04};
   r.facts.touched_points = {t};
-  calib::RecordingView v0;
+  calibrate::RecordingView v0;
   v0.name = "000";
-  v0.dobot = calib::DobotPose{200, -30, 40, 15};
-  v0.base_from_flange = calib::BaseFromFlange(*v0.dobot);
-  v0.joints = calib::DobotJoints{-8.5, 30, 45, 23.5};
-  v0.corners = calib::CornerObservation{{0, 1, 15}, {{100.5, 200.5}, {120.5, 201.5}, {300.25, 410.75}}};
-  calib::RecordingView v1;
+  v0.dobot = calibrate::DobotPose{200, -30, 40, 15};
+  v0.base_from_flange = calibrate::BaseFromFlange(*v0.dobot);
+  v0.joints = calibrate::DobotJoints{-8.5, 30, 45, 23.5};
+  v0.corners = calibrate::CornerObservation{{0, 1, 15}, {{100.5, 200.5}, {120.5, 201.5}, {300.25, 410.75}}};
+  calibrate::RecordingView v1;
   v1.name = "001";
   v1.base_from_flange = SomePose(0.2, 0.05, 0.1, 0.3);
   v1.image = "001.png";
   v1.depth = "001_depth.tiff";
-  v1.corners = calib::CornerObservation{{2}, {{50.0, 60.0}}};
+  v1.corners = calibrate::CornerObservation{{2}, {{50.0, 60.0}}};
   r.views = {v0, v1};
   json j = ToJson(r);
   j["arm"] = ArmSeed();
-  j["truth"] = {{"base_from_camera", calib::MatrixToJson(SomePose(0.3, 0, 0.6, 2.5))}};
+  j["truth"] = {{"base_from_camera", calibrate::MatrixToJson(SomePose(0.3, 0, 0.6, 2.5))}};
   return j;
 }
 
 json CalibrationSeed() {
-  calib::HandEyeCalibration c;
+  calibrate::HandEyeCalibration c;
   c.base_from_camera = SomePose(0.3, 0.02, 0.6, 2.5);
   c.flange_from_marker = SomePose(0.01, -0.02, 0.012, 0.1);
   c.intrinsics = Intrinsics::RealSenseD435();
@@ -693,7 +693,7 @@ json CalibrationSeed() {
   c.stddev = {{"base_from_camera.tx_m", 0.001}, {"base_from_camera.rz_deg", 0.05}};
   c.rms_px = 0.3;
   c.rms_mm = 0.4;
-  calib::LeaveOneOut loo;
+  calibrate::LeaveOneOut loo;
   loo.rms_px = 0.35, loo.rms_mm = 0.45;
   loo.per_view = {{"000", 0.3, 0.4}};
   c.loo = loo;
@@ -716,7 +716,7 @@ json TargetsSeed() {
   pipeline::TargetGrasp g;
   g.index = 0;
   g.rect = {320, 240, 0.3, 50, 20, 0.8};
-  calib::GraspPlan plan;
+  calibrate::GraspPlan plan;
   plan.executable = true;
   plan.center_in_base_mm = {220, -30, 10};
   plan.approach_in_base = {0, 0, -1};
@@ -774,16 +774,16 @@ TEST(EdgeValues, EvaluationReports) {
   Sweep({"eval", EvalSeed(), [](const auto& p) { LoadEvalReport(p); }});
 }
 TEST(EdgeValues, Recordings) {
-  Sweep({"recording", RecordingSeed(), [](const auto& p) { calib::LoadRecording(p); }});
+  Sweep({"recording", RecordingSeed(), [](const auto& p) { calibrate::LoadRecording(p); }});
 }
 TEST(EdgeValues, Calibrations) {
-  Sweep({"calibration", CalibrationSeed(), [](const auto& p) { calib::LoadCalibration(p); }});
+  Sweep({"calibration", CalibrationSeed(), [](const auto& p) { calibrate::LoadCalibration(p); }});
 }
 TEST(EdgeValues, Targets) {
   Sweep({"targets", TargetsSeed(), [](const auto& p) { pipeline::LoadTargets(p); }});
 }
 TEST(EdgeValues, CalibrationPlans) {
-  Sweep({"plan", PlanSeed(), [](const auto& p) { calib::CalibrationPlanFromJson(ReadJsonFile(p), p.string()); }});
+  Sweep({"plan", PlanSeed(), [](const auto& p) { calibrate::CalibrationPlanFromJson(ReadJsonFile(p), p.string()); }});
 }
 TEST(EdgeValues, SyntheticScenes) {
   Sweep({"scene", SceneSeed(), [](const auto& p) { sim::SynthSceneFromJson(ReadJsonFile(p), p.string()); }});

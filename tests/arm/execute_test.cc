@@ -29,14 +29,14 @@ PlannedGrasp Grasp(const std::string& image, int index, double y_mm) {
   g.image_id = image;
   g.index = index;
   g.fingers_above_table_mm = 3;
-  const calib::DobotGeometry geo;
+  const calibrate::DobotGeometry geo;
   for (const auto& [name, grip, z] : {std::tuple<const char*, const char*, double>{"pre_grasp", "open", 10},
                                       {"grasp", "close", -40},
                                       {"lift", "closed", 10}}) {
     Waypoint w;
     w.name = name, w.gripper = grip;
     w.pose = {240, y_mm, z, 15};
-    w.joints = calib::InverseKinematics(w.pose, geo);
+    w.joints = calibrate::InverseKinematics(w.pose, geo);
     g.waypoints.push_back(w);
   }
   return g;

@@ -6,7 +6,7 @@
 #include <grasp/calibrate/synth_recording.h>
 #include <grasp/core/io_util.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 namespace {
 
 SynthRecording Make(int poses, uint64_t seed, bool height = true) {
@@ -122,4 +122,4 @@ TEST(BundleAdjustment, FactsMustFitTheSetup) {
 }
 
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -8,7 +8,7 @@
 #include <grasp/core/io_util.h>
 #include "tests/test_util.h"
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 namespace {
 
 SynthRecording Make(SynthMotion motion, bool height, uint64_t seed) {
@@ -108,4 +108,4 @@ TEST(CalibrateRecording, LoadsAndDetectsCorners) {
 }
 
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

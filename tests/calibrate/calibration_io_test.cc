@@ -8,7 +8,7 @@
 #include <grasp/core/math.h>
 #include "tests/test_util.h"
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 namespace {
 
 Eigen::Isometry3d SomePose(double yaw, Eigen::Vector3d t) {
@@ -127,4 +127,4 @@ TEST(CalibrationIo, AcceptsTheOldSchemaKeyAndNamesArmKinds) {
   EXPECT_THROW(ArmKindFromString("ur5", "arm"), InputError);
 }
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -5,7 +5,7 @@
 #include <grasp/calibrate/synth_recording.h>
 #include <grasp/core/io_util.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 namespace {
 
 TEST(CalibrationPlan, ProposedPosesAreReachableVisibleAndAddInformation) {
@@ -91,4 +91,4 @@ TEST(CalibrationPlan, FileFormatRoundTripsAndAcceptsTheOldSchemaKey) {
   }
 }
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

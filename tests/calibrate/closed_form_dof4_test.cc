@@ -5,7 +5,7 @@
 #include <grasp/calibrate/rotations.h>
 #include <grasp/calibrate/synth_recording.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 namespace {
 
 SynthRecording Make(SynthMotion motion, int poses, double px, uint64_t seed) {
@@ -73,4 +73,4 @@ TEST(ClosedFormDof4, FallsBackToKabschOnALine) {
 }
 
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

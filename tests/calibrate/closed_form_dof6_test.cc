@@ -6,7 +6,7 @@
 #include <grasp/calibrate/synth_recording.h>
 #include <grasp/core/math.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 namespace {
 
 SynthRecording Make6(int poses, double px, uint64_t seed) {
@@ -44,4 +44,4 @@ TEST(ClosedFormDof6, SurvivesAFlippedMarkerPoseAndNeedsThreeViews) {
 }
 
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

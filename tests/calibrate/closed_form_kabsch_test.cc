@@ -5,7 +5,7 @@
 #include <grasp/calibrate/rotations.h>
 #include <grasp/calibrate/synth_recording.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 namespace {
 
 // On a line of poses with a flange that never turns, the camera's rotation follows from the displacements (up to
@@ -38,4 +38,4 @@ TEST(ClosedFormKabsch, UsableStartOnALineOfPoses) {
 }
 
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

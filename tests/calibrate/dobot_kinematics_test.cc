@@ -7,7 +7,7 @@
 
 #include <grasp/core/io_util.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 namespace {
 
 void ExpectPose(const DobotPose& p, double x, double y, double z, double r, double tol = 1e-9) {
@@ -111,4 +111,4 @@ TEST(DobotKinematics, UnreachableAndLimitViolationsAreErrors) {
 }
 
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

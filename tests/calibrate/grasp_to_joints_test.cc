@@ -7,7 +7,7 @@
 
 #include <grasp/core/io_util.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 namespace {
 
 constexpr double kTableZmm = -50.0;
@@ -293,4 +293,4 @@ TEST(GraspToJoints, WrapDeg) {
 }
 
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

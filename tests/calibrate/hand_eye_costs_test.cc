@@ -5,7 +5,7 @@
 #include <grasp/calibrate/hand_eye_problem.h>
 #include <grasp/calibrate/synth_recording.h>
 
-namespace grasp::calib::costs {
+namespace grasp::calibrate::costs {
 namespace {
 
 // Evaluates a cost function at the given parameter blocks.
@@ -76,4 +76,4 @@ TEST(HandEyeCosts, PriorsAndFacts) {
 }
 
 }  // namespace
-}  // namespace grasp::calib::costs
+}  // namespace grasp::calibrate::costs

@@ -4,7 +4,7 @@
 
 #include <grasp/calibrate/synth_recording.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 namespace {
 
 TEST(HandEyeProblem, FromRecordingDropsViewsWithFewCornersAndInvertsForEyeInHand) {
@@ -70,4 +70,4 @@ TEST(HandEyeProblem, NamesAndClosedFormStrings) {
 }
 
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -8,7 +8,7 @@
 #include <grasp/calibrate/synth_recording.h>
 #include <grasp/core/io_util.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 namespace {
 
 SynthRecording Make(SynthMotion motion, int poses, double px, bool height, uint64_t seed) {
@@ -229,4 +229,4 @@ TEST(HandEye, BenchmarkSettingsUseTheLinearFourAxisStart) {
 }
 
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

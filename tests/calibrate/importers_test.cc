@@ -7,7 +7,7 @@
 #include <grasp/core/io_util.h>
 #include "tests/test_util.h"
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 namespace {
 
 const std::filesystem::path kHe = "handeye";
@@ -273,4 +273,4 @@ TEST(Importers, ImportRecordingNeedsACameraAndNamesLayouts) {
   EXPECT_EQ(std::filesystem::path(r.views[0].image), std::filesystem::absolute(dir.path() / "000.png"));
 }
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -6,7 +6,7 @@
 
 #include <grasp/calibrate/synth_recording.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 namespace {
 
 TEST(LeaveOneOut, TheTruthPredictsEveryViewAndFailuresAreNamed) {
@@ -46,4 +46,4 @@ TEST(LeaveOneOut, NoSuccessfulSolveGivesNan) {
 }
 
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

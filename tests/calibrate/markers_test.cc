@@ -6,7 +6,7 @@
 #include <grasp/calibrate/synth_recording.h>
 #include <grasp/core/io_util.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 namespace {
 
 Eigen::Isometry3d FacingCamera(double distance_m, const Eigen::Vector3d& centre_in_marker) {
@@ -116,4 +116,4 @@ TEST(Markers, DistortionRoundTrip) {
 }
 
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

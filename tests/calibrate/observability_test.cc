@@ -6,7 +6,7 @@
 
 #include <grasp/core/io_util.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 namespace {
 
 std::vector<ParameterName> Names() {
@@ -63,4 +63,4 @@ TEST(Observability, WordsAndOptions) {
 }
 
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

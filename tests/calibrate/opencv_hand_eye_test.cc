@@ -6,7 +6,7 @@
 #include <grasp/calibrate/synth_recording.h>
 #include <grasp/core/io_util.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 namespace {
 
 // Every method runs and returns proper rotations; the robot-world form (SHAH) and PARK recover the camera of an
@@ -49,4 +49,4 @@ TEST(OpenCvHandEye, TooFewPosesAndUnknownMethods) {
 }
 
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

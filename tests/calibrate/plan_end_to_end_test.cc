@@ -87,15 +87,15 @@ std::vector<Labelled> LabelsOf(const sim::SynthScene& s, const sim::SynthOptions
   return out;
 }
 
-calib::GraspPoseInCamera PoseOf(const refine::Grasp3D& g) {
-  calib::GraspPoseInCamera p;
+calibrate::GraspPoseInCamera PoseOf(const refine::Grasp3D& g) {
+  calibrate::GraspPoseInCamera p;
   p.center_m = g.center_m;
   p.closing_axis = g.closing_axis;
   p.approach = g.approach;
   p.opening_mm = g.opening_mm;
   const Eigen::Vector3d n = -g.approach.normalized();
   const Eigen::Vector3d on_table = g.center_m - g.grasp_height_mm / 1000 * n;
-  p.table_in_camera = calib::Plane{n, -n.dot(on_table)};
+  p.table_in_camera = calibrate::Plane{n, -n.dot(on_table)};
   return p;
 }
 
@@ -120,20 +120,20 @@ void CheckChain(const Eigen::Isometry3d& truth, const Eigen::Isometry3d& calibra
   const auto labels = LabelsOf(s, so);
   ASSERT_EQ(labels.size(), 7u);  // every object graspable, the boxes across their width
 
-  calib::PlanOptions measured;  // the table each grasp was refined on
-  calib::PlanOptions given;     // the table as the calibration states it
-  given.table_in_base = calib::TableAtHeight(kTableZm * 1000);
+  calibrate::PlanOptions measured;  // the table each grasp was refined on
+  calibrate::PlanOptions given;     // the table as the calibration states it
+  given.table_in_base = calibrate::TableAtHeight(kTableZm * 1000);
   int planned = 0;
   double worst = 0, worst_from_label = 0;
   for (const auto& l : labels) {
     const refine::RefinedGrasp g = refine::Refine(ps, l.rect, ro);
     EXPECT_TRUE(g.quality.force_closure) << "label at " << l.rect.x << ", " << l.rect.y;
     const Eigen::Vector3d truth_mm = (BaseFromTable() * l.true_in_table) * 1000;
-    for (const calib::PlanOptions* opt : {&measured, &given}) {
-      const calib::GraspPlan p = calib::PlanGrasp(PoseOf(g.grasp3d), base_from_camera, *opt);
+    for (const calibrate::PlanOptions* opt : {&measured, &given}) {
+      const calibrate::GraspPlan p = calibrate::PlanGrasp(PoseOf(g.grasp3d), base_from_camera, *opt);
       ASSERT_TRUE(p.executable) << (p.rejections.empty() ? "" : p.rejections[0].message);
       ASSERT_EQ(p.waypoints.size(), 3u);
-      const calib::Waypoint& w = p.waypoints[1];
+      const calibrate::Waypoint& w = p.waypoints[1];
       const Eigen::Vector3d at(w.pose.x_mm, w.pose.y_mm, w.pose.z_mm);
       // The true grasp: the family's points at its grasp height (for a box, the centre may slide along the face
       // and it is the same grasp; an upright cylinder's centre is one point).
@@ -157,13 +157,13 @@ void CheckChain(const Eigen::Isometry3d& truth, const Eigen::Isometry3d& calibra
       worst = std::max(worst, err);
       worst_from_label = std::max(worst_from_label, from_label);
       // The joints reach that point.
-      const calib::DobotPose fk = calib::ForwardKinematics(w.joints, opt->arm);
+      const calibrate::DobotPose fk = calibrate::ForwardKinematics(w.joints, opt->arm);
       EXPECT_NEAR(fk.x_mm, at.x(), 1e-9);
       EXPECT_NEAR(fk.z_mm, at.z(), 1e-9);
       // The tool closes along the true closing axis (mod 180 degrees); revolute families close along any.
       if (l.family->type == sim::GraspFamily::Type::kParallel) {
         const double psi = std::atan2(l.family->closing_axis.y(), l.family->closing_axis.x()) / kDeg;
-        double d = std::fmod(std::fabs(calib::WrapDeg(w.pose.r_deg - psi)), 180.0);
+        double d = std::fmod(std::fabs(calibrate::WrapDeg(w.pose.r_deg - psi)), 180.0);
         d = std::min(d, 180.0 - d);
         EXPECT_LT(d, 3.0);
       }
@@ -189,13 +189,13 @@ TEST(PlanEndToEnd, RefinedAndPlannedGraspsLandWithinTwoMillimetresOfTheTruth) {
 // The calibration solved from a synthetic Dobot recording (20 poses, 0.3 px corners, 0.2 mm / 0.05 deg arm noise,
 // the marker's height given) of a camera; the scene seen from that camera's true pose, planned with the solution.
 TEST(PlanEndToEnd, WithTheCalibrationSolvedFromASyntheticRecordingOfTheSameCamera) {
-  calib::SynthRecordingOptions ro;
+  calibrate::SynthRecordingOptions ro;
   ro.seed = 13;  // the shipped example calibration's recording
-  const calib::SynthRecording sr = calib::MakeSynthRecording(ro);
-  const calib::HandEyeReport rep = calib::SolveHandEye(calib::ProblemFromRecording(sr.recording));
+  const calibrate::SynthRecording sr = calibrate::MakeSynthRecording(ro);
+  const calibrate::HandEyeReport rep = calibrate::SolveHandEye(calibrate::ProblemFromRecording(sr.recording));
   ASSERT_TRUE(rep.success) << rep.message;
-  const double cal_mm = calib::TranslationErrorMm(rep.estimate.camera_pose, sr.base_from_camera);
-  const double cal_deg = calib::RotationErrorDeg(rep.estimate.camera_pose, sr.base_from_camera);
+  const double cal_mm = calibrate::TranslationErrorMm(rep.estimate.camera_pose, sr.base_from_camera);
+  const double cal_deg = calibrate::RotationErrorDeg(rep.estimate.camera_pose, sr.base_from_camera);
   EXPECT_LT(cal_mm, 1.0);
   EXPECT_LT(cal_deg, 0.1);
   double worst = 0, from_label = 0;
@@ -221,9 +221,9 @@ TEST(PlanEndToEnd, ACalibrationErrorMovesThePlanByTheSameAmount) {
   off.linear() = Eigen::AngleAxisd(0.1 * kDeg, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix() * off.linear();
   for (const auto& l : LabelsOf(s, so)) {
     const refine::RefinedGrasp g = refine::Refine(ps, l.rect, ro);
-    const calib::GraspPoseInCamera pose = PoseOf(g.grasp3d);
-    const calib::GraspPlan a = calib::PlanGrasp(pose, truth, calib::PlanOptions{});
-    const calib::GraspPlan b = calib::PlanGrasp(pose, off, calib::PlanOptions{});
+    const calibrate::GraspPoseInCamera pose = PoseOf(g.grasp3d);
+    const calibrate::GraspPlan a = calibrate::PlanGrasp(pose, truth, calibrate::PlanOptions{});
+    const calibrate::GraspPlan b = calibrate::PlanGrasp(pose, off, calibrate::PlanOptions{});
     ASSERT_TRUE(a.executable && b.executable);
     const Eigen::Vector3d expect = (off * g.grasp3d.center_m - truth * g.grasp3d.center_m) * 1000;
     EXPECT_LT((b.center_in_base_mm - a.center_in_base_mm - expect).norm(), 1e-9);

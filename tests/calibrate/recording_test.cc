@@ -5,7 +5,7 @@
 #include <grasp/core/io_util.h>
 #include "tests/test_util.h"
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 namespace {
 
 Recording Small() {
@@ -128,4 +128,4 @@ TEST(Recording, AcceptsTheOldSchemaKey) {
   }
 }
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

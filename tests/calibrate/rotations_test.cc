@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 namespace {
 
 Eigen::Matrix3d Rot(double deg, const Eigen::Vector3d& axis) {
@@ -52,4 +52,4 @@ TEST(Rotations, ErrorsBetweenTransforms) {
 }
 
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

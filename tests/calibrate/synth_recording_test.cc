@@ -6,7 +6,7 @@
 #include <grasp/core/io_util.h>
 #include "tests/test_util.h"
 
-namespace grasp::calib {
+namespace grasp::calibrate {
 namespace {
 
 TEST(SynthRecording, DobotPosesAreReachableAndTheMarkerIsInView) {
@@ -127,4 +127,4 @@ TEST(SynthRecording, MotionNamesAndSavedImagePaths) {
   EXPECT_TRUE(std::filesystem::exists(r.Resolve(r.views[0].image)));
 }
 }  // namespace
-}  // namespace grasp::calib
+}  // namespace grasp::calibrate

@@ -15,12 +15,12 @@ namespace {
 
 using Eigen::Vector3d;
 
-calib::HandEyeCalibration Calibration() {
-  return calib::LoadCalibration(std::string(GRASP_SOURCE_DIR) + "/data/calibration/dobot_eye_to_hand.json");
+calibrate::HandEyeCalibration Calibration() {
+  return calibrate::LoadCalibration(std::string(GRASP_SOURCE_DIR) + "/data/calibration/dobot_eye_to_hand.json");
 }
 
 // A top-down grasp at `base_mm` (the base frame), 15 mm above the table, as the refiner would report it.
-Grasp3DRecord GraspAt(const calib::HandEyeCalibration& cal, const Vector3d& base_mm) {
+Grasp3DRecord GraspAt(const calibrate::HandEyeCalibration& cal, const Vector3d& base_mm) {
   const Eigen::Isometry3d camera_from_base = cal.BaseFromCamera().inverse();
   refine::Grasp3D g;
   g.center_m = camera_from_base * (base_mm / 1000);
@@ -50,7 +50,7 @@ TEST(ToCameraGrasp, TheTableLiesTheGraspHeightBelowAlongTheApproach) {
   g.approach = Vector3d(0.1, 0, 1).normalized();
   g.closing_axis = {1, 0, 0};
   g.grasp_height_mm = 20;
-  const calib::GraspPoseInCamera p = ToCameraGrasp(g);
+  const calibrate::GraspPoseInCamera p = ToCameraGrasp(g);
   ASSERT_TRUE(p.table_in_camera);
   EXPECT_NEAR(p.table_in_camera->normal.dot(g.center_m) + p.table_in_camera->offset_m, 0.02, 1e-12);
   EXPECT_NEAR(p.table_in_camera->normal.dot(g.approach), -1, 1e-12);
@@ -59,8 +59,8 @@ TEST(ToCameraGrasp, TheTableLiesTheGraspHeightBelowAlongTheApproach) {
 }
 
 TEST(PlanTargets, PlansAReachableGraspAndNamesEveryRejection) {
-  const calib::HandEyeCalibration cal = Calibration();
-  const calib::PlanOptions opt = PlanOptionsFor(cal);
+  const calibrate::HandEyeCalibration cal = Calibration();
+  const calibrate::PlanOptions opt = PlanOptionsFor(cal);
   const Vector3d at(250, 20, -40);
   Predictions p;
   ImagePredictions im;
@@ -150,7 +150,7 @@ TEST(GripperForPlan, TheRefinementsGripperOrARefusalNamingBoth) {
 }
 
 TEST(RankForceClosureFirst, ForceClosureAheadOrderKept) {
-  const calib::HandEyeCalibration cal = Calibration();
+  const calibrate::HandEyeCalibration cal = Calibration();
   Grasp3DRecord no = GraspAt(cal, Vector3d(250, 0, -40));
   no.force_closure = false;
   Predictions p;
