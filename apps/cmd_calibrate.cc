@@ -142,7 +142,7 @@ void AddPlan(CLI::App* cal, std::vector<Command>& cmds) {
                     }
                     PlanCalibrationOptions opt;
                     opt.count = o->count;
-                    Emit(ToJson(PlanCalibration(p, e, r.arm.dobot.value_or(DobotGeometry{}), opt)), o->out);
+                    Emit(ToJson(PlanCalibration(p, e, r.arm.dobot.value_or(kinematics::DobotGeometry{}), opt)), o->out);
                     return 0;
                   }});
 }

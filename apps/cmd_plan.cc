@@ -58,14 +58,14 @@ void AddPlan(CLI::App& app, std::vector<Command>& cmds) {
                 "Also plan grasps the refiner found feasible but not in force closure");
   cmds.push_back({sub, [o]() {
                     const calibrate::HandEyeCalibration cal = calibrate::LoadCalibration(o->calibration);
-                    calibrate::PlanOptions opt = pipeline::PlanOptionsFor(cal);
+                    kinematics::PlanOptions opt = pipeline::PlanOptionsFor(cal);
                     opt.max_approach_tilt_deg = o->max_approach_tilt_deg;
                     opt.max_closing_axis_tilt_deg = o->max_closing_tilt_deg;
                     opt.pre_grasp_height_mm = o->pre_mm;
                     opt.lift_height_mm = o->lift_mm;
                     opt.table_clearance_mm = o->table_clearance_mm;
                     opt.gripper_closing_angle_deg = o->closing_angle_deg;
-                    if (!std::isnan(o->table_z_mm)) opt.table_in_base = calibrate::TableAtHeight(o->table_z_mm);
+                    if (!std::isnan(o->table_z_mm)) opt.table_in_base = kinematics::TableAtHeight(o->table_z_mm);
                     if (!std::isnan(o->tool_x)) opt.arm.tool_offset_x_mm = o->tool_x;
                     if (!std::isnan(o->tool_y)) opt.arm.tool_offset_y_mm = o->tool_y;
                     if (!std::isnan(o->tool_z)) opt.arm.tool_offset_z_mm = o->tool_z;

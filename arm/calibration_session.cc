@@ -33,12 +33,12 @@ std::string ViewName(int attempt) {
   return b;
 }
 
-nlohmann::json PoseJson(const calibrate::DobotPose& p) {
+nlohmann::json PoseJson(const kinematics::DobotPose& p) {
   return {{"x_mm", p.x_mm}, {"y_mm", p.y_mm}, {"z_mm", p.z_mm}, {"r_deg", p.r_deg}};
 }
 
-calibrate::DobotPose PoseFromJson(const JsonIn& j) {
-  calibrate::DobotPose p;
+kinematics::DobotPose PoseFromJson(const JsonIn& j) {
+  kinematics::DobotPose p;
   j.Object({"x_mm", "y_mm", "z_mm", "r_deg"});
   const NumberRange mm = NumberRange::Any(1e4);
   j.Get("x_mm", &p.x_mm, mm), j.Get("y_mm", &p.y_mm, mm), j.Get("z_mm", &p.z_mm, mm);
@@ -138,7 +138,7 @@ class SimCamera : public FrameSource {
       state.Get("moving", &moving);
       if (!moving) {
         const std::vector<double> p = state["true_pose"].Numbers(4, NumberRange::Any(1e4), "[x_mm, y_mm, z_mm, r_deg]");
-        const calibrate::DobotPose dp{p[0], p[1], p[2], p[3]};
+        const kinematics::DobotPose dp{p[0], p[1], p[2], p[3]};
         const Eigen::Isometry3d camera_from_marker =
             scene_.base_from_camera.inverse() * calibrate::BaseFromFlange(dp) * scene_.flange_from_marker;
         return calibrate::RenderMarkerView(target_, scene_.intrinsics, camera_from_marker, 2.0,
@@ -189,7 +189,7 @@ SimCameraScene MakeSimCameraScene(const calibrate::MarkerSpec& marker, uint64_t 
   return scene;
 }
 
-std::vector<calibrate::DobotPose> BuiltInSessionPoses() {
+std::vector<kinematics::DobotPose> BuiltInSessionPoses() {
   return {{200, -50, 0, -40},   {260, 40, 20, 30},  {230, 0, 50, 0},   {190, 40, -20, 60},
           {270, -40, -10, -60}, {220, -60, 40, 45}, {250, 60, 0, -30}, {210, 0, -30, 20}};
 }
@@ -291,8 +291,8 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
     return r;
   };
 
-  const std::vector<calibrate::DobotPose> built_in = BuiltInSessionPoses();
-  std::vector<calibrate::DobotPose> failed;  // poses where the marker was not found
+  const std::vector<kinematics::DobotPose> built_in = BuiltInSessionPoses();
+  std::vector<kinematics::DobotPose> failed;  // poses where the marker was not found
   for (const JsonIn& a : JsonIn(attempts, JsonPlace(ses_path.string()).Key("attempts")).Items()) {
     std::string result;
     a.Get("result", &result);
@@ -317,7 +317,7 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
                          std::to_string(rec.views.size()) + " views: the camera does not see the marker at most poses");
       if (opt.cancelled && opt.cancelled()) throw CancelledError("interrupted between views");
       // The next pose: built-in first, then the planner's most informative one.
-      calibrate::DobotPose target;
+      kinematics::DobotPose target;
       std::string source = "built_in";
       if (k < static_cast<int>(built_in.size()) || !last) {
         target = built_in[k % built_in.size()];
@@ -332,7 +332,7 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
         bool found = false;
         for (const calibrate::PlannedPose& pp : plan.poses) {
           if (pp.pose.z_mm < opt.min_z_mm) continue;
-          const calibrate::JointLimitsDeg& L = opt.arm.limits;
+          const kinematics::JointLimitsDeg& L = opt.arm.limits;
           const double q[4] = {pp.joints.j1_deg, pp.joints.j2_deg, pp.joints.j3_deg, pp.joints.j4_deg};
           const double lo[4] = {L.j1_min, L.j2_min, L.j3_min, L.j4_min},
                        hi[4] = {L.j1_max, L.j2_max, L.j3_max, L.j4_max};
@@ -340,7 +340,7 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
           for (int i = 0; i < 4; ++i) near_limit |= q[i] < lo[i] + 1 || q[i] > hi[i] - 1;
           if (near_limit) continue;
           bool failed_before = false;
-          for (const calibrate::DobotPose& f : failed)
+          for (const kinematics::DobotPose& f : failed)
             failed_before |=
                 std::hypot(std::hypot(f.x_mm - pp.pose.x_mm, f.y_mm - pp.pose.y_mm), f.z_mm - pp.pose.z_mm) < 5 &&
                 std::fabs(f.r_deg - pp.pose.r_deg) < 5;
@@ -394,8 +394,8 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
       WriteImageAtomic(img, frame);
       calibrate::RecordingView v;
       v.name = name;
-      v.dobot = calibrate::DobotPose{p.x, p.y, p.z, p.r};
-      v.joints = calibrate::DobotJoints{p.joints[0], p.joints[1], p.joints[2], p.joints[3]};
+      v.dobot = kinematics::DobotPose{p.x, p.y, p.z, p.r};
+      v.joints = kinematics::DobotJoints{p.joints[0], p.joints[1], p.joints[2], p.joints[3]};
       v.base_from_flange = calibrate::BaseFromFlange(*v.dobot);
       v.image = "views/" + name + ".png";
       v.corners = obs;

@@ -25,7 +25,7 @@
 #include <opencv2/core.hpp>
 
 #include <grasp/arm/dobot_client.h>
-#include <grasp/calibrate/dobot_kinematics.h>
+#include <grasp/kinematics/dobot_kinematics.h>
 #include <grasp/calibrate/hand_eye.h>
 #include <grasp/calibrate/markers.h>
 
@@ -80,7 +80,7 @@ struct SessionOptions {
   double settle_mm = 0.1;
   std::chrono::milliseconds settle_interval{100};
   int settle_tries = 50;
-  calibrate::DobotGeometry arm;
+  kinematics::DobotGeometry arm;
   std::function<bool()> cancelled;
   std::function<void(const std::string&)> say;
 };
@@ -95,7 +95,7 @@ struct SessionResult {
 
 // The built-in poses a session starts with (x, y, z mm, r deg): eight, spread over the workspace in front of the
 // base and over the tool angle.
-std::vector<calibrate::DobotPose> BuiltInSessionPoses();
+std::vector<kinematics::DobotPose> BuiltInSessionPoses();
 
 // Runs (or resumes) a session. Throws InputError for bad options or a folder that holds another session (without
 // `resume`), LinkError / TimeoutError / AlarmError when the arm fails (the queue is force-stopped first).

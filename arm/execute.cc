@@ -43,11 +43,11 @@ std::vector<std::string> CheckWaypoints(const PlannedGrasp& g, const TargetsFile
   for (const Waypoint& w : g.waypoints) {
     const std::string at = w.name + ": ";
     try {
-      calibrate::CheckJointLimits(w.joints, t.arm);
+      kinematics::CheckJointLimits(w.joints, t.arm);
     } catch (const InputError& e) {
       problems.push_back(at + e.what());
     }
-    const calibrate::DobotPose fk = calibrate::ForwardKinematics(w.joints, t.arm);
+    const kinematics::DobotPose fk = kinematics::ForwardKinematics(w.joints, t.arm);
     const double d = std::sqrt(std::pow(fk.x_mm - w.pose.x_mm, 2) + std::pow(fk.y_mm - w.pose.y_mm, 2) +
                                std::pow(fk.z_mm - w.pose.z_mm, 2));
     if (d > 0.5) {

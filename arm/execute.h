@@ -11,14 +11,14 @@
 #include <vector>
 
 #include <grasp/arm/dobot_client.h>
-#include <grasp/calibrate/dobot_kinematics.h>
+#include <grasp/kinematics/dobot_kinematics.h>
 #include <grasp/pipeline/targets.h>
 
 namespace grasp::arm {
 
 // The targets file as execution reads it (pipeline/targets.h, the one reader of the format).
-using Waypoint = calibrate::Waypoint;
-using Workspace = calibrate::Workspace;
+using Waypoint = kinematics::Waypoint;
+using Workspace = kinematics::Workspace;
 using pipeline::LoadTargets;
 using pipeline::PlannedGrasp;
 using pipeline::TargetsFile;
@@ -45,7 +45,7 @@ struct ExecuteOptions {
 
 struct WaypointResult {
   std::string name;
-  calibrate::DobotPose target;
+  kinematics::DobotPose target;
   Pose reported;
   double error_mm = 0;
 };

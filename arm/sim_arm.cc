@@ -13,7 +13,7 @@ namespace grasp::arm {
 
 namespace {
 
-// The firmware's geometry and limits (the community figures; see calibrate/dobot_kinematics.h for the sources).
+// The firmware's geometry and limits (the community figures; see kinematics/dobot_kinematics.h for the sources).
 constexpr double kRear = 135, kFore = 147, kEndX = 60, kEndZ = 60;
 constexpr double kLo[4] = {-125, -5, -15, -150}, kHi[4] = {125, 90, 70, 150};
 constexpr std::array<double, 4> kHomeJoints = {0, 0, 0, 0};

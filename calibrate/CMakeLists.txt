@@ -1,6 +1,7 @@
-# calibrate: hand-eye calibration, the arm's kinematics, grasp -> joints. Knows nothing of rectangles or networks.
+# calibrate: hand-eye calibration (markers, recordings, solvers, observability, importers). Knows nothing of
+# rectangles or networks; the arm's kinematics and grasp -> joints are in kinematics/.
 grasp_library(calibrate
-  SOURCES dobot_kinematics.cc calibration_io.cc markers.cc recording.cc observability.cc rotations.cc hand_eye.cc
+  SOURCES calibration_io.cc markers.cc recording.cc observability.cc rotations.cc hand_eye.cc
           closed_form_dof4.cc closed_form_kabsch.cc closed_form_dof6.cc bundle_adjustment.cc leave_one_out.cc
-          opencv_hand_eye.cc synth_recording.cc importers.cc camera_importers.cc calibration_plan.cc grasp_to_joints.cc calibrate_recording.cc
-  PUBLIC grasp::core Eigen3::Eigen Ceres::ceres NLopt::nlopt opencv_calib3d opencv_aruco)
+          opencv_hand_eye.cc synth_recording.cc importers.cc camera_importers.cc calibration_plan.cc calibrate_recording.cc
+  PUBLIC grasp::core grasp::kinematics Eigen3::Eigen Ceres::ceres NLopt::nlopt opencv_calib3d opencv_aruco)

@@ -8,6 +8,7 @@
 #include <grasp/core/json_io.h>
 
 namespace grasp::calibrate {
+using namespace kinematics;
 
 namespace {
 constexpr const char* kFormat = "grasp-calibration/1";

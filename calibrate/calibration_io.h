@@ -10,7 +10,7 @@
 //    "rms_px": ..., "rms_mm": ... (optional),
 //    "loo": {"rms_px": ..., "rms_mm": ..., "per_view": [{"view", "rms_px", "rms_mm"}]}   (optional)
 //    "observability": {"observable": bool, "fixed": [facts used], "unobservable": [words], "eigenvalues": [...]},
-//    "arm": {"kind": "dobot_magician", "geometry": {...DobotGeometry...}} | {"kind": "generic_6dof"}
+//    "arm": {"kind": "dobot_magician", "geometry": {...DobotGeometry (kinematics/dobot_kinematics.h)...}} | {"kind": "generic_6dof"}
 //    "solver": {...free-form report...}}
 //
 // Matrices are 4x4 row-major, metres, named target_from_source. The base frame of a Dobot Magician is the
@@ -29,7 +29,7 @@
 #include <nlohmann/json.hpp>
 
 #include <grasp/core/plane.h>
-#include <grasp/calibrate/dobot_kinematics.h>
+#include <grasp/kinematics/dobot_kinematics.h>
 #include <grasp/core/camera.h>
 #include <grasp/core/json_io.h>
 
@@ -73,7 +73,7 @@ ArmKind ArmKindFromString(const std::string& s, const std::string& where);
 
 struct ArmDescription {
   ArmKind kind = ArmKind::kGeneric6Dof;
-  std::optional<DobotGeometry> dobot;  // present for kDobotMagician
+  std::optional<kinematics::DobotGeometry> dobot;  // present for kDobotMagician
 };
 
 struct HandEyeCalibration {
@@ -103,7 +103,7 @@ struct HandEyeCalibration {
 };
 
 // Dobot pose as the firmware reports it (mm, deg) -> base_from_flange (metres), and back.
-Eigen::Isometry3d BaseFromFlange(const DobotPose& p);
+Eigen::Isometry3d BaseFromFlange(const kinematics::DobotPose& p);
 
 nlohmann::json MatrixToJson(const Eigen::Isometry3d& t);
 // Reads a 4x4 row-major rigid transform (entries within 1000: metres); throws InputError naming `where` and the
@@ -111,11 +111,11 @@ nlohmann::json MatrixToJson(const Eigen::Isometry3d& t);
 Eigen::Isometry3d MatrixFromJson(const JsonIn& j);
 Eigen::Isometry3d MatrixFromJson(const nlohmann::json& j, const JsonPlace& where);
 
-nlohmann::json DobotGeometryToJson(const DobotGeometry& g);
+nlohmann::json DobotGeometryToJson(const kinematics::DobotGeometry& g);
 // Every key optional (the Magician's defaults), unknown keys refused: arm lengths positive, offsets of either sign
 // (millimetres, within 10 m), limits [min, max] with min < max within +-360 degrees.
-DobotGeometry DobotGeometryFromJson(const JsonIn& j);
-DobotGeometry DobotGeometryFromJson(const nlohmann::json& j, const JsonPlace& where);
+kinematics::DobotGeometry DobotGeometryFromJson(const JsonIn& j);
+kinematics::DobotGeometry DobotGeometryFromJson(const nlohmann::json& j, const JsonPlace& where);
 // {"kind": "dobot_magician" | "generic_6dof", "geometry": {...}} (a Magician without geometry: the defaults).
 ArmDescription ArmFromJson(const JsonIn& j);
 // {"normal": [nx, ny, nz], "offset_m": d} (n.p + d = 0), normalised on reading; the normal must not be zero.

@@ -8,6 +8,7 @@
 #include <grasp/core/io_util.h>
 
 namespace grasp::calibrate {
+using namespace kinematics;
 
 namespace {
 

@@ -19,7 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <grasp/calibrate/dobot_kinematics.h>
+#include <grasp/kinematics/dobot_kinematics.h>
 #include <grasp/calibrate/hand_eye.h>
 
 namespace grasp::calibrate {
@@ -33,8 +33,8 @@ struct PlanCalibrationOptions {
 };
 
 struct PlannedPose {
-  DobotJoints joints;
-  DobotPose pose;
+  kinematics::DobotJoints joints;
+  kinematics::DobotPose pose;
   double log_det_after = 0;  // D-optimality once this pose is added
   double min_eigenvalue_after = 0;
 };
@@ -46,7 +46,7 @@ struct CalibrationPlan {
 
 // `p` (eye_to_hand, a Dobot) with its current estimate `e` (from SolveHandEye). Throws InputError for an
 // eye_in_hand problem or bad options.
-CalibrationPlan PlanCalibration(const HandEyeProblem& p, const HandEyeEstimate& e, const DobotGeometry& arm,
+CalibrationPlan PlanCalibration(const HandEyeProblem& p, const HandEyeEstimate& e, const kinematics::DobotGeometry& arm,
                                 const PlanCalibrationOptions& options = {});
 
 nlohmann::json ToJson(const CalibrationPlan& plan);

@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 namespace grasp::calibrate {
+using namespace kinematics;
 
 namespace {
 constexpr const char* kFormat = "grasp-recording/1";

@@ -58,8 +58,8 @@ struct CalibrationFacts {
 struct RecordingView {
   std::string name;
   Eigen::Isometry3d base_from_flange = Eigen::Isometry3d::Identity();
-  std::optional<DobotPose> dobot;
-  std::optional<DobotJoints> joints;
+  std::optional<kinematics::DobotPose> dobot;
+  std::optional<kinematics::DobotJoints> joints;
   std::string image;  // relative to Recording::folder (or absolute)
   std::string depth;
   std::optional<CornerObservation> corners;

@@ -10,6 +10,7 @@
 #include <grasp/core/io_util.h>
 
 namespace grasp::calibrate {
+using namespace kinematics;
 
 namespace {
 

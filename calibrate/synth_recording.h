@@ -34,7 +34,7 @@ struct SynthRecordingOptions {
   bool give_marker_height = true;  // write the true marker height on the flange into the facts
   MarkerSpec marker = DefaultMarker();
   Intrinsics intrinsics = Intrinsics::RealSenseD435();
-  DobotGeometry dobot;
+  kinematics::DobotGeometry dobot;
   // Rendering: when `image_dir` is set, images are written there (relative names in the recording) instead of
   // corner observations.
   std::filesystem::path image_dir;

@@ -4,7 +4,7 @@
 # HEADERS lists the installed headers when not all of the folder's *.h are public.
 set(GRASP_BUILD_INCLUDE_DIR "${PROJECT_BINARY_DIR}/include")
 file(MAKE_DIRECTORY "${GRASP_BUILD_INCLUDE_DIR}/grasp")
-foreach(dir core detect sim refine calibrate pipeline bench arm)
+foreach(dir core detect sim refine kinematics calibrate pipeline bench arm)
   if(NOT EXISTS "${GRASP_BUILD_INCLUDE_DIR}/grasp/${dir}")
     file(CREATE_LINK "${PROJECT_SOURCE_DIR}/${dir}" "${GRASP_BUILD_INCLUDE_DIR}/grasp/${dir}" SYMBOLIC)
   endif()

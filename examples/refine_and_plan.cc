@@ -5,7 +5,7 @@
 #include <cstdio>
 
 #include <grasp/calibrate/calibration_io.h>
-#include <grasp/calibrate/grasp_to_joints.h>
+#include <grasp/kinematics/grasp_to_joints.h>
 #include <grasp/core/camera.h>
 #include <grasp/core/image_io.h>
 #include <grasp/core/math.h>
@@ -27,7 +27,7 @@ int main(int argc, char** argv) try {
               g.rect.theta / grasp::kDeg, g.grasp3d.opening_mm, g.quality.force_closure ? "yes" : "no");
 
   // The refined grasp as the planner's camera-frame grasp, planned with the calibration's arm and table.
-  const grasp::calibrate::GraspPlan plan = grasp::calibrate::PlanGrasp(
+  const grasp::kinematics::GraspPlan plan = grasp::kinematics::PlanGrasp(
       grasp::pipeline::ToCameraGrasp(g.grasp3d), cal.BaseFromCamera(), grasp::pipeline::PlanOptionsFor(cal));
   if (!plan.executable) return std::printf("not executable: %s\n", plan.rejections.at(0).message.c_str()), 1;
   for (const auto& w : plan.waypoints)

@@ -28,7 +28,7 @@ set(fuzz_sources
   core/npy.cc core/text.cc
   detect/dataset.cc detect/label_files.cc detect/grasp_record_io.cc detect/eval.cc detect/grasp_rect.cc detect/metric.cc detect/polygon.cc detect/predictions.cc
   detect/split.cc
-  calibrate/calibration_io.cc calibrate/dobot_kinematics.cc calibrate/grasp_to_joints.cc calibrate/importers.cc calibrate/camera_importers.cc
+  calibrate/calibration_io.cc kinematics/dobot_kinematics.cc kinematics/grasp_to_joints.cc calibrate/importers.cc calibrate/camera_importers.cc
   calibrate/markers.cc calibrate/recording.cc calibrate/rotations.cc
   pipeline/plan.cc pipeline/targets.cc
   arm/dobot_protocol.cc)

@@ -91,7 +91,7 @@ DemoResult RunDemo(const DemoOptions& opt, const DemoHooks& hooks) {
            " mm gripper -> ", result.refined.string(), "\n"));
 
   if (plan) {
-    calibrate::PlanOptions popt = PlanOptionsFor(cal);
+    kinematics::PlanOptions popt = PlanOptionsFor(cal);
     popt.gripper = ropt.gripper;
     Targets t = PlanTargets(refined, cal, popt, true, result.refined.string());
     t.calibration = opt.calibration.string();

@@ -7,8 +7,8 @@
 
 namespace grasp::pipeline {
 
-calibrate::GraspPoseInCamera ToCameraGrasp(const Grasp3D& g) {
-  calibrate::GraspPoseInCamera pose;
+kinematics::GraspPoseInCamera ToCameraGrasp(const Grasp3D& g) {
+  kinematics::GraspPoseInCamera pose;
   pose.center_m = g.center_m;
   pose.closing_axis = g.closing_axis;
   pose.approach = g.approach;
@@ -32,8 +32,8 @@ GripperModel GripperForPlan(const Predictions& refined, const std::optional<Grip
   return *refined.gripper;
 }
 
-calibrate::PlanOptions PlanOptionsFor(const calibrate::HandEyeCalibration& cal) {
-  calibrate::PlanOptions o;
+kinematics::PlanOptions PlanOptionsFor(const calibrate::HandEyeCalibration& cal) {
+  kinematics::PlanOptions o;
   if (cal.arm.dobot) o.arm = *cal.arm.dobot;
   if (cal.table_plane_in_base) o.table_in_base = *cal.table_plane_in_base;
   return o;
@@ -43,7 +43,7 @@ Eigen::Isometry3d TableFromCamera(const calibrate::HandEyeCalibration& cal, doub
   if (cal.setup != calibrate::HandEyeSetup::kEyeToHand)
     throw InputError("a scene seen from a calibrated camera needs an eye-to-hand calibration (this one is " +
                      calibrate::ToString(cal.setup) + ")");
-  calibrate::Plane plane = cal.table_plane_in_base ? *cal.table_plane_in_base : calibrate::TableAtHeight(table_z_mm);
+  calibrate::Plane plane = cal.table_plane_in_base ? *cal.table_plane_in_base : kinematics::TableAtHeight(table_z_mm);
   if (plane.normal.z() < 0) plane = calibrate::Plane{-plane.normal, -plane.offset_m};
   // The table frame: z along the plane's normal, origin where the base's vertical axis meets the plane, x as close
   // to the base's x as the plane allows.
@@ -60,7 +60,7 @@ Eigen::Isometry3d TableFromCamera(const calibrate::HandEyeCalibration& cal, doub
 namespace {
 
 // The reasons the refiner's record gives for not moving the arm to this grasp.
-void RefinerReasons(const Grasp3DRecord& g, bool require_force_closure, std::vector<calibrate::Rejection>* out) {
+void RefinerReasons(const Grasp3DRecord& g, bool require_force_closure, std::vector<kinematics::Rejection>* out) {
   if (!g.feasible)
     out->push_back({"refiner_infeasible",
                     "the refiner: " + (g.infeasible_reason.empty() ? std::string("infeasible") : g.infeasible_reason)});
@@ -75,7 +75,7 @@ void RefinerReasons(const Grasp3DRecord& g, bool require_force_closure, std::vec
 }  // namespace
 
 Targets PlanTargets(const Predictions& refined, const calibrate::HandEyeCalibration& cal,
-                    const calibrate::PlanOptions& opt, bool require_force_closure, const std::string& where) {
+                    const kinematics::PlanOptions& opt, bool require_force_closure, const std::string& where) {
   if (cal.setup != calibrate::HandEyeSetup::kEyeToHand)
     throw InputError("grasp plan needs an eye-to-hand calibration (the camera fixed above the table); this one is " +
                      calibrate::ToString(cal.setup) + ", whose camera moves with the flange");
@@ -103,7 +103,7 @@ Targets PlanTargets(const Predictions& refined, const calibrate::HandEyeCalibrat
         RefinerReasons(*g, require_force_closure, &out.reasons);
         if (g->pose) {
           try {
-            out.plan = calibrate::PlanGrasp(ToCameraGrasp(*g->pose), base_from_camera, opt);
+            out.plan = kinematics::PlanGrasp(ToCameraGrasp(*g->pose), base_from_camera, opt);
           } catch (const InputError& e) {
             throw InputError(at + ": " + e.what());
           }

@@ -9,7 +9,7 @@
 #include <Eigen/Geometry>
 
 #include <grasp/calibrate/calibration_io.h>
-#include <grasp/calibrate/grasp_to_joints.h>
+#include <grasp/kinematics/grasp_to_joints.h>
 #include <grasp/detect/predictions.h>
 #include <grasp/pipeline/targets.h>
 #include <grasp/detect/grasp_record.h>
@@ -20,10 +20,10 @@ namespace grasp::pipeline {
 // The refiner's 3-D grasp as the planner's grasp: centre, closing axis, approach and opening as they are, and the
 // refiner's table, grasp_height_mm below the grasp point along the approach (its table normal), when that height is
 // known (finite).
-calibrate::GraspPoseInCamera ToCameraGrasp(const Grasp3D& g);
+kinematics::GraspPoseInCamera ToCameraGrasp(const Grasp3D& g);
 
 // The arm's geometry and the table plane from the calibration where it has them, the rest the defaults.
-calibrate::PlanOptions PlanOptionsFor(const calibrate::HandEyeCalibration& cal);
+kinematics::PlanOptions PlanOptionsFor(const calibrate::HandEyeCalibration& cal);
 
 // Where a calibrated camera sits over the arm's table (table frame: z up, surface z = 0): the calibration's table
 // plane, else the plane z = table_z_mm of the base frame. For synthetic scenes seen by that camera. Throws
@@ -40,7 +40,7 @@ sim::SynthOptions SceneOptionsForCalibratedCamera(const calibrate::HandEyeCalibr
 // it was refined on approximate geometry, or the planner rejects it. `where` names the input in errors (a malformed
 // grasp3d: where: images[0].grasps[1].grasp3d.center_m). Throws InputError unless the calibration is eye-to-hand.
 Targets PlanTargets(const Predictions& refined, const calibrate::HandEyeCalibration& cal,
-                    const calibrate::PlanOptions& opt, bool require_force_closure, const std::string& where);
+                    const kinematics::PlanOptions& opt, bool require_force_closure, const std::string& where);
 
 // The gripper to plan `refined` for: the one its grasps were refined for when the file records it (grasp refine
 // writes it), else `given` (--gripper), else the default (the Dobot Magician's kit). Throws InputError naming both

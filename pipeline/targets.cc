@@ -16,7 +16,7 @@ nlohmann::json Vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 // The plan's fields of a target grasp; waypoints only when it is planned (a plan the refiner's verdict rejects
 // keeps what was measured but moves nothing).
-nlohmann::json PlanJson(const calibrate::GraspPlan& p, bool planned) {
+nlohmann::json PlanJson(const kinematics::GraspPlan& p, bool planned) {
   nlohmann::json wps = nlohmann::json::array();
   if (planned)
     for (const auto& w : p.waypoints)
@@ -50,7 +50,7 @@ nlohmann::json PlanJson(const calibrate::GraspPlan& p, bool planned) {
           {"waypoints", wps}};
 }
 
-nlohmann::json OptionsJson(const calibrate::PlanOptions& opt, bool require_force_closure) {
+nlohmann::json OptionsJson(const kinematics::PlanOptions& opt, bool require_force_closure) {
   return {{"max_approach_tilt_deg", opt.max_approach_tilt_deg},
           {"max_closing_axis_tilt_deg", opt.max_closing_axis_tilt_deg},
           {"pre_grasp_height_mm", opt.pre_grasp_height_mm},
@@ -146,7 +146,7 @@ std::string FormatPlanSummary(const Targets& t, size_t max_images) {
       os << "grasp #" << g.index << " (no waypoints)\n";
       continue;
     }
-    const calibrate::Waypoint& w = g.plan->waypoints[1];
+    const kinematics::Waypoint& w = g.plan->waypoints[1];
     os << "grasp #" << g.index << " at (" << w.pose.x_mm << ", " << w.pose.y_mm << ", " << w.pose.z_mm << ") mm, r "
        << w.pose.r_deg << " deg; J1..J4 " << w.joints.j1_deg << " " << w.joints.j2_deg << " " << w.joints.j3_deg << " "
        << w.joints.j4_deg << " deg; object " << g.plan->object_width_mm << " mm of " << g.plan->max_opening_mm << "\n";
@@ -173,7 +173,7 @@ TargetsFile TargetsFromJson(const nlohmann::json& json, const JsonPlace& where) 
     if (const auto a = o->Find("arm")) t.arm = calibrate::DobotGeometryFromJson(*a);
     if (const auto w = o->Find("workspace")) {
       w->Object({"radius_min_mm", "radius_max_mm", "z_min_mm", "z_max_mm"});
-      calibrate::Workspace& ws = t.workspace;
+      kinematics::Workspace& ws = t.workspace;
       ws.radius_min_mm = (*w)["radius_min_mm"].Number(NumberRange::NonNegative(1e4));
       ws.radius_max_mm = (*w)["radius_max_mm"].Number({ws.radius_min_mm, 1e4, true, false});
       ws.z_min_mm = (*w)["z_min_mm"].Number(mm);
@@ -201,7 +201,7 @@ TargetsFile TargetsFromJson(const nlohmann::json& json, const JsonPlace& where) 
       if (wps.empty()) g["waypoints"].Fail("a planned grasp without waypoints");
       for (const JsonIn& x : wps) {
         x.Object({"name", "gripper", "x_mm", "y_mm", "z_mm", "r_deg", "j1_deg", "j2_deg", "j3_deg", "j4_deg"});
-        calibrate::Waypoint wp;
+        kinematics::Waypoint wp;
         wp.name = x["name"].String();
         wp.gripper = x["gripper"].OneOf({"open", "close", "closed"});
         wp.pose = {x["x_mm"].Number(mm), x["y_mm"].Number(mm), x["z_mm"].Number(mm), x["r_deg"].Number(degrees)};

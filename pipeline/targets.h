@@ -26,7 +26,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <grasp/calibrate/grasp_to_joints.h>
+#include <grasp/kinematics/grasp_to_joints.h>
 #include <grasp/detect/grasp_rect.h>
 
 namespace grasp::pipeline {
@@ -40,8 +40,8 @@ std::string ToString(TargetStatus s);  // "planned", "rejected"
 struct TargetGrasp {
   int index = 0;  // its rank in the refined file
   GraspRect rect;
-  std::optional<calibrate::GraspPlan> plan;   // absent when the refiner gave no 3-D grasp
-  std::vector<calibrate::Rejection> reasons;  // the refiner's and the planner's; empty when planned
+  std::optional<kinematics::GraspPlan> plan;   // absent when the refiner gave no 3-D grasp
+  std::vector<kinematics::Rejection> reasons;  // the refiner's and the planner's; empty when planned
   TargetStatus status() const { return reasons.empty() ? TargetStatus::kPlanned : TargetStatus::kRejected; }
 };
 
@@ -61,7 +61,7 @@ struct TargetsSummary {
 struct Targets {
   std::string calibration;  // where the calibration and the refined grasps came from (written when not empty)
   std::string refined;
-  calibrate::PlanOptions options;
+  kinematics::PlanOptions options;
   bool require_force_closure = true;
   std::vector<TargetImage> images;
   TargetsSummary summary;
@@ -76,14 +76,14 @@ std::string FormatPlanSummary(const Targets& t, size_t max_images);
 struct PlannedGrasp {
   std::string image_id;
   int index = -1;  // the grasp's index in its image (rank in the refined file)
-  std::vector<calibrate::Waypoint> waypoints;
+  std::vector<kinematics::Waypoint> waypoints;
   std::optional<double> fingers_above_table_mm;
 };
 
 struct TargetsFile {
   std::string path;
-  calibrate::DobotGeometry arm;
-  calibrate::Workspace workspace;
+  kinematics::DobotGeometry arm;
+  kinematics::Workspace workspace;
   double table_clearance_mm = 1;
   struct Image {
     std::string id;

@@ -7,7 +7,7 @@ root = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else pathlib.Path(__file__)
 # What each library may include (itself and everything below it, transitively).
 direct = {
     "core": [], "detect": ["core"], "detect/net": ["detect"], "sim": ["detect"], "refine": ["detect"],
-    "calibrate": ["core"], "pipeline": ["refine", "calibrate", "detect", "sim"], "bench": ["pipeline"], "arm": ["calibrate", "pipeline"],
+    "kinematics": ["core"], "calibrate": ["core", "kinematics"], "pipeline": ["refine", "calibrate", "detect", "sim"], "bench": ["pipeline"], "arm": ["calibrate", "pipeline"],
 }
 def closure(lib, seen=None):
     seen = set() if seen is None else seen

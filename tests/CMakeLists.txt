@@ -18,7 +18,7 @@ endfunction()
 # One executable per library, its folder of tests/ mirroring the library's folder (one link each instead of one per
 # test file: the links were most of the suite's build time). The folders' files are globbed: a new test file in a
 # folder needs only a re-configure.
-foreach(lib core detect sim refine calibrate pipeline bench arm)
+foreach(lib core detect sim refine kinematics calibrate pipeline bench arm)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/*_test.cc)
   grasp_test(${lib}_tests ${sources} LIBS grasp::${lib})
 endforeach()

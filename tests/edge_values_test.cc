@@ -642,7 +642,7 @@ Eigen::Isometry3d SomePose(double tx, double ty, double tz, double angle) {
 }
 
 json ArmSeed() {
-  calibrate::DobotGeometry g;
+  kinematics::DobotGeometry g;
   g.tool_offset_x_mm = 5;
   g.tool_offset_z_mm = 10;
   g.j2_axis_height_mm = 3;
@@ -666,9 +666,9 @@ json RecordingSeed() {
   r.facts.touched_points = {t};
   calibrate::RecordingView v0;
   v0.name = "000";
-  v0.dobot = calibrate::DobotPose{200, -30, 40, 15};
+  v0.dobot = kinematics::DobotPose{200, -30, 40, 15};
   v0.base_from_flange = calibrate::BaseFromFlange(*v0.dobot);
-  v0.joints = calibrate::DobotJoints{-8.5, 30, 45, 23.5};
+  v0.joints = kinematics::DobotJoints{-8.5, 30, 45, 23.5};
   v0.corners = calibrate::CornerObservation{{0, 1, 15}, {{100.5, 200.5}, {120.5, 201.5}, {300.25, 410.75}}};
   calibrate::RecordingView v1;
   v1.name = "001";
@@ -716,7 +716,7 @@ json TargetsSeed() {
   pipeline::TargetGrasp g;
   g.index = 0;
   g.rect = {320, 240, 0.3, 50, 20, 0.8};
-  calibrate::GraspPlan plan;
+  kinematics::GraspPlan plan;
   plan.executable = true;
   plan.center_in_base_mm = {220, -30, 10};
   plan.approach_in_base = {0, 0, -1};

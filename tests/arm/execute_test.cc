@@ -17,7 +17,7 @@
 #include <gtest/gtest.h>
 
 #include <grasp/arm/sim_arm.h>
-#include <grasp/calibrate/dobot_kinematics.h>
+#include <grasp/kinematics/dobot_kinematics.h>
 #include <grasp/core/io_util.h>
 #include "tests/test_util.h"
 
@@ -29,14 +29,14 @@ PlannedGrasp Grasp(const std::string& image, int index, double y_mm) {
   g.image_id = image;
   g.index = index;
   g.fingers_above_table_mm = 3;
-  const calibrate::DobotGeometry geo;
+  const kinematics::DobotGeometry geo;
   for (const auto& [name, grip, z] : {std::tuple<const char*, const char*, double>{"pre_grasp", "open", 10},
                                       {"grasp", "close", -40},
                                       {"lift", "closed", 10}}) {
     Waypoint w;
     w.name = name, w.gripper = grip;
     w.pose = {240, y_mm, z, 15};
-    w.joints = calibrate::InverseKinematics(w.pose, geo);
+    w.joints = kinematics::InverseKinematics(w.pose, geo);
     g.waypoints.push_back(w);
   }
   return g;

@@ -13,7 +13,7 @@
 #include <grasp/arm/calibration_session.h>
 #include <grasp/arm/execute.h>
 #include <grasp/arm/sim_arm.h>
-#include <grasp/calibrate/dobot_kinematics.h>
+#include <grasp/kinematics/dobot_kinematics.h>
 #include "tests/test_util.h"
 
 namespace grasp::arm {
@@ -24,7 +24,8 @@ TEST(SimArmKinematics, AgreesWithCalibrateAndInverts) {
   for (const std::array<double, 4> j :
        {std::array<double, 4>{0, 0, 0, 0}, {30, 40, 10, -20}, {-80, 10, 50, 100}, {100, 70, -10, 0}}) {
     const Pose p = SimArm::Forward(j);
-    const calibrate::DobotPose c = calibrate::ForwardKinematics({j[0], j[1], j[2], j[3]}, calibrate::DobotGeometry{});
+    const kinematics::DobotPose c =
+        kinematics::ForwardKinematics({j[0], j[1], j[2], j[3]}, kinematics::DobotGeometry{});
     EXPECT_NEAR(p.x, c.x_mm, 1e-3);
     EXPECT_NEAR(p.y, c.y_mm, 1e-3);
     EXPECT_NEAR(p.z, c.z_mm, 1e-3);
@@ -98,14 +99,14 @@ PlannedGrasp TestGrasp() {
   g.image_id = "test";
   g.index = 0;
   g.fingers_above_table_mm = 3;
-  const calibrate::DobotGeometry geo;
+  const kinematics::DobotGeometry geo;
   for (const auto& [name, grip, z] : {std::tuple<const char*, const char*, double>{"pre_grasp", "open", 10},
                                       {"grasp", "close", -40},
                                       {"lift", "closed", 10}}) {
     Waypoint w;
     w.name = name, w.gripper = grip;
     w.pose = {240, -60, z, 15};
-    w.joints = calibrate::InverseKinematics(w.pose, geo);
+    w.joints = kinematics::InverseKinematics(w.pose, geo);
     g.waypoints.push_back(w);
   }
   return g;

@@ -9,6 +9,7 @@
 #include "tests/test_util.h"
 
 namespace grasp::calibrate {
+using namespace kinematics;
 namespace {
 
 Eigen::Isometry3d SomePose(double yaw, Eigen::Vector3d t) {

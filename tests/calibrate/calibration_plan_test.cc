@@ -6,6 +6,7 @@
 #include <grasp/core/io_util.h>
 
 namespace grasp::calibrate {
+using namespace kinematics;
 namespace {
 
 TEST(CalibrationPlan, ProposedPosesAreReachableVisibleAndAddInformation) {

@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <grasp/core/math.h>
-#include <grasp/calibrate/grasp_to_joints.h>
+#include <grasp/kinematics/grasp_to_joints.h>
 #include <grasp/calibrate/hand_eye.h>
 #include <grasp/calibrate/synth_recording.h>
 #include <grasp/sim/synth.h>
@@ -87,8 +87,8 @@ std::vector<Labelled> LabelsOf(const sim::SynthScene& s, const sim::SynthOptions
   return out;
 }
 
-calibrate::GraspPoseInCamera PoseOf(const refine::Grasp3D& g) {
-  calibrate::GraspPoseInCamera p;
+kinematics::GraspPoseInCamera PoseOf(const refine::Grasp3D& g) {
+  kinematics::GraspPoseInCamera p;
   p.center_m = g.center_m;
   p.closing_axis = g.closing_axis;
   p.approach = g.approach;
@@ -120,20 +120,20 @@ void CheckChain(const Eigen::Isometry3d& truth, const Eigen::Isometry3d& calibra
   const auto labels = LabelsOf(s, so);
   ASSERT_EQ(labels.size(), 7u);  // every object graspable, the boxes across their width
 
-  calibrate::PlanOptions measured;  // the table each grasp was refined on
-  calibrate::PlanOptions given;     // the table as the calibration states it
-  given.table_in_base = calibrate::TableAtHeight(kTableZm * 1000);
+  kinematics::PlanOptions measured;  // the table each grasp was refined on
+  kinematics::PlanOptions given;     // the table as the calibration states it
+  given.table_in_base = kinematics::TableAtHeight(kTableZm * 1000);
   int planned = 0;
   double worst = 0, worst_from_label = 0;
   for (const auto& l : labels) {
     const refine::RefinedGrasp g = refine::Refine(ps, l.rect, ro);
     EXPECT_TRUE(g.quality.force_closure) << "label at " << l.rect.x << ", " << l.rect.y;
     const Eigen::Vector3d truth_mm = (BaseFromTable() * l.true_in_table) * 1000;
-    for (const calibrate::PlanOptions* opt : {&measured, &given}) {
-      const calibrate::GraspPlan p = calibrate::PlanGrasp(PoseOf(g.grasp3d), base_from_camera, *opt);
+    for (const kinematics::PlanOptions* opt : {&measured, &given}) {
+      const kinematics::GraspPlan p = kinematics::PlanGrasp(PoseOf(g.grasp3d), base_from_camera, *opt);
       ASSERT_TRUE(p.executable) << (p.rejections.empty() ? "" : p.rejections[0].message);
       ASSERT_EQ(p.waypoints.size(), 3u);
-      const calibrate::Waypoint& w = p.waypoints[1];
+      const kinematics::Waypoint& w = p.waypoints[1];
       const Eigen::Vector3d at(w.pose.x_mm, w.pose.y_mm, w.pose.z_mm);
       // The true grasp: the family's points at its grasp height (for a box, the centre may slide along the face
       // and it is the same grasp; an upright cylinder's centre is one point).
@@ -157,13 +157,13 @@ void CheckChain(const Eigen::Isometry3d& truth, const Eigen::Isometry3d& calibra
       worst = std::max(worst, err);
       worst_from_label = std::max(worst_from_label, from_label);
       // The joints reach that point.
-      const calibrate::DobotPose fk = calibrate::ForwardKinematics(w.joints, opt->arm);
+      const kinematics::DobotPose fk = kinematics::ForwardKinematics(w.joints, opt->arm);
       EXPECT_NEAR(fk.x_mm, at.x(), 1e-9);
       EXPECT_NEAR(fk.z_mm, at.z(), 1e-9);
       // The tool closes along the true closing axis (mod 180 degrees); revolute families close along any.
       if (l.family->type == sim::GraspFamily::Type::kParallel) {
         const double psi = std::atan2(l.family->closing_axis.y(), l.family->closing_axis.x()) / kDeg;
-        double d = std::fmod(std::fabs(calibrate::WrapDeg(w.pose.r_deg - psi)), 180.0);
+        double d = std::fmod(std::fabs(kinematics::WrapDeg(w.pose.r_deg - psi)), 180.0);
         d = std::min(d, 180.0 - d);
         EXPECT_LT(d, 3.0);
       }
@@ -221,9 +221,9 @@ TEST(PlanEndToEnd, ACalibrationErrorMovesThePlanByTheSameAmount) {
   off.linear() = Eigen::AngleAxisd(0.1 * kDeg, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix() * off.linear();
   for (const auto& l : LabelsOf(s, so)) {
     const refine::RefinedGrasp g = refine::Refine(ps, l.rect, ro);
-    const calibrate::GraspPoseInCamera pose = PoseOf(g.grasp3d);
-    const calibrate::GraspPlan a = calibrate::PlanGrasp(pose, truth, calibrate::PlanOptions{});
-    const calibrate::GraspPlan b = calibrate::PlanGrasp(pose, off, calibrate::PlanOptions{});
+    const kinematics::GraspPoseInCamera pose = PoseOf(g.grasp3d);
+    const kinematics::GraspPlan a = kinematics::PlanGrasp(pose, truth, kinematics::PlanOptions{});
+    const kinematics::GraspPlan b = kinematics::PlanGrasp(pose, off, kinematics::PlanOptions{});
     ASSERT_TRUE(a.executable && b.executable);
     const Eigen::Vector3d expect = (off * g.grasp3d.center_m - truth * g.grasp3d.center_m) * 1000;
     EXPECT_LT((b.center_in_base_mm - a.center_in_base_mm - expect).norm(), 1e-9);

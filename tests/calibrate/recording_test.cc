@@ -6,6 +6,7 @@
 #include "tests/test_util.h"
 
 namespace grasp::calibrate {
+using namespace kinematics;
 namespace {
 
 Recording Small() {

@@ -7,6 +7,7 @@
 #include "tests/test_util.h"
 
 namespace grasp::calibrate {
+using namespace kinematics;
 namespace {
 
 TEST(SynthRecording, DobotPosesAreReachableAndTheMarkerIsInView) {

@@ -50,7 +50,7 @@ TEST(ToCameraGrasp, TheTableLiesTheGraspHeightBelowAlongTheApproach) {
   g.approach = Vector3d(0.1, 0, 1).normalized();
   g.closing_axis = {1, 0, 0};
   g.grasp_height_mm = 20;
-  const calibrate::GraspPoseInCamera p = ToCameraGrasp(g);
+  const kinematics::GraspPoseInCamera p = ToCameraGrasp(g);
   ASSERT_TRUE(p.table_in_camera);
   EXPECT_NEAR(p.table_in_camera->normal.dot(g.center_m) + p.table_in_camera->offset_m, 0.02, 1e-12);
   EXPECT_NEAR(p.table_in_camera->normal.dot(g.approach), -1, 1e-12);
@@ -60,7 +60,7 @@ TEST(ToCameraGrasp, TheTableLiesTheGraspHeightBelowAlongTheApproach) {
 
 TEST(PlanTargets, PlansAReachableGraspAndNamesEveryRejection) {
   const calibrate::HandEyeCalibration cal = Calibration();
-  const calibrate::PlanOptions opt = PlanOptionsFor(cal);
+  const kinematics::PlanOptions opt = PlanOptionsFor(cal);
   const Vector3d at(250, 20, -40);
   Predictions p;
   ImagePredictions im;

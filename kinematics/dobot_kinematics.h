@@ -21,7 +21,7 @@
 
 #include <string>
 
-namespace grasp::calibrate {
+namespace grasp::kinematics {
 
 enum class J3Convention { kAbsolute, kRelative };
 
@@ -68,4 +68,4 @@ DobotPose ForwardKinematics(const DobotJoints& q, const DobotGeometry& g);
 // Throws grasp::InputError when the point is out of reach (saying how far) or the solution breaks a joint limit.
 DobotJoints InverseKinematics(const DobotPose& p, const DobotGeometry& g);
 
-}  // namespace grasp::calibrate
+}  // namespace grasp::kinematics

@@ -28,11 +28,11 @@
 
 #include <Eigen/Geometry>
 
-#include <grasp/calibrate/calibration_io.h>  // Plane
-#include <grasp/calibrate/dobot_kinematics.h>
+#include <grasp/core/plane.h>
+#include <grasp/kinematics/dobot_kinematics.h>
 #include <grasp/core/gripper.h>
 
-namespace grasp::calibrate {
+namespace grasp::kinematics {
 
 // A grasp in the camera frame (OpenCV axes, metres).
 struct GraspPoseInCamera {
@@ -114,4 +114,4 @@ double WrapDeg(double a);
 // The horizontal plane z = z_mm of the base frame.
 Plane TableAtHeight(double z_mm);
 
-}  // namespace grasp::calibrate
+}  // namespace grasp::kinematics

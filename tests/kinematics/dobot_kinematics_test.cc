@@ -1,4 +1,4 @@
-#include <grasp/calibrate/dobot_kinematics.h>
+#include <grasp/kinematics/dobot_kinematics.h>
 
 #include <cmath>
 #include <random>
@@ -7,7 +7,7 @@
 
 #include <grasp/core/io_util.h>
 
-namespace grasp::calibrate {
+namespace grasp::kinematics {
 namespace {
 
 void ExpectPose(const DobotPose& p, double x, double y, double z, double r, double tol = 1e-9) {
@@ -111,4 +111,4 @@ TEST(DobotKinematics, UnreachableAndLimitViolationsAreErrors) {
 }
 
 }  // namespace
-}  // namespace grasp::calibrate
+}  // namespace grasp::kinematics

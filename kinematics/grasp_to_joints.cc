@@ -1,5 +1,5 @@
 #include <grasp/core/math.h>
-#include <grasp/calibrate/grasp_to_joints.h>
+#include <grasp/kinematics/grasp_to_joints.h>
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 
 #include <grasp/core/io_util.h>
 
-namespace grasp::calibrate {
+namespace grasp::kinematics {
 
 namespace {
 
@@ -249,4 +249,4 @@ GraspPlan PlanGrasp(const GraspPoseInCamera& grasp, const Eigen::Isometry3d& bas
   return plan;
 }
 
-}  // namespace grasp::calibrate
+}  // namespace grasp::kinematics

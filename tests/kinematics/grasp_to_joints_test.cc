@@ -1,5 +1,5 @@
 #include <grasp/core/math.h>
-#include <grasp/calibrate/grasp_to_joints.h>
+#include <grasp/kinematics/grasp_to_joints.h>
 
 #include <cmath>
 
@@ -7,7 +7,7 @@
 
 #include <grasp/core/io_util.h>
 
-namespace grasp::calibrate {
+namespace grasp::kinematics {
 namespace {
 
 constexpr double kTableZmm = -50.0;
@@ -293,4 +293,4 @@ TEST(GraspToJoints, WrapDeg) {
 }
 
 }  // namespace
-}  // namespace grasp::calibrate
+}  // namespace grasp::kinematics

@@ -1,5 +1,5 @@
 #include <grasp/core/math.h>
-#include <grasp/calibrate/dobot_kinematics.h>
+#include <grasp/kinematics/dobot_kinematics.h>
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include <grasp/core/io_util.h>
 
-namespace grasp::calibrate {
+namespace grasp::kinematics {
 
 namespace {
 
@@ -96,4 +96,4 @@ DobotJoints InverseKinematics(const DobotPose& p, const DobotGeometry& g) {
   return q;
 }
 
-}  // namespace grasp::calibrate
+}  // namespace grasp::kinematics
