@@ -11,7 +11,7 @@
 #include <grasp/arm/calibration_session.h>
 #include <grasp/arm/sim_arm.h>
 #include <grasp/calibrate/importers.h>
-#include <grasp/calibrate/synth_recording.h>
+#include <grasp/sim/synth_recording.h>
 #include <grasp/core/camera.h>
 
 namespace grasp::app {
@@ -226,7 +226,7 @@ void AddCalibrateSession(CLI::App& app, std::vector<Command>& cmds) {
   cmds.insert(
       cmds.begin(),
       {sub, [o]() {
-         calibrate::MarkerSpec marker = calibrate::SynthRecordingOptions::DefaultMarker();
+         calibrate::MarkerSpec marker = sim::SynthRecordingOptions::DefaultMarker();
          if (!o->marker.empty()) {
            marker = calibrate::MarkerSpecFromJson(ParseJsonText(o->marker, "--marker"), "--marker");
          }

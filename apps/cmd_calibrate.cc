@@ -16,10 +16,11 @@
 #include <grasp/calibrate/hand_eye.h>
 #include <grasp/calibrate/importers.h>
 #include <grasp/calibrate/recording.h>
-#include <grasp/calibrate/synth_recording.h>
+#include <grasp/sim/synth_recording.h>
 #include <grasp/core/io_util.h>
 
 namespace grasp::app {
+using namespace sim;
 
 namespace {
 

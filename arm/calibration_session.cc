@@ -13,7 +13,7 @@
 #include <grasp/calibrate/calibration_io.h>
 #include <grasp/calibrate/calibration_plan.h>
 #include <grasp/calibrate/recording.h>
-#include <grasp/calibrate/synth_recording.h>
+#include <grasp/sim/synth_recording.h>
 #include <grasp/core/image_io.h>
 #include <grasp/core/io_util.h>
 #include <grasp/core/json_io.h>
@@ -122,7 +122,7 @@ class SimCamera : public FrameSource {
         marker_(std::move(marker)),
         seed_(seed),
         scene_(MakeSimCameraScene(marker_, seed, marker_z_m)),
-        target_(calibrate::RenderTarget(marker_, calibrate::kTargetPxPerM)) {}
+        target_(calibrate::RenderTarget(marker_, sim::kTargetPxPerM)) {}
   cv::Mat Grab(int view) override {
     const std::string path = SimArmStatePath(link_);
     for (int tries = 0;; ++tries) {
@@ -141,8 +141,8 @@ class SimCamera : public FrameSource {
         const kinematics::DobotPose dp{p[0], p[1], p[2], p[3]};
         const Eigen::Isometry3d camera_from_marker =
             scene_.base_from_camera.inverse() * calibrate::BaseFromFlange(dp) * scene_.flange_from_marker;
-        return calibrate::RenderMarkerView(target_, scene_.intrinsics, camera_from_marker, 2.0,
-                                           seed_ * 1000003 + static_cast<uint64_t>(view));
+        return sim::RenderMarkerView(target_, scene_.intrinsics, camera_from_marker, 2.0,
+                                     seed_ * 1000003 + static_cast<uint64_t>(view));
       }
       if (tries > 500) throw LinkError("--capture sim: the simulated arm never came to rest");
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -179,11 +179,11 @@ std::unique_ptr<FrameSource> SimCameraSource(const std::string& link, const cali
 std::string SimArmStatePath(const std::string& link) { return link + ".state.json"; }
 
 SimCameraScene MakeSimCameraScene(const calibrate::MarkerSpec& marker, uint64_t seed, double marker_z_m) {
-  calibrate::SynthRecordingOptions o;
+  sim::SynthRecordingOptions o;
   o.marker = marker;
   o.num_poses = 2;
   o.seed = seed;
-  const calibrate::SynthRecording s = calibrate::MakeSynthRecording(o);
+  const sim::SynthRecording s = sim::MakeSynthRecording(o);
   SimCameraScene scene{o.intrinsics, s.base_from_camera, s.flange_from_marker};
   scene.flange_from_marker.translation().z() = marker_z_m;  // the height the user measured is the truth here
   return scene;

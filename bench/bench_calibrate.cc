@@ -5,11 +5,12 @@
 #include <cstdio>
 
 #include <grasp/calibrate/hand_eye.h>
-#include <grasp/calibrate/synth_recording.h>
+#include <grasp/sim/synth_recording.h>
 #include <grasp/core/io_util.h>
 #include <grasp/core/math.h>
 
 namespace grasp::bench {
+using namespace sim;
 using namespace calibrate;
 
 namespace {

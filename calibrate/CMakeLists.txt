@@ -3,5 +3,5 @@
 grasp_library(calibrate
   SOURCES calibration_io.cc markers.cc recording.cc observability.cc rotations.cc hand_eye.cc
           closed_form_dof4.cc closed_form_kabsch.cc closed_form_dof6.cc bundle_adjustment.cc leave_one_out.cc
-          opencv_hand_eye.cc synth_recording.cc importers.cc camera_importers.cc calibration_plan.cc calibrate_recording.cc
+          opencv_hand_eye.cc importers.cc camera_importers.cc calibration_plan.cc calibrate_recording.cc
   PUBLIC grasp::core grasp::kinematics Eigen3::Eigen Ceres::ceres NLopt::nlopt opencv_calib3d opencv_aruco)

@@ -6,7 +6,7 @@ import pathlib, re, sys
 root = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else pathlib.Path(__file__).resolve().parent.parent)
 # What each library may include (itself and everything below it, transitively).
 direct = {
-    "core": [], "detect": ["core"], "detect/net": ["detect"], "sim": ["detect"], "refine": ["detect"],
+    "core": [], "detect": ["core"], "detect/net": ["detect"], "sim": ["detect", "calibrate"], "refine": ["detect"],
     "kinematics": ["core"], "calibrate": ["core", "kinematics"], "pipeline": ["refine", "calibrate", "detect", "sim"], "bench": ["pipeline"], "arm": ["calibrate", "pipeline"],
 }
 def closure(lib, seen=None):

@@ -4,11 +4,12 @@
 
 #include <gtest/gtest.h>
 
-#include <grasp/calibrate/synth_recording.h>
+#include <grasp/sim/synth_recording.h>
 #include <grasp/core/io_util.h>
 #include "tests/test_util.h"
 
 namespace grasp::calibrate {
+using namespace sim;
 namespace {
 
 SynthRecording Make(SynthMotion motion, bool height, uint64_t seed) {

@@ -2,10 +2,11 @@
 
 #include <gtest/gtest.h>
 
-#include <grasp/calibrate/synth_recording.h>
+#include <grasp/sim/synth_recording.h>
 #include <grasp/core/io_util.h>
 
 namespace grasp::calibrate {
+using namespace sim;
 using namespace kinematics;
 namespace {
 

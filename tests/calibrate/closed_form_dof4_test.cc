@@ -3,9 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <grasp/calibrate/rotations.h>
-#include <grasp/calibrate/synth_recording.h>
+#include <grasp/sim/synth_recording.h>
 
 namespace grasp::calibrate {
+using namespace sim;
 namespace {
 
 SynthRecording Make(SynthMotion motion, int poses, double px, uint64_t seed) {

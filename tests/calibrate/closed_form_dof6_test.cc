@@ -3,10 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <grasp/calibrate/rotations.h>
-#include <grasp/calibrate/synth_recording.h>
+#include <grasp/sim/synth_recording.h>
 #include <grasp/core/math.h>
 
 namespace grasp::calibrate {
+using namespace sim;
 namespace {
 
 SynthRecording Make6(int poses, double px, uint64_t seed) {

@@ -3,9 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <grasp/calibrate/rotations.h>
-#include <grasp/calibrate/synth_recording.h>
+#include <grasp/sim/synth_recording.h>
 
 namespace grasp::calibrate {
+using namespace sim;
 namespace {
 
 // On a line of poses with a flange that never turns, the camera's rotation follows from the displacements (up to

@@ -3,9 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <grasp/calibrate/hand_eye_problem.h>
-#include <grasp/calibrate/synth_recording.h>
+#include <grasp/sim/synth_recording.h>
 
 namespace grasp::calibrate::costs {
+using namespace sim;
 namespace {
 
 // Evaluates a cost function at the given parameter blocks.

@@ -2,9 +2,10 @@
 
 #include <gtest/gtest.h>
 
-#include <grasp/calibrate/synth_recording.h>
+#include <grasp/sim/synth_recording.h>
 
 namespace grasp::calibrate {
+using namespace sim;
 namespace {
 
 TEST(HandEyeProblem, FromRecordingDropsViewsWithFewCornersAndInvertsForEyeInHand) {

@@ -5,10 +5,11 @@
 
 #include <gtest/gtest.h>
 
-#include <grasp/calibrate/synth_recording.h>
+#include <grasp/sim/synth_recording.h>
 #include <grasp/core/io_util.h>
 
 namespace grasp::calibrate {
+using namespace sim;
 namespace {
 
 SynthRecording Make(SynthMotion motion, int poses, double px, bool height, uint64_t seed) {

@@ -3,10 +3,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <grasp/calibrate/synth_recording.h>
+#include <grasp/sim/synth_recording.h>
 #include <grasp/core/io_util.h>
 
 namespace grasp::calibrate {
+using namespace sim;
 namespace {
 
 Eigen::Isometry3d FacingCamera(double distance_m, const Eigen::Vector3d& centre_in_marker) {

@@ -3,10 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <grasp/calibrate/rotations.h>
-#include <grasp/calibrate/synth_recording.h>
+#include <grasp/sim/synth_recording.h>
 #include <grasp/core/io_util.h>
 
 namespace grasp::calibrate {
+using namespace sim;
 namespace {
 
 // Every method runs and returns proper rotations; the robot-world form (SHAH) and PARK recover the camera of an

@@ -13,7 +13,7 @@
 #include <grasp/core/math.h>
 #include <grasp/kinematics/grasp_to_joints.h>
 #include <grasp/calibrate/hand_eye.h>
-#include <grasp/calibrate/synth_recording.h>
+#include <grasp/sim/synth_recording.h>
 #include <grasp/sim/synth.h>
 #include <grasp/refine/refiner.h>
 #include "tests/synth_fixtures.h"
@@ -189,9 +189,9 @@ TEST(PlanEndToEnd, RefinedAndPlannedGraspsLandWithinTwoMillimetresOfTheTruth) {
 // The calibration solved from a synthetic Dobot recording (20 poses, 0.3 px corners, 0.2 mm / 0.05 deg arm noise,
 // the marker's height given) of a camera; the scene seen from that camera's true pose, planned with the solution.
 TEST(PlanEndToEnd, WithTheCalibrationSolvedFromASyntheticRecordingOfTheSameCamera) {
-  calibrate::SynthRecordingOptions ro;
+  sim::SynthRecordingOptions ro;
   ro.seed = 13;  // the shipped example calibration's recording
-  const calibrate::SynthRecording sr = calibrate::MakeSynthRecording(ro);
+  const sim::SynthRecording sr = sim::MakeSynthRecording(ro);
   const calibrate::HandEyeReport rep = calibrate::SolveHandEye(calibrate::ProblemFromRecording(sr.recording));
   ASSERT_TRUE(rep.success) << rep.message;
   const double cal_mm = calibrate::TranslationErrorMm(rep.estimate.camera_pose, sr.base_from_camera);

@@ -13,7 +13,7 @@
 
 #include <grasp/calibrate/recording.h>
 
-namespace grasp::calibrate {
+namespace grasp::sim {
 
 enum class SynthMotion {
   kDobot,      // a Dobot Magician: joints drawn within its limits, the flange only yaws (4-axis)
@@ -32,7 +32,7 @@ struct SynthRecordingOptions {
   double robot_noise_deg = 0.05;   // the reported r (Dobot) or each rotation axis (6-DOF)
   double tilt_deg = 30;            // 6-DOF: the flange's tilt range
   bool give_marker_height = true;  // write the true marker height on the flange into the facts
-  MarkerSpec marker = DefaultMarker();
+  calibrate::MarkerSpec marker = DefaultMarker();
   Intrinsics intrinsics = Intrinsics::RealSenseD435();
   kinematics::DobotGeometry dobot;
   // Rendering: when `image_dir` is set, images are written there (relative names in the recording) instead of
@@ -41,12 +41,13 @@ struct SynthRecordingOptions {
   double image_noise_grey = 2.0;  // standard deviation of the pixel noise (grey levels)
   uint64_t seed = 0;
 
-  static MarkerSpec DefaultMarker();  // a 50 mm ChArUco board: 5 x 5 squares of 10 mm, 7 mm markers, DICT_4X4_50
-  void Check() const;                 // throws InputError
+  static calibrate::MarkerSpec
+  DefaultMarker();     // a 50 mm ChArUco board: 5 x 5 squares of 10 mm, 7 mm markers, DICT_4X4_50
+  void Check() const;  // throws InputError
 };
 
 struct SynthRecording {
-  Recording recording;
+  calibrate::Recording recording;
   Eigen::Isometry3d base_from_camera = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d flange_from_marker = Eigen::Isometry3d::Identity();
   std::vector<Eigen::Isometry3d> true_base_from_flange;
@@ -61,12 +62,12 @@ void SaveSynthRecording(SynthRecording s, const SynthRecordingOptions& options, 
 
 // Renders the marker as the camera sees it (grey, 8-bit), given camera_from_marker: the target image warped by the
 // plane's homography, a light blur (the optics) and Gaussian pixel noise. No distortion.
-cv::Mat RenderMarkerView(const MarkerSpec& spec, const Intrinsics& k, const Eigen::Isometry3d& camera_from_marker,
-                         double noise_grey, uint64_t seed);
+cv::Mat RenderMarkerView(const calibrate::MarkerSpec& spec, const Intrinsics& k,
+                         const Eigen::Isometry3d& camera_from_marker, double noise_grey, uint64_t seed);
 // The same from a target drawn once (RenderTarget), for many views.
-cv::Mat RenderMarkerView(const TargetImage& target, const Intrinsics& k, const Eigen::Isometry3d& camera_from_marker,
-                         double noise_grey, uint64_t seed);
+cv::Mat RenderMarkerView(const calibrate::TargetImage& target, const Intrinsics& k,
+                         const Eigen::Isometry3d& camera_from_marker, double noise_grey, uint64_t seed);
 // The resolution targets are drawn at for rendering (pixels per metre).
 constexpr double kTargetPxPerM = 20000.0;
 
-}  // namespace grasp::calibrate
+}  // namespace grasp::sim

@@ -1,4 +1,4 @@
-#include <grasp/calibrate/synth_recording.h>
+#include <grasp/sim/synth_recording.h>
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,8 @@
 #include <grasp/core/io_util.h>
 #include "tests/test_util.h"
 
-namespace grasp::calibrate {
+namespace grasp::sim {
+using namespace calibrate;
 using namespace kinematics;
 namespace {
 
@@ -128,4 +129,4 @@ TEST(SynthRecording, MotionNamesAndSavedImagePaths) {
   EXPECT_TRUE(std::filesystem::exists(r.Resolve(r.views[0].image)));
 }
 }  // namespace
-}  // namespace grasp::calibrate
+}  // namespace grasp::sim

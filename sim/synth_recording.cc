@@ -1,5 +1,5 @@
 #include <grasp/core/math.h>
-#include <grasp/calibrate/synth_recording.h>
+#include <grasp/sim/synth_recording.h>
 
 #include <cmath>
 #include <random>
@@ -9,7 +9,8 @@
 #include <grasp/core/image_io.h>
 #include <grasp/core/io_util.h>
 
-namespace grasp::calibrate {
+namespace grasp::sim {
+using namespace calibrate;
 using namespace kinematics;
 
 namespace {
@@ -240,4 +241,4 @@ void SaveSynthRecording(SynthRecording s, const SynthRecordingOptions& options, 
   SaveRecording(s.recording, path);
 }
 
-}  // namespace grasp::calibrate
+}  // namespace grasp::sim
