@@ -9,7 +9,7 @@
 #include <grasp/core/gripper.h>
 #include <grasp/core/image_io.h>
 #include <grasp/detect/depth_blob_detector.h>
-#include <grasp/bench/bench_real.h>
+#include <grasp/bench/bench_real_io.h>
 
 namespace grasp::app {
 

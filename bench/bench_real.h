@@ -20,8 +20,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json_fwd.hpp>
-
 #include <grasp/core/frame_folder.h>
 #include <grasp/pipeline/scaled_detection.h>
 #include <grasp/refine/refiner.h>
@@ -124,6 +122,6 @@ struct RealBenchResult {
 // frame already scaled to the model (ScaleForFrame with options.model_px_per_m).
 RealBenchResult RunRealBench(const std::filesystem::path& root, const FrameDetector& detect,
                              const RealBenchOptions& options);
-nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& options);
+// Its JSON: bench_real_io.h.
 
 }  // namespace grasp::bench
