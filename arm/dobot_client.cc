@@ -5,6 +5,7 @@
 #include <thread>
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -18,11 +19,15 @@ CommandLog::CommandLog(const std::string& path) : path_(path) {
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_APPEND | O_CLOEXEC, 0666);
   if (fd_ < 0) throw OutputError(path, "cannot open the command log for appending", errno);
   // A run killed within its last write() may have left a line without its newline: end it, so that this run's
-  // first line does not join it.
+  // first line does not join it. Every writer appends under an exclusive lock of the file (Append), so what is seen
+  // here is whole lines or such a fragment, never another log's line half copied (a write crossing a page boundary
+  // makes the file's size visible page by page).
+  ::flock(fd_, LOCK_EX);
   struct stat st;
   char last = '\n';
   if (::fstat(fd_, &st) == 0 && st.st_size > 0 && ::pread(fd_, &last, 1, st.st_size - 1) == 1 && last != '\n')
-    Append("\n");
+    Write("\n");
+  if (fd_ >= 0) ::flock(fd_, LOCK_UN);
 }
 
 void CommandLog::ThrowIfFailed() const {
@@ -35,6 +40,12 @@ CommandLog::~CommandLog() {
 
 void CommandLog::Append(const std::string& line) {
   if (fd_ < 0) return;
+  ::flock(fd_, LOCK_EX);
+  Write(line);
+  if (fd_ >= 0) ::flock(fd_, LOCK_UN);
+}
+
+void CommandLog::Write(const std::string& line) {
   ssize_t n;
   do n = ::write(fd_, line.data(), line.size());
   while (n < 0 && errno == EINTR);

@@ -49,7 +49,8 @@ class CommandLog {
   void ThrowIfFailed() const;
 
  private:
-  void Append(const std::string& line);
+  void Append(const std::string& line);  // under an exclusive lock of the file (flock)
+  void Write(const std::string& line);   // one write(); a short one closes the log with its error
   std::string path_;
   int fd_ = -1, error_ = 0;
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
