@@ -109,9 +109,9 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
   }
   r.refine_ms = Ms(t0) + r.prepare_ms;
 
+  cv::Mat labels;  // the mask's objects, where the frame has a mask
+  if (!f.mask.empty()) cv::connectedComponents(f.mask > 0, labels, 8, CV_32S);
   if (!f.mask.empty() && !ranked.empty()) {
-    cv::Mat labels;
-    cv::connectedComponents(f.mask > 0, labels, 8, CV_32S);
     const auto check = [&](const GraspRect& top, std::optional<bool>* on, std::optional<bool>* leaves) {
       const int obj = LabelAt(labels, top.x, top.y);
       *on = obj > 0;
@@ -183,12 +183,10 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
 
   // Force closure where it matters: grasps on objects (the mask's, else the segmentation's), duplicates left out.
   {
-    cv::Mat mask_labels;
-    if (!f.mask.empty()) cv::connectedComponents(f.mask > 0, mask_labels, 8, CV_32S);
     std::vector<GraspRect> kept;
     for (RealGrasp& g : r.grasps) {
       const GraspRect& q = g.refined.rect;
-      g.on_object = mask_labels.empty() ? seg.LabelAt(q.x, q.y) > 0 : LabelAt(mask_labels, q.x, q.y) > 0;
+      g.on_object = labels.empty() ? seg.LabelAt(q.x, q.y) > 0 : LabelAt(labels, q.x, q.y) > 0;
       g.duplicate = std::any_of(kept.begin(), kept.end(), [&](const GraspRect& k) { return RectIoU(k, q) > 0.5; });
       if (g.duplicate) continue;
       kept.push_back(q);

@@ -55,6 +55,13 @@ Predictions PredictionsFromJson(const nlohmann::json& json, const JsonPlace& whe
   // Pixels of the original image: a rectangle may reach past the image's edge, but no image is a million pixels
   // wide. Angles in radians: beyond a turn either way, degrees were meant.
   const NumberRange pixels = NumberRange::Any(1e6), radians = NumberRange::Any(2 * kPi);
+  const auto read_rect = [&](const JsonIn& o, GraspRect* r) {  // x, y, theta (wrapped), w, h
+    r->x = o["x"].Number(pixels);
+    r->y = o["y"].Number(pixels);
+    r->theta = WrapAngle(o["theta"].Number(radians));
+    r->w = o["w"].Number(NumberRange::Positive(1e6));
+    r->h = o["h"].Number(NumberRange::Positive(1e6));
+  };
   for (const JsonIn& im : j["images"].Items()) {
     im.Object();
     ImagePredictions ip;
@@ -65,22 +72,14 @@ Predictions PredictionsFromJson(const nlohmann::json& json, const JsonPlace& whe
         g.Object();
         PredictedGrasp pg;
         pg.extra = g.json();
-        pg.rect.x = g["x"].Number(pixels);
-        pg.rect.y = g["y"].Number(pixels);
-        pg.rect.theta = WrapAngle(g["theta"].Number(radians));
-        pg.rect.w = g["w"].Number(NumberRange::Positive(1e6));
-        pg.rect.h = g["h"].Number(NumberRange::Positive(1e6));
+        read_rect(g, &pg.rect);
         pg.rect.score = 1.0;
         g.Get("score", &pg.rect.score);  // a ranking key of any sign (not every detector's is a probability)
         if (const auto c = g.Find("candidate")) pg.candidate = c->Bool();
         if (const auto in = g.Find("input")) {
           in->Object({"x", "y", "theta", "w", "h"});
           GraspRect r;
-          r.x = (*in)["x"].Number(pixels);
-          r.y = (*in)["y"].Number(pixels);
-          r.theta = WrapAngle((*in)["theta"].Number(radians));
-          r.w = (*in)["w"].Number(NumberRange::Positive(1e6));
-          r.h = (*in)["h"].Number(NumberRange::Positive(1e6));
+          read_rect(*in, &r);
           r.score = pg.rect.score;
           pg.input = r;
         }

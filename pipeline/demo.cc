@@ -30,6 +30,10 @@ DemoResult RunDemo(const DemoOptions& opt, const DemoHooks& hooks) {
   const auto warn = [&](const std::string& s) {
     if (hooks.warning) hooks.warning(s);
   };
+  const auto warn_list = [&](const std::vector<Warning>& list, size_t max_shown) {  // as the verbs print them
+    for (size_t i = 0; i < list.size() && i < max_shown; ++i) warn("warning: " + list[i].ToString());
+    if (list.size() > max_shown) warn("warning: ... and " + std::to_string(list.size() - max_shown) + " more");
+  };
   const auto str = [](const auto&... parts) {
     std::ostringstream o;
     (o << ... << parts);
@@ -55,8 +59,7 @@ DemoResult RunDemo(const DemoOptions& opt, const DemoHooks& hooks) {
     step("[1/6] dataset: " + data.string() + "\n");
   }
   const Dataset ds = LoadDataset(data);
-  for (size_t i = 0; i < ds.warnings.size() && i < 5; ++i) warn("warning: " + ds.warnings[i].ToString());
-  if (ds.warnings.size() > 5) warn(str("warning: ... and ", ds.warnings.size() - 5, " more"));
+  warn_list(ds.warnings, 5);
   Predictions p;
   if (opt.detect) {
     p = opt.detect(ds);
@@ -68,8 +71,7 @@ DemoResult RunDemo(const DemoOptions& opt, const DemoHooks& hooks) {
     }
     std::vector<Warning> warnings;
     p = DetectDatasetDepthBlobs(ds, dopt, &warnings);
-    for (size_t i = 0; i < warnings.size() && i < 20; ++i) warn("warning: " + warnings[i].ToString());
-    if (warnings.size() > 20) warn(str("warning: ... and ", warnings.size() - 20, " more"));
+    warn_list(warnings, 20);
   }
   result.predictions = out / "predictions.json";
   SavePredictions(result.predictions, p);

@@ -20,7 +20,9 @@ AntipodalBaselinePrepared PrepareAntipodalBaseline(const cv::Mat& z, const Intri
   // The blur's width in pixels: blur_sigma_mm at the median depth (a pixel there spans z / f metres).
   double sigma_px = opt.blur_sigma_px;
   if (!opt.pixel_units) {
-    std::vector<float> valid;  // every fourth pixel each way: the median of a smooth depth needs no more
+    // Every fourth pixel each way (not detect's MedianValidDepth over all of them: that costs about 2 ms more an
+    // image for a blur within a fraction of a percent, and the bench figures of docs/results.md are this one's).
+    std::vector<float> valid;
     for (int v = 0; v < z.rows; v += 4)
       for (int u = 0; u < z.cols; u += 4)
         if (const float d = z.at<float>(v, u); d > 0) valid.push_back(d);
