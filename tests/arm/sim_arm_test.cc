@@ -117,14 +117,17 @@ struct ExecRun {
   std::vector<nlohmann::json> log;
 };
 
-ExecRun ExecuteOn(ServedArm& s, ExecuteOptions eo = {}) {
+// The answers' deadline is not what most of these tests check: 2 s by default, where 250 ms was missed under load
+// (CI of 2026-12-21: a Get asked again, its tx without an rx). The fault cases, which wait out the deadline on
+// every garbled or missing answer, pass a shorter one.
+ExecRun ExecuteOn(ServedArm& s, ExecuteOptions eo = {}, int answer_timeout_ms = 2000) {
   const std::string log_path = (s.dir() / "log.jsonl").string();
   ExecRun run;
   {
     SerialPort port(s.link());
     CommandLog log(log_path);
     ClientOptions co;
-    co.answer_timeout = std::chrono::milliseconds(250);
+    co.answer_timeout = std::chrono::milliseconds(answer_timeout_ms);
     DobotClient client(port, log, co);
     if (eo.move_timeout_s == ExecuteOptions{}.move_timeout_s) eo.move_timeout_s = 5;
     run.result = Execute(client, TestGrasp(), eo);
@@ -153,10 +156,15 @@ TEST(SimArmExecute, ReachesEveryWaypointWithinHalfAMillimetre) {
   EXPECT_TRUE(s.arm()->gripper_closed());
   const Pose t = s.arm()->TruePose();
   EXPECT_NEAR(t.z, 10, 1e-3);
-  // Every command and every answer is logged, in pairs.
-  int tx = 0, rx = 0;
-  for (const auto& l : r.log) tx += l["dir"] == "tx", rx += l["dir"] == "rx";
-  EXPECT_EQ(tx, rx);
+  // Every command and every answer is logged: each command has its answer or is asked again (a note says so; its
+  // late answer, if it comes, is logged too), and no answer comes without a command.
+  int tx = 0, rx = 0, asked_again = 0;
+  for (const auto& l : r.log) {
+    tx += l["dir"] == "tx", rx += l["dir"] == "rx";
+    asked_again += l["dir"] == "note" && l["text"].get<std::string>().find("asking again") != std::string::npos;
+  }
+  EXPECT_LE(tx - asked_again, rx);
+  EXPECT_LE(rx, tx);
   EXPECT_GT(tx, 10);
 }
 
@@ -196,7 +204,7 @@ TEST(SimArmExecute, EveryInjectedFaultStopsTheQueueAndNamesTheStep) {
     SimArmOptions o = Fast();
     o.faults = {ParseFault(fault)};
     ServedArm s(o);
-    const ExecRun r = ExecuteOn(s);
+    const ExecRun r = ExecuteOn(s, {}, 1000);
     ExpectStopped(r, "grasp", cause, stopped);
     ASSERT_EQ(r.result.reached.size(), 1u);  // the pre-grasp was reached, the grasp was not
     if (stopped) {
