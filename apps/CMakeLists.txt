@@ -8,7 +8,7 @@
 #              --as-needed from the static libraries, it loads neither OpenCV's codecs nor its video I/O nor libtorch)
 #   grasp-img  every verb but the network's (grasp_app_common + cmd_net_off.cc)
 #   grasp-net  every verb, linked with libtorch (only with GRASP_WITH_TORCH)
-set(common_sources app_util.cc app_dataset.cc cmd_data.cc cmd_eval.cc cmd_detect.cc cmd_refine.cc cmd_plan.cc
+set(common_sources app_util.cc app_io.cc app_dataset.cc cmd_data.cc cmd_eval.cc cmd_detect.cc cmd_refine.cc cmd_plan.cc
     cmd_calibrate.cc cmd_arm.cc cmd_frames.cc cmd_bench_real.cc)
 add_library(grasp_app_common STATIC ${common_sources})
 target_include_directories(grasp_app_common PUBLIC ${PROJECT_SOURCE_DIR})

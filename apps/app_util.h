@@ -9,7 +9,6 @@
 
 #include <CLI/CLI.hpp>
 #include <Eigen/Geometry>
-#include <nlohmann/json_fwd.hpp>
 
 #include <grasp/detect/dataset.h>
 #include <grasp/core/io_util.h>

@@ -11,6 +11,7 @@
 #include <grasp/arm/calibration_session.h>
 #include <grasp/arm/sim_arm.h>
 #include <grasp/calibrate/importers.h>
+#include <grasp/calibrate/markers_io.h>
 #include <grasp/sim/synth_recording.h>
 #include <grasp/core/camera.h>
 

@@ -2,10 +2,10 @@
 // Compiled only with GRASP_WITH_TORCH (cmd_net_off.cc stands in otherwise).
 #include <iostream>
 
-#include <nlohmann/json.hpp>
-
+#include "apps/app_io.h"
 #include "apps/app_util.h"
 #include <grasp/detect/net/bench.h>
+#include <grasp/detect/net/bench_io.h>
 
 namespace grasp::app {
 

@@ -2,11 +2,12 @@
 #include <cstdio>
 #include <iostream>
 
-#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "apps/app_io.h"
 #include "apps/app_util.h"
 #include <grasp/core/gripper.h>
+#include <grasp/core/gripper_io.h>
 #include <grasp/core/image_io.h>
 #include <grasp/detect/depth_blob_detector.h>
 #include <grasp/bench/bench_real_io.h>

@@ -5,17 +5,22 @@
 #include <iostream>
 #include <memory>
 
-#include <nlohmann/json.hpp>
 #include <opencv2/core/utility.hpp>
 
+#include "apps/app_io.h"
 #include "apps/app_util.h"
 #include <grasp/bench/bench_calibrate.h>
+#include <grasp/bench/bench_calibrate_io.h>
 #include <grasp/calibrate/calibrate_recording.h>
+#include <grasp/calibrate/calibrate_recording_io.h>
 #include <grasp/calibrate/calibration_io.h>
 #include <grasp/calibrate/calibration_plan.h>
+#include <grasp/calibrate/calibration_plan_io.h>
 #include <grasp/calibrate/hand_eye.h>
 #include <grasp/calibrate/importers.h>
+#include <grasp/calibrate/markers_io.h>
 #include <grasp/calibrate/recording.h>
+#include <grasp/calibrate/recording_io.h>
 #include <grasp/sim/synth_recording.h>
 #include <grasp/core/io_util.h>
 
@@ -45,12 +50,6 @@ void PrintSummary(const HandEyeCalibration& c, std::ostream& os) {
   if (c.loo) os << "leave-one-out rms " << c.loo->rms_px << " px, " << c.loo->rms_mm << " mm\n";
   for (const auto& f : c.observability.fixed) os << "fact used: " << f << "\n";
   for (const auto& [k, v] : c.stddev) os << "  stddev " << k << " = " << v << "\n";
-}
-
-// Prints a JSON report and writes it to `path` when one is given.
-void Emit(const nlohmann::json& j, const std::string& path) {
-  if (!path.empty()) WriteFileAtomic(path, j.dump(2) + "\n");
-  std::cout << j.dump(2) << "\n";
 }
 
 MarkerSpec ParseMarkerOption(const std::string& text) {

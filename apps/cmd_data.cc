@@ -3,15 +3,17 @@
 #include <iostream>
 #include <map>
 
-#include <nlohmann/json.hpp>
-
+#include "apps/app_io.h"
 #include "apps/app_util.h"
 #include <grasp/calibrate/calibration_io.h>
 #include <grasp/core/image_io.h>
 #include <grasp/core/math.h>
 #include <grasp/detect/predictions.h>
+#include <grasp/detect/predictions_io.h>
 #include <grasp/detect/split.h>
+#include <grasp/detect/split_io.h>
 #include <grasp/pipeline/dataset_report.h>
+#include <grasp/pipeline/dataset_report_io.h>
 #include <grasp/pipeline/plan.h>
 #include <grasp/sim/synth.h>
 

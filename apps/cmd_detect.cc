@@ -6,6 +6,7 @@
 
 #include "apps/app_util.h"
 #include <grasp/core/camera_file.h>
+#include <grasp/core/camera_io.h>
 #include <grasp/core/frame_folder.h>
 #include <grasp/pipeline/demo.h>
 #include <grasp/pipeline/detect_frame.h>
@@ -15,6 +16,7 @@
 #include <grasp/core/image_io.h>
 #include <grasp/detect/overlay.h>
 #include <grasp/detect/predictions.h>
+#include <grasp/detect/predictions_io.h>
 
 namespace grasp::app {
 

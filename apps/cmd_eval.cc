@@ -2,13 +2,14 @@
 #include <iostream>
 #include <set>
 
-#include <nlohmann/json.hpp>
-
 #include "apps/app_util.h"
 #include <grasp/detect/eval.h>
+#include <grasp/detect/eval_io.h>
 #include <grasp/core/image_io.h>
 #include <grasp/detect/overlay.h>
 #include <grasp/detect/predictions.h>
+#include <grasp/detect/predictions_io.h>
+#include <grasp/detect/split_io.h>
 
 namespace grasp::app {
 

@@ -2,11 +2,11 @@
 #include <cstdio>
 #include <iostream>
 
-#include <nlohmann/json.hpp>
-
+#include "apps/app_io.h"
 #include "apps/app_util.h"
 #include <grasp/core/frame_folder.h>
 #include <grasp/pipeline/frame_inspection.h>
+#include <grasp/pipeline/frame_inspection_io.h>
 
 namespace grasp::app {
 

@@ -5,8 +5,11 @@
 
 #include "apps/app_util.h"
 #include <grasp/calibrate/calibration_io.h>
+#include <grasp/core/gripper_io.h>
 #include <grasp/detect/predictions.h>
+#include <grasp/detect/predictions_io.h>
 #include <grasp/pipeline/plan.h>
+#include <grasp/pipeline/targets_io.h>
 
 namespace grasp::app {
 

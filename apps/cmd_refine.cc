@@ -3,14 +3,18 @@
 #include <cstdlib>
 #include <iostream>
 
-#include <nlohmann/json.hpp>
-
+#include "apps/app_io.h"
 #include "apps/app_util.h"
 #include <grasp/core/camera_file.h>
+#include <grasp/core/camera_file_io.h>
+#include <grasp/core/camera_io.h>
+#include <grasp/core/gripper_io.h>
 #include <grasp/core/image_io.h>
 #include <grasp/detect/overlay.h>
 #include <grasp/detect/predictions.h>
+#include <grasp/detect/predictions_io.h>
 #include <grasp/bench/bench_refine.h>
+#include <grasp/bench/bench_refine_io.h>
 #include <grasp/refine/dataset_refine.h>
 #include <grasp/refine/refiner.h>
 

@@ -9,13 +9,14 @@
 
 #include <unistd.h>
 
-#include <nlohmann/json.hpp>
-
+#include "apps/app_io.h"
 #include "apps/app_util.h"
 #include <grasp/core/image_io.h>
 #include <grasp/core/plot.h>
 #include <grasp/detect/net/study.h>
+#include <grasp/detect/net/config_io.h>
 #include <grasp/detect/net/trainer.h>
+#include <grasp/detect/net/trainer_io.h>
 #include <grasp/detect/predictions.h>
 #include <grasp/detect/split.h>
 #include <grasp/sim/synth.h>

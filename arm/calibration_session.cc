@@ -13,6 +13,7 @@
 #include <grasp/calibrate/calibration_io.h>
 #include <grasp/calibrate/calibration_plan.h>
 #include <grasp/calibrate/recording.h>
+#include <grasp/calibrate/recording_io.h>
 #include <grasp/sim/synth_recording.h>
 #include <grasp/core/image_io.h>
 #include <grasp/core/io_util.h>
@@ -44,6 +45,15 @@ kinematics::DobotPose PoseFromJson(const JsonIn& j) {
   j.Get("x_mm", &p.x_mm, mm), j.Get("y_mm", &p.y_mm, mm), j.Get("z_mm", &p.z_mm, mm);
   j.Get("r_deg", &p.r_deg, NumberRange::Closed(-360, 360));
   return p;
+}
+
+// A recording's "truth" (calibration_session.h; null when there is none).
+nlohmann::json TruthJson(const std::optional<FrameTruth>& t) {
+  if (!t) return nullptr;
+  return {{"base_from_camera", calibrate::MatrixToJson(t->base_from_camera)},
+          {"flange_from_marker", calibrate::MatrixToJson(t->flange_from_marker)},
+          {"seed", t->seed},
+          {"source", t->source}};
 }
 
 double Dist(const Pose& a, const Pose& b) {
@@ -149,11 +159,9 @@ class SimCamera : public FrameSource {
     }
   }
   std::string Describe() const override { return "simulated camera (seed " + std::to_string(seed_) + ")"; }
-  nlohmann::json Truth() const override {
-    return {{"base_from_camera", calibrate::MatrixToJson(scene_.base_from_camera)},
-            {"flange_from_marker", calibrate::MatrixToJson(scene_.flange_from_marker)},
-            {"seed", seed_},
-            {"source", "grasp calibrate session --capture sim"}};
+  std::optional<FrameTruth> Truth() const override {
+    return FrameTruth{scene_.base_from_camera, scene_.flange_from_marker, seed_,
+                      "grasp calibrate session --capture sim"};
   }
 
  private:
@@ -231,7 +239,7 @@ SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const
     rec.arm.kind = calibrate::ArmKind::kDobotMagician;
     rec.arm.dobot = opt.arm;
     rec.facts.marker_z_in_flange_m = opt.marker_z_m;
-    rec.truth = frames.Truth();
+    rec.truth = TruthJson(frames.Truth());
     rec.folder = opt.out_dir;
     calibrate::SaveRecording(rec, rec_path);
   }

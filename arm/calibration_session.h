@@ -13,6 +13,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -21,15 +22,24 @@
 #include <vector>
 
 #include <Eigen/Geometry>
-#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
 #include <grasp/arm/dobot_client.h>
 #include <grasp/kinematics/dobot_kinematics.h>
 #include <grasp/calibrate/hand_eye.h>
 #include <grasp/calibrate/markers.h>
+#include <grasp/core/json_io.h>  // nlohmann::json: SessionResult::solve
 
 namespace grasp::arm {
+
+// The truth of a simulated scene, which the session writes into the recording's "truth":
+//   {"base_from_camera": [[4x4]], "flange_from_marker": [[4x4]], "seed", "source"}
+struct FrameTruth {
+  Eigen::Isometry3d base_from_camera = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d flange_from_marker = Eigen::Isometry3d::Identity();
+  uint64_t seed = 0;   // of the simulated scene
+  std::string source;  // what simulated it ("grasp calibrate session --capture sim")
+};
 
 // Where frames come from.
 class FrameSource {
@@ -39,8 +49,8 @@ class FrameSource {
   // Throws LinkError (or InputError) when no frame comes.
   virtual cv::Mat Grab(int view) = 0;
   virtual std::string Describe() const = 0;
-  // The truth of a simulated scene (null for real cameras): written into the recording.
-  virtual nlohmann::json Truth() const { return nullptr; }
+  // The truth of a simulated scene (none for real cameras): written into the recording.
+  virtual std::optional<FrameTruth> Truth() const { return std::nullopt; }
 };
 
 // An OpenCV capture: a device index ("0") or a device path or URL ("/dev/video2"). A few frames are read and the

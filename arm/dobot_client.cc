@@ -9,8 +9,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <nlohmann/json.hpp>
-
+#include <grasp/arm/dobot_client_io.h>
 #include <grasp/core/io_util.h>
 
 namespace grasp::arm {
@@ -59,13 +58,13 @@ void CommandLog::Write(const std::string& line) {
 void CommandLog::Packet(const char* dir, const arm::Packet& p) {
   if (fd_ < 0) return;
   const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-  Append(nlohmann::json{{"t", t}, {"dir", dir}, {"cmd", CommandName(p.id)}, {"hex", Hex(Encode(p))}}.dump() + "\n");
+  Append(CommandLogPacketLine(t, dir, CommandName(p.id), Hex(Encode(p))));
 }
 
 void CommandLog::Line(const char* dir, const std::string& text) {
   if (fd_ < 0) return;
   const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-  Append(nlohmann::json{{"t", t}, {"dir", dir}, {"text", text}}.dump() + "\n");
+  Append(CommandLogTextLine(t, dir, text));
 }
 
 std::string AlarmName(int bit) {

@@ -5,8 +5,6 @@
 #include <sstream>
 #include <thread>
 
-#include <nlohmann/json.hpp>
-
 #include <grasp/arm/sim_arm.h>
 #include <grasp/core/io_util.h>
 

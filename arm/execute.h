@@ -13,6 +13,7 @@
 #include <grasp/arm/dobot_client.h>
 #include <grasp/kinematics/dobot_kinematics.h>
 #include <grasp/pipeline/targets.h>
+#include <grasp/pipeline/targets_io.h>
 
 namespace grasp::arm {
 

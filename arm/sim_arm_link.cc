@@ -14,9 +14,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <nlohmann/json.hpp>
-
 #include <grasp/arm/serial_port.h>
+#include <grasp/arm/sim_arm_io.h>
 #include <grasp/core/io_util.h>
 
 namespace grasp::arm {
@@ -193,13 +192,7 @@ void ServeSimArm(const std::string& link, const SimArmOptions& opt, const std::a
     // The true state for a simulated camera, whenever the arm starts or stops moving.
     const bool moving = arm.moving();
     if (!link.empty() && (moving != was_moving || arm.last_finished_index() != written_index || first)) {
-      const Pose t = arm.TruePose();
-      const std::array<double, 4> j = arm.TrueJointsDeg();
-      const nlohmann::json state = {{"moving", moving},
-                                    {"last_finished_index", arm.last_finished_index()},
-                                    {"true_pose", {t.x, t.y, t.z, t.r}},
-                                    {"true_joints_deg", {j[0], j[1], j[2], j[3]}}};
-      WriteFileAtomic(state_path, state.dump() + "\n");
+      WriteFileAtomic(state_path, SimArmStateText(arm));
       was_moving = moving, written_index = arm.last_finished_index(), first = false;
     }
   }

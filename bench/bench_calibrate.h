@@ -8,13 +8,12 @@
 //   ErrorSummary: {"rot_err_deg_median", "rot_err_deg_p90", "trans_err_mm_median", "trans_err_mm_p90", "failures"}
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <map>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace grasp::bench {
 
@@ -31,7 +30,6 @@ struct ErrorSummary {
   int failures = 0;
 };
 ErrorSummary Summarise(const ErrorStats& s, int trials);
-nlohmann::json ToJson(const ErrorSummary& s);
 
 struct BenchCalibrateOptions {
   int trials = 50;  // per setting
@@ -62,6 +60,6 @@ struct BenchCalibrateResult {
 BenchCalibrateResult RunBenchCalibrate(const BenchCalibrateOptions& options,
                                        const std::function<void(const std::string&)>& progress = {});
 
-nlohmann::json ToJson(const BenchCalibrateResult& r);
+// The JSON above (ToJson) is in bench_calibrate_io.h.
 
 }  // namespace grasp::bench

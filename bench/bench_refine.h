@@ -13,8 +13,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include <grasp/core/gripper.h>
 #include <grasp/refine/dataset_refine.h>
 
@@ -49,9 +47,7 @@ struct BenchRefineResult {
 };
 
 BenchRefineResult BenchRefine(const BenchRefineOptions& opt);
-// {"scenes", "seed", "perturbation", "refiner": {...}, "baseline": {...}, "speedup_per_candidate",
-//  "dexnet_check": {"grasps", "agree", "agreement", "antipodal_metric", "antipodal_pixels"}}
-nlohmann::json ToJson(const BenchRefineResult& r);
+// Its JSON (ToJson) is in bench_refine_io.h.
 
 enum class OverlayBackground { kRgb, kHeight };
 // "rgb" or "height"; throws InputError naming overlay_background otherwise.
@@ -78,6 +74,6 @@ struct BenchRefineDatasetResult {
 
 BenchRefineDatasetResult BenchRefineDataset(const Dataset& ds, const std::string& dataset_name,
                                             const BenchRefineDatasetOptions& opt);
-nlohmann::json ToJson(const BenchRefineDatasetResult& r);
+// Its JSON (ToJson) is in bench_refine_io.h.
 
 }  // namespace grasp::bench

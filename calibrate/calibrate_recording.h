@@ -12,8 +12,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include <grasp/calibrate/calibration_io.h>
 #include <grasp/calibrate/hand_eye.h>
 #include <grasp/calibrate/recording.h>
@@ -24,7 +22,8 @@ namespace grasp::calibrate {
 // returned in `not_found` (they are left out of the solve).
 Recording LoadRecordingWithCorners(const std::filesystem::path& path, std::vector<std::string>* not_found);
 
-// The calibration file's content from a successful solve of `r`.
+// The calibration file's content from a successful solve of `r` (defined in calibrate_recording_io.cc: it writes
+// the solver's report, HandEyeCalibration::solver, as JSON).
 HandEyeCalibration CalibrationFromReport(const Recording& r, const HandEyeReport& report);
 
 // The estimate a calibration holds for `setup` (eye_to_hand: base_from_camera and flange_from_marker).
@@ -66,8 +65,6 @@ struct Verification {
 // errors. Throws InputError naming `calibration_name` when its setup is not the recording's.
 Verification VerifyCalibration(const Recording& r, const HandEyeCalibration& c, const std::string& calibration_name);
 
-nlohmann::json ToJson(const Verification& v);
-// Accepts the "format" key, the old "schema" key or none.
-Verification VerificationFromJson(const nlohmann::json& j, const JsonPlace& where);
+// The verification report (ToJson, VerificationFromJson) is in calibrate_recording_io.h.
 
 }  // namespace grasp::calibrate

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include <grasp/core/camera_io.h>
 #include <grasp/core/io_util.h>
 #include <grasp/core/json_io.h>
 

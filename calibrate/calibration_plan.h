@@ -17,8 +17,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include <grasp/kinematics/dobot_kinematics.h>
 #include <grasp/calibrate/hand_eye.h>
 
@@ -49,8 +47,6 @@ struct CalibrationPlan {
 CalibrationPlan PlanCalibration(const HandEyeProblem& p, const HandEyeEstimate& e, const kinematics::DobotGeometry& arm,
                                 const PlanCalibrationOptions& options = {});
 
-nlohmann::json ToJson(const CalibrationPlan& plan);
-// Accepts the "format" key, the old "schema" key or none; throws InputError naming `where` and the field.
-CalibrationPlan CalibrationPlanFromJson(const nlohmann::json& j, const JsonPlace& where);
+// The plan file (ToJson, CalibrationPlanFromJson) is in calibration_plan_io.h.
 
 }  // namespace grasp::calibrate

@@ -6,8 +6,7 @@
 #include <cmath>
 #include <optional>
 
-#include <nlohmann/json.hpp>
-
+#include <grasp/calibrate/camera_importers_io.h>
 #include <grasp/core/io_util.h>
 #include <grasp/core/math.h>
 #include <grasp/core/text.h>
@@ -122,15 +121,10 @@ CameraModel RosCameraInfoFromText(const std::string& text, const std::string& w)
 // decides whether it loops), and a reader of calibration files must end on every input.
 namespace {
 
-struct CvMatrix {
-  std::string rows, cols, dt;     // as written
-  std::vector<std::string> data;  // the numbers, as written
-  int line = 0;                   // where it starts (0: not known)
-};
-struct CvCameraFields {
-  std::optional<std::string> width, height;
-  std::optional<CvMatrix> camera_matrix, distortion;
-};
+// The fields as written (camera_importers_io.h), and the JSON one's reader there.
+using detail::CvCameraFields;
+using detail::CvJson;
+using detail::CvMatrix;
 
 std::string Unquote(const std::string& s) {
   if (s.size() >= 2 && (s.front() == '"' || s.front() == '\'') && s.back() == s.front())
@@ -273,42 +267,6 @@ CvCameraFields CvXml(std::string text, const std::string& w) {
     };
     m.rows = field("rows"), m.cols = field("cols"), m.dt = field("dt");
     if (const auto d = XmlElement(*e, "data")) m.data = Tokens(*d, ",");
-    (std::string(key) == "camera_matrix" ? f.camera_matrix : f.distortion) = m;
-  }
-  return f;
-}
-
-CvCameraFields CvJson(const std::string& text, const std::string& w) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(w + ": not JSON (" + std::string(e.what()) + ")");
-  }
-  if (!j.is_object()) throw InputError(w + ": expected a JSON object (an OpenCV camera file in JSON)");
-  // Each value as text, so that one parser checks every format's numbers.
-  const auto scalar = [&](const nlohmann::json& v, const std::string& ptr) {
-    if (v.is_number()) return v.dump();
-    if (v.is_string()) return v.get<std::string>();
-    throw InputError(w + ": " + ptr + ": must be a number");
-  };
-  CvCameraFields f;
-  if (j.contains("image_width")) f.width = scalar(j["image_width"], "/image_width");
-  if (j.contains("image_height")) f.height = scalar(j["image_height"], "/image_height");
-  for (const char* key : {"camera_matrix", "distortion_coefficients"}) {
-    if (!j.contains(key)) continue;
-    const nlohmann::json& e = j[key];
-    const std::string ptr = std::string("/") + key;
-    if (!e.is_object()) throw InputError(w + ": " + ptr + ": must be an object (type_id, rows, cols, dt, data)");
-    CvMatrix m;
-    if (e.contains("rows")) m.rows = scalar(e["rows"], ptr + "/rows");
-    if (e.contains("cols")) m.cols = scalar(e["cols"], ptr + "/cols");
-    if (e.contains("dt")) m.dt = scalar(e["dt"], ptr + "/dt");
-    if (e.contains("data")) {
-      if (!e["data"].is_array()) throw InputError(w + ": " + ptr + "/data: must be a list of numbers");
-      for (size_t i = 0; i < e["data"].size(); ++i)
-        m.data.push_back(scalar(e["data"][i], ptr + "/data/" + std::to_string(i)));
-    }
     (std::string(key) == "camera_matrix" ? f.camera_matrix : f.distortion) = m;
   }
   return f;

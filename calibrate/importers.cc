@@ -10,6 +10,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <grasp/core/camera_io.h>
 #include <grasp/core/io_util.h>
 #include <grasp/core/math.h>
 #include <grasp/core/text.h>

@@ -4,14 +4,12 @@
 #include <cmath>
 #include <map>
 
-#include <nlohmann/json.hpp>
 #include <opencv2/aruco.hpp>
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <grasp/core/io_util.h>
-#include <grasp/core/json_io.h>
 
 namespace grasp::calibrate {
 
@@ -39,8 +37,6 @@ const std::map<std::string, int>& Dictionaries() {
                                                {"DICT_APRILTAG_36h11", cv::aruco::DICT_APRILTAG_36h11}};
   return m;
 }
-
-bool IsDictionary(const std::string& name) { return Dictionaries().count(name) > 0; }
 
 cv::Ptr<cv::aruco::Dictionary> GetDictionary(const std::string& name) {
   const auto it = Dictionaries().find(name);
@@ -84,6 +80,8 @@ MarkerKind MarkerKindFromString(const std::string& s, const std::string& where) 
   throw InputError(where + ": unknown marker kind \"" + s +
                    "\" (charuco, chessboard, circles_symmetric, circles_asymmetric, aruco, apriltag)");
 }
+
+bool IsMarkerDictionary(const std::string& name) { return Dictionaries().count(name) > 0; }
 
 void MarkerSpec::Check(const std::string& where) const {
   if (!(square_m > 0) || !std::isfinite(square_m)) throw InputError(where + ": square_m must be positive");
@@ -135,44 +133,6 @@ Eigen::Vector3d MarkerSpec::CornerInMarker(int id) const {
     }
   }
   return {};
-}
-
-nlohmann::json ToJson(const MarkerSpec& m) {
-  nlohmann::json j = {{"kind", ToString(m.kind)}, {"cols", m.cols}, {"rows", m.rows}, {"square_m", m.square_m}};
-  if (m.kind == MarkerKind::kCharuco) j["marker_m"] = m.marker_m;
-  if (m.kind == MarkerKind::kCharuco || m.kind == MarkerKind::kAruco || m.kind == MarkerKind::kAprilTag)
-    j["dictionary"] = m.dictionary;
-  if (m.kind == MarkerKind::kAruco || m.kind == MarkerKind::kAprilTag) j["marker_id"] = m.marker_id;
-  return j;
-}
-
-MarkerSpec MarkerSpecFromJson(const JsonIn& j) {
-  j.Object({"kind", "cols", "rows", "square_m", "marker_m", "dictionary", "marker_id"});
-  MarkerSpec m;
-  const JsonIn kind = j["kind"];
-  m.kind = MarkerKindFromString(kind.String(), kind.at().ToString());
-  j.Get("cols", &m.cols, NumberRange::Closed(2, 1000));
-  j.Get("rows", &m.rows, NumberRange::Closed(2, 1000));
-  // Metres: a board of 10 m squares is millimetres misread.
-  j.Get("square_m", &m.square_m, NumberRange::Positive(10));
-  j.Get("marker_m", &m.marker_m, NumberRange::Positive(10));
-  j.Get("marker_id", &m.marker_id, NumberRange::Closed(-1, 1e6));  // -1: the first marker found
-  if (const auto d = j.Find("dictionary")) {
-    m.dictionary = d->String();
-    if (!IsDictionary(m.dictionary)) d->Fail("unknown dictionary \"" + m.dictionary + "\"");
-  } else if (m.kind == MarkerKind::kAprilTag) {
-    m.dictionary = "DICT_APRILTAG_36h11";
-  }
-  if (m.kind == MarkerKind::kCharuco && !(m.marker_m < m.square_m))
-    j.at().Key(j.Has("marker_m") ? "marker_m" : "square_m").Fail("marker_m must be smaller than square_m");
-  if (m.kind == MarkerKind::kAprilTag && m.dictionary.rfind("DICT_APRILTAG", 0) != 0)
-    j.at().Key("dictionary").Fail("an AprilTag needs a DICT_APRILTAG_* dictionary, not " + m.dictionary);
-  m.Check(j.at().ToString());
-  return m;
-}
-
-MarkerSpec MarkerSpecFromJson(const nlohmann::json& j, const JsonPlace& where) {
-  return MarkerSpecFromJson(JsonIn(j, where));
 }
 
 cv::Mat CameraModel::K() const {

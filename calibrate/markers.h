@@ -17,11 +17,9 @@
 #include <vector>
 
 #include <Eigen/Geometry>
-#include <nlohmann/json_fwd.hpp>
 #include <opencv2/core.hpp>
 
 #include <grasp/core/camera.h>
-#include <grasp/core/json_io.h>
 
 namespace grasp::calibrate {
 
@@ -45,12 +43,9 @@ struct MarkerSpec {
 
 std::string ToString(MarkerKind k);
 MarkerKind MarkerKindFromString(const std::string& s, const std::string& where);
-nlohmann::json ToJson(const MarkerSpec& m);
-// Unknown keys refused; kind required, the others optional (defaults above): cols and rows 2..1000, square_m and
-// marker_m positive metres (at most 10; ChArUco: marker_m < square_m), marker_id -1 (the first found) or an id, a
-// dictionary OpenCV predefines. Errors name the value's pointer ("rec.json: /marker/square_m: must be ...").
-MarkerSpec MarkerSpecFromJson(const JsonIn& j);
-MarkerSpec MarkerSpecFromJson(const nlohmann::json& j, const JsonPlace& where);
+// Whether `name` is a dictionary OpenCV predefines ("DICT_4X4_50", ..., "DICT_APRILTAG_36h11").
+bool IsMarkerDictionary(const std::string& name);
+// The marker's JSON (ToJson, MarkerSpecFromJson) is in markers_io.h.
 
 // Corners seen in one image: ids (see above) and pixels (distorted, as in the image).
 struct CornerObservation {

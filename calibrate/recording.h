@@ -27,10 +27,10 @@
 #include <vector>
 
 #include <Eigen/Geometry>
-#include <nlohmann/json.hpp>
 
 #include <grasp/calibrate/calibration_io.h>
 #include <grasp/calibrate/markers.h>
+#include <grasp/core/json_io.h>  // nlohmann::json: Recording::truth
 
 namespace grasp::calibrate {
 
@@ -72,20 +72,16 @@ struct Recording {
   ArmDescription arm;
   CalibrationFacts facts;
   std::vector<RecordingView> views;
-  nlohmann::json truth;          // null unless synthetic
+  // Null unless synthetic: free-form JSON written by the generators (sim/synth_recording.cc,
+  // arm/calibration_session.cc) and round-tripped unchanged (recording_io.h).
+  nlohmann::json truth;
   std::filesystem::path folder;  // where relative image paths start
 
   std::filesystem::path Resolve(const std::string& p) const;
 };
 
-nlohmann::json ToJson(const Recording& r);
-// Unknown keys refused; errors name the value's pointer ("rec.json: /views/3/joints_deg/2: must be a number, got
-// an object"). Dobot positions within 10 m (mm), angles within +-360 degrees, corners inside the image.
-Recording RecordingFromJson(const nlohmann::json& j, const JsonPlace& where, const std::filesystem::path& folder);
-Recording LoadRecording(const std::filesystem::path& path);
-void SaveRecording(const Recording& r, const std::filesystem::path& path);
-
-nlohmann::json ToJson(const Plane& p);
+// The recording's file (ToJson, RecordingFromJson, LoadRecording, SaveRecording) is read and written in
+// recording_io.h.
 
 // Fills every view's `corners` that is still empty by detecting the marker in its image. Views whose image has no
 // usable detection keep an empty observation; their names come back.

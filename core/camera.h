@@ -1,4 +1,4 @@
-// Pinhole camera intrinsics (no distortion) and the JSON object every `--intrinsics` file holds:
+// Pinhole camera intrinsics (no distortion) and the JSON object every `--intrinsics` file holds (camera_io.h):
 //   {"fx": ..., "fy": ..., "cx": ..., "cy": ..., "width": ..., "height": ...}   (pixels)
 // Camera frame: OpenCV convention, x right, y down, z forward, metres.
 #pragma once
@@ -7,9 +7,6 @@
 #include <string>
 
 #include <Eigen/Core>
-#include <nlohmann/json_fwd.hpp>
-
-#include <grasp/core/json_io.h>
 
 namespace grasp {
 
@@ -41,13 +38,5 @@ struct Intrinsics {
   // Nominal Kinect v1 at 640x480, as commonly assumed for Cornell (no intrinsics were published; approximate).
   static Intrinsics NominalKinect();
 };
-
-nlohmann::json ToJson(const Intrinsics& k);
-// Reads the intrinsics object (other keys are left to the caller): fx, fy positive, width and height positive
-// integers, the principal point inside the image (0 < cx < width, 0 < cy < height). Throws InputError naming the
-// source and the field ("k.json: /fx: must be positive, got -615").
-Intrinsics IntrinsicsFromJson(const JsonIn& j);
-Intrinsics IntrinsicsFromJson(const nlohmann::json& j, const JsonPlace& where);
-Intrinsics LoadIntrinsics(const std::filesystem::path& path);
 
 }  // namespace grasp

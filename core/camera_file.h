@@ -1,5 +1,6 @@
 // One camera file for every command that reads frames (`--camera K.json`): the intrinsics, optional lens
 // distortion, how the depth images are scaled and what they measure, and whether the intrinsics were calibrated.
+// camera_file_io.h reads and writes it.
 //
 //   {"format": "grasp-camera/1",
 //    "fx": 615.0, "fy": 615.0, "cx": 320.0, "cy": 240.0, "width": 640, "height": 480,      (pixels; required)
@@ -24,11 +25,9 @@
 #include <optional>
 #include <string>
 
-#include <nlohmann/json_fwd.hpp>
 #include <opencv2/core.hpp>
 
 #include <grasp/core/camera.h>
-#include <grasp/core/json_io.h>
 #include <grasp/core/image_io.h>
 
 namespace grasp {
@@ -47,10 +46,6 @@ struct CameraFile {
 };
 
 inline constexpr const char* kCameraFormat = "grasp-camera/1";
-nlohmann::json ToJson(const CameraFile& c);
-// Throws InputError naming `where` and the key's pointer ("cam.json: /depth_scale_m_per_unit: must be positive").
-CameraFile CameraFileFromJson(const nlohmann::json& j, const JsonPlace& where);
-CameraFile LoadCameraFile(const std::filesystem::path& path);
 
 // The range of median valid depths a frame of a table scene may have.
 inline constexpr double kMinMedianDepthM = 0.1, kMaxMedianDepthM = 5.0;

@@ -5,6 +5,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <grasp/core/camera_file_io.h>
 #include <grasp/core/image_io.h>
 #include <grasp/core/io_util.h>
 

@@ -5,10 +5,7 @@
 #include <cstdio>
 #include <utility>
 
-#include <nlohmann/json.hpp>
-
 #include <grasp/core/io_util.h>
-#include <grasp/core/json_io.h>
 
 namespace grasp {
 
@@ -55,36 +52,6 @@ std::string GripperDifferences(const GripperModel& a, const GripperModel& b) {
   for (const auto& [key, m] : kDimensions)
     if (a.*m != b.*m) out += (out.empty() ? "" : ", ") + std::string(key) + " " + Fmt(a.*m) + " / " + Fmt(b.*m);
   return out;
-}
-
-nlohmann::json ToJson(const GripperModel& g) {
-  return {{"max_opening_m", g.max_opening_m}, {"finger_width_m", g.finger_width_m},
-          {"plate_size_m", g.plate_size_m},   {"finger_length_m", g.finger_length_m},
-          {"clearance_m", g.clearance_m},     {"finger_depth_m", g.finger_depth_m}};
-}
-
-GripperModel GripperFromJson(const nlohmann::json& json, const JsonPlace& where) {
-  const JsonIn j(json, where);
-  j.Object({"max_opening_m", "finger_width_m", "plate_size_m", "finger_length_m", "clearance_m", "finger_depth_m"});
-  GripperModel g;
-  // Metres: above half a metre no gripper of this toolkit reaches, so millimetres were meant.
-  const NumberRange metres = NumberRange::Positive(0.5);
-  j.Get("max_opening_m", &g.max_opening_m, metres);
-  j.Get("finger_width_m", &g.finger_width_m, metres);
-  j.Get("plate_size_m", &g.plate_size_m, metres);
-  j.Get("finger_length_m", &g.finger_length_m, metres);
-  j.Get("clearance_m", &g.clearance_m, NumberRange::NonNegative(0.5));  // 0: no margin wanted
-  j.Get("finger_depth_m", &g.finger_depth_m, metres);
-  if (g.finger_depth_m > g.finger_length_m)
-    where.Key(j.Has("finger_depth_m") ? "finger_depth_m" : "finger_length_m")
-        .Fail("finger_depth_m (" + Fmt(g.finger_depth_m) + ") cannot exceed finger_length_m (" +
-              Fmt(g.finger_length_m) + ")");
-  g.Check(where.ToString());
-  return g;
-}
-
-GripperModel LoadGripper(const std::filesystem::path& path) {
-  return GripperFromJson(ReadJsonFile(path), path.string());
 }
 
 }  // namespace grasp

@@ -3,15 +3,11 @@
 // Default: the Dobot Magician's gripper kit, a pneumatic open/close gripper: it opens fully and closes until the
 // jaws meet the object, so its opening is checked against the object, never commanded. The values are nominal
 // (the kit's stroke about 27.5 mm; fingers measured off the kit's drawings are not published): every one is
-// configuration (`--gripper FILE.json` with any of these keys).
+// configuration (`--gripper FILE.json` with any of these keys; gripper_io.h reads and writes it).
 #pragma once
 
 #include <filesystem>
 #include <string>
-
-#include <nlohmann/json_fwd.hpp>
-
-#include <grasp/core/json_io.h>
 
 namespace grasp {
 
@@ -32,11 +28,5 @@ bool operator==(const GripperModel& a, const GripperModel& b);
 inline bool operator!=(const GripperModel& a, const GripperModel& b) { return !(a == b); }
 // The keys whose values differ, with both values: "max_opening_m 0.0275 / 0.085, clearance_m 0.004 / 0.006".
 std::string GripperDifferences(const GripperModel& a, const GripperModel& b);
-
-nlohmann::json ToJson(const GripperModel& g);
-// Keys missing from the object keep their defaults; unknown keys are an error (a typo would go unnoticed).
-// Lengths in metres, positive and at most 0.5 (clearance_m may be 0); errors name the key's pointer.
-GripperModel GripperFromJson(const nlohmann::json& j, const JsonPlace& where);
-GripperModel LoadGripper(const std::filesystem::path& path);
 
 }  // namespace grasp

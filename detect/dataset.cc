@@ -5,11 +5,10 @@
 #include <regex>
 #include <set>
 
-#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <grasp/core/json_io.h>
 #include <grasp/core/math.h>
+#include <grasp/detect/dataset_io.h>
 
 namespace grasp {
 
@@ -103,10 +102,7 @@ Dataset LoadCornell(const fs::path& dir, const CornellOptions& opt) {
   // Depth kind: scene.json (synthetic scenes) declares it; Cornell's own data is a range image.
   ds.depth_kind = DepthKind::kRange;
   const fs::path scene = dir / "scene.json";
-  if (fs::exists(scene)) {
-    const nlohmann::json j = ReadJsonFile(scene);
-    ds.depth_kind = DepthKindFromString(JsonIn(j, scene.string())["depth_kind"].OneOf({"z", "range"}));
-  }
+  if (fs::exists(scene)) ds.depth_kind = SceneDepthKind(scene);
   if (opt.depth_kind) ds.depth_kind = *opt.depth_kind;
 
   // Object ids.

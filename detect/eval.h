@@ -1,21 +1,11 @@
 // Top-1 scoring of predictions under the Cornell rectangle metric, per fold of a split, with the paper's summary:
-// the mean of the per-fold accuracies and their sample standard deviation.
-//
-// JSON report ("grasp-eval/1"):
-//   {"format": "grasp-eval/1" ("schema" in older files, also read), "split": null | {"kind": "image", "k": 5, "seed": 0, "fingerprint": "..."},
-//    "thresholds": [0.25, 0.3, 0.35],
-//    "mean": {"0.25": .., "0.30": .., "0.35": ..}, "std": {"0.25": .. | null, ...},
-//    "folds": [{"fold": 0, "n": 16, "missing": 0, "correct": {"0.25": 15, ...}, "accuracy": {"0.25": .., ...}}]}
-// Accuracies are fractions in [0, 1]. "fold" is -1 when all images are scored as one set. The standard deviation
-// is null when fewer than two folds were scored (it is not determined).
+// the mean of the per-fold accuracies and their sample standard deviation. The report's JSON ("grasp-eval/1") is
+// in eval_io.h.
 #pragma once
 
-#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json_fwd.hpp>
 
 #include <grasp/core/math.h>
 #include <grasp/detect/dataset.h>
@@ -60,18 +50,6 @@ EvalReport Evaluate(const Dataset& ds, const Predictions& pred, const EvalOption
 SplitIdentity IdentityOf(const Split& s);
 
 std::string ThresholdKey(double t);  // "0.25"
-nlohmann::json ToJson(const EvalReport& r);
-// ToJson written atomically (one-space indent, a final newline).
-void SaveEvalReport(const std::filesystem::path& path, const EvalReport& r);
-// Unknown keys refused (but a study's "title", "config" and "best_epochs", which its report.json adds); mean, std and
-// accuracy are recomputed from the counts (their values are not read). Throws
-// InputError naming `where` and the value's pointer ("r.json: /folds/1/correct/0.30: must be an integer in
-// [0, 16], got 17").
-EvalReport EvalReportFromJson(const nlohmann::json& j, const JsonPlace& where);
-EvalReport LoadEvalReport(const std::filesystem::path& path);
-// Merges per-fold reports of one split (same split identity and thresholds, no fold twice); throws InputError
-// naming the file that does not fit.
-EvalReport MergeEvalReports(const std::vector<std::filesystem::path>& paths);
 // A plain-text table: one row per fold, then mean +- std, accuracies in percent.
 std::string FormatEvalTable(const EvalReport& r);
 

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/json_io.h>
 #include <grasp/core/math.h>
 #include <grasp/core/text.h>
 #include <grasp/detect/polygon.h>

@@ -1,4 +1,4 @@
-// The predictions format, shared by every stage that emits rectangles:
+// The predictions format, shared by every stage that emits rectangles (read and written by predictions_io.h):
 //   {"format": "grasp-predictions/1", "images": [{"id": "pcd0100", "grasps": [{"x":..,"y":..,"theta":..,"w":..,"h":..,"score":..}, ...]}, ...]}
 // Pixels of the original image; theta in radians, the closing direction's angle from +x, counter-clockwise on
 // screen (theta = atan2(-dy, dx) with y down); w along theta; grasps ranked best first. A grasp may carry a
@@ -8,16 +8,12 @@
 // Files without "format" (written before it) are read as this format; another format is an InputError.
 #pragma once
 
-#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include <grasp/core/camera_file.h>
 #include <grasp/core/gripper.h>
-#include <grasp/core/json_io.h>
 #include <grasp/detect/grasp_rect.h>
 #include <grasp/detect/grasp_record.h>
 
@@ -27,20 +23,21 @@ inline constexpr const char* kPredictionsFormat = "grasp-predictions/1";
 
 // One grasp of the format, typed: what each stage adds is a member of its own (the rectangle and score from the
 // detector, its candidate flag, and after refinement the input rectangle, the refiner's record and report);
-// `extra` holds any other field of the grasp object, kept as it is.
+// `extra_json` holds any other field of the grasp object, kept as it is: the JSON text of an object of those
+// fields (empty: none), read and written by predictions_io.h.
 struct PredictedGrasp {
   GraspRect rect;
   std::optional<bool> candidate;              // "candidate": the detector's score reached its threshold
   std::optional<GraspRect> input;             // "input": the rectangle before refinement (its score: rect's)
   std::optional<Grasp3DRecord> grasp3d;       // "grasp3d" (grasp_record_io.h)
   std::optional<RefineReport> refine_report;  // "refine_report"
-  nlohmann::json extra = nlohmann::json::object();
+  std::string extra_json;
 };
 
 struct ImagePredictions {
   std::string id;
   std::vector<PredictedGrasp> grasps;
-  nlohmann::json extra = nlohmann::json::object();
+  std::string extra_json;  // the image object's other fields, as PredictedGrasp's
 };
 
 struct Predictions {
@@ -61,13 +58,5 @@ Predictions GroundTruthPredictions(const Dataset& ds, double rotate_rad = 0);
 // Ranked rectangles (best first) as one image's predictions, each marked "candidate" when its score reaches
 // `threshold` (a detector's output: grasp detect, the study's test predictions).
 ImagePredictions RankedPredictions(const std::string& id, const std::vector<GraspRect>& ranked, double threshold);
-
-// Throws InputError naming `where` and the JSON pointer of the first bad value ("p.json: /images/3/grasps/0/theta:
-// must be a number, got a string"): x, y within a million pixels, theta within a turn (radians), w and h positive,
-// score (optional, 1 when absent) any number; other fields are kept as they are.
-Predictions PredictionsFromJson(const nlohmann::json& j, const JsonPlace& where);
-nlohmann::json ToJson(const Predictions& p);
-Predictions LoadPredictions(const std::filesystem::path& path);
-void SavePredictions(const std::filesystem::path& path, const Predictions& p);
 
 }  // namespace grasp

@@ -1,5 +1,6 @@
 // k-fold cross-validation splits, image-wise or object-wise, each fold's training part with a validation part
-// carved from it for model selection. Saved as JSON so a study can be repeated exactly and one fold can run alone.
+// carved from it for model selection. Saved as JSON (split_io.h) so a study can be repeated exactly and one fold can
+// run alone.
 //
 // Schema ("grasp-split/1"):
 //   {"format": "grasp-split/1" ("schema" in older files, also read), "kind": "image" | "object", "k": 5, "seed": 0, "val_fraction": 0.2,
@@ -10,13 +11,10 @@
 #pragma once
 
 #include <cstdint>
-#include <filesystem>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json_fwd.hpp>
-
-#include <grasp/core/json_io.h>
+#include <grasp/core/json_io.h>  // JsonPlace
 #include <grasp/detect/dataset.h>
 
 namespace grasp {
@@ -54,13 +52,6 @@ Split MakeSplit(const Dataset& ds, const SplitOptions& opt);
 // part ("split.json: /folds/2/test/4: pcd0100 is in the test part of two folds") and the id.
 // With a dataset, also checks that the split covers exactly its samples and (object-wise) the object separation.
 void ValidateSplit(const Split& s, const JsonPlace& where, const Dataset* ds = nullptr);
-
-nlohmann::json ToJson(const Split& s);
-// Every key required ("schema" for "format" in older files), unknown keys refused: kind "image" or "object", k at
-// least 2, seed a non-negative integer, val_fraction in [0, 1) (0: no validation part), folds as above.
-Split SplitFromJson(const nlohmann::json& j, const JsonPlace& where);
-void SaveSplit(const std::filesystem::path& path, const Split& s);
-Split LoadSplit(const std::filesystem::path& path);
 
 // The permutation of 0..n-1 used by the splits: Fisher-Yates driven by std::mt19937_64 with an explicit unbiased
 // bounded draw, so it is the same on every standard library (std::shuffle is not).

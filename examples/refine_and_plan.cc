@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include <grasp/calibrate/calibration_io.h>
+#include <grasp/core/camera_io.h>
 #include <grasp/kinematics/grasp_to_joints.h>
 #include <grasp/core/camera.h>
 #include <grasp/core/image_io.h>

@@ -24,13 +24,15 @@ endif()
 # simulator, the arm's link or the network, whose compiling was most of a cold fuzz build. A harness that needs more
 # fails to link naming the symbol: add the file that defines it here.
 set(fuzz_sources
-  core/camera.cc core/camera_file.cc core/depth_frame.cc core/gripper.cc core/image_io.cc core/io_util.cc core/json_io.cc core/mat_file.cc
-  core/npy.cc core/text.cc
-  detect/dataset.cc detect/label_files.cc detect/grasp_record_io.cc detect/eval.cc detect/grasp_rect.cc detect/metric.cc detect/polygon.cc detect/predictions.cc
-  detect/split.cc
-  calibrate/calibration_io.cc kinematics/dobot_kinematics.cc kinematics/grasp_to_joints.cc calibrate/importers.cc calibrate/camera_importers.cc
-  calibrate/markers.cc calibrate/recording.cc calibrate/rotations.cc
-  pipeline/plan.cc pipeline/targets.cc
+  core/camera.cc core/camera_io.cc core/camera_file.cc core/camera_file_io.cc core/depth_frame.cc core/gripper.cc
+  core/gripper_io.cc core/image_io.cc core/io_util.cc core/json_io.cc core/mat_file.cc core/npy.cc core/text.cc
+  detect/dataset.cc detect/dataset_io.cc detect/label_files.cc detect/grasp_record_io.cc detect/eval.cc detect/eval_io.cc
+  detect/grasp_rect.cc detect/metric.cc detect/polygon.cc detect/predictions.cc detect/predictions_io.cc detect/split.cc
+  detect/split_io.cc
+  calibrate/calibration_io.cc kinematics/dobot_kinematics.cc kinematics/grasp_to_joints.cc calibrate/importers.cc
+  calibrate/camera_importers.cc calibrate/camera_importers_io.cc calibrate/markers.cc calibrate/markers_io.cc
+  calibrate/recording.cc calibrate/recording_io.cc calibrate/rotations.cc
+  pipeline/plan.cc pipeline/targets.cc pipeline/targets_io.cc
   arm/dobot_protocol.cc)
 list(TRANSFORM fuzz_sources PREPEND "${PROJECT_SOURCE_DIR}/")
 add_library(grasp_fuzz_code STATIC ${fuzz_sources})

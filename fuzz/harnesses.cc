@@ -14,9 +14,13 @@
 #include <grasp/calibrate/calibration_io.h>
 #include <grasp/calibrate/importers.h>
 #include <grasp/calibrate/recording.h>
+#include <grasp/calibrate/recording_io.h>
 #include <grasp/core/camera.h>
 #include <grasp/core/camera_file.h>
+#include <grasp/core/camera_file_io.h>
+#include <grasp/core/camera_io.h>
 #include <grasp/core/gripper.h>
+#include <grasp/core/gripper_io.h>
 #include <grasp/core/image_io.h>
 #include <grasp/core/io_util.h>
 #include <grasp/core/json_io.h>
@@ -24,13 +28,18 @@
 #include <grasp/core/npy.h>
 #include <grasp/detect/dataset.h>
 #include <grasp/detect/eval.h>
+#include <grasp/detect/eval_io.h>
 #include <grasp/detect/predictions.h>
+#include <grasp/detect/predictions_io.h>
 #include <grasp/detect/split.h>
+#include <grasp/detect/split_io.h>
 #include <grasp/pipeline/plan.h>
 #include <grasp/pipeline/targets.h>
+#include <grasp/pipeline/targets_io.h>
 #ifdef GRASP_FUZZ_WITH_TORCH
 #include <grasp/detect/net/detector.h>
 #include <grasp/detect/net/trainer.h>
+#include <grasp/detect/net/trainer_io.h>
 #endif
 
 namespace grasp::fuzz {

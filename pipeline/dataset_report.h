@@ -7,8 +7,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include <grasp/detect/dataset.h>
 
 namespace grasp::pipeline {
@@ -29,8 +27,5 @@ struct DatasetReport {
 
 // Reads every sample's images when check_images is set (each failure an image_errors entry, the rest go on).
 DatasetReport ReportDataset(const Dataset& ds, bool check_images);
-// {"dataset", "format" (the dataset's layout), "depth_kind", "rects_read", "rects_skipped", "samples": [{"id",
-// "object_id", "positives", "negatives", "valid_depth_fraction" | "no_image_fraction"}], "incomplete"}
-nlohmann::json ToJson(const Dataset& ds, const DatasetReport& r);
 
 }  // namespace grasp::pipeline

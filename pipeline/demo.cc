@@ -7,8 +7,11 @@
 #include <grasp/core/io_util.h>
 #include <grasp/detect/depth_blob_detector.h>
 #include <grasp/detect/eval.h>
+#include <grasp/detect/eval_io.h>
 #include <grasp/detect/overlay.h>
+#include <grasp/detect/predictions_io.h>
 #include <grasp/pipeline/plan.h>
+#include <grasp/pipeline/targets_io.h>
 #include <grasp/refine/dataset_refine.h>
 #include <grasp/sim/synth.h>
 

@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <grasp/core/io_util.h>
@@ -37,31 +36,6 @@ FrameInspection InspectFrame(const Frame& frame, const refine::TablePlaneOptions
     f.table_error = e.what();
   }
   return f;
-}
-
-nlohmann::json ToJson(const FrameInspection& f) {
-  nlohmann::json j = {{"id", f.id},
-                      {"width", f.width},
-                      {"height", f.height},
-                      {"depth", f.depth},
-                      {"depth_scale_assumed", f.depth_scale_assumed},
-                      {"valid_fraction", f.valid_fraction},
-                      {"intrinsics", ToString(f.intrinsics)},
-                      {"distortion", f.distortion},
-                      {"color", f.has_color},
-                      {"mask_objects", f.has_mask ? nlohmann::json(f.mask_objects) : nlohmann::json()}};
-  if (f.table) {
-    const Plane& p = f.table->plane;
-    j["table"] = {{"normal", {p.normal.x(), p.normal.y(), p.normal.z()}},
-                  {"offset_m", p.offset_m},
-                  {"inlier_fraction", f.table->inlier_fraction},
-                  {"rms_mm", f.table->rms_m * 1000},
-                  {"distance_m", f.table_distance_m ? nlohmann::json(*f.table_distance_m) : nlohmann::json()}};
-  } else {
-    j["table"] = nullptr;
-    j["table_error"] = f.table_error;
-  }
-  return j;
 }
 
 }  // namespace grasp::pipeline

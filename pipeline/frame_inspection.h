@@ -5,8 +5,6 @@
 #include <optional>
 #include <string>
 
-#include <nlohmann/json_fwd.hpp>
-
 #include <grasp/core/frame_folder.h>
 #include <grasp/refine/depth_geometry.h>
 
@@ -31,6 +29,5 @@ struct FrameInspection {
 };
 
 FrameInspection InspectFrame(const Frame& frame, const refine::TablePlaneOptions& table = {});
-nlohmann::json ToJson(const FrameInspection& f);
 
 }  // namespace grasp::pipeline

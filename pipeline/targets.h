@@ -15,6 +15,7 @@
 //                                           "j1_deg", "j2_deg", "j3_deg", "j4_deg"}] (pre_grasp, grasp, lift)}]}],
 //    "summary": {"images", "grasps", "planned", "rejected", "images_with_a_plan", "rejections": {code: count}}}
 // Files written before the key was renamed carry the version as "schema"; the reader accepts both.
+// The values here; targets_io.h writes and reads the file.
 #pragma once
 
 #include <cstddef>
@@ -23,8 +24,6 @@
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include <grasp/kinematics/grasp_to_joints.h>
 #include <grasp/detect/grasp_rect.h>
@@ -67,8 +66,6 @@ struct Targets {
   TargetsSummary summary;
 };
 
-nlohmann::json ToJson(const Targets& t);
-void SaveTargets(const std::filesystem::path& path, const Targets& t);  // atomically
 // A few lines for a person: the counts, then each image's best grasp (at most max_images images).
 std::string FormatPlanSummary(const Targets& t, size_t max_images);
 
@@ -91,11 +88,5 @@ struct TargetsFile {
   };
   std::vector<Image> images;
 };
-
-// Reads what execution needs from a targets file (the version under "format", or the older "schema"). Throws
-// InputError naming the file and the JSON pointer ("t.json: /images/0/grasps/1/waypoints/2/x_mm: must be a number,
-// got null"). Keys the format does not document are refused; positions within 10 m (mm), angles within +-360 deg.
-TargetsFile LoadTargets(const std::string& path);
-TargetsFile TargetsFromJson(const nlohmann::json& j, const JsonPlace& where);
 
 }  // namespace grasp::pipeline

@@ -7,8 +7,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include <grasp/core/camera.h>
 #include <grasp/detect/dataset.h>
 #include <grasp/detect/predictions.h>
@@ -49,10 +47,6 @@ struct DatasetIntrinsics {
 // intrinsics that make the table planar, estimated from up to eight of its images (depth_geometry.h), or with
 // kNominal (and for any other depth) the nominal Kinect intrinsics.
 DatasetIntrinsics ChooseDatasetIntrinsics(const Dataset& ds, const std::filesystem::path& path, RangeModel model);
-
-// {"source", "fx", "fy", "cx", "cy"} and, when estimated, "images_fitted", "images_used",
-// "table_residual_mm_median_{nominal,estimated}", "table_within_5mm_{nominal,estimated}".
-nlohmann::json ToJson(const DatasetIntrinsics& d);
 
 struct RefineCounts {
   size_t grasps = 0;

@@ -1,14 +1,14 @@
-// The synthetic dataset on disk: Cornell's layout plus scene.json, intrinsics.json and z.txt.
+// The synthetic dataset on disk: Cornell's layout plus scene.json, intrinsics.json (dataset_writer_io.cc) and z.txt.
 #include <grasp/sim/synth.h>
 
 #include <cstdio>
 #include <sstream>
-
-#include <nlohmann/json.hpp>
+#include <vector>
 
 #include <grasp/core/image_io.h>
 #include <grasp/core/io_util.h>
 #include <grasp/detect/dataset.h>
+#include <grasp/sim/dataset_writer_io.h>
 
 namespace grasp::sim {
 
@@ -20,7 +20,7 @@ SynthSummary WriteSynthDataset(const std::filesystem::path& out_dir, int count, 
     throw InputError("synth: ids must lie in 1035..9999 (Cornell uses 0000..1034); got " + std::to_string(first_id) +
                      ".." + std::to_string(first_id + count - 1));
   SynthSummary sum;
-  nlohmann::json scenes = nlohmann::json::array();
+  std::vector<SynthScene> scenes;
   std::ostringstream ztxt;
   for (int i = 0; i < count; ++i) {
     char id[16];
@@ -48,28 +48,15 @@ SynthSummary WriteSynthDataset(const std::filesystem::path& out_dir, int count, 
       }
     for (size_t k = 0; k < pos.size() + neg.size(); ++k)
       ztxt << (first_id + i) << " " << main_object << " synthetic_" << desc << " none\n";
-    scenes.push_back(ToJson(s));
+    scenes.push_back(s);
     ++sum.scenes;
     sum.objects += static_cast<int>(s.objects.size());
     for (const auto& o : s.objects) sum.graspable_objects += o.graspable();
     sum.positives += static_cast<int>(pos.size());
     sum.negatives += static_cast<int>(neg.size());
   }
-  const auto& g = opt.gripper;
-  nlohmann::json root = {
-      {"format", "grasp-synth/1"},
-      {"depth_kind", "z"},
-      {"depth_file", opt.depth_format == "png" ? "pcdXXXXd.png, 16-bit millimetres" : "pcdXXXXd.tiff, float32 metres"},
-      {"depth_holes", "0"},
-      {"frames", "table: z up, table surface z = 0; camera: OpenCV (x right, y down, z forward); metres"},
-      {"intrinsics", ToJson(opt.intrinsics)},
-      {"gripper", ToJson(g)},
-      {"seed", seed},
-      {"first_id", first_id},
-      {"scenes", scenes}};
   WriteFileAtomic(out_dir / "z.txt", ztxt.str());
-  WriteFileAtomic(out_dir / "intrinsics.json", ToJson(opt.intrinsics).dump(1) + "\n");
-  WriteFileAtomic(out_dir / "scene.json", root.dump(1) + "\n");
+  WriteSynthIndex(out_dir, scenes, opt, seed, first_id);
   return sum;
 }
 

@@ -1,8 +1,9 @@
-// Scenes to and from JSON (scene.json's "scenes" entries).
-#include <grasp/sim/synth.h>
+// Scenes to and from JSON (synth_io.h: scene.json's "scenes" entries).
+#include <grasp/sim/synth_io.h>
 
 #include <nlohmann/json.hpp>
 
+#include <grasp/core/camera_io.h>
 #include <grasp/core/io_util.h>
 #include <grasp/core/json_io.h>
 

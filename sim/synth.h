@@ -20,7 +20,6 @@
 #include <vector>
 
 #include <Eigen/Geometry>
-#include <nlohmann/json_fwd.hpp>
 #include <opencv2/core.hpp>
 
 #include <grasp/core/camera.h>
@@ -126,9 +125,6 @@ std::vector<LabelledGrasp> NegativeRects(const SynthScene& scene, const SynthOpt
 // The image rectangle of a 3-D grasp: centre at the object's top surface, opening along the closing axis.
 GraspRect ProjectGrasp(const SynthScene& scene, const Eigen::Vector3d& center_in_table,
                        const Eigen::Vector3d& closing_axis_in_table, double opening_m, double plate_m);
-
-nlohmann::json ToJson(const SynthScene& s);
-SynthScene SynthSceneFromJson(const nlohmann::json& j, const JsonPlace& where);
 
 struct SynthSummary {
   int scenes = 0, objects = 0, graspable_objects = 0, positives = 0, negatives = 0;

@@ -6,6 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <grasp/calibrate/recording_io.h>
 #include <grasp/core/image_io.h>
 #include <grasp/core/io_util.h>
 

@@ -21,22 +21,34 @@
 #include "tests/test_util.h"
 #include <grasp/calibrate/calibration_io.h>
 #include <grasp/calibrate/calibration_plan.h>
+#include <grasp/calibrate/calibration_plan_io.h>
 #include <grasp/calibrate/recording.h>
+#include <grasp/calibrate/recording_io.h>
 #include <grasp/core/camera.h>
 #include <grasp/core/camera_file.h>
+#include <grasp/core/camera_file_io.h>
+#include <grasp/core/camera_io.h>
 #include <grasp/core/gripper.h>
+#include <grasp/core/gripper_io.h>
 #include <grasp/core/json_io.h>
 #include <grasp/detect/dataset.h>
 #include <grasp/detect/eval.h>
+#include <grasp/detect/eval_io.h>
 #include <grasp/detect/predictions.h>
+#include <grasp/detect/predictions_io.h>
 #include <grasp/detect/split.h>
+#include <grasp/detect/split_io.h>
 #include <grasp/pipeline/targets.h>
 #include <grasp/detect/grasp_record_io.h>
+#include <grasp/pipeline/targets_io.h>
 #include <grasp/refine/dataset_refine.h>
 #include <grasp/sim/synth.h>
 #ifdef GRASP_EDGE_WITH_NET
 #include <grasp/detect/net/config.h>
+#include <grasp/detect/net/config_io.h>
 #include <grasp/detect/net/trainer.h>
+#include <grasp/detect/net/trainer_io.h>
+#include <grasp/sim/synth_io.h>
 #endif
 
 namespace grasp {

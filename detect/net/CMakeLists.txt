@@ -1,9 +1,11 @@
 # detect_net: the REM network in libtorch, training and inference. Torch's headers and flags stay private to it
 # (-D_GLIBCXX_USE_CXX11_ABI among them): the installed headers (HEADERS) include no libtorch; darknet.h,
 # rotation_conv.h, grasp_net.h, grasp_loss.h, model_file.h and checkpoint.h are internal (tests of them link torch themselves).
+# study_io.h (study.cc's JSON) is internal too.
 grasp_library(detect_net DIR detect/net
-  SOURCES config.cc darknet.cc rotation_conv.cc grasp_net.cc grasp_loss.cc model_file.cc checkpoint.cc detector.cc trainer.cc train_config.cc train_data.cc study.cc bench.cc
+  SOURCES config.cc config_io.cc darknet.cc rotation_conv.cc grasp_net.cc grasp_loss.cc model_file.cc checkpoint.cc
+          detector.cc trainer.cc train_config.cc trainer_io.cc train_data.cc study.cc study_io.cc bench.cc bench_io.cc
   PUBLIC grasp::detect
   PRIVATE ${TORCH_LIBRARIES}
-  HEADERS config.h detector.h trainer.h study.h bench.h)
+  HEADERS config.h config_io.h detector.h trainer.h trainer_io.h study.h bench.h bench_io.h)
 target_compile_options(grasp_detect_net PRIVATE -Wno-unused-parameter)

@@ -1,12 +1,11 @@
 // The detector networks' latency at batch 1 on this machine's cores (what `grasp bench detect` reports): the full
-// networks with and without the REM, the shipped model, interleaved paired ratios, and a width x size sweep.
+// networks with and without the REM, the shipped model, interleaved paired ratios, and a width x size sweep. The
+// measuring, which writes its report as JSON as it goes, is in bench_io.h.
 #pragma once
 
 #include <filesystem>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json_fwd.hpp>
 
 namespace grasp::net {
 
@@ -21,12 +20,5 @@ struct BenchDetectOptions {
   std::vector<int> sweep_sizes;      // ...and input sizes (multiples of 32; empty: `size`)
   void Check() const;                // throws InputError naming the field
 };
-
-// The report: {"input": {size, batch}, "threads", "runs", "full_rem", "full_plain", "rem_over_plain_paired",
-// "shipped" (with "model", or null numbers and a "note" when there is no model file),
-// "shipped_rem_over_plain_paired" (REM models), "sweep" (when asked), "rem_over_plain"}; each measurement
-// {latency_ms_median, gflop, gflops_per_s, parameters, width, rem, rem_channels}, each paired ratio
-// {median, p10, p90, mad, pairs}.
-nlohmann::json BenchDetect(const BenchDetectOptions& opt);
 
 }  // namespace grasp::net

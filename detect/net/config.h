@@ -1,13 +1,10 @@
 // The detector network's description, torch-free: its shape (GraspNetConfig), its loss weights, and a model file's
-// meta data (ModelMeta) with their JSON. What a user of grasp::detect_net sees of the network; the libtorch
-// modules themselves (grasp_net.h, darknet.h, rotation_conv.h, grasp_loss.h, model_file.h) are internal.
+// meta data (ModelMeta); their JSON is in config_io.h. What a user of grasp::detect_net sees of the network; the
+// libtorch modules themselves (grasp_net.h, darknet.h, rotation_conv.h, grasp_loss.h, model_file.h) are internal.
 #pragma once
 
 #include <string>
 
-#include <nlohmann/json_fwd.hpp>
-
-#include <grasp/core/json_io.h>
 #include <grasp/detect/augment.h>
 #include <grasp/detect/rgbd_encoding.h>
 
@@ -29,13 +26,6 @@ struct GraspNetConfig {
   int rem_channels = 256;  // at width 1.0; sets the module's cost
   void Check() const;      // throws std::invalid_argument naming the bad field
 };
-nlohmann::json ToJson(const GraspNetConfig& c);
-// Every key optional (the defaults above), unknown keys refused: width in (0, 4], anchors 1 or 7, angle_head reg,
-// cls or rot, rem_channels 8..65536. Throws InputError naming the value's pointer ("c.json: /net/width: ...").
-GraspNetConfig GraspNetConfigFromJson(const JsonIn& j);
-GraspNetConfig GraspNetConfigFromJson(const nlohmann::json& j, const JsonPlace& where);
-// augment.crop_px and input_px (32..8192, input_px a multiple of 32), where present.
-void ReadAugmentSizes(const JsonIn& augment, AugmentOptions* o);
 
 // Floating-point operations of one forward pass (multiply-adds counted as 2), convolutions only, for an input of
 // size x size pixels (batch 1). Counted from the layer table, not measured.
@@ -75,7 +65,5 @@ struct ModelScale {
   std::string Describe() const;  // "487 px/m, recorded in the model file" or "... assumed (Cornell's) ..."
 };
 ModelScale ScaleOf(const ModelMeta& m);
-nlohmann::json ToJson(const ModelMeta& m);
-ModelMeta ModelMetaFromJson(const nlohmann::json& j, const JsonPlace& where);
 
 }  // namespace grasp::net

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include <grasp/core/io_util.h>
+#include <grasp/detect/net/config_io.h>
 #include <grasp/detect/net/darknet.h>
 #include <grasp/detect/net/grasp_loss.h>
 #include <grasp/detect/net/model_file.h>

@@ -10,6 +10,7 @@
 #include <grasp/core/io_util.h>
 #include <grasp/core/json_io.h>
 #include <grasp/core/zip_reader.h>
+#include <grasp/detect/net/config_io.h>
 
 namespace grasp::net {
 

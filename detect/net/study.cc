@@ -7,11 +7,11 @@
 #include <set>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
-
 #include <grasp/core/image_io.h>
 #include <grasp/core/io_util.h>
-#include <grasp/core/json_io.h>
+#include <grasp/detect/predictions_io.h>
+#include <grasp/detect/split_io.h>
+#include <grasp/detect/net/study_io.h>
 
 namespace grasp::net {
 
@@ -99,13 +99,6 @@ ImagePredictions ToImagePredictions(const std::string& id, const Detection& d, d
   return RankedPredictions(id, d.ranked, threshold);
 }
 
-std::string StudyTitle(const TrainConfig& cfg, SplitKind kind) {
-  const nlohmann::json net_cfg = ToJson(cfg.net);
-  return net_cfg["angle_head"].get<std::string>() + (cfg.net.rem ? " + REM" : "") + ", " +
-         std::to_string(cfg.net.anchors) + " anchor(s), width " + net_cfg["width"].dump() + ", " + ToString(kind) +
-         "-wise";
-}
-
 PlotSeries ValidationCurve(const fs::path& log_csv, const std::string& label) {
   PlotSeries s{label, {}, {}};
   for (const EpochLog& e : ReadTrainLog(log_csv))
@@ -172,7 +165,7 @@ std::optional<StudyReport> RunStudy(const TrainConfig& cfg, const Dataset& ds, c
   const Split split = MakeSplit(ds, opt.split);
   CreateOutputFolder(out);
   if (fs::exists(out / "split.json")) {
-    if (ToJson(LoadSplit(out / "split.json")) != ToJson(split))
+    if (!SameSplitJson(LoadSplit(out / "split.json"), split))
       throw InputError((out / "split.json").string() +
                        ": the study folder holds a different split (other kind, k, seed or data)");
   } else {
@@ -210,11 +203,7 @@ std::optional<StudyReport> RunStudy(const TrainConfig& cfg, const Dataset& ds, c
   eo.split = &split;
   rep.eval = Evaluate(ds, all, eo);
   rep.title = !opt.title.empty() ? opt.title : StudyTitle(cfg, opt.split.kind);
-  nlohmann::json j = ToJson(rep.eval);
-  j["title"] = rep.title;
-  j["config"] = ToJson(cfg);
-  j["best_epochs"] = rep.best_epochs;
-  WriteFileAtomic(out / "report.json", j.dump(1) + "\n");
+  SaveStudyReport(out / "report.json", rep, cfg);
   rep.markdown = StudyMarkdown(rep.title, rep.eval, rep.best_epochs);
   rep.markdown_path = out / "report.md";
   WriteFileAtomic(rep.markdown_path, rep.markdown);
@@ -230,11 +219,8 @@ StudySummary SummarizeStudies(const std::vector<fs::path>& studies) {
   md << "| study | folds | IoU 0.25 | IoU 0.30 | IoU 0.35 |\n|---|---|---|---|---|\n"
      << std::fixed << std::setprecision(1);
   for (const fs::path& s : studies) {
-    const std::string where = (s / "report.json").string();
-    const nlohmann::json j = ReadJsonFile(s / "report.json");
-    const EvalReport r = EvalReportFromJson(j, where);
     std::string title = s.string();
-    JsonIn(j, where).Get("title", &title);
+    const EvalReport r = LoadStudyReport(s / "report.json", &title);
     md << "| " << title << " | " << r.folds.size();
     for (size_t t = 0; t < r.thresholds.size(); ++t) {
       md << " | " << 100 * r.mean[t];

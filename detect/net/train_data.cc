@@ -6,12 +6,10 @@
 #include <cmath>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <grasp/core/image_io.h>
 #include <grasp/core/io_util.h>
-#include <grasp/core/json_io.h>
 #include <grasp/core/math.h>
 #include <grasp/core/plot.h>
 

@@ -15,10 +15,12 @@
 #include <grasp/core/math.h>
 #include <grasp/core/plot.h>
 #include <grasp/detect/net/checkpoint.h>
+#include <grasp/detect/net/config_io.h>
 #include <grasp/detect/net/darknet.h>
 #include <grasp/detect/net/grasp_loss.h>
 #include <grasp/detect/net/grasp_net.h>
 #include <grasp/detect/net/model_file.h>
+#include <grasp/detect/net/trainer_io.h>
 
 namespace grasp::net {
 

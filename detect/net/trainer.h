@@ -1,8 +1,8 @@
 // Training the detector: its config file, the loop with checkpoints and resume, validation per epoch, and top-1
 // scoring of a model on labelled frames.
 //
-// Config file ("grasp-train/1", JSON; every key optional, unknown keys rejected; files written before "format"
-// carry "schema": "grasp-train/1", also read):
+// Config file ("grasp-train/1", JSON, read and written by trainer_io.h; every key optional, unknown keys rejected;
+// files written before "format" carry "schema": "grasp-train/1", also read):
 //   {"format": "grasp-train/1",
 //    "net": {"width": 0.25, "anchors": 1, "angle_head": "cls", "rem": true, "rotation_activation": true,
 //            "rem_channels": 256},
@@ -37,7 +37,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
 #include <grasp/detect/augment.h>
@@ -86,10 +85,6 @@ struct TrainConfig {
   void Check() const;  // throws InputError naming the field
   ModelMeta Meta() const { return {net, augment, encoding, train_px_per_m}; }
 };
-nlohmann::json ToJson(const TrainConfig& c);
-// Throws InputError naming `where` and the key.
-TrainConfig TrainConfigFromJson(const nlohmann::json& j, const JsonPlace& where);
-TrainConfig LoadTrainConfig(const std::filesystem::path& path);
 
 // One labelled frame, encoded once (CV_8UC3: R, G and the encoded depth times 255), at the original camera frame's
 // pixel scale: an RGB-only view (the supplement) is resized by 1 / pixel_scale (224 -> 320 px, so that after the

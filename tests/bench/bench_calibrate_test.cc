@@ -1,4 +1,5 @@
 #include <grasp/bench/bench_calibrate.h>
+#include <grasp/bench/bench_calibrate_io.h>
 
 #include <cmath>
 

@@ -1,4 +1,5 @@
 #include <grasp/calibrate/calibrate_recording.h>
+#include <grasp/calibrate/calibrate_recording_io.h>
 
 #include <cmath>
 

@@ -1,4 +1,5 @@
 #include <grasp/calibrate/calibration_plan.h>
+#include <grasp/calibrate/calibration_plan_io.h>
 
 #include <gtest/gtest.h>
 

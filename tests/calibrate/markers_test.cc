@@ -1,4 +1,5 @@
 #include <grasp/calibrate/markers.h>
+#include <grasp/calibrate/markers_io.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

@@ -1,4 +1,5 @@
 #include <grasp/calibrate/recording.h>
+#include <grasp/calibrate/recording_io.h>
 
 #include <gtest/gtest.h>
 

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <grasp/core/camera_file_io.h>
 #include <grasp/core/io_util.h>
 #include <grasp/core/npy.h>
 #include "tests/test_util.h"

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <grasp/core/camera_io.h>
 #include <grasp/core/io_util.h>
 #include "tests/test_util.h"
 

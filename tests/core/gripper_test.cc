@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <grasp/core/gripper_io.h>
 #include <grasp/core/io_util.h>
 
 namespace grasp {

@@ -1,4 +1,5 @@
 #include <grasp/detect/eval.h>
+#include <grasp/detect/eval_io.h>
 
 #include <cmath>
 

@@ -1,7 +1,9 @@
 #include <grasp/detect/predictions.h>
+#include <grasp/detect/predictions_io.h>
 
 #include <gtest/gtest.h>
 
+#include <grasp/core/camera_file_io.h>
 #include <grasp/core/io_util.h>
 #include <grasp/core/math.h>
 #include "tests/test_util.h"
@@ -22,8 +24,9 @@ TEST(Predictions, RoundTripKeepsExtraFields) {
   EXPECT_EQ(p.images[0].grasps[1].rect.score, 1.0);                 // default score
   SavePredictions(t / "out.json", p);
   const Predictions q = LoadPredictions(t / "out.json");
-  EXPECT_EQ(q.images[0].grasps[0].extra["gripper_note"]["opening_mm"], 21.5);
-  EXPECT_EQ(q.images[0].extra["camera"], "k1");
+  EXPECT_EQ(nlohmann::json::parse(q.images[0].grasps[0].extra_json)["gripper_note"]["opening_mm"], 21.5);
+  EXPECT_EQ(nlohmann::json::parse(q.images[0].extra_json)["camera"], "k1");
+  EXPECT_TRUE(q.images[0].grasps[1].extra_json.empty()) << q.images[0].grasps[1].extra_json;
   EXPECT_TRUE(q.images[1].grasps.empty());
 }
 
@@ -38,7 +41,7 @@ TEST(Predictions, TheRefinersKeysAreCheckedWhereTheyAre) {
   ASSERT_TRUE(g.candidate && g.grasp3d && g.grasp3d->pose);
   EXPECT_FALSE(*g.candidate);
   EXPECT_EQ(g.grasp3d->pose->opening_mm, 30);
-  EXPECT_TRUE(g.extra.empty()) << g.extra.dump();
+  EXPECT_TRUE(g.extra_json.empty()) << g.extra_json;
   const auto message = [](const nlohmann::json& bad) {
     try {
       PredictionsFromJson(bad, "r.json");
@@ -64,7 +67,7 @@ TEST(Predictions, TheRefinersKeysAreCheckedWhereTheyAre) {
 // The record of what the grasps were refined for round-trips; a bad one is named by its pointer.
 TEST(Predictions, TheGripperAndCameraRecordRoundTrips) {
   Predictions p;
-  p.images.push_back({"a", {}, nlohmann::json::object()});
+  p.images.push_back({"a", {}, ""});
   EXPECT_FALSE(ToJson(p).contains("gripper"));
   EXPECT_FALSE(ToJson(p).contains("camera"));
   GripperModel g;

@@ -1,4 +1,5 @@
 #include <grasp/detect/split.h>
+#include <grasp/detect/split_io.h>
 
 #include <map>
 #include <set>

@@ -1,4 +1,5 @@
 #include <grasp/detect/net/bench.h>
+#include <grasp/detect/net/bench_io.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

@@ -1,5 +1,6 @@
 // config.h (the torch-free network description) and the model file it describes (model_file.h, detector.h).
 #include <grasp/detect/net/config.h>
+#include <grasp/detect/net/config_io.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

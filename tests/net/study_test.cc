@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <grasp/core/io_util.h>
+#include <grasp/detect/eval_io.h>
 #include "tests/test_util.h"
 
 namespace grasp::net {

@@ -1,4 +1,5 @@
 #include <grasp/detect/net/trainer.h>
+#include <grasp/detect/net/trainer_io.h>
 
 #include <fstream>
 #include <sstream>
@@ -15,6 +16,7 @@
 #include <grasp/detect/net/grasp_loss.h>
 #include <grasp/detect/net/grasp_net.h>
 #include <grasp/detect/net/model_file.h>
+#include <grasp/detect/net/config_io.h>
 #include <grasp/detect/net/study.h>
 #include "tests/test_util.h"
 

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <grasp/pipeline/dataset_report_io.h>
 #include <grasp/sim/synth.h>
 #include "tests/test_util.h"
 

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <grasp/core/io_util.h>
+#include <grasp/pipeline/targets_io.h>
 #include <grasp/refine/refiner.h>
 
 namespace grasp::pipeline {

@@ -10,6 +10,8 @@
 #include <grasp/core/io_util.h>
 #include <grasp/detect/grasp_record_io.h>
 #include <grasp/detect/predictions.h>
+#include <grasp/detect/predictions_io.h>
+#include <grasp/refine/dataset_refine_io.h>
 
 namespace grasp::refine {
 namespace {
@@ -110,7 +112,7 @@ TEST(RefinedIo, StoreRefinementKeepsTheInputAndItsScore) {
   EXPECT_EQ(g.refine_report->dominant, "edge");
   // In the file: the refinement's keys beside the rectangle, and they read back as the same values.
   Predictions p;
-  p.images.push_back({"a", {g}, nlohmann::json::object()});
+  p.images.push_back({"a", {g}, ""});
   const nlohmann::json j = ToJson(p);
   const nlohmann::json& o = j.at("images").at(0).at("grasps").at(0);
   EXPECT_EQ(o.at("input").at("x"), 90);
@@ -124,7 +126,7 @@ TEST(RefinedIo, StoreRefinementKeepsTheInputAndItsScore) {
   EXPECT_EQ(b.input->score, 0.75);
   EXPECT_TRUE(b.grasp3d->force_closure);
   EXPECT_EQ(b.refine_report->shares.size(), 2u);
-  EXPECT_TRUE(b.extra.empty()) << b.extra.dump();
+  EXPECT_TRUE(b.extra_json.empty()) << b.extra_json;
   EXPECT_EQ(ToJson(back), j);
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <grasp/calibrate/hand_eye.h>
+#include <grasp/calibrate/recording_io.h>
 #include <grasp/core/io_util.h>
 #include "tests/test_util.h"
 

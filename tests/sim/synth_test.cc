@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <grasp/core/camera_io.h>
 #include <grasp/core/math.h>
 #include <grasp/detect/dataset.h>
+#include <grasp/sim/synth_io.h>
 #include "tests/synth_fixtures.h"
 #include "tests/test_util.h"
 

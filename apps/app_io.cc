@@ -1,0 +1,15 @@
+#include "apps/app_io.h"
+
+#include <iostream>
+
+#include <grasp/core/io_util.h>
+
+namespace grasp::app {
+
+void Emit(const nlohmann::json& j, const std::string& path) {
+  const std::string text = j.dump(2) + "\n";
+  if (!path.empty()) WriteFileAtomic(path, text);
+  std::cout << text;
+}
+
+}  // namespace grasp::app

@@ -1,0 +1,20 @@
+// The JSON of trainer.h's TrainConfig: the config file ("grasp-train/1", the keys trainer.h's comment lists), as a
+// run folder's config.json holds it too; torch-free.
+#pragma once
+
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include <grasp/core/json_io.h>
+#include <grasp/detect/net/config_io.h>
+#include <grasp/detect/net/trainer.h>
+
+namespace grasp::net {
+
+nlohmann::json ToJson(const TrainConfig& c);
+// Throws InputError naming `where` and the key.
+TrainConfig TrainConfigFromJson(const nlohmann::json& j, const JsonPlace& where);
+TrainConfig LoadTrainConfig(const std::filesystem::path& path);
+
+}  // namespace grasp::net
