@@ -9,7 +9,7 @@
 #include <grasp/core/gripper.h>
 #include <grasp/core/gripper_io.h>
 #include <grasp/core/image_io.h>
-#include <grasp/detect/depth_blob_detector.h>
+#include <grasp/pipeline/detect_frame.h>
 #include <grasp/bench/bench_real_io.h>
 
 namespace grasp::app {
@@ -17,8 +17,9 @@ namespace grasp::app {
 void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
   struct Opt {
     std::string dataset, method = "rem", model, gripper, out, nominal = "gqcnn_primesense", overlay_dir;
-    int top_k = 5, trials = 10, candidates = 100, restarts = 3;
-    double threshold = 0.0;
+    // The detector's request: `grasp detect --camera`'s defaults (pipeline/detect_frame.h).
+    int top_k = 5, trials = 10, candidates = pipeline::FrameDetectOptions{}.detector_candidates, restarts = 3;
+    double threshold = pipeline::FrameDetectOptions{}.detector_threshold;
     bool json = false, all_detections = false, no_centring = false, overlay_jpeg = false, no_proposals = false;
     int overlay_width = 0;
   };
@@ -82,7 +83,7 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
            detect = FrameDetectorWithModel(model, o->threshold, &opt.model_px_per_m, o->candidates, &opt.model_scale);
            std::cerr << "model scale: " << opt.model_scale << "\n";
          } else {
-           detect = [](const cv::Mat&, const cv::Mat& depth) { return DetectDepthBlobs(depth).grasps; };
+           detect = pipeline::DepthBlobFrameDetector();
          }
          const bench::RealBenchResult r = bench::RunRealBench(o->dataset, detect, opt);
          const nlohmann::json j = bench::ToJson(r, opt);

@@ -8,6 +8,7 @@
 #include <grasp/core/camera_file.h>
 #include <grasp/core/camera_io.h>
 #include <grasp/core/frame_folder.h>
+#include <grasp/core/gripper_io.h>
 #include <grasp/pipeline/demo.h>
 #include <grasp/pipeline/detect_frame.h>
 #include <grasp/arm/execute.h>
@@ -34,8 +35,9 @@ std::string IdFromRgbPath(const std::filesystem::path& rgb) {
 
 void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
   struct Opts {
-    std::string method, rgb, depth, dir, out, overlay, overlay_dir, id, intrinsics, model, camera;
+    std::string method, rgb, depth, dir, out, overlay, overlay_dir, id, intrinsics, model, camera, gripper;
     double opening_mm = 0, threshold = 0.25;
+    int candidates = pipeline::FrameDetectOptions{}.detector_candidates, keep = pipeline::FrameDetectOptions{}.keep;
     bool all_detections = false;
   };
   auto o = std::make_shared<Opts>();
@@ -45,8 +47,19 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
                   "searches the frame resized to the pixel scale it was trained at");
   sub->add_option("--model", o->model,
                   "REM model file (grasp train's best.pt, or data/models/...): the whole frame is searched");
-  RealOption(sub->add_option("--threshold", o->threshold, "With --model: confidence from which a grasp is a candidate"),
+  RealOption(sub->add_option("--threshold", o->threshold,
+                             "With --model: confidence from which a grasp is a candidate (without --camera also the "
+                             "least a detection scores to be written, the best always)"),
              NumberRange::Closed(0, 1));
+  IntOption(sub->add_option("--candidates", o->candidates,
+                            "With --camera: rectangles the detector is asked for (after NMS, whatever their score), "
+                            "for the ranking on objects to choose from"),
+            NumberRange::Closed(1, 1000));
+  IntOption(sub->add_option("--keep", o->keep, "With --camera: detections written, best first (0: all)"),
+            NumberRange::Closed(0, 1000));
+  sub->add_option("--gripper", o->gripper,
+                  "With --camera: gripper JSON whose opening a detection must not exceed to span an object "
+                  "(default: the Dobot Magician's)");
   sub->add_flag("--all-detections", o->all_detections,
                 "With --camera and --model: the detector's ranking as it stands (default: only the detections on "
                 "objects found on the table from depth, those whose closing line spans the object first)");
@@ -122,13 +135,17 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
              depth = ReadDepth(o->depth);
              if (rgb.size() != depth.size()) throw InputError(o->depth + ": depth size differs from " + o->rgb + "'s");
            }
-           if (frame && !o->model.empty()) {
+           if (frame) {
+             // The chain `grasp bench real` runs, with the same defaults (pipeline/detect_frame.h).
              pipeline::FrameDetectOptions fo;
-             std::string model_scale;
-             // On objects: up to 100 rectangles for the filter to choose from.
-             const auto detect = FrameDetectorWithModel(o->model, o->threshold, &fo.model_px_per_m,
-                                                        o->all_detections ? 20 : 100, &model_scale);
              fo.find_objects = fo.objects_only = !o->all_detections;
+             fo.detector_candidates = o->candidates, fo.keep = o->keep;
+             if (!o->gripper.empty()) fo.max_opening_m = LoadGripper(o->gripper).max_opening_m;
+             std::string model_scale = "none: the depth-blob baseline";
+             const pipeline::FrameDetector detect =
+                 o->model.empty() ? pipeline::DepthBlobFrameDetector(opt)
+                                  : FrameDetectorWithModel(o->model, fo.detector_threshold, &fo.model_px_per_m,
+                                                           fo.detector_candidates, &model_scale);
              const pipeline::FrameDetection d =
                  pipeline::DetectFrame(detect, rgb, depth, frame->camera.depth_kind, frame->camera.intrinsics, fo);
              std::cerr << "scale: " << d.scale.how << " (model " << model_scale << ")\n";
@@ -140,6 +157,8 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
              else if (fo.find_objects)
                std::cerr << "objects: none found (" << d.no_objects << "): the detector's ranking kept\n";
              p.images.push_back(RankedPredictions(id, d.ranked, o->threshold));
+             if (o->model.empty())  // the baseline's scores are no confidences: no candidate flag
+               for (PredictedGrasp& g : p.images.back().grasps) g.candidate.reset();
            } else {
              p.images.push_back(o->model.empty() ? DepthBlobPredictions(id, depth, opt)
                                                  : DetectImageWithModel(o->model, id, rgb, depth, o->threshold));

@@ -79,10 +79,12 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
 
   // The chain of `grasp detect --camera` (detect_frame.h) on the prepared scene's table.
   t0 = std::chrono::steady_clock::now();
-  FrameDetectOptions fo;
+  FrameDetectOptions fo;  // the defaults of `grasp detect --camera`, the gripper's opening for the spanning rule
   fo.model_px_per_m = opt.model_px_per_m;
   fo.objects_only = opt.objects_only;
   fo.tabletop = opt.tabletop;
+  fo.max_opening_m = opt.refine.gripper.max_opening_m;
+  fo.keep = std::max(fo.keep, opt.top_k);
   const FrameDetection fd = DetectFrame(detect, f.bgr, f.depth.depth_m, f.camera.depth_kind, K, fo, &scene);
   r.detect_ms = Ms(t0);
   r.scale = fd.scale;
@@ -112,15 +114,12 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
   cv::Mat labels;  // the mask's objects, where the frame has a mask
   if (!f.mask.empty()) cv::connectedComponents(f.mask > 0, labels, 8, CV_32S);
   if (!f.mask.empty() && !ranked.empty()) {
+    // The ranking's spanning rule (3 px beyond w/2, no wider than the gripper opens) against the mask's objects.
+    const auto label_at = [&labels](double x, double y) { return LabelAt(labels, x, y); };
     const auto check = [&](const GraspRect& top, std::optional<bool>* on, std::optional<bool>* leaves) {
       const int obj = LabelAt(labels, top.x, top.y);
       *on = obj > 0;
-      if (obj > 0) {
-        const Eigen::Vector2d dir(std::cos(top.theta), -std::sin(top.theta));
-        const Eigen::Vector2d a = Eigen::Vector2d(top.x, top.y) - 0.5 * top.w * dir;
-        const Eigen::Vector2d b = Eigen::Vector2d(top.x, top.y) + 0.5 * top.w * dir;
-        *leaves = LabelAt(labels, a.x(), a.y()) != obj && LabelAt(labels, b.x(), b.y()) != obj;
-      }
+      if (obj > 0) *leaves = SpansObject(top, label_at, obj, fd.span);
     };
     check(ranked.front(), &r.top1_on_object, &r.top1_line_leaves_object);
     check(detected.front(), &r.detector_top1_on_object, &r.detector_top1_line_leaves_object);

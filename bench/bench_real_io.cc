@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <grasp/core/math.h>
+#include <grasp/pipeline/detect_frame.h>
 
 namespace grasp::bench {
 
@@ -151,6 +152,7 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
   return {{"format", "grasp-bench-real/1"},
           {"top_k", opt.top_k},
           {"objects_only", opt.objects_only},
+          {"span_margin_px", pipeline::FrameDetectOptions{}.span_margin_px},
           {"gripper_max_opening_mm", 1000 * opt.refine.gripper.max_opening_m},
           {"model_px_per_m", opt.model_px_per_m},
           {"model_scale", opt.model_scale},

@@ -18,12 +18,22 @@ FrameDetection DetectFrame(const FrameDetector& detect, const cv::Mat& bgr, cons
       d.no_objects = e.what();
     }
   }
-  if (opt.model_px_per_m > 0)
+  if (opt.model_px_per_m > 0) {
     d.scale = ScaleForFrame(depth_m, K, opt.model_px_per_m, table ? &*table : nullptr);
-  else
+  } else {
     d.scale.how = "the frame's own scale";
+    if (table) {
+      d.scale.table_distance_m = TableDistanceAlongAxis(depth_m, K, nullptr, &*table);
+      d.scale.frame_px_per_m = 0.5 * (K.fx + K.fy) / *d.scale.table_distance_m;
+    }
+  }
+  d.span = SpanRuleFor(opt.max_opening_m, d.scale.frame_px_per_m.value_or(0), opt.span_margin_px);
   d.detected = DetectAtScale(detect, bgr, depth_m, d.scale.factor);
-  d.ranked = d.detected;
+  const auto kept = [&opt](std::vector<GraspRect> r) {
+    if (opt.keep > 0 && static_cast<int>(r.size()) > opt.keep) r.resize(opt.keep);
+    return r;
+  };
+  d.ranked = kept(d.detected);
   if (!opt.find_objects && !opt.objects_only) return d;
   if (scene) {
     d.objects = refine::SegmentTabletop(scene->height_m, depth_m > 0, K, scene->table.plane, opt.tabletop);
@@ -35,9 +45,13 @@ FrameDetection DetectFrame(const FrameDetector& detect, const cv::Mat& bgr, cons
     }
   }
   if (!d.objects) return d;
-  d.on_objects = OnObjects(d.detected, *d.objects);
-  if (opt.objects_only && !d.on_objects.empty()) d.ranked = d.on_objects;
+  d.on_objects = OnObjects(d.detected, *d.objects, d.span);
+  if (opt.objects_only && !d.on_objects.empty()) d.ranked = kept(d.on_objects);
   return d;
+}
+
+FrameDetector DepthBlobFrameDetector(const DepthBlobOptions& opt) {
+  return [opt](const cv::Mat&, const cv::Mat& depth) { return DetectDepthBlobs(depth, opt).grasps; };
 }
 
 }  // namespace grasp::pipeline

@@ -113,17 +113,38 @@ std::vector<GraspRect> RoundRobin(const std::vector<std::pair<int, GraspRect>>& 
 
 }  // namespace
 
-bool LineLeavesObject(const GraspRect& g, const refine::TabletopSegmentation& seg, int label) {
-  const double dx = 0.5 * g.w * std::cos(g.theta), dy = -0.5 * g.w * std::sin(g.theta);
-  return seg.LabelAt(g.x - dx, g.y - dy) != label && seg.LabelAt(g.x + dx, g.y + dy) != label;
+SpanRule SpanRuleFor(double max_opening_m, double px_per_m, double margin_px) {
+  SpanRule r;
+  r.margin_px = margin_px;
+  if (max_opening_m > 0 && px_per_m > 0) r.max_width_px = max_opening_m * px_per_m;
+  return r;
 }
 
-std::vector<GraspRect> OnObjects(const std::vector<GraspRect>& ranked, const refine::TabletopSegmentation& seg) {
+bool SpansObject(const GraspRect& g, const std::function<int(double, double)>& label_at, int label,
+                 const SpanRule& rule) {
+  if (rule.max_width_px > 0 && g.w > rule.max_width_px) return false;
+  // Every pixel step from w/2 to w/2 + margin on both sides, where the fingers' tips sit, off the object.
+  const double c = std::cos(g.theta), s = -std::sin(g.theta);
+  const int steps = std::max(0, static_cast<int>(std::ceil(rule.margin_px)));
+  for (int i = 0; i <= steps; ++i) {
+    const double t = 0.5 * g.w + (steps ? rule.margin_px * i / steps : 0.0);
+    if (label_at(g.x - t * c, g.y - t * s) == label || label_at(g.x + t * c, g.y + t * s) == label) return false;
+  }
+  return true;
+}
+
+bool SpansObject(const GraspRect& g, const refine::TabletopSegmentation& seg, int label, const SpanRule& rule) {
+  return SpansObject(
+      g, [&seg](double x, double y) { return seg.LabelAt(x, y); }, label, rule);
+}
+
+std::vector<GraspRect> OnObjects(const std::vector<GraspRect>& ranked, const refine::TabletopSegmentation& seg,
+                                 const SpanRule& rule) {
   std::vector<std::pair<int, GraspRect>> fits, rest;
   for (const GraspRect& g : ranked) {
     const int label = seg.LabelAt(g.x, g.y);
     if (label <= 0) continue;
-    (LineLeavesObject(g, seg, label) ? fits : rest).emplace_back(label, g);
+    (SpansObject(g, seg, label, rule) ? fits : rest).emplace_back(label, g);
   }
   std::vector<GraspRect> out = RoundRobin(fits);
   const std::vector<GraspRect> more = RoundRobin(rest);

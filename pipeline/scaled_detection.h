@@ -55,14 +55,28 @@ refine::TabletopSegmentation SegmentFrame(const cv::Mat& depth_m, DepthKind kind
                                           const refine::TabletopOptions& opt = {},
                                           const refine::TablePlaneResult* known = nullptr);
 
-// Whether the closing line of g (its centre +- w/2 along its closing direction, as the rectangle metric draws it)
-// ends off the object `label` of `seg` on both sides: the object fits between the open jaws along that line.
-bool LineLeavesObject(const GraspRect& g, const refine::TabletopSegmentation& seg, int label);
+// When a detection spans an object: along its closing direction, every pixel from w/2 to w/2 + `margin_px` at both
+// ends of its closing line lies off the object (the object, as its labels show it, fits between the open jaws with
+// room for the fingers' tips), and its w is no wider than the gripper opens (`max_width_px`, the opening at the
+// frame's scale; 0: no limit).
+// One rule for the ranking on objects (OnObjects) and for the benchmark's checks against masks (bench real).
+struct SpanRule {
+  double margin_px = 3;
+  double max_width_px = 0;
+};
+// The rule for a gripper opening `max_opening_m` wide, on a frame of `px_per_m` pixels per metre at the table (no
+// width limit when either is not positive).
+SpanRule SpanRuleFor(double max_opening_m, double px_per_m, double margin_px = 3);
+// Whether g spans the object `label`, with `label_at(x, y)` the label of the pixel at (x, y) (out of the frame: 0).
+bool SpansObject(const GraspRect& g, const std::function<int(double, double)>& label_at, int label,
+                 const SpanRule& rule);
+bool SpansObject(const GraspRect& g, const refine::TabletopSegmentation& seg, int label, const SpanRule& rule);
 
-// The detections whose centre lies on an object of `seg`: first those whose closing line leaves that object on
-// both sides (the object, as the depth segments it, fits the opening), then the others, each group round-robin over
-// the objects (every object's best, in the order of those scores, then every object's second best, and so on).
-// Detections off the objects are left out. Nothing here is learned or looks at masks.
-std::vector<GraspRect> OnObjects(const std::vector<GraspRect>& ranked, const refine::TabletopSegmentation& seg);
+// The detections whose centre lies on an object of `seg`: first those that span that object (SpansObject), then
+// the others, each group round-robin over the objects (every object's best, in the order of those scores, then
+// every object's second best, and so on). Detections off the objects are left out. Nothing here is learned or
+// looks at masks.
+std::vector<GraspRect> OnObjects(const std::vector<GraspRect>& ranked, const refine::TabletopSegmentation& seg,
+                                 const SpanRule& rule);
 
 }  // namespace grasp::pipeline

@@ -41,6 +41,13 @@ endif()
 add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:grasp> ${PROJECT_SOURCE_DIR})
 if(GRASP_WITH_TORCH)
   add_test(NAME cli_detector COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_detector_test.sh $<TARGET_FILE:grasp> ${PROJECT_SOURCE_DIR})
+  # detect --camera and bench real: the same top-1 on every masked real frame (one chain, one set of defaults).
+  add_test(NAME detect_matches_bench
+           COMMAND bash -c "d=\${GRASP_SHARED_DATA:-${PROJECT_SOURCE_DIR}/../shared/data}/rgbd_real/gqcnn_primesense; \
+if [ ! -d \$d ]; then echo \"no \$d: skipped\"; [ \"\${CI:-}\" = true ] && exit 1; exit 77; fi; \
+t=\$(mktemp -d) && python3 ${PROJECT_SOURCE_DIR}/scripts/detect_matches_bench.py $<TARGET_FILE:grasp> \$d \
+${PROJECT_SOURCE_DIR}/data/grippers/wide_parallel_jaw.json \$t; rc=\$?; rm -rf \$t; exit \$rc")
+  set_tests_properties(detect_matches_bench PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT OMP_NUM_THREADS=2)
 endif()
 
 grasp_test(cli_options_test cli_options_test.cc LIBS grasp_app)

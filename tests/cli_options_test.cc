@@ -153,6 +153,8 @@ const std::vector<Row> kTable = {
     {"gt", "--rotate", kSigned, "an angle, either sign"},
     {"detect", "--threshold", kZero, "every grasp a candidate"},
     {"detect", "--gripper-opening-mm", kZero, "no ranking by the gripper (the default)"},
+    {"detect", "--candidates", {}, ""},
+    {"detect", "--keep", kZero, "every detection written"},
     {"demo", "--count", {}, ""},
     {"demo", "--seed", kZero, "a seed like any other"},
     {"demo", "--table-z-mm", kSigned, "a height in the base frame, either sign"},
@@ -234,7 +236,7 @@ TEST(CliOptions, EveryNumericOptionIsInTheTable) {
   NumericOptions(app.get(), "", &options);
   std::set<std::string> table;
   for (const Row& r : kTable) table.insert(std::string(r.sub) + "|" + r.option);
-  EXPECT_GE(options.size(), NetworkBuilt() ? 81u : 70u);
+  EXPECT_GE(options.size(), NetworkBuilt() ? 83u : 72u);
   for (const std::string& o : options) EXPECT_TRUE(table.count(o)) << o << ": a numeric option missing from the table";
   for (const std::string& t : table)
     if (!options.count(t)) {

@@ -1,5 +1,6 @@
-// Detections on the objects found on the table (pipeline/scaled_detection.h, OnObjects): those whose closing line
-// spans their object first, every object's best before any object's second, detections off the objects left out.
+// Detections on the objects found on the table (pipeline/scaled_detection.h, OnObjects): those that span their
+// object first (SpansObject: the closing line's ends off it, with room for the fingers' tips, and no wider than the
+// gripper opens), every object's best before any object's second, detections off the objects left out.
 #include <gtest/gtest.h>
 
 #include <grasp/core/math.h>
@@ -29,17 +30,40 @@ TEST(OnObjects, SpanningFirstRoundRobinAndOffObjectsLeftOut) {
   const GraspRect bar_short = Rect(40, 50, 0, 20, 0.9), bar_wide = Rect(40, 50, 0, 60, 0.5),
                   bar_wide2 = Rect(40, 60, 0, 70, 0.4), square = Rect(110, 30, 0, 40, 0.6),
                   off = Rect(140, 80, 0, 30, 0.95);
-  EXPECT_FALSE(LineLeavesObject(bar_short, seg, 1));
-  EXPECT_TRUE(LineLeavesObject(bar_wide, seg, 1));
+  const SpanRule rule;  // 3 px beyond w/2, no width limit
+  EXPECT_FALSE(SpansObject(bar_short, seg, 1, rule));
+  EXPECT_TRUE(SpansObject(bar_wide, seg, 1, rule));
   // Turned a quarter (closing along the image's y): the bar's 60 px height is not spanned by 60 px from y 50.
-  EXPECT_FALSE(LineLeavesObject(Rect(40, 50, kPi / 2, 58, 0.5), seg, 1));
-  const std::vector<GraspRect> out = OnObjects({off, bar_short, square, bar_wide, bar_wide2}, seg);
+  EXPECT_FALSE(SpansObject(Rect(40, 50, kPi / 2, 58, 0.5), seg, 1, rule));
+  const std::vector<GraspRect> out = OnObjects({off, bar_short, square, bar_wide, bar_wide2}, seg, rule);
   ASSERT_EQ(out.size(), 4u);     // `off` left out
   EXPECT_EQ(out[0].score, 0.6);  // the first spanning detection (the square's),
   EXPECT_EQ(out[1].score, 0.5);  // the bar's first spanning one,
   EXPECT_EQ(out[2].score, 0.4);  // the bar's second (every object's first before any object's second),
   EXPECT_EQ(out[3].score, 0.9);  // and last the one that does not span its object, whatever its score.
-  EXPECT_TRUE(OnObjects({off}, seg).empty());
+  EXPECT_TRUE(OnObjects({off}, seg, rule).empty());
+  // No wider than the gripper opens: 50 px at most, and the bar's two spanning detections come after the square's
+  // and after the short one, with the others that do not span.
+  const SpanRule narrow = SpanRuleFor(0.05, 1000);  // a 50 mm opening at 1000 px/m
+  EXPECT_DOUBLE_EQ(narrow.max_width_px, 50);
+  EXPECT_FALSE(SpansObject(bar_wide, seg, 1, narrow));
+  EXPECT_TRUE(SpansObject(square, seg, 2, narrow));
+  const std::vector<GraspRect> capped = OnObjects({bar_short, square, bar_wide}, seg, narrow);
+  ASSERT_EQ(capped.size(), 3u);
+  EXPECT_EQ(capped[0].score, 0.6);
+  EXPECT_EQ(capped[1].score, 0.9);  // the bar's: round-robin over the detections that do not span, in score order
+  EXPECT_EQ(capped[2].score, 0.5);
+  EXPECT_DOUBLE_EQ(SpanRuleFor(0, 1000).max_width_px, 0);  // no opening given: no limit
+}
+
+// The fingers' tips need room: a handle 2 px beyond the line's end makes a detection that clears the object at
+// exactly w/2 not span it once the tips' 3 px are checked.
+TEST(SpansObject, TheFingersTipsNeedRoomBeyondHalfTheWidth) {
+  refine::TabletopSegmentation seg = TwoObjects();
+  seg.labels(cv::Rect(62, 45, 2, 11)).setTo(1);  // the bar's handle, x 62..63
+  const GraspRect g = Rect(40, 50, 0, 42, 0.5);  // ends at x 19 and 61
+  EXPECT_TRUE(SpansObject(g, seg, 1, SpanRule{0, 0}));
+  EXPECT_FALSE(SpansObject(g, seg, 1, SpanRule{3, 0}));
 }
 
 }  // namespace
