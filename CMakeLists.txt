@@ -43,7 +43,9 @@ endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  # The sloppiness lets ccache cache the objects compiled with a precompiled header (libtorch's, detect/net): it
+  # hashes the .gch itself, and these two differences (defines and __TIME__ inside it) do not change the object.
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_SLOPPINESS=pch_defines,time_macros ${CCACHE_PROGRAM})
 endif()
 
 option(GRASP_WITH_TORCH "Build the libtorch network target (detect_net)" ON)

@@ -28,6 +28,7 @@ if(GRASP_WITH_TORCH)
   # These include detect_net's internal (torch) headers, so they link torch themselves.
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/net/*_test.cc)
   grasp_test(net_tests ${sources} LIBS grasp::detect_net ${TORCH_LIBRARIES} ZLIB::ZLIB)
+  target_precompile_headers(net_tests PRIVATE <torch/torch.h>)  # as detect_net: parsed once, not in every file
 endif()
 
 # Values at every edge of every reader (issue 13): wrong types, missing keys, 1e999, NaN, negative, zero, 1e10.

@@ -43,12 +43,12 @@
 #include <grasp/pipeline/targets_io.h>
 #include <grasp/refine/dataset_refine.h>
 #include <grasp/sim/synth.h>
+#include <grasp/sim/synth_io.h>
 #ifdef GRASP_EDGE_WITH_NET
 #include <grasp/detect/net/config.h>
 #include <grasp/detect/net/config_io.h>
 #include <grasp/detect/net/trainer.h>
 #include <grasp/detect/net/trainer_io.h>
-#include <grasp/sim/synth_io.h>
 #endif
 
 namespace grasp {

@@ -9,3 +9,8 @@ grasp_library(detect_net DIR detect/net
   PRIVATE ${TORCH_LIBRARIES}
   HEADERS config.h config_io.h detector.h trainer.h trainer_io.h study.h bench.h bench_io.h)
 target_compile_options(grasp_detect_net PRIVATE -Wno-unused-parameter)
+# <torch/torch.h> alone takes 25-40 s to parse on a two-core machine, about 90 % of each of its translation units'
+# compile: parsed once, as a precompiled header, for the sources that include libtorch (the others skip it).
+target_precompile_headers(grasp_detect_net PRIVATE <torch/torch.h>)
+set_source_files_properties(config.cc config_io.cc train_config.cc trainer_io.cc train_data.cc study.cc study_io.cc
+                            bench.cc DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
