@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <grasp/core/text.h>
+
 namespace grasp::app {
 
 namespace {
@@ -17,12 +19,6 @@ class BadOptionValue : public CLI::ParseError {
  public:
   explicit BadOptionValue(std::string msg) : CLI::ParseError("BadOptionValue", std::move(msg), 2) {}
 };
-
-std::string Shown(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
 
 bool AllDigits(const std::string& s, size_t from) {
   if (from >= s.size()) return false;
@@ -44,7 +40,7 @@ CLI::Option* Checked(CLI::Option* o, const NumberRange& r, bool integer) {
         const double v = std::strtod(s.c_str(), &end);
         if (s.empty() || end != s.c_str() + s.size()) bad("must be " + kind + ", got \"" + s + "\"");
         if (!std::isfinite(v) || errno == ERANGE) bad("must be a finite number, got " + s);
-        if (!r.Contains(v)) bad("must be " + r.Describe() + ", got " + Shown(v));
+        if (!r.Contains(v)) bad("must be " + r.Describe() + ", got " + ShortNumber(v));
         return std::string();
       },
       r.Describe()));

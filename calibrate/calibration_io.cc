@@ -7,6 +7,7 @@
 #include <grasp/core/camera_io.h>
 #include <grasp/core/io_util.h>
 #include <grasp/core/json_io.h>
+#include <grasp/core/text.h>
 
 namespace grasp::calibrate {
 using namespace kinematics;
@@ -16,12 +17,6 @@ constexpr const char* kFormat = "grasp-calibration/1";
 
 // Millimetres of the arm's geometry: 10 m is no Dobot's.
 const NumberRange kArmMm = NumberRange::Any(1e4);
-
-std::string Fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
 
 }  // namespace
 
@@ -121,7 +116,7 @@ DobotGeometry DobotGeometryFromJson(const JsonIn& j) {
       const auto p = l->Find(key);
       if (!p) return;
       const std::vector<double> v = p->Numbers(2, NumberRange::Closed(-360, 360), "[min, max] in degrees");
-      if (!(v[0] < v[1])) p->Fail("min (" + Fmt(v[0]) + ") must be below max (" + Fmt(v[1]) + ")");
+      if (!(v[0] < v[1])) p->Fail("min (" + ShortNumber(v[0]) + ") must be below max (" + ShortNumber(v[1]) + ")");
       *lo = v[0];
       *hi = v[1];
     };

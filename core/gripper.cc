@@ -6,16 +6,9 @@
 #include <utility>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/text.h>
 
 namespace grasp {
-
-namespace {
-std::string Fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
-}  // namespace
 
 void GripperModel::Check(const std::string& where) const {
   const auto positive = [&](const char* key, double v) {
@@ -50,7 +43,8 @@ bool operator==(const GripperModel& a, const GripperModel& b) {
 std::string GripperDifferences(const GripperModel& a, const GripperModel& b) {
   std::string out;
   for (const auto& [key, m] : kDimensions)
-    if (a.*m != b.*m) out += (out.empty() ? "" : ", ") + std::string(key) + " " + Fmt(a.*m) + " / " + Fmt(b.*m);
+    if (a.*m != b.*m)
+      out += (out.empty() ? "" : ", ") + std::string(key) + " " + ShortNumber(a.*m) + " / " + ShortNumber(b.*m);
   return out;
 }
 

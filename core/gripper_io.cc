@@ -9,16 +9,9 @@
 
 #include <grasp/core/io_util.h>
 #include <grasp/core/json_io.h>
+#include <grasp/core/text.h>
 
 namespace grasp {
-
-namespace {
-std::string Fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
-}  // namespace
 
 nlohmann::json ToJson(const GripperModel& g) {
   return {{"max_opening_m", g.max_opening_m}, {"finger_width_m", g.finger_width_m},
@@ -40,8 +33,8 @@ GripperModel GripperFromJson(const nlohmann::json& json, const JsonPlace& where)
   j.Get("finger_depth_m", &g.finger_depth_m, metres);
   if (g.finger_depth_m > g.finger_length_m)
     where.Key(j.Has("finger_depth_m") ? "finger_depth_m" : "finger_length_m")
-        .Fail("finger_depth_m (" + Fmt(g.finger_depth_m) + ") cannot exceed finger_length_m (" +
-              Fmt(g.finger_length_m) + ")");
+        .Fail("finger_depth_m (" + ShortNumber(g.finger_depth_m) + ") cannot exceed finger_length_m (" +
+              ShortNumber(g.finger_length_m) + ")");
   g.Check(where.ToString());
   return g;
 }

@@ -1,10 +1,17 @@
 #include <grasp/core/text.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <sstream>
 
 namespace grasp {
+
+std::string ShortNumber(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
 
 std::vector<std::string> Lines(const std::string& text) {
   std::vector<std::string> lines;

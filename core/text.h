@@ -18,6 +18,8 @@ std::vector<std::string> Fields(const std::string& line, char sep);
 std::string Trim(const std::string& s);
 // Whether `text` holds a NUL or a control character other than tab, line feed and carriage return.
 bool LooksBinary(const std::string& text);
+// A number as messages show it: printf's %g (six significant digits, no trailing zeros: 0.0275, 1e+06).
+std::string ShortNumber(double v);
 // The whole of `token` as a double (strtod); false for empty or partly numeric text. NaN and infinities parse.
 bool ParseWholeDouble(const std::string& token, double* value);
 
