@@ -21,11 +21,8 @@ FrameDetection DetectFrame(const FrameDetector& detect, const cv::Mat& bgr, cons
   if (opt.model_px_per_m > 0) {
     d.scale = ScaleForFrame(depth_m, K, opt.model_px_per_m, table ? &*table : nullptr);
   } else {
+    if (table) d.scale = FrameScale(depth_m, K, &*table);  // for the spanning rule's opening in pixels
     d.scale.how = "the frame's own scale";
-    if (table) {
-      d.scale.table_distance_m = TableDistanceAlongAxis(depth_m, K, nullptr, &*table);
-      d.scale.frame_px_per_m = 0.5 * (K.fx + K.fy) / *d.scale.table_distance_m;
-    }
   }
   d.span = SpanRuleFor(opt.max_opening_m, d.scale.frame_px_per_m.value_or(0), opt.span_margin_px);
   d.detected = DetectAtScale(detect, bgr, depth_m, d.scale.factor);

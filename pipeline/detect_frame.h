@@ -11,6 +11,7 @@
 #include <opencv2/core.hpp>
 
 #include <grasp/core/camera.h>
+#include <grasp/core/gripper.h>
 #include <grasp/detect/depth_blob_detector.h>
 #include <grasp/detect/grasp_rect.h>
 #include <grasp/detect/predictions.h>
@@ -34,7 +35,7 @@ struct FrameDetectOptions {
   bool objects_only = true;
   // The spanning rule's gripper opening (the Dobot Magician's kit by default; 0: no width limit) and its margin
   // beyond w/2 at each end of the closing line, in frame pixels.
-  double max_opening_m = 0.0275;
+  double max_opening_m = GripperModel{}.max_opening_m;
   double span_margin_px = 3;
   // How many of the ranked detections a caller keeps (what `grasp detect` writes; 0: all).
   int keep = 20;

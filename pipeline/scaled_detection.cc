@@ -40,17 +40,21 @@ double TableDistanceAlongAxis(const cv::Mat& depth_m, const Intrinsics& K, std::
   return z;
 }
 
+DetectionScale FrameScale(const cv::Mat& depth_m, const Intrinsics& K, const refine::TablePlaneResult* known) {
+  DetectionScale s;
+  s.table_distance_m = TableDistanceAlongAxis(depth_m, K, &s.how, known);
+  s.frame_px_per_m = 0.5 * (K.fx + K.fy) / *s.table_distance_m;
+  return s;
+}
+
 DetectionScale ScaleForFrame(const cv::Mat& depth_m, const Intrinsics& K, double model_px_per_m,
                              const refine::TablePlaneResult* known) {
   if (!(model_px_per_m > 0)) throw InputError("model_px_per_m must be positive");
-  DetectionScale s;
+  DetectionScale s = FrameScale(depth_m, K, known);
   s.model_px_per_m = model_px_per_m;
-  std::string how;
-  s.table_distance_m = TableDistanceAlongAxis(depth_m, K, &how, known);
-  s.frame_px_per_m = 0.5 * (K.fx + K.fy) / *s.table_distance_m;
   const double raw = model_px_per_m / *s.frame_px_per_m;
   s.factor = std::clamp(raw, 0.2, 5.0);
-  s.how = how + Fmt("; frame %.0f px/m, model %.0f px/m: resized by %.3f", *s.frame_px_per_m, model_px_per_m, s.factor);
+  s.how += Fmt("; frame %.0f px/m, model %.0f px/m: resized by %.3f", *s.frame_px_per_m, model_px_per_m, s.factor);
   if (s.factor != raw) s.how += Fmt(" (clamped from %.3f)", raw);
   return s;
 }

@@ -37,6 +37,9 @@ struct DetectionScale {
 double TableDistanceAlongAxis(const cv::Mat& depth_m, const Intrinsics& K, std::string* how,
                               const refine::TablePlaneResult* known = nullptr);
 
+// The frame's pixels per metre at the table (f / z_table, TableDistanceAlongAxis) with the distance, no resize
+// (factor 1); `how` says how the distance was found.
+DetectionScale FrameScale(const cv::Mat& depth_m, const Intrinsics& K, const refine::TablePlaneResult* known = nullptr);
 // The factor for a frame seen through `K` (model_px_per_m > 0); clamped to [0.2, 5] (a frame further from 1 than
 // that is not a table scene at a usable scale, and the clamp is said in `how`).
 DetectionScale ScaleForFrame(const cv::Mat& depth_m, const Intrinsics& K, double model_px_per_m,
