@@ -50,6 +50,10 @@ endif()
 
 option(GRASP_WITH_TORCH "Build the libtorch network target (detect_net)" ON)
 option(GRASP_BUILD_TESTS "Build the GoogleTest suites" ON)
+# OFF: only the tests whose code or binaries differ with GRASP_WITH_TORCH (the command's, the readers' edges, the
+# fuzz regressions, the faults), not the nine library suites or the layout checks, which are the same sources with
+# the same flags in either configuration. scripts/test.sh's build without the network uses it.
+option(GRASP_LIBRARY_TESTS "With GRASP_BUILD_TESTS: also the library suites and the layout checks" ON)
 
 # Tests find the real recorded data through the environment variable GRASP_SHARED_DATA at run time (default:
 # ../shared/data beside the sources); nothing about it is compiled in, so changing it never rebuilds anything.

@@ -1,7 +1,7 @@
 # The subcommands are static libraries that main.cc registers; tests/cli_options_test links grasp_app (every verb as
 # the full command has it) to parse command lines in-process.
 #   grasp_app_common  every verb's options and run function but the network's own (train, model, study, ...)
-#   grasp_app         grasp_app_common + the network's verbs (cmd_train.cc, cmd_bench_detect.cc; libtorch), or,
+#   grasp_app         grasp_app_common + the network's verbs (cmd_train.cc; libtorch), or,
 #                     in a build without the network, grasp_app_common + cmd_net_off.cc (those verbs by name only)
 # Executables, one source (main.cc says how they hand a command line to each other):
 #   grasp      the small command: runs `plan` itself and hands every other command line over (linked with
@@ -32,7 +32,7 @@ if(GRASP_WITH_TORCH)
   target_compile_definitions(grasp_app_off PRIVATE GRASP_HANDOVER)
   target_compile_definitions(grasp-img PRIVATE GRASP_HANDOVER)
   target_compile_definitions(grasp PRIVATE GRASP_WITH_NETWORK)
-  add_library(grasp_app STATIC cmd_train.cc cmd_bench_detect.cc)
+  add_library(grasp_app STATIC cmd_train.cc)
   target_link_libraries(grasp_app PUBLIC grasp_app_common grasp::detect_net)
   add_executable(grasp-net main.cc)
   target_link_libraries(grasp-net PRIVATE grasp_app)

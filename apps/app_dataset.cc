@@ -16,9 +16,7 @@ Dataset LoadDatasetVerbose(const std::filesystem::path& dir, bool quiet) {
   Dataset ds = LoadDataset(dir);
   if (!quiet) {
     PrintWarnings(ds.warnings);
-    std::cerr << ds.root.string() << ": " << ds.samples.size() << " complete samples (" << ds.incomplete.size()
-              << " incomplete), " << ds.rects_read << " rectangles read, " << ds.rects_skipped
-              << " skipped; depth kind " << ToString(ds.depth_kind) << "\n";
+    std::cerr << DescribeLoadedDataset(ds) << "\n";
   }
   return ds;
 }

@@ -6,8 +6,8 @@
 
 namespace grasp::app {
 
-void Emit(const nlohmann::json& j, const std::string& path) {
-  const std::string text = j.dump(2) + "\n";
+void Emit(const nlohmann::json& j, const std::string& path, int indent) {
+  const std::string text = j.dump(indent) + "\n";
   if (!path.empty()) WriteFileAtomic(path, text);
   std::cout << text;
 }

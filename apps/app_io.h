@@ -8,7 +8,7 @@
 
 namespace grasp::app {
 
-// Prints `j` (indented by 2) and, when `path` is not empty, also writes it there atomically.
-void Emit(const nlohmann::json& j, const std::string& path);
+// Prints `j` (indented by `indent`) and, when `path` is not empty, also writes it there atomically.
+void Emit(const nlohmann::json& j, const std::string& path, int indent = 2);
 
 }  // namespace grasp::app

@@ -24,31 +24,20 @@ void AddFrames(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--camera", o->camera,
                   "Camera file for every frame (default: intrinsics.json beside each frame or above it)");
   sub->add_flag("--json", o->json, "One JSON document on standard output instead of a table");
-  cmds.push_back(
-      {sub, [o] {
-         const std::vector<FramePaths> paths =
-             FindFrames(o->dir, o->camera.empty() ? std::nullopt : std::optional<std::filesystem::path>(o->camera));
-         nlohmann::json all = nlohmann::json::array();
-         for (const FramePaths& p : paths) {
-           const pipeline::FrameInspection f = pipeline::InspectFrame(LoadFrame(p));
-           all.push_back(pipeline::ToJson(f));
-           if (o->json) continue;
-           std::printf("%-28s %4dx%-4d %-46s valid %5.1f %%  %s", f.id.c_str(), f.width, f.height, f.depth.c_str(),
-                       100 * f.valid_fraction, ToString(f.intrinsics).c_str());
-           if (f.table)
-             std::printf("  table %.3f m, rms %.1f mm, inliers %.0f %%", f.table_distance_m.value_or(NAN),
-                         1000 * f.table->rms_m, 100 * f.table->inlier_fraction);
-           else
-             std::printf("  no table: %s", f.table_error.c_str());
-           if (f.has_mask) std::printf("  mask: %d objects", f.mask_objects);
-           std::printf("\n");
-         }
-         if (o->json)
-           std::cout << nlohmann::json{{"format", "grasp-frames/1"}, {"dir", o->dir}, {"frames", all}}.dump(2) << "\n";
-         else
-           std::printf("%zu frames read from %s\n", paths.size(), o->dir.c_str());
-         return 0;
-       }});
+  cmds.push_back({sub, [o] {
+                    const std::vector<FramePaths> paths = FindFrames(
+                        o->dir, o->camera.empty() ? std::nullopt : std::optional<std::filesystem::path>(o->camera));
+                    std::vector<pipeline::FrameInspection> frames;
+                    for (const FramePaths& p : paths) {
+                      frames.push_back(pipeline::InspectFrame(LoadFrame(p)));
+                      if (!o->json) std::printf("%s\n", pipeline::FormatFrameRow(frames.back()).c_str());
+                    }
+                    if (o->json)
+                      std::cout << pipeline::ToJson(o->dir, frames).dump(2) << "\n";
+                    else
+                      std::printf("%zu frames read from %s\n", paths.size(), o->dir.c_str());
+                    return 0;
+                  }});
 }
 
 }  // namespace grasp::app

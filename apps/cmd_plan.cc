@@ -1,26 +1,14 @@
 // grasp plan: refined 3-D grasps (camera frame) -> Dobot Magician joint targets through an eye-to-hand calibration.
-// Option parsing and printing; the planning loop is pipeline/plan.h, the targets format pipeline/targets.h.
-#include <cmath>
+// Option parsing and printing; the work is pipeline/plan.h (PlanFiles), the targets format pipeline/targets.h.
 #include <iostream>
 
 #include "apps/app_util.h"
-#include <grasp/calibrate/calibration_io.h>
-#include <grasp/core/gripper_io.h>
-#include <grasp/detect/predictions.h>
-#include <grasp/detect/predictions_io.h>
 #include <grasp/pipeline/plan.h>
-#include <grasp/pipeline/targets_io.h>
 
 namespace grasp::app {
 
 void AddPlan(CLI::App& app, std::vector<Command>& cmds) {
-  struct Opts {
-    std::string calibration, in, out, gripper;
-    double max_approach_tilt_deg = 10, max_closing_tilt_deg = 10, pre_mm = 40, lift_mm = 40, table_clearance_mm = 1;
-    double table_z_mm = NAN, tool_x = NAN, tool_y = NAN, tool_z = NAN, closing_angle_deg = 0;
-    bool allow_no_force_closure = false;
-  };
-  auto o = std::make_shared<Opts>();
+  auto o = std::make_shared<pipeline::PlanRequest>();
   CLI::App* sub = app.add_subcommand(
       "plan",
       "Map refined 3-D grasps into the Dobot Magician's base frame and write joint targets (pre-grasp, grasp, "
@@ -60,26 +48,7 @@ void AddPlan(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_flag("--allow-no-force-closure", o->allow_no_force_closure,
                 "Also plan grasps the refiner found feasible but not in force closure");
   cmds.push_back({sub, [o]() {
-                    const calibrate::HandEyeCalibration cal = calibrate::LoadCalibration(o->calibration);
-                    kinematics::PlanOptions opt = pipeline::PlanOptionsFor(cal);
-                    opt.max_approach_tilt_deg = o->max_approach_tilt_deg;
-                    opt.max_closing_axis_tilt_deg = o->max_closing_tilt_deg;
-                    opt.pre_grasp_height_mm = o->pre_mm;
-                    opt.lift_height_mm = o->lift_mm;
-                    opt.table_clearance_mm = o->table_clearance_mm;
-                    opt.gripper_closing_angle_deg = o->closing_angle_deg;
-                    if (!std::isnan(o->table_z_mm)) opt.table_in_base = kinematics::TableAtHeight(o->table_z_mm);
-                    if (!std::isnan(o->tool_x)) opt.arm.tool_offset_x_mm = o->tool_x;
-                    if (!std::isnan(o->tool_y)) opt.arm.tool_offset_y_mm = o->tool_y;
-                    if (!std::isnan(o->tool_z)) opt.arm.tool_offset_z_mm = o->tool_z;
-                    const Predictions p = LoadPredictions(o->in);
-                    std::optional<GripperModel> given;
-                    if (!o->gripper.empty()) given = LoadGripper(o->gripper);
-                    opt.gripper = pipeline::GripperForPlan(p, given, o->in, o->gripper);
-                    pipeline::Targets t = pipeline::PlanTargets(p, cal, opt, !o->allow_no_force_closure, o->in);
-                    t.calibration = o->calibration;
-                    t.refined = o->in;
-                    pipeline::SaveTargets(o->out, t);
+                    const pipeline::Targets t = pipeline::PlanFiles(*o);
                     std::cout << pipeline::FormatPlanSummary(t, 20) << "-> " << o->out << "\n";
                     return 0;
                   }});

@@ -46,13 +46,7 @@ namespace {
 // Replaces this process with `partner` from this program's own folder (found through /proc/self/exe, so an
 // installed or copied set works from anywhere), with the same arguments; returns only when that fails.
 [[maybe_unused]] int HandOver(char** argv, const char* partner) {
-  std::string self(4096, '\0');
-  const ssize_t n = readlink("/proc/self/exe", self.data(), self.size() - 1);
-  std::string path = partner;
-  if (n > 0) {
-    self.resize(static_cast<size_t>(n));
-    path = self.substr(0, self.rfind('/') + 1) + partner;
-  }
+  const std::string path = (grasp::ThisExecutable().parent_path() / partner).string();
   execv(path.c_str(), argv);
   std::cerr << "error: " << (argv[1] ? argv[1] : "grasp") << " runs in " << path
             << " (installed beside this program): cannot start it: " << std::strerror(errno) << "\n";

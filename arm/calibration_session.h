@@ -78,7 +78,7 @@ std::string SimArmStatePath(const std::string& link);
 
 struct SessionOptions {
   calibrate::MarkerSpec marker;
-  calibrate::CameraModel camera;
+  CameraFile camera;
   double marker_z_m = 0;            // the marker's height above the flange (the 4-axis arm cannot observe it)
   int poses = 20;                   // views to record
   std::optional<double> target_mm;  // stop once the translation stddev of base_from_camera is at most this
@@ -110,5 +110,30 @@ std::vector<kinematics::DobotPose> BuiltInSessionPoses();
 // Runs (or resumes) a session. Throws InputError for bad options or a folder that holds another session (without
 // `resume`), LinkError / TimeoutError / AlarmError when the arm fails (the queue is force-stopped first).
 SessionResult RunCalibrationSession(DobotClient& arm, FrameSource& frames, const SessionOptions& opt);
+
+// `grasp calibrate session`'s request (its options by the same names), as text where the command line gives text.
+struct SessionRequest {
+  std::string port;           // the arm's serial device (or a simulated arm's link)
+  std::string capture;        // an OpenCV capture index or device, a folder filled with numbered frames, or "sim"
+  std::string camera;         // camera file (empty with capture "sim": the simulated camera's)
+  std::string camera_format;  // json | ros | opencv | visp (empty: from the extension)
+  std::string marker;         // the marker's JSON (empty: the 50 mm ChArUco board of grasp synth-recording)
+  std::string out;            // the session folder
+  double target_mm = 0;       // stop early at this translation stddev of base_from_camera (0: off)
+  uint64_t seed = 0;          // capture "sim": the simulated scene's seed
+  double answer_timeout_ms = 300;
+  SessionOptions session;  // marker_z_m, poses, resume, speed_pct, move_timeout_s, cancelled, say; the rest from above
+};
+// Runs the request: the marker, the camera and the frames it names, the session folder created, the arm opened on
+// `port` with its packet log in out/arm_log.jsonl, then RunCalibrationSession. `started` is told one line
+// ("calibration session: FRAMES, arm on PORT, N views -> OUT\n") once all is open, before the first move. Throws
+// InputError "--camera is required unless --capture sim" or naming the option that is wrong, LinkError when the arm
+// or the capture cannot be opened, OutputError when a file cannot be written (the packet log: after the session,
+// whose own files are then written).
+SessionResult RunSessionRequest(const SessionRequest& request, const std::function<void(const std::string&)>& started);
+// What a session's end says: "N views recorded in M attempts (K skipped)" (", target reached" when it was) and, when
+// the recording determines the calibration, where the solve is and the command that writes the calibration file
+// from `out`'s recording; lines end in "\n".
+std::string FormatSessionEnd(const SessionResult& r, const std::string& out);
 
 }  // namespace grasp::arm

@@ -59,6 +59,12 @@ class CommandLog {
 struct ClientOptions {
   std::chrono::milliseconds answer_timeout{300};
   int get_retries = 2;  // extra tries of a get command
+  // The defaults with answers awaited `ms` milliseconds (the arm commands' --answer-timeout-ms), whole ms.
+  static ClientOptions WithAnswerTimeout(double ms) {
+    ClientOptions co;
+    co.answer_timeout = std::chrono::milliseconds(static_cast<long>(ms));
+    return co;
+  }
 };
 
 class DobotClient {

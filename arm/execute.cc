@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 #include <thread>
 
@@ -10,30 +11,31 @@
 
 namespace grasp::arm {
 
-PlannedGrasp SelectGrasp(const TargetsFile& t, const std::optional<std::string>& image, int rank) {
+PlannedGrasp SelectGrasp(const Targets& t, const std::optional<std::string>& image, int rank) {
   if (rank < 0) throw InputError("rank must be >= 0");
   if (!image) {
     for (const auto& im : t.images)
-      if (!im.planned.empty()) {
-        if (rank >= static_cast<int>(im.planned.size()))
-          throw InputError(t.path + ": image " + im.id + " has " + std::to_string(im.planned.size()) +
+      if (const std::vector<PlannedGrasp> planned = pipeline::PlannedGrasps(im); !planned.empty()) {
+        if (rank >= static_cast<int>(planned.size()))
+          throw InputError(t.path + ": image " + im.id + " has " + std::to_string(planned.size()) +
                            " planned grasp(s); rank " + std::to_string(rank) + " does not exist");
-        return im.planned[rank];
+        return planned[rank];
       }
     throw InputError(t.path + ": no image has a planned grasp (every grasp was rejected; see its reasons)");
   }
   for (const auto& im : t.images)
     if (im.id == *image) {
-      if (im.planned.empty()) throw InputError(t.path + ": image " + *image + " has no planned grasp");
-      if (rank >= static_cast<int>(im.planned.size()))
-        throw InputError(t.path + ": image " + *image + " has " + std::to_string(im.planned.size()) +
+      const std::vector<PlannedGrasp> planned = pipeline::PlannedGrasps(im);
+      if (planned.empty()) throw InputError(t.path + ": image " + *image + " has no planned grasp");
+      if (rank >= static_cast<int>(planned.size()))
+        throw InputError(t.path + ": image " + *image + " has " + std::to_string(planned.size()) +
                          " planned grasp(s); rank " + std::to_string(rank) + " does not exist");
-      return im.planned[rank];
+      return planned[rank];
     }
   throw InputError(t.path + ": no image " + *image);
 }
 
-std::vector<std::string> CheckWaypoints(const PlannedGrasp& g, const TargetsFile& t) {
+std::vector<std::string> CheckWaypoints(const PlannedGrasp& g, const Targets& t) {
   std::vector<std::string> problems;
   const Waypoint* grasp = nullptr;
   for (const Waypoint& w : g.waypoints)
@@ -41,11 +43,11 @@ std::vector<std::string> CheckWaypoints(const PlannedGrasp& g, const TargetsFile
   for (const Waypoint& w : g.waypoints) {
     const std::string at = w.name + ": ";
     try {
-      kinematics::CheckJointLimits(w.joints, t.arm);
+      kinematics::CheckJointLimits(w.joints, t.options.arm);
     } catch (const InputError& e) {
       problems.push_back(at + e.what());
     }
-    const kinematics::DobotPose fk = kinematics::ForwardKinematics(w.joints, t.arm);
+    const kinematics::DobotPose fk = kinematics::ForwardKinematics(w.joints, t.options.arm);
     const double d = std::sqrt(std::pow(fk.x_mm - w.pose.x_mm, 2) + std::pow(fk.y_mm - w.pose.y_mm, 2) +
                                std::pow(fk.z_mm - w.pose.z_mm, 2));
     if (d > 0.5) {
@@ -54,7 +56,7 @@ std::vector<std::string> CheckWaypoints(const PlannedGrasp& g, const TargetsFile
       problems.push_back(m.str());
     }
     const double radius = std::hypot(w.pose.x_mm, w.pose.y_mm);
-    const Workspace& ws = t.workspace;
+    const Workspace& ws = t.options.workspace;
     if (radius < ws.radius_min_mm || radius > ws.radius_max_mm || w.pose.z_mm < ws.z_min_mm ||
         w.pose.z_mm > ws.z_max_mm) {
       std::ostringstream m;
@@ -68,13 +70,67 @@ std::vector<std::string> CheckWaypoints(const PlannedGrasp& g, const TargetsFile
   if (!grasp) problems.push_back("no waypoint named grasp");
   if (!g.fingers_above_table_mm) {
     problems.push_back("the fingers' height above the table is unknown: the table check cannot be made");
-  } else if (*g.fingers_above_table_mm < t.table_clearance_mm) {
+  } else if (*g.fingers_above_table_mm < t.options.table_clearance_mm) {
     std::ostringstream m;
     m << "the fingers end " << *g.fingers_above_table_mm << " mm above the table, less than the clearance "
-      << t.table_clearance_mm << " mm";
+      << t.options.table_clearance_mm << " mm";
     problems.push_back(m.str());
   }
   return problems;
+}
+
+CheckedGrasp SelectAndCheckGrasp(const ExecuteRequest& request) {
+  const Targets t = LoadTargets(request.targets);
+  CheckedGrasp c;
+  c.grasp =
+      SelectGrasp(t, request.image.empty() ? std::nullopt : std::optional<std::string>(request.image), request.rank);
+  c.problems = CheckWaypoints(c.grasp, t);
+  return c;
+}
+
+std::string FormatWaypoints(const PlannedGrasp& g) {
+  std::ostringstream o;
+  const auto fixed = [](double v) {
+    std::ostringstream f;
+    f << std::fixed << std::setprecision(2) << v;
+    return f.str();
+  };
+  o << "grasp " << g.index << " of image " << g.image_id << ":\n";
+  for (const Waypoint& w : g.waypoints)
+    o << "  " << std::left << std::setw(10) << w.name << " (" << fixed(w.pose.x_mm) << ", " << fixed(w.pose.y_mm)
+      << ", " << fixed(w.pose.z_mm) << ") mm  r " << fixed(w.pose.r_deg) << " deg  J " << fixed(w.joints.j1_deg) << " "
+      << fixed(w.joints.j2_deg) << " " << fixed(w.joints.j3_deg) << " " << fixed(w.joints.j4_deg) << "  gripper "
+      << w.gripper << "\n";
+  return o.str();
+}
+
+std::string FormatProblems(const std::vector<std::string>& problems) {
+  std::string s;
+  for (const std::string& p : problems) s += "error: " + p + "\n";
+  return s + "nothing sent: the grasp fails " + std::to_string(problems.size()) + " check(s)\n";
+}
+
+ExecuteReport ExecuteOnPort(const PlannedGrasp& g, const ExecuteRequest& request) {
+  if (request.port.empty()) throw InputError("--port is required unless --dry-run");
+  ExecuteReport r;
+  r.log_path = request.LogPath();
+  ArmLink link(request.port, r.log_path, ClientOptions::WithAnswerTimeout(request.answer_timeout_ms));
+  r.result = Execute(link.client, g, request.run);
+  try {
+    link.log.ThrowIfFailed();
+  } catch (const OutputError& e) {
+    r.log_error = e;
+  }
+  return r;
+}
+
+std::string FormatStop(const ExecuteReport& r) {
+  std::string s = "error: stopped at " + r.result.failed_step + ": " + r.result.cause + "\n" +
+                  (r.result.queue_stopped ? "the arm's queue was force-stopped"
+                                          : "the force stop could not be confirmed: use the emergency stop") +
+                  " (log " + r.log_path + ")\n";
+  if (r.log_error) s += std::string("error: ") + r.log_error->what() + "\n";
+  return s;
 }
 
 ExecuteResult Execute(DobotClient& arm, const PlannedGrasp& g, const ExecuteOptions& opt) {

@@ -11,27 +11,30 @@
 #include <vector>
 
 #include <grasp/arm/dobot_client.h>
+#include <grasp/core/io_util.h>
 #include <grasp/kinematics/dobot_kinematics.h>
 #include <grasp/pipeline/targets.h>
 #include <grasp/pipeline/targets_io.h>
 
 namespace grasp::arm {
 
-// The targets file as execution reads it (pipeline/targets.h, the one reader of the format).
+// The targets as `grasp plan` writes them and execution reads them back (pipeline/targets.h, one type both ways);
+// a PlannedGrasp is the view of one planned grasp that execution consumes.
 using Waypoint = kinematics::Waypoint;
 using Workspace = kinematics::Workspace;
 using pipeline::LoadTargets;
 using pipeline::PlannedGrasp;
-using pipeline::TargetsFile;
+using pipeline::Targets;
 
 // The grasp to execute: with no image, the first planned grasp of the first image that has one; with an image,
-// its `rank`-th planned grasp (0 = the best). Throws InputError saying what is missing.
-PlannedGrasp SelectGrasp(const TargetsFile& t, const std::optional<std::string>& image, int rank = 0);
+// its `rank`-th planned grasp (0 = the best). Throws InputError naming t.path and saying what is missing.
+PlannedGrasp SelectGrasp(const Targets& t, const std::optional<std::string>& image, int rank = 0);
 
-// Every problem of a grasp's waypoints, each naming the waypoint: joint limits, joints that do not give the
-// stated pose (more than 0.5 mm), the workspace, the table (fingers above it by at least the clearance), the
-// order (pre-grasp and lift above the grasp). Empty when the grasp may be executed.
-std::vector<std::string> CheckWaypoints(const PlannedGrasp& g, const TargetsFile& t);
+// Every problem of a grasp's waypoints, each naming the waypoint: joint limits (t.options.arm), joints that do not
+// give the stated pose (more than 0.5 mm), the workspace (t.options.workspace), the table (fingers above it by at
+// least t.options.table_clearance_mm), the order (pre-grasp and lift above the grasp). Empty when the grasp may be
+// executed.
+std::vector<std::string> CheckWaypoints(const PlannedGrasp& g, const Targets& t);
 
 struct ExecuteOptions {
   double speed_pct = 30;      // velocity and acceleration ratio of every move
@@ -60,6 +63,47 @@ struct ExecuteResult {
 };
 
 ExecuteResult Execute(DobotClient& arm, const PlannedGrasp& g, const ExecuteOptions& opt);
+
+// `grasp execute`'s request (its options by the same names).
+struct ExecuteRequest {
+  std::string targets;             // grasp-targets/1
+  std::string image;               // empty: the first image with a planned grasp
+  int rank = 0;                    // which planned grasp of that image (0 = the best)
+  bool dry_run = false;            // check the waypoints; send nothing
+  std::string port;                // the arm's serial device (or a simulated arm's link); needed unless dry_run
+  std::string log;                 // the packet log (empty: TARGETS.execute.jsonl)
+  double answer_timeout_ms = 300;  // longest wait for one answer
+  ExecuteOptions run;              // the moves: speed, tolerance, timeout, homing, alarms; cancellation, progress
+  std::string LogPath() const { return log.empty() ? targets + ".execute.jsonl" : log; }
+};
+
+// The request's grasp (SelectGrasp) and every problem of its waypoints (CheckWaypoints). Throws InputError for a
+// targets file that cannot be read or a grasp it does not have.
+struct CheckedGrasp {
+  PlannedGrasp grasp;
+  std::vector<std::string> problems;
+};
+CheckedGrasp SelectAndCheckGrasp(const ExecuteRequest& request);
+
+// "grasp N of image ID:" and a line per waypoint: its name, pose (mm, deg), joints and gripper; lines end in "\n".
+std::string FormatWaypoints(const PlannedGrasp& g);
+// "error: PROBLEM" for each problem, then "nothing sent: the grasp fails N check(s)"; lines end in "\n".
+std::string FormatProblems(const std::vector<std::string>& problems);
+
+// Sending a grasp: the execution's result, the packet log it went to, and the log's own failure (a line that could
+// not be written), kept to be reported after the result.
+struct ExecuteReport {
+  ExecuteResult result;
+  std::string log_path;
+  std::optional<OutputError> log_error;
+};
+// Executes `g` on the arm at request.port (ArmLink), the packets logged to request.LogPath(). Throws InputError
+// "--port is required unless --dry-run" when there is no port, LinkError or OutputError when the device or the log
+// cannot be opened.
+ExecuteReport ExecuteOnPort(const PlannedGrasp& g, const ExecuteRequest& request);
+// Where and why a run stopped, whether the queue was force-stopped, the log, and the log's own failure; lines end
+// in "\n".
+std::string FormatStop(const ExecuteReport& r);
 
 struct SimArmOptions;
 // Executes g on a simulated arm served for the run on a pseudo-terminal at `link` (sim_arm.h), the packets logged

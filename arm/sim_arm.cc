@@ -50,6 +50,26 @@ JointOffset ParseJointOffset(const std::string& s) {
   return o;
 }
 
+SimArmOptions SimArmRequest::Options() const {
+  SimArmOptions so = sim;
+  for (const std::string& f : faults) {
+    try {
+      so.faults.push_back(ParseFault(f));
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("--fault: ") + e.what());
+    }
+  }
+  for (const std::string& s : joint_offsets) {
+    try {
+      const JointOffset j = ParseJointOffset(s);
+      so.joint_offset_deg[j.joint] = j.deg;
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("--joint-offset: ") + e.what());
+    }
+  }
+  return so;
+}
+
 Fault ParseFault(const std::string& s) {
   const size_t colon = s.find(':');
   if (colon == std::string::npos) throw std::invalid_argument("fault \"" + s + "\": expected KIND:N");

@@ -60,6 +60,17 @@ struct SimArmOptions {
   size_t queue_capacity = 32;
 };
 
+// `grasp sim-arm`'s request (its options by the same names): the link, the arm's options, and the faults
+// (ParseFault) and mis-homed joints (ParseJointOffset) as text.
+struct SimArmRequest {
+  std::string link = "dobot.pty";  // symbolic link to the pseudo-terminal's device
+  SimArmOptions sim;
+  std::vector<std::string> faults, joint_offsets;
+  // `sim` with the faults and the joint offsets added. Throws InputError naming the option ("--fault: ...",
+  // "--joint-offset: ...").
+  SimArmOptions Options() const;
+};
+
 // The firmware model, driven by bytes and a clock (seconds of simulated time); no I/O, so tests drive it directly.
 class SimArm {
  public:

@@ -5,4 +5,5 @@ grasp_library(calibrate
           hand_eye.cc closed_form_dof4.cc closed_form_kabsch.cc closed_form_dof6.cc bundle_adjustment.cc
           leave_one_out.cc opencv_hand_eye.cc importers.cc camera_importers.cc camera_importers_io.cc
           calibration_plan.cc calibration_plan_io.cc calibrate_recording.cc calibrate_recording_io.cc
+          calibrate_request.cc
   PUBLIC grasp::core grasp::kinematics Eigen3::Eigen Ceres::ceres NLopt::nlopt opencv_calib3d opencv_aruco)

@@ -32,7 +32,7 @@ HandEyeCalibration CalibrationFromReport(const Recording& r, const HandEyeReport
     c.base_from_marker = rep.estimate.marker_pose;
   }
   c.intrinsics = r.camera.intrinsics;
-  c.distortion = r.camera.distortion;
+  c.distortion = r.camera.DistortionOrZero();
   if (r.facts.table_plane) c.table_plane_in_base = Plane{Eigen::Vector3d::UnitZ(), -r.facts.table_plane->z_in_base_m};
   c.stddev = rep.stddev;
   c.rms_px = rep.rms_px;

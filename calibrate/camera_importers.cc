@@ -96,12 +96,12 @@ double XmlValue(const std::string& text, const std::string& tag, const std::stri
 
 }  // namespace
 
-CameraModel ReadRosCameraInfo(const std::filesystem::path& yaml) {
+CameraFile ReadRosCameraInfo(const std::filesystem::path& yaml) {
   return RosCameraInfoFromText(ReadTextFile(yaml), yaml.string());
 }
 
-CameraModel RosCameraInfoFromText(const std::string& text, const std::string& w) {
-  CameraModel c;
+CameraFile RosCameraInfoFromText(const std::string& text, const std::string& w) {
+  CameraFile c;
   c.intrinsics.width = ImageSize(YamlScalar(text, "image_width", w), "image_width", w);
   c.intrinsics.height = ImageSize(YamlScalar(text, "image_height", w), "image_height", w);
   const auto k = YamlList(text, "camera_matrix", "data", w);
@@ -110,7 +110,8 @@ CameraModel RosCameraInfoFromText(const std::string& text, const std::string& w)
   const auto d = YamlList(text, "distortion_coefficients", "data", w);
   if (d.size() < 4 || (d.size() > 5 && d.size() != 8))
     throw InputError(w + ": distortion_coefficients needs 4, 5 or 8 numbers");
-  for (size_t i = 0; i < std::min<size_t>(5, d.size()); ++i) c.distortion[i] = d[i];
+  c.distortion.emplace();
+  for (size_t i = 0; i < std::min<size_t>(5, d.size()); ++i) (*c.distortion)[i] = d[i];
   c.intrinsics.Check(w);
   return c;
 }
@@ -305,11 +306,11 @@ std::vector<double> CvMatrixValues(const CvMatrix& m, const std::string& key, co
 
 }  // namespace
 
-CameraModel ReadOpenCvCamera(const std::filesystem::path& file) {
+CameraFile ReadOpenCvCamera(const std::filesystem::path& file) {
   return OpenCvCameraFromText(ReadTextFile(file), file.string());
 }
 
-CameraModel OpenCvCameraFromText(const std::string& raw, const std::string& w) {
+CameraFile OpenCvCameraFromText(const std::string& raw, const std::string& w) {
   std::string text = raw;
   if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);  // a UTF-8 byte order mark
   if (text.size() >= 2 && static_cast<unsigned char>(text[0]) == 0x1f && static_cast<unsigned char>(text[1]) == 0x8b)
@@ -320,11 +321,12 @@ CameraModel OpenCvCameraFromText(const std::string& raw, const std::string& w) {
   const CvCameraFields f = text[first] == '<' ? CvXml(text, w) : text[first] == '{' ? CvJson(text, w) : CvYaml(text, w);
   if (!f.camera_matrix) throw InputError(w + ": no camera_matrix");
   const std::vector<double> k = CvMatrixValues(*f.camera_matrix, "camera_matrix", w);
-  CameraModel c;
+  CameraFile c;
   c.intrinsics.fx = k[0], c.intrinsics.cx = k[2], c.intrinsics.fy = k[4], c.intrinsics.cy = k[5];
   if (f.distortion) {
     const std::vector<double> d = CvMatrixValues(*f.distortion, "distortion_coefficients", w);
-    for (size_t i = 0; i < std::min<size_t>(5, d.size()); ++i) c.distortion[i] = d[i];
+    c.distortion.emplace();
+    for (size_t i = 0; i < std::min<size_t>(5, d.size()); ++i) (*c.distortion)[i] = d[i];
   }
   // A missing size stays 0, which Check() reports by name.
   if (f.width) c.intrinsics.width = ImageSize(ParseNumber(*f.width, "image_width", w), "image_width", w);
@@ -333,12 +335,12 @@ CameraModel OpenCvCameraFromText(const std::string& raw, const std::string& w) {
   return c;
 }
 
-CameraModel ReadVispCamera(const std::filesystem::path& xml) {
+CameraFile ReadVispCamera(const std::filesystem::path& xml) {
   return VispCameraFromText(ReadTextFile(xml), xml.string());
 }
 
-CameraModel VispCameraFromText(const std::string& text, const std::string& w) {
-  CameraModel c;
+CameraFile VispCameraFromText(const std::string& text, const std::string& w) {
+  CameraFile c;
   c.intrinsics.width = ImageSize(XmlValue(text, "image_width", w), "image_width", w);
   c.intrinsics.height = ImageSize(XmlValue(text, "image_height", w), "image_height", w);
   c.intrinsics.fx = XmlValue(text, "px", w);
@@ -346,23 +348,24 @@ CameraModel VispCameraFromText(const std::string& text, const std::string& w) {
   c.intrinsics.cx = XmlValue(text, "u0", w);
   c.intrinsics.cy = XmlValue(text, "v0", w);
   // ViSP's perspectiveProjWithDistortion: distorted = undistorted (1 + kud r^2), the plumb bob's k1.
-  if (text.find("<kud>") != std::string::npos) c.distortion[0] = XmlValue(text, "kud", w);
+  if (text.find("<kud>") != std::string::npos)
+    c.distortion = std::array<double, 5>{XmlValue(text, "kud", w), 0, 0, 0, 0};
   c.intrinsics.Check(w);
   return c;
 }
 
-CameraModel ReadOpen3dvParams(const std::filesystem::path& param_txt, int width, int height) {
+CameraFile ReadOpen3dvParams(const std::filesystem::path& param_txt, int width, int height) {
   return Open3dvParamsFromText(ReadTextFile(param_txt), param_txt.string(), width, height);
 }
 
-CameraModel Open3dvParamsFromText(const std::string& text, const std::string& w, int width, int height) {
+CameraFile Open3dvParamsFromText(const std::string& text, const std::string& w, int width, int height) {
   const auto v = LeadingNumbers(text, ",");
   if (v.size() < 14)
     throw InputError(w + ": expected fx 0 cx 0 fy cy 0 0 1 k1 k2 p1 p2 k3 (14 numbers), got " +
                      std::to_string(v.size()));
-  CameraModel c;
+  CameraFile c;
   c.intrinsics = {v[0], v[4], v[2], v[5], width, height};
-  for (int i = 0; i < 5; ++i) c.distortion[i] = v[9 + i];
+  c.distortion = std::array<double, 5>{v[9], v[10], v[11], v[12], v[13]};
   c.intrinsics.Check(w);
   return c;
 }

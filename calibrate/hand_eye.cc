@@ -132,7 +132,7 @@ ViewResiduals ViewErrors(const HandEyeProblem& p, int view, const HandEyeEstimat
     const Eigen::Vector3d pc = camera_from_marker * p.marker.CornerInMarker(obs.ids[k]);
     out.px.push_back((p.camera.Project(pc) - obs.pixels[k]).norm());
     // The observed pixel's ray met with the predicted marker plane.
-    const Eigen::Vector2d u = p.camera.Undistort(obs.pixels[k]);
+    const Eigen::Vector2d u = UndistortPixel(p.camera, obs.pixels[k]);
     const Eigen::Vector3d ray(u.x(), u.y(), 1.0);
     const double denom = n.dot(ray);
     out.mm.push_back(std::abs(denom) > 1e-9 ? (ray * (n.dot(o) / denom) - pc).norm() * 1e3 : NAN);

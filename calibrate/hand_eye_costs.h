@@ -11,18 +11,6 @@
 
 namespace grasp::calibrate::costs {
 
-template <typename T>
-void ProjectDistorted(const CameraModel& cam, const T* p, T* uv) {
-  const T x = p[0] / p[2], y = p[1] / p[2];
-  const T r2 = x * x + y * y;
-  const auto& d = cam.distortion;
-  const T radial = T(1) + d[0] * r2 + d[1] * r2 * r2 + d[4] * r2 * r2 * r2;
-  const T xd = x * radial + T(2 * d[2]) * x * y + T(d[3]) * (r2 + T(2) * x * x);
-  const T yd = y * radial + T(d[2]) * (r2 + T(2) * y * y) + T(2 * d[3]) * x * y;
-  uv[0] = T(cam.intrinsics.fx) * xd + T(cam.intrinsics.cx);
-  uv[1] = T(cam.intrinsics.fy) * yd + T(cam.intrinsics.cy);
-}
-
 // Corner reprojection, view i, corner k at p_k in the marker frame (C, M unknown; B_i the arm's pose, known):
 //   p_F = R_M p_k + t_M                 (marker -> flange for eye_to_hand, -> base for eye_in_hand)
 //   p_A = R_Bi p_F + t_Bi               (-> base | flange)
@@ -31,7 +19,7 @@ void ProjectDistorted(const CameraModel& cam, const T* p, T* uv) {
 //   With the arm's noise modelled, the reported base_from_flange (R, t) is corrected by a per-view (w, v):
 //   base_from_flange = (Exp(w) R, t + v), and B_i is that (eye_to_hand) or its inverse (eye_in_hand).
 struct CornerReprojection {
-  CornerReprojection(const Eigen::Vector3d& p_marker, const Eigen::Isometry3d& b, const CameraModel* cam,
+  CornerReprojection(const Eigen::Vector3d& p_marker, const Eigen::Isometry3d& b, const CameraFile* cam,
                      const Eigen::Vector2d& observed, double sigma_px, bool b_is_inverse)
       : p_marker_(p_marker),
         r_b_(b.linear()),
@@ -62,15 +50,14 @@ struct CornerReprojection {
     const Eigen::Matrix<T, 3, 1> p_c = q_c.conjugate() * (p_a - t_c);
     if (p_c[2] < T(1e-6)) return false;
     T uv[2];
-    ProjectDistorted(*cam_, p_c.data(), uv);
+    cam_->ProjectT(p_c.data(), uv);
     residual[0] = (uv[0] - observed_.x()) * inv_sigma_;
     residual[1] = (uv[1] - observed_.y()) * inv_sigma_;
     return true;
   }
 
-  static ceres::CostFunction* Create(const Eigen::Vector3d& p_marker, const Eigen::Isometry3d& b,
-                                     const CameraModel* cam, const Eigen::Vector2d& observed, double sigma_px,
-                                     bool b_is_inverse) {
+  static ceres::CostFunction* Create(const Eigen::Vector3d& p_marker, const Eigen::Isometry3d& b, const CameraFile* cam,
+                                     const Eigen::Vector2d& observed, double sigma_px, bool b_is_inverse) {
     return new ceres::AutoDiffCostFunction<CornerReprojection, 2, 4, 3, 4, 3, 6>(
         new CornerReprojection(p_marker, b, cam, observed, sigma_px, b_is_inverse));
   }
@@ -78,7 +65,7 @@ struct CornerReprojection {
   Eigen::Vector3d p_marker_;
   Eigen::Matrix3d r_b_;
   Eigen::Vector3d t_b_;
-  const CameraModel* cam_;
+  const CameraFile* cam_;
   Eigen::Vector2d observed_;
   double inv_sigma_;
   bool inverse_;

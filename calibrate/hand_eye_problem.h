@@ -21,7 +21,7 @@ namespace grasp::calibrate {
 struct HandEyeProblem {
   HandEyeSetup setup = HandEyeSetup::kEyeToHand;
   MarkerSpec marker;
-  CameraModel camera;
+  CameraFile camera;
   CalibrationFacts facts;
   std::vector<std::string> view_names;
   std::vector<Eigen::Isometry3d> arm_poses;  // B_i (hand_eye.h): base_from_flange_i | flange_from_base_i

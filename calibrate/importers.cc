@@ -58,7 +58,7 @@ Eigen::Isometry3d MatrixFromText(const std::string& text, const std::string& w) 
   return MatrixFromJson(j, w);
 }
 
-Recording ImportKoide(const std::filesystem::path& dir, const CameraModel& camera, const MarkerSpec& marker) {
+Recording ImportKoide(const std::filesystem::path& dir, const CameraFile& camera, const MarkerSpec& marker) {
   if (!std::filesystem::is_directory(dir)) throw InputError(dir.string() + ": not a folder");
   std::vector<std::string> stems;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
@@ -88,7 +88,7 @@ Recording ImportKoide(const std::filesystem::path& dir, const CameraModel& camer
   return r;
 }
 
-Recording ImportVisp(const std::filesystem::path& dir, const CameraModel& camera, const MarkerSpec& marker,
+Recording ImportVisp(const std::filesystem::path& dir, const CameraFile& camera, const MarkerSpec& marker,
                      HandEyeSetup setup) {
   if (!std::filesystem::is_directory(dir)) throw InputError(dir.string() + ": not a folder");
   Recording r;
@@ -178,7 +178,7 @@ CameraFileFormat CameraFileFormatOf(const std::filesystem::path& file) {
   return CameraFileFormat::kOpenCv;
 }
 
-CameraModel ReadCameraModel(const std::filesystem::path& file, CameraFileFormat format) {
+CameraFile ReadCamera(const std::filesystem::path& file, CameraFileFormat format) {
   switch (format) {
     case CameraFileFormat::kRos:
       return ReadRosCameraInfo(file);
@@ -189,9 +189,14 @@ CameraModel ReadCameraModel(const std::filesystem::path& file, CameraFileFormat 
     case CameraFileFormat::kJson:
       break;
   }
-  CameraModel c;
+  CameraFile c;
   c.intrinsics = LoadIntrinsics(file);
   return c;
+}
+
+CameraFile ReadCamera(const std::filesystem::path& file, const std::string& format, const std::string& format_option) {
+  return ReadCamera(file,
+                    format.empty() ? CameraFileFormatOf(file) : CameraFileFormatFromString(format, format_option));
 }
 
 void MakeImagePathsAbsolute(Recording* r) {
@@ -206,7 +211,7 @@ Recording ImportRecording(const ImportOptions& o) {
   if (o.layout == RecordingLayout::kOpen3dv) {
     r = ImportOpen3dv(o.dir, o.marker, o.setup);
   } else {
-    const CameraModel cam = ReadCameraModel(*o.camera, o.camera_format);
+    const CameraFile cam = ReadCamera(*o.camera, o.camera_format);
     r = o.layout == RecordingLayout::kKoide ? ImportKoide(o.dir, cam, o.marker)
                                             : ImportVisp(o.dir, cam, o.marker, o.setup);
   }

@@ -15,24 +15,24 @@
 
 namespace grasp::calibrate {
 
-CameraModel ReadRosCameraInfo(const std::filesystem::path& yaml);
-CameraModel ReadOpenCvCamera(const std::filesystem::path& file);
-CameraModel ReadVispCamera(const std::filesystem::path& xml);
+CameraFile ReadRosCameraInfo(const std::filesystem::path& yaml);
+CameraFile ReadOpenCvCamera(const std::filesystem::path& file);
+CameraFile ReadVispCamera(const std::filesystem::path& xml);
 // [tx ty tz thetaux thetauy thetauz] -> the transform it describes (ViSP's vpPoseVector).
 Eigen::Isometry3d ReadVispPose(const std::filesystem::path& yaml);
 // A 4x4 matrix written as 4 lines of 4 numbers (spaces or commas).
 Eigen::Isometry3d ReadMatrixText(const std::filesystem::path& file);
 // The same readers for a file's text already read, `where` naming it in errors; the readers above read through them.
-CameraModel RosCameraInfoFromText(const std::string& text, const std::string& where);
-CameraModel OpenCvCameraFromText(const std::string& text, const std::string& where);
-CameraModel VispCameraFromText(const std::string& text, const std::string& where);
+CameraFile RosCameraInfoFromText(const std::string& text, const std::string& where);
+CameraFile OpenCvCameraFromText(const std::string& text, const std::string& where);
+CameraFile VispCameraFromText(const std::string& text, const std::string& where);
 Eigen::Isometry3d VispPoseFromText(const std::string& text, const std::string& where);
 Eigen::Isometry3d MatrixFromText(const std::string& text, const std::string& where);
 
 // koide3's layout: every NNN_pose.csv (or NNN.csv) with its NNN_image.jpg in `dir`, eye-in-hand.
-Recording ImportKoide(const std::filesystem::path& dir, const CameraModel& camera, const MarkerSpec& marker);
+Recording ImportKoide(const std::filesystem::path& dir, const CameraFile& camera, const MarkerSpec& marker);
 // ViSP's layout: franka_pose_rPe_N.yaml with franka_image-N.png, `setup` eye_in_hand or eye_to_hand.
-Recording ImportVisp(const std::filesystem::path& dir, const CameraModel& camera, const MarkerSpec& marker,
+Recording ImportVisp(const std::filesystem::path& dir, const CameraFile& camera, const MarkerSpec& marker,
                      HandEyeSetup setup);
 
 // Open3DV's layout (EyeInHand_calibration): posN.bmp images (decompress the .gz files first), posN.txt poses
@@ -40,9 +40,9 @@ Recording ImportVisp(const std::filesystem::path& dir, const CameraModel& camera
 // param.txt intrinsics (fx 0 cx 0 fy cy 0 0 1 k1 k2 p1 p2 k3; of a stereo pair, the first camera). The image size
 // is read from the first image.
 Recording ImportOpen3dv(const std::filesystem::path& dir, const MarkerSpec& marker, HandEyeSetup setup);
-CameraModel ReadOpen3dvParams(const std::filesystem::path& param_txt, int width, int height);
+CameraFile ReadOpen3dvParams(const std::filesystem::path& param_txt, int width, int height);
 Eigen::Isometry3d ReadOpen3dvPose(const std::filesystem::path& pose_txt);
-CameraModel Open3dvParamsFromText(const std::string& text, const std::string& where, int width, int height);
+CameraFile Open3dvParamsFromText(const std::string& text, const std::string& where, int width, int height);
 Eigen::Isometry3d Open3dvPoseFromText(const std::string& text, const std::string& where);
 
 // One call for `grasp calibrate import`: a recording in another tool's layout, its image paths made absolute so the
@@ -55,7 +55,10 @@ enum class CameraFileFormat { kRos, kOpenCv, kVisp, kJson };
 CameraFileFormat CameraFileFormatFromString(const std::string& s, const std::string& where);  // ros|opencv|visp|json
 // From the file's extension: .json the toolkit's, .yaml/.yml ROS, .xml ViSP, anything else OpenCV's.
 CameraFileFormat CameraFileFormatOf(const std::filesystem::path& file);
-CameraModel ReadCameraModel(const std::filesystem::path& file, CameraFileFormat format);
+CameraFile ReadCamera(const std::filesystem::path& file, CameraFileFormat format);
+// The same with the format as text (CameraFileFormatFromString, errors naming `format_option`), or from the
+// extension when `format` is empty.
+CameraFile ReadCamera(const std::filesystem::path& file, const std::string& format, const std::string& format_option);
 
 struct ImportOptions {
   RecordingLayout layout = RecordingLayout::kKoide;

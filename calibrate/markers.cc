@@ -135,32 +135,14 @@ Eigen::Vector3d MarkerSpec::CornerInMarker(int id) const {
   return {};
 }
 
-cv::Mat CameraModel::K() const {
-  return (cv::Mat_<double>(3, 3) << intrinsics.fx, 0, intrinsics.cx, 0, intrinsics.fy, intrinsics.cy, 0, 0, 1);
-}
-
-cv::Mat CameraModel::D() const {
-  return (cv::Mat_<double>(1, 5) << distortion[0], distortion[1], distortion[2], distortion[3], distortion[4]);
-}
-
-Eigen::Vector2d CameraModel::Project(const Eigen::Vector3d& p) const {
-  const double x = p.x() / p.z(), y = p.y() / p.z();
-  const double r2 = x * x + y * y;
-  const auto& d = distortion;
-  const double radial = 1 + d[0] * r2 + d[1] * r2 * r2 + d[4] * r2 * r2 * r2;
-  const double xd = x * radial + 2 * d[2] * x * y + d[3] * (r2 + 2 * x * x);
-  const double yd = y * radial + d[2] * (r2 + 2 * y * y) + 2 * d[3] * x * y;
-  return {intrinsics.fx * xd + intrinsics.cx, intrinsics.fy * yd + intrinsics.cy};
-}
-
-Eigen::Vector2d CameraModel::Undistort(const Eigen::Vector2d& px) const {
+Eigen::Vector2d UndistortPixel(const CameraFile& camera, const Eigen::Vector2d& px) {
   std::vector<cv::Point2d> in{{px.x(), px.y()}}, out;
-  cv::undistortPoints(in, out, K(), D(), cv::noArray(), cv::noArray(),
+  cv::undistortPoints(in, out, camera.K(), camera.D(), cv::noArray(), cv::noArray(),
                       cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 50, 1e-12));
   return {out[0].x, out[0].y};
 }
 
-CornerObservation DetectMarker(const cv::Mat& image, const MarkerSpec& spec, const CameraModel& camera) {
+CornerObservation DetectMarker(const cv::Mat& image, const MarkerSpec& spec, const CameraFile& camera) {
   spec.Check();
   if (image.empty()) throw InputError("marker detection: empty image");
   cv::Mat grey;
@@ -249,7 +231,7 @@ CornerObservation DetectMarker(const cv::Mat& image, const MarkerSpec& spec, con
 }
 
 std::optional<Eigen::Isometry3d> EstimateCameraFromMarker(const CornerObservation& obs, const MarkerSpec& spec,
-                                                          const CameraModel& camera) {
+                                                          const CameraFile& camera) {
   if (obs.size() < 4) return std::nullopt;
   std::vector<cv::Point3d> obj;
   std::vector<cv::Point2d> img;
@@ -279,7 +261,7 @@ std::optional<Eigen::Isometry3d> EstimateCameraFromMarker(const CornerObservatio
   return t;
 }
 
-CornerPoints3d CornersFromDepth(const CornerObservation& obs, const cv::Mat& depth_m, const CameraModel& camera,
+CornerPoints3d CornersFromDepth(const CornerObservation& obs, const cv::Mat& depth_m, const CameraFile& camera,
                                 int window_px) {
   if (depth_m.type() != CV_32F) throw InputError("corners from depth: the depth image must be CV_32F metres");
   CornerPoints3d out;
@@ -297,7 +279,7 @@ CornerPoints3d CornersFromDepth(const CornerObservation& obs, const cv::Mat& dep
     if (vals.size() < 3) continue;
     std::nth_element(vals.begin(), vals.begin() + vals.size() / 2, vals.end());
     const double z = vals[vals.size() / 2];
-    const Eigen::Vector2d n = camera.Undistort(obs.pixels[i]);
+    const Eigen::Vector2d n = UndistortPixel(camera, obs.pixels[i]);
     out.ids.push_back(obs.ids[i]);
     out.p_in_camera.emplace_back(n.x() * z, n.y() * z, z);
   }
@@ -320,7 +302,7 @@ TargetImage RenderTarget(const MarkerSpec& spec, double px_per_m) {
     // The drawing fills the inner image exactly (square pixels, edges between pixel rows: -0.5). Whether OpenCV's
     // drawing runs the board's y down or up the image is read back from a detection of the flat drawing; the
     // mapping itself is exact geometry.
-    CameraModel flat;
+    CameraFile flat;
     flat.intrinsics = {px_per_m, px_per_m, 0, 0, out.image.cols, out.image.rows};
     const CornerObservation obs = DetectMarker(out.image, spec, flat);
     if (obs.size() < 2) throw InputError("render target: the drawn ChArUco board could not be read back");

@@ -20,6 +20,7 @@
 #include <opencv2/core.hpp>
 
 #include <grasp/core/camera.h>
+#include <grasp/core/camera_file.h>
 
 namespace grasp::calibrate {
 
@@ -54,27 +55,20 @@ struct CornerObservation {
   size_t size() const { return ids.size(); }
 };
 
-// Camera model used for detection and pose: intrinsics plus OpenCV plumb-bob distortion k1 k2 p1 p2 k3.
-struct CameraModel {
-  Intrinsics intrinsics;
-  std::array<double, 5> distortion{0, 0, 0, 0, 0};
-  cv::Mat K() const;
-  cv::Mat D() const;
-  // Projects a point in the camera frame to a (distorted) pixel.
-  Eigen::Vector2d Project(const Eigen::Vector3d& p_in_camera) const;
-  // Removes distortion: the normalised image point (x/z, y/z) of a pixel.
-  Eigen::Vector2d Undistort(const Eigen::Vector2d& pixel) const;
-};
+// The camera of detection and pose is the toolkit's one camera type, CameraFile (core/camera_file.h: intrinsics and
+// OpenCV's plumb-bob distortion k1 k2 p1 p2 k3, with its K(), D() and distorted Project()).
+// Removes distortion from a pixel: its normalised image point (x/z, y/z) (OpenCV's undistortPoints).
+Eigen::Vector2d UndistortPixel(const CameraFile& camera, const Eigen::Vector2d& pixel);
 
 // Detects the target in a grey or colour image. Returns the corners found (possibly none) with sub-pixel
 // refinement; a chessboard or circle grid is all or nothing, a ChArUco board gives the corners whose neighbouring
 // markers were found, a single marker its four corners.
-CornerObservation DetectMarker(const cv::Mat& image, const MarkerSpec& spec, const CameraModel& camera);
+CornerObservation DetectMarker(const cv::Mat& image, const MarkerSpec& spec, const CameraFile& camera);
 
 // Marker pose in the camera from corners (OpenCV solvePnP, iterative, planar start); nullopt with fewer than 4
 // corners or when the solve fails.
 std::optional<Eigen::Isometry3d> EstimateCameraFromMarker(const CornerObservation& obs, const MarkerSpec& spec,
-                                                          const CameraModel& camera);
+                                                          const CameraFile& camera);
 
 // The marker's corners in the camera from a z-depth image (CV_32F metres, 0 = no measurement, same size and
 // intrinsics as the colour image): each observed corner's pixel back-projected at the median depth of a small
@@ -83,7 +77,7 @@ struct CornerPoints3d {
   std::vector<int> ids;
   std::vector<Eigen::Vector3d> p_in_camera;
 };
-CornerPoints3d CornersFromDepth(const CornerObservation& obs, const cv::Mat& depth_m, const CameraModel& camera,
+CornerPoints3d CornersFromDepth(const CornerObservation& obs, const cv::Mat& depth_m, const CameraFile& camera,
                                 int window_px = 2);
 
 // Renders the target's printed face as a grey image (white margin), with `px_per_m` pixels per metre, and the

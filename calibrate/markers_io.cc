@@ -46,4 +46,8 @@ MarkerSpec MarkerSpecFromJson(const nlohmann::json& j, const JsonPlace& where) {
   return MarkerSpecFromJson(JsonIn(j, where));
 }
 
+MarkerSpec MarkerSpecFromText(const std::string& text, const std::string& source) {
+  return MarkerSpecFromJson(ParseJsonText(text, source), source);
+}
+
 }  // namespace grasp::calibrate

@@ -17,5 +17,7 @@ nlohmann::json ToJson(const MarkerSpec& m);
 // dictionary OpenCV predefines. Errors name the value's pointer ("rec.json: /marker/square_m: must be ...").
 MarkerSpec MarkerSpecFromJson(const JsonIn& j);
 MarkerSpec MarkerSpecFromJson(const nlohmann::json& j, const JsonPlace& where);
+// The same from JSON text given elsewhere (a `--marker '{"kind": ...}'` option): errors name `source` ("--marker").
+MarkerSpec MarkerSpecFromText(const std::string& text, const std::string& source);
 
 }  // namespace grasp::calibrate

@@ -68,7 +68,7 @@ struct RecordingView {
 struct Recording {
   HandEyeSetup setup = HandEyeSetup::kEyeToHand;
   MarkerSpec marker;
-  CameraModel camera;
+  CameraFile camera;
   ArmDescription arm;
   CalibrationFacts facts;
   std::vector<RecordingView> views;

@@ -32,7 +32,7 @@ nlohmann::json ToJson(const Recording& r) {
   j["setup"] = ToString(r.setup);
   j["marker"] = ToJson(r.marker);
   j["intrinsics"] = grasp::ToJson(r.camera.intrinsics);
-  j["distortion"] = r.camera.distortion;
+  j["distortion"] = r.camera.DistortionOrZero();
   nlohmann::json arm = {{"kind", ToString(r.arm.kind)}};
   if (r.arm.dobot) arm["geometry"] = DobotGeometryToJson(*r.arm.dobot);
   j["arm"] = arm;

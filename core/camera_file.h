@@ -1,6 +1,8 @@
-// One camera file for every command that reads frames (`--camera K.json`): the intrinsics, optional lens
-// distortion, how the depth images are scaled and what they measure, and whether the intrinsics were calibrated.
-// camera_file_io.h reads and writes it.
+// The toolkit's one camera type, and the camera file every command that reads frames takes (`--camera K.json`):
+// the intrinsics (core/camera.h's pinhole part), optional lens distortion with its projection (the one plumb_bob
+// formula of the tree: frames are undistorted, marker corners projected and the hand-eye costs differentiated
+// through it), how the depth images are scaled and what they measure, and whether the intrinsics were calibrated.
+// camera_file_io.h reads and writes it; calibrate/ imports other tools' camera files into it.
 //
 //   {"format": "grasp-camera/1",
 //    "fx": 615.0, "fy": 615.0, "cx": 320.0, "cy": 240.0, "width": 640, "height": 480,      (pixels; required)
@@ -25,6 +27,7 @@
 #include <optional>
 #include <string>
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 
 #include <grasp/core/camera.h>
@@ -41,9 +44,33 @@ struct CameraFile {
   std::optional<double> depth_scale_m_per_unit;
   DepthKind depth_kind = DepthKind::kZ;
   IntrinsicsSource source = IntrinsicsSource::kCalibrated;
-  std::map<std::string, std::string> notes;  // text keys the format does not define
-  bool HasDistortion() const;                // a distortion with any non-zero coefficient
+  std::map<std::string, std::string> notes;        // text keys the format does not define
+  bool HasDistortion() const;                      // a distortion with any non-zero coefficient
+  std::array<double, 5> DistortionOrZero() const;  // the coefficients, all zero when there is none
+  // A camera of these intrinsics (and distortion, when given); every other field at its default.
+  static CameraFile Of(const Intrinsics& k, const std::optional<std::array<double, 5>>& distortion = std::nullopt);
+
+  // OpenCV's camera matrix (3x3) and distortion (1x5, zeros when none), CV_64F.
+  cv::Mat K() const;
+  cv::Mat D() const;
+  // Projects a point in the camera frame (z > 0) to its pixel in the recorded, distorted image. ProjectT is the same
+  // formula for any scalar type (Ceres' jets in calibrate/'s costs): p is x, y, z; uv receives u, v.
+  Eigen::Vector2d Project(const Eigen::Vector3d& p_in_camera) const;
+  template <typename T>
+  void ProjectT(const T* p, T* uv) const;
 };
+
+template <typename T>
+void CameraFile::ProjectT(const T* p, T* uv) const {
+  const std::array<double, 5> d = DistortionOrZero();
+  const T x = p[0] / p[2], y = p[1] / p[2];
+  const T r2 = x * x + y * y;
+  const T radial = T(1) + d[0] * r2 + d[1] * r2 * r2 + d[4] * r2 * r2 * r2;
+  const T xd = x * radial + T(2 * d[2]) * x * y + T(d[3]) * (r2 + T(2) * x * x);
+  const T yd = y * radial + T(d[2]) * (r2 + T(2) * y * y) + T(2 * d[3]) * x * y;
+  uv[0] = T(intrinsics.fx) * xd + T(intrinsics.cx);
+  uv[1] = T(intrinsics.fy) * yd + T(intrinsics.cy);
+}
 
 inline constexpr const char* kCameraFormat = "grasp-camera/1";
 

@@ -106,19 +106,16 @@ DepthFrame ReadDepthFrame(const std::filesystem::path& path, const CameraFile* c
 cv::Mat Undistort(const cv::Mat& image, const CameraFile& camera, bool is_depth) {
   if (!camera.HasDistortion()) return image;
   const Intrinsics& K = camera.intrinsics;
-  const auto [k1, k2, p1, p2, k3] = *camera.distortion;
   // For each pixel of the undistorted image: its normalised ray, distorted by the plumb_bob model, is where the
   // camera recorded it (OpenCV's initUndistortRectifyMap with the same matrix for both, written out).
   cv::Mat map_x(image.size(), CV_32F), map_y(image.size(), CV_32F);
   for (int v = 0; v < image.rows; ++v) {
     for (int u = 0; u < image.cols; ++u) {
-      const double x = (u - K.cx) / K.fx, y = (v - K.cy) / K.fy;
-      const double r2 = x * x + y * y;
-      const double radial = 1 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
-      const double xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
-      const double yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
-      map_x.at<float>(v, u) = static_cast<float>(K.fx * xd + K.cx);
-      map_y.at<float>(v, u) = static_cast<float>(K.fy * yd + K.cy);
+      const double ray[3] = {(u - K.cx) / K.fx, (v - K.cy) / K.fy, 1};
+      double uv[2];
+      camera.ProjectT(ray, uv);
+      map_x.at<float>(v, u) = static_cast<float>(uv[0]);
+      map_y.at<float>(v, u) = static_cast<float>(uv[1]);
     }
   }
   cv::Mat out;

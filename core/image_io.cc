@@ -1,11 +1,13 @@
 #include <grasp/core/image_io.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <grasp/core/io_util.h>
 #include <grasp/core/npy.h>
@@ -138,5 +140,13 @@ void WriteDepth(const std::filesystem::path& path, const cv::Mat& depth_m) {
 }
 
 cv::Mat ReadColor(const std::filesystem::path& path) { return DecodeFile(path, cv::IMREAD_COLOR); }
+
+cv::Mat ShrinkToWidth(const cv::Mat& image, int max_width) {
+  if (max_width <= 0 || image.cols <= max_width) return image;
+  const double k = static_cast<double>(max_width) / image.cols;
+  cv::Mat out;
+  cv::resize(image, out, cv::Size(max_width, std::max(1, cvRound(image.rows * k))), 0, 0, cv::INTER_AREA);
+  return out;
+}
 
 }  // namespace grasp

@@ -31,5 +31,8 @@ void CheckDeclaredImageSize(const std::string& bytes, const std::string& where);
 cv::Mat ReadColor(const std::filesystem::path& path);
 // Encodes by extension and writes atomically.
 void WriteImageAtomic(const std::filesystem::path& path, const cv::Mat& image);
+// `image` shrunk (INTER_AREA) to `max_width` pixels wide, the aspect kept (at least one row), when it is wider and
+// max_width > 0; else `image` itself.
+cv::Mat ShrinkToWidth(const cv::Mat& image, int max_width);
 
 }  // namespace grasp

@@ -175,4 +175,22 @@ void WriteFileAtomic(const std::filesystem::path& path, const std::string& conte
   w.Commit();
 }
 
+long PeakResidentKb() {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmHWM:", 0) == 0) {
+      std::istringstream v(line.substr(6));
+      long kb = 0;
+      v >> kb;
+      return kb;
+    }
+  return 0;
+}
+
+std::filesystem::path ThisExecutable() {
+  std::error_code ec;
+  const std::filesystem::path p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::filesystem::path() : p;
+}
+
 }  // namespace grasp

@@ -69,4 +69,10 @@ class AtomicFileWriter {
 // Creates `dir` and its missing parents; throws OutputError naming `dir` when that fails.
 void CreateOutputFolder(const std::filesystem::path& dir);
 
+// This process's peak resident memory (VmHWM in /proc/self/status), in kB; 0 where it cannot be read.
+long PeakResidentKb();
+
+// This program's own file (/proc/self/exe); empty where it cannot be read.
+std::filesystem::path ThisExecutable();
+
 }  // namespace grasp

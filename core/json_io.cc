@@ -1,8 +1,12 @@
 #include <grasp/core/json_io.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <limits>
+
+#include <grasp/core/text.h>
 
 namespace grasp {
 
@@ -147,6 +151,38 @@ std::string NumberRange::Describe() const {
   if (-lo == hi && !lo_open && !hi_open) return "of magnitude at most " + Num(hi);
   if (huge_hi) return std::string(lo_open ? "above " : "at least ") + Num(lo);
   return std::string("in ") + (lo_open ? "(" : "[") + Num(lo) + ", " + Num(hi) + (hi_open ? ")" : "]");
+}
+
+namespace {
+
+bool AllDigits(const std::string& s, size_t from) {
+  if (from >= s.size()) return false;
+  for (size_t i = from; i < s.size(); ++i)
+    if (s[i] < '0' || s[i] > '9') return false;
+  return true;
+}
+
+}  // namespace
+
+std::string NumberTextProblem(const std::string& s, const NumberRange& r, bool integer) {
+  const std::string kind = integer ? "an integer" : "a number";
+  if (integer && !AllDigits(s, s.rfind('-', 0) == 0 || s.rfind('+', 0) == 0 ? 1 : 0))
+    return "must be " + kind + ", got \"" + s + "\"";
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size()) return "must be " + kind + ", got \"" + s + "\"";
+  if (!std::isfinite(v) || errno == ERANGE) return "must be a finite number, got " + s;
+  if (!r.Contains(v)) return "must be " + r.Describe() + ", got " + ShortNumber(v);
+  return "";
+}
+
+std::string SeedTextProblem(const std::string& s) {
+  errno = 0;
+  char* end = nullptr;
+  if (!AllDigits(s, 0) || (std::strtoull(s.c_str(), &end, 10), errno == ERANGE))
+    return "must be an integer in [0, 2^64), got \"" + s + "\"";
+  return "";
 }
 
 const JsonIn& JsonIn::Object() const {

@@ -66,6 +66,13 @@ struct NumberRange {
   std::string Describe() const;
 };
 
+// Whether `text` is a number in `range` (`integer`: a whole number, no fraction or exponent): empty when it is,
+// else why not ("must be an integer, got \"1.5\"", "must be a finite number, got nan", "must be zero or positive,
+// got -1"). The command's option checks (apps/) and any reader of numbers as text.
+std::string NumberTextProblem(const std::string& text, const NumberRange& range, bool integer);
+// The same for a seed: a whole number in [0, 2^64).
+std::string SeedTextProblem(const std::string& text);
+
 // A value of a JSON document and its place. Every accessor checks the type (and the range) and throws InputError
 // "SOURCE: /pointer: must be ..., got ..." naming the exact value; a missing member is named by its own pointer
 // ("f.json: /intrinsics/fx: missing"). Holds a reference: the document must outlive it.

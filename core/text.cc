@@ -1,11 +1,34 @@
 #include <grasp/core/text.h>
 
 #include <algorithm>
+#include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
 
 namespace grasp {
+
+std::vector<std::string> NonEmptyPieces(const std::string& text, char sep) {
+  std::vector<std::string> pieces;
+  for (size_t a = 0; a < text.size();) {
+    const size_t b = std::min(text.find(sep, a), text.size());
+    if (b > a) pieces.push_back(text.substr(a, b - a));
+    a = b + 1;
+  }
+  return pieces;
+}
+
+std::string Printf(const char* format, ...) {
+  va_list args, again;
+  va_start(args, format);
+  va_copy(again, args);
+  const int n = std::vsnprintf(nullptr, 0, format, args);
+  va_end(args);
+  std::string s(n > 0 ? static_cast<size_t>(n) : 0, '\0');
+  if (n > 0) std::vsnprintf(s.data(), s.size() + 1, format, again);
+  va_end(again);
+  return s;
+}
 
 std::string ShortNumber(double v) {
   char b[32];

@@ -18,6 +18,11 @@ std::vector<std::string> Fields(const std::string& line, char sep);
 std::string Trim(const std::string& s);
 // Whether `text` holds a NUL or a control character other than tab, line feed and carriage return.
 bool LooksBinary(const std::string& text);
+// The pieces of `text` between the `sep` characters, as they are (not trimmed), empty ones left out
+// ("a,,b," -> "a", "b").
+std::vector<std::string> NonEmptyPieces(const std::string& text, char sep);
+// printf's formatting into a string, of any length (Printf("%-8s %5.1f", "id", 2.0)).
+std::string Printf(const char* format, ...) __attribute__((format(printf, 1, 2)));
 // A number as messages show it: printf's %g (six significant digits, no trailing zeros: 0.0275, 1e+06).
 std::string ShortNumber(double v);
 // The whole of `token` as a double (strtod); false for empty or partly numeric text. NaN and infinities parse.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <regex>
 #include <set>
+#include <sstream>
 
 #include <opencv2/imgproc.hpp>
 
@@ -307,6 +308,31 @@ Dataset LoadDataset(const fs::path& dir) {
     if (n.size() > 8 && n.compare(n.size() - 8, 8, "_RGB.png") == 0) return LoadJacquard(dir);
   }
   throw InputError(dir.string() + ": neither Cornell (pcdXXXX*) nor Jacquard (*_RGB.png) files found");
+}
+
+std::string DescribeLoadedDataset(const Dataset& ds) {
+  std::ostringstream o;
+  o << ds.root.string() << ": " << ds.samples.size() << " complete samples (" << ds.incomplete.size()
+    << " incomplete), " << ds.rects_read << " rectangles read, " << ds.rects_skipped << " skipped; depth kind "
+    << ToString(ds.depth_kind);
+  return o.str();
+}
+
+std::string FormatDatasetCounts(const Dataset& ds, const std::map<int, int>& samples_per_object, bool images_checked,
+                                size_t images_failed) {
+  std::ostringstream o;
+  o << "dataset " << ds.root.string() << " (" << ds.format << ", depth "
+    << (ds.format == "cornell_supplement" ? std::string("none: RGB only") : ToString(ds.depth_kind)) << ")\n"
+    << "  complete samples:   " << ds.samples.size() << "\n"
+    << "  incomplete samples: " << ds.incomplete.size() << "\n"
+    << "  rectangles read:    " << ds.rects_read << "\n"
+    << "  rectangles skipped: " << ds.rects_skipped << "\n"
+    << "  warnings:           " << ds.warnings.size() << "\n"
+    << "  objects:            " << samples_per_object.size()
+    << (samples_per_object.count(-1) ? " (some samples without object id)" : "") << "\n";
+  if (images_checked)
+    o << "  images decoded:     " << ds.samples.size() - images_failed << " of " << ds.samples.size() << "\n";
+  return o.str();
 }
 
 }  // namespace grasp

@@ -145,4 +145,14 @@ DatasetKind DatasetKindFromString(const std::string& s);
 // Loads a folder that must be of `kind`; throws InputError when it is not (naming the folder and the kind found).
 Dataset LoadDatasetOfKind(const std::filesystem::path& dir, DatasetKind kind);
 
+// One line on a loaded dataset (no newline): "ROOT: N complete samples (M incomplete), R rectangles read, S
+// skipped; depth kind K".
+std::string DescribeLoadedDataset(const Dataset& ds);
+// `grasp dataset`'s summary, a line per count, each ending in a newline: the folder, its layout and depth kind,
+// the complete and incomplete samples, the rectangles read and skipped, the warnings, the objects (the keys of
+// `samples_per_object`, -1 for samples without an object id) and, with `images_checked`, how many decoded
+// (`images_failed`: how many did not).
+std::string FormatDatasetCounts(const Dataset& ds, const std::map<int, int>& samples_per_object,
+                                bool images_checked = false, size_t images_failed = 0);
+
 }  // namespace grasp

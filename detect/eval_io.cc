@@ -5,6 +5,8 @@
 #include <string>
 
 #include <grasp/core/io_util.h>
+#include <grasp/detect/predictions_io.h>
+#include <grasp/detect/split_io.h>
 
 namespace grasp {
 
@@ -111,6 +113,40 @@ EvalReport MergeEvalReports(const std::vector<std::filesystem::path>& paths) {
                                 " folds merged; the summary covers those"});
   out.Summarize();
   return out;
+}
+
+void EvalFilesOptions::Check() const {
+  if (!merge.empty()) {
+    if (!dataset.empty() || !predictions.empty())
+      throw InputError("--merge combines reports; do not give --dataset or --predictions with it");
+    return;
+  }
+  if (dataset.empty()) throw InputError("--dataset is required (or use --merge)");
+  if (predictions.empty()) throw InputError("--predictions is required (or use --merge)");
+}
+
+EvalReport EvaluateFiles(const Dataset& ds, const EvalFilesOptions& opt) {
+  const Predictions p = LoadPredictions(opt.predictions);
+  Split split;
+  EvalOptions eo;
+  eo.thresholds = opt.thresholds;
+  if (!opt.split_file.empty()) {
+    split = LoadSplit(opt.split_file);
+    if (!opt.split_kind.empty() && SplitKindFromString(opt.split_kind) != split.kind)
+      throw InputError("--split " + opt.split_kind + " contradicts " + opt.split_file + " (a " + ToString(split.kind) +
+                       "-wise split)");
+    eo.split = &split;
+  } else if (!opt.split_kind.empty()) {
+    SplitOptions so;
+    so.kind = SplitKindFromString(opt.split_kind);
+    so.k = opt.folds;
+    so.seed = opt.seed;
+    so.val_fraction = opt.val_fraction;
+    split = MakeSplit(ds, so);
+    eo.split = &split;
+  }
+  if (opt.fold >= 0) eo.only_fold = opt.fold;
+  return Evaluate(ds, p, eo);
 }
 
 }  // namespace grasp

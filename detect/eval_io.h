@@ -8,7 +8,9 @@
 // is null when fewer than two folds were scored (it is not determined).
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -30,5 +32,26 @@ EvalReport LoadEvalReport(const std::filesystem::path& path);
 // Merges per-fold reports of one split (same split identity and thresholds, no fold twice); throws InputError
 // naming the file that does not fit.
 EvalReport MergeEvalReports(const std::vector<std::filesystem::path>& paths);
+
+// `grasp eval`'s inputs: a predictions file scored against a dataset, on the test folds of a split file, of a split
+// made on the fly, or on every image as one set; or per-fold report files merged instead of scoring.
+struct EvalFilesOptions {
+  std::string dataset;      // the ground truth's folder (loaded by the caller)
+  std::string predictions;  // the predictions file
+  std::string split_kind;   // "image" or "object": a split made on the fly; with split_file, checked against its kind
+  int folds = 5;            // of the split made on the fly, with seed and val_fraction
+  uint64_t seed = 0;
+  double val_fraction = 0.2;
+  std::string split_file;  // a split file (grasp split) whose test folds are scored
+  int fold = -1;           // >= 0: score only this fold
+  std::vector<double> thresholds = {0.25, 0.30, 0.35};
+  std::vector<std::filesystem::path> merge;  // per-fold reports of one split, merged instead of scoring
+  // Throws InputError naming the options: --merge with --dataset or --predictions, or, without --merge, either
+  // of those missing.
+  void Check() const;
+};
+// opt.predictions scored against `ds` (opt.dataset's), per fold of opt's split. Throws InputError naming a file
+// that cannot be read, or "--split KIND contradicts FILE (a KIND-wise split)".
+EvalReport EvaluateFiles(const Dataset& ds, const EvalFilesOptions& opt);
 
 }  // namespace grasp

@@ -1,6 +1,10 @@
 #include <grasp/detect/overlay.h>
 
+#include <set>
+
 #include <opencv2/imgproc.hpp>
+
+#include <grasp/core/image_io.h>
 
 namespace grasp {
 
@@ -38,6 +42,22 @@ cv::Mat ColorizeDepth(const cv::Mat& depth_m) {
   cv::applyColorMap(norm, color, cv::COLORMAP_VIRIDIS);
   color.setTo(cv::Scalar(0, 0, 0), ~valid);
   return color;
+}
+
+int WriteOverlays(const Dataset& ds, const Predictions& pred, const std::filesystem::path& out_dir,
+                  const std::vector<std::string>& ids, int max_candidates) {
+  const std::set<std::string> only(ids.begin(), ids.end());
+  int n = 0;
+  for (const Sample& s : ds.samples) {
+    if (!only.empty() && !only.count(s.id)) continue;
+    std::vector<GraspRect> preds;
+    if (const ImagePredictions* ip = pred.Find(s.id))
+      for (const auto& g : ip->grasps)
+        if (static_cast<int>(preds.size()) < max_candidates) preds.push_back(g.rect);
+    WriteImageAtomic(out_dir / (s.id + "_overlay.png"), DrawOverlay(ReadColor(s.rgb_path), s.positives, preds));
+    ++n;
+  }
+  return n;
 }
 
 }  // namespace grasp

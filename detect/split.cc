@@ -182,4 +182,12 @@ void ValidateSplit(const Split& s, const JsonPlace& where, const Dataset* ds) {
   }
 }
 
+std::string FormatFoldSizes(const Split& s) {
+  std::string text;
+  for (const Fold& f : s.folds)
+    text += "fold " + std::to_string(f.index) + ": test " + std::to_string(f.test.size()) + ", train " +
+            std::to_string(f.train.size()) + ", val " + std::to_string(f.val.size()) + "\n";
+  return text;
+}
+
 }  // namespace grasp

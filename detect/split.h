@@ -57,4 +57,7 @@ void ValidateSplit(const Split& s, const JsonPlace& where, const Dataset* ds = n
 // bounded draw, so it is the same on every standard library (std::shuffle is not).
 std::vector<size_t> SeededPermutation(size_t n, uint64_t seed);
 
+// A line per fold, each ending in a newline: "fold I: test N, train N, val N".
+std::string FormatFoldSizes(const Split& s);
+
 }  // namespace grasp

@@ -86,10 +86,9 @@ std::vector<std::string> DepthCrops(const fs::path& src) {
 
 // A ROS camera_info file rewritten as OpenCV's own camera files (YAML, XML, JSON).
 std::vector<std::string> OpenCvCameras(const fs::path& src) {
-  const grasp::calibrate::CameraModel c = grasp::calibrate::ReadRosCameraInfo(src);
-  const cv::Mat k =
-      (cv::Mat_<double>(3, 3) << c.intrinsics.fx, 0, c.intrinsics.cx, 0, c.intrinsics.fy, c.intrinsics.cy, 0, 0, 1);
-  const cv::Mat d = cv::Mat(1, 5, CV_64F, const_cast<double*>(c.distortion.data())).clone();
+  const grasp::CameraFile c = grasp::calibrate::ReadRosCameraInfo(src);
+  const cv::Mat k = c.K();
+  const cv::Mat d = c.D();
   std::vector<std::string> out;
   for (const char* ext : {".yml", ".xml", ".json"}) {
     cv::FileStorage fs(ext, cv::FileStorage::WRITE | cv::FileStorage::MEMORY);

@@ -10,6 +10,7 @@
 #include <grasp/detect/eval_io.h>
 #include <grasp/detect/overlay.h>
 #include <grasp/detect/predictions_io.h>
+#include <grasp/pipeline/detect_request.h>
 #include <grasp/pipeline/plan.h>
 #include <grasp/pipeline/targets_io.h>
 #include <grasp/refine/dataset_refine.h>
@@ -128,6 +129,21 @@ DemoResult RunDemo(const DemoOptions& opt, const DemoHooks& hooks) {
   step(str("[6/6] draw: ", n, " overlays of the refined grasps (ground truth blue, candidates black, best ",
            "green/red) -> ", (out / "overlays").string(), "\n"));
   return result;
+}
+
+void ChooseDemoDefaults(DemoOptions* d, const std::string& model, const fs::path& shipped_calibration,
+                        const fs::path& shipped_model, const ModelDetectors& net) {
+  if (d->calibration.empty() && d->dataset.empty()) d->calibration = shipped_calibration;
+  const fs::path file = model.empty() ? shipped_model : fs::path(model);
+  if (fs::exists(file) && (net.built || !model.empty())) {
+    d->detect = [file, detect = net.dataset](const Dataset& ds) {
+      if (!detect) throw InputError("REM model " + file.string() + ": this program has no network to run it");
+      return detect(file.string(), ds, 0.25);
+    };
+    d->detector = "REM model " + file.string();
+  } else {
+    d->detector = "depth-blob baseline: no model at " + file.string();
+  }
 }
 
 }  // namespace grasp::pipeline

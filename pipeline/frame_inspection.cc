@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/text.h>
 
 namespace grasp::pipeline {
 
@@ -36,6 +37,18 @@ FrameInspection InspectFrame(const Frame& frame, const refine::TablePlaneOptions
     f.table_error = e.what();
   }
   return f;
+}
+
+std::string FormatFrameRow(const FrameInspection& f) {
+  std::string row = Printf("%-28s %4dx%-4d %-46s valid %5.1f %%  %s", f.id.c_str(), f.width, f.height, f.depth.c_str(),
+                           100 * f.valid_fraction, ToString(f.intrinsics).c_str());
+  if (f.table)
+    row += Printf("  table %.3f m, rms %.1f mm, inliers %.0f %%", f.table_distance_m.value_or(NAN),
+                  1000 * f.table->rms_m, 100 * f.table->inlier_fraction);
+  else
+    row += Printf("  no table: %s", f.table_error.c_str());
+  if (f.has_mask) row += Printf("  mask: %d objects", f.mask_objects);
+  return row;
 }
 
 }  // namespace grasp::pipeline

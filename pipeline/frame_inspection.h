@@ -30,4 +30,8 @@ struct FrameInspection {
 
 FrameInspection InspectFrame(const Frame& frame, const refine::TablePlaneOptions& table = {});
 
+// One row of `grasp frames`' table (no newline): id, size, depth, valid share, intrinsics, the table or why there is
+// none, the mask's objects.
+std::string FormatFrameRow(const FrameInspection& f);
+
 }  // namespace grasp::pipeline

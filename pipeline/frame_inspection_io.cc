@@ -33,4 +33,10 @@ nlohmann::json ToJson(const FrameInspection& f) {
   return j;
 }
 
+nlohmann::json ToJson(const std::string& dir, const std::vector<FrameInspection>& frames) {
+  nlohmann::json all = nlohmann::json::array();
+  for (const FrameInspection& f : frames) all.push_back(ToJson(f));
+  return nlohmann::json{{"format", "grasp-frames/1"}, {"dir", dir}, {"frames", all}};
+}
+
 }  // namespace grasp::pipeline

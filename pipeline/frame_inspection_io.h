@@ -3,6 +3,9 @@
 // table (normal, offset_m, inlier_fraction, rms_mm, distance_m; null with "table_error" where none was found).
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include <nlohmann/json_fwd.hpp>
 
 #include <grasp/pipeline/frame_inspection.h>
@@ -10,5 +13,7 @@
 namespace grasp::pipeline {
 
 nlohmann::json ToJson(const FrameInspection& f);
+// `grasp frames --json`'s document: {"format": "grasp-frames/1", "dir": dir, "frames": [each frame's ToJson]}.
+nlohmann::json ToJson(const std::string& dir, const std::vector<FrameInspection>& frames);
 
 }  // namespace grasp::pipeline

@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include <grasp/calibrate/calibration_io.h>
+#include <grasp/core/gripper_io.h>
 #include <grasp/core/io_util.h>
+#include <grasp/detect/predictions_io.h>
+#include <grasp/pipeline/targets_io.h>
 
 namespace grasp::pipeline {
 
@@ -37,6 +41,12 @@ kinematics::PlanOptions PlanOptionsFor(const calibrate::HandEyeCalibration& cal)
   if (cal.arm.dobot) o.arm = *cal.arm.dobot;
   if (cal.table_plane_in_base) o.table_in_base = *cal.table_plane_in_base;
   return o;
+}
+
+void SeeFromCalibration(const std::filesystem::path& calibration, double table_z_mm, sim::SynthOptions* o) {
+  const calibrate::HandEyeCalibration cal = calibrate::LoadCalibration(calibration);
+  o->intrinsics = cal.intrinsics;
+  o->table_from_camera = TableFromCamera(cal, table_z_mm);
 }
 
 Eigen::Isometry3d TableFromCamera(const calibrate::HandEyeCalibration& cal, double table_z_mm) {
@@ -145,6 +155,30 @@ sim::SynthOptions SceneOptionsForCalibratedCamera(const calibrate::HandEyeCalibr
     so.only_graspable_objects = true;
   }
   return so;
+}
+
+Targets PlanFiles(const PlanRequest& o) {
+  const calibrate::HandEyeCalibration cal = calibrate::LoadCalibration(o.calibration);
+  kinematics::PlanOptions opt = PlanOptionsFor(cal);
+  opt.max_approach_tilt_deg = o.max_approach_tilt_deg;
+  opt.max_closing_axis_tilt_deg = o.max_closing_tilt_deg;
+  opt.pre_grasp_height_mm = o.pre_mm;
+  opt.lift_height_mm = o.lift_mm;
+  opt.table_clearance_mm = o.table_clearance_mm;
+  opt.gripper_closing_angle_deg = o.closing_angle_deg;
+  if (!std::isnan(o.table_z_mm)) opt.table_in_base = kinematics::TableAtHeight(o.table_z_mm);
+  if (!std::isnan(o.tool_x)) opt.arm.tool_offset_x_mm = o.tool_x;
+  if (!std::isnan(o.tool_y)) opt.arm.tool_offset_y_mm = o.tool_y;
+  if (!std::isnan(o.tool_z)) opt.arm.tool_offset_z_mm = o.tool_z;
+  const Predictions p = LoadPredictions(o.in);
+  std::optional<GripperModel> given;
+  if (!o.gripper.empty()) given = LoadGripper(o.gripper);
+  opt.gripper = GripperForPlan(p, given, o.in, o.gripper);
+  Targets t = PlanTargets(p, cal, opt, !o.allow_no_force_closure, o.in);
+  t.calibration = o.calibration;
+  t.refined = o.in;
+  SaveTargets(o.out, t);
+  return t;
 }
 
 }  // namespace grasp::pipeline

@@ -3,6 +3,7 @@
 // file that gives the targets (targets.h).
 #pragma once
 
+#include <cmath>
 #include <optional>
 #include <string>
 
@@ -30,6 +31,10 @@ kinematics::PlanOptions PlanOptionsFor(const calibrate::HandEyeCalibration& cal)
 // InputError unless the calibration is eye-to-hand.
 Eigen::Isometry3d TableFromCamera(const calibrate::HandEyeCalibration& cal, double table_z_mm);
 
+// Synthetic scenes seen by the camera of the eye-to-hand calibration in file `calibration` (its intrinsics, and
+// TableFromCamera's pose); the rest of `o` as it is.
+void SeeFromCalibration(const std::filesystem::path& calibration, double table_z_mm, sim::SynthOptions* o);
+
 // Synthetic scenes as the calibrated camera sees them over the arm's table (TableFromCamera); with `arm_reach`,
 // objects only where the arm works (an annulus of 170-290 mm about its base axis) and only graspable ones.
 sim::SynthOptions SceneOptionsForCalibratedCamera(const calibrate::HandEyeCalibration& cal, double table_z_mm,
@@ -48,6 +53,21 @@ Targets PlanTargets(const Predictions& refined, const calibrate::HandEyeCalibrat
 // refinement's would check the opening and the clearance against the wrong jaws.
 GripperModel GripperForPlan(const Predictions& refined, const std::optional<GripperModel>& given,
                             const std::string& refined_where, const std::string& given_where);
+
+// `grasp plan`'s request (its options by the same names): the files, the planner's limits, and overrides of what the
+// calibration gives (NaN: the calibration's, else the default).
+struct PlanRequest {
+  std::string calibration, in, out;  // the eye-to-hand calibration, the refined grasps, the targets to write
+  std::string gripper;               // gripper JSON (empty: the refinement's, else the default; GripperForPlan)
+  double max_approach_tilt_deg = 10, max_closing_tilt_deg = 10, pre_mm = 40, lift_mm = 40, table_clearance_mm = 1;
+  double table_z_mm = NAN, tool_x = NAN, tool_y = NAN, tool_z = NAN, closing_angle_deg = 0;
+  bool allow_no_force_closure = false;
+};
+
+// Runs the request: loads the calibration and the refined grasps, plans them (PlanTargets, the gripper as
+// GripperForPlan chooses) and writes the targets to request.out atomically; returns them. Throws InputError for
+// files that cannot be read or do not fit together, OutputError when the targets cannot be written.
+Targets PlanFiles(const PlanRequest& request);
 
 // What an arm should try first: in each image, the grasps the refiner found in force closure ahead of the rest,
 // the order kept within each group.

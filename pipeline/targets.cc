@@ -8,6 +8,34 @@ namespace grasp::pipeline {
 
 std::string ToString(TargetStatus s) { return s == TargetStatus::kPlanned ? "planned" : "rejected"; }
 
+TargetsSummary Summarize(const std::vector<TargetImage>& images) {
+  TargetsSummary s;
+  s.images = images.size();
+  for (const TargetImage& im : images) {
+    bool planned = false;
+    for (const TargetGrasp& g : im.grasps) {
+      for (const auto& x : g.reasons) ++s.rejections[x.code];
+      ++s.grasps;
+      if (g.reasons.empty()) ++s.planned, planned = true;
+    }
+    s.images_with_a_plan += planned;
+  }
+  return s;
+}
+
+std::vector<PlannedGrasp> PlannedGrasps(const TargetImage& im) {
+  std::vector<PlannedGrasp> out;
+  for (const TargetGrasp& g : im.grasps) {
+    if (g.status() != TargetStatus::kPlanned) continue;
+    PlannedGrasp p;
+    p.image_id = im.id;
+    p.index = g.index;
+    if (g.plan) p.waypoints = g.plan->waypoints, p.fingers_above_table_mm = g.plan->fingers_above_table_mm;
+    out.push_back(p);
+  }
+  return out;
+}
+
 std::string FormatPlanSummary(const Targets& t, size_t max_images) {
   std::ostringstream os;
   os << std::fixed << std::setprecision(1);

@@ -15,7 +15,7 @@
 //                                           "j1_deg", "j2_deg", "j3_deg", "j4_deg"}] (pre_grasp, grasp, lift)}]}],
 //    "summary": {"images", "grasps", "planned", "rejected", "images_with_a_plan", "rejections": {code: count}}}
 // Files written before the key was renamed carry the version as "schema"; the reader accepts both.
-// The values here; targets_io.h writes and reads the file.
+// The values here (one type, Targets, written and read back); targets_io.h writes and reads the file.
 #pragma once
 
 #include <cstddef>
@@ -56,20 +56,28 @@ struct TargetsSummary {
   std::map<std::string, int> rejections;  // code -> count
 };
 
-// A targets file as written.
+// A targets file: what `grasp plan` writes and what `grasp execute` reads back (targets_io.h). Of a grasp's plan the
+// file holds its geometry, its yaw choice, the gripper's margins, the fingers' height above the table and, when the
+// grasp is planned, its waypoints; read back, the plan is `executable` when the grasp is planned and its own
+// `rejections` are empty (the grasp's `reasons` hold them).
 struct Targets {
+  std::string path;         // the file it was read from (empty for targets planned in memory); not written
   std::string calibration;  // where the calibration and the refined grasps came from (written when not empty)
   std::string refined;
-  kinematics::PlanOptions options;
+  kinematics::PlanOptions options;  // the planner's; execution checks with arm, workspace and table_clearance_mm
   bool require_force_closure = true;
   std::vector<TargetImage> images;
   TargetsSummary summary;
 };
 
+// The counts of `images` (what Targets::summary holds; the reader recomputes them from the grasps).
+TargetsSummary Summarize(const std::vector<TargetImage>& images);
+
 // A few lines for a person: the counts, then each image's best grasp (at most max_images images).
 std::string FormatPlanSummary(const Targets& t, size_t max_images);
 
-// What executing a targets file needs: its planned grasps with their waypoints and the checks' settings.
+// What executing a planned grasp needs: its waypoints and the fingers' height above the table, with where it came
+// from (a view of one TargetGrasp of a Targets).
 struct PlannedGrasp {
   std::string image_id;
   int index = -1;  // the grasp's index in its image (rank in the refined file)
@@ -77,16 +85,8 @@ struct PlannedGrasp {
   std::optional<double> fingers_above_table_mm;
 };
 
-struct TargetsFile {
-  std::string path;
-  kinematics::DobotGeometry arm;
-  kinematics::Workspace workspace;
-  double table_clearance_mm = 1;
-  struct Image {
-    std::string id;
-    std::vector<PlannedGrasp> planned;  // in rank order
-  };
-  std::vector<Image> images;
-};
+// The planned grasps of an image in rank order, as execution takes them (a planned grasp without a plan has no
+// waypoints and no height above the table).
+std::vector<PlannedGrasp> PlannedGrasps(const TargetImage& im);
 
 }  // namespace grasp::pipeline

@@ -3,7 +3,8 @@
 #   1. the Release build and its tests (build/, configured exactly as setup.sh configures it, so nothing rebuilds);
 #   2. the installed package: `cmake --install` into build/install, then examples/ built against it with
 #      find_package(grasp), as a user's own project would, and run on a shipped frame;
-#   3. the build without the network (-DGRASP_WITH_TORCH=OFF, in build-notorch/) and its tests;
+#   3. the build without the network (-DGRASP_WITH_TORCH=OFF, in build-notorch/) and the tests whose code or
+#      binaries differ there (-DGRASP_LIBRARY_TESTS=OFF: the library suites are the same sources and flags as in 1);
 #   4. the fuzz smoke: every fuzz target but the libtorch ones 5 s (scripts/fuzz.sh --no-torch: clang, libFuzzer +
 #      ASan + UBSan, in build-fuzz/), failing on any crash, hang, sanitizer report or foreign exception.
 # Each step's time is printed. The real recorded data is found through GRASP_SHARED_DATA at run time (default:
@@ -67,7 +68,7 @@ cmake --build build/examples -j"$jobs"
 build/examples/refine_and_plan data/scenes/pcd5000 data/scenes/intrinsics.json data/calibration/dobot_eye_to_hand.json
 step "installed package and examples/"
 
-cmake -S . -B build-notorch -DCMAKE_BUILD_TYPE=Release -DGRASP_WITH_TORCH=OFF > /dev/null
+cmake -S . -B build-notorch -DCMAKE_BUILD_TYPE=Release -DGRASP_WITH_TORCH=OFF -DGRASP_LIBRARY_TESTS=OFF > /dev/null
 cmake --build build-notorch -j"$jobs"
 step "build without the network"
 (cd build-notorch && ctest --output-on-failure -j"$jobs")

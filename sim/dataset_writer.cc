@@ -60,4 +60,9 @@ SynthSummary WriteSynthDataset(const std::filesystem::path& out_dir, int count, 
   return sum;
 }
 
+std::string SynthSummary::Describe() const {
+  return std::to_string(objects) + " objects (" + std::to_string(graspable_objects) + " graspable), " +
+         std::to_string(positives) + " positive and " + std::to_string(negatives) + " negative rectangles";
+}
+
 }  // namespace grasp::sim

@@ -128,6 +128,8 @@ GraspRect ProjectGrasp(const SynthScene& scene, const Eigen::Vector3d& center_in
 
 struct SynthSummary {
   int scenes = 0, objects = 0, graspable_objects = 0, positives = 0, negatives = 0;
+  // "12 objects (9 graspable), 40 positive and 81 negative rectangles".
+  std::string Describe() const;
 };
 // Writes `count` scenes in Cornell's layout into `out_dir` (ids from first_id, default 5000), plus scene.json,
 // intrinsics.json and z.txt. Each scene's own seed derives from `seed` and its index, so scene i is the same

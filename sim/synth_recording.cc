@@ -100,7 +100,7 @@ SynthRecording MakeSynthRecording(const SynthRecordingOptions& o) {
                                     Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX()).toRotationMatrix();
   out.flange_from_marker.translation() = Eigen::Vector3d(u(-0.01, 0.01), u(-0.01, 0.01), u(0.005, 0.03));
   // Centre the board on its frame's origin neighbourhood: the ChArUco frame starts at a board corner.
-  const CameraModel cam{o.intrinsics, {0, 0, 0, 0, 0}};
+  const CameraFile cam = CameraFile::Of(o.intrinsics);
   const Eigen::Isometry3d camera_from_base = out.base_from_camera.inverse();
 
   Recording& rec = out.recording;

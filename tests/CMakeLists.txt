@@ -18,11 +18,14 @@ endfunction()
 # One executable per library, its folder of tests/ mirroring the library's folder (one link each instead of one per
 # test file: the links were most of the suite's build time). The folders' files are globbed: a new test file in a
 # folder needs only a re-configure.
-foreach(lib core detect sim refine kinematics calibrate pipeline bench arm)
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/*_test.cc)
-  grasp_test(${lib}_tests ${sources} LIBS grasp::${lib})
-endforeach()
-target_link_libraries(calibrate_tests PRIVATE grasp::refine)  # plan_end_to_end_test: refined grasps to joints
+# Only with GRASP_LIBRARY_TESTS (the top CMakeLists.txt says why a configuration may leave them out).
+if(GRASP_LIBRARY_TESTS)
+  foreach(lib core detect sim refine kinematics calibrate pipeline bench arm)
+    file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/*_test.cc)
+    grasp_test(${lib}_tests ${sources} LIBS grasp::${lib})
+  endforeach()
+  target_link_libraries(calibrate_tests PRIVATE grasp::refine)  # plan_end_to_end_test: refined grasps to joints
+endif()
 
 if(GRASP_WITH_TORCH)
   # These include detect_net's internal (torch) headers, so they link torch themselves.
@@ -49,6 +52,13 @@ if [ ! -d \$d ]; then echo \"no \$d: skipped\"; [ \"\${CI:-}\" = true ] && exit 
 t=\$(mktemp -d) && python3 ${PROJECT_SOURCE_DIR}/scripts/detect_matches_bench.py $<TARGET_FILE:grasp> \$d \
 ${PROJECT_SOURCE_DIR}/data/grippers/wide_parallel_jaw.json \$t; rc=\$?; rm -rf \$t; exit \$rc")
   set_tests_properties(detect_matches_bench PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT OMP_NUM_THREADS=2)
+  # A real single-node Slurm cluster for the test's length: a tiny study as a job array and its merge, whose report
+  # must equal the single-process one (tests/slurm_test.sh; skipped without the daemons, failed so with CI=true).
+  add_test(NAME slurm_study COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:grasp>)
+  set_tests_properties(slurm_study PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 COST 50)
+  # grasp train over two processes on the loopback: killed and resumed = uninterrupted, a killed rank named.
+  add_test(NAME cli_parallel COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_parallel_test.sh $<TARGET_FILE:grasp>)
+  set_tests_properties(cli_parallel PROPERTIES TIMEOUT 600 COST 50)
 endif()
 
 grasp_test(cli_options_test cli_options_test.cc LIBS grasp_app)
@@ -66,9 +76,11 @@ foreach(mode kill disk+readonly concurrent)
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/faults_test.py $<TARGET_FILE:grasp> ${PROJECT_SOURCE_DIR} ${mode})
   set_tests_properties(${name} PROPERTIES LABELS faults TIMEOUT 900 COST 100)
 endforeach()
-add_test(NAME layering COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
-# Every C++ source laid out as .clang-format says (bash scripts/check_format.sh --fix rewrites them).
-add_test(NAME format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_format.sh ${PROJECT_SOURCE_DIR})
+if(GRASP_LIBRARY_TESTS)
+  add_test(NAME layering COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
+  # Every C++ source laid out as .clang-format says (bash scripts/check_format.sh --fix rewrites them).
+  add_test(NAME format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_format.sh ${PROJECT_SOURCE_DIR})
+endif()
 
 # The fuzzers' findings replayed through the same harnesses (fuzz/harnesses.cc) in the normal build:
 # tests/fuzz_regressions/<target>/ (scripts/fuzz.sh, docs/reliability.md#fuzzing).

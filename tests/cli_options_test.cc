@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "apps/app_util.h"
+#include <grasp/pipeline/detect_request.h>
 
 namespace grasp::app {
 namespace {
@@ -189,10 +190,15 @@ const std::vector<Row> kTable = {
     {"model", "--set-scale", {}, ""},
     {"train", "--val-fraction", kZero, "no hold-out"},
     {"train", "--val-seed", kZero, "a seed like any other"},
+    {"train", "--world-size", {}, ""},
+    {"train", "--rank", kZero, "rank 0, the lead"},
     {"study", "--k", {}, ""},
     {"study", "--seed", kZero, "a seed like any other"},
     {"study", "--val-fraction", kZero, "no validation part"},
     {"study", "--fold", kZero, "the first fold"},
+    {"study", "--threads", {}, ""},
+    {"study", "--cpus-per-task", {}, ""},
+    {"study", "--mem-mb", {}, ""},
     {"bench detect", "--runs", {}, ""},
     {"bench detect", "--size", {}, ""},
     {"bench detect", "--threads", {}, ""},
@@ -236,11 +242,11 @@ TEST(CliOptions, EveryNumericOptionIsInTheTable) {
   NumericOptions(app.get(), "", &options);
   std::set<std::string> table;
   for (const Row& r : kTable) table.insert(std::string(r.sub) + "|" + r.option);
-  EXPECT_GE(options.size(), NetworkBuilt() ? 83u : 72u);
+  EXPECT_GE(options.size(), NetworkDetectors().built ? 88u : 72u);
   for (const std::string& o : options) EXPECT_TRUE(table.count(o)) << o << ": a numeric option missing from the table";
   for (const std::string& t : table)
     if (!options.count(t)) {
-      EXPECT_FALSE(NetworkBuilt()) << t << ": in the table but not an option";
+      EXPECT_FALSE(NetworkDetectors().built) << t << ": in the table but not an option";
     }
 }
 
@@ -252,7 +258,7 @@ TEST(CliOptions, EdgeValuesExit2NamingTheOptionUnlessDocumented) {
     const CLI::App* sub = app.get();
     for (const std::string& w : Words(r.sub)) sub = sub->get_subcommand(w);
     if (!sub->get_option_no_throw(r.option)) {
-      EXPECT_FALSE(NetworkBuilt()) << r.sub << " " << r.option;
+      EXPECT_FALSE(NetworkDetectors().built) << r.sub << " " << r.option;
       continue;  // the network's commands in a build without it
     }
     ++options;

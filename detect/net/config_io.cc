@@ -58,6 +58,10 @@ nlohmann::json ToJson(const ModelMeta& m) {
   return j;
 }
 
+std::string DescribeModelMeta(const ModelMeta& m) {
+  return ToJson(m).dump(2) + "\n" + "training scale: " + ScaleOf(m).Describe() + "\n";
+}
+
 ModelMeta ModelMetaFromJson(const nlohmann::json& json, const JsonPlace& where) {
   const JsonIn j(json, where);
   j.Object({"format", "schema", "net", "augment", "encoding", "scale"});

@@ -2,6 +2,8 @@
 // model file's meta data (ModelMeta, the format config.h's comment shows), torch-free.
 #pragma once
 
+#include <string>
+
 #include <nlohmann/json.hpp>
 
 #include <grasp/core/json_io.h>
@@ -21,5 +23,8 @@ void ReadAugmentSizes(const JsonIn& augment, AugmentOptions* o);
 
 nlohmann::json ToJson(const ModelMeta& m);
 ModelMeta ModelMetaFromJson(const nlohmann::json& j, const JsonPlace& where);
+// A model file's description as `grasp model` prints it: ToJson(m) indented by 2, then "training scale: " and
+// ScaleOf(m).Describe(), each line ending in a newline.
+std::string DescribeModelMeta(const ModelMeta& m);
 
 }  // namespace grasp::net

@@ -1,4 +1,5 @@
 #include <grasp/detect/net/darknet.h>
+#include <grasp/detect/net/distributed.h>
 
 #include <cmath>
 #include <stdexcept>
@@ -22,7 +23,7 @@ ConvBnLeakyImpl::ConvBnLeakyImpl(int in, int out, int kernel) {
 }
 
 torch::Tensor ConvBnLeakyImpl::forward(const torch::Tensor& x) {
-  return torch::leaky_relu(bn_->forward(conv_->forward(x)), 0.1);
+  return torch::leaky_relu(BatchNorm(*bn_, conv_->forward(x)), 0.1);
 }
 
 DarkNet19Impl::DarkNet19Impl(double width, int in_channels) {

@@ -1,4 +1,5 @@
 #include <grasp/detect/net/grasp_net.h>
+#include <grasp/detect/net/distributed.h>
 
 #include <algorithm>
 
@@ -69,7 +70,7 @@ GraspNetOutput GraspNetImpl::forward(const torch::Tensor& x) {
     const auto sz = responses.sizes();
     // Batch norm and activation per orientation (shared statistics over the four).
     torch::Tensor r = responses.reshape({sz[0] * 4, sz[2], sz[3], sz[4]});
-    r = torch::leaky_relu(rot_bn_->forward(r), 0.1).reshape(sz);
+    r = torch::leaky_relu(BatchNorm(*rot_bn_, r), 0.1).reshape(sz);
     // The intermediate head reads the orientation-averaged features.
     const torch::Tensor mean = RotationMean(r);
     const torch::Tensor mid = mid_head_->forward(mean);  // N x A*9 x S x S

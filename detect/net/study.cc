@@ -158,38 +158,40 @@ fs::path FoldDir(const fs::path& out, int fold) { return out / ("fold_" + std::t
 
 }  // namespace
 
-std::optional<StudyReport> RunStudy(const TrainConfig& cfg, const Dataset& ds, const AddedSamples& added,
-                                    const fs::path& out, const StudyOptions& opt, const StudyHooks& hooks,
-                                    int* missing_fold) {
-  opt.split.Check();
-  const Split split = MakeSplit(ds, opt.split);
-  CreateOutputFolder(out);
-  if (fs::exists(out / "split.json")) {
-    if (!SameSplitJson(LoadSplit(out / "split.json"), split))
-      throw InputError((out / "split.json").string() +
-                       ": the study folder holds a different split (other kind, k, seed or data)");
+Split StudySplit(const Dataset& ds, const SplitOptions& opt, const fs::path& out, bool must_exist) {
+  opt.Check();
+  const Split split = MakeSplit(ds, opt);
+  const fs::path path = out / "split.json";
+  if (fs::exists(path)) {
+    if (!SameSplitJson(LoadSplit(path), split))
+      throw InputError(path.string() + ": the study folder holds a different split (other kind, k, seed or data)");
+  } else if (must_exist) {
+    throw InputError(path.string() + ": no such file: " + out.string() + " is not a study folder (yet)");
   } else {
-    SaveSplit(out / "split.json", split);
+    CreateOutputFolder(out);
+    SaveSplit(path, split);
   }
+  return split;
+}
+
+StudyMerge MergeStudy(const TrainConfig& cfg, const Dataset& ds, const fs::path& out, const StudyOptions& opt) {
+  const Split split = StudySplit(ds, opt.split, out, true);
+  StudyMerge m;
   for (const Fold& f : split.folds) {
-    if (opt.only_fold >= 0 && f.index != opt.only_fold) continue;
     const fs::path dir = FoldDir(out, f.index);
-    if (fs::exists(dir / "test_predictions.json") && !opt.resume) {
-      if (hooks.note) hooks.note("fold " + std::to_string(f.index) + ": done already (" + dir.string() + ")");
-      continue;
-    }
-    RunFold(cfg, ds, f, added.samples, dir, opt.resume || fs::exists(dir / "last.pt"), hooks);
+    if (fs::exists(dir / "test_predictions.json")) continue;
+    m.missing_folds.push_back(f.index);
+    m.missing.push_back("fold " + std::to_string(f.index) + ": " +
+                        (fs::exists(dir)
+                             ? "started, but no test predictions (failed, killed or still running): " + dir.string()
+                             : "not started (no " + dir.string() + ")"));
   }
-  // The report, once every fold has predicted its test part.
+  if (!m.missing_folds.empty()) return m;
   Predictions all;
   StudyReport rep;
   std::vector<PlotSeries> curves;
   for (const Fold& f : split.folds) {
     const fs::path dir = FoldDir(out, f.index);
-    if (!fs::exists(dir / "test_predictions.json")) {
-      if (missing_fold) *missing_fold = f.index;
-      return std::nullopt;
-    }
     const Predictions p = LoadPredictions(dir / "test_predictions.json");
     all.images.insert(all.images.end(), p.images.begin(), p.images.end());
     const PlotSeries c = ValidationCurve(dir / "log.csv", "fold " + std::to_string(f.index));
@@ -210,7 +212,27 @@ std::optional<StudyReport> RunStudy(const TrainConfig& cfg, const Dataset& ds, c
   PlotOptions po;
   po.title = rep.title + ": validation";
   WriteImageAtomic(out / "val_accuracy.png", DrawLinePlot(curves, po));
-  return rep;
+  m.report = std::move(rep);
+  return m;
+}
+
+std::optional<StudyReport> RunStudy(const TrainConfig& cfg, const Dataset& ds, const AddedSamples& added,
+                                    const fs::path& out, const StudyOptions& opt, const StudyHooks& hooks,
+                                    int* missing_fold) {
+  const Split split = StudySplit(ds, opt.split, out);
+  for (const Fold& f : split.folds) {
+    if (opt.only_fold >= 0 && f.index != opt.only_fold) continue;
+    const fs::path dir = FoldDir(out, f.index);
+    if (fs::exists(dir / "test_predictions.json") && !opt.resume) {
+      if (hooks.note) hooks.note("fold " + std::to_string(f.index) + ": done already (" + dir.string() + ")");
+      continue;
+    }
+    RunFold(cfg, ds, f, added.samples, dir, opt.resume || fs::exists(dir / "last.pt"), hooks);
+  }
+  // The report, once every fold has predicted its test part.
+  StudyMerge m = MergeStudy(cfg, ds, out, opt);
+  if (!m.report && missing_fold) *missing_fold = m.missing_folds.front();
+  return std::move(m.report);
 }
 
 StudySummary SummarizeStudies(const std::vector<fs::path>& studies) {

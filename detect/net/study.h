@@ -103,9 +103,26 @@ PlotSeries ValidationCurve(const std::filesystem::path& log_csv, const std::stri
 // The Markdown table of one study.
 std::string StudyMarkdown(const std::string& title, const EvalReport& r, const std::vector<int>& best_epochs);
 
-// The whole study into `out`: the split (InputError when the folder holds a different one), each fold not done yet
-// (or every one with resume), then the report when every fold has its test predictions; nullopt while some fold
-// is missing (`missing_fold` says the first).
+// The study folder's split: MakeSplit's, written to out/split.json when the folder has none; InputError when the
+// folder holds a different one (other kind, k, seed or data). With `must_exist`, a folder without split.json is an
+// InputError too (not a study folder).
+Split StudySplit(const Dataset& ds, const SplitOptions& opt, const std::filesystem::path& out, bool must_exist = false);
+
+// The report of a study folder from its folds' test predictions, only when every fold has them (report.json,
+// report.md, val_accuracy.png written); otherwise `missing` says, fold by fold, which are not in and why (never
+// started, or started without test predictions: failed, killed or still running), and no report is written.
+// The folder's split must be the one `opt.split` makes of `ds` (StudySplit).
+struct StudyMerge {
+  std::optional<StudyReport> report;
+  std::vector<int> missing_folds;
+  std::vector<std::string> missing;  // "fold 1: not started (no .../fold_1)", one line per missing fold
+};
+StudyMerge MergeStudy(const TrainConfig& cfg, const Dataset& ds, const std::filesystem::path& out,
+                      const StudyOptions& opt);
+
+// The whole study into `out`: the split (StudySplit), each fold not done yet (or every one with resume), then the
+// report (MergeStudy) when every fold has its test predictions; nullopt while some fold is missing (`missing_fold`
+// says the first).
 std::optional<StudyReport> RunStudy(const TrainConfig& cfg, const Dataset& ds, const AddedSamples& added,
                                     const std::filesystem::path& out, const StudyOptions& opt,
                                     const StudyHooks& hooks = {}, int* missing_fold = nullptr);

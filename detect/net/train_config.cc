@@ -1,6 +1,8 @@
 // TrainConfig: its checks (trainer.h), without libtorch; its JSON is in trainer_io.cc.
 #include <grasp/detect/net/trainer.h>
 
+#include <cstdlib>
+
 #include <stdexcept>
 #include <string>
 
@@ -34,6 +36,28 @@ void TrainConfig::Check() const {
 std::filesystem::path TrainConfig::Resolve(const std::string& p) const {
   const std::filesystem::path q(p);
   return q.is_absolute() || base_dir.empty() ? q : base_dir / q;
+}
+
+void ParallelOptions::Check() const {
+  if (world_size < 1 || world_size > 4096)
+    throw InputError("--world-size: must be 1 to 4096, got " + std::to_string(world_size));
+  if (rank < 0 || rank >= world_size)
+    throw InputError("--rank: must be in [0, " + std::to_string(world_size) + "), got " + std::to_string(rank));
+  if (world_size > 1 && rendezvous.empty())
+    throw InputError("--rendezvous: needed with --world-size " + std::to_string(world_size) +
+                     " (a file every process sees, or HOST:PORT)");
+  if (!(timeout_s > 0)) throw InputError("parallel timeout must be positive");
+}
+
+ParallelOptions ParallelOptions::WithSlurmTasks() const {
+  ParallelOptions p = *this;
+  const char* tasks = std::getenv("SLURM_NTASKS");
+  const char* id = std::getenv("SLURM_PROCID");
+  if (world_size == 1 && tasks && id && std::atoi(tasks) > 1) {
+    p.world_size = std::atoi(tasks);
+    p.rank = std::atoi(id);
+  }
+  return p;
 }
 
 }  // namespace grasp::net

@@ -1,9 +1,11 @@
 #include <grasp/detect/net/trainer.h>
+#include <grasp/detect/net/distributed.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <mutex>
 #include <optional>
 #include <sstream>
 
@@ -79,15 +81,27 @@ void UpdateAverage(GraspNet& ema, GraspNet& model, double decay) {
 
 TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train, const std::vector<TrainSample>& val,
                   const std::filesystem::path& run_dir, bool resume,
-                  const std::function<void(const TrainProgress&)>& progress) {
+                  const std::function<void(const TrainProgress&)>& progress_in, const ParallelOptions& parallel) {
   cfg.Check();
+  parallel.Check();
   if (train.empty()) throw InputError("training set is empty");
-  CreateOutputFolder(run_dir);
+  // Data-parallel: rank 0 (the lead) validates, reports progress and writes the run folder; every rank steps alike.
+  std::unique_ptr<Collective> comm;
+  if (parallel.world_size > 1) comm = std::make_unique<Collective>(parallel);
+  const SyncBatchNormScope sync_bn(comm.get());  // BatchNorm over every process's images (none alone)
+  const bool lead = parallel.rank == 0;
+  const std::function<void(const TrainProgress&)> progress = lead ? progress_in : nullptr;
+  if (lead) CreateOutputFolder(run_dir);
   const std::filesystem::path ckpt = run_dir / "last.pt", cfg_path = run_dir / "config.json";
   const nlohmann::json cfg_json = ToJson(cfg);
   torch::set_num_threads(cfg.train.threads);
+  // libtorch's generator is the process's: two runs in one process (ranks in threads) draw their initial weights
+  // one after the other, each from its seed.
+  static std::mutex init_mutex;
+  std::unique_lock<std::mutex> init_lock(init_mutex);
   torch::manual_seed(cfg.train.seed);
   GraspNet model(cfg.net);
+  init_lock.unlock();
   torch::optim::Adam opt(model->parameters(),
                          torch::optim::AdamOptions(cfg.train.lr).weight_decay(cfg.train.weight_decay));
   // The weight average (train.ema): starts as the initial weights, never trained directly, always in eval mode.
@@ -131,10 +145,14 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
     } catch (const nlohmann::json::exception& e) {
       throw InputError(where + ": damaged checkpoint (" + e.what() + ")");
     }
-  } else {
+  } else if (lead) {
     WriteFileAtomic(cfg_path, cfg_json.dump(2) + "\n");
   }
-  res.best_model = run_dir / "best.pt";
+  if (comm) {  // one model on every process: rank 0's initialisation, fine-tuning start or checkpoint
+    ShareLeadsModel(*comm, *model);
+    if (ema) ShareLeadsModel(*comm, **ema);
+  }
+  if (lead) res.best_model = run_dir / "best.pt";
   const ModelMeta meta = cfg.Meta();
   const double stride = 32;
   const size_t views = train.size() * cfg.train.views_per_sample;
@@ -154,29 +172,53 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
       for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
       std::vector<cv::Mat> images;
       std::vector<std::vector<GraspRect>> truth;
-      for (size_t k = step * cfg.train.batch; k < std::min(views, static_cast<size_t>(step + 1) * cfg.train.batch);
-           ++k) {
+      // The step's global batch [b0, b1); this process trains on its share [s0, s1) of it (all of it alone). Every
+      // view is drawn, kept or not, so that each process's generator stays where one process's would be.
+      const size_t b0 = step * cfg.train.batch, b1 = std::min(views, static_cast<size_t>(step + 1) * cfg.train.batch);
+      const size_t n = b1 - b0, s0 = b0 + n * parallel.rank / parallel.world_size,
+                   s1 = b0 + n * (parallel.rank + 1) / parallel.world_size;
+      for (size_t k = b0; k < b1; ++k) {
         const TrainSample& ts = train[order[k]];
         TrainingView v = MakeTrainingView(ts.encoded, ts.positives, cfg.augment, &rng, ts.source);
+        if (k < s0 || k >= s1) continue;
         images.push_back(v.image);
         truth.push_back(std::move(v.rects));
       }
-      const GraspNetOutput out = model->forward(EncodedToTensor(images));
-      const LossParts parts = GraspLoss(out, truth, cfg.net, stride, cfg.loss);
+      LossParts parts;
       opt.zero_grad();
-      parts.total.backward();
+      // This process's share of the batch weighs its mean-per-image loss (so its gradient); the sums over the
+      // processes are the batch's.
+      const double share = static_cast<double>(s1 - s0) / n;
+      if (!images.empty()) {
+        const GraspNetOutput out = model->forward(EncodedToTensor(images));
+        parts = GraspLoss(out, truth, cfg.net, stride, cfg.loss);
+        (comm ? parts.total * share : parts.total).backward();
+      }
+      double step_loss = images.empty() ? 0.0 : parts.total.item<double>();
+      if (comm) {
+        SumGradients(*comm, model->parameters());
+        torch::Tensor l =
+            torch::tensor({step_loss, parts.coord, parts.confidence, parts.no_object, parts.angle, parts.intermediate},
+                          torch::kFloat64) *
+            share;
+        comm->SumInPlace(l);
+        step_loss = l[0].item<double>();
+        parts.coord = l[1].item<double>(), parts.confidence = l[2].item<double>();
+        parts.no_object = l[3].item<double>(), parts.angle = l[4].item<double>();
+        parts.intermediate = l[5].item<double>();
+      }
       opt.step();
       if (ema) {
         const double n = static_cast<double>(epoch) * steps + step;
         UpdateAverage(*ema, model, std::min(cfg.train.ema, (1 + n) / (10 + n)));
       }
       const double w = 1.0 / (step + 1);
-      e.loss += (parts.total.item<double>() - e.loss) * w;
+      e.loss += (step_loss - e.loss) * w;
       e.coord += (parts.coord - e.coord) * w, e.confidence += (parts.confidence - e.confidence) * w;
       e.no_object += (parts.no_object - e.no_object) * w, e.angle += (parts.angle - e.angle) * w;
       e.intermediate += (parts.intermediate - e.intermediate) * w;
       e.lr = lr;
-      images_done += static_cast<int>(images.size());
+      images_done += static_cast<int>(n);
       if (progress) {
         TrainProgress p;
         p.epoch = epoch + 1, p.epochs = cfg.train.epochs, p.step = step + 1, p.steps = steps, p.loss = e.loss;
@@ -189,12 +231,13 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
     }
     model->eval();
     GraspNet& judged = ema ? *ema : model;  // the weights that are validated and saved
-    if (!val.empty()) {
+    if (!val.empty() && lead) {
       Detector det = MakeDetector(judged, meta);
       e.val_accuracy = TopOneAccuracy(det, val);
     }
     e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     res.log.push_back(e);
+    if (!lead) continue;  // the lead validates and writes the run folder
     const bool better = val.empty() ? true : e.val_accuracy[0] > res.best_val_accuracy;
     if (better) {
       res.best_epoch = e.epoch;
@@ -220,6 +263,7 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
       progress(p);
     }
   }
+  if (comm) comm->Barrier();  // every rank ends once the lead has written the last checkpoint
   return res;
 }
 

@@ -128,11 +128,33 @@ struct TrainResult {
   std::filesystem::path best_model;
 };
 
+// Data-parallel training over Gloo (libtorch's c10d; docs/studies.md): `world_size` processes, on one machine or
+// several, each started with its own `rank`, train one model. Each step's global batch is train.batch images,
+// split between the processes in rank order; their gradients are summed (each weighted by its share) so that every
+// process takes the same step; BatchNorm's running statistics are averaged every step (its batch statistics are
+// each process's own images: the one difference from one process, docs/studies.md bounds it). Rank 0 validates
+// and writes the run folder (checkpoints, log, best model); the others write nothing and read its checkpoint to
+// resume. A checkpoint of a parallel run resumes in one process and the other way round.
+struct ParallelOptions {
+  int world_size = 1, rank = 0;
+  // Where the processes meet: a file path every process sees (a shared file system; no earlier run's file), or
+  // HOST:PORT, rank 0 listening there.
+  std::string rendezvous;
+  double timeout_s = 1800;  // how long a collective waits for a silent process (a killed one is seen at once)
+  // Throws InputError naming --world-size, --rank or --rendezvous.
+  void Check() const;
+  // Slurm's SLURM_NTASKS and SLURM_PROCID (an `srun` of N tasks) for world_size and rank when world_size is 1 and
+  // the job has several tasks; unchanged otherwise.
+  ParallelOptions WithSlurmTasks() const;
+};
+
 // Trains into `run_dir`. With `resume` and a last.pt there, continues from it (the config must equal the run's
-// config.json, else InputError); without `resume` an existing run folder with a checkpoint is refused.
+// config.json, else InputError); without `resume` an existing run folder with a checkpoint is refused. With
+// `parallel.world_size` > 1 this process is one rank of a data-parallel run (ParallelOptions); a process it loses
+// contact with stops it with std::runtime_error naming the ranks.
 TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train, const std::vector<TrainSample>& val,
                   const std::filesystem::path& run_dir, bool resume,
-                  const std::function<void(const TrainProgress&)>& progress = {});
+                  const std::function<void(const TrainProgress&)>& progress = {}, const ParallelOptions& parallel = {});
 
 // Top-1 accuracy on whole frames at each IoU threshold (0.25, 0.30, 0.35), angle within 30 degrees.
 std::array<double, 3> TopOneAccuracy(Detector& det, const std::vector<TrainSample>& samples);

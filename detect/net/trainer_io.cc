@@ -137,4 +137,8 @@ TrainConfig LoadTrainConfig(const std::filesystem::path& path) {
   return c;
 }
 
+void SaveHoldOutIds(const std::filesystem::path& path, const std::vector<std::string>& ids) {
+  WriteFileAtomic(path, nlohmann::json(ids).dump() + "\n");
+}
+
 }  // namespace grasp::net

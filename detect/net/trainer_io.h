@@ -3,6 +3,8 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -16,5 +18,8 @@ nlohmann::json ToJson(const TrainConfig& c);
 // Throws InputError naming `where` and the key.
 TrainConfig TrainConfigFromJson(const nlohmann::json& j, const JsonPlace& where);
 TrainConfig LoadTrainConfig(const std::filesystem::path& path);
+// Writes a run's hold-out ids (TrainingSet::val_ids) as a JSON array of strings, atomically, with a final newline
+// (`grasp train`'s val_ids.json). Throws OutputError naming the file.
+void SaveHoldOutIds(const std::filesystem::path& path, const std::vector<std::string>& ids);
 
 }  // namespace grasp::net

@@ -42,26 +42,94 @@ PlannedGrasp Grasp(const std::string& image, int index, double y_mm) {
   return g;
 }
 
-TargetsFile Targets() {
-  TargetsFile t;
+// A grasp of a targets file: planned (Grasp's waypoints), or rejected for a reason.
+pipeline::TargetGrasp Planned(int index, double y_mm) {
+  const PlannedGrasp g = Grasp("b", index, y_mm);
+  pipeline::TargetGrasp t;
+  t.index = index;
+  t.plan.emplace();
+  t.plan->executable = true;
+  t.plan->waypoints = g.waypoints;
+  t.plan->fingers_above_table_mm = g.fingers_above_table_mm;
+  return t;
+}
+pipeline::TargetGrasp Rejected(int index) {
+  pipeline::TargetGrasp t;
+  t.index = index;
+  t.reasons = {{"not_refined", "no grasp3d: run grasp refine first"}};
+  return t;
+}
+
+// Image a: nothing planned; image b: two planned grasps with a rejected one between them.
+Targets TwoImages() {
+  Targets t;
   t.path = "t.json";
-  t.images.push_back({"a", {}});
-  t.images.push_back({"b", {Grasp("b", 2, -60), Grasp("b", 5, -40)}});
+  t.images.push_back({"a", std::nullopt, {Rejected(0)}});
+  t.images.push_back({"b", 0, {Planned(2, -60), Rejected(3), Planned(5, -40)}});
   return t;
 }
 
 TEST(SelectGrasp, FirstImageWithAPlanOrTheNamedOneAndRank) {
-  const TargetsFile t = Targets();
+  const Targets t = TwoImages();
   EXPECT_EQ(SelectGrasp(t, std::nullopt).index, 2);
   EXPECT_EQ(SelectGrasp(t, std::nullopt, 1).index, 5);
   EXPECT_EQ(SelectGrasp(t, std::string("b"), 1).index, 5);
+  EXPECT_EQ(SelectGrasp(t, std::string("b"), 1).image_id, "b");
+  EXPECT_EQ(SelectGrasp(t, std::string("b"), 1).waypoints[0].pose.y_mm, -40);
+  EXPECT_EQ(SelectGrasp(t, std::string("b"), 1).fingers_above_table_mm, 3);
   EXPECT_THROW(SelectGrasp(t, std::string("a")), InputError);  // no planned grasp
   EXPECT_THROW(SelectGrasp(t, std::string("c")), InputError);  // no such image
   EXPECT_THROW(SelectGrasp(t, std::nullopt, 2), InputError);   // no such rank
   EXPECT_THROW(SelectGrasp(t, std::nullopt, -1), InputError);
-  TargetsFile none;
-  none.images.push_back({"a", {}});
+  Targets none;
+  none.images.push_back({"a", std::nullopt, {Rejected(0)}});
   EXPECT_THROW(SelectGrasp(none, std::nullopt), InputError);
+}
+
+// What grasp execute prints before sending anything: the grasp's waypoints, or its problems.
+TEST(ExecuteRequest, WaypointsAndProblemsAsPrintedAndTheDefaultLog) {
+  const std::string text = FormatWaypoints(Grasp("b", 2, -60));
+  EXPECT_EQ(text.rfind("grasp 2 of image b:\n  pre_grasp  (240.00, -60.00, 10.00) mm  r 15.00 deg  J ", 0), 0u) << text;
+  EXPECT_NE(text.find("  gripper open\n  grasp      (240.00, -60.00, -40.00) mm"), std::string::npos) << text;
+  EXPECT_EQ(FormatProblems({"grasp: lower than the grasp itself", "x"}),
+            "error: grasp: lower than the grasp itself\nerror: x\nnothing sent: the grasp fails 2 check(s)\n");
+  ExecuteRequest r;
+  r.targets = "t.json";
+  EXPECT_EQ(r.LogPath(), "t.json.execute.jsonl");
+  r.log = "l.jsonl";
+  EXPECT_EQ(r.LogPath(), "l.jsonl");
+  r.port.clear();
+  try {
+    ExecuteOnPort(Grasp("b", 2, -60), r);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "--port is required unless --dry-run");
+  }
+}
+
+// grasp sim-arm's faults and joint offsets from their text, errors naming the option.
+TEST(SimArmRequest, FaultsAndOffsetsFromTheirTextNamingTheOption) {
+  SimArmRequest r;
+  r.faults = {"no-answer:3"};
+  r.joint_offsets = {"j2=1.5"};
+  const SimArmOptions so = r.Options();
+  ASSERT_EQ(so.faults.size(), 1u);
+  EXPECT_EQ(so.faults[0].move, 3);
+  EXPECT_EQ(so.joint_offset_deg[1], 1.5);
+  r.faults = {"bogus"};
+  EXPECT_THROW(
+      {
+        try {
+          r.Options();
+        } catch (const InputError& e) {
+          EXPECT_EQ(std::string(e.what()).rfind("--fault: ", 0), 0u) << e.what();
+          throw;
+        }
+      },
+      InputError);
+  r.faults.clear();
+  r.joint_offsets = {"j9=1"};
+  EXPECT_THROW(r.Options(), InputError);
 }
 
 TEST(ExecuteOnSimulatedArm, ReachesEveryWaypointAndStopsItsServer) {

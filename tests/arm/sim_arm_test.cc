@@ -283,7 +283,7 @@ TEST(FrameSources, NumberedFramesFolder) {
 }
 
 TEST(Targets, ChecksNameTheWaypoint) {
-  TargetsFile t;
+  Targets t;
   PlannedGrasp g = TestGrasp();
   EXPECT_TRUE(CheckWaypoints(g, t).empty());
   g.waypoints[1].joints.j2_deg = 95;  // beyond J2's limit, and no longer the stated pose

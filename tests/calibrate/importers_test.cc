@@ -18,9 +18,9 @@ TEST(Importers, SmallFilesAndErrors) {
                   "image_width: 640\nimage_height: 480\ncamera_matrix:\n  rows: 3\n  cols: 3\n  data: [600, 0, 320, 0, "
                   "601, 240, 0, 0, 1]\ndistortion_model: plumb_bob\ndistortion_coefficients:\n  rows: 1\n  cols: 5\n"
                   "  data: [0.1, -0.2, 0.001, 0.002, 0.03]\n");
-  const CameraModel c = ReadRosCameraInfo(dir / "info.yaml");
+  const CameraFile c = ReadRosCameraInfo(dir / "info.yaml");
   EXPECT_DOUBLE_EQ(c.intrinsics.fy, 601);
-  EXPECT_DOUBLE_EQ(c.distortion[4], 0.03);
+  EXPECT_DOUBLE_EQ((*c.distortion)[4], 0.03);
   WriteFileAtomic(
       dir / "pose.yaml",
       "rows: 6\ncols: 1\ndata:\n  - [0.1]\n  - [-0.2]\n  - [0.3]\n  - [0]\n  - [0]\n  - [1.5707963267948966]\n");
@@ -48,22 +48,22 @@ TEST(Importers, OpenCvCameraFilesInYamlXmlAndJson) {
        << "Sat Dec 19"
        << "image_width" << 640 << "image_height" << 480 << "camera_matrix" << k << "distortion_coefficients" << d
        << "avg_reprojection_error" << 0.21;
-    const CameraModel c = OpenCvCameraFromText(fs.releaseAndGetString(), std::string("camera") + ext);
+    const CameraFile c = OpenCvCameraFromText(fs.releaseAndGetString(), std::string("camera") + ext);
     EXPECT_EQ(c.intrinsics.width, 640);
     EXPECT_EQ(c.intrinsics.height, 480);
     EXPECT_EQ(c.intrinsics.fx, k.at<double>(0, 0));
     EXPECT_EQ(c.intrinsics.fy, k.at<double>(1, 1));
     EXPECT_EQ(c.intrinsics.cx, k.at<double>(0, 2));
     EXPECT_EQ(c.intrinsics.cy, k.at<double>(1, 2));
-    for (int i = 0; i < 5; ++i) EXPECT_EQ(c.distortion[i], d.at<double>(i)) << i;
+    for (int i = 0; i < 5; ++i) EXPECT_EQ(c.DistortionOrZero()[i], d.at<double>(i)) << i;
   }
-  const CameraModel ros = OpenCvCameraFromText(
+  const CameraFile ros = OpenCvCameraFromText(
       "# written by hand\nimage_width: 1280\nimage_height: 720\ncamera_matrix:\n  rows: 3\n  cols: 3\n"
       "  data: [698.3, 0.0, 633.0,\n         0.0, 698.3, 369.2, 0.0, 0.0, 1.0]\nrectification_matrix:\n  rows: 3\n"
       "  cols: 3\n  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n",
       "info.yaml");
   EXPECT_DOUBLE_EQ(ros.intrinsics.cy, 369.2);
-  EXPECT_EQ(ros.distortion[0], 0.0);
+  EXPECT_EQ(ros.DistortionOrZero()[0], 0.0);
 }
 
 // What is wrong, and where: the file, the line (YAML) and the field.

@@ -23,7 +23,7 @@ Eigen::Isometry3d FacingCamera(double distance_m, const Eigen::Vector3d& centre_
 void RoundTrip(const MarkerSpec& spec, const Eigen::Vector3d& centre, double distance_m, double tol_px,
                double bias_tol_px) {
   const Intrinsics k = Intrinsics::RealSenseD435();
-  const CameraModel cam{k, {0, 0, 0, 0, 0}};
+  const CameraFile cam = CameraFile::Of(k);
   const Eigen::Isometry3d cm = FacingCamera(distance_m, centre);
   const cv::Mat img = RenderMarkerView(spec, k, cm, 1.0, 3);
   const CornerObservation obs = DetectMarker(img, spec, cam);
@@ -96,7 +96,7 @@ TEST(Markers, AprilTagRenderedAndDetected) {
 }
 
 TEST(Markers, CornersFromDepthBackProject) {
-  const CameraModel cam{Intrinsics::RealSenseD435(), {0, 0, 0, 0, 0}};
+  const CameraFile cam = CameraFile::Of(Intrinsics::RealSenseD435());
   cv::Mat depth(480, 640, CV_32F, cv::Scalar(0.5f));
   CornerObservation obs;
   obs.ids = {0, 1};
@@ -109,10 +109,10 @@ TEST(Markers, CornersFromDepthBackProject) {
 }
 
 TEST(Markers, DistortionRoundTrip) {
-  CameraModel cam{Intrinsics::RealSenseD435(), {-0.17, 0.03, 0.001, -0.0005, 0.0}};
+  CameraFile cam = CameraFile::Of(Intrinsics::RealSenseD435(), std::array<double, 5>{-0.17, 0.03, 0.001, -0.0005, 0.0});
   const Eigen::Vector3d p(0.12, -0.08, 0.5);
   const Eigen::Vector2d px = cam.Project(p);
-  const Eigen::Vector2d n = cam.Undistort(px);
+  const Eigen::Vector2d n = UndistortPixel(cam, px);
   EXPECT_NEAR(n.x(), p.x() / p.z(), 1e-9);
   EXPECT_NEAR(n.y(), p.y() / p.z(), 1e-9);
 }

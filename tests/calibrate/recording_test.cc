@@ -14,7 +14,7 @@ Recording Small() {
   Recording r;
   r.setup = HandEyeSetup::kEyeToHand;
   r.camera.intrinsics = Intrinsics::RealSenseD435();
-  r.camera.distortion = {0.01, 0, 0, 0, 0};
+  r.camera.distortion = std::array<double, 5>{0.01, 0, 0, 0, 0};
   r.arm.kind = ArmKind::kDobotMagician;
   r.arm.dobot = DobotGeometry{};
   r.facts.marker_z_in_flange_m = 0.015;

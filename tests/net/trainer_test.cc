@@ -18,6 +18,7 @@
 #include <grasp/detect/net/model_file.h>
 #include <grasp/detect/net/config_io.h>
 #include <grasp/detect/net/study.h>
+#include "tests/net/bar_samples.h"
 #include "tests/test_util.h"
 
 namespace grasp::net {
@@ -249,28 +250,6 @@ TEST(TrainConfig, RoundTripsAndRejectsUnknownKeysAndBadValues) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("input_px"), std::string::npos) << e.what();
   }
-}
-
-// Frames for the loop test: one object-like bright bar per frame, its grasp across it.
-std::vector<TrainSample> BarSamples(int n, uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::vector<TrainSample> out;
-  for (int i = 0; i < n; ++i) {
-    TrainSample s;
-    s.id = "bar" + std::to_string(i);
-    s.encoded = cv::Mat(480, 640, CV_8UC3, cv::Scalar(60, 60, 128));
-    GraspRect bar{280 + 80 * u(rng), 200 + 80 * u(rng), kPi * u(rng), 120, 30, 1};
-    std::vector<cv::Point> pts;
-    for (const Vec2& p : ToCorners(bar)) pts.emplace_back(int(p.x()), int(p.y()));
-    cv::fillConvexPoly(s.encoded, pts, cv::Scalar(200, 200, 230));
-    GraspRect g = bar;  // across the bar: closing along the bar's short side
-    g.theta = WrapAngle(bar.theta + kPi / 2), g.w = 45, g.h = 20;
-    s.positives = {g};
-    s.labelled = {MakeLabelled(g)};
-    out.push_back(s);
-  }
-  return out;
 }
 
 // An RGB-only view (a supplement sample) is encoded at the original frame's scale (224 -> 320 px), with the

@@ -97,10 +97,11 @@ TEST(PlanTargets, PlansAReachableGraspAndNamesEveryRejection) {
   nlohmann::json j = ToJson(t);
   EXPECT_EQ(j.at("format"), kTargetsFormat);
   EXPECT_EQ(j.at("images")[0].at("grasps")[1].at("waypoints").size(), 0u);  // rejected: nothing to move to
-  const TargetsFile f = TargetsFromJson(j, "t.json");
+  const Targets f = TargetsFromJson(j, "t.json");
+  EXPECT_EQ(ToJson(f).dump(1), j.dump(1));  // the whole plan read back: written again, the same document
   ASSERT_EQ(f.images.size(), 1u);
-  ASSERT_EQ(f.images[0].planned.size(), 1u);
-  const PlannedGrasp& pg = f.images[0].planned[0];
+  ASSERT_EQ(PlannedGrasps(f.images[0]).size(), 1u);
+  const PlannedGrasp pg = PlannedGrasps(f.images[0])[0];
   EXPECT_EQ(pg.index, 3);
   ASSERT_EQ(pg.waypoints.size(), g.plan->waypoints.size());
   for (size_t i = 0; i < pg.waypoints.size(); ++i) {
@@ -109,14 +110,14 @@ TEST(PlanTargets, PlansAReachableGraspAndNamesEveryRejection) {
     EXPECT_EQ(pg.waypoints[i].joints.j2_deg, g.plan->waypoints[i].joints.j2_deg);
   }
   EXPECT_EQ(pg.fingers_above_table_mm, g.plan->fingers_above_table_mm);
-  EXPECT_EQ(f.table_clearance_mm, opt.table_clearance_mm);
-  EXPECT_EQ(f.workspace.radius_max_mm, opt.workspace.radius_max_mm);
+  EXPECT_EQ(f.options.table_clearance_mm, opt.table_clearance_mm);
+  EXPECT_EQ(f.options.workspace.radius_max_mm, opt.workspace.radius_max_mm);
   EXPECT_NE(FormatPlanSummary(t, 5).find("planned 1 of 4 grasps"), std::string::npos);
 
   // An older file names its version "schema"; a wrong version is refused naming the key.
   j.erase("format");
   j["schema"] = kTargetsFormat;
-  EXPECT_EQ(TargetsFromJson(j, "t.json").images[0].planned.size(), 1u);
+  EXPECT_EQ(PlannedGrasps(TargetsFromJson(j, "t.json").images[0]).size(), 1u);
   j["schema"] = "grasp-targets/0";
   try {
     TargetsFromJson(j, "t.json");

@@ -1,0 +1,141 @@
+#include <grasp/pipeline/detect_request.h>
+
+#include <optional>
+#include <regex>
+
+#include <grasp/core/camera_io.h>
+#include <grasp/core/frame_folder.h>
+#include <grasp/core/gripper_io.h>
+#include <grasp/core/image_io.h>
+#include <grasp/core/io_util.h>
+#include <grasp/detect/depth_blob_detector.h>
+#include <grasp/detect/overlay.h>
+
+namespace grasp::pipeline {
+
+namespace {
+
+template <typename F>
+const F& Need(const F& f, const std::string& model) {
+  if (!f) throw InputError("REM model " + model + ": this program has no network to run it");
+  return f;
+}
+
+}  // namespace
+
+DetectorChoice ChooseDetector(const std::string& model, const std::string& method,
+                              const std::filesystem::path& shipped_model, bool network_built) {
+  if (!model.empty() && method == "depth-blob") throw InputError("--model and --method depth-blob exclude each other");
+  DetectorChoice c{model, ""};
+  if (model.empty() && method != "depth-blob") {
+    if ((network_built || method == "rem") && std::filesystem::exists(shipped_model)) {
+      c.model = shipped_model.string();
+      c.note = "detector: the shipped REM model " + c.model + " (no --model given)";
+    } else if (method == "rem") {
+      throw InputError("--method rem: no model file at " + shipped_model.string() +
+                       " (give --model, or --method depth-blob)");
+    } else {
+      c.note = "detector: the depth-blob baseline (no model file at " + shipped_model.string() + ")";
+    }
+  } else if (model.empty()) {
+    c.note = "detector: the depth-blob baseline (--method depth-blob)";
+  } else {
+    c.note = "detector: REM model " + model;
+  }
+  return c;
+}
+
+std::string IdFromRgbPath(const std::filesystem::path& rgb) {
+  const std::string stem = rgb.stem().string();
+  static const std::regex kCornell(R"((pcd\d{4})r)");
+  std::smatch m;
+  if (std::regex_match(stem, m, kCornell)) return m[1].str();
+  return stem;
+}
+
+DetectResult RunDetect(const DetectRequest& o, const ModelDetectors& net, const RequestHooks& hooks) {
+  const auto note = [&hooks](const std::string& s) {
+    if (hooks.note) hooks.note(s);
+  };
+  const DetectorChoice choice = ChooseDetector(o.model, o.method, o.shipped_model, net.built);
+  note(choice.note);
+  const std::string& model = choice.model;
+  DepthBlobOptions opt;
+  if (o.opening_mm > 0) {
+    if (o.intrinsics.empty()) throw InputError("--gripper-opening-mm needs --intrinsics");
+    opt.focal_px = LoadIntrinsics(o.intrinsics).fx;
+    opt.gripper_max_opening_m = o.opening_mm / 1000;
+  }
+  DetectResult result;
+  Predictions& p = result.predictions;
+  if (!o.dataset.empty()) {
+    if (!o.rgb.empty() || !o.depth.empty()) throw InputError("give either --dataset or --rgb with --depth, not both");
+    const Dataset ds = hooks.load_dataset ? hooks.load_dataset(o.dataset) : LoadDataset(o.dataset);
+    p = model.empty() ? DetectDatasetDepthBlobs(ds, opt, &result.warnings)
+                      : Need(net.dataset, model)(model, ds, o.threshold);
+    if (!o.overlay_dir.empty())
+      for (const Sample& s : ds.samples) {
+        std::vector<GraspRect> rects;
+        for (const auto& g : p.Find(s.id)->grasps) rects.push_back(g.rect);
+        WriteImageAtomic(std::filesystem::path(o.overlay_dir) / (s.id + "_overlay.png"),
+                         DrawOverlay(ReadColor(s.rgb_path), {}, rects));
+      }
+    return result;
+  }
+  if (o.rgb.empty() || o.depth.empty()) throw InputError("--rgb and --depth are both required (or give --dataset)");
+  const std::string id = o.id.empty() ? IdFromRgbPath(o.rgb) : o.id;
+  cv::Mat rgb, depth;
+  std::optional<Frame> frame;  // with a camera file: undistorted, depth in its units
+  if (!o.camera.empty()) {
+    frame = LoadFrame({id, o.depth, o.rgb, {}, o.camera});
+    note("depth: " + frame->depth.Describe());
+    rgb = frame->bgr;
+    depth = frame->depth.depth_m;
+  } else {
+    rgb = ReadColor(o.rgb);
+    depth = ReadDepth(o.depth);
+    if (rgb.size() != depth.size()) throw InputError(o.depth + ": depth size differs from " + o.rgb + "'s");
+  }
+  if (frame) {
+    // The chain `grasp bench real` runs, with the same defaults (detect_frame.h).
+    FrameDetectOptions fo;
+    fo.find_objects = fo.objects_only = !o.all_detections;
+    fo.detector_candidates = o.candidates, fo.keep = o.keep;
+    if (!o.gripper.empty()) fo.max_opening_m = LoadGripper(o.gripper).max_opening_m;
+    std::string model_scale = "none: the depth-blob baseline";
+    const FrameDetector detect = model.empty()
+                                     ? DepthBlobFrameDetector(opt)
+                                     : Need(net.frame, model)(model, fo.detector_threshold, &fo.model_px_per_m,
+                                                              fo.detector_candidates, &model_scale);
+    const FrameDetection d = DetectFrame(detect, rgb, depth, frame->camera.depth_kind, frame->camera.intrinsics, fo);
+    note("scale: " + d.scale.how + " (model " + model_scale + ")");
+    if (d.objects)
+      note("objects: " + d.objects->Summary() + "; " + std::to_string(d.on_objects.size()) + " of " +
+           std::to_string(d.detected.size()) + " detections on them" +
+           (d.on_objects.empty() ? ": the detector's ranking kept" : ", those spanning one first"));
+    else if (fo.find_objects)
+      note("objects: none found (" + d.no_objects + "): the detector's ranking kept");
+    p.images.push_back(RankedPredictions(id, d.ranked, o.threshold));
+    if (model.empty())  // the baseline's scores are no confidences: no candidate flag
+      for (PredictedGrasp& g : p.images.back().grasps) g.candidate.reset();
+  } else {
+    p.images.push_back(model.empty() ? DepthBlobPredictions(id, depth, opt)
+                                     : Need(net.image, model)(model, id, rgb, depth, o.threshold));
+  }
+  if (!o.overlay.empty()) {
+    std::vector<GraspRect> rects;
+    for (const auto& g : p.images[0].grasps) rects.push_back(g.rect);
+    WriteImageAtomic(o.overlay, DrawOverlay(rgb, {}, rects));
+  }
+  return result;
+}
+
+FrameDetector FrameDetectorFor(const std::string& method, const std::string& model,
+                               const std::filesystem::path& shipped_model, const ModelDetectors& net, double threshold,
+                               int candidates, double* px_per_m, std::string* scale_note) {
+  if (method != "rem") return DepthBlobFrameDetector();
+  const std::string path = model.empty() ? shipped_model.string() : model;
+  return Need(net.frame, path)(path, threshold, px_per_m, candidates, scale_note);
+}
+
+}  // namespace grasp::pipeline
