@@ -104,6 +104,20 @@ TrainingView MakeTrainingView(const cv::Mat& encoded, const std::vector<GraspRec
   return v;
 }
 
+void SkipTrainingView(const AugmentOptions& opt, std::mt19937_64* rng) {
+  // MakeTrainingView's draws, in its order: the centre (2), the angle, the scale, the flip (only when on), the
+  // depth dropout (only when on; a dropped view draws nothing more), the depth noise (one per view pixel).
+  std::uniform_real_distribution<double> u(-1, 1), u01(0, 1);
+  for (int i = 0; i < 3; ++i) u(*rng);
+  u01(*rng);
+  if (opt.flip) u01(*rng);
+  if (opt.depth_dropout > 0 && u01(*rng) < opt.depth_dropout) return;
+  if (opt.depth_noise > 0) {
+    std::normal_distribution<float> n(0.f, static_cast<float>(opt.depth_noise));
+    for (long i = 0, end = static_cast<long>(opt.input_px) * opt.input_px; i < end; ++i) n(*rng);
+  }
+}
+
 TrainingView MakeCentreView(const cv::Mat& encoded, const std::vector<GraspRect>& rects, const AugmentOptions& opt) {
   return Render(encoded, rects, ViewMap(encoded.cols / 2.0, encoded.rows / 2.0, 0, 1, false, opt), opt);
 }

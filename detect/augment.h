@@ -55,6 +55,9 @@ struct TrainingView {
 // `encoded`: CV_32FC3 from EncodeRgbd (or CV_8UC3 holding it times 255). `rects` in frame pixels.
 TrainingView MakeTrainingView(const cv::Mat& encoded, const std::vector<GraspRect>& rects, const AugmentOptions& opt,
                               std::mt19937_64* rng, const ViewSource& source = {});
+// Takes from `rng` exactly what MakeTrainingView would, without rendering the view: a process of a data-parallel
+// run skips the views of its batch that the other processes train on, its generator staying in step with theirs.
+void SkipTrainingView(const AugmentOptions& opt, std::mt19937_64* rng);
 // Deterministic view for validation: the frame's centre crop, no augmentation (the labels do not place it).
 TrainingView MakeCentreView(const cv::Mat& encoded, const std::vector<GraspRect>& rects, const AugmentOptions& opt);
 

@@ -130,31 +130,33 @@ struct SyncBatchNormFunction : public torch::autograd::Function<SyncBatchNormFun
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x,
                                const torch::Tensor& weight, const torch::Tensor& bias, const torch::Tensor& stats,
                                double eps) {
-    // stats (out): mean and var over every process's batch, and the count, for the running statistics.
+    // stats (out): mean and var over every process's batch, and the count, for the running statistics. The sums
+    // per channel in the input's type, exchanged and divided in float64.
     Collective* c = g_sync_bn;
     const int64_t C = x.size(1);
-    const torch::Tensor xd = x.to(torch::kFloat64);
-    torch::Tensor sums = torch::cat({xd.sum({0, 2, 3}), (xd * xd).sum({0, 2, 3}),
-                                     torch::full({1}, static_cast<double>(x.numel() / C), torch::kFloat64)});
+    torch::Tensor sums = torch::cat({x.sum({0, 2, 3}), (x * x).sum({0, 2, 3})}).to(torch::kFloat64);
+    sums = torch::cat({sums, torch::full({1}, static_cast<double>(x.numel() / C), torch::kFloat64)});
     c->SumInPlace(sums);
     const double m = sums[2 * C].item<double>();
     const torch::Tensor mean = sums.narrow(0, 0, C) / m;
     const torch::Tensor var = (sums.narrow(0, C, C) / m - mean * mean).clamp_min(0);
-    const torch::Tensor invstd = (var + eps).rsqrt();
-    const torch::Tensor xhat = ((xd - mean.view({1, C, 1, 1})) * invstd.view({1, C, 1, 1})).to(x.scalar_type());
     stats.copy_(torch::cat({mean, var, torch::full({1}, m, torch::kFloat64)}));
-    ctx->save_for_backward({xhat, weight, invstd.to(x.scalar_type())});
+    const torch::Tensor mean_x = mean.to(x.scalar_type()), var_x = var.to(x.scalar_type());
+    const torch::Tensor invstd = (var_x + eps).rsqrt();
+    ctx->save_for_backward({x, weight, mean_x, invstd});
     ctx->saved_data["m"] = m;
-    return xhat * weight.view({1, C, 1, 1}) + bias.view({1, C, 1, 1});
+    // The normalisation itself: libtorch's kernel with these statistics given (its inference path).
+    return torch::batch_norm(x, weight, bias, mean_x, var_x, false, 0.0, eps, false);
   }
   static torch::autograd::tensor_list backward(torch::autograd::AutogradContext* ctx,
                                                torch::autograd::tensor_list grads) {
     Collective* c = g_sync_bn;
     const auto saved = ctx->get_saved_variables();
-    const torch::Tensor &xhat = saved[0], &weight = saved[1], &invstd = saved[2];
+    const torch::Tensor &x = saved[0], &weight = saved[1], &mean = saved[2], &invstd = saved[3];
     const torch::Tensor dy = grads[0];
     const int64_t C = dy.size(1);
     const double m = ctx->saved_data["m"].toDouble();
+    const torch::Tensor xhat = (x - mean.view({1, C, 1, 1})) * invstd.view({1, C, 1, 1});
     const torch::Tensor sdy = dy.sum({0, 2, 3}), sdyx = (dy * xhat).sum({0, 2, 3});
     torch::Tensor all = torch::cat({sdy, sdyx}).to(torch::kFloat64);
     c->SumInPlace(all);

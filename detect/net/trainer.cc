@@ -172,15 +172,19 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
       for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
       std::vector<cv::Mat> images;
       std::vector<std::vector<GraspRect>> truth;
-      // The step's global batch [b0, b1); this process trains on its share [s0, s1) of it (all of it alone). Every
-      // view is drawn, kept or not, so that each process's generator stays where one process's would be.
+      // The step's global batch [b0, b1); this process trains on its share [s0, s1) of it (all of it alone). The
+      // others' views are skipped with the same draws, so that each process's generator stays where one process's
+      // would be.
       const size_t b0 = step * cfg.train.batch, b1 = std::min(views, static_cast<size_t>(step + 1) * cfg.train.batch);
       const size_t n = b1 - b0, s0 = b0 + n * parallel.rank / parallel.world_size,
                    s1 = b0 + n * (parallel.rank + 1) / parallel.world_size;
       for (size_t k = b0; k < b1; ++k) {
+        if (k < s0 || k >= s1) {
+          SkipTrainingView(cfg.augment, &rng);
+          continue;
+        }
         const TrainSample& ts = train[order[k]];
         TrainingView v = MakeTrainingView(ts.encoded, ts.positives, cfg.augment, &rng, ts.source);
-        if (k < s0 || k >= s1) continue;
         images.push_back(v.image);
         truth.push_back(std::move(v.rects));
       }

@@ -1,6 +1,7 @@
 #include <grasp/detect/augment.h>
 
 #include <cmath>
+#include <random>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -57,6 +58,24 @@ TEST(Augment, LabelsFollowTheImageUnderEveryTransform) {
     EXPECT_LE(s, opt.scale_max * opt.input_px / opt.crop_px + 1e-9);
   }
   EXPECT_GT(kept, 30);
+}
+
+// Skipping a view takes exactly the draws making it would, with every option that changes them (flip, depth
+// dropout, dropped or not, depth noise), so a data-parallel process's generator stays in step.
+TEST(Augment, SkippingAViewDrawsWhatMakingItDraws) {
+  const cv::Mat f = FrameWithRect({320, 240, 0.3, 80, 30, 1});
+  for (const bool flip : {false, true})
+    for (const double dropout : {0.0, 0.5})
+      for (const double noise : {0.0, 0.01}) {
+        AugmentOptions opt;
+        opt.crop_px = 360, opt.input_px = 96, opt.flip = flip, opt.depth_dropout = dropout, opt.depth_noise = noise;
+        for (uint64_t seed = 0; seed < 6; ++seed) {
+          std::mt19937_64 made(seed), skipped(seed);
+          MakeTrainingView(f, {}, opt, &made);
+          SkipTrainingView(opt, &skipped);
+          EXPECT_EQ(made(), skipped()) << flip << " " << dropout << " " << noise << " seed " << seed;
+        }
+      }
 }
 
 TEST(Augment, CropPlacementIgnoresTheLabels) {
