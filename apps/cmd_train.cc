@@ -61,6 +61,8 @@ void AddTrain(CLI::App& app, std::vector<Command>& cmds) {
   IntOption(sub->add_option("--rank", o->parallel.rank, "This process's rank (0: writes the run folder)"),
             NumberRange::Closed(0, 4095));
   sub->add_option("--rendezvous", o->parallel.rendezvous, "Where the processes meet: a shared file, or HOST:PORT");
+  sub->add_flag("--local-batch-norm", o->parallel.local_batch_norm,
+                "BatchNorm over each process's images, not synchronised (faster; docs/studies.md)");
   cmds.push_back({sub, [o]() {
                     o->parallel = o->parallel.WithSlurmTasks();
                     const net::TrainConfig cfg = net::LoadTrainConfig(o->config);

@@ -3,12 +3,15 @@
 # 320 px inputs, batch 8) on synthetic scenes, trained by one process with two threads and by two processes of one
 # thread each (grasp train --world-size 2, a loopback rendezvous), interleaved, N repeats; prints JSON with each
 # run's epoch time (the run's log.csv) and wall time, and the median ratio two-processes / one-process.
-#   bash scripts/bench_parallel_train.sh [--runs N] [--scenes S] [GRASP]
+# With --local-batch-norm the two processes run so (BatchNorm over each one's images).
+#   bash scripts/bench_parallel_train.sh [--runs N] [--scenes S] [--local-batch-norm] [GRASP]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=3 scenes=48
 [ "${1:-}" = "--runs" ] && { runs=$2; shift 2; }
 [ "${1:-}" = "--scenes" ] && { scenes=$2; shift 2; }
+local_bn=()
+[ "${1:-}" = "--local-batch-norm" ] && { local_bn=(--local-batch-norm); shift; }
 G=$(realpath "${1:-build/apps/grasp}")
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
@@ -33,7 +36,7 @@ for ((r = 0; r < runs; ++r)); do
   t0=$EPOCHREALTIME
   for rank in 0 1; do
     OMP_NUM_THREADS=1 "$G" train --config "$T/cfg1.json" --dataset "$T/data" --val-fraction 0 --out "$T/two$r" \
-      --world-size 2 --rank $rank --rendezvous "127.0.0.1:$p" > "$T/two$r.$rank.log" 2>&1 &
+      --world-size 2 --rank $rank --rendezvous "127.0.0.1:$p" "${local_bn[@]}" > "$T/two$r.$rank.log" 2>&1 &
   done
   wait || { cat "$T"/two$r.*.log >&2; exit 1; }
   two_wall+=("$(python3 -c "print(round($EPOCHREALTIME - $t0, 2))")")

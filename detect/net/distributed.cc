@@ -119,6 +119,22 @@ void ShareLeadsModel(Collective& c, torch::nn::Module& m) {
   }
 }
 
+void AverageBuffers(Collective& c, torch::nn::Module& m) {
+  std::vector<torch::Tensor> bufs, parts;
+  for (const torch::Tensor& b : m.buffers())
+    if (b.is_floating_point()) bufs.push_back(b), parts.push_back(b.reshape(-1).to(torch::kFloat64));
+  if (bufs.empty()) return;
+  torch::Tensor flat = torch::cat(parts) / static_cast<double>(c.world_size());
+  c.SumInPlace(flat);
+  torch::NoGradGuard no_grad;
+  int64_t at = 0;
+  for (torch::Tensor& b : bufs) {
+    const int64_t n = b.numel();
+    b.copy_(flat.narrow(0, at, n).view(b.sizes()).to(b.scalar_type()));
+    at += n;
+  }
+}
+
 namespace {
 
 thread_local Collective* g_sync_bn = nullptr;

@@ -44,6 +44,9 @@ void SumGradients(Collective& c, const std::vector<torch::Tensor>& params);
 // one model however each initialised or loaded its own).
 void ShareLeadsModel(Collective& c, torch::nn::Module& m);
 
+// The module's floating-point buffers (BatchNorm's running mean and variance) averaged over the processes.
+void AverageBuffers(Collective& c, torch::nn::Module& m);
+
 // Synchronised batch normalisation: while a SyncBatchNormScope is alive on this thread, BatchNorm normalises a
 // training batch with the mean and variance over every process's images (their sums exchanged in the forward pass,
 // and the sums of the gradients in the backward pass), as one process would over the whole batch, and updates the

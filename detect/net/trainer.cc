@@ -88,7 +88,9 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
   // Data-parallel: rank 0 (the lead) validates, reports progress and writes the run folder; every rank steps alike.
   std::unique_ptr<Collective> comm;
   if (parallel.world_size > 1) comm = std::make_unique<Collective>(parallel);
-  const SyncBatchNormScope sync_bn(comm.get());  // BatchNorm over every process's images (none alone)
+  // BatchNorm over every process's images (synchronised), or over each process's own with the running statistics
+  // averaged after every step.
+  const SyncBatchNormScope sync_bn(parallel.local_batch_norm ? nullptr : comm.get());
   const bool lead = parallel.rank == 0;
   const std::function<void(const TrainProgress&)> progress = lead ? progress_in : nullptr;
   if (lead) CreateOutputFolder(run_dir);
@@ -212,6 +214,7 @@ TrainResult Train(const TrainConfig& cfg, const std::vector<TrainSample>& train,
         parts.intermediate = l[5].item<double>();
       }
       opt.step();
+      if (comm && parallel.local_batch_norm) AverageBuffers(*comm, *model);
       if (ema) {
         const double n = static_cast<double>(epoch) * steps + step;
         UpdateAverage(*ema, model, std::min(cfg.train.ema, (1 + n) / (10 + n)));

@@ -141,6 +141,10 @@ struct ParallelOptions {
   // HOST:PORT, rank 0 listening there.
   std::string rendezvous;
   double timeout_s = 1800;  // how long a collective waits for a silent process (a killed one is seen at once)
+  // BatchNorm over each process's own images (its running statistics averaged after every step) instead of
+  // synchronised over all: two exchanges fewer per BatchNorm layer and step (docs/studies.md: the speed and the
+  // difference from one process, measured).
+  bool local_batch_norm = false;
   // Throws InputError naming --world-size, --rank or --rendezvous.
   void Check() const;
   // Slurm's SLURM_NTASKS and SLURM_PROCID (an `srun` of N tasks) for world_size and rank when world_size is 1 and

@@ -98,23 +98,27 @@ TEST(ParallelTrain, TwoRanksTrainAsOneProcessWithTheSameGlobalBatch) {
   EXPECT_EQ(r.log.size(), 2u);
 }
 
-// Both ranks hold the same model after every step: rank 1's copy, saved by a one-epoch run of its own in a
-// second folder, equals rank 0's.
-TEST(ParallelTrain, TheRanksHoldTheSameWeights) {
-  test::TempDir dir;
-  TrainConfig cfg = Config();
-  cfg.train.epochs = 1;
-  const auto train = BarSamples(6, 2);
-  ParallelOptions p0{2, 0, (dir / "rendezvous").string()}, p1 = p0;
-  p1.rank = 1;
-  TrainResult r1;
-  std::thread rank1([&] { r1 = Train(cfg, train, {}, dir / "rank1", false, {}, p1); });
-  const TrainResult r0 = Train(cfg, train, {}, dir / "rank0", false, {}, p0);
-  rank1.join();
-  EXPECT_FALSE(std::filesystem::exists(dir / "rank1"));  // rank 1 writes nothing
-  ASSERT_EQ(r0.log.size(), 1u);
-  ASSERT_EQ(r1.log.size(), 1u);
-  EXPECT_DOUBLE_EQ(r0.log[0].loss, r1.log[0].loss);  // the batch's loss, summed over the ranks
+// Both ranks take the same steps, BatchNorm synchronised or each rank's own (--local-batch-norm, the running
+// statistics averaged): the same batch loss on both; rank 1 writes nothing.
+TEST(ParallelTrain, TheRanksTakeTheSameSteps) {
+  for (const bool local : {false, true}) {
+    test::TempDir dir;
+    TrainConfig cfg = Config();
+    cfg.train.epochs = 1;
+    const auto train = BarSamples(6, 2);
+    ParallelOptions p0{2, 0, (dir / "rendezvous").string()};
+    p0.local_batch_norm = local;
+    ParallelOptions p1 = p0;
+    p1.rank = 1;
+    TrainResult r1;
+    std::thread rank1([&] { r1 = Train(cfg, train, {}, dir / "rank1", false, {}, p1); });
+    const TrainResult r0 = Train(cfg, train, {}, dir / "rank0", false, {}, p0);
+    rank1.join();
+    EXPECT_FALSE(std::filesystem::exists(dir / "rank1"));
+    ASSERT_EQ(r0.log.size(), 1u);
+    ASSERT_EQ(r1.log.size(), 1u);
+    EXPECT_DOUBLE_EQ(r0.log[0].loss, r1.log[0].loss) << (local ? "local" : "synchronised") << " BatchNorm";
+  }
 }
 
 TEST(ParallelTrain, OptionsNameWhatIsWrong) {
