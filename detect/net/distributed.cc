@@ -1,6 +1,7 @@
 #include <grasp/detect/net/distributed.h>
 
 #include <chrono>
+#include <functional>
 #include <stdexcept>
 
 #include <torch/csrc/distributed/c10d/FileStore.hpp>
@@ -87,52 +88,51 @@ void Collective::Barrier() {
   SumInPlace(t);
 }
 
-void SumGradients(Collective& c, const std::vector<torch::Tensor>& params) {
-  // A process that had no image this step (a last batch smaller than the processes) has no gradient yet: zeros.
-  for (torch::Tensor p : params)
-    if (!p.grad().defined()) p.mutable_grad() = torch::zeros_like(p);
-  std::vector<torch::Tensor> grads;
-  for (const torch::Tensor& p : params) grads.push_back(p.grad().reshape(-1));
-  torch::Tensor flat = torch::cat(grads);
-  c.SumInPlace(flat);
-  int64_t at = 0;
-  for (const torch::Tensor& p : params) {
-    const int64_t n = p.numel();
-    p.mutable_grad().copy_(flat.narrow(0, at, n).view_as(p));
-    at += n;
-  }
-}
+namespace {
 
-void ShareLeadsModel(Collective& c, torch::nn::Module& m) {
-  std::vector<torch::Tensor> all = m.parameters();
-  for (const torch::Tensor& b : m.buffers()) all.push_back(b);
+// The tensors as one flat vector of type `type` handed to `exchange` (one collective for all of them), then each
+// tensor overwritten, in place, with its part of the result.
+void ExchangeFlat(const std::vector<torch::Tensor>& tensors, torch::ScalarType type,
+                  const std::function<void(torch::Tensor&)>& exchange) {
+  if (tensors.empty()) return;
   std::vector<torch::Tensor> parts;
-  for (const torch::Tensor& t : all) parts.push_back(t.detach().reshape(-1).to(torch::kFloat64));
+  for (const torch::Tensor& t : tensors) parts.push_back(t.detach().reshape(-1).to(type));
   torch::Tensor flat = torch::cat(parts);
-  c.BroadcastFromLead(flat);
+  exchange(flat);
   torch::NoGradGuard no_grad;
   int64_t at = 0;
-  for (torch::Tensor& t : all) {
+  for (torch::Tensor t : tensors) {
     const int64_t n = t.numel();
     t.copy_(flat.narrow(0, at, n).view(t.sizes()).to(t.scalar_type()));
     at += n;
   }
 }
 
+}  // namespace
+
+void SumGradients(Collective& c, const std::vector<torch::Tensor>& params) {
+  // A process that had no image this step (a last batch smaller than the processes) has no gradient yet: zeros.
+  for (torch::Tensor p : params)
+    if (!p.grad().defined()) p.mutable_grad() = torch::zeros_like(p);
+  std::vector<torch::Tensor> grads;
+  for (const torch::Tensor& p : params) grads.push_back(p.grad());
+  ExchangeFlat(grads, grads.front().scalar_type(), [&c](torch::Tensor& flat) { c.SumInPlace(flat); });
+}
+
+void ShareLeadsModel(Collective& c, torch::nn::Module& m) {
+  std::vector<torch::Tensor> all = m.parameters();
+  for (const torch::Tensor& b : m.buffers()) all.push_back(b);
+  ExchangeFlat(all, torch::kFloat64, [&c](torch::Tensor& flat) { c.BroadcastFromLead(flat); });
+}
+
 void AverageBuffers(Collective& c, torch::nn::Module& m) {
-  std::vector<torch::Tensor> bufs, parts;
+  std::vector<torch::Tensor> bufs;
   for (const torch::Tensor& b : m.buffers())
-    if (b.is_floating_point()) bufs.push_back(b), parts.push_back(b.reshape(-1).to(torch::kFloat64));
-  if (bufs.empty()) return;
-  torch::Tensor flat = torch::cat(parts) / static_cast<double>(c.world_size());
-  c.SumInPlace(flat);
-  torch::NoGradGuard no_grad;
-  int64_t at = 0;
-  for (torch::Tensor& b : bufs) {
-    const int64_t n = b.numel();
-    b.copy_(flat.narrow(0, at, n).view(b.sizes()).to(b.scalar_type()));
-    at += n;
-  }
+    if (b.is_floating_point()) bufs.push_back(b);
+  ExchangeFlat(bufs, torch::kFloat64, [&c](torch::Tensor& flat) {
+    flat /= static_cast<double>(c.world_size());
+    c.SumInPlace(flat);
+  });
 }
 
 namespace {

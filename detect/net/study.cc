@@ -174,8 +174,10 @@ Split StudySplit(const Dataset& ds, const SplitOptions& opt, const fs::path& out
   return split;
 }
 
-StudyMerge MergeStudy(const TrainConfig& cfg, const Dataset& ds, const fs::path& out, const StudyOptions& opt) {
-  const Split split = StudySplit(ds, opt.split, out, true);
+namespace {
+
+StudyMerge MergeFolds(const TrainConfig& cfg, const Dataset& ds, const fs::path& out, const StudyOptions& opt,
+                      const Split& split) {
   StudyMerge m;
   for (const Fold& f : split.folds) {
     const fs::path dir = FoldDir(out, f.index);
@@ -216,6 +218,12 @@ StudyMerge MergeStudy(const TrainConfig& cfg, const Dataset& ds, const fs::path&
   return m;
 }
 
+}  // namespace
+
+StudyMerge MergeStudy(const TrainConfig& cfg, const Dataset& ds, const fs::path& out, const StudyOptions& opt) {
+  return MergeFolds(cfg, ds, out, opt, StudySplit(ds, opt.split, out, true));
+}
+
 std::optional<StudyReport> RunStudy(const TrainConfig& cfg, const Dataset& ds, const AddedSamples& added,
                                     const fs::path& out, const StudyOptions& opt, const StudyHooks& hooks,
                                     int* missing_fold) {
@@ -230,7 +238,7 @@ std::optional<StudyReport> RunStudy(const TrainConfig& cfg, const Dataset& ds, c
     RunFold(cfg, ds, f, added.samples, dir, opt.resume || fs::exists(dir / "last.pt"), hooks);
   }
   // The report, once every fold has predicted its test part.
-  StudyMerge m = MergeStudy(cfg, ds, out, opt);
+  StudyMerge m = MergeFolds(cfg, ds, out, opt, split);  // the split RunStudy checked above
   if (!m.report && missing_fold) *missing_fold = m.missing_folds.front();
   return std::move(m.report);
 }
