@@ -20,7 +20,8 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
     // The detector's request: `grasp detect --camera`'s defaults (pipeline/detect_frame.h).
     int candidates = pipeline::FrameDetectOptions{}.detector_candidates, overlay_width = 0;
     double threshold = pipeline::FrameDetectOptions{}.detector_threshold;
-    bool json = false, all_detections = false, no_centring = false, overlay_jpeg = false, no_proposals = false;
+    bool json = false, all_detections = false, no_centring = false, overlay_jpeg = false, no_proposals = false,
+         no_set = false;
   };
   auto o = std::make_shared<Opt>();
   CLI::App* sub = bench.add_subcommand(
@@ -59,10 +60,14 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
                             "Local solves started again from the global step's next-best points when one ends outside "
                             "force closure (0: an ablation)"),
             NumberRange::Closed(0, 100));
+  sub->add_flag("--no-grasp-set", o->no_set,
+                "Refine every candidate by the global step and the local solve, not from its object's grasp set "
+                "(an ablation)");
   cmds.push_back({sub, [o] {
                     bench::RealBenchOptions& opt = o->b;
                     if (!o->gripper.empty()) opt.refine.gripper = LoadGripper(o->gripper);
                     opt.refine.centre_along_face = !o->no_centring;
+                    opt.refine.grasp_set = !o->no_set;
                     opt.object_proposals = !o->no_proposals;
                     opt.draw = !o->overlay_dir.empty();
                     opt.objects_only = !o->all_detections;

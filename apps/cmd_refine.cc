@@ -37,6 +37,9 @@ void AddRefine(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--gripper", o->gripper, "Gripper geometry JSON (default: the Dobot Magician gripper kit)");
   RealOption(sub->add_option("--mu", o->mu, "Friction coefficient of the friction-cone test"),
              NumberRange::Positive(10));
+  sub->add_flag("--no-grasp-set", o->no_grasp_set,
+                "Refine every candidate by the global step and the local solve, not from its object's grasp set "
+                "(an ablation; docs/refinement.md)");
   cmds.push_back({sub, [o]() {
                     const pipeline::RefineResult r =
                         pipeline::RunRefine(*o, {[](const std::string& s) { std::cerr << s << "\n"; },
@@ -88,7 +91,7 @@ void AddBenchRefineDataset(CLI::App& bench, std::vector<Command>& cmds) {
 
 void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds) {
   struct Opts : bench::BenchRefineOptions {
-    bool json = false, no_centring = false;
+    bool json = false, no_centring = false, no_set = false;
     std::string out;
   };
   auto o = std::make_shared<Opts>();
@@ -104,8 +107,12 @@ void AddBenchRefine(CLI::App& bench, std::vector<Command>& cmds) {
                             "Local solves started again from the global step's next-best points when one ends outside "
                             "force closure (0: an ablation)"),
             NumberRange::Closed(0, 100));
+  sub->add_flag("--no-grasp-set", o->no_set,
+                "Refine every candidate by the global step and the local solve, not from its object's grasp set "
+                "(an ablation)");
   cmds.push_back({sub, [o]() {
                     o->centre_along_face = !o->no_centring;
+                    o->grasp_set = !o->no_set;
                     o->debug = std::getenv("GRASP_BENCH_DEBUG") != nullptr;
                     Emit(bench::ToJson(bench::BenchRefine(*o)), o->out, 1);
                     return 0;

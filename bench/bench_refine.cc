@@ -92,6 +92,7 @@ BenchRefineResult BenchRefine(const BenchRefineOptions& opt) {
   ro.gripper = so.gripper;
   ro.centre_along_face = opt.centre_along_face;
   ro.restarts = opt.restarts;
+  ro.grasp_set = opt.grasp_set;
   refine::AntipodalBaselineOptions bo;
   std::mt19937_64 rng(opt.seed * 7919 + 1);
   std::normal_distribution<double> n(0, 1);

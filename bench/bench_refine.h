@@ -24,6 +24,7 @@ struct BenchRefineOptions {
   bool debug = false;             // one line per candidate on stderr (the refiner's verdict against the exact judge)
   bool centre_along_face = true;  // the refiner's RefineOptions::centre_along_face (off: an ablation)
   int restarts = 3;               // the refiner's RefineOptions::restarts (0: an ablation)
+  bool grasp_set = true;          // the refiner's RefineOptions::grasp_set (false: an ablation)
 };
 
 // One method's errors against the nearest true grasp, one entry per candidate.

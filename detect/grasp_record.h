@@ -31,6 +31,7 @@ struct RefineReport {
   std::vector<ResidualShare> shares;  // at the solution, largest first
   std::string dominant;               // name of the largest share
   bool centred_along_face = false;    // moved to the middle of its face's force-closure stretch (see RefineOptions)
+  bool grasp_set = false;             // taken from its object's grasp set (refine/grasp_set.h), then polished
   double seconds = 0;
 };
 

@@ -112,6 +112,7 @@ nlohmann::json ToJson(const RefineReport& r) {
           {"global_evaluations", r.global_evaluations},
           {"restarts", r.restarts},
           {"centred_along_face", r.centred_along_face},
+          {"grasp_set", r.grasp_set},
           {"dominant", r.dominant},
           {"costs", shares},
           {"ms", r.seconds * 1000}};
@@ -119,7 +120,7 @@ nlohmann::json ToJson(const RefineReport& r) {
 
 RefineReport RefineReportFromJson(const JsonIn& j) {
   j.Object({"refined", "converged", "cost_initial", "cost_global", "cost_final", "iterations", "global_evaluations",
-            "restarts", "centred_along_face", "dominant", "costs", "ms"});
+            "restarts", "centred_along_face", "grasp_set", "dominant", "costs", "ms"});
   RefineReport r;
   j.Get("refined", &r.refined);
   j.Get("converged", &r.converged);
@@ -130,6 +131,7 @@ RefineReport RefineReportFromJson(const JsonIn& j) {
   j.Get("global_evaluations", &r.global_evaluations, NumberRange::NonNegative());
   j.Get("restarts", &r.restarts, NumberRange::NonNegative());
   j.Get("centred_along_face", &r.centred_along_face);
+  j.Get("grasp_set", &r.grasp_set);
   j.Get("dominant", &r.dominant);
   if (const auto c = j.Find("costs"))
     for (const auto& [name, cost] : c->Members()) r.shares.push_back({name, cost.Number()});

@@ -5,7 +5,7 @@
 //               "force_closure", "feasible", "approximate", "infeasible_reason" (when not feasible)}
 //   or, for an image whose depth was unusable, {"feasible": false, "force_closure": false, "infeasible_reason"};
 //   "refine_report": {"refined", "converged", "cost_initial", "cost_global", "cost_final", "iterations",
-//                     "global_evaluations", "restarts", "centred_along_face", "dominant", "costs": {name: cost},
+//                     "global_evaluations", "restarts", "centred_along_face", "grasp_set", "dominant", "costs": {name: cost},
 //                     "ms"} (the report's feasible and infeasible_reason are grasp3d's).
 #pragma once
 

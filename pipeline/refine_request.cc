@@ -18,6 +18,7 @@ RefineResult RunRefine(const RefineRequest& o, const RequestHooks& hooks) {
   };
   refine::RefineOptions opt;
   opt.friction_mu = o.mu;
+  opt.grasp_set = !o.no_grasp_set;
   if (!o.gripper.empty()) opt.gripper = LoadGripper(o.gripper);
   RefineResult result;
   Predictions& p = result.refined;

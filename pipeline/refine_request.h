@@ -21,6 +21,7 @@ struct RefineRequest {
   std::string depth, camera, intrinsics, depth_kind = "z", rgb;
   std::string overlay, overlay_dir;  // overlay PNG (one image), folder of overlays (dataset)
   std::string gripper;               // gripper JSON (empty: the Dobot Magician's kit)
+  bool no_grasp_set = false;         // the refiner without its grasp set (RefineOptions::grasp_set: the ablation)
   double mu = 0.5;                   // friction coefficient of the friction-cone test
 };
 

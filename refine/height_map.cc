@@ -129,32 +129,45 @@ std::unique_ptr<HeightMap> BuildHeightMap(const cv::Mat& z, const Intrinsics& K,
   m.cols = static_cast<int>(std::ceil((xmax - xmin) / m.res)) + 1;
   m.rows = static_cast<int>(std::ceil((ymax - ymin) / m.res)) + 1;
   const double kEmpty = -std::numeric_limits<double>::infinity();
+  constexpr double kCover = 0.5;        // of the footprint: the radius a pixel's point covers
+  constexpr double kMaxCoverCells = 8;  // at most (a far, oblique pixel)
   m.height.assign(static_cast<size_t>(m.rows) * m.cols, kEmpty);
-  // Each pixel's point covers the cells within half its footprint (the pixel's size on the surface), keeping the
-  // highest; the gaps left between pixels are filled below.
-  // Half the footprint: with cells finer than a pixel that is the nearest cell for most points, which measured the
-  // widths of synthetic objects without bias (the full footprint made them 0.4 mm too wide).
-  constexpr double kFootprintScale = 0.5;
+  // Each cell takes the height of the nearest pixel's point within half a footprint (the pixel's size on the
+  // surface): a Voronoi rasterisation, whose boundaries lie halfway between neighbouring pixels, so an object's edge
+  // is where the pixels say; on the side where the table is hidden (the shadow behind a tall object) the top reaches
+  // half a pixel beyond its last pixel, no further. Covering the footprint matters where a pixel is larger than a
+  // cell: a PrimeSense at 0.7 m sees 1.3 mm per pixel, 2.7 cells of 0.5 mm, and points put only on their nearest
+  // cells left a lattice of unobserved cells inside every object's top, which the fill below took for the table
+  // behind it (holes of table height through the objects: no clearance and no face for the refiner on real
+  // frames). The lattice's corners beyond half a footprint are the sampling gaps filled next. Ties go to the
+  // higher point.
+  std::vector<float> best_d2(m.height.size(), std::numeric_limits<float>::infinity());
   for (size_t i = 0; i < pts.size(); ++i) {
     if (footprint[i] <= 0) continue;
     const Eigen::Vector3d& p = pts[i];
     const double r0 = (p.y() - m.y0) / m.res, c0 = (p.x() - m.x0) / m.res;
-    const double hw = 0.5 * kFootprintScale * footprint[i] / m.res;  // the pixel's half footprint in cells
-    const int rl = std::max(0, static_cast<int>(std::ceil(r0 - hw))),
-              rh = std::min(m.rows - 1, static_cast<int>(r0 + hw));
-    const int cl = std::max(0, static_cast<int>(std::ceil(c0 - hw))),
-              ch = std::min(m.cols - 1, static_cast<int>(c0 + hw));
-    const auto put = [&](int r, int c) {
-      double& h = m.height[static_cast<size_t>(r) * m.cols + c];
-      h = std::max(h, p.z());
-    };
-    if (rl > rh || cl > ch) {  // footprint within one cell: the nearest cell
-      put(std::clamp(static_cast<int>(std::lround(r0)), 0, m.rows - 1),
-          std::clamp(static_cast<int>(std::lround(c0)), 0, m.cols - 1));
-      continue;
-    }
+    const double reach = std::max(0.5, std::min(kMaxCoverCells, kCover * footprint[i] / m.res));  // in cells
+    const int rl = std::max(0, static_cast<int>(std::ceil(r0 - reach))),
+              rh = std::min(m.rows - 1, static_cast<int>(std::floor(r0 + reach)));
+    const int cl = std::max(0, static_cast<int>(std::ceil(c0 - reach))),
+              ch = std::min(m.cols - 1, static_cast<int>(std::floor(c0 + reach)));
+    const double reach2 = reach * reach;
     for (int r = rl; r <= rh; ++r)
-      for (int c = cl; c <= ch; ++c) put(r, c);
+      for (int c = cl; c <= ch; ++c) {
+        const float d2 = static_cast<float>((r - r0) * (r - r0) + (c - c0) * (c - c0));
+        if (d2 > reach2) continue;
+        const size_t k = static_cast<size_t>(r) * m.cols + c;
+        double& h = m.height[k];
+        if (d2 < best_d2[k] || (d2 == best_d2[k] && p.z() > h)) {
+          best_d2[k] = d2;
+          h = p.z();
+        }
+      }
+    if (rl > rh || cl > ch) {  // no cell centre within reach (the map's border): the nearest cell
+      const size_t k = static_cast<size_t>(std::clamp(static_cast<int>(std::lround(r0)), 0, m.rows - 1)) * m.cols +
+                       std::clamp(static_cast<int>(std::lround(c0)), 0, m.cols - 1);
+      if (m.height[k] == kEmpty) m.height[k] = p.z();
+    }
   }
   // Sampling gaps (cells between pixels' points, most of their neighbours observed): the median of the observed
   // neighbours, which keeps an edge where it is.

@@ -150,6 +150,13 @@ void Restart(const PreparedScene& scene, const GraspProblem& problem, const Refi
              const double* first_start, double sigma_c, double sigma_phi, std::vector<Evaluated> evaluated, double* x,
              RefinedGrasp* out);
 
+// Brings each plate of x to the given gap from the object (its softmin signed distance over the plate, the edge
+// residual's view of contact), moving the centre along the closing axis and changing the half opening: three passes,
+// as the touching point along the plate may change. False when the half opening leaves the gripper's range (up to
+// max_half; 0: MaxHalfOpening).
+bool ClosePlates(const HeightMap& map, const RefineOptions& opt, double gap_pos, double gap_neg, double* p,
+                 double max_half = 0);
+
 // Centring along the face. The residuals fix the contacts across the jaws (edges, normals) but not where along the
 // jaws' plate direction v the grasp sits: on a bottle's body or a box's side every position along the face is an
 // equally good minimum, and the solution would follow wherever the input happened to be (or wherever DIRECT's
@@ -160,6 +167,9 @@ void Restart(const PreparedScene& scene, const GraspProblem& problem, const Refi
 // for an object of even density, the one that twists least under its weight). The stretch is looked for at most
 // reach_m each way. Returns whether x moved.
 bool CentreAlongFace(const PreparedScene& scene, const RefineOptions& opt, double reach_m, double* x);
+
+// A grasp of the set (grasp_set.h) polished by the local solve; `out` describes the result.
+void FromGraspSet(const PreparedScene& scene, const RefineOptions& opt, const GraspSetMember& m, RefinedGrasp* out);
 
 // Acceptance: a refinement that ends without force closure replaces the input only when it is still a feasible
 // grasp and the input, measured as it stands (start: its closing line onto the object's extent), is no better;

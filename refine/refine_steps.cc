@@ -141,6 +141,26 @@ void Restart(const PreparedScene& scene, const GraspProblem& problem, const Refi
   }
 }
 
+bool ClosePlates(const HeightMap& map, const RefineOptions& opt, double gap_pos, double gap_neg, double* p,
+                 double max_half) {
+  if (!(max_half > 0)) max_half = MaxHalfOpening(opt);
+  const JawEdgeResidual plate_pos(&map, 1, opt.gripper.plate_size_m, opt.edge_samples, 1.0, 1.0);
+  const JawEdgeResidual plate_neg(&map, -1, opt.gripper.plate_size_m, opt.edge_samples, 1.0, 1.0);
+  const double ux = std::cos(p[2]), uy = std::sin(p[2]);
+  for (int pass = 0; pass < 3; ++pass) {
+    double rp[2], rn[2];
+    plate_pos(p, rp);
+    plate_neg(p, rn);
+    const double dp = rp[0] - gap_pos, dn = rn[0] - gap_neg;
+    const double shift = 0.5 * (dn - dp);  // towards the side whose gap grew
+    p[0] += shift * ux;
+    p[1] += shift * uy;
+    p[3] -= 0.5 * (dp + dn);
+    if (!(p[3] >= kMinHalfOpeningM && p[3] <= max_half)) return false;
+  }
+  return true;
+}
+
 // Centring along the face. The residuals fix the contacts across the jaws (edges, normals) but not where along the
 // jaws' plate direction v the grasp sits: on a bottle's body or a box's side every position along the face is an
 // equally good minimum, and the solution would follow wherever the input happened to be (or wherever DIRECT's
@@ -171,18 +191,7 @@ bool CentreAlongFace(const PreparedScene& scene, const RefineOptions& opt, doubl
   const auto holds = [&](double t, double* out) {
     double p[4] = {x[0] + t * vx, x[1] + t * vy, x[2], x[3]};
     if (!map.Contains(p[0], p[1], 0.01)) return false;
-    const double ux = std::cos(p[2]), uy = std::sin(p[2]);
-    for (int pass = 0; pass < 3; ++pass) {
-      double rp[2], rn[2];
-      plate_pos(p, rp);
-      plate_neg(p, rn);
-      const double dp = rp[0] - gap_pos[0], dn = rn[0] - gap_neg[0];
-      const double shift = 0.5 * (dn - dp);  // towards the side whose gap grew
-      p[0] += shift * ux;
-      p[1] += shift * uy;
-      p[3] -= 0.5 * (dp + dn);
-      if (!(p[3] >= kMinHalfOpeningM && p[3] <= MaxHalfOpening(opt))) return false;
-    }
+    if (!ClosePlates(map, opt, gap_pos[0], gap_neg[0], p)) return false;
     const auto ext = ObjectExtent(map, p[0], p[1], p[2], reach);
     if (!ext || !ExtentFits(*ext, opt)) return false;
     if (!EvaluateGrasp(scene, p, opt).force_closure) return false;

@@ -29,6 +29,7 @@ void RefineOptions::Check() const {
   if (gripper.max_opening_m <= 2 * gripper.clearance_m)
     throw InputError("refine gripper: max_opening_m must exceed twice clearance_m");
   height_map.Check();
+  if (grasp_set) set.Check();
 }
 
 RefinedGrasp MeasureInput(const PreparedScene& scene, const GraspRect& input, const RefineOptions& opt) {
@@ -64,6 +65,31 @@ void Accept(const PreparedScene& scene, const RefineOptions& opt, const GraspRec
     kept.report.refined = false;
     if (kept.quality.force_closure || !out->report.feasible || scene.approximate) *out = kept;
   }
+}
+
+// A grasp of the set polished by the local solve: the residuals with their prior at the set's grasp, its
+// uncertainty the input's at the grasp's own depth (so that the polish depends on the set's grasp alone, not on the
+// candidate that led there), within one sigma of it. The set's grasp itself where the polish leaves force closure.
+void FromGraspSet(const PreparedScene& scene, const RefineOptions& opt, const GraspSetMember& m, RefinedGrasp* out) {
+  const HeightMap& map = *scene.map;
+  double y[4] = {m.x[0], m.x[1], m.x[2], m.x[3]};
+  const double z = map.TableToCamera(Eigen::Vector3d(y[0], y[1], map.Height(y[0], y[1]))).z();
+  const double m_per_px = z / std::min(scene.intrinsics.fx, scene.intrinsics.fy);
+  const double sigma_c = opt.sigma_center_px * m_per_px, sigma_phi = opt.sigma_angle_deg * kDeg;
+  const double sigma_s = std::max(opt.sigma_opening_frac * y[3], 0.003);
+  GraspProblem polish(&map, opt, m.x, sigma_c, sigma_phi, sigma_s);
+  SearchBox box = {{y[0] - sigma_c, y[1] - sigma_c, y[2] - sigma_phi, kMinHalfOpeningM},
+                   {y[0] + sigma_c, y[1] + sigma_c, y[2] + sigma_phi, MaxHalfOpening(opt)}};
+  const RefineReport before = out->report;
+  out->report.cost_global = polish.Evaluate(y).Total();
+  LocalSolve(polish, opt, box, y, &out->report);
+  Describe(scene, opt, y, out);
+  if (!out->quality.force_closure) {
+    out->report = before;
+    out->report.cost_global = out->report.cost_final = polish.Evaluate(m.x).Total();
+    Describe(scene, opt, m.x, out);
+  }
+  out->report.grasp_set = true;
 }
 
 }  // namespace detail
@@ -110,6 +136,16 @@ RefinedGrasp Refine(const PreparedScene& scene, const GraspRect& input, const Re
   }
   GraspProblem problem(&map, opt, prior_x, sigma_c, sigma_phi, sigma_s);
   out.report.cost_initial = problem.Evaluate(x).Total();
+  if (opt.grasp_set && scene.grasp_set) {
+    const double radius = opt.set.neighbourhood_sigmas * sigma_c;
+    const double angle = std::min(opt.set.neighbourhood_sigmas * sigma_phi, kPi / 2);
+    if (const auto m = scene.grasp_set->BestNear(scene, opt, start, radius, angle)) {
+      FromGraspSet(scene, opt, *m, &out);
+      Accept(scene, opt, input, start, &out);
+      out.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return out;
+    }
+  }
 
   std::vector<Evaluated> evaluated;
   GlobalStep(problem, map, opt, box, reach, x, &out.report, &evaluated);

@@ -21,6 +21,7 @@
 #include <grasp/detect/grasp_record.h>
 #include <grasp/core/gripper.h>
 #include <grasp/core/image_io.h>
+#include <grasp/refine/grasp_set.h>
 #include <grasp/refine/height_map.h>
 
 namespace grasp::refine {
@@ -48,6 +49,11 @@ struct RefineOptions {
   // at least half a sigma in centre or angle from the starts tried), at most this many times; the first that ends
   // in force closure is kept. 0: one start only.
   int restarts = 3;
+  // The grasp set (grasp_set.h): the candidate goes to the best grasp of its object's dense set near it, polished by
+  // the local solve; the global step, restarts and centring run only where the set has no grasp near the candidate.
+  // false: the ablation (every candidate through the global step and the local solve).
+  bool grasp_set = true;
+  GraspSetOptions set;
   HeightMapOptions height_map;
   TablePlaneOptions table;
   void Check() const;
@@ -61,6 +67,7 @@ struct PreparedScene {
   cv::Mat height_m;  // CV_32F height of each pixel's point above the table
   TablePlaneResult table;
   std::unique_ptr<HeightMap> map;
+  std::shared_ptr<GraspSet> grasp_set = std::make_shared<GraspSet>();  // built lazily, shared by copies
   bool approximate = false;  // range depth without its own intrinsics (Cornell): metric results are approximate
   struct Timings {           // wall-clock milliseconds of each stage of PrepareScene
     double z_depth_ms = 0, fill_ms = 0, table_ms = 0, height_map_ms = 0, heights_ms = 0;

@@ -146,10 +146,11 @@ void CheckChain(const Eigen::Isometry3d& truth, const Eigen::Isometry3d& calibra
                                 1000;
       const double err = ToSegment(at, a, b);
       EXPECT_LT(err, 2.0) << "planned " << at.transpose() << " true " << truth_mm.transpose();
-      // Along the face the refiner moves a grasp in force closure to the face's middle (centring along the face),
-      // else it stays near the label: within its prior's sigma (6 px, about 5 mm here).
+      // Along the face the refiner moves a grasp in force closure to the face's middle (the grasp set's centring, or
+      // the centring along the face after a local solve), else it stays near the label: within its prior's sigma
+      // (6 px, about 5 mm here).
       const double from_label = (at - truth_mm).norm();
-      if (g.report.centred_along_face) {
+      if (g.report.centred_along_face || g.report.grasp_set) {
         EXPECT_LT((at - 0.5 * (a + b)).norm(), 3.0) << "centred: the middle of the face";
       } else {
         EXPECT_LT(from_label, l.family->type == sim::GraspFamily::Type::kRevolute ? 2.0 : 5.0);

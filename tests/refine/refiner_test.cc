@@ -87,8 +87,11 @@ TEST(Refiner, GraspsAlongALongFaceEndInItsMiddle) {
   const Eigen::Matrix3d Rb = s.objects[0].primitives[0].table_from_primitive.linear();
   const Vector3d across = Rb.col(1), along = Rb.col(0);
   const Vector3d centre = s.objects[0].primitives[0].table_from_primitive.translation() + Vector3d(0, 0, 0.015);
-  for (bool centring : {true, false}) {
+  // The grasp set (its centring term) and, without it, the centring after the local solve both end in the
+  // middle; with neither each grasp stays where it started.
+  for (const auto& [set, centring] : {std::pair{true, true}, std::pair{false, true}, std::pair{false, false}}) {
     RefineOptions opt;
+    opt.grasp_set = set;
     opt.centre_along_face = centring;
     const PreparedScene ps = PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, opt);
     std::vector<double> offsets;
@@ -96,9 +99,10 @@ TEST(Refiner, GraspsAlongALongFaceEndInItsMiddle) {
       const GraspRect in = Perturbed(s, centre + along * start, across, 0.02, rng, 2, 4, 0.1);
       const RefinedGrasp g = Refine(ps, in, opt);
       ASSERT_TRUE(g.quality.force_closure) << "start " << start;
+      EXPECT_EQ(g.report.grasp_set, set);
       if (!centring) {
         EXPECT_FALSE(g.report.centred_along_face);
-      } else if (std::fabs(start) > 0.02) {
+      } else if (std::fabs(start) > 0.02 && !set) {
         EXPECT_TRUE(g.report.centred_along_face) << "start " << start;
       }
       offsets.push_back((s.table_from_camera * g.grasp3d.center_m - centre).dot(along));
@@ -121,9 +125,10 @@ TEST(Refiner, RestartsOnlyReplaceAFailedSolveByOneInForceClosure) {
   s.objects.push_back(test::BoxOnTable(0.06, 0.016, 0.03, 0.4, -0.03, 0.0));
   s.objects.push_back(test::BoxOnTable(0.05, 0.018, 0.04, 1.6, 0.05, 0.03, 2));
   const Rendered R = Render(s, 3);
-  RefineOptions one, three;
+  RefineOptions one, three;  // without the grasp set, which leaves nothing to restart on this scene
   one.restarts = 0;
   three.restarts = 3;
+  one.grasp_set = three.grasp_set = false;
   const PreparedScene ps = PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, one);
   int first_held = 0, rescued = 0, failed = 0;
   for (int k = 0; k < 24; ++k) {
