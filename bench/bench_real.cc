@@ -110,6 +110,7 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
     r.grasps.push_back(std::move(g));
   }
   r.refine_ms = Ms(t0) + r.prepare_ms;
+  r.grasp_set_ms = scene.grasp_set->BuildMs();
 
   cv::Mat labels;  // the mask's objects, where the frame has a mask
   if (!f.mask.empty()) cv::connectedComponents(f.mask > 0, labels, 8, CV_32S);

@@ -94,7 +94,8 @@ struct RealFrameResult {
   DetectionScale scale;
   std::vector<RealGrasp> grasps;  // top_k, best first
   int force_closure = 0;
-  double prepare_ms = 0, detect_ms = 0, refine_ms = 0;                          // refine_ms: all top_k, with prepare_ms
+  double prepare_ms = 0, detect_ms = 0, refine_ms = 0;  // refine_ms: all top_k, with prepare_ms
+  double grasp_set_ms = 0;  // of refine_ms: building the objects' grasp sets (refine/grasp_set.h), shared by all
   refine::PreparedScene::Timings prepare_stages;                                // prepare_ms by stage
   std::optional<bool> top1_on_object, top1_line_leaves_object;                  // with a mask
   std::optional<bool> refined_top1_on_object, refined_top1_line_leaves_object;  // the top-1 after refinement

@@ -12,7 +12,8 @@ namespace grasp::bench {
 
 nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
   nlohmann::json frames = nlohmann::json::array();
-  std::vector<double> det_ms, ref_ms, prep_ms, map_ms, mad_c, mad_a, table_rms, frame_ms, all_c, all_a, moved, turned;
+  std::vector<double> det_ms, ref_ms, set_ms, prep_ms, map_ms, mad_c, mad_a, table_rms, frame_ms, all_c, all_a, moved,
+      turned;
   int unique_on_object = 0, unique_on_object_fc = 0;
   int grasps = 0, fc = 0, masked = 0, on_object = 0, leaves = 0, objects = 0, objects_fc = 0, objects_both = 0;
   int objects_fc_prop = 0, objects_both_prop = 0;
@@ -113,9 +114,11 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
                         {"heights", f.prepare_stages.heights_ms}}},
                       {"ms_detect", f.detect_ms},
                       {"ms_refine", f.refine_ms},
+                      {"ms_grasp_set", f.grasp_set_ms},
                       {"ms_frame", f.detect_ms + f.refine_ms}});
     det_ms.push_back(f.detect_ms);
     ref_ms.push_back(f.refine_ms);
+    set_ms.push_back(f.grasp_set_ms);
     prep_ms.push_back(f.prepare_ms);
     map_ms.push_back(f.prepare_stages.height_map_ms);
     table_rms.push_back(f.table_rms_mm);
@@ -189,6 +192,7 @@ nlohmann::json ToJson(const RealBenchResult& r, const RealBenchOptions& opt) {
             {"ms_frame_median", nan_null(Median(frame_ms))},
             {"ms_detect_median", nan_null(Median(det_ms))},
             {"ms_refine_median", nan_null(Median(ref_ms))},
+            {"ms_grasp_set_median", nan_null(Median(set_ms))},
             {"ms_prepare_median", nan_null(Median(prep_ms))},
             {"ms_height_map_median", nan_null(Median(map_ms))}}}};
 }

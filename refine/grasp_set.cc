@@ -2,6 +2,7 @@
 #include <grasp/refine/grasp_set.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -27,9 +28,9 @@ void GraspSetOptions::Check() const {
   positive(angle_step_deg, "angle_step_deg");
   positive(neighbourhood_sigmas, "neighbourhood_sigmas");
   if (!(wide_sigmas >= 0) || !std::isfinite(wide_sigmas)) throw InputError("grasp set: wide_sigmas must be >= 0");
+  if (!(climb_sigmas >= 0) || !std::isfinite(climb_sigmas)) throw InputError("grasp set: climb_sigmas must be >= 0");
   positive(face_join_m, "face_join_m");
   positive(standoff_m, "standoff_m");
-  positive(margin_full_deg, "margin_full_deg");
   positive(clearance_full_mm, "clearance_full_mm");
   positive(centring_full_mm, "centring_full_mm");
   positive(room_full_mm, "room_full_mm");
@@ -38,7 +39,7 @@ void GraspSetOptions::Check() const {
   if (cell_m > 0.02 || line_step_m > 0.02) throw InputError("grasp set: cell_m and line_step_m must be at most 0.02 m");
   if (angle_step_deg > 45) throw InputError("grasp set: angle_step_deg must be at most 45");
   if (max_climb < 0 || max_climb > 1000) throw InputError("grasp set: max_climb must be in [0, 1000]");
-  for (double w : {w_margin, w_clearance, w_centring, w_room, w_angle})
+  for (double w : {w_margin, w_clearance, w_centring, w_room, w_angle, w_centroid})
     if (!(w >= 0) || !std::isfinite(w)) throw InputError("grasp set: the score's weights must be non-negative");
 }
 
@@ -53,9 +54,9 @@ std::string OptionsKey(const RefineOptions& o) {
   s << o.friction_mu << ' ' << g.max_opening_m << ' ' << g.finger_width_m << ' ' << g.plate_size_m << ' '
     << g.finger_length_m << ' ' << g.clearance_m << ' ' << g.finger_depth_m << ' ' << o.normal_window_m << ' '
     << o.normal_samples << ' ' << o.edge_samples << ' ' << t.cell_m << ' ' << t.line_step_m << ' ' << t.angle_step_deg
-    << ' ' << t.face_join_m << ' ' << t.margin_full_deg << ' ' << t.clearance_full_mm << ' ' << t.centring_full_mm
-    << ' ' << t.room_full_mm << ' ' << t.w_margin << ' ' << t.w_clearance << ' ' << t.w_centring << ' ' << t.w_room
-    << ' ' << t.w_angle << ' ' << t.max_object_m2 << ' ' << t.standoff_m << ' ' << t.max_slope;
+    << ' ' << t.face_join_m << ' ' << t.clearance_full_mm << ' ' << t.centring_full_mm << ' ' << t.room_full_mm << ' '
+    << t.w_margin << ' ' << t.w_clearance << ' ' << t.w_centring << ' ' << t.w_room << ' ' << t.w_angle << ' '
+    << t.w_centroid << ' ' << t.max_object_m2 << ' ' << t.standoff_m << ' ' << t.max_slope;
   return s.str();
 }
 
@@ -71,7 +72,21 @@ struct GraspSet::State {
   std::vector<GraspSetObject> objects;                        // index label - 1
   std::vector<std::vector<std::pair<double, double>>> cells;  // per object: its cells' centres
   std::map<int, std::vector<GraspSetMember>> members;         // per object, once built
+  double build_ms = 0;
 };
+
+namespace {
+struct Timer {
+  double* ms;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  ~Timer() { *ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); }
+};
+}  // namespace
+
+double GraspSet::BuildMs() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return state_ ? state_->build_ms : 0.0;
+}
 
 void GraspSet::Ensure(const PreparedScene& scene, const RefineOptions& opt) {
   const std::string key = OptionsKey(opt);
@@ -79,6 +94,7 @@ void GraspSet::Ensure(const PreparedScene& scene, const RefineOptions& opt) {
   opt.set.Check();
   auto st = std::make_shared<State>();
   st->key = key;
+  const Timer timer{&st->build_ms};
   const HeightMap& map = *scene.map;
   st->cell = opt.set.cell_m;
   st->x0 = map.x0;
@@ -121,11 +137,17 @@ void GraspSet::Ensure(const PreparedScene& scene, const RefineOptions& opt) {
     o.box[1] = st->y0 + stats.at<int>(k, cv::CC_STAT_TOP) * st->cell;
     o.box[2] = o.box[0] + (stats.at<int>(k, cv::CC_STAT_WIDTH) - 1) * st->cell;
     o.box[3] = o.box[1] + (stats.at<int>(k, cv::CC_STAT_HEIGHT) - 1) * st->cell;
+    o.centroid[0] = st->x0 + centroids.at<double>(k, 0) * st->cell;
+    o.centroid[1] = st->y0 + centroids.at<double>(k, 1) * st->cell;
   }
   for (int r = 0; r < st->rows; ++r)
     for (int c = 0; c < st->cols; ++c)
-      if (const int l = st->labels.at<int>(r, c); l > 0 && !st->objects[l - 1].too_large)
-        st->cells[l - 1].push_back({st->x0 + c * st->cell, st->y0 + r * st->cell});
+      if (const int l = st->labels.at<int>(r, c); l > 0 && !st->objects[l - 1].too_large) {
+        GraspSetObject& o = st->objects[l - 1];
+        const double X = st->x0 + c * st->cell, Y = st->y0 + r * st->cell;
+        st->cells[l - 1].push_back({X, Y});
+        o.radius_m = std::max(o.radius_m, std::hypot(X - o.centroid[0], Y - o.centroid[1]));
+      }
   state_ = std::move(st);
 }
 
@@ -134,6 +156,7 @@ const std::vector<GraspSetMember>& GraspSet::BuildObject(const PreparedScene& sc
   State& st = *state_;
   if (const auto it = st.members.find(object); it != st.members.end()) return it->second;
   std::vector<GraspSetMember>& out = st.members[object];
+  const Timer timer{&st.build_ms};
   const GraspSetObject& obj = st.objects[object - 1];
   if (obj.too_large) return out;
   const GraspSetOptions& so = opt.set;
@@ -175,7 +198,7 @@ const std::vector<GraspSetMember>& GraspSet::BuildObject(const PreparedScene& sc
         if (!ClosePlates(map, opt, so.standoff_m, so.standoff_m, x, s_max + so.standoff_m)) continue;
         const auto ext = ObjectExtent(map, x[0], x[1], x[2], JawReach(opt));
         if (!ext || !ExtentFits(*ext, opt)) continue;
-        const GraspQuality q = EvaluateGrasp(scene, x, opt);
+        const GraspQuality q = detail::EvaluateGrasp(scene, x, opt, true);
         Entry e;
         std::copy(x, x + 4, e.m.x);
         e.m.quality = q;
@@ -235,10 +258,14 @@ const std::vector<GraspSetMember>& GraspSet::BuildObject(const PreparedScene& sc
         });
       }
       e.m.angle_support = support / 2.0;
-      e.m.score = so.w_margin * Clamp01(e.m.margin_deg / so.margin_full_deg) +
-                  so.w_clearance * Clamp01(e.m.quality.clearance_mm / so.clearance_full_mm) +
-                  so.w_centring * Clamp01(e.m.centring) + so.w_room * Clamp01(e.m.room_mm / so.room_full_mm) +
-                  so.w_angle * e.m.angle_support;
+      const double radius = std::max(obj.radius_m, st.cell);
+      e.m.centroid = 1 - Clamp01(std::hypot(e.m.x[0] - obj.centroid[0], e.m.x[1] - obj.centroid[1]) / radius);
+      e.m.score =
+          so.w_margin * Clamp01(e.m.margin_deg / cone) +
+          so.w_clearance *
+              (std::isnan(e.m.quality.clearance_mm) ? 0.0 : Clamp01(e.m.quality.clearance_mm / so.clearance_full_mm)) +
+          so.w_centring * Clamp01(e.m.centring) + so.w_room * Clamp01(e.m.room_mm / so.room_full_mm) +
+          so.w_angle * e.m.angle_support + so.w_centroid * e.m.centroid;
       out.push_back(e.m);
     }
   return out;
@@ -282,8 +309,17 @@ std::optional<GraspSetMember> GraspSet::BestNear(const PreparedScene& scene, con
   }
   if (!best) return std::nullopt;
   const std::vector<GraspSetMember>& same = state_->members.at(best->object);
+  // The climb moves along the object, not around it: its grasps stay within the neighbourhood's angle of the
+  // grasp it started from (on a cylinder every angle holds alike, and small differences would turn it anywhere).
+  const double heading = best->x[2];
   for (int k = 0; k < opt.set.max_climb; ++k) {
-    const GraspSetMember* next = best_of(same, best->x, best);
+    const GraspSetMember* next = best;
+    for (const GraspSetMember& m : same)
+      if (in_neighbourhood(m, best->x) && AngleDiffModPi(m.x[2], heading) <= angle_rad &&
+          std::hypot(m.x[0] - start[0], m.x[1] - start[1]) <=
+              opt.set.climb_sigmas / opt.set.neighbourhood_sigmas * radius_m &&
+          better(m, next))
+        next = &m;
     if (next == best) break;
     best = next;
   }

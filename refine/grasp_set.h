@@ -12,13 +12,16 @@
 // plate's width (where the plate first touches, not where its middle line does), measured as the refiner's report
 // measures (force closure, the contact angles, the clearance under the fingers' path). A grasp is kept when it is feasible and in force closure.
 // Its score (higher is better), each term clamped to [0, 1]:
-//   margin:   (friction cone half-angle - the worse contact angle) / margin_full_deg
+//   margin:   (friction cone half-angle - the worse contact angle) / the half-angle: 1 for contacts along the
+//             faces' normals (unclamped below it: a grasp turned 6 degrees off a box's faces scores less)
 //   clearance: the smallest free margin under the fingers' path / clearance_full_mm
 //   centring: the shorter of the two stretches of neighbouring lines (same direction, contacts within
 //             `face_join_m` of its own) that also hold, over the longer one (at least centring_full_mm): 1 in the
 //             middle of a long face, falling towards its ends; short faces score less
 //   room:     the opening left beyond the object and the clearances (per side) / room_full_mm
 //   angle:    the share of the two neighbouring directions at which the grasp's line still holds
+//   centroid: 1 - the distance from the object's centroid (of its cells) over the farthest cell's: a grasp near
+//             the middle of the object twists it least under its weight
 // weighted by the weights below.
 //
 // Neighbourhood of a candidate (its centre, angle and width): set grasps whose centre lies within
@@ -26,8 +29,10 @@
 // whose closing direction is within `neighbourhood_sigmas` x sigma_angle_deg of its own (mod 180 degrees), any
 // opening the gripper takes (a detector's width is its least reliable output: it is not a constraint). The
 // candidate goes to the best of its neighbourhood, then from there to the best of that grasp's neighbourhood on the
-// same object, until the best is where it stands (a local maximum of the score at the neighbourhood's scale), at
-// most `max_climb` steps.
+// same object whose direction stays within the neighbourhood's angle of the first grasp's and whose centre stays
+// within `climb_sigmas` of the candidate's, until the best is where it stands (a local maximum of the score at the
+// neighbourhood's scale), at most `max_climb` steps: a grasp moves to the better part of its face, not across the
+// object.
 #pragma once
 
 #include <memory>
@@ -47,15 +52,16 @@ struct PreparedScene;
 struct GraspSetOptions {
   double cell_m = 0.002;        // grid of the objects' cells
   double line_step_m = 0.002;   // spacing of the lines across the closing axis
-  double angle_step_deg = 5.0;  // spacing of the closing directions
+  double angle_step_deg = 7.5;  // spacing of the closing directions
   double neighbourhood_sigmas = 2.5;
   double wide_sigmas =
       6;  // where nothing holds in the neighbourhood: any angle within this many centre sigmas (0: off)
   int max_climb = 30;
+  double climb_sigmas = 5;  // the climb stays within this many centre sigmas of the candidate
   double face_join_m = 0.004;
   double standoff_m = 0.0005;  // each plate this far from the outline (softmin over the plate) before it is measured
-  double margin_full_deg = 10, clearance_full_mm = 5, centring_full_mm = 10, room_full_mm = 8;
-  double w_margin = 1.0, w_clearance = 0.5, w_centring = 1.5, w_room = 0.5, w_angle = 1.0;
+  double clearance_full_mm = 5, centring_full_mm = 10, room_full_mm = 8;
+  double w_margin = 2.0, w_clearance = 0.5, w_centring = 1.5, w_room = 0.5, w_angle = 0.5, w_centroid = 1.0;
   double max_object_m2 = 0.1;  // larger components (a wall, the robot) are not objects to grasp: no set
   double max_slope = 2.0;      // cells where the height changes faster (per metre, to a neighbour) part objects
   void Check() const;          // throws InputError naming the option out of range
@@ -65,7 +71,7 @@ struct GraspSetMember {
   double x[4] = {0, 0, 0, 0};  // (X, Y, phi, s) in the height map's table frame, s half the contact separation
   GraspQuality quality;
   int object = 0;  // component label
-  double margin_deg = 0, centring_mm = 0, centring = 0, room_mm = 0, angle_support = 0;
+  double margin_deg = 0, centring_mm = 0, centring = 0, room_mm = 0, angle_support = 0, centroid = 0;
   double score = 0;
 };
 
@@ -74,6 +80,8 @@ struct GraspSetObject {
   int cells = 0;
   double area_m2 = 0;
   double box[4] = {0, 0, 0, 0};  // X min, Y min, X max, Y max (table frame)
+  double centroid[2] = {0, 0};   // of its cells (table frame)
+  double radius_m = 0;           // the farthest cell from the centroid
   bool too_large = false;
 };
 
@@ -89,6 +97,8 @@ class GraspSet {
   // The objects and every grasp of the objects built so far (for overlays and tests); builds all when `all`.
   std::vector<GraspSetObject> Objects(const PreparedScene& scene, const RefineOptions& opt);
   std::vector<GraspSetMember> Members(const PreparedScene& scene, const RefineOptions& opt, int object);
+  // Wall-clock milliseconds spent building the set so far (components and objects' grasps).
+  double BuildMs();
 
  private:
   struct State;

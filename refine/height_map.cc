@@ -12,6 +12,9 @@ namespace grasp::refine {
 
 void HeightMapOptions::Check() const {
   if (!(resolution_m > 0 && resolution_m < 0.01)) throw InputError("height map: resolution_m must be in (0, 0.01)");
+  if (!(max_resolution_m >= resolution_m && max_resolution_m < 0.01))
+    throw InputError("height map: max_resolution_m must be in [resolution_m, 0.01)");
+  if (!(pixel_fraction > 0 && pixel_fraction <= 4)) throw InputError("height map: pixel_fraction must be in (0, 4]");
   if (!(object_min_height_m > 0)) throw InputError("height map: object_min_height_m must be positive");
   if (!(max_extent_m > 0.05)) throw InputError("height map: max_extent_m must exceed 0.05");
 }
@@ -116,14 +119,27 @@ std::unique_ptr<HeightMap> BuildHeightMap(const cv::Mat& z, const Intrinsics& K,
       if (std::fabs(p.x() - mid.x()) > half || std::fabs(p.y() - mid.y()) > half) continue;
       const size_t i = static_cast<size_t>(v) * z.cols + u;
       pts[i] = p;
-      footprint[i] = static_cast<float>(d / std::min(K.fx, K.fy));
+      // The pixel's size on a surface parallel to the table: its size across the ray (z / f) over the cosine
+      // between the ray and the table's normal (an oblique view stretches pixels along the table).
+      const Eigen::Vector3d ray = (p - table_from_camera.translation()).normalized();
+      footprint[i] = static_cast<float>(d / std::min(K.fx, K.fy) / std::max(0.3, std::fabs(ray.z())));
       xmin = std::min(xmin, p.x());
       xmax = std::max(xmax, p.x());
       ymin = std::min(ymin, p.y());
       ymax = std::max(ymax, p.y());
     }
   if (!(xmax > xmin && ymax > ymin)) throw InputError("height map: no valid depth on the table");
-  m.res = opt.resolution_m;
+  {
+    std::vector<float> fp;
+    for (size_t i = 0; i < footprint.size(); i += 7)
+      if (footprint[i] > 0) fp.push_back(footprint[i]);
+    double median = 0;
+    if (!fp.empty()) {
+      std::nth_element(fp.begin(), fp.begin() + fp.size() / 2, fp.end());
+      median = fp[fp.size() / 2];
+    }
+    m.res = std::clamp(opt.pixel_fraction * median, opt.resolution_m, opt.max_resolution_m);
+  }
   m.x0 = xmin;
   m.y0 = ymin;
   m.cols = static_cast<int>(std::ceil((xmax - xmin) / m.res)) + 1;
@@ -171,43 +187,69 @@ std::unique_ptr<HeightMap> BuildHeightMap(const cv::Mat& z, const Intrinsics& K,
   }
   // Sampling gaps (cells between pixels' points, most of their neighbours observed): the median of the observed
   // neighbours, which keeps an edge where it is.
-  for (int pass = 0; pass < 2; ++pass) {
-    const std::vector<double> before = m.height;  // each pass reads the previous one (rows in parallel)
-    cv::parallel_for_(cv::Range(1, std::max(1, m.rows - 1)), [&](const cv::Range& rows) {
-      for (int r = rows.start; r < rows.end; ++r)
-        for (int c = 1; c + 1 < m.cols; ++c) {
-          const size_t i = static_cast<size_t>(r) * m.cols + c;
-          if (before[i] != kEmpty) continue;
-          double v[8];
-          int n = 0;
-          for (int dr = -1; dr <= 1; ++dr)
-            for (int dc = -1; dc <= 1; ++dc) {
-              if (dr == 0 && dc == 0) continue;
-              const double h = before[i + dr * m.cols + dc];
-              if (h != kEmpty) v[n++] = h;
-            }
-          if (n < 4) continue;
-          std::nth_element(v, v + n / 2, v + n);
-          m.height[i] = v[n / 2];
-        }
+  // Only the cells left empty are visited; each pass reads the state the previous one left.
+  std::vector<size_t> empty;
+  for (int r = 1; r + 1 < m.rows; ++r)
+    for (int c = 1; c + 1 < m.cols; ++c) {
+      const size_t i = static_cast<size_t>(r) * m.cols + c;
+      if (m.height[i] == kEmpty) empty.push_back(i);
+    }
+  for (int pass = 0; pass < 2 && !empty.empty(); ++pass) {
+    std::vector<double> fill(empty.size(), kEmpty);
+    cv::parallel_for_(cv::Range(0, static_cast<int>(empty.size())), [&](const cv::Range& range) {
+      for (int k = range.start; k < range.end; ++k) {
+        const size_t i = empty[k];
+        double v[8];
+        int n = 0;
+        for (int dr = -1; dr <= 1; ++dr)
+          for (int dc = -1; dc <= 1; ++dc) {
+            if (dr == 0 && dc == 0) continue;
+            const double h = m.height[i + dr * m.cols + dc];
+            if (h != kEmpty) v[n++] = h;
+          }
+        if (n < 4) continue;
+        std::nth_element(v, v + n / 2, v + n);
+        fill[k] = v[n / 2];
+      }
     });
+    size_t kept = 0;
+    for (size_t k = 0; k < empty.size(); ++k) {
+      if (fill[k] != kEmpty)
+        m.height[empty[k]] = fill[k];
+      else
+        empty[kept++] = empty[k];
+    }
+    empty.resize(kept);
   }
   // Unobserved regions (the table behind a tall object's top edge): the lowest observed height within
   // kFillRadiusCells, a grey erosion restricted to them. Objects are taken to have vertical walls, so the hidden
   // strip is table; a front grown from the object side would move the wall into it.
   constexpr int kFillRadiusCells = 32;
-  {
-    cv::Mat h(m.rows, m.cols, CV_32F);
-    for (int r = 0; r < m.rows; ++r)
-      for (int c = 0; c < m.cols; ++c) {
+  bool any_empty = false;
+  int r_lo = m.rows, r_hi = -1, c_lo = m.cols, c_hi = -1;
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c)
+      if (m.height[static_cast<size_t>(r) * m.cols + c] == kEmpty) {
+        any_empty = true;
+        r_lo = std::min(r_lo, r);
+        r_hi = std::max(r_hi, r);
+        c_lo = std::min(c_lo, c);
+        c_hi = std::max(c_hi, c);
+      }
+  if (any_empty) {  // over the empty cells' box grown by the radius: the same minima, fewer cells
+    const int r0 = std::max(0, r_lo - kFillRadiusCells), r1 = std::min(m.rows - 1, r_hi + kFillRadiusCells);
+    const int c0 = std::max(0, c_lo - kFillRadiusCells), c1 = std::min(m.cols - 1, c_hi + kFillRadiusCells);
+    cv::Mat h(r1 - r0 + 1, c1 - c0 + 1, CV_32F);
+    for (int r = r0; r <= r1; ++r)
+      for (int c = c0; c <= c1; ++c) {
         const double v = m.height[static_cast<size_t>(r) * m.cols + c];
-        h.at<float>(r, c) = v == kEmpty ? std::numeric_limits<float>::infinity() : static_cast<float>(v);
+        h.at<float>(r - r0, c - c0) = v == kEmpty ? std::numeric_limits<float>::infinity() : static_cast<float>(v);
       }
     const cv::Mat lowest = MinFilterSquare(h, kFillRadiusCells);
-    for (int r = 0; r < m.rows; ++r)
-      for (int c = 0; c < m.cols; ++c) {
+    for (int r = r0; r <= r1; ++r)
+      for (int c = c0; c <= c1; ++c) {
         double& v = m.height[static_cast<size_t>(r) * m.cols + c];
-        const float lo = lowest.at<float>(r, c);
+        const float lo = lowest.at<float>(r - r0, c - c0);
         if (v == kEmpty && std::isfinite(lo)) v = lo;
       }
   }

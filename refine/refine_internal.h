@@ -113,6 +113,11 @@ bool ExtentFits(const std::pair<double, double>& ext, const RefineOptions& opt);
 // (the contacts' midpoint), when the line meets an object; the half opening is kept within the gripper's range.
 void CloseOntoObject(const HeightMap& map, const RefineOptions& opt, double* x);
 
+// EvaluateGrasp (refiner.h); with contacts_first, the clearance under the fingers' path is measured only when the
+// contacts pass (their angles in the friction cone, the plates at the outline), NaN otherwise: the set's grasps that
+// cannot hold skip the most expensive part.
+GraspQuality EvaluateGrasp(const PreparedScene& scene, const double* x, const RefineOptions& opt, bool contacts_first);
+
 // Everything that follows from a table-frame grasp x: feasibility, quality, the 3-D grasp and the rectangle.
 void Describe(const PreparedScene& scene, const RefineOptions& opt, const double* x, RefinedGrasp* out);
 

@@ -5,6 +5,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include <ceres/ceres.h>
 #include <nlopt.hpp>
@@ -18,6 +19,12 @@ namespace grasp::refine {
 using namespace detail;
 
 GraspQuality EvaluateGrasp(const PreparedScene& scene, const double* x, const RefineOptions& opt) {
+  return detail::EvaluateGrasp(scene, x, opt, false);
+}
+
+namespace detail {
+
+GraspQuality EvaluateGrasp(const PreparedScene& scene, const double* x, const RefineOptions& opt, bool contacts_first) {
   const HeightMap& m = *scene.map;
   GraspQuality q;
   const double ux = std::cos(x[2]), uy = std::sin(x[2]);
@@ -35,6 +42,12 @@ GraspQuality EvaluateGrasp(const PreparedScene& scene, const double* x, const Re
     edge(x, r);  // with unit scale and weight r[0] is the jaw's softmin distance itself
     worst_edge = std::max(worst_edge, std::fabs(r[0]));
   }
+  q.antipodal_angle_deg = worst_angle * 180 / kPi;
+  q.edge_distance_mm = worst_edge * 1000;
+  if (contacts_first && !(faces_out && worst_angle < std::atan(opt.friction_mu) && worst_edge < 0.0015)) {
+    q.clearance_mm = std::numeric_limits<double>::quiet_NaN();  // not measured: the contacts already fail
+    return q;
+  }
   // Smallest margin under the fingers' path (same samples as the clearance residual).
   const double top = m.Height(x[0], x[1]);
   const double zg = opt.gripper.GraspHeight(top);
@@ -50,14 +63,10 @@ GraspQuality EvaluateGrasp(const PreparedScene& scene, const double* x, const Re
       }
     }
   }
-  q.antipodal_angle_deg = worst_angle * 180 / kPi;
-  q.edge_distance_mm = worst_edge * 1000;
   q.clearance_mm = margin * 1000;
   q.force_closure = faces_out && worst_angle < std::atan(opt.friction_mu) && margin >= 0 && worst_edge < 0.0015;
   return q;
 }
-
-namespace detail {
 
 // Whether an object extent along the closing line fits between the open jaws with the clearance on both sides.
 bool ExtentFits(const std::pair<double, double>& ext, const RefineOptions& opt) {

@@ -79,6 +79,36 @@ TEST(HeightMap, JetLookupsAgreeWithPlainLookups) {
   EXPECT_NEAR(d.v[1], (m.Sdf(X, Y + e) - m.Sdf(X, Y - e)) / (2 * e), 1e-5);
 }
 
+// A pixel larger than a cell (here 1.2 m away: about 2 mm a pixel, four cells of 0.5 mm) still covers the object's
+// top: every cell of it holds the top's height. Points put only on their nearest cells left a lattice of empty
+// cells there that the fill took for the table (holes through every object on real frames).
+TEST(HeightMap, PixelsLargerThanCellsLeaveNoHolesInAnObjectsTop) {
+  sim::SynthScene s = test::CameraAboveTable(1.2, 0.25);
+  s.objects.push_back(test::BoxOnTable(0.08, 0.06, 0.04, 0.3));
+  s.seed = 5;
+  const sim::RenderedScene r = sim::RenderScene(s, sim::SynthOptions{});
+  RefineOptions opt;
+  opt.height_map.max_resolution_m = opt.height_map.resolution_m;  // keep 0.5 mm cells however large the pixels
+  const PreparedScene ps = PrepareScene(r.depth_m, DepthKind::kZ, s.intrinsics, opt);
+  const HeightMap& m = *ps.map;
+  ASSERT_DOUBLE_EQ(m.res, 0.0005);
+  const Eigen::Isometry3d& box = s.objects[0].primitives[0].table_from_primitive;
+  int cells = 0, low = 0;
+  for (double a = -0.036; a <= 0.036; a += 0.0005)
+    for (double b = -0.026; b <= 0.026; b += 0.0005) {
+      const Eigen::Vector3d top_in_scene = box * Eigen::Vector3d(a, b, 0.02);
+      const Eigen::Vector3d p = m.CameraToTable(s.table_from_camera.inverse() * top_in_scene);
+      ++cells;
+      low += m.HeightAt(p.x(), p.y()) < 0.02;  // a hole: the table's height (the sensor's noise here is a few mm)
+    }
+  EXPECT_GT(cells, 10000);
+  EXPECT_EQ(low, 0) << "cells of the box's top at the table's height";
+  // The cells follow the sensor when allowed: half a pixel's footprint at the table, at most 1 mm.
+  const PreparedScene coarse = PrepareScene(r.depth_m, DepthKind::kZ, s.intrinsics, RefineOptions{});
+  EXPECT_GT(coarse.map->res, 0.0008);
+  EXPECT_LE(coarse.map->res, 0.001);
+}
+
 }  // namespace
 
 TEST(MinFilterSquare, EqualsOpenCvErosionWithAnInfiniteBorder) {

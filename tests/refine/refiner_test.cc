@@ -88,21 +88,23 @@ TEST(Refiner, GraspsAlongALongFaceEndInItsMiddle) {
   const Vector3d across = Rb.col(1), along = Rb.col(0);
   const Vector3d centre = s.objects[0].primitives[0].table_from_primitive.translation() + Vector3d(0, 0, 0.015);
   // The grasp set (its centring term) and, without it, the centring after the local solve both end in the
-  // middle; with neither each grasp stays where it started.
+  // middle; with neither each grasp stays where it started. The set's climb reaches 5 sigma (about 24 mm here) from
+  // where a grasp starts, so its starts are within 20 mm of the middle.
   for (const auto& [set, centring] : {std::pair{true, true}, std::pair{false, true}, std::pair{false, false}}) {
     RefineOptions opt;
     opt.grasp_set = set;
     opt.centre_along_face = centring;
     const PreparedScene ps = PrepareScene(R.r.depth_m, DepthKind::kZ, s.intrinsics, opt);
     std::vector<double> offsets;
-    for (double start : {-0.025, -0.01, 0.0, 0.012, 0.025}) {
+    const double end = set ? 0.02 : 0.025;
+    for (double start : {-end, -0.01, 0.0, 0.012, end}) {
       const GraspRect in = Perturbed(s, centre + along * start, across, 0.02, rng, 2, 4, 0.1);
       const RefinedGrasp g = Refine(ps, in, opt);
       ASSERT_TRUE(g.quality.force_closure) << "start " << start;
       EXPECT_EQ(g.report.grasp_set, set);
       if (!centring) {
         EXPECT_FALSE(g.report.centred_along_face);
-      } else if (std::fabs(start) > 0.02 && !set) {
+      } else if (std::fabs(start) > 0.02 && !set) {  // (the set's grasps come centred: no second centring)
         EXPECT_TRUE(g.report.centred_along_face) << "start " << start;
       }
       offsets.push_back((s.table_from_camera * g.grasp3d.center_m - centre).dot(along));
