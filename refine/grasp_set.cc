@@ -36,6 +36,8 @@ void GraspSetOptions::Check() const {
   positive(room_full_mm, "room_full_mm");
   positive(max_object_m2, "max_object_m2");
   positive(max_slope, "max_slope");
+  if (!(split_depth_m >= 0 && split_depth_m <= 0.05))
+    throw InputError("grasp set: split_depth_m must be in [0, 0.05] m");
   if (cell_m > 0.02 || line_step_m > 0.02) throw InputError("grasp set: cell_m and line_step_m must be at most 0.02 m");
   if (angle_step_deg > 45) throw InputError("grasp set: angle_step_deg must be at most 45");
   if (max_climb < 0 || max_climb > 1000) throw InputError("grasp set: max_climb must be in [0, 1000]");
@@ -56,11 +58,80 @@ std::string OptionsKey(const RefineOptions& o) {
     << o.normal_samples << ' ' << o.edge_samples << ' ' << t.cell_m << ' ' << t.line_step_m << ' ' << t.angle_step_deg
     << ' ' << t.face_join_m << ' ' << t.clearance_full_mm << ' ' << t.centring_full_mm << ' ' << t.room_full_mm << ' '
     << t.w_margin << ' ' << t.w_clearance << ' ' << t.w_centring << ' ' << t.w_room << ' ' << t.w_angle << ' '
-    << t.w_centroid << ' ' << t.max_object_m2 << ' ' << t.standoff_m << ' ' << t.max_slope;
+    << t.w_centroid << ' ' << t.max_object_m2 << ' ' << t.standoff_m << ' ' << t.max_slope << ' ' << t.split_depth_m;
   return s.str();
 }
 
 double Clamp01(double v) { return std::clamp(v, 0.0, 1.0); }
+
+// Objects that touch (two cans side by side, a box against a bottle) are one component of the mask. A component is
+// eroded by discs of growing radius until it falls into two or more cores (each at least kMinCoreCells); the split
+// is kept when every core survives `persist` cells more of erosion: the neck between them is that much thinner than
+// each part (the distance transform's saddle is lower than its peaks, a watershed's criterion), which a long box,
+// whose middle erodes evenly, never is. The cells then go to their nearest core, and the cells next to another core
+// become the border (mask 0, two cells wide, so that components and the runs across them part).
+constexpr int kMinCoreCells = 12;
+void SplitTouching(cv::Mat& inside, int persist, int max_radius) {
+  if (persist < 1) return;
+  cv::Mat comp, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(inside, comp, stats, centroids, 8, CV_32S);
+  const auto disc = [](int r) { return cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}); };
+  for (int k = 1; k < n; ++k) {
+    if (stats.at<int>(k, cv::CC_STAT_AREA) < 4 * kMinCoreCells) continue;
+    const int pad = 1;
+    cv::Rect bb(stats.at<int>(k, cv::CC_STAT_LEFT) - pad, stats.at<int>(k, cv::CC_STAT_TOP) - pad,
+                stats.at<int>(k, cv::CC_STAT_WIDTH) + 2 * pad, stats.at<int>(k, cv::CC_STAT_HEIGHT) + 2 * pad);
+    bb &= cv::Rect(0, 0, inside.cols, inside.rows);
+    const cv::Mat mask = comp(bb) == k;
+    cv::Mat cores;
+    int n_cores = 0;
+    for (int r = 1; r <= max_radius; ++r) {
+      cv::Mat eroded, labels, st, ce;
+      cv::erode(mask, eroded, disc(r), {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+      if (cv::countNonZero(eroded) == 0) break;
+      const int m = cv::connectedComponentsWithStats(eroded, labels, st, ce, 8, CV_32S);
+      std::vector<int> big;
+      for (int j = 1; j < m; ++j)
+        if (st.at<int>(j, cv::CC_STAT_AREA) >= kMinCoreCells) big.push_back(j);
+      if (big.size() < 2) continue;
+      cv::Mat deeper;
+      cv::erode(mask, deeper, disc(r + persist), {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+      bool all_persist = true;
+      for (int j : big) all_persist = all_persist && cv::countNonZero(deeper & (labels == j)) > 0;
+      if (!all_persist) continue;
+      cores = cv::Mat::zeros(mask.size(), CV_32S);
+      for (int j : big) cores.setTo(++n_cores, labels == j);
+      break;
+    }
+    if (n_cores < 2) continue;
+    // Nearest core of every cell (distanceTransform labels the zero pixels of its input, in scan order).
+    cv::Mat not_core = cores == 0, dist, nearest;
+    cv::distanceTransform(not_core, dist, nearest, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
+    std::vector<int> core_of(static_cast<size_t>(mask.total()) + 1, 0);
+    for (int r = 0; r < mask.rows; ++r)
+      for (int c = 0; c < mask.cols; ++c)
+        if (const int j = cores.at<int>(r, c)) core_of[nearest.at<int>(r, c)] = j;
+    cv::Mat owner(mask.size(), CV_32S, cv::Scalar(0));
+    for (int r = 0; r < mask.rows; ++r)
+      for (int c = 0; c < mask.cols; ++c)
+        if (mask.at<uint8_t>(r, c)) owner.at<int>(r, c) = core_of[nearest.at<int>(r, c)];
+    cv::Mat out = inside(bb);
+    for (int r = 0; r < mask.rows; ++r)
+      for (int c = 0; c < mask.cols; ++c) {
+        const int o = owner.at<int>(r, c);
+        if (o <= 0) continue;
+        bool border = false;
+        for (int dr = -1; dr <= 1 && !border; ++dr)
+          for (int dc = -1; dc <= 1 && !border; ++dc) {
+            const int rr = r + dr, cc = c + dc;
+            if (rr < 0 || cc < 0 || rr >= mask.rows || cc >= mask.cols) continue;
+            const int p = owner.at<int>(rr, cc);
+            border = p > 0 && p != o;
+          }
+        if (border) out.at<uint8_t>(r, c) = 0;
+      }
+  }
+}
 
 }  // namespace
 
@@ -123,6 +194,9 @@ void GraspSet::Ensure(const PreparedScene& scene, const RefineOptions& opt) {
                                 std::fabs(height.at<float>(r, c + 1) - h), std::fabs(height.at<float>(r, c - 1) - h)});
       if (d > opt.set.max_slope * st->cell) inside.at<uint8_t>(r, c) = 0;
     }
+  if (opt.set.split_depth_m > 0)
+    SplitTouching(inside, std::max(1, static_cast<int>(std::lround(opt.set.split_depth_m / st->cell))),
+                  static_cast<int>(std::ceil(0.5 * opt.gripper.max_opening_m / st->cell)) + 4);
   cv::Mat stats, centroids;
   const int n = cv::connectedComponentsWithStats(inside, st->labels, stats, centroids, 8, CV_32S);
   st->objects.resize(std::max(0, n - 1));
@@ -173,44 +247,48 @@ const std::vector<GraspSetMember>& GraspSet::BuildObject(const PreparedScene& sc
     double along = 0;  // the centre's coordinate along the closing axis
   };
   std::vector<std::vector<Entry>> per_dir(n_dir);
-  for (int d = 0; d < n_dir; ++d) {
-    const double phi = d * kPi / n_dir;
-    const double ux = std::cos(phi), uy = std::sin(phi), vx = -uy, vy = ux;
-    std::map<int, std::vector<double>> lines;  // line index -> the cells' coordinates along u
-    for (const auto& [X, Y] : cells)
-      lines[static_cast<int>(std::lround((X * vx + Y * vy) / so.line_step_m))].push_back(X * ux + Y * uy);
-    for (auto& [li, along] : lines) {
-      std::sort(along.begin(), along.end());
-      const double t = li * so.line_step_m;
-      size_t a = 0;
-      while (a < along.size()) {
-        size_t b = a;
-        while (b + 1 < along.size() && along[b + 1] - along[b] <= 2.5 * st.cell) ++b;
-        const double lo = along[a] - 0.5 * st.cell, hi = along[b] + 0.5 * st.cell;
-        a = b + 1;
-        if (hi - lo > max_run) continue;
-        const double mid = 0.5 * (lo + hi);
-        double x[4] = {mid * ux + t * vx, mid * uy + t * vy, phi, 0.5 * (hi - lo)};
-        if (!map.Contains(x[0], x[1], 0.01)) continue;
-        CloseOntoObject(map, opt, x);
-        // The plates, not the centre line, touch: each brought to the standoff from the outline over its width.
-        // The standoff is not part of the opening the object needs: the polish closes it.
-        if (!ClosePlates(map, opt, so.standoff_m, so.standoff_m, x, s_max + so.standoff_m)) continue;
-        const auto ext = ObjectExtent(map, x[0], x[1], x[2], JawReach(opt));
-        if (!ext || !ExtentFits(*ext, opt)) continue;
-        const GraspQuality q = detail::EvaluateGrasp(scene, x, opt, true);
-        Entry e;
-        std::copy(x, x + 4, e.m.x);
-        e.m.quality = q;
-        e.m.object = object;
-        e.m.margin_deg = cone - q.antipodal_angle_deg;
-        e.m.room_mm = 1000 * (opt.gripper.max_opening_m - 2 * x[3] - 2 * opt.gripper.clearance_m) / 2;
-        e.line = li;
-        e.along = x[0] * ux + x[1] * uy;
-        per_dir[d].push_back(e);
+  // Directions in parallel: each fills its own list, read-only on the map, so the set is the same on any number of
+  // threads.
+  cv::parallel_for_(cv::Range(0, n_dir), [&](const cv::Range& dirs) {
+    for (int d = dirs.start; d < dirs.end; ++d) {
+      const double phi = d * kPi / n_dir;
+      const double ux = std::cos(phi), uy = std::sin(phi), vx = -uy, vy = ux;
+      std::map<int, std::vector<double>> lines;  // line index -> the cells' coordinates along u
+      for (const auto& [X, Y] : cells)
+        lines[static_cast<int>(std::lround((X * vx + Y * vy) / so.line_step_m))].push_back(X * ux + Y * uy);
+      for (auto& [li, along] : lines) {
+        std::sort(along.begin(), along.end());
+        const double t = li * so.line_step_m;
+        size_t a = 0;
+        while (a < along.size()) {
+          size_t b = a;
+          while (b + 1 < along.size() && along[b + 1] - along[b] <= 2.5 * st.cell) ++b;
+          const double lo = along[a] - 0.5 * st.cell, hi = along[b] + 0.5 * st.cell;
+          a = b + 1;
+          if (hi - lo > max_run) continue;
+          const double mid = 0.5 * (lo + hi);
+          double x[4] = {mid * ux + t * vx, mid * uy + t * vy, phi, 0.5 * (hi - lo)};
+          if (!map.Contains(x[0], x[1], 0.01)) continue;
+          CloseOntoObject(map, opt, x);
+          // The plates, not the centre line, touch: each brought to the standoff from the outline over its width.
+          // The standoff is not part of the opening the object needs: the polish closes it.
+          if (!ClosePlates(map, opt, so.standoff_m, so.standoff_m, x, s_max + so.standoff_m)) continue;
+          const auto ext = ObjectExtent(map, x[0], x[1], x[2], JawReach(opt));
+          if (!ext || !ExtentFits(*ext, opt)) continue;
+          const GraspQuality q = detail::EvaluateGrasp(scene, x, opt, true);
+          Entry e;
+          std::copy(x, x + 4, e.m.x);
+          e.m.quality = q;
+          e.m.object = object;
+          e.m.margin_deg = cone - q.antipodal_angle_deg;
+          e.m.room_mm = 1000 * (opt.gripper.max_opening_m - 2 * x[3] - 2 * opt.gripper.clearance_m) / 2;
+          e.line = li;
+          e.along = x[0] * ux + x[1] * uy;
+          per_dir[d].push_back(e);
+        }
       }
     }
-  }
+  });
   // Centring along the face and support across directions, then the score.
   for (int d = 0; d < n_dir; ++d) {
     std::vector<Entry>& es = per_dir[d];

@@ -4,7 +4,8 @@
 // a solver happened to stop.
 //
 // Objects: the connected components (8-neighbour) of the height map's object cells (the signed distance field's
-// inside, height_map.h), sampled on a grid of `cell_m`. Per object and closing direction (every `angle_step_deg`
+// inside, height_map.h), sampled on a grid of `cell_m`, cut where the surface is steep (max_slope) and parted where
+// two objects touch (split_depth_m: erosion until a component falls into parts that each outlast the neck). Per object and closing direction (every `angle_step_deg`
 // over half a turn) the object's cells are cut into lines across the closing axis every `line_step_m`; each line's
 // cells split into runs where they leave a gap (a handle beside a body, two parts of a concave outline), and every run
 // no longer than the gripper opens gives one grasp: its middle, closed onto the object along the line (the contacts
@@ -64,7 +65,10 @@ struct GraspSetOptions {
   double w_margin = 2.0, w_clearance = 0.5, w_centring = 1.5, w_room = 0.5, w_angle = 0.5, w_centroid = 1.0;
   double max_object_m2 = 0.1;  // larger components (a wall, the robot) are not objects to grasp: no set
   double max_slope = 2.0;      // cells where the height changes faster (per metre, to a neighbour) part objects
-  void Check() const;          // throws InputError naming the option out of range
+  // Objects that touch are parted where the neck between them is this much thinner (each side) than both parts
+  // (SplitTouching in grasp_set.cc: erosion until the component falls apart; 0: not parted).
+  double split_depth_m = 0.004;
+  void Check() const;  // throws InputError naming the option out of range
 };
 
 struct GraspSetMember {

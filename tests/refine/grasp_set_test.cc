@@ -138,6 +138,28 @@ TEST(GraspSet, SharedAcrossThreads) {
   }
 }
 
+// Two cans standing side by side, touching: one component of the height map, two objects of the set (parted at
+// the neck between them); without the split, one.
+TEST(GraspSet, TouchingObjectsArePartedAtTheirNeck) {
+  sim::SynthScene s = test::CameraAboveTable(0.5, 0.1, Vector3d(1, 0.3, 0));
+  s.objects.push_back(test::UprightCylinderOnTable(0.03, 0.1, -0.03, 0.0, 1));
+  s.objects.push_back(test::UprightCylinderOnTable(0.03, 0.1, 0.0301, 0.0, 2));
+  s.seed = 6;
+  const sim::RenderedScene r = sim::RenderScene(s, sim::SynthOptions{});
+  const auto large = [&](bool split) {
+    RefineOptions opt;
+    if (!split) opt.set.split_depth_m = 0;
+    const PreparedScene ps = PrepareScene(r.depth_m, DepthKind::kZ, s.intrinsics, opt);
+    int n = 0;
+    for (const GraspSetObject& o : ps.grasp_set->Objects(ps, opt)) {
+      n += o.area_m2 > 1e-3;
+    }
+    return n;
+  };
+  EXPECT_EQ(large(false), 1);
+  EXPECT_EQ(large(true), 2);
+}
+
 TEST(GraspSet, OptionsOutOfRangeAreNamed) {
   RefineOptions opt;
   opt.set.angle_step_deg = 0;
