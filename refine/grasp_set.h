@@ -28,8 +28,9 @@
 // Neighbourhood of a candidate (its centre, angle and width): set grasps whose centre lies within
 // `neighbourhood_sigmas` x the refiner's sigma_center_px (converted to metres at the candidate) of the candidate's,
 // whose closing direction is within `neighbourhood_sigmas` x sigma_angle_deg of its own (mod 180 degrees), any
-// opening the gripper takes (a detector's width is its least reliable output: it is not a constraint). The
-// candidate goes to the best of its neighbourhood, then from there to the best of that grasp's neighbourhood on the
+// opening the gripper takes (a detector's width is its least reliable output: it is not a constraint). Grasps in
+// force closure rank above the others; when none in the neighbourhood is, the best in force closure within
+// `wide_sigmas` at any angle is taken instead. The candidate goes to the best of its neighbourhood, then from there to the best of that grasp's neighbourhood on the
 // same object whose direction stays within the neighbourhood's angle of the first grasp's and whose centre stays
 // within `climb_sigmas` of the candidate's, until the best is where it stands (a local maximum of the score at the
 // neighbourhood's scale), at most `max_climb` steps: a grasp moves to the better part of its face, not across the
