@@ -273,15 +273,14 @@ const std::vector<GraspSetMember>& GraspSet::BuildObject(const PreparedScene& sc
           // The plates, not the centre line, touch: each brought to the standoff from the outline over its width.
           // The standoff is not part of the opening the object needs: the polish closes it.
           if (!ClosePlates(map, opt, so.standoff_m, so.standoff_m, x, s_max + so.standoff_m)) continue;
-          const auto ext = ObjectExtent(map, x[0], x[1], x[2], JawReach(opt));
-          if (!ext || !ExtentFits(*ext, opt)) continue;
+          if (!FitsBetweenJaws(map, opt, x)) continue;
           const GraspQuality q = detail::EvaluateGrasp(scene, x, opt, true);
           Entry e;
           std::copy(x, x + 4, e.m.x);
           e.m.quality = q;
           e.m.object = object;
           e.m.margin_deg = cone - q.antipodal_angle_deg;
-          e.m.room_mm = 1000 * (opt.gripper.max_opening_m - 2 * x[3] - 2 * opt.gripper.clearance_m) / 2;
+          e.m.room_mm = 1000 * (s_max - x[3]);
           e.line = li;
           e.along = x[0] * ux + x[1] * uy;
           per_dir[d].push_back(e);

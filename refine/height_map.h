@@ -30,7 +30,8 @@ namespace grasp::refine {
 struct HeightMapOptions {
   // Cells of `pixel_fraction` of the median pixel's footprint at the table, within [resolution_m,
   // max_resolution_m]: finer than the sensor resolves costs time and measures nothing (a PrimeSense at 0.7 m: 1.3 mm
-  // a pixel, 0.67 mm cells; a camera 0.5 m above a Dobot's table: 0.5 mm).
+  // a pixel across the ray, more along an oblique table, cells of 0.67 mm and up; a camera 0.5 m above a Dobot's
+  // table: 0.5 mm).
   double resolution_m = 0.0005;
   double max_resolution_m = 0.001;
   double pixel_fraction = 0.5;

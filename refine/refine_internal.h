@@ -109,6 +109,10 @@ inline double JawReach(const RefineOptions& opt) {
 // Whether an object extent along the closing line fits between the open jaws with the clearance on both sides.
 bool ExtentFits(const std::pair<double, double>& ext, const RefineOptions& opt);
 
+// Whether the object met along x's closing line (marching in from the open jaws, JawReach) fits between them with
+// the clearance on both sides: the feasibility a grasp of the set and a step of the centring along the face test.
+bool FitsBetweenJaws(const HeightMap& map, const RefineOptions& opt, const double* x);
+
 // Closes the jaws along x's line: the half opening becomes the object's extent there and the centre its middle
 // (the contacts' midpoint), when the line meets an object; the half opening is kept within the gripper's range.
 void CloseOntoObject(const HeightMap& map, const RefineOptions& opt, double* x);

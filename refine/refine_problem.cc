@@ -44,7 +44,8 @@ GraspQuality EvaluateGrasp(const PreparedScene& scene, const double* x, const Re
   }
   q.antipodal_angle_deg = worst_angle * 180 / kPi;
   q.edge_distance_mm = worst_edge * 1000;
-  if (contacts_first && !(faces_out && worst_angle < std::atan(opt.friction_mu) && worst_edge < 0.0015)) {
+  const bool contacts_hold = faces_out && worst_angle < std::atan(opt.friction_mu) && worst_edge < 0.0015;
+  if (contacts_first && !contacts_hold) {
     q.clearance_mm = std::numeric_limits<double>::quiet_NaN();  // not measured: the contacts already fail
     return q;
   }
@@ -64,13 +65,18 @@ GraspQuality EvaluateGrasp(const PreparedScene& scene, const double* x, const Re
     }
   }
   q.clearance_mm = margin * 1000;
-  q.force_closure = faces_out && worst_angle < std::atan(opt.friction_mu) && margin >= 0 && worst_edge < 0.0015;
+  q.force_closure = contacts_hold && margin >= 0;
   return q;
 }
 
 // Whether an object extent along the closing line fits between the open jaws with the clearance on both sides.
 bool ExtentFits(const std::pair<double, double>& ext, const RefineOptions& opt) {
   return ext.second - ext.first + 2 * opt.gripper.clearance_m <= opt.gripper.max_opening_m;
+}
+
+bool FitsBetweenJaws(const HeightMap& map, const RefineOptions& opt, const double* x) {
+  const auto ext = ObjectExtent(map, x[0], x[1], x[2], JawReach(opt));
+  return ext && ExtentFits(*ext, opt);
 }
 
 // Closes the jaws along x's line: the half opening becomes the object's extent there and the centre its middle

@@ -180,7 +180,6 @@ bool CentreAlongFace(const PreparedScene& scene, const RefineOptions& opt, doubl
   // point may change), then the same verdict as the report's: feasible (the object's extent fits) and in force closure.
   const JawEdgeResidual plate_pos(&map, 1, opt.gripper.plate_size_m, opt.edge_samples, 1.0, 1.0);
   const JawEdgeResidual plate_neg(&map, -1, opt.gripper.plate_size_m, opt.edge_samples, 1.0, 1.0);
-  const double reach = JawReach(opt);
   // Each plate is brought to the gap it has at the solution, not to contact: the solver's grasp stands off the
   // outline by what the edge and clearance residuals agreed on, and on a ragged real outline a plate pressed to
   // zero distance has object cells just outside it (no clearance: not in force closure), so the solution itself
@@ -192,8 +191,7 @@ bool CentreAlongFace(const PreparedScene& scene, const RefineOptions& opt, doubl
     double p[4] = {x[0] + t * vx, x[1] + t * vy, x[2], x[3]};
     if (!map.Contains(p[0], p[1], 0.01)) return false;
     if (!ClosePlates(map, opt, gap_pos[0], gap_neg[0], p)) return false;
-    const auto ext = ObjectExtent(map, p[0], p[1], p[2], reach);
-    if (!ext || !ExtentFits(*ext, opt)) return false;
+    if (!FitsBetweenJaws(map, opt, p)) return false;
     if (!EvaluateGrasp(scene, p, opt).force_closure) return false;
     if (out) std::copy(p, p + 4, out);
     return true;

@@ -81,12 +81,13 @@ void FromGraspSet(const PreparedScene& scene, const RefineOptions& opt, const Gr
   SearchBox box = {{y[0] - sigma_c, y[1] - sigma_c, y[2] - sigma_phi, kMinHalfOpeningM},
                    {y[0] + sigma_c, y[1] + sigma_c, y[2] + sigma_phi, MaxHalfOpening(opt)}};
   const RefineReport before = out->report;
-  out->report.cost_global = polish.Evaluate(y).Total();
+  const double at_set = polish.Evaluate(m.x).Total();
+  out->report.cost_global = at_set;
   LocalSolve(polish, opt, box, y, &out->report);
   Describe(scene, opt, y, out);
   if (!out->quality.force_closure) {
     out->report = before;
-    out->report.cost_global = out->report.cost_final = polish.Evaluate(m.x).Total();
+    out->report.cost_global = out->report.cost_final = at_set;
     Describe(scene, opt, m.x, out);
   }
   out->report.grasp_set = true;
