@@ -20,8 +20,8 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
     // The detector's request: `grasp detect --camera`'s defaults (pipeline/detect_frame.h).
     int candidates = pipeline::FrameDetectOptions{}.detector_candidates, overlay_width = 0;
     double threshold = pipeline::FrameDetectOptions{}.detector_threshold;
-    bool json = false, all_detections = false, no_centring = false, overlay_jpeg = false, no_proposals = false,
-         no_set = false;
+    bool json = false, all_detections = false, depth_ranking = false, no_centring = false, overlay_jpeg = false,
+         no_proposals = false, no_set = false;
   };
   auto o = std::make_shared<Opt>();
   CLI::App* sub = bench.add_subcommand(
@@ -42,6 +42,8 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
             NumberRange::Closed(1, 1000));
   sub->add_flag("--all-detections", o->all_detections,
                 "Refine the detector's ranking as it stands, not only detections on objects found on the table");
+  sub->add_flag("--depth-ranking", o->depth_ranking,
+                "Rank the detections on objects with the depth first (grasp detect's --depth-ranking)");
   sub->add_option("--nominal", o->nominal,
                   "Comma-separated folders whose intrinsics are nominal defaults, not a calibration");
   sub->add_option("--out", o->out, "Also write the JSON here");
@@ -71,6 +73,7 @@ void AddBenchReal(CLI::App& bench, std::vector<Command>& cmds) {
                     opt.object_proposals = !o->no_proposals;
                     opt.draw = !o->overlay_dir.empty();
                     opt.objects_only = !o->all_detections;
+                    opt.depth_ranking = o->depth_ranking;
                     for (const std::string& f : NonEmptyPieces(o->nominal, ',')) opt.nominal_folders.insert(f);
                     const pipeline::FrameDetector detect = pipeline::FrameDetectorFor(
                         o->method, o->model, ShippedDataDir() / "models" / "rem" / "model.pt", NetworkDetectors(),

@@ -57,8 +57,9 @@ void AddSynth(CLI::App& app, std::vector<Command>& cmds) {
 
 void AddDataset(CLI::App& app, std::vector<Command>& cmds) {
   struct Opts {
-    std::string dir, json;
+    std::string dir, json, resized;
     bool check_images = false;
+    double resize = 0;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand("dataset", "Load a dataset and report what it holds and what was skipped");
@@ -67,7 +68,13 @@ void AddDataset(CLI::App& app, std::vector<Command>& cmds) {
       ->required();
   sub->add_flag("--check-images", o->check_images, "Also decode every colour and depth image");
   sub->add_option("--json", o->json, "Write the per-sample counts as JSON");
+  RealOption(sub->add_option("--resize", o->resize,
+                             "Also write a copy of the (Cornell-layout) dataset with every frame and rectangle "
+                             "resized by this factor to --out (scale studies; docs/detection.md)"),
+             NumberRange::Closed(0.1, 10));
+  sub->add_option("--out", o->resized, "With --resize: the folder of the resized copy");
   cmds.push_back({sub, [o]() {
+                    if ((o->resize > 0) != !o->resized.empty()) throw InputError("--resize and --out go together");
                     Dataset ds = LoadDataset(o->dir);
                     PrintWarnings(ds.warnings, 1000);
                     const pipeline::DatasetReport report = pipeline::ReportDataset(ds, o->check_images);
@@ -75,6 +82,9 @@ void AddDataset(CLI::App& app, std::vector<Command>& cmds) {
                     const size_t failed = report.image_errors.size();
                     std::cout << FormatDatasetCounts(ds, report.samples_per_object, o->check_images, failed);
                     if (!o->json.empty()) WriteFileAtomic(o->json, pipeline::ToJson(ds, report).dump(1) + "\n");
+                    if (o->resize > 0)
+                      std::cout << "wrote " << WriteResizedDataset(ds, o->resize, o->resized) << " samples resized by "
+                                << o->resize << " to " << o->resized << "\n";
                     return failed ? 2 : 0;
                   }});
 }

@@ -24,21 +24,28 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--model", o->model,
                   "REM model file (grasp train's best.pt, or data/models/...): the whole frame is searched");
   RealOption(sub->add_option("--threshold", o->threshold,
-                             "With --model: confidence from which a grasp is a candidate (without --camera also the "
-                             "least a detection scores to be written, the best always)"),
+                             "With --model: confidence from which a written grasp is marked a candidate"),
              NumberRange::Closed(0, 1));
   IntOption(sub->add_option("--candidates", o->candidates,
-                            "With --camera: rectangles the detector is asked for (after NMS, whatever their score), "
-                            "for the ranking on objects to choose from"),
+                            "Rectangles the detector is asked for (after NMS, whatever their score), for the ranking "
+                            "on objects to choose from"),
             NumberRange::Closed(1, 1000));
-  IntOption(sub->add_option("--keep", o->keep, "With --camera: detections written, best first (0: all)"),
+  IntOption(sub->add_option("--keep", o->keep, "Detections written per frame, best first (0: all)"),
             NumberRange::Closed(0, 1000));
   sub->add_option("--gripper", o->gripper,
-                  "With --camera: gripper JSON whose opening a detection must not exceed to span an object "
-                  "(default: the Dobot Magician's)");
+                  "Gripper JSON whose opening a detection must not exceed to span an object, with --camera "
+                  "(default: the Dobot Magician's; without a camera file the frame's scale is unknown: no limit)");
   sub->add_flag("--all-detections", o->all_detections,
-                "With --camera and --model: the detector's ranking as it stands (default: only the detections on "
-                "objects found on the table from depth, those whose closing line spans the object first)");
+                "The detector's ranking as it stands (default: only the detections on objects found on the "
+                "table from depth, those whose closing line spans the object first)");
+  sub->add_flag("--depth-ranking", o->depth_ranking,
+                "With a camera: rank the detections on objects with the depth before the spanning rule (the "
+                "detector's confidence less penalties for a loose, off-centre or wide closing line across the "
+                "object), each written with its \"depth_rank\" (docs/detection.md: measured no better than the "
+                "detector's order yet)");
+  sub->add_option("--depth-weights", o->depth_weights,
+                  "The depth ranking's three weights, loose,off-centre,wide (comma-separated; implies "
+                  "--depth-ranking; default 0.5,0.5,0.5)");
   sub->add_option("--method", o->method,
                   "rem (the shipped REM model, the default when its file is there) or depth-blob (the learning-free "
                   "baseline from depth)")

@@ -45,12 +45,9 @@ void AddStudyReport(CLI::App& app, std::vector<Command>& cmds) { AddNotBuilt(app
 void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds) { AddNotBuilt(bench, cmds, "detect"); }
 
 pipeline::ModelDetectors NetworkDetectors() {
-  return {
-      kBuilt, [](const std::string& model, const Dataset&, double) -> Predictions { NotBuilt(model); },
-      [](const std::string& model, const std::string&, const cv::Mat&, const cv::Mat&, double) -> ImagePredictions {
-        NotBuilt(model);
-      },
-      [](const std::string& model, double, double*, int, std::string*) -> pipeline::FrameDetector { NotBuilt(model); }};
+  return {kBuilt, [](const std::string& model, double, double*, int, std::string*) -> pipeline::FrameDetector {
+            NotBuilt(model);
+          }};
 }
 
 }  // namespace grasp::app

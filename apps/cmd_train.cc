@@ -7,6 +7,7 @@
 
 #include "apps/app_io.h"
 #include "apps/app_util.h"
+#include <grasp/pipeline/detect_frame.h>
 #include <grasp/pipeline/detect_request.h>
 #include <grasp/detect/net/bench.h>
 #include <grasp/detect/net/bench_io.h>
@@ -25,11 +26,16 @@ static net::RunHooks Hooks() {
   h.note = [](const std::string& line) { std::cerr << line << "\n"; };
   h.warnings = [](const std::vector<Warning>& w) { PrintWarnings(w, 5); };
   h.progress = net::ProgressWriter(isatty(2), [](const std::string& text) { std::cerr << text; });
+  // A study's test frames through the chain `grasp detect` runs, with its defaults (pipeline/detect_frame.h).
+  h.test.candidates = pipeline::FrameDetectOptions{}.detector_candidates;
+  h.test.predict = [](const net::FrameFn& detect, const Sample& s, const Dataset& ds) {
+    return pipeline::DetectSample(detect, s, pipeline::DatasetGeometry(ds), pipeline::FrameDetectOptions{}, 0.25);
+  };
   return h;
 }
 
 pipeline::ModelDetectors NetworkDetectors() {
-  return {true, net::DetectDataset, net::DetectImage,
+  return {true,
           [](const std::string& model, double threshold, double* px_per_m, int max_candidates, std::string* note) {
             return net::FrameDetectorFromModel(model, threshold, max_candidates, px_per_m, note);
           }};

@@ -82,10 +82,12 @@ RealFrameResult RunFrame(const FramePaths& paths, const std::string& folder, con
   FrameDetectOptions fo;  // the defaults of `grasp detect --camera`, the gripper's opening for the spanning rule
   fo.model_px_per_m = opt.model_px_per_m;
   fo.objects_only = opt.objects_only;
+  fo.depth_ranking = opt.depth_ranking;
   fo.tabletop = opt.tabletop;
   fo.max_opening_m = opt.refine.gripper.max_opening_m;
   fo.keep = std::max(fo.keep, opt.top_k);
-  const FrameDetection fd = DetectFrame(detect, f.bgr, f.depth.depth_m, f.camera.depth_kind, K, fo, &scene);
+  const FrameCamera camera{K, f.camera.depth_kind};
+  const FrameDetection fd = DetectFrame(detect, f.bgr, f.depth.depth_m, &camera, fo, &scene);
   r.detect_ms = Ms(t0);
   r.scale = fd.scale;
   const std::vector<GraspRect>& detected = fd.detected;

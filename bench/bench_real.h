@@ -47,6 +47,7 @@ struct RealBenchOptions {
   // round-robin over the objects (each object's best first, in the order of their best scores); off: the
   // detector's ranking as it stands. The detector's own top-1 is measured either way.
   bool objects_only = true;
+  bool depth_ranking = false;  // FrameDetectOptions::depth_ranking (`--depth-ranking`)
   // Where a frame has object poses (GraspNet's meta.mat): also refine refine::FootprintProposals for every object
   // found on the table, reported apart from the detector's (RealObject::*_with_proposals).
   bool object_proposals = true;

@@ -8,6 +8,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <grasp/core/image_io.h>
+#include <grasp/core/io_util.h>
 #include <grasp/core/math.h>
 #include <grasp/detect/dataset_io.h>
 
@@ -333,6 +335,41 @@ std::string FormatDatasetCounts(const Dataset& ds, const std::map<int, int>& sam
   if (images_checked)
     o << "  images decoded:     " << ds.samples.size() - images_failed << " of " << ds.samples.size() << "\n";
   return o.str();
+}
+
+int WriteResizedDataset(const Dataset& ds, double factor, const fs::path& out) {
+  if (ds.format != "cornell")
+    throw InputError(ds.root.string() + ": only a Cornell-layout dataset can be resized (this one is " + ds.format +
+                     ")");
+  if (!(factor >= 0.1 && factor <= 10)) throw InputError("resize factor must lie in [0.1, 10]");
+  CreateOutputFolder(out);
+  const auto scaled = [factor](const std::vector<LabelledGrasp>& rects) {
+    std::vector<LabelledGrasp> r;
+    for (const LabelledGrasp& g : rects) {
+      Corners c = g.corners;
+      for (Vec2& p : c) p *= factor;
+      r.push_back(MakeLabelled(c));
+    }
+    return r;
+  };
+  std::ostringstream z;
+  int n = 0;
+  for (const Sample& s : ds.samples) {
+    const cv::Mat bgr = ReadColor(s.rgb_path), depth = LoadSampleDepth(s);
+    const cv::Size size(static_cast<int>(std::lround(bgr.cols * factor)),
+                        static_cast<int>(std::lround(bgr.rows * factor)));
+    cv::Mat bgr2, depth2;
+    cv::resize(bgr, bgr2, size, 0, 0, factor < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    cv::resize(depth, depth2, size, 0, 0, cv::INTER_NEAREST);
+    WriteImageAtomic(out / (s.id + "r.png"), bgr2);
+    WriteDepth(out / (s.id + "d.tiff"), depth2);
+    WriteCornellRectFile(out / (s.id + "cpos.txt"), scaled(s.positives));
+    WriteCornellRectFile(out / (s.id + "cneg.txt"), scaled(s.negatives));
+    if (s.object_id >= 0) z << s.id.substr(3) << " " << s.object_id << " object_" << s.object_id << " none\n";
+    ++n;
+  }
+  WriteFileAtomic(out / "z.txt", z.str());
+  return n;
 }
 
 }  // namespace grasp

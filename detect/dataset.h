@@ -88,6 +88,14 @@ RectFileResult CornellRectsFromText(const std::string& text, const std::string& 
 // Writes rectangles in Cornell's format (four "x y" lines each) atomically.
 void WriteCornellRectFile(const std::filesystem::path& path, const std::vector<LabelledGrasp>& rects);
 
+// A copy of a Cornell-layout dataset (format "cornell") with every frame resized by `factor` (colour by area
+// averaging when shrinking, linearly when enlarging; depth by nearest neighbour, so that no depth between an object
+// and the table is invented) and every rectangle's corners (positive and negative) scaled alike, written to `out`
+// in Cornell's layout (the same ids, depth as float TIFF) with a z.txt of the samples' object ids: the frames a
+// camera with `factor` times the focal length would give, for scale studies. Returns the samples written. Throws
+// InputError for another format or a factor outside [0.1, 10], OutputError naming a file that cannot be written.
+int WriteResizedDataset(const Dataset& ds, double factor, const std::filesystem::path& out);
+
 // Parses z.txt into image number -> object id. Bad lines are reported; an image listed with two different objects
 // is an error (InputError) since it would break object-wise splits.
 std::map<int, int> ReadCornellObjectIds(const std::filesystem::path& path, std::vector<Warning>* warnings);

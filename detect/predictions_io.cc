@@ -59,6 +59,17 @@ Predictions PredictionsFromJson(const nlohmann::json& json, const JsonPlace& whe
         pg.rect.score = 1.0;
         g.Get("score", &pg.rect.score);  // a ranking key of any sign (not every detector's is a probability)
         if (const auto c = g.Find("candidate")) pg.candidate = c->Bool();
+        if (const auto d = g.Find("depth_rank")) {
+          d->Object({"object", "spans", "extent_px", "offset_px", "narrowest_px", "score"});
+          DepthRankRecord r;
+          r.object = (*d)["object"].Int(NumberRange::Closed(0, 1e9));
+          r.spans = (*d)["spans"].Bool();
+          r.extent_px = (*d)["extent_px"].Number(NumberRange::NonNegative(1e6));
+          r.offset_px = (*d)["offset_px"].Number(NumberRange::NonNegative(1e6));
+          r.narrowest_px = (*d)["narrowest_px"].Number(NumberRange::NonNegative(1e6));
+          r.score = (*d)["score"].Number(NumberRange::Any(1e6));
+          pg.depth_rank = r;
+        }
         if (const auto in = g.Find("input")) {
           in->Object({"x", "y", "theta", "w", "h"});
           GraspRect r;
@@ -68,8 +79,8 @@ Predictions PredictionsFromJson(const nlohmann::json& json, const JsonPlace& whe
         }
         if (const auto r = g.Find("grasp3d")) pg.grasp3d = Grasp3DFromJson(*r);
         if (const auto r = g.Find("refine_report")) pg.refine_report = RefineReportFromJson(*r);
-        pg.extra_json = ExtraJson(
-            g.json(), {"x", "y", "theta", "w", "h", "score", "candidate", "input", "grasp3d", "refine_report"});
+        pg.extra_json = ExtraJson(g.json(), {"x", "y", "theta", "w", "h", "score", "candidate", "depth_rank", "input",
+                                             "grasp3d", "refine_report"});
         ip.grasps.push_back(std::move(pg));
       }
     }
@@ -89,6 +100,13 @@ nlohmann::json ToJson(const Predictions& p) {
       nlohmann::json o = {{"x", g.rect.x}, {"y", g.rect.y}, {"theta", g.rect.theta},
                           {"w", g.rect.w}, {"h", g.rect.h}, {"score", g.rect.score}};
       if (g.candidate) o["candidate"] = *g.candidate;
+      if (const auto& d = g.depth_rank)
+        o["depth_rank"] = {{"object", d->object},
+                           {"spans", d->spans},
+                           {"extent_px", d->extent_px},
+                           {"offset_px", d->offset_px},
+                           {"narrowest_px", d->narrowest_px},
+                           {"score", d->score}};
       if (const auto& in = g.input)
         o["input"] = {{"x", in->x}, {"y", in->y}, {"theta", in->theta}, {"w", in->w}, {"h", in->h}};
       if (g.grasp3d) o["grasp3d"] = ToJson(*g.grasp3d);

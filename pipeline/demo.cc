@@ -74,7 +74,7 @@ DemoResult RunDemo(const DemoOptions& opt, const DemoHooks& hooks) {
       dopt.gripper_max_opening_m = so.gripper.max_opening_m;
     }
     std::vector<Warning> warnings;
-    p = DetectDatasetDepthBlobs(ds, dopt, &warnings);
+    p = DetectDataset(DepthBlobFrameDetector(dopt), ds, {}, 0.25, false, &warnings);
     warn_list(warnings, 20);
   }
   result.predictions = out / "predictions.json";
@@ -136,9 +136,15 @@ void ChooseDemoDefaults(DemoOptions* d, const std::string& model, const fs::path
   if (d->calibration.empty() && d->dataset.empty()) d->calibration = shipped_calibration;
   const fs::path file = model.empty() ? shipped_model : fs::path(model);
   if (fs::exists(file) && (net.built || !model.empty())) {
-    d->detect = [file, detect = net.dataset](const Dataset& ds) {
-      if (!detect) throw InputError("REM model " + file.string() + ": this program has no network to run it");
-      return detect(file.string(), ds, 0.25);
+    d->detect = [file, frame = net.frame](const Dataset& ds) {
+      if (!frame) throw InputError("REM model " + file.string() + ": this program has no network to run it");
+      // `grasp detect --dataset`'s chain and defaults (detect_frame.h)
+      const FrameDetectOptions fo;
+      double px_per_m = 0;
+      std::string scale;
+      const FrameDetector detect =
+          frame(file.string(), fo.detector_threshold, &px_per_m, fo.detector_candidates, &scale);
+      return DetectDataset(detect, ds, fo, 0.25);
     };
     d->detector = "REM model " + file.string();
   } else {

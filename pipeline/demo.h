@@ -47,7 +47,8 @@ DemoResult RunDemo(const DemoOptions& opt, const DemoHooks& hooks = {});
 struct ModelDetectors;  // detect_request.h
 // The demo's choices from the shipped data: generated scenes are seen from `shipped_calibration`'s camera when no
 // calibration is given (a dataset, from another camera, is planned only with a calibration given for it); the
-// detector is the REM model `model` (empty: `shipped_model`) through net.dataset, at threshold 0.25, when its file is
+// detector is the REM model `model` (empty: `shipped_model`) through net.frame and DetectDataset (detect_frame.h:
+// `grasp detect --dataset`'s chain and defaults, candidates from 0.25), when its file is
 // there and the network is built or a model was given, else the depth-blob baseline, said in DemoOptions::detector.
 void ChooseDemoDefaults(DemoOptions* demo, const std::string& model, const std::filesystem::path& shipped_calibration,
                         const std::filesystem::path& shipped_model, const ModelDetectors& net);

@@ -1,16 +1,35 @@
 #include <grasp/pipeline/detect_frame.h>
 
+#include <grasp/core/image_io.h>
 #include <grasp/core/io_util.h>
+#include <grasp/core/camera_io.h>
 #include <grasp/refine/depth_geometry.h>
 
 namespace grasp::pipeline {
 
-FrameDetection DetectFrame(const FrameDetector& detect, const cv::Mat& bgr, const cv::Mat& depth_m, DepthKind kind,
-                           const Intrinsics& K, const FrameDetectOptions& opt, const refine::PreparedScene* scene) {
+FrameDetection DetectFrame(const FrameDetector& detect, const cv::Mat& bgr, const cv::Mat& depth_m,
+                           const FrameCamera* camera, const FrameDetectOptions& opt, const refine::PreparedScene* scene,
+                           const FrameCamera* geometry) {
   FrameDetection d;
+  // A dataset's pinhole is for its frames' size: a frame of another size has none.
+  if (!camera && geometry && geometry->K.width == depth_m.cols && geometry->K.height == depth_m.rows) camera = geometry;
+  if (!camera) {
+    d.scale.how = "no camera file: the frame as it comes (factor 1)";
+    d.span = SpanRuleFor(0, 0, opt.span_margin_px);
+    d.detected = DetectAtScale(detect, bgr, depth_m, 1.0);
+    d.ranked = d.detected;
+    if (opt.keep > 0 && static_cast<int>(d.ranked.size()) > opt.keep) d.ranked.resize(opt.keep);
+    d.no_objects = "no camera file";
+    return d;
+  }
+  const Intrinsics& K = camera->K;
+  const DepthKind kind = camera->kind == DepthKind::kUnknown ? DepthKind::kZ : camera->kind;
+  const bool has_depth = !depth_m.empty() && cv::countNonZero(depth_m > 0) > 0;
   std::optional<refine::TablePlaneResult> table;
   if (scene) {
     table = scene->table;
+  } else if (!has_depth) {
+    d.no_objects = "the frame has no depth";
   } else {
     try {
       table = refine::FitTablePlane(refine::ToZDepth(depth_m, kind, K), K);
@@ -18,11 +37,11 @@ FrameDetection DetectFrame(const FrameDetector& detect, const cv::Mat& bgr, cons
       d.no_objects = e.what();
     }
   }
-  if (opt.model_px_per_m > 0) {
+  if (opt.model_px_per_m > 0 && camera != geometry) {
     d.scale = ScaleForFrame(depth_m, K, opt.model_px_per_m, table ? &*table : nullptr);
   } else {
     if (table) d.scale = FrameScale(depth_m, K, &*table);  // for the spanning rule's opening in pixels
-    d.scale.how = "the frame's own scale";
+    d.scale.how = camera == geometry ? "the dataset's frames as they come (factor 1)" : "the frame's own scale";
   }
   d.span = SpanRuleFor(opt.max_opening_m, d.scale.frame_px_per_m.value_or(0), opt.span_margin_px);
   d.detected = DetectAtScale(detect, bgr, depth_m, d.scale.factor);
@@ -42,9 +61,64 @@ FrameDetection DetectFrame(const FrameDetector& detect, const cv::Mat& bgr, cons
     }
   }
   if (!d.objects) return d;
-  d.on_objects = OnObjects(d.detected, *d.objects, d.span);
-  if (opt.objects_only && !d.on_objects.empty()) d.ranked = kept(d.on_objects);
+  d.on_objects =
+      OnObjects(opt.depth_ranking ? SortByDepth(d.detected, *d.objects, opt.depth) : d.detected, *d.objects, d.span);
+  if (opt.objects_only && !d.on_objects.empty()) {
+    d.ranked = kept(d.on_objects);
+    if (opt.depth_ranking)
+      for (const GraspRect& g : d.ranked) {
+        d.ranked_depth.push_back(MeasureOnObject(g, *d.objects, opt.depth));
+        d.ranked_depth.back().spans = SpansObject(g, *d.objects, d.ranked_depth.back().label, d.span);
+      }
+  }
   return d;
+}
+
+ImagePredictions FramePredictions(const std::string& id, const FrameDetection& d, double threshold,
+                                  bool scores_are_confidences) {
+  ImagePredictions p = RankedPredictions(id, d.ranked, threshold);
+  for (size_t i = 0; i < d.ranked_depth.size() && i < p.grasps.size(); ++i) {
+    const DepthFeatures& f = d.ranked_depth[i];
+    p.grasps[i].depth_rank = DepthRankRecord{f.label, f.spans, f.extent_px, f.offset_px, f.narrowest_px, f.score};
+  }
+  if (!scores_are_confidences)
+    for (PredictedGrasp& g : p.grasps) g.candidate.reset();
+  return p;
+}
+
+std::optional<FrameCamera> DatasetGeometry(const Dataset& ds, std::string* note) {
+  const std::filesystem::path file = ds.root / "intrinsics.json";
+  if (!std::filesystem::exists(file)) {
+    if (note) *note = "no intrinsics.json in " + ds.root.string() + ": the detector's ranking kept";
+    return std::nullopt;
+  }
+  if (note) *note = "objects found through " + file.string();
+  return FrameCamera{LoadIntrinsics(file), ds.depth_kind == DepthKind::kUnknown ? DepthKind::kZ : ds.depth_kind};
+}
+
+ImagePredictions DetectSample(const FrameDetector& detect, const Sample& s, const std::optional<FrameCamera>& geometry,
+                              const FrameDetectOptions& opt, double threshold, bool scores_are_confidences) {
+  const cv::Mat depth = LoadSampleDepth(s);
+  const FrameDetection d =
+      DetectFrame(detect, ReadColor(s.rgb_path), depth, nullptr, opt, nullptr, geometry ? &*geometry : nullptr);
+  return FramePredictions(s.id, d, threshold, scores_are_confidences);
+}
+
+Predictions DetectDataset(const FrameDetector& detect, const Dataset& ds, const FrameDetectOptions& opt,
+                          double threshold, bool scores_are_confidences, std::vector<Warning>* warnings,
+                          std::string* note) {
+  Predictions p;
+  const std::optional<FrameCamera> geometry = DatasetGeometry(ds, note);
+  for (const Sample& s : ds.samples) {
+    try {
+      p.images.push_back(DetectSample(detect, s, geometry, opt, threshold, scores_are_confidences));
+    } catch (const InputError& e) {
+      if (warnings) warnings->push_back({"", 0, std::string(e.what()) + " (no prediction for " + s.id + ")"});
+      p.images.push_back({});
+      p.images.back().id = s.id;
+    }
+  }
+  return p;
 }
 
 FrameDetector DepthBlobFrameDetector(const DepthBlobOptions& opt) {

@@ -1,5 +1,6 @@
 #include <grasp/pipeline/detect_request.h>
 
+#include <cstdlib>
 #include <optional>
 #include <regex>
 
@@ -8,6 +9,7 @@
 #include <grasp/core/gripper_io.h>
 #include <grasp/core/image_io.h>
 #include <grasp/core/io_util.h>
+#include <grasp/core/text.h>
 #include <grasp/detect/depth_blob_detector.h>
 #include <grasp/detect/overlay.h>
 
@@ -66,13 +68,40 @@ DetectResult RunDetect(const DetectRequest& o, const ModelDetectors& net, const 
     opt.focal_px = LoadIntrinsics(o.intrinsics).fx;
     opt.gripper_max_opening_m = o.opening_mm / 1000;
   }
+  // One chain for every frame (detect_frame.h), with the same defaults whatever the input.
+  FrameDetectOptions fo;
+  fo.find_objects = fo.objects_only = !o.all_detections;
+  fo.detector_candidates = o.candidates, fo.keep = o.keep;
+  if (!o.gripper.empty()) fo.max_opening_m = LoadGripper(o.gripper).max_opening_m;
+  fo.depth_ranking = o.depth_ranking || !o.depth_weights.empty();
+  if (!o.depth_weights.empty()) {
+    const std::vector<std::string> parts = NonEmptyPieces(o.depth_weights, ',');
+    std::vector<double> w;
+    for (const std::string& p : parts) {
+      char* end = nullptr;
+      const double v = std::strtod(p.c_str(), &end);
+      if (end == p.c_str() || *end != '\0' || !(v >= 0 && v <= 100))
+        throw InputError("--depth-weights: each weight a number in [0, 100], got '" + p + "'");
+      w.push_back(v);
+    }
+    if (w.size() != 3)
+      throw InputError("--depth-weights: three weights loose,off-centre,wide, got '" + o.depth_weights + "'");
+    fo.depth.w_loose = w[0], fo.depth.w_centre = w[1], fo.depth.w_wide = w[2];
+  }
+  std::string model_scale = "none: the depth-blob baseline";
+  const FrameDetector detect = model.empty() ? DepthBlobFrameDetector(opt)
+                                             : Need(net.frame, model)(model, fo.detector_threshold, &fo.model_px_per_m,
+                                                                      fo.detector_candidates, &model_scale);
+  const bool confidences = !model.empty();  // the baseline's scores are no confidences: no candidate flag
   DetectResult result;
   Predictions& p = result.predictions;
   if (!o.dataset.empty()) {
     if (!o.rgb.empty() || !o.depth.empty()) throw InputError("give either --dataset or --rgb with --depth, not both");
+    if (!o.camera.empty()) throw InputError("--camera is for one frame (--rgb with --depth), not --dataset");
     const Dataset ds = hooks.load_dataset ? hooks.load_dataset(o.dataset) : LoadDataset(o.dataset);
-    p = model.empty() ? DetectDatasetDepthBlobs(ds, opt, &result.warnings)
-                      : Need(net.dataset, model)(model, ds, o.threshold);
+    std::string geometry;
+    p = DetectDataset(detect, ds, fo, o.threshold, confidences, &result.warnings, &geometry);
+    note("scale: no camera file: every frame as it comes (factor 1); " + geometry);
     if (!o.overlay_dir.empty())
       for (const Sample& s : ds.samples) {
         std::vector<GraspRect> rects;
@@ -85,43 +114,29 @@ DetectResult RunDetect(const DetectRequest& o, const ModelDetectors& net, const 
   if (o.rgb.empty() || o.depth.empty()) throw InputError("--rgb and --depth are both required (or give --dataset)");
   const std::string id = o.id.empty() ? IdFromRgbPath(o.rgb) : o.id;
   cv::Mat rgb, depth;
-  std::optional<Frame> frame;  // with a camera file: undistorted, depth in its units
+  std::optional<FrameCamera> camera;  // with a camera file: the frame undistorted, depth in its units
   if (!o.camera.empty()) {
-    frame = LoadFrame({id, o.depth, o.rgb, {}, o.camera});
-    note("depth: " + frame->depth.Describe());
-    rgb = frame->bgr;
-    depth = frame->depth.depth_m;
+    const Frame frame = LoadFrame({id, o.depth, o.rgb, {}, o.camera});
+    note("depth: " + frame.depth.Describe());
+    rgb = frame.bgr;
+    depth = frame.depth.depth_m;
+    camera = FrameCamera{frame.camera.intrinsics, frame.camera.depth_kind};
   } else {
     rgb = ReadColor(o.rgb);
     depth = ReadDepth(o.depth);
     if (rgb.size() != depth.size()) throw InputError(o.depth + ": depth size differs from " + o.rgb + "'s");
   }
-  if (frame) {
-    // The chain `grasp bench real` runs, with the same defaults (detect_frame.h).
-    FrameDetectOptions fo;
-    fo.find_objects = fo.objects_only = !o.all_detections;
-    fo.detector_candidates = o.candidates, fo.keep = o.keep;
-    if (!o.gripper.empty()) fo.max_opening_m = LoadGripper(o.gripper).max_opening_m;
-    std::string model_scale = "none: the depth-blob baseline";
-    const FrameDetector detect = model.empty()
-                                     ? DepthBlobFrameDetector(opt)
-                                     : Need(net.frame, model)(model, fo.detector_threshold, &fo.model_px_per_m,
-                                                              fo.detector_candidates, &model_scale);
-    const FrameDetection d = DetectFrame(detect, rgb, depth, frame->camera.depth_kind, frame->camera.intrinsics, fo);
-    note("scale: " + d.scale.how + " (model " + model_scale + ")");
-    if (d.objects)
-      note("objects: " + d.objects->Summary() + "; " + std::to_string(d.on_objects.size()) + " of " +
-           std::to_string(d.detected.size()) + " detections on them" +
-           (d.on_objects.empty() ? ": the detector's ranking kept" : ", those spanning one first"));
-    else if (fo.find_objects)
-      note("objects: none found (" + d.no_objects + "): the detector's ranking kept");
-    p.images.push_back(RankedPredictions(id, d.ranked, o.threshold));
-    if (model.empty())  // the baseline's scores are no confidences: no candidate flag
-      for (PredictedGrasp& g : p.images.back().grasps) g.candidate.reset();
-  } else {
-    p.images.push_back(model.empty() ? DepthBlobPredictions(id, depth, opt)
-                                     : Need(net.image, model)(model, id, rgb, depth, o.threshold));
-  }
+  const FrameDetection d = DetectFrame(detect, rgb, depth, camera ? &*camera : nullptr, fo);
+  note("scale: " + d.scale.how + (camera ? " (model " + model_scale + ")" : ""));
+  if (d.objects)
+    note("objects: " + d.objects->Summary() + (camera ? "" : " (through an assumed pinhole: no camera file)") + "; " +
+         std::to_string(d.on_objects.size()) + " of " + std::to_string(d.detected.size()) + " detections on them" +
+         (d.on_objects.empty() ? ": the detector's ranking kept" : ", those spanning one first"));
+  else if (!camera && fo.find_objects)
+    note("objects: not looked for without --camera: the detector's ranking kept");
+  else if (fo.find_objects)
+    note("objects: none found (" + d.no_objects + "): the detector's ranking kept");
+  p.images.push_back(FramePredictions(id, d, o.threshold, confidences));
   if (!o.overlay.empty()) {
     std::vector<GraspRect> rects;
     for (const auto& g : p.images[0].grasps) rects.push_back(g.rect);

@@ -1,6 +1,6 @@
 // Detection from files, the work of `grasp detect`: the detector chosen from a model file, a method or the shipped
-// model (ChooseDetector), then either every sample of a dataset (overlays per sample) or one colour + depth pair,
-// with a camera file through the chain of detect_frame.h, without one on the whole frame as it is. The REM network
+// model (ChooseDetector), then either every sample of a dataset (overlays per sample) or one colour + depth pair
+// (with or without a camera file), each frame through the one chain of detect_frame.h. The REM network
 // is not linked here: the executable that has it hands its detectors in (ModelDetectors), and what is said on the
 // way (the detector, the depth, the scale, the objects) goes to a hook, in the order it happens.
 #pragma once
@@ -24,11 +24,6 @@ namespace grasp::pipeline {
 // would be run through it.
 struct ModelDetectors {
   bool built = false;
-  // Whole frames, ranked after NMS, the best always, "candidate" where the confidence reaches `threshold`.
-  std::function<Predictions(const std::string& model, const Dataset& ds, double threshold)> dataset;
-  std::function<ImagePredictions(const std::string& model, const std::string& id, const cv::Mat& bgr,
-                                 const cv::Mat& depth_m, double threshold)>
-      image;
   // The model loaded once as a detector of whole frames: at most `max_candidates` rectangles (the best always, the
   // others scoring at least `threshold`); *px_per_m set to its training scale, *scale_note to where that came from.
   std::function<FrameDetector(const std::string& model, double threshold, double* px_per_m, int max_candidates,
@@ -67,12 +62,15 @@ struct DetectRequest {
   std::string overlay, overlay_dir;     // overlay PNG (one image), folder of overlays (dataset)
   std::string intrinsics;               // with opening_mm: the baseline's focal length
   double opening_mm = 0;                // the baseline ranks objects wider than this gripper opening last
-  double threshold = 0.25;              // the model's confidence from which a grasp is a candidate
-  // With a camera file: the detector's candidates, the detections kept (0: all), the gripper JSON of the spanning
-  // rule (empty: the Dobot Magician's) and whether the detector's ranking is kept as it stands.
+  double threshold = 0.25;              // the model's confidence from which a grasp is marked a candidate
+  // The detector's candidates, the detections kept (0: all), the gripper JSON of the spanning rule (empty: the
+  // Dobot Magician's; its width limit needs a camera file) and whether the detector's ranking is kept as it stands.
   int candidates = FrameDetectOptions{}.detector_candidates, keep = FrameDetectOptions{}.keep;
   std::string gripper;
   bool all_detections = false;
+  // The depth ranking (depth_ranking.h): on, and its three weights (loose, off-centre, wide; they turn it on).
+  bool depth_ranking = false;
+  std::string depth_weights;  // "loose,off-centre,wide"; empty: the defaults
 };
 
 struct DetectResult {

@@ -54,7 +54,7 @@ for im in p["images"]:
     assert im["grasps"], im["id"]
     for g in im["grasps"]:
         assert 0 <= g["x"] < 640 and 0 <= g["y"] < 480 and "candidate" in g, g
-    assert all(g["candidate"] for g in im["grasps"][1:])  # after the best only candidates
+    assert len(im["grasps"]) <= 20  # --keep's default: the chain of every detecting verb (detect_frame.h)
 PY
 peak=$(sed -n 's/^peak resident memory \([0-9]*\) MB$/\1/p' "$T/det.txt")
 if [ -n "${GRASP_SANITIZED:-}" ]; then

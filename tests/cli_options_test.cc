@@ -148,6 +148,7 @@ const std::vector<Row> kTable = {
     {"synth", "--max-objects", {}, ""},
     {"synth", "--tilt-deg", kZero, "straight down"},
     {"synth", "--table-z-mm", kSigned, "a height in the base frame, either sign"},
+    {"dataset", "--resize", {}, ""},
     {"split", "--folds", {}, ""},
     {"split", "--seed", kZero, "a seed like any other"},
     {"split", "--val-fraction", kZero, "no validation part"},

@@ -146,10 +146,17 @@ void RunFold(const TrainConfig& cfg, const Dataset& ds, const Fold& fold, const 
   if (hooks.progress) progress = [&](const TrainProgress& p) { hooks.progress(fold.index, p); };
   const TrainResult result = Train(cfg, train, val, dir, resume, progress);
   Detector det = Detector::Load(result.best_model);
+  DetectOptions dopt;
+  dopt.candidate_threshold = 0, dopt.max_candidates = hooks.test.candidates;
+  const FrameFn frame = [&det, &dopt](const cv::Mat& bgr, const cv::Mat& depth) {
+    return det.Detect(bgr, depth, dopt).ranked;
+  };
   Predictions test;
   for (const std::string& id : fold.test) {
     const Sample* s = ds.Find(id);
-    test.images.push_back(ToImagePredictions(id, det.Detect(ReadColor(s->rgb_path), LoadSampleDepth(*s)), 0.25));
+    test.images.push_back(hooks.test.predict
+                              ? hooks.test.predict(frame, *s, ds)
+                              : ToImagePredictions(id, det.Detect(ReadColor(s->rgb_path), LoadSampleDepth(*s)), 0.25));
   }
   SavePredictions(dir / "test_predictions.json", test);
 }

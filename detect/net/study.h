@@ -74,9 +74,21 @@ TrainingSet AssembleTrainingSet(const TrainConfig& cfg, const std::vector<Datase
 ImagePredictions ToImagePredictions(const std::string& id, const Detection& d, double threshold);
 
 // What a study run reports to its caller (the library prints nothing).
+// A whole-frame detector: colour and depth (metres) in, ranked rectangles out.
+using FrameFn = std::function<std::vector<GraspRect>(const cv::Mat& bgr, const cv::Mat& depth_m)>;
+// How a fold's test frames are detected: `detect` is the fold's chosen model, asked for up to `candidates`
+// rectangles after NMS whatever their score; the result is the frame's predictions entry.
+struct TestDetection {
+  int candidates = 100;
+  std::function<ImagePredictions(const FrameFn& detect, const Sample& s, const Dataset& ds)> predict;
+};
+
 struct StudyHooks {
   std::function<void(const std::string& line)> note;             // one line of news (a fold skipped, sizes)
   std::function<void(int fold, const TrainProgress&)> progress;  // Train's progress, per fold
+  // The test frames' detection (the executable's one chain, pipeline/detect_frame.h); unset: the model's own
+  // ranking, candidates from a confidence of 0.25.
+  TestDetection test;
 };
 
 struct StudyOptions {

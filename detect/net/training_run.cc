@@ -83,7 +83,7 @@ std::optional<StudyReport> RunStudy(const TrainConfig& cfg, const Dataset& ds, c
   opt.split.Check();
   CreateOutputFolder(out);
   const AddedSamples added = PrepareAddedSamples(cfg, out, hooks);
-  return RunStudy(cfg, ds, added, out, opt, StudyHooks{hooks.note, hooks.progress}, missing_fold);
+  return RunStudy(cfg, ds, added, out, opt, StudyHooks{hooks.note, hooks.progress, hooks.test}, missing_fold);
 }
 
 std::string DescribeStudyResult(const std::optional<StudyReport>& r, int missing_fold) {

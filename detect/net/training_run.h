@@ -30,6 +30,7 @@ struct RunHooks {
   std::function<void(const std::string& line)> note;             // one line of news, no newline
   std::function<void(const std::vector<Warning>&)> warnings;     // an added dataset's, before its note
   std::function<void(int fold, const TrainProgress&)> progress;  // Train's progress; fold -1: `grasp train`
+  TestDetection test;                                            // a study's test frames (StudyHooks::test)
 };
 
 // LoadAddedSamples with the config's synthetic scenes in SynthDatasetDir(cfg, dir), written there first when that

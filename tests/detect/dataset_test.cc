@@ -63,6 +63,35 @@ TEST(CornellReal, EveryCompleteSampleLoads) {
   }
 }
 
+// A resized copy for scale studies: the same ids, objects and labels, the frames and every corner scaled alike.
+TEST(CornellReal, AResizedCopyScalesFramesAndLabelsAlike) {
+  REQUIRE_SHARED_DATA("cornell/01");
+  TempDir t;
+  Dataset ds = LoadCornell(SharedData() / "cornell/01");
+  ds.samples.resize(3);
+  EXPECT_EQ(WriteResizedDataset(ds, 0.5, t / "half"), 3);
+  const Dataset half = LoadCornell(t / "half");
+  ASSERT_EQ(half.samples.size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    const Sample &a = ds.samples[i], &b = half.samples[i];
+    EXPECT_EQ(a.id, b.id);
+    EXPECT_EQ(a.object_id, b.object_id);
+    ASSERT_EQ(a.positives.size(), b.positives.size());
+    ASSERT_EQ(a.negatives.size(), b.negatives.size());
+    for (size_t k = 0; k < a.positives.size(); ++k) {
+      EXPECT_NEAR(b.positives[k].rect.x, 0.5 * a.positives[k].rect.x, 1e-3);
+      EXPECT_NEAR(b.positives[k].rect.w, 0.5 * a.positives[k].rect.w, 1e-3);
+      EXPECT_NEAR(b.positives[k].rect.theta, a.positives[k].rect.theta, 1e-6);
+    }
+    const cv::Mat d = LoadSampleDepth(b), da = LoadSampleDepth(a);
+    ASSERT_EQ(d.size(), cv::Size(320, 240));
+    EXPECT_EQ(ReadColor(b.rgb_path).size(), cv::Size(320, 240));
+    // Nearest neighbour: every depth of the copy is one of the original's.
+    EXPECT_FLOAT_EQ(d.at<float>(120, 160), da.at<float>(240, 320));
+  }
+  EXPECT_THROW(WriteResizedDataset(ds, 20, t / "x"), InputError);
+}
+
 TEST(CornellReal, NaNRowsAreSkippedCountedAndNamed) {
   REQUIRE_SHARED_DATA("cornell/01");
   const fs::path dir = SharedData() / "cornell/01";

@@ -65,6 +65,45 @@ TEST(Predictions, TheRefinersKeysAreCheckedWhereTheyAre) {
 }
 
 // The record of what the grasps were refined for round-trips; a bad one is named by its pointer.
+// The depth ranking's record (pipeline/depth_ranking.h) round-trips, typed and checked.
+TEST(Predictions, TheDepthRankRecordRoundTripsAndIsChecked) {
+  TempDir t;
+  nlohmann::json j = nlohmann::json::parse(R"({"images": [{"id": "a", "grasps": [
+      {"x": 1, "y": 2, "theta": 0.5, "w": 40, "h": 20, "score": 0.7, "candidate": true,
+       "depth_rank": {"object": 3, "spans": true, "extent_px": 21.5, "offset_px": 1.25, "narrowest_px": 20,
+                      "score": 0.45}}]}]})");
+  const Predictions p = PredictionsFromJson(j, "d.json");
+  const PredictedGrasp& g = p.images.at(0).grasps.at(0);
+  ASSERT_TRUE(g.depth_rank);
+  EXPECT_EQ(g.depth_rank->object, 3);
+  EXPECT_TRUE(g.depth_rank->spans);
+  EXPECT_EQ(g.depth_rank->extent_px, 21.5);
+  EXPECT_EQ(g.depth_rank->offset_px, 1.25);
+  EXPECT_EQ(g.depth_rank->narrowest_px, 20);
+  EXPECT_EQ(g.depth_rank->score, 0.45);
+  EXPECT_TRUE(g.extra_json.empty()) << g.extra_json;
+  SavePredictions(t / "d.json", p);
+  EXPECT_EQ(ToJson(LoadPredictions(t / "d.json")), ToJson(p));
+  EXPECT_EQ(ToJson(p)["images"][0]["grasps"][0]["depth_rank"], j["images"][0]["grasps"][0]["depth_rank"]);
+  const auto message = [](const nlohmann::json& bad) {
+    try {
+      PredictionsFromJson(bad, "d.json");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  nlohmann::json bad = j;
+  bad["images"][0]["grasps"][0]["depth_rank"]["extent_px"] = -1;
+  EXPECT_EQ(message(bad).rfind("d.json: /images/0/grasps/0/depth_rank/extent_px: ", 0), 0u) << message(bad);
+  bad = j;
+  bad["images"][0]["grasps"][0]["depth_rank"].erase("spans");
+  EXPECT_EQ(message(bad).rfind("d.json: /images/0/grasps/0/depth_rank/spans: ", 0), 0u) << message(bad);
+  bad = j;
+  bad["images"][0]["grasps"][0]["depth_rank"]["why"] = 1;
+  EXPECT_NE(message(bad).find("why"), std::string::npos) << message(bad);
+}
+
 TEST(Predictions, TheGripperAndCameraRecordRoundTrips) {
   Predictions p;
   p.images.push_back({"a", {}, ""});
