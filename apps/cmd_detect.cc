@@ -46,6 +46,18 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--depth-weights", o->depth_weights,
                   "The depth ranking's three weights, loose,off-centre,wide (comma-separated; implies "
                   "--depth-ranking; default 0.5,0.5,0.5)");
+  RealOption(sub->add_option("--scale", o->scale,
+                             "Resize the frame by this factor before searching it (overrides the camera's choice and "
+                             "the pyramid; excludes --px-per-m)"),
+             NumberRange::Closed(0.1, 10));
+  RealOption(sub->add_option("--px-per-m", o->px_per_m,
+                             "The frame's pixels per metre at the table: resize it to the model's training scale "
+                             "(overrides the camera's choice and the pyramid; excludes --scale)"),
+             NumberRange::Closed(1, 1e6));
+  sub->add_option("--pyramid", o->pyramid,
+                  "Without a camera: the factors the frame is searched at, comma-separated (one: that factor; "
+                  "several: every level searched, the detections joined, the most confident first, less 0.05 per "
+                  "octave from 1; default 0.5,0.71,1,1.41,2)");
   sub->add_option("--method", o->method,
                   "rem (the shipped REM model, the default when its file is there) or depth-blob (the learning-free "
                   "baseline from depth)")

@@ -7,6 +7,9 @@
 
 #include "apps/app_io.h"
 #include "apps/app_util.h"
+#include <grasp/bench/bench_detection.h>
+#include <grasp/bench/bench_detection_io.h>
+#include <grasp/core/frame_folder.h>
 #include <grasp/pipeline/detect_frame.h>
 #include <grasp/pipeline/detect_request.h>
 #include <grasp/detect/net/bench.h>
@@ -173,7 +176,7 @@ void AddStudyReport(CLI::App& app, std::vector<Command>& cmds) {
 // grasp bench detect: the detector's latency at batch 1 on this machine's cores (detect/net/bench.h measures).
 void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds) {
   struct Opts : net::BenchDetectOptions {
-    std::string out;
+    std::string out, rgb, depth, camera;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
@@ -197,13 +200,33 @@ void AddBenchDetect(CLI::App& bench, std::vector<Command>& cmds) {
       sub->add_option("--sweep-sizes", o->sweep_sizes, "...and these input sizes (multiples of 32; default --size)"),
       NumberRange::Closed(64, 1024))
       ->delimiter(',');
-  cmds.push_back({sub, [o]() {
-                    for (int s : o->sweep_sizes)
-                      if (s % 32 != 0)
-                        throw InputError("--sweep-sizes: " + std::to_string(s) + " is not a multiple of 32");
-                    Emit(net::BenchDetect(*o), o->out, 1);
-                    return 0;
-                  }});
+  sub->add_option("--rgb", o->rgb,
+                  "Whole-detection mode (with --depth and --camera): the chain of grasp detect on this real frame "
+                  "against the forward pass alone, with and without the camera (docs/detection.md)");
+  sub->add_option("--depth", o->depth, "Whole-detection mode: the frame's depth image");
+  sub->add_option("--camera", o->camera, "Whole-detection mode: the frame's camera file");
+  cmds.push_back(
+      {sub, [o]() {
+         if (!o->rgb.empty() || !o->depth.empty() || !o->camera.empty()) {
+           if (o->rgb.empty() || o->depth.empty() || o->camera.empty())
+             throw InputError("--rgb, --depth and --camera go together (whole-detection mode)");
+           const Frame f = LoadFrame({std::filesystem::path(o->rgb).stem().string(), o->depth, o->rgb, {}, o->camera});
+           pipeline::FrameDetectOptions chain;
+           const pipeline::FrameDetector detect = net::FrameDetectorFromModel(
+               o->model, chain.detector_threshold, chain.detector_candidates, &chain.model_px_per_m);
+           bench::DetectionBenchOptions bo;
+           bo.runs = o->runs;
+           Emit(bench::ToJson(bench::BenchDetection(detect, f.bgr, f.depth.depth_m,
+                                                    {f.camera.intrinsics, f.camera.depth_kind}, chain, bo, o->rgb),
+                              bo),
+                o->out, 1);
+           return 0;
+         }
+         for (int s : o->sweep_sizes)
+           if (s % 32 != 0) throw InputError("--sweep-sizes: " + std::to_string(s) + " is not a multiple of 32");
+         Emit(net::BenchDetect(*o), o->out, 1);
+         return 0;
+       }});
 }
 
 }  // namespace grasp::app

@@ -74,7 +74,9 @@ DemoResult RunDemo(const DemoOptions& opt, const DemoHooks& hooks) {
       dopt.gripper_max_opening_m = so.gripper.max_opening_m;
     }
     std::vector<Warning> warnings;
-    p = DetectDataset(DepthBlobFrameDetector(dopt), ds, {}, 0.25, false, &warnings);
+    FrameDetectOptions fo;
+    fo.pyramid = {1};  // the baseline measures the depth in the frame's own pixels
+    p = DetectDataset(DepthBlobFrameDetector(dopt), ds, fo, 0.25, false, &warnings);
     warn_list(warnings, 20);
   }
   result.predictions = out / "predictions.json";

@@ -2,10 +2,32 @@
 
 #include <grasp/core/image_io.h>
 #include <grasp/core/io_util.h>
+#include <grasp/core/text.h>
 #include <grasp/core/camera_io.h>
 #include <grasp/refine/depth_geometry.h>
 
 namespace grasp::pipeline {
+
+namespace {
+
+// The factor `--scale` or `--px-per-m` gives (with `how` said), else none.
+std::optional<double> GivenScale(const FrameDetectOptions& opt, std::string* how) {
+  if (opt.scale > 0 && opt.frame_px_per_m > 0) throw InputError("--scale and --px-per-m exclude each other");
+  if (opt.scale > 0) {
+    *how = "--scale " + ShortNumber(opt.scale);
+    return opt.scale;
+  }
+  if (opt.frame_px_per_m > 0) {
+    if (!(opt.model_px_per_m > 0))
+      throw InputError("--px-per-m: the model records no training scale (grasp model --set-scale records one)");
+    *how = "--px-per-m " + ShortNumber(opt.frame_px_per_m) + " against the model's " + ShortNumber(opt.model_px_per_m) +
+           " (factor " + ShortNumber(opt.model_px_per_m / opt.frame_px_per_m) + ")";
+    return opt.model_px_per_m / opt.frame_px_per_m;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
 
 FrameDetection DetectFrame(const FrameDetector& detect, const cv::Mat& bgr, const cv::Mat& depth_m,
                            const FrameCamera* camera, const FrameDetectOptions& opt, const refine::PreparedScene* scene,
@@ -14,9 +36,20 @@ FrameDetection DetectFrame(const FrameDetector& detect, const cv::Mat& bgr, cons
   // A dataset's pinhole is for its frames' size: a frame of another size has none.
   if (!camera && geometry && geometry->K.width == depth_m.cols && geometry->K.height == depth_m.rows) camera = geometry;
   if (!camera) {
-    d.scale.how = "no camera file: the frame as it comes (factor 1)";
     d.span = SpanRuleFor(0, 0, opt.span_margin_px);
-    d.detected = DetectAtScale(detect, bgr, depth_m, 1.0);
+    if (const auto f = GivenScale(opt, &d.scale.how)) {
+      d.scale.factor = *f;
+      d.detected = DetectAtScale(detect, bgr, depth_m, *f);
+    } else if (opt.pyramid.size() > 1) {
+      d.detected =
+          DetectPyramid(detect, bgr, depth_m, opt.pyramid, opt.detector_candidates, opt.pyramid_prior, &d.scale.factor);
+      d.scale.how = "no camera file: the pyramid's level of the most confident detection (factor " +
+                    ShortNumber(d.scale.factor) + ")";
+    } else {
+      d.scale.factor = opt.pyramid.empty() ? 1.0 : opt.pyramid[0];
+      d.scale.how = "no camera file: the frame as it comes (factor " + ShortNumber(d.scale.factor) + ")";
+      d.detected = DetectAtScale(detect, bgr, depth_m, d.scale.factor);
+    }
     d.ranked = d.detected;
     if (opt.keep > 0 && static_cast<int>(d.ranked.size()) > opt.keep) d.ranked.resize(opt.keep);
     d.no_objects = "no camera file";
@@ -37,7 +70,12 @@ FrameDetection DetectFrame(const FrameDetector& detect, const cv::Mat& bgr, cons
       d.no_objects = e.what();
     }
   }
-  if (opt.model_px_per_m > 0 && camera != geometry) {
+  if (const auto f = GivenScale(opt, &d.scale.how)) {
+    const std::string how = d.scale.how;
+    if (table) d.scale = FrameScale(depth_m, K, &*table);  // for the spanning rule's opening in pixels
+    d.scale.factor = *f;
+    d.scale.how = how + (camera != geometry ? " (instead of the camera's)" : "");
+  } else if (opt.model_px_per_m > 0 && camera != geometry) {
     d.scale = ScaleForFrame(depth_m, K, opt.model_px_per_m, table ? &*table : nullptr);
   } else {
     if (table) d.scale = FrameScale(depth_m, K, &*table);  // for the spanning rule's opening in pixels

@@ -31,6 +31,16 @@ namespace grasp::pipeline {
 // defaults, and their options only change what it is told.
 struct FrameDetectOptions {
   double model_px_per_m = 0;  // the detector's training scale (pixels per metre at the table); 0: the frame's own
+  // The frame's resize, given (each excludes the other; either overrides the camera's choice and the pyramid):
+  // `scale` the factor itself (`--scale`), `frame_px_per_m` the frame's pixels per metre at the table
+  // (`--px-per-m`: the factor model_px_per_m / frame_px_per_m). 0: not given.
+  double scale = 0, frame_px_per_m = 0;
+  // Without a camera: the factors the frame is searched at. One: that factor; several: a pyramid, every level
+  // searched and the detections joined (DetectPyramid), each detection's score less `pyramid_prior` per octave of
+  // its level. Empty: 1. The default levels (half-octave steps over 0.5-2) and prior were chosen on the scale
+  // study's validation parts (docs/detection.md, "Scale without a camera").
+  std::vector<double> pyramid = {0.5, 0.71, 1, 1.41, 2};
+  double pyramid_prior = 0.05;
   // What the detector is asked for: up to `detector_candidates` rectangles after NMS scoring at least
   // `detector_threshold` (the best always), so that the ranking on objects has detections to choose from.
   int detector_candidates = 100;

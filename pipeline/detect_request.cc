@@ -1,6 +1,5 @@
 #include <grasp/pipeline/detect_request.h>
 
-#include <cstdlib>
 #include <optional>
 #include <regex>
 
@@ -78,9 +77,8 @@ DetectResult RunDetect(const DetectRequest& o, const ModelDetectors& net, const 
     const std::vector<std::string> parts = NonEmptyPieces(o.depth_weights, ',');
     std::vector<double> w;
     for (const std::string& p : parts) {
-      char* end = nullptr;
-      const double v = std::strtod(p.c_str(), &end);
-      if (end == p.c_str() || *end != '\0' || !(v >= 0 && v <= 100))
+      double v = 0;
+      if (!ParseWholeDouble(p, &v) || !(v >= 0 && v <= 100))
         throw InputError("--depth-weights: each weight a number in [0, 100], got '" + p + "'");
       w.push_back(v);
     }
@@ -88,6 +86,20 @@ DetectResult RunDetect(const DetectRequest& o, const ModelDetectors& net, const 
       throw InputError("--depth-weights: three weights loose,off-centre,wide, got '" + o.depth_weights + "'");
     fo.depth.w_loose = w[0], fo.depth.w_centre = w[1], fo.depth.w_wide = w[2];
   }
+  fo.scale = o.scale, fo.frame_px_per_m = o.px_per_m;
+  if (o.scale > 0 && o.px_per_m > 0) throw InputError("--scale and --px-per-m exclude each other");
+  if (!o.pyramid.empty()) {
+    fo.pyramid.clear();
+    for (const std::string& p : NonEmptyPieces(o.pyramid, ',')) {
+      double v = 0;
+      if (!ParseWholeDouble(p, &v) || !(v >= 0.1 && v <= 10))
+        throw InputError("--pyramid: each factor a number in [0.1, 10], got '" + p + "'");
+      fo.pyramid.push_back(v);
+    }
+    if (fo.pyramid.empty()) throw InputError("--pyramid: no factor in '" + o.pyramid + "'");
+  }
+  // The baseline measures the depth in the frame's own pixels: no learned scale to search for.
+  if (model.empty() && o.pyramid.empty()) fo.pyramid = {1};
   std::string model_scale = "none: the depth-blob baseline";
   const FrameDetector detect = model.empty() ? DepthBlobFrameDetector(opt)
                                              : Need(net.frame, model)(model, fo.detector_threshold, &fo.model_px_per_m,

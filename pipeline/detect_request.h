@@ -71,6 +71,10 @@ struct DetectRequest {
   // The depth ranking (depth_ranking.h): on, and its three weights (loose, off-centre, wide; they turn it on).
   bool depth_ranking = false;
   std::string depth_weights;  // "loose,off-centre,wide"; empty: the defaults
+  // The frame's resize (FrameDetectOptions::scale, frame_px_per_m; 0: not given) and, without a camera, the
+  // pyramid's factors ("0.5,1,2"; empty: the default, FrameDetectOptions::pyramid).
+  double scale = 0, px_per_m = 0;
+  std::string pyramid;
 };
 
 struct DetectResult {

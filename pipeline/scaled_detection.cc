@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 
 #include <opencv2/imgproc.hpp>
 
 #include <grasp/core/io_util.h>
+#include <grasp/detect/nms.h>
 #include <grasp/detect/rgbd_encoding.h>
 #include <grasp/refine/depth_geometry.h>
 
@@ -80,6 +82,23 @@ std::vector<GraspRect> DetectAtScale(const FrameDetector& detect, const cv::Mat&
     r.h /= f;
   }
   return rects;
+}
+
+std::vector<GraspRect> DetectPyramid(const FrameDetector& detect, const cv::Mat& bgr, const cv::Mat& depth_m,
+                                     const std::vector<double>& levels, int max_candidates, double prior_per_octave,
+                                     double* level_of_best) {
+  std::vector<GraspRect> all;
+  double best_score = -std::numeric_limits<double>::infinity(), best_level = 1;
+  for (double f : levels) {
+    std::vector<GraspRect> r = DetectAtScale(detect, bgr, depth_m, f);
+    for (GraspRect& g : r) g.score -= prior_per_octave * std::abs(std::log2(f));
+    if (!r.empty() && r.front().score > best_score) best_score = r.front().score, best_level = f;
+    all.insert(all.end(), r.begin(), r.end());
+  }
+  if (level_of_best) *level_of_best = best_level;
+  NmsOptions nms;
+  nms.max_keep = max_candidates;
+  return all.empty() ? all : RotatedNms(std::move(all), nms);
 }
 
 refine::TabletopSegmentation SegmentFrame(const cv::Mat& depth_m, DepthKind kind, const Intrinsics& K,

@@ -50,6 +50,16 @@ DetectionScale ScaleForFrame(const cv::Mat& depth_m, const Intrinsics& K, double
 std::vector<GraspRect> DetectAtScale(const FrameDetector& detect, const cv::Mat& bgr, const cv::Mat& depth_m,
                                      double factor);
 
+// The frame searched at every factor of `levels` (DetectAtScale), the rectangles of every level in the frame's
+// pixels joined, best first, and the duplicates across levels removed (RotatedNms: overlapping by more than 0.3
+// at an angle within 30 degrees), at most `max_candidates`. Each detection's score is its confidence less
+// `prior_per_octave` per halving or doubling of its level (|log2 f|): a network trained at one scale is
+// over-confident at others, and the frame's own scale is the likeliest. *level_of_best (when given) is the factor
+// the best detection came from.
+std::vector<GraspRect> DetectPyramid(const FrameDetector& detect, const cv::Mat& bgr, const cv::Mat& depth_m,
+                                     const std::vector<double>& levels, int max_candidates, double prior_per_octave,
+                                     double* level_of_best = nullptr);
+
 // The objects on the table of a frame seen through calibrated `K` (refine::SegmentTabletop, from depth alone: the
 // heights above the fitted table plane, holes filled). Throws InputError when no table plane holds (FitTablePlane).
 // With `known`, that plane is used instead of fitting one: it must be fitted on the frame's z depth

@@ -157,6 +157,8 @@ const std::vector<Row> kTable = {
     {"detect", "--gripper-opening-mm", kZero, "no ranking by the gripper (the default)"},
     {"detect", "--candidates", {}, ""},
     {"detect", "--keep", kZero, "every detection written"},
+    {"detect", "--scale", {}, ""},
+    {"detect", "--px-per-m", {}, ""},
     {"demo", "--count", {}, ""},
     {"demo", "--seed", kZero, "a seed like any other"},
     {"demo", "--table-z-mm", kSigned, "a height in the base frame, either sign"},

@@ -13,6 +13,16 @@ namespace {
 
 using test::TempDir;
 
+// What reading `json` as the file `name` throws ("accepted" when it reads).
+std::string ReadError(const nlohmann::json& json, const std::string& name) {
+  try {
+    PredictionsFromJson(json, name);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
 TEST(Predictions, RoundTripKeepsExtraFields) {
   TempDir t;
   const std::string text = R"({"images": [{"id": "pcd0100", "camera": "k1", "grasps": [
@@ -42,14 +52,7 @@ TEST(Predictions, TheRefinersKeysAreCheckedWhereTheyAre) {
   EXPECT_FALSE(*g.candidate);
   EXPECT_EQ(g.grasp3d->pose->opening_mm, 30);
   EXPECT_TRUE(g.extra_json.empty()) << g.extra_json;
-  const auto message = [](const nlohmann::json& bad) {
-    try {
-      PredictionsFromJson(bad, "r.json");
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("accepted");
-  };
+  const auto message = [](const nlohmann::json& bad) { return ReadError(bad, "r.json"); };
   nlohmann::json bad = j;
   bad["images"][0]["grasps"][0]["grasp3d"]["approach"] = {0, 1};
   EXPECT_EQ(message(bad).rfind("r.json: /images/0/grasps/0/grasp3d/approach: ", 0), 0u) << message(bad);
@@ -85,14 +88,7 @@ TEST(Predictions, TheDepthRankRecordRoundTripsAndIsChecked) {
   SavePredictions(t / "d.json", p);
   EXPECT_EQ(ToJson(LoadPredictions(t / "d.json")), ToJson(p));
   EXPECT_EQ(ToJson(p)["images"][0]["grasps"][0]["depth_rank"], j["images"][0]["grasps"][0]["depth_rank"]);
-  const auto message = [](const nlohmann::json& bad) {
-    try {
-      PredictionsFromJson(bad, "d.json");
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("accepted");
-  };
+  const auto message = [](const nlohmann::json& bad) { return ReadError(bad, "d.json"); };
   nlohmann::json bad = j;
   bad["images"][0]["grasps"][0]["depth_rank"]["extent_px"] = -1;
   EXPECT_EQ(message(bad).rfind("d.json: /images/0/grasps/0/depth_rank/extent_px: ", 0), 0u) << message(bad);
