@@ -57,7 +57,7 @@ void AddDetect(CLI::App& app, std::vector<Command>& cmds) {
   sub->add_option("--pyramid", o->pyramid,
                   "Without a camera: the factors the frame is searched at, comma-separated (one: that factor; "
                   "several: every level searched, the detections joined, the most confident first, less 0.05 per "
-                  "octave from 1; default 0.5,0.71,1,1.41,2)");
+                  "octave from 1; default 0.5,0.71,1,1.41)");
   sub->add_option("--method", o->method,
                   "rem (the shipped REM model, the default when its file is there) or depth-blob (the learning-free "
                   "baseline from depth)")

@@ -1,5 +1,7 @@
 #include <grasp/pipeline/detect_frame.h>
 
+#include <algorithm>
+
 #include <grasp/core/image_io.h>
 #include <grasp/core/io_util.h>
 #include <grasp/core/text.h>
@@ -41,10 +43,18 @@ FrameDetection DetectFrame(const FrameDetector& detect, const cv::Mat& bgr, cons
       d.scale.factor = *f;
       d.detected = DetectAtScale(detect, bgr, depth_m, *f);
     } else if (opt.pyramid.size() > 1) {
+      const double side = std::max(depth_m.cols, depth_m.rows);
+      std::vector<double> levels;
+      for (double f : opt.pyramid)
+        if (f * side <= opt.pyramid_max_side_px) levels.push_back(f);
+      if (levels.empty()) levels = {*std::min_element(opt.pyramid.begin(), opt.pyramid.end())};
       d.detected =
-          DetectPyramid(detect, bgr, depth_m, opt.pyramid, opt.detector_candidates, opt.pyramid_prior, &d.scale.factor);
+          DetectPyramid(detect, bgr, depth_m, levels, opt.detector_candidates, opt.pyramid_prior, &d.scale.factor);
       d.scale.how = "no camera file: the pyramid's level of the most confident detection (factor " +
                     ShortNumber(d.scale.factor) + ")";
+      if (levels.size() < opt.pyramid.size())
+        d.scale.how += "; " + std::to_string(opt.pyramid.size() - levels.size()) + " level(s) past " +
+                       std::to_string(opt.pyramid_max_side_px) + " px left out";
     } else {
       d.scale.factor = opt.pyramid.empty() ? 1.0 : opt.pyramid[0];
       d.scale.how = "no camera file: the frame as it comes (factor " + ShortNumber(d.scale.factor) + ")";

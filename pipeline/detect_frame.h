@@ -37,10 +37,14 @@ struct FrameDetectOptions {
   double scale = 0, frame_px_per_m = 0;
   // Without a camera: the factors the frame is searched at. One: that factor; several: a pyramid, every level
   // searched and the detections joined (DetectPyramid), each detection's score less `pyramid_prior` per octave of
-  // its level. Empty: 1. The default levels (half-octave steps over 0.5-2) and prior were chosen on the scale
+  // its level. Empty: 1. The default levels (half-octave steps over 0.5-1.41) and prior were chosen on the scale
   // study's validation parts (docs/detection.md, "Scale without a camera").
-  std::vector<double> pyramid = {0.5, 0.71, 1, 1.41, 2};
+  std::vector<double> pyramid = {0.5, 0.71, 1, 1.41};
   double pyramid_prior = 0.05;
+  // Levels that would make the frame's longer side more than this many pixels are left out, the network's memory
+  // growing with the input's area (a 1280 x 720 frame is searched up to 1.41; 640 x 480 at level 2 peaks at about
+  // 390 MB); when every level is, the smallest is kept.
+  int pyramid_max_side_px = 2048;
   // What the detector is asked for: up to `detector_candidates` rectangles after NMS scoring at least
   // `detector_threshold` (the best always), so that the ranking on objects has detections to choose from.
   int detector_candidates = 100;

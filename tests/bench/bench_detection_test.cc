@@ -28,9 +28,9 @@ TEST(BenchDetection, TimesTheForwardPassAndTheWholeChainSideBySide) {
   opt.runs = 3, opt.warmup = 1;
   const DetectionBenchResult r = BenchDetection(detect, bgr, depth, camera, chain, opt, "box");
   EXPECT_NEAR(r.camera_factor, 0.5, 0.01);
-  EXPECT_EQ(r.pyramid_levels, 5);
-  // One choice of the factor, then per run: 1 + 1 + 1 + 5 (the pyramid's levels) detector calls.
-  EXPECT_EQ(calls, 1 + (opt.runs + opt.warmup) * 8);
+  EXPECT_EQ(r.pyramid_levels, 4);
+  // One choice of the factor, then per run: 1 + 1 + 1 + 4 (the pyramid's levels) detector calls.
+  EXPECT_EQ(calls, 1 + (opt.runs + opt.warmup) * 7);
   EXPECT_GT(r.forward_camera_ms, 0);
   EXPECT_GT(r.whole_no_camera_ms, 0);
   EXPECT_DOUBLE_EQ(r.ratio_camera, r.whole_camera_ms / r.forward_camera_ms);

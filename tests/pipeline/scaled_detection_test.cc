@@ -224,8 +224,8 @@ TEST(DetectFrame, TheDepthRanksTheDetectionsOnTheObjects) {
 TEST(DetectFrame, WithoutACameraTheDetectorsRankingIsKeptAndSaidSo) {
   const BoxFrame f;
   FrameDetectOptions opt;
-  EXPECT_EQ(opt.pyramid, (std::vector<double>{0.5, 0.71, 1, 1.41, 2}));  // the default: a pyramid
-  opt.pyramid = {1};                                                     // one level: the frame as it comes
+  EXPECT_EQ(opt.pyramid, (std::vector<double>{0.5, 0.71, 1, 1.41}));  // the default: a pyramid
+  opt.pyramid = {1};                                                  // one level: the frame as it comes
   opt.keep = 1;
   const FrameDetection d = DetectFrame(TwoProposals(), f.bgr, f.depth, nullptr, opt);
   EXPECT_FALSE(d.objects);
@@ -263,6 +263,12 @@ TEST(DetectFrame, WithoutACameraAPyramidFindsTheScaleAndTheGivenScaleWins) {
   ASSERT_EQ(d.ranked.size(), 3u);
   EXPECT_NEAR(d.ranked[1].score, 0.9 - 0.3, 1e-9);  // the frame's own level
   EXPECT_NEAR(d.ranked[2].score, 0.9 - 0.6 - 0.05, 1e-9);
+  // Levels past the largest side are left out (the 320 px frame at 2: 640 px), said.
+  opt.pyramid_max_side_px = 400;
+  const FrameDetection capped = DetectFrame(TrainedAt160(), f.bgr, f.depth, nullptr, opt);
+  EXPECT_EQ(capped.ranked.size(), 2u);
+  EXPECT_NE(capped.scale.how.find("1 level(s) past 400 px left out"), std::string::npos) << capped.scale.how;
+  opt.pyramid_max_side_px = 2048;
   // A prior strong enough keeps the frame's own scale.
   opt.pyramid_prior = 0.5;
   EXPECT_DOUBLE_EQ(DetectFrame(TrainedAt160(), f.bgr, f.depth, nullptr, opt).scale.factor, 1);
