@@ -113,7 +113,14 @@ DetectResult RunDetect(const DetectRequest& o, const ModelDetectors& net, const 
     const Dataset ds = hooks.load_dataset ? hooks.load_dataset(o.dataset) : LoadDataset(o.dataset);
     std::string geometry;
     p = DetectDataset(detect, ds, fo, o.threshold, confidences, &result.warnings, &geometry);
-    note("scale: no camera file: every frame as it comes (factor 1); " + geometry);
+    std::string levels;
+    for (double f : fo.pyramid) levels += (levels.empty() ? "" : ",") + ShortNumber(f);
+    const bool has_camera = DatasetGeometry(ds).has_value();
+    const std::string how = fo.scale > 0 || fo.frame_px_per_m > 0 ? "as given (--scale or --px-per-m)"
+                            : has_camera                          ? "every frame as it comes (the dataset's camera)"
+                            : fo.pyramid.size() > 1               ? "each frame searched at the factors " + levels
+                                                                  : "every frame at the factor " + levels;
+    note("scale: " + how + "; " + geometry);
     if (!o.overlay_dir.empty())
       for (const Sample& s : ds.samples) {
         std::vector<GraspRect> rects;
