@@ -31,8 +31,12 @@ static net::RunHooks Hooks() {
   h.progress = net::ProgressWriter(isatty(2), [](const std::string& text) { std::cerr << text; });
   // A study's test frames through the chain `grasp detect` runs, with its defaults (pipeline/detect_frame.h).
   h.test.candidates = pipeline::FrameDetectOptions{}.detector_candidates;
-  h.test.predict = [](const net::FrameFn& detect, const Sample& s, const Dataset& ds) {
-    return pipeline::DetectSample(detect, s, pipeline::DatasetGeometry(ds), pipeline::FrameDetectOptions{}, 0.25);
+  h.test.predict = [](const net::FrameFn& detect, const Dataset& ds, const std::vector<std::string>& ids) {
+    const std::optional<pipeline::FrameCamera> geometry = pipeline::DatasetGeometry(ds);
+    Predictions p;
+    for (const std::string& id : ids)
+      p.images.push_back(pipeline::DetectSample(detect, *ds.Find(id), geometry, pipeline::FrameDetectOptions{}, 0.25));
+    return p;
   };
   return h;
 }

@@ -173,30 +173,4 @@ DepthBlobResult DetectDepthBlobs(const cv::Mat& depth, const DepthBlobOptions& o
   return res;
 }
 
-ImagePredictions DepthBlobPredictions(const std::string& id, const cv::Mat& depth_m, const DepthBlobOptions& opt) {
-  ImagePredictions ip;
-  ip.id = id;
-  for (const GraspRect& g : DetectDepthBlobs(depth_m, opt).grasps) {
-    PredictedGrasp pg;
-    pg.rect = g;
-    ip.grasps.push_back(pg);
-  }
-  return ip;
-}
-
-Predictions DetectDatasetDepthBlobs(const Dataset& ds, const DepthBlobOptions& opt, std::vector<Warning>* warnings) {
-  Predictions p;
-  for (const Sample& s : ds.samples) {
-    try {
-      p.images.push_back(DepthBlobPredictions(s.id, LoadSampleDepth(s), opt));
-    } catch (const InputError& e) {
-      warnings->push_back({"", 0, std::string(e.what()) + " (no prediction for " + s.id + ")"});
-      ImagePredictions empty;
-      empty.id = s.id;
-      p.images.push_back(empty);
-    }
-  }
-  return p;
-}
-
 }  // namespace grasp

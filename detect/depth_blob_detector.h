@@ -49,9 +49,4 @@ struct DepthBlobResult {
 // Throws InputError when the depth holds too few valid pixels to fit a surface.
 DepthBlobResult DetectDepthBlobs(const cv::Mat& depth_m, const DepthBlobOptions& opt = {});
 
-// The detections of one image as predictions (`grasp detect --method depth-blob`), and of every sample of a
-// dataset: a sample whose depth cannot be read gets an empty list and a warning naming it.
-ImagePredictions DepthBlobPredictions(const std::string& id, const cv::Mat& depth_m, const DepthBlobOptions& opt);
-Predictions DetectDatasetDepthBlobs(const Dataset& ds, const DepthBlobOptions& opt, std::vector<Warning>* warnings);
-
 }  // namespace grasp

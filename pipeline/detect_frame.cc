@@ -35,6 +35,10 @@ FrameDetection DetectFrame(const FrameDetector& detect, const cv::Mat& bgr, cons
                            const FrameCamera* camera, const FrameDetectOptions& opt, const refine::PreparedScene* scene,
                            const FrameCamera* geometry) {
   FrameDetection d;
+  const auto kept = [&opt](std::vector<GraspRect> r) {
+    if (opt.keep > 0 && static_cast<int>(r.size()) > opt.keep) r.resize(opt.keep);
+    return r;
+  };
   // A dataset's pinhole is for its frames' size: a frame of another size has none.
   if (!camera && geometry && geometry->K.width == depth_m.cols && geometry->K.height == depth_m.rows) camera = geometry;
   if (!camera) {
@@ -60,8 +64,7 @@ FrameDetection DetectFrame(const FrameDetector& detect, const cv::Mat& bgr, cons
       d.scale.how = "no camera file: the frame as it comes (factor " + ShortNumber(d.scale.factor) + ")";
       d.detected = DetectAtScale(detect, bgr, depth_m, d.scale.factor);
     }
-    d.ranked = d.detected;
-    if (opt.keep > 0 && static_cast<int>(d.ranked.size()) > opt.keep) d.ranked.resize(opt.keep);
+    d.ranked = kept(d.detected);
     d.no_objects = "no camera file";
     return d;
   }
@@ -93,10 +96,6 @@ FrameDetection DetectFrame(const FrameDetector& detect, const cv::Mat& bgr, cons
   }
   d.span = SpanRuleFor(opt.max_opening_m, d.scale.frame_px_per_m.value_or(0), opt.span_margin_px);
   d.detected = DetectAtScale(detect, bgr, depth_m, d.scale.factor);
-  const auto kept = [&opt](std::vector<GraspRect> r) {
-    if (opt.keep > 0 && static_cast<int>(r.size()) > opt.keep) r.resize(opt.keep);
-    return r;
-  };
   d.ranked = kept(d.detected);
   if (!opt.find_objects && !opt.objects_only) return d;
   if (scene) {
@@ -156,7 +155,17 @@ Predictions DetectDataset(const FrameDetector& detect, const Dataset& ds, const 
                           double threshold, bool scores_are_confidences, std::vector<Warning>* warnings,
                           std::string* note) {
   Predictions p;
-  const std::optional<FrameCamera> geometry = DatasetGeometry(ds, note);
+  std::string objects;
+  const std::optional<FrameCamera> geometry = DatasetGeometry(ds, &objects);
+  if (note) {
+    std::string levels;
+    for (double f : opt.pyramid) levels += (levels.empty() ? "" : ",") + ShortNumber(f);
+    const std::string how = opt.scale > 0 || opt.frame_px_per_m > 0 ? "as given (--scale or --px-per-m)"
+                            : geometry                              ? "every frame as it comes (the dataset's camera)"
+                            : opt.pyramid.size() > 1                ? "each frame searched at the factors " + levels
+                                                                    : "every frame at the factor " + levels;
+    *note = "scale: " + how + "; " + objects;
+  }
   for (const Sample& s : ds.samples) {
     try {
       p.images.push_back(DetectSample(detect, s, geometry, opt, threshold, scores_are_confidences));

@@ -111,7 +111,8 @@ ImagePredictions FramePredictions(const std::string& id, const FrameDetection& d
 ImagePredictions DetectSample(const FrameDetector& detect, const Sample& s, const std::optional<FrameCamera>& geometry,
                               const FrameDetectOptions& opt, double threshold, bool scores_are_confidences = true);
 
-// Every sample of `ds` through DetectSample (DatasetGeometry once, said in `note` when given) (no camera: a dataset's frames have no camera file), as predictions;
+// Every sample of `ds` through DetectSample (DatasetGeometry once); `note`, when given, says how the frames are
+// scaled and where their objects came from ("scale: …; …") (no camera: a dataset's frames have no camera file), as predictions;
 // a sample whose depth or colour cannot be read gets an empty entry and a warning naming it.
 Predictions DetectDataset(const FrameDetector& detect, const Dataset& ds, const FrameDetectOptions& opt,
                           double threshold, bool scores_are_confidences = true,

@@ -22,6 +22,21 @@ const F& Need(const F& f, const std::string& model) {
   return f;
 }
 
+// The numbers of option `name`'s comma-separated `text`, each in [lo, hi] (InputError naming the option and the
+// entry, `what` saying what an entry is).
+std::vector<double> NumberList(const std::string& text, const std::string& name, const std::string& what, double lo,
+                               double hi) {
+  std::vector<double> out;
+  for (const std::string& p : NonEmptyPieces(text, ',')) {
+    double v = 0;
+    if (!ParseWholeDouble(p, &v) || !(v >= lo && v <= hi))
+      throw InputError(name + ": each " + what + " a number in [" + ShortNumber(lo) + ", " + ShortNumber(hi) +
+                       "], got '" + p + "'");
+    out.push_back(v);
+  }
+  return out;
+}
+
 }  // namespace
 
 DetectorChoice ChooseDetector(const std::string& model, const std::string& method,
@@ -74,28 +89,14 @@ DetectResult RunDetect(const DetectRequest& o, const ModelDetectors& net, const 
   if (!o.gripper.empty()) fo.max_opening_m = LoadGripper(o.gripper).max_opening_m;
   fo.depth_ranking = o.depth_ranking || !o.depth_weights.empty();
   if (!o.depth_weights.empty()) {
-    const std::vector<std::string> parts = NonEmptyPieces(o.depth_weights, ',');
-    std::vector<double> w;
-    for (const std::string& p : parts) {
-      double v = 0;
-      if (!ParseWholeDouble(p, &v) || !(v >= 0 && v <= 100))
-        throw InputError("--depth-weights: each weight a number in [0, 100], got '" + p + "'");
-      w.push_back(v);
-    }
+    const std::vector<double> w = NumberList(o.depth_weights, "--depth-weights", "weight", 0, 100);
     if (w.size() != 3)
       throw InputError("--depth-weights: three weights loose,off-centre,wide, got '" + o.depth_weights + "'");
     fo.depth.w_loose = w[0], fo.depth.w_centre = w[1], fo.depth.w_wide = w[2];
   }
-  fo.scale = o.scale, fo.frame_px_per_m = o.px_per_m;
-  if (o.scale > 0 && o.px_per_m > 0) throw InputError("--scale and --px-per-m exclude each other");
+  fo.scale = o.scale, fo.frame_px_per_m = o.px_per_m;  // exclusive: DetectFrame says so
   if (!o.pyramid.empty()) {
-    fo.pyramid.clear();
-    for (const std::string& p : NonEmptyPieces(o.pyramid, ',')) {
-      double v = 0;
-      if (!ParseWholeDouble(p, &v) || !(v >= 0.1 && v <= 10))
-        throw InputError("--pyramid: each factor a number in [0.1, 10], got '" + p + "'");
-      fo.pyramid.push_back(v);
-    }
+    fo.pyramid = NumberList(o.pyramid, "--pyramid", "factor", 0.1, 10);
     if (fo.pyramid.empty()) throw InputError("--pyramid: no factor in '" + o.pyramid + "'");
   }
   // The baseline measures the depth in the frame's own pixels: no learned scale to search for.
@@ -111,16 +112,9 @@ DetectResult RunDetect(const DetectRequest& o, const ModelDetectors& net, const 
     if (!o.rgb.empty() || !o.depth.empty()) throw InputError("give either --dataset or --rgb with --depth, not both");
     if (!o.camera.empty()) throw InputError("--camera is for one frame (--rgb with --depth), not --dataset");
     const Dataset ds = hooks.load_dataset ? hooks.load_dataset(o.dataset) : LoadDataset(o.dataset);
-    std::string geometry;
-    p = DetectDataset(detect, ds, fo, o.threshold, confidences, &result.warnings, &geometry);
-    std::string levels;
-    for (double f : fo.pyramid) levels += (levels.empty() ? "" : ",") + ShortNumber(f);
-    const bool has_camera = DatasetGeometry(ds).has_value();
-    const std::string how = fo.scale > 0 || fo.frame_px_per_m > 0 ? "as given (--scale or --px-per-m)"
-                            : has_camera                          ? "every frame as it comes (the dataset's camera)"
-                            : fo.pyramid.size() > 1               ? "each frame searched at the factors " + levels
-                                                                  : "every frame at the factor " + levels;
-    note("scale: " + how + "; " + geometry);
+    std::string how;
+    p = DetectDataset(detect, ds, fo, o.threshold, confidences, &result.warnings, &how);
+    note(how);
     if (!o.overlay_dir.empty())
       for (const Sample& s : ds.samples) {
         std::vector<GraspRect> rects;

@@ -2,9 +2,8 @@
 
 #include <memory>
 
-#include <grasp/core/image_io.h>
+#include <grasp/core/io_util.h>
 #include <grasp/detect/net/detector.h>
-#include <grasp/detect/net/study.h>
 
 namespace grasp::net {
 
@@ -17,21 +16,6 @@ DetectOptions WithThreshold(double threshold) {
 }
 
 }  // namespace
-
-Predictions DetectDataset(const std::filesystem::path& model, const Dataset& ds, double threshold) {
-  Detector det = Detector::Load(model);
-  const DetectOptions opt = WithThreshold(threshold);
-  Predictions p;
-  for (const Sample& s : ds.samples)
-    p.images.push_back(ToImagePredictions(s.id, det.Detect(ReadColor(s.rgb_path), LoadSampleDepth(s), opt), threshold));
-  return p;
-}
-
-ImagePredictions DetectImage(const std::filesystem::path& model, const std::string& id, const cv::Mat& bgr,
-                             const cv::Mat& depth_m, double threshold) {
-  Detector det = Detector::Load(model);
-  return ToImagePredictions(id, det.Detect(bgr, depth_m, WithThreshold(threshold)), threshold);
-}
 
 std::function<std::vector<GraspRect>(const cv::Mat&, const cv::Mat&)> FrameDetectorFromModel(
     const std::filesystem::path& model, double threshold, int max_candidates, double* px_per_m,

@@ -1,5 +1,5 @@
-// The trained model as the commands use it, loaded from its file: the detections of every sample of a dataset or of
-// one image as predictions entries, a whole-frame detector loaded once with the pixel scale it was trained at, and
+// The trained model as the commands use it, loaded from its file: a whole-frame detector loaded once with the pixel
+// scale it was trained at (every verb runs it through pipeline/detect_frame.h's chain), and
 // a model file's description, with its training scale recorded into a copy (`grasp model`). Torch-free (the
 // network stays behind Detector).
 #pragma once
@@ -11,20 +11,11 @@
 
 #include <opencv2/core.hpp>
 
-#include <grasp/detect/dataset.h>
 #include <grasp/detect/grasp_rect.h>
 #include <grasp/detect/net/config.h>
-#include <grasp/detect/predictions.h>
 
 namespace grasp::net {
 
-// The model's detections of every sample of `ds` (whole frames, ranked after NMS, the best always present, each
-// grasp marked "candidate" when its confidence reaches `threshold`). Throws InputError naming the model file or an
-// image that cannot be read.
-Predictions DetectDataset(const std::filesystem::path& model, const Dataset& ds, double threshold);
-// The same for one frame (bgr CV_8UC3, depth CV_32F metres) under the id `id`.
-ImagePredictions DetectImage(const std::filesystem::path& model, const std::string& id, const cv::Mat& bgr,
-                             const cv::Mat& depth_m, double threshold);
 // The model loaded once, as a whole-frame detector of ranked rectangles: at most `max_candidates` (after NMS), the
 // best always, the others when they score at least `threshold`. When given, *px_per_m is set to the pixel scale
 // the model was trained at (ScaleOf) and *scale_note to ModelScale::Describe. Throws InputError naming the file.

@@ -152,11 +152,13 @@ void RunFold(const TrainConfig& cfg, const Dataset& ds, const Fold& fold, const 
     return det.Detect(bgr, depth, dopt).ranked;
   };
   Predictions test;
-  for (const std::string& id : fold.test) {
-    const Sample* s = ds.Find(id);
-    test.images.push_back(hooks.test.predict
-                              ? hooks.test.predict(frame, *s, ds)
-                              : ToImagePredictions(id, det.Detect(ReadColor(s->rgb_path), LoadSampleDepth(*s)), 0.25));
+  if (hooks.test.predict) {
+    test = hooks.test.predict(frame, ds, fold.test);
+  } else {
+    for (const std::string& id : fold.test) {
+      const Sample* s = ds.Find(id);
+      test.images.push_back(ToImagePredictions(id, det.Detect(ReadColor(s->rgb_path), LoadSampleDepth(*s)), 0.25));
+    }
   }
   SavePredictions(dir / "test_predictions.json", test);
 }

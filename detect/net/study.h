@@ -77,10 +77,10 @@ ImagePredictions ToImagePredictions(const std::string& id, const Detection& d, d
 // A whole-frame detector: colour and depth (metres) in, ranked rectangles out.
 using FrameFn = std::function<std::vector<GraspRect>(const cv::Mat& bgr, const cv::Mat& depth_m)>;
 // How a fold's test frames are detected: `detect` is the fold's chosen model, asked for up to `candidates`
-// rectangles after NMS whatever their score; the result is the frame's predictions entry.
+// rectangles after NMS whatever their score; the result holds one entry per id of `ids` (samples of `ds`), in order.
 struct TestDetection {
   int candidates = 100;
-  std::function<ImagePredictions(const FrameFn& detect, const Sample& s, const Dataset& ds)> predict;
+  std::function<Predictions(const FrameFn& detect, const Dataset& ds, const std::vector<std::string>& ids)> predict;
 };
 
 struct StudyHooks {
