@@ -50,6 +50,8 @@ endif()
 
 option(GRASP_WITH_TORCH "Build the libtorch network target (detect_net)" ON)
 option(GRASP_BUILD_TESTS "Build the GoogleTest suites" ON)
+# The Python module `grasp` (python/, docs/python.md): pybind11 from Debian's pybind11-dev, for /usr/bin/python3.
+option(GRASP_PYTHON "Build the Python module (pybind11)" ON)
 # OFF: only the tests whose code or binaries differ with GRASP_WITH_TORCH (the command's, the readers' edges, the
 # fuzz regressions, the faults), not the nine library suites or the layout checks, which are the same sources with
 # the same flags in either configuration. scripts/test.sh's build without the network uses it.
@@ -96,4 +98,10 @@ if(GRASP_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+
+# After enable_testing(), so that its test is registered. Not in the fuzz build: a sanitized extension cannot be
+# loaded into an unsanitized interpreter.
+if(GRASP_PYTHON AND NOT GRASP_FUZZ)
+  add_subdirectory(python)
 endif()

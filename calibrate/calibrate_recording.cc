@@ -36,7 +36,11 @@ CalibrateResult CalibrateRecording(Recording r, const CalibrateOptions& options,
   ho.corner_sigma_px = options.corner_sigma_px;
   ho.leave_one_out = options.leave_one_out;
   out.report = SolveHandEye(p, ho);
-  if (!out.report.success) throw InputError(where + ": " + out.report.message + SolveFailureDetails(out.report));
+  if (!out.report.success) {
+    const std::string msg = where + ": " + out.report.message + SolveFailureDetails(out.report);
+    if (!out.report.observability.unobservable.empty()) throw NotObservableError(msg);
+    throw InputError(msg);
+  }
   out.calibration = CalibrationFromReport(r, out.report);
   return out;
 }

@@ -29,15 +29,19 @@ void CalibrateRequest::Check() const {
 
 CalibrateResult CalibrateFiles(const CalibrateRequest& request, const WarnHook& warn) {
   request.Check();
+  const CalibrateResult res = CalibrateRecordingFile(request, warn);
+  SaveCalibration(res.calibration, request.out);
+  return res;
+}
+
+CalibrateResult CalibrateRecordingFile(const CalibrateRequest& request, const WarnHook& warn) {
+  if (request.recording.empty()) throw InputError("grasp calibrate: --recording is required");
   CalibrateOptions co;
   if (std::isfinite(request.marker_z_m)) co.marker_z_in_flange_m = request.marker_z_m;
   if (std::isfinite(request.camera_z_m)) co.camera_z_in_flange_m = request.camera_z_m;
   co.corner_sigma_px = request.corner_sigma_px;
   co.leave_one_out = !request.no_loo;
-  const CalibrateResult res =
-      CalibrateRecording(LoadRecordingForCalibration(request.recording, warn), co, request.recording);
-  SaveCalibration(res.calibration, request.out);
-  return res;
+  return CalibrateRecording(LoadRecordingForCalibration(request.recording, warn), co, request.recording);
 }
 
 std::string FormatCalibrationSummary(const HandEyeCalibration& c) {

@@ -35,6 +35,8 @@ struct CalibrateRequest {
 // Checks the request, solves the recording (CalibrateRecording) and writes the calibration to `out`. Throws
 // InputError for a recording that cannot be read or solved, OutputError when the calibration cannot be written.
 CalibrateResult CalibrateFiles(const CalibrateRequest& request, const WarnHook& warn);
+// The same solve, nothing written (request.out unused): the Python module's calibrate.
+CalibrateResult CalibrateRecordingFile(const CalibrateRequest& request, const WarnHook& warn);
 
 // What `grasp calibrate` says about a calibration, a line each: the camera's translation, the reprojection rms, the
 // leave-one-out rms (when computed), the facts used and each parameter's standard deviation.

@@ -14,6 +14,14 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Bad input of one kind: the data does not determine what was asked (a hand-eye recording whose motions leave a
+// direction of the transform unobservable). The message names the input and the directions; commands treat it as
+// any InputError (exit 2), the Python module raises its own class for it.
+class NotObservableError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
 // A recoverable problem found while reading input: the offending item was skipped and counted.
 struct Warning {
   std::string file;

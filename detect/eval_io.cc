@@ -126,7 +126,10 @@ void EvalFilesOptions::Check() const {
 }
 
 EvalReport EvaluateFiles(const Dataset& ds, const EvalFilesOptions& opt) {
-  const Predictions p = LoadPredictions(opt.predictions);
+  return EvaluatePredictions(ds, LoadPredictions(opt.predictions), opt);
+}
+
+EvalReport EvaluatePredictions(const Dataset& ds, const Predictions& p, const EvalFilesOptions& opt) {
   Split split;
   EvalOptions eo;
   eo.thresholds = opt.thresholds;

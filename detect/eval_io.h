@@ -53,5 +53,7 @@ struct EvalFilesOptions {
 // opt.predictions scored against `ds` (opt.dataset's), per fold of opt's split. Throws InputError naming a file
 // that cannot be read, or "--split KIND contradicts FILE (a KIND-wise split)".
 EvalReport EvaluateFiles(const Dataset& ds, const EvalFilesOptions& opt);
+// The same for predictions already read (opt.predictions unused).
+EvalReport EvaluatePredictions(const Dataset& ds, const Predictions& p, const EvalFilesOptions& opt);
 
 }  // namespace grasp

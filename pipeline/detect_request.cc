@@ -69,13 +69,12 @@ std::string IdFromRgbPath(const std::filesystem::path& rgb) {
   return stem;
 }
 
-DetectResult RunDetect(const DetectRequest& o, const ModelDetectors& net, const RequestHooks& hooks) {
-  const auto note = [&hooks](const std::string& s) {
-    if (hooks.note) hooks.note(s);
-  };
-  const DetectorChoice choice = ChooseDetector(o.model, o.method, o.shipped_model, net.built);
-  note(choice.note);
-  const std::string& model = choice.model;
+PreparedDetection PrepareDetection(const DetectRequest& o, const ModelDetectors& net,
+                                   const std::function<void(const std::string&)>& note) {
+  PreparedDetection d;
+  d.choice = ChooseDetector(o.model, o.method, o.shipped_model, net.built);
+  if (note) note(d.choice.note);
+  const std::string& model = d.choice.model;
   DepthBlobOptions opt;
   if (o.opening_mm > 0) {
     if (o.intrinsics.empty()) throw InputError("--gripper-opening-mm needs --intrinsics");
@@ -83,7 +82,7 @@ DetectResult RunDetect(const DetectRequest& o, const ModelDetectors& net, const 
     opt.gripper_max_opening_m = o.opening_mm / 1000;
   }
   // One chain for every frame (detect_frame.h), with the same defaults whatever the input.
-  FrameDetectOptions fo;
+  FrameDetectOptions& fo = d.options;
   fo.find_objects = fo.objects_only = !o.all_detections;
   fo.detector_candidates = o.candidates, fo.keep = o.keep;
   if (!o.gripper.empty()) fo.max_opening_m = LoadGripper(o.gripper).max_opening_m;
@@ -101,11 +100,45 @@ DetectResult RunDetect(const DetectRequest& o, const ModelDetectors& net, const 
   }
   // The baseline measures the depth in the frame's own pixels: no learned scale to search for.
   if (model.empty() && o.pyramid.empty()) fo.pyramid = {1};
-  std::string model_scale = "none: the depth-blob baseline";
-  const FrameDetector detect = model.empty() ? DepthBlobFrameDetector(opt)
-                                             : Need(net.frame, model)(model, fo.detector_threshold, &fo.model_px_per_m,
-                                                                      fo.detector_candidates, &model_scale);
-  const bool confidences = !model.empty();  // the baseline's scores are no confidences: no candidate flag
+  d.model_scale = "none: the depth-blob baseline";
+  d.detect = model.empty() ? DepthBlobFrameDetector(opt)
+                           : Need(net.frame, model)(model, fo.detector_threshold, &fo.model_px_per_m,
+                                                    fo.detector_candidates, &d.model_scale);
+  d.confidences = !model.empty();  // the baseline's scores are no confidences: no candidate flag
+  d.threshold = o.threshold;
+  return d;
+}
+
+ImagePredictions DetectOneFrame(const PreparedDetection& p, const std::string& id, const cv::Mat& bgr,
+                                const cv::Mat& depth_m, const FrameCamera* camera,
+                                const std::function<void(const std::string&)>& note) {
+  const auto say = [&note](const std::string& s) {
+    if (note) note(s);
+  };
+  const FrameDetectOptions& fo = p.options;
+  const FrameDetection d = DetectFrame(p.detect, bgr, depth_m, camera, fo);
+  say("scale: " + d.scale.how + (camera ? " (model " + p.model_scale + ")" : ""));
+  if (d.objects)
+    say("objects: " + d.objects->Summary() + (camera ? "" : " (through an assumed pinhole: no camera file)") + "; " +
+        std::to_string(d.on_objects.size()) + " of " + std::to_string(d.detected.size()) + " detections on them" +
+        (d.on_objects.empty() ? ": the detector's ranking kept" : ", those spanning one first"));
+  else if (!camera && fo.find_objects)
+    say("objects: not looked for without --camera: the detector's ranking kept");
+  else if (fo.find_objects)
+    say("objects: none found (" + d.no_objects + "): the detector's ranking kept");
+  return FramePredictions(id, d, p.threshold, p.confidences);
+}
+
+Predictions DetectDatasetPrepared(const PreparedDetection& p, const Dataset& ds, std::vector<Warning>* warnings,
+                                  std::string* note) {
+  return DetectDataset(p.detect, ds, p.options, p.threshold, p.confidences, warnings, note);
+}
+
+DetectResult RunDetect(const DetectRequest& o, const ModelDetectors& net, const RequestHooks& hooks) {
+  const auto note = [&hooks](const std::string& s) {
+    if (hooks.note) hooks.note(s);
+  };
+  const PreparedDetection prepared = PrepareDetection(o, net, note);
   DetectResult result;
   Predictions& p = result.predictions;
   if (!o.dataset.empty()) {
@@ -113,7 +146,7 @@ DetectResult RunDetect(const DetectRequest& o, const ModelDetectors& net, const 
     if (!o.camera.empty()) throw InputError("--camera is for one frame (--rgb with --depth), not --dataset");
     const Dataset ds = hooks.load_dataset ? hooks.load_dataset(o.dataset) : LoadDataset(o.dataset);
     std::string how;
-    p = DetectDataset(detect, ds, fo, o.threshold, confidences, &result.warnings, &how);
+    p = DetectDatasetPrepared(prepared, ds, &result.warnings, &how);
     note(how);
     if (!o.overlay_dir.empty())
       for (const Sample& s : ds.samples) {
@@ -126,36 +159,38 @@ DetectResult RunDetect(const DetectRequest& o, const ModelDetectors& net, const 
   }
   if (o.rgb.empty() || o.depth.empty()) throw InputError("--rgb and --depth are both required (or give --dataset)");
   const std::string id = o.id.empty() ? IdFromRgbPath(o.rgb) : o.id;
-  cv::Mat rgb, depth;
-  std::optional<FrameCamera> camera;  // with a camera file: the frame undistorted, depth in its units
-  if (!o.camera.empty()) {
-    const Frame frame = LoadFrame({id, o.depth, o.rgb, {}, o.camera});
-    note("depth: " + frame.depth.Describe());
-    rgb = frame.bgr;
-    depth = frame.depth.depth_m;
-    camera = FrameCamera{frame.camera.intrinsics, frame.camera.depth_kind};
-  } else {
-    rgb = ReadColor(o.rgb);
-    depth = ReadDepth(o.depth);
-    if (rgb.size() != depth.size()) throw InputError(o.depth + ": depth size differs from " + o.rgb + "'s");
-  }
-  const FrameDetection d = DetectFrame(detect, rgb, depth, camera ? &*camera : nullptr, fo);
-  note("scale: " + d.scale.how + (camera ? " (model " + model_scale + ")" : ""));
-  if (d.objects)
-    note("objects: " + d.objects->Summary() + (camera ? "" : " (through an assumed pinhole: no camera file)") + "; " +
-         std::to_string(d.on_objects.size()) + " of " + std::to_string(d.detected.size()) + " detections on them" +
-         (d.on_objects.empty() ? ": the detector's ranking kept" : ", those spanning one first"));
-  else if (!camera && fo.find_objects)
-    note("objects: not looked for without --camera: the detector's ranking kept");
-  else if (fo.find_objects)
-    note("objects: none found (" + d.no_objects + "): the detector's ranking kept");
-  p.images.push_back(FramePredictions(id, d, o.threshold, confidences));
+  const DetectionFrame frame = ReadDetectionFrame(o.rgb, o.depth, o.camera, id);
+  if (!frame.depth_note.empty()) note(frame.depth_note);
+  const std::optional<FrameCamera> camera = frame.Camera();
+  p.images.push_back(DetectOneFrame(prepared, id, frame.bgr, frame.depth_m, camera ? &*camera : nullptr, note));
   if (!o.overlay.empty()) {
     std::vector<GraspRect> rects;
     for (const auto& g : p.images[0].grasps) rects.push_back(g.rect);
-    WriteImageAtomic(o.overlay, DrawOverlay(rgb, {}, rects));
+    WriteImageAtomic(o.overlay, DrawOverlay(frame.bgr, {}, rects));
   }
   return result;
+}
+
+std::optional<FrameCamera> DetectionFrame::Camera() const {
+  if (!camera) return std::nullopt;
+  return FrameCamera{camera->intrinsics, camera->depth_kind};
+}
+
+DetectionFrame ReadDetectionFrame(const std::string& rgb, const std::string& depth, const std::string& camera,
+                                  const std::string& id) {
+  DetectionFrame f;
+  if (!camera.empty()) {
+    const Frame frame = LoadFrame({id, depth, rgb, {}, camera});
+    f.depth_note = "depth: " + frame.depth.Describe();
+    f.bgr = frame.bgr;
+    f.depth_m = frame.depth.depth_m;
+    f.camera = frame.camera;
+  } else {
+    f.bgr = ReadColor(rgb);
+    f.depth_m = ReadDepth(depth);
+    if (f.bgr.size() != f.depth_m.size()) throw InputError(depth + ": depth size differs from " + rgb + "'s");
+  }
+  return f;
 }
 
 FrameDetector FrameDetectorFor(const std::string& method, const std::string& model,

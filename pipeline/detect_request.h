@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -86,6 +87,42 @@ struct DetectResult {
 // overlays written atomically. Throws InputError for options that exclude or need each other (the message names
 // them, as the command's), and for files that cannot be read.
 DetectResult RunDetect(const DetectRequest& request, const ModelDetectors& net, const RequestHooks& hooks = {});
+
+// The request's detector loaded once with the chain's settings (RunDetect's first half): what RunDetect runs every
+// frame through, and what the Python module's Detector holds. Throws InputError as RunDetect does for the options.
+struct PreparedDetection {
+  DetectorChoice choice;  // which detector, and the line that says so
+  FrameDetector detect;
+  FrameDetectOptions options;
+  std::string model_scale;  // the model's training scale in words ("none: the depth-blob baseline")
+  bool confidences = true;  // the detector's scores are confidences (the candidate flag); false for the baseline
+  double threshold = 0.25;  // the confidence from which a written grasp is marked a candidate
+};
+// The choice's line goes to `note` before the model is loaded.
+PreparedDetection PrepareDetection(const DetectRequest& request, const ModelDetectors& net,
+                                   const std::function<void(const std::string&)>& note = {});
+
+// One frame through the prepared chain as the predictions entry `id` (RunDetect's one-frame part): `camera` null
+// for a frame without a camera file. What is said on the way (the scale, the objects) goes to `note`.
+ImagePredictions DetectOneFrame(const PreparedDetection& prepared, const std::string& id, const cv::Mat& bgr,
+                                const cv::Mat& depth_m, const FrameCamera* camera,
+                                const std::function<void(const std::string&)>& note = {});
+
+// Every sample of a dataset through the prepared chain (DetectDataset).
+Predictions DetectDatasetPrepared(const PreparedDetection& prepared, const Dataset& ds,
+                                  std::vector<Warning>* warnings = nullptr, std::string* note = nullptr);
+
+// A colour + depth pair read as `grasp detect` reads it: through the camera file when one is named (LoadFrame: the
+// depth in its units, both undistorted, sizes checked; `depth_note` says how the depth was read), else the colour
+// image and the depth by their types' defaults (sizes checked). Throws InputError naming the file.
+struct DetectionFrame {
+  cv::Mat bgr, depth_m;
+  std::optional<CameraFile> camera;
+  std::string depth_note;
+  std::optional<FrameCamera> Camera() const;  // the camera as DetectFrame takes it
+};
+DetectionFrame ReadDetectionFrame(const std::string& rgb, const std::string& depth, const std::string& camera,
+                                  const std::string& id);
 
 // `grasp bench real`'s detector of frames: for method "rem" the REM model `model` (empty: `shipped_model`) through
 // net.frame, asked for up to `candidates` rectangles scoring at least `threshold`, its training scale and where it

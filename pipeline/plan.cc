@@ -157,8 +157,8 @@ sim::SynthOptions SceneOptionsForCalibratedCamera(const calibrate::HandEyeCalibr
   return so;
 }
 
-Targets PlanFiles(const PlanRequest& o) {
-  const calibrate::HandEyeCalibration cal = calibrate::LoadCalibration(o.calibration);
+Targets PlanLoaded(const Predictions& refined, const calibrate::HandEyeCalibration& cal, const PlanRequest& o,
+                   const std::optional<GripperModel>& given) {
   kinematics::PlanOptions opt = PlanOptionsFor(cal);
   opt.max_approach_tilt_deg = o.max_approach_tilt_deg;
   opt.max_closing_axis_tilt_deg = o.max_closing_tilt_deg;
@@ -170,13 +170,19 @@ Targets PlanFiles(const PlanRequest& o) {
   if (!std::isnan(o.tool_x)) opt.arm.tool_offset_x_mm = o.tool_x;
   if (!std::isnan(o.tool_y)) opt.arm.tool_offset_y_mm = o.tool_y;
   if (!std::isnan(o.tool_z)) opt.arm.tool_offset_z_mm = o.tool_z;
+  opt.gripper = GripperForPlan(refined, given, o.in, o.gripper);
+  Targets t = PlanTargets(refined, cal, opt, !o.allow_no_force_closure, o.in);
+  t.calibration = o.calibration;
+  t.refined = o.in;
+  return t;
+}
+
+Targets PlanFiles(const PlanRequest& o) {
+  const calibrate::HandEyeCalibration cal = calibrate::LoadCalibration(o.calibration);
   const Predictions p = LoadPredictions(o.in);
   std::optional<GripperModel> given;
   if (!o.gripper.empty()) given = LoadGripper(o.gripper);
-  opt.gripper = GripperForPlan(p, given, o.in, o.gripper);
-  Targets t = PlanTargets(p, cal, opt, !o.allow_no_force_closure, o.in);
-  t.calibration = o.calibration;
-  t.refined = o.in;
+  Targets t = PlanLoaded(p, cal, o, given);
   SaveTargets(o.out, t);
   return t;
 }

@@ -64,6 +64,12 @@ struct PlanRequest {
   bool allow_no_force_closure = false;
 };
 
+// PlanFiles' work on inputs already read: the request's limits and overrides, `given` the gripper it names (read),
+// request.in and request.calibration only naming the inputs (in errors and in the targets' "refined" and
+// "calibration"); nothing is written.
+Targets PlanLoaded(const Predictions& refined, const calibrate::HandEyeCalibration& cal, const PlanRequest& request,
+                   const std::optional<GripperModel>& given);
+
 // Runs the request: loads the calibration and the refined grasps, plans them (PlanTargets, the gripper as
 // GripperForPlan chooses) and writes the targets to request.out atomically; returns them. Throws InputError for
 // files that cannot be read or do not fit together, OutputError when the targets cannot be written.

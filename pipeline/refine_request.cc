@@ -12,17 +12,34 @@
 
 namespace grasp::pipeline {
 
-RefineResult RunRefine(const RefineRequest& o, const RequestHooks& hooks) {
-  const auto note = [&hooks](const std::string& s) {
-    if (hooks.note) hooks.note(s);
-  };
+refine::RefineOptions RefineOptionsFor(const RefineRequest& o) {
   refine::RefineOptions opt;
   opt.friction_mu = o.mu;
   opt.grasp_set = !o.no_grasp_set;
   if (!o.gripper.empty()) opt.gripper = LoadGripper(o.gripper);
+  return opt;
+}
+
+std::vector<GraspRect> RefineFrame(const cv::Mat& depth_m, const CameraFile& camera, bool approximate,
+                                   const refine::RefineOptions& opt, ImagePredictions* image,
+                                   refine::RefineCounts* counts) {
+  const refine::PreparedScene scene =
+      refine::PrepareScene(depth_m, camera.depth_kind, camera.intrinsics, opt, approximate);
+  return refine::RefineImagePredictions(scene, image, opt, counts);
+}
+
+RefineResult RunRefine(const RefineRequest& o, const RequestHooks& hooks) {
+  return RunRefineOn(LoadPredictions(o.in), o, hooks);
+}
+
+RefineResult RunRefineOn(Predictions input, const RefineRequest& o, const RequestHooks& hooks) {
+  const auto note = [&hooks](const std::string& s) {
+    if (hooks.note) hooks.note(s);
+  };
+  const refine::RefineOptions opt = RefineOptionsFor(o);
   RefineResult result;
   Predictions& p = result.refined;
-  p = LoadPredictions(o.in);
+  p = std::move(input);
   if (!o.dataset.empty()) {
     const Dataset ds = hooks.load_dataset ? hooks.load_dataset(o.dataset) : LoadDataset(o.dataset);
     const refine::DatasetRefineResult r = refine::RefineDatasetPredictions(ds, opt, {o.intrinsics, o.overlay_dir}, &p);
@@ -37,30 +54,25 @@ RefineResult RunRefine(const RefineRequest& o, const RequestHooks& hooks) {
   if (p.images.size() != 1)
     throw InputError(o.in + ": with --depth the predictions must hold exactly one image (found " +
                      std::to_string(p.images.size()) + ")");
-  Intrinsics K;
   cv::Mat depth;
-  DepthKind kind = DepthKindFromString(o.depth_kind);
-  bool approximate = kind == DepthKind::kRange;
+  bool approximate = false;
   if (!o.camera.empty()) {
     const CameraFile camera = LoadCameraFile(o.camera);
     const DepthFrame f = ReadDepthFrame(o.depth, &camera);
     note("depth: " + f.Describe() + "; intrinsics " + ToString(camera.source));
-    K = camera.intrinsics;
     depth = f.depth_m;
-    kind = camera.depth_kind;
     approximate = camera.source == IntrinsicsSource::kNominal;
     p.camera = camera;
   } else {
-    K = LoadIntrinsics(o.intrinsics);
-    depth = ReadDepth(o.depth);
     CameraFile camera;
-    camera.intrinsics = K;
-    camera.depth_kind = kind;
+    camera.intrinsics = LoadIntrinsics(o.intrinsics);
+    camera.depth_kind = DepthKindFromString(o.depth_kind);
+    depth = ReadDepth(o.depth);
+    approximate = camera.depth_kind == DepthKind::kRange;
     p.camera = camera;
   }
   p.gripper = opt.gripper;
-  const refine::PreparedScene scene = refine::PrepareScene(depth, kind, K, opt, approximate);
-  const auto rects = refine::RefineImagePredictions(scene, &p.images[0], opt, &result.counts);
+  const auto rects = RefineFrame(depth, *p.camera, approximate, opt, &p.images[0], &result.counts);
   if (!o.overlay.empty()) {
     if (o.rgb.empty()) throw InputError("--overlay needs --rgb");
     WriteImageAtomic(o.overlay, DrawOverlay(ReadColor(o.rgb), {}, rects));

@@ -5,7 +5,11 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
+#include <opencv2/core.hpp>
+
+#include <grasp/core/camera_file.h>
 #include <grasp/detect/predictions.h>
 #include <grasp/pipeline/detect_request.h>
 #include <grasp/refine/dataset_refine.h>
@@ -30,9 +34,21 @@ struct RefineResult {
   refine::RefineCounts counts;
 };
 
+// The refiner's options a request gives (friction, grasp set, the gripper JSON read). Throws InputError naming it.
+refine::RefineOptions RefineOptionsFor(const RefineRequest& request);
+
+// One frame's grasps refined against its depth (RunRefine's one-image part): `depth_m` CV_32F metres as the
+// camera's depth kind measures them, `approximate` when the geometry is not to be trusted for planning (nominal
+// intrinsics, or range depth read through an intrinsics file); the rectangles refined, in the image's order.
+std::vector<GraspRect> RefineFrame(const cv::Mat& depth_m, const CameraFile& camera, bool approximate,
+                                   const refine::RefineOptions& opt, ImagePredictions* image,
+                                   refine::RefineCounts* counts);
+
 // Runs the request: a dataset's intrinsics note and its unusable images ("warning: ..."), or one image's depth
 // ("depth: ...; intrinsics ..."), are said through hooks.note. Throws InputError for options that exclude or need
 // each other (the message names them, as the command's), and for files that cannot be read.
 RefineResult RunRefine(const RefineRequest& request, const RequestHooks& hooks = {});
+// The same for predictions already read (request.in only names them in errors).
+RefineResult RunRefineOn(Predictions input, const RefineRequest& request, const RequestHooks& hooks = {});
 
 }  // namespace grasp::pipeline

@@ -2,7 +2,8 @@
 # Set-up command 2 of 2: builds (what setup.sh has not built yet) and runs the whole test suite:
 #   1. the Release build and its tests (build/, configured exactly as setup.sh configures it, so nothing rebuilds);
 #   2. the installed package: `cmake --install` into build/install, then examples/ built against it with
-#      find_package(grasp), as a user's own project would, and run on a shipped frame;
+#      find_package(grasp), as a user's own project would, and run on a shipped frame; the installed Python module
+#      imported from there (its data found beside it) and examples/python/detect_refine_plan.py run on a real frame;
 #   3. the build without the network (-DGRASP_WITH_TORCH=OFF, in build-notorch/) and the tests whose code or
 #      binaries differ there (-DGRASP_LIBRARY_TESTS=OFF: the library suites are the same sources and flags as in 1);
 #   4. the fuzz smoke: every fuzz target but the libtorch ones 5 s (scripts/fuzz.sh --no-torch: clang, libFuzzer +
@@ -38,7 +39,8 @@ if [ "${1:-}" = "--sanitize" ]; then
   asan_dir=build-asan
   torch=ON
   if [ "${2:-}" = "--no-network" ]; then asan_dir=build-asan-notorch; torch=OFF; fi
-  cmake -S . -B "$asan_dir" -DGRASP_WITH_TORCH=$torch -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+  # -DGRASP_PYTHON=OFF: a sanitized extension cannot be loaded into Debian's unsanitized python3.
+  cmake -S . -B "$asan_dir" -DGRASP_WITH_TORCH=$torch -DGRASP_PYTHON=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
     -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g" -DCMAKE_CXX_FLAGS="$san" -DCMAKE_C_FLAGS="$san" \
     -DCMAKE_EXE_LINKER_FLAGS="$san" -DCMAKE_SHARED_LINKER_FLAGS="$san" > /dev/null
   cmake --build "$asan_dir" -j"$jobs"
@@ -66,6 +68,18 @@ cmake --install build --prefix build/install > /dev/null
 cmake -S examples -B build/examples -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$ROOT/build/install" > /dev/null
 cmake --build build/examples -j"$jobs"
 build/examples/refine_and_plan data/scenes/pcd5000 data/scenes/intrinsics.json data/calibration/dobot_eye_to_hand.json
+# The installed Python module: importable from the prefix with the one PYTHONPATH line of docs/python.md, finding
+# the data installed beside it (not the source tree's), and its example run on a real frame.
+if [ -d build/install/lib/python3/dist-packages/grasp ]; then
+  (cd /tmp && PYTHONPATH="$ROOT/build/install/lib/python3/dist-packages" /usr/bin/python3 -c "
+import grasp, os
+assert grasp.data_dir() == os.path.join('$ROOT', 'build/install/share/grasp/data'), grasp.data_dir()
+assert os.path.exists(grasp.shipped_model()) and os.path.exists(grasp.shipped_calibration())
+print('installed module', grasp.__version__, 'data in', grasp.data_dir())")
+  if [ -d "$GRASP_SHARED_DATA/rgbd_real/gqcnn_primesense" ]; then
+    PYTHONPATH="$ROOT/build/install/lib/python3/dist-packages" /usr/bin/python3 examples/python/detect_refine_plan.py
+  fi
+fi
 step "installed package and examples/"
 
 cmake -S . -B build-notorch -DCMAKE_BUILD_TYPE=Release -DGRASP_WITH_TORCH=OFF -DGRASP_LIBRARY_TESTS=OFF > /dev/null

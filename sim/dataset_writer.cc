@@ -12,6 +12,21 @@
 
 namespace grasp::sim {
 
+SynthSample MakeSynthSample(int index, uint64_t seed, const SynthOptions& opt, int first_id) {
+  char id[16];
+  std::snprintf(id, sizeof id, "pcd%04d", first_id + index);
+  const uint64_t scene_seed = seed * 0x100000001b3ULL + 0x51ed270b27ULL * static_cast<uint64_t>(index + 1);
+  // Object ids: unique per scene so object-wise splits never share a synthetic object between folds.
+  const int first_object = 100000 + (first_id + index) * 10;
+  SynthSample out;
+  out.scene = GenerateScene(id, scene_seed, first_object, opt);
+  out.rendered = RenderScene(out.scene, opt);
+  std::mt19937_64 rng(scene_seed + 7);
+  out.positives = PositiveRects(out.scene, opt, &rng);
+  out.negatives = NegativeRects(out.scene, opt, &rng);
+  return out;
+}
+
 SynthSummary WriteSynthDataset(const std::filesystem::path& out_dir, int count, uint64_t seed, const SynthOptions& opt,
                                int first_id) {
   opt.Check();
@@ -23,16 +38,12 @@ SynthSummary WriteSynthDataset(const std::filesystem::path& out_dir, int count, 
   std::vector<SynthScene> scenes;
   std::ostringstream ztxt;
   for (int i = 0; i < count; ++i) {
-    char id[16];
-    std::snprintf(id, sizeof id, "pcd%04d", first_id + i);
-    const uint64_t scene_seed = seed * 0x100000001b3ULL + 0x51ed270b27ULL * static_cast<uint64_t>(i + 1);
-    // Object ids: unique per scene so object-wise splits never share a synthetic object between folds.
-    const int first_object = 100000 + (first_id + i) * 10;
-    SynthScene s = GenerateScene(id, scene_seed, first_object, opt);
-    RenderedScene r = RenderScene(s, opt);
-    std::mt19937_64 rng(scene_seed + 7);
-    const auto pos = PositiveRects(s, opt, &rng);
-    const auto neg = NegativeRects(s, opt, &rng);
+    SynthSample sample = MakeSynthSample(i, seed, opt, first_id);
+    const SynthScene& s = sample.scene;
+    const RenderedScene& r = sample.rendered;
+    const auto& pos = sample.positives;
+    const auto& neg = sample.negatives;
+    const std::string& id = s.id;
     WriteImageAtomic(out_dir / (std::string(id) + "r.png"), r.bgr);
     WriteDepth(out_dir / (std::string(id) + "d." + opt.depth_format), r.depth_m);
     WriteCornellRectFile(out_dir / (std::string(id) + "cpos.txt"), pos);

@@ -131,6 +131,15 @@ struct SynthSummary {
   // "12 objects (9 graspable), 40 positive and 81 negative rectangles".
   std::string Describe() const;
 };
+// Scene `index` of a dataset WriteSynthDataset(seed, first_id) writes (id pcd<first_id + index>), in memory: the
+// scene, its images and its labelled rectangles.
+struct SynthSample {
+  SynthScene scene;
+  RenderedScene rendered;
+  std::vector<LabelledGrasp> positives, negatives;
+};
+SynthSample MakeSynthSample(int index, uint64_t seed, const SynthOptions& opt, int first_id = 5000);
+
 // Writes `count` scenes in Cornell's layout into `out_dir` (ids from first_id, default 5000), plus scene.json,
 // intrinsics.json and z.txt. Each scene's own seed derives from `seed` and its index, so scene i is the same
 // whatever `count` is.
