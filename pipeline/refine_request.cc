@@ -28,15 +28,14 @@ std::vector<GraspRect> RefineFrame(const cv::Mat& depth_m, const CameraFile& cam
   return refine::RefineImagePredictions(scene, image, opt, counts);
 }
 
-RefineResult RunRefine(const RefineRequest& o, const RequestHooks& hooks) {
-  return RunRefineOn(LoadPredictions(o.in), o, hooks);
-}
+namespace {
 
-RefineResult RunRefineOn(Predictions input, const RefineRequest& o, const RequestHooks& hooks) {
+// RunRefine's work once the options are read (the gripper file before the predictions, as it always was).
+RefineResult RunRefineWith(const refine::RefineOptions& opt, Predictions input, const RefineRequest& o,
+                           const RequestHooks& hooks) {
   const auto note = [&hooks](const std::string& s) {
     if (hooks.note) hooks.note(s);
   };
-  const refine::RefineOptions opt = RefineOptionsFor(o);
   RefineResult result;
   Predictions& p = result.refined;
   p = std::move(input);
@@ -56,6 +55,7 @@ RefineResult RunRefineOn(Predictions input, const RefineRequest& o, const Reques
                      std::to_string(p.images.size()) + ")");
   cv::Mat depth;
   bool approximate = false;
+  const DepthKind given_kind = DepthKindFromString(o.depth_kind);  // checked with a camera file too, as before
   if (!o.camera.empty()) {
     const CameraFile camera = LoadCameraFile(o.camera);
     const DepthFrame f = ReadDepthFrame(o.depth, &camera);
@@ -66,7 +66,7 @@ RefineResult RunRefineOn(Predictions input, const RefineRequest& o, const Reques
   } else {
     CameraFile camera;
     camera.intrinsics = LoadIntrinsics(o.intrinsics);
-    camera.depth_kind = DepthKindFromString(o.depth_kind);
+    camera.depth_kind = given_kind;
     depth = ReadDepth(o.depth);
     approximate = camera.depth_kind == DepthKind::kRange;
     p.camera = camera;
@@ -78,6 +78,17 @@ RefineResult RunRefineOn(Predictions input, const RefineRequest& o, const Reques
     WriteImageAtomic(o.overlay, DrawOverlay(ReadColor(o.rgb), {}, rects));
   }
   return result;
+}
+
+}  // namespace
+
+RefineResult RunRefine(const RefineRequest& o, const RequestHooks& hooks) {
+  const refine::RefineOptions opt = RefineOptionsFor(o);
+  return RunRefineWith(opt, LoadPredictions(o.in), o, hooks);
+}
+
+RefineResult RunRefineOn(Predictions input, const RefineRequest& o, const RequestHooks& hooks) {
+  return RunRefineWith(RefineOptionsFor(o), std::move(input), o, hooks);
 }
 
 }  // namespace grasp::pipeline

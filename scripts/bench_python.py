@@ -8,7 +8,8 @@ Prints one JSON object (format grasp-bench-python/1):
                   sample read and detected) against one `grasp detect --dataset` call (a process), --loops
                   interleaved repetitions, medians and ratio (bar: 1.1);
   threads         two frames' detect + refine in two Python threads against one after the other, OpenMP threads 1,
-                  medians of --runs and ratio (bar: 0.7).
+                  medians of --runs and ratio (bar: 0.7), each frame's own median and the ratio perfect scaling
+                  would give (the longer frame over both).
 Usage: bench_python.py GRASP_EXE [--shared DIR] [--runs 20] [--loops 2] [--out FILE]
 Run it with the build tree's package on the path: PYTHONPATH=build/python /usr/bin/python3 scripts/bench_python.py
 build/apps/grasp."""
@@ -85,11 +86,11 @@ def main():
                     "command_median_s": median(cmd_s), "ratio": median(loop_s) / median(cmd_s),
                     "same_predictions": same}
 
-    seq, par = [], []
+    seq, par, alone = [], [], [[], []]
     for _ in range(a.runs):
         t = time.perf_counter()
-        for f in frames:
-            py_once(f)
+        for i, f in enumerate(frames):
+            alone[i].append(py_once(f))
         seq.append(time.perf_counter() - t)
         t = time.perf_counter()
         th = [threading.Thread(target=py_once, args=(f,)) for f in frames]
@@ -100,7 +101,9 @@ def main():
         par.append(time.perf_counter() - t)
     threads = {"frames": 2, "omp_threads": int(os.environ["OMP_NUM_THREADS"]), "runs": a.runs,
                "sequential_median_s": median(seq), "two_threads_median_s": median(par),
-               "ratio": median(par) / median(seq)}
+               "ratio": median(par) / median(seq), "frame_medians_s": [median(x) for x in alone],
+               # The best two threads can do: the longer frame's time over both frames' (perfect scaling).
+               "ideal_ratio": max(median(x) for x in alone) / sum(median(x) for x in alone)}
 
     doc = {"format": "grasp-bench-python/1", "version": grasp.__version__, "cpus": os.cpu_count(),
            "detect_refine": detect_refine, "dataset_loop": dataset_loop, "threads": threads}

@@ -92,8 +92,10 @@ void BindCalibrate(py::module_& m) {
       "calibrate",
       [](py::object recording, std::optional<double> marker_z_m, std::optional<double> camera_z_m,
          double corner_sigma_px, bool leave_one_out, py::object out) {
-        if (!(corner_sigma_px > 0 && corner_sigma_px <= 100))
-          throw InputError("corner_sigma_px: must be positive and at most 100");
+        // The ranges of grasp calibrate's options (apps/cmd_calibrate.cc).
+        CheckNumber(corner_sigma_px, NumberRange::Positive(100), "corner_sigma_px");
+        if (marker_z_m) CheckNumber(*marker_z_m, NumberRange::Closed(-0.5, 0.5), "marker_z_m");
+        if (camera_z_m) CheckNumber(*camera_z_m, NumberRange::Closed(-0.5, 0.5), "camera_z_m");
         calibrate::CalibrateRequest r;
         r.recording = PathArg(recording);
         r.marker_z_m = marker_z_m.value_or(NAN);
@@ -144,17 +146,18 @@ void BindCalibrate(py::module_& m) {
          std::optional<double> table_z_mm, std::optional<double> tool_offset_x_mm,
          std::optional<double> tool_offset_y_mm, std::optional<double> tool_offset_z_mm,
          double gripper_closing_angle_deg, bool allow_no_force_closure, py::object out) {
-        const auto in_range = [](double v, double lo, double hi, bool lo_open, const std::string& name) {
-          if (!(v <= hi && (lo_open ? v > lo : v >= lo)))
-            throw InputError(name + ": must be in " + (lo_open ? "(" : "[") + std::to_string(lo) + ", " +
-                             std::to_string(hi) + "]");
-        };
-        in_range(max_approach_tilt_deg, 0, 90, true, "max_approach_tilt_deg");
-        in_range(max_closing_tilt_deg, 0, 90, true, "max_closing_tilt_deg");
-        in_range(pre_grasp_mm, 0, 1000, false, "pre_grasp_mm");
-        in_range(lift_mm, 0, 1000, false, "lift_mm");
-        in_range(table_clearance_mm, 0, 1000, false, "table_clearance_mm");
-        in_range(gripper_closing_angle_deg, -360, 360, false, "gripper_closing_angle_deg");
+        // The ranges of grasp plan's options (apps/cmd_plan.cc).
+        const NumberRange tilt{0, 90, false, true};
+        CheckNumber(max_approach_tilt_deg, tilt, "max_approach_tilt_deg");
+        CheckNumber(max_closing_tilt_deg, tilt, "max_closing_tilt_deg");
+        CheckNumber(pre_grasp_mm, NumberRange::NonNegative(1000), "pre_grasp_mm");
+        CheckNumber(lift_mm, NumberRange::NonNegative(1000), "lift_mm");
+        CheckNumber(table_clearance_mm, NumberRange::NonNegative(1000), "table_clearance_mm");
+        CheckNumber(gripper_closing_angle_deg, NumberRange::Closed(-360, 360), "gripper_closing_angle_deg");
+        if (table_z_mm) CheckNumber(*table_z_mm, NumberRange::Any(1e4), "table_z_mm");
+        if (tool_offset_x_mm) CheckNumber(*tool_offset_x_mm, NumberRange::Any(1000), "tool_offset_x_mm");
+        if (tool_offset_y_mm) CheckNumber(*tool_offset_y_mm, NumberRange::Any(1000), "tool_offset_y_mm");
+        if (tool_offset_z_mm) CheckNumber(*tool_offset_z_mm, NumberRange::Any(1000), "tool_offset_z_mm");
         pipeline::PlanRequest r;
         r.max_approach_tilt_deg = max_approach_tilt_deg, r.max_closing_tilt_deg = max_closing_tilt_deg;
         r.pre_mm = pre_grasp_mm, r.lift_mm = lift_mm, r.table_clearance_mm = table_clearance_mm;

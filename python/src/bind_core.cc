@@ -116,9 +116,10 @@ void BindCore(py::module_& m) {
 
   py::class_<pipeline::DetectionFrame>(m, "Frame",
                                        "A colour + depth pair as `grasp detect --rgb --depth [--camera]` reads it.")
-      .def_property_readonly("bgr", [](const pipeline::DetectionFrame& f) { return ToArray(f.bgr); })
+      .def_property_readonly("bgr", [](const pipeline::DetectionFrame& f) { return ToArray(f.bgr, false); })
       .def_property_readonly(
-          "depth", [](const pipeline::DetectionFrame& f) { return ToArray(f.depth_m); }, "float32 metres")
+          "depth", [](const pipeline::DetectionFrame& f) { return ToArray(f.depth_m, false); },
+          "float32 metres (read-only: a view of the frame)")
       .def_readonly("camera", &pipeline::DetectionFrame::camera, "The camera file read with it, or None")
       .def_readonly("depth_note", &pipeline::DetectionFrame::depth_note, "How the depth was read")
       .def("__repr__", [](const pipeline::DetectionFrame& f) {

@@ -43,9 +43,14 @@ SynthArgs SynthOptionsFrom(int first_id, double gripper_opening_mm, std::optiona
                            std::optional<int> max_objects, std::optional<double> tilt_deg,
                            const std::string& depth_format, py::object calibration, double table_z_mm) {
   SynthArgs a;
-  if (first_id < 0 || first_id > 9999) throw InputError("first_id: must be in [0, 9999]");
-  if (!(gripper_opening_mm > 0 && gripper_opening_mm <= 500))
-    throw InputError("gripper_opening_mm: must be positive and at most 500");
+  // The ranges of grasp synth's options (apps/cmd_data.cc).
+  CheckNumber(first_id, NumberRange::Closed(0, 9999), "first_id");
+  CheckNumber(gripper_opening_mm, NumberRange::Positive(500), "gripper_opening_mm");
+  if (min_objects) CheckNumber(*min_objects, NumberRange::Closed(1, 8), "min_objects");
+  if (max_objects) CheckNumber(*max_objects, NumberRange::Closed(1, 8), "max_objects");
+  if (tilt_deg) CheckNumber(*tilt_deg, NumberRange::Closed(0, 80), "tilt_deg");
+  CheckNumber(table_z_mm, NumberRange::Any(1e4), "table_z_mm");
+  if (depth_format != "tiff" && depth_format != "png") throw InputError("depth_format: tiff or png");
   if (min_objects) a.o.min_objects = *min_objects;
   if (max_objects) a.o.max_objects = *max_objects;
   if (tilt_deg) a.o.camera_tilt_max_deg = *tilt_deg;
@@ -140,6 +145,8 @@ void BindData(py::module_& m) {
   m.def(
       "make_split",
       [](const Dataset& ds, const std::string& split, int folds, uint64_t seed, double val_fraction) {
+        CheckNumber(folds, NumberRange::Closed(2, 1000), "folds");
+        CheckNumber(val_fraction, {0, 1, false, true}, "val_fraction");
         SplitOptions o;
         o.kind = SplitKindFromString(split);
         o.k = folds;
@@ -175,9 +182,13 @@ void BindData(py::module_& m) {
         EvalFilesOptions o;
         o.split_kind = split, o.folds = folds, o.seed = seed, o.val_fraction = val_fraction;
         o.split_file = PathArg(split_file), o.fold = fold, o.thresholds = thresholds;
-        for (double t : thresholds)
-          if (!(t > 0 && t < 1)) throw InputError("thresholds: each in (0, 1)");
+        // The ranges of grasp eval's options (apps/cmd_eval.cc).
+        for (double t : thresholds) CheckNumber(t, {0, 1, true, false}, "thresholds");
+        if (thresholds.empty()) throw InputError("thresholds: at least one");
         if (!split.empty() && split != "image" && split != "object") throw InputError("split: image or object");
+        CheckNumber(folds, NumberRange::Closed(2, 1000), "folds");
+        CheckNumber(val_fraction, {0, 1, false, true}, "val_fraction");
+        CheckNumber(fold, NumberRange::Closed(-1, 1000), "fold (-1: every fold)");
         if (py::isinstance<Predictions>(predictions)) {
           const Predictions p = predictions.cast<Predictions>();
           return WithoutGil([&] { return EvaluatePredictions(ds, p, o); });
@@ -196,7 +207,7 @@ void BindData(py::module_& m) {
       [](py::object out, int count, uint64_t seed, int first_id, double gripper_opening_mm,
          std::optional<int> min_objects, std::optional<int> max_objects, std::optional<double> tilt_deg,
          const std::string& depth_format, py::object calibration, double table_z_mm) {
-        if (count < 1 || count > 4965) throw InputError("count: must be in [1, 4965]");
+        CheckNumber(count, NumberRange::Closed(1, 4965), "count");
         const SynthArgs a = SynthOptionsFrom(first_id, gripper_opening_mm, min_objects, max_objects, tilt_deg,
                                              depth_format, calibration, table_z_mm);
         const std::string dir = PathArg(out);
@@ -216,13 +227,14 @@ void BindData(py::module_& m) {
 
   py::class_<sim::SynthSample>(m, "SynthScene", "One synthetic scene in memory: its images, camera and labels.")
       .def_property_readonly("id", [](const sim::SynthSample& s) { return s.scene.id; })
-      .def_property_readonly("bgr", [](const sim::SynthSample& s) { return ToArray(s.rendered.bgr); })
+      .def_property_readonly("bgr", [](const sim::SynthSample& s) { return ToArray(s.rendered.bgr, false); })
       .def_property_readonly(
-          "depth", [](const sim::SynthSample& s) { return ToArray(s.rendered.depth_m); },
+          "depth", [](const sim::SynthSample& s) { return ToArray(s.rendered.depth_m, false); },
           "float32 z-depth in metres with the sensor's noise and holes (what is written)")
-      .def_property_readonly("depth_true", [](const sim::SynthSample& s) { return ToArray(s.rendered.depth_true_m); })
+      .def_property_readonly("depth_true",
+                             [](const sim::SynthSample& s) { return ToArray(s.rendered.depth_true_m, false); })
       .def_property_readonly(
-          "object_index", [](const sim::SynthSample& s) { return ToArray(s.rendered.object_index); },
+          "object_index", [](const sim::SynthSample& s) { return ToArray(s.rendered.object_index, false); },
           "int32: -1 table, else the object's index")
       .def_property_readonly("camera", [](const sim::SynthSample& s) { return CameraFile::Of(s.scene.intrinsics); })
       .def_property_readonly("positives", [](const sim::SynthSample& s) { return RectsArray(s.positives); })

@@ -2,6 +2,7 @@
 // (the one detection chain, pipeline/detect_frame.h, loaded once) and grasp.detect (`grasp detect` itself), and
 // the Cornell rectangle metric's pieces.
 #include <cmath>
+#include <cstdio>
 
 #include <pybind11/stl.h>
 
@@ -104,14 +105,18 @@ pipeline::DetectRequest DetectRequestFrom(py::object model, const std::string& m
   r.gripper = PathArg(gripper);
   r.all_detections = all_detections;
   r.depth_ranking = depth_ranking;
+  // A list of numbers as the option's comma-separated text, each written with every digit (%.17g) so that the
+  // command's parser reads back the same doubles.
   const auto list_text = [](py::object o, const std::string& name) -> std::string {
     if (o.is_none()) return {};
     if (py::isinstance<py::str>(o)) return o.cast<std::string>();
     std::string s;
     for (auto e : py::reinterpret_borrow<py::iterable>(o)) {
-      if (!py::isinstance<py::float_>(e) && !py::isinstance<py::int_>(e))
+      if (py::isinstance<py::bool_>(e) || !py::hasattr(e, "__float__"))
         throw InputError(name + ": a list of numbers, or their comma-separated text");
-      s += (s.empty() ? "" : ",") + ShortNumber(e.cast<double>());
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.17g", py::float_(py::reinterpret_borrow<py::object>(e)).cast<double>());
+      s += (s.empty() ? "" : ",") + std::string(buf);
     }
     return s;
   };
@@ -126,19 +131,27 @@ pipeline::DetectRequest DetectRequestFrom(py::object model, const std::string& m
   return r;
 }
 
-// Checks a numeric keyword as the command checks its option (the same ranges).
-void CheckRange(double v, double lo, double hi, const std::string& name) {
-  if (!(v >= lo && v <= hi))
-    throw InputError(name + ": must be in [" + ShortNumber(lo) + ", " + ShortNumber(hi) + "], got " + ShortNumber(v));
+// The keywords checked as grasp detect checks its options (apps/cmd_detect.cc: the same ranges; 0 for scale and
+// px_per_m: not given).
+void CheckDetectKeywords(const std::string& method, double threshold, int candidates, int keep, double scale,
+                         double px_per_m, double opening_mm) {
+  if (!method.empty() && method != "rem" && method != "depth-blob")
+    throw InputError("method: rem or depth-blob, got '" + method + "'");
+  CheckNumber(threshold, NumberRange::Closed(0, 1), "threshold");
+  CheckNumber(candidates, NumberRange::Closed(1, 1000), "candidates");
+  CheckNumber(keep, NumberRange::Closed(0, 1000), "keep");
+  if (scale != 0) CheckNumber(scale, NumberRange::Closed(0.1, 10), "scale");
+  if (px_per_m != 0) CheckNumber(px_per_m, NumberRange::Closed(1, 1e6), "px_per_m");
+  CheckNumber(opening_mm, NumberRange::NonNegative(500), "gripper_opening_mm");
 }
 
-void CheckDetectKeywords(double threshold, int candidates, int keep, double scale, double px_per_m, double opening_mm) {
-  CheckRange(threshold, 0, 1, "threshold");
-  CheckRange(candidates, 1, 1000, "candidates");
-  CheckRange(keep, 0, 1000, "keep");
-  if (scale != 0) CheckRange(scale, 0.1, 10, "scale");
-  if (px_per_m != 0) CheckRange(px_per_m, 1, 1e6, "px_per_m");
-  CheckRange(opening_mm, 0, 500, "gripper_opening_mm");
+// A dataset read as the command reads it, its warnings (skipped label rows, ...) said as the command prints them.
+std::function<Dataset(const std::filesystem::path&)> DatasetLoader(std::vector<std::string>* notes) {
+  return [notes](const std::filesystem::path& d) {
+    Dataset ds = LoadDataset(d);
+    for (const auto& w : ds.warnings) notes->push_back("warning: " + w.ToString());
+    return ds;
+  };
 }
 
 std::optional<pipeline::FrameCamera> FrameCam(const CameraFile* c) {
@@ -324,9 +337,7 @@ void BindDetect(py::module_& m) {
                        py::object gripper, bool all_detections, bool depth_ranking, py::object depth_weights,
                        double scale, double px_per_m, py::object pyramid, py::object intrinsics,
                        double gripper_opening_mm) {
-             CheckDetectKeywords(threshold, candidates, keep, scale, px_per_m, gripper_opening_mm);
-             if (!method.empty() && method != "rem" && method != "depth-blob")
-               throw InputError("method: rem or depth-blob, got '" + method + "'");
+             CheckDetectKeywords(method, threshold, candidates, keep, scale, px_per_m, gripper_opening_mm);
              const pipeline::DetectRequest r =
                  DetectRequestFrom(model, method, threshold, candidates, keep, gripper, all_detections, depth_ranking,
                                    depth_weights, scale, px_per_m, pyramid, intrinsics, gripper_opening_mm);
@@ -353,6 +364,10 @@ void BindDetect(py::module_& m) {
             py::object keep_bgr, keep_depth;
             const cv::Mat b = ColourView(bgr, "bgr", &keep_bgr), z = DepthView(depth, "depth", &keep_depth);
             if (b.size() != z.size()) throw InputError("depth: its size differs from bgr's");
+            if (camera && (camera->intrinsics.width != b.cols || camera->intrinsics.height != b.rows))
+              throw InputError("camera: " + std::to_string(camera->intrinsics.width) + "x" +
+                               std::to_string(camera->intrinsics.height) + " but the frame is " +
+                               std::to_string(b.cols) + "x" + std::to_string(b.rows));
             const std::optional<pipeline::FrameCamera> cam = FrameCam(camera);
             std::vector<std::string> notes;
             ImagePredictions out = WithoutGil([&] {
@@ -410,7 +425,7 @@ void BindDetect(py::module_& m) {
          bool depth_ranking, py::object depth_weights, double scale, double px_per_m, py::object pyramid,
          const std::string& id, py::object overlay, py::object overlay_dir, py::object intrinsics,
          double gripper_opening_mm, py::object out) {
-        CheckDetectKeywords(threshold, candidates, keep, scale, px_per_m, gripper_opening_mm);
+        CheckDetectKeywords(method, threshold, candidates, keep, scale, px_per_m, gripper_opening_mm);
         pipeline::DetectRequest r =
             DetectRequestFrom(model, method, threshold, candidates, keep, gripper, all_detections, depth_ranking,
                               depth_weights, scale, px_per_m, pyramid, intrinsics, gripper_opening_mm);
@@ -420,8 +435,8 @@ void BindDetect(py::module_& m) {
         const pipeline::ModelDetectors net = NetworkDetectors();
         std::vector<std::string> notes;
         pipeline::DetectResult res = WithoutGil([&] {
-          pipeline::DetectResult d =
-              pipeline::RunDetect(r, net, {[&notes](const std::string& s) { notes.push_back(s); }, {}});
+          pipeline::DetectResult d = pipeline::RunDetect(
+              r, net, {[&notes](const std::string& s) { notes.push_back(s); }, DatasetLoader(&notes)});
           if (!out_path.empty()) SavePredictions(out_path, d.predictions);
           return d;
         });

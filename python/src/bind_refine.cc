@@ -23,9 +23,7 @@ std::optional<GripperModel> GripperArg(py::handle h) {
   return LoadGripper(PathArg(h));
 }
 
-void CheckMu(double mu) {
-  if (!(mu > 0 && mu <= 10)) throw InputError("mu: must be positive and at most 10, got " + ShortNumber(mu));
-}
+void CheckMu(double mu) { CheckNumber(mu, NumberRange::Positive(10), "mu"); }
 
 }  // namespace
 
@@ -91,6 +89,8 @@ void BindRefine(py::module_& m) {
          int runs) {
         py::object kb, kd;
         const cv::Mat b = ColourView(bgr, "bgr", &kb), z = DepthView(depth, "depth", &kd);
+        if (b.size() != z.size() || z.cols != camera.intrinsics.width || z.rows != camera.intrinsics.height)
+          throw InputError("bgr, depth and camera: sizes differ");
         const pipeline::FrameCamera cam{camera.intrinsics, camera.depth_kind};
         const bool approx = camera.source == IntrinsicsSource::kNominal;
         return WithoutGil([&] {
@@ -130,7 +130,13 @@ void BindRefine(py::module_& m) {
         const std::string out_path = PathArg(out);
         std::vector<std::string> notes;
         pipeline::RefineResult res = WithoutGil([&] {
-          const pipeline::RequestHooks hooks{[&notes](const std::string& s) { notes.push_back(s); }, {}};
+          const pipeline::RequestHooks hooks{[&notes](const std::string& s) { notes.push_back(s); },
+                                             [&notes](const std::filesystem::path& d) {
+                                               Dataset ds = LoadDataset(d);
+                                               for (const auto& w : ds.warnings)
+                                                 notes.push_back("warning: " + w.ToString());
+                                               return ds;
+                                             }};
           pipeline::RefineResult x = given ? pipeline::RunRefineOn(*given, r, hooks) : pipeline::RunRefine(r, hooks);
           if (!out_path.empty()) SavePredictions(out_path, x.refined);
           return x;

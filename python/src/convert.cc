@@ -4,6 +4,8 @@
 
 #include <pybind11/stl.h>
 
+#include <grasp/core/text.h>
+
 namespace grasp::python {
 
 py::object ToPython(const nlohmann::json& j) {
@@ -38,7 +40,13 @@ py::object ToPython(const nlohmann::json& j) {
 nlohmann::json FromPython(py::handle h, const std::string& where) {
   if (h.is_none()) return nullptr;
   if (py::isinstance<py::bool_>(h)) return h.cast<bool>();
-  if (py::isinstance<py::int_>(h)) return h.cast<int64_t>();
+  if (py::isinstance<py::int_>(h)) {
+    try {
+      return h.cast<int64_t>();
+    } catch (const py::cast_error&) {
+      throw InputError(where + ": an integer out of range");
+    }
+  }
   if (py::isinstance<py::float_>(h)) return h.cast<double>();
   if (py::isinstance<py::str>(h)) return h.cast<std::string>();
   if (py::isinstance<py::dict>(h)) {
@@ -64,7 +72,13 @@ nlohmann::json FromPython(py::handle h, const std::string& where) {
 
 std::string PathArg(py::handle h) {
   if (h.is_none()) return {};
-  return py::str(py::module_::import("os").attr("fspath")(h));
+  const py::module_ os = py::module_::import("os");
+  return py::str(os.attr("fsdecode")(os.attr("fspath")(h)));
+}
+
+void CheckNumber(double v, const NumberRange& r, const std::string& name) {
+  if (!std::isfinite(v) || !r.Contains(v))
+    throw InputError(name + ": must be " + r.Describe() + ", got " + ShortNumber(v));
 }
 
 namespace {
@@ -109,7 +123,7 @@ cv::Mat DepthView(py::handle a, const std::string& name, py::object* keep) {
   return View<float>(a, name, 1, CV_32F, keep, "an HxW float32 depth image in metres");
 }
 
-py::array ToArray(const cv::Mat& m) {
+py::array ToArray(const cv::Mat& m, bool writeable) {
   if (m.empty()) return py::array_t<uint8_t>(std::vector<py::ssize_t>{0, 0});
   cv::Mat* owned = new cv::Mat(m.isContinuous() ? m : m.clone());
   py::capsule base(owned, [](void* p) { delete static_cast<cv::Mat*>(p); });
@@ -138,7 +152,9 @@ py::array ToArray(const cv::Mat& m) {
   std::vector<py::ssize_t> strides = {static_cast<py::ssize_t>(owned->step[0]),
                                       static_cast<py::ssize_t>(owned->elemSize())};
   if (owned->channels() > 1) strides.push_back(static_cast<py::ssize_t>(owned->elemSize1()));
-  return py::array(dt, shape, strides, owned->data, base);
+  py::array a(dt, shape, strides, owned->data, base);
+  if (!writeable) a.attr("flags").attr("writeable") = false;
+  return a;
 }
 
 namespace {

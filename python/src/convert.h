@@ -12,6 +12,7 @@
 #include <pybind11/pybind11.h>
 
 #include <grasp/core/io_util.h>
+#include <grasp/core/json_io.h>
 
 namespace grasp::python {
 
@@ -28,8 +29,12 @@ class NotBuiltError : public InputError {
 py::object ToPython(const nlohmann::json& j);
 nlohmann::json FromPython(py::handle h, const std::string& where);
 
-// str or os.PathLike -> path text; None -> "" (an optional path not given).
+// str, bytes or os.PathLike -> path text; None -> "" (an optional path not given).
 std::string PathArg(py::handle h);
+
+// A keyword's number checked as the command checks its option (the same range): grasp.InputError
+// "name: must be in [0, 1], got 2" otherwise, NaN and infinities included.
+void CheckNumber(double v, const NumberRange& r, const std::string& name);
 
 // A NumPy array as a cv::Mat header over its memory when it is C-contiguous and of the type asked for (no copy:
 // `keep` holds the array the header points into while it is used), else converted (a copy, of the same values).
@@ -37,8 +42,10 @@ std::string PathArg(py::handle h);
 // type raises grasp.InputError naming `name` and what it got.
 cv::Mat ColourView(py::handle a, const std::string& name, py::object* keep);
 cv::Mat DepthView(py::handle a, const std::string& name, py::object* keep);
-// A cv::Mat as a NumPy array sharing its memory (the Mat's reference count keeps it alive; no copy).
-py::array ToArray(const cv::Mat& m);
+// A cv::Mat as a NumPy array sharing its memory (the Mat's reference count keeps it alive; no copy). `writeable`
+// false for a view of an object's own image (Frame.bgr, SynthScene.depth, ...): writing into it would change the
+// object under a call that reads it in another thread.
+py::array ToArray(const cv::Mat& m, bool writeable = true);
 
 // The module's exception classes (created once, in module.cc): Error, InputError, NotObservableError, OutputError,
 // NotBuiltError; C++ exceptions are translated to them with the same message.

@@ -158,8 +158,11 @@ def test_synth_equals_command(run, tmp_path):
     assert np.abs(ds.find("pcd5001").positives - scene.positives).max() < 1e-3  # the label file's digits
 
 
-def test_two_threads_give_what_one_does(network, frame_paths, shared):
-    det, ref = grasp.Detector(), grasp.Refiner()
+@pytest.mark.parametrize("method", ["depth-blob", "rem"])
+def test_two_threads_give_what_one_does(method, frame_paths, shared):
+    if method == "rem" and not grasp.built_with_network:
+        pytest.skip("the module was built without the network")
+    det, ref = grasp.Detector(method=method), grasp.Refiner()
     frames = [grasp.load_frame(shared / GQCNN / "clutter" / f"color_{i}.png", shared / GQCNN / "clutter" / f"depth_{i}.npy",
                                frame_paths["camera"]) for i in (0, 1)]
     def work(f):
@@ -172,3 +175,45 @@ def test_two_threads_give_what_one_does(network, frame_paths, shared):
     for t in threads:
         t.join()
     assert results == alone
+
+
+def test_keywords_checked_as_the_command_checks_its_options(run, frame_paths, src, tmp_path):
+    with pytest.raises(grasp.InputError, match="method"):
+        grasp.detect(**frame_paths, method="REM")
+    assert run("detect", "--rgb", frame_paths["rgb"], "--depth", frame_paths["depth"], "--method", "REM", "--out",
+               tmp_path / "x.json", check=False).returncode != 0
+    cal = grasp.shipped_calibration()
+    scenes = src / "data" / "scenes"
+    refined = grasp.refine(grasp.detect(dataset=scenes, method="depth-blob"), dataset=scenes)
+    with pytest.raises(grasp.InputError, match="max_approach_tilt_deg"):
+        grasp.plan(refined, cal, max_approach_tilt_deg=90)
+    assert grasp.plan(refined, cal, max_approach_tilt_deg=0).grasps > 0  # [0, 90), as --max-approach-tilt-deg
+    with pytest.raises(grasp.InputError, match="mu"):
+        grasp.Refiner(mu=0)
+    with pytest.raises(grasp.InputError, match="thresholds"):
+        grasp.evaluate(grasp.load_dataset(scenes), refined, thresholds=[0])
+
+
+def test_output_error_from_out(frame_paths, tmp_path):
+    (tmp_path / "f").write_text("x")
+    with pytest.raises(grasp.OutputError, match="d.json"):
+        grasp.detect(**frame_paths, method="depth-blob", out=tmp_path / "f" / "d.json")
+
+
+def test_notes_are_what_the_command_says(run, frame_paths, tmp_path, caplog):
+    """What grasp detect prints on stderr is what grasp.detect logs, line for line."""
+    p = run("detect", "--rgb", frame_paths["rgb"], "--depth", frame_paths["depth"], "--camera", frame_paths["camera"],
+            "--method", "depth-blob", "--out", tmp_path / "d.json")
+    with caplog.at_level("INFO", logger="grasp"):
+        grasp.detect(**frame_paths, method="depth-blob")
+    assert [r.getMessage() for r in caplog.records if r.name == "grasp"] == p.stderr.splitlines()
+
+
+def test_refine_with_intrinsics_equals_command(run, src, tmp_path):
+    scene = src / "data" / "scenes"
+    run("detect", "--rgb", scene / "pcd5000r.png", "--depth", scene / "pcd5000d.png", "--method", "depth-blob",
+        "--out", tmp_path / "d.json")
+    run("refine", "--in", tmp_path / "d.json", "--depth", scene / "pcd5000d.png", "--intrinsics",
+        scene / "intrinsics.json", "--out", tmp_path / "r.json")
+    assert_close(grasp.refine(tmp_path / "d.json", depth=scene / "pcd5000d.png", intrinsics=scene / "intrinsics.json").to_dict(),
+                 load_json(tmp_path / "r.json"))

@@ -68,8 +68,17 @@ def test_images_and_frames(src, shared):
     f = grasp.load_frame(d / "color_0.png", d / "depth_0.npy", shared / "rgbd_real" / "gqcnn_primesense" / "intrinsics.json")
     assert np.array_equal(f.bgr, bgr) and np.array_equal(f.depth, depth)
     assert f.camera.to_dict() == cam.to_dict() and "median" in f.depth_note
-    # Arrays handed out share the C++ image's memory: two views of the same frame are the same bytes.
+    # A frame's arrays are views of its images (no copy), read-only: the frame is what a call in another thread reads.
     assert np.shares_memory(f.bgr, f.bgr) and np.shares_memory(f.depth, f.depth)
+    with pytest.raises(ValueError):
+        f.depth[0, 0] = 1.0
+    # An array handed out outlives the object it came from (it holds the image).
+    view = grasp.load_frame(d / "color_0.png", d / "depth_0.npy").depth
+    import gc
+    gc.collect()
+    assert np.array_equal(view, grasp.read_depth(d / "depth_0.npy"))
+    fresh = grasp.read_color(d / "color_0.png")
+    fresh[0, 0] = 0  # what a reader returns is the caller's
     with pytest.raises(grasp.InputError, match="depth_0.npy"):
         grasp.read_depth(d / "depth_0.npy", grasp.Camera(600, 600, 160, 120, 320, 240))
 
@@ -82,7 +91,8 @@ def test_arrays_in_without_copies():
     # A layout that does not allow it is converted (a copy), not refused ...
     strided = np.full((48, 128), 0.5, dtype=np.float32)[:, ::2]
     assert grasp._depth_view_address(strided) != strided.ctypes.data
-    assert grasp._depth_view_address(depth.astype(np.float64)) != 0
+    wide = depth.astype(np.float64)
+    assert grasp._depth_view_address(wide) != wide.ctypes.data
     # ... but depth in stored units, or a wrong shape, is an error naming the parameter.
     with pytest.raises(grasp.InputError, match="depth: .*uint16"):
         grasp._depth_view_address(np.zeros((4, 4), dtype=np.uint16))
