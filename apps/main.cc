@@ -14,7 +14,6 @@
 #include <iostream>
 #include <string>
 
-#include <malloc.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -66,10 +65,7 @@ int main(int argc, char** argv) {
 #elif defined(GRASP_HANDOVER)
   if (RunsTheNetwork(argc, argv)) return HandOver(argv, "grasp-net");
 #endif
-  // libtorch allocates and frees tensors of a few MB at every layer; glibc would map and unmap each one (a page
-  // fault per page, every step). Keeping freed memory in the heap halved a training epoch's wall time here.
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  grasp::KeepFreedMemoryInTheHeap();
   CLI::App app{"grasp: detect, refine and execute robotic grasps from RGB-D images"};
   app.require_subcommand(1);
   std::vector<grasp::app::Command> cmds;

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <malloc.h>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -185,6 +186,11 @@ long PeakResidentKb() {
       return kb;
     }
   return 0;
+}
+
+void KeepFreedMemoryInTheHeap() {
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
 }
 
 std::filesystem::path ThisExecutable() {

@@ -83,4 +83,12 @@ long PeakResidentKb();
 // This program's own file (/proc/self/exe); empty where it cannot be read.
 std::filesystem::path ThisExecutable();
 
+// Keeps freed memory in the heap instead of giving it back to the system at once (glibc's mmap and trim thresholds
+// raised to 256 and 512 MB): libtorch allocates and frees tensors of a few MB at every layer, and glibc would map and
+// unmap each one, a page fault per page. Measured: a training epoch's wall time halved in the command; in a Python
+// process detection on Cornell's frames ran 1.0x or 1.7x the command's time from one process to the next without
+// it, 1.0x with it. Called by the command at start-up and by the Python module at import (unless the process set
+// MALLOC_MMAP_THRESHOLD_ itself).
+void KeepFreedMemoryInTheHeap();
+
 }  // namespace grasp

@@ -1,8 +1,17 @@
 #include <grasp/detect/net/distributed.h>
 
+#include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <csignal>
+#include <cstring>
 #include <functional>
 #include <stdexcept>
+#include <thread>
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include <torch/csrc/distributed/c10d/FileStore.hpp>
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
@@ -12,9 +21,146 @@
 
 namespace grasp::net {
 
+namespace {
+
+// The small sums of synchronised BatchNorm (two per layer and step, a few kB each) between processes on one machine
+// through shared memory instead of Gloo: measured, each Gloo round trip on two busy cores cost about 3 ms (its I/O
+// threads wait for a core the training holds), 40 of them a step made two one-thread processes 1.43x one two-thread
+// process. Here the training thread itself writes its part, publishes a counter and waits for the others' (a short
+// spin, then yields, then sleeps: a process validating for minutes costs the others no core), and every rank adds
+// the parts in rank order, so every rank gets the same bits. Larger tensors (the gradients, once a step) and
+// processes on several machines go through Gloo.
+constexpr size_t kSlotBytes = 64 << 10;
+constexpr int kMaxLocalRanks = 64;
+
+struct alignas(64) Counter {
+  std::atomic<uint64_t> value{0};
+};
+
+struct SharedHeader {
+  int32_t world = 0;
+  int32_t pids[kMaxLocalRanks];
+  Counter posted[kMaxLocalRanks];  // the last call whose part this rank has written
+  Counter read[kMaxLocalRanks];    // the last call whose parts this rank has summed (its slot free again)
+};
+
+class SharedSum {
+ public:
+  SharedSum(void* base, size_t bytes, int rank, int world, double timeout_s)
+      : base_(base), bytes_(bytes), rank_(rank), world_(world), timeout_s_(timeout_s) {}
+  ~SharedSum() { munmap(base_, bytes_); }
+  SharedHeader* header() const { return static_cast<SharedHeader*>(base_); }
+  char* slot(int r) const { return static_cast<char*>(base_) + sizeof(SharedHeader) + r * kSlotBytes; }
+  bool Fits(const torch::Tensor& t) const {
+    return t.is_contiguous() && t.device().is_cpu() && t.nbytes() <= kSlotBytes &&
+           (t.scalar_type() == torch::kFloat64 || t.scalar_type() == torch::kFloat32);
+  }
+  // Empty when every rank has reached `call` on `counters`, else the ranks that are gone (throws on timeout).
+  void WaitAll(Counter* counters, uint64_t call) const {
+    const auto start = std::chrono::steady_clock::now();
+    auto next_check = start;
+    for (long spins = 0;; ++spins) {
+      bool all = true;
+      for (int r = 0; r < world_ && all; ++r) all = counters[r].value.load(std::memory_order_acquire) >= call;
+      if (all) return;
+      if (spins < 2000) continue;
+      const auto now = std::chrono::steady_clock::now();
+      if (now >= next_check) {  // every 20 ms: a rank that is gone, or the timeout
+        next_check = now + std::chrono::milliseconds(20);
+        std::string gone;
+        for (int r = 0; r < world_; ++r)
+          if (counters[r].value.load(std::memory_order_acquire) < call && kill(header()->pids[r], 0) != 0 &&
+              errno == ESRCH)
+            gone += (gone.empty() ? "" : ", ") + std::to_string(r);
+        if (!gone.empty()) throw std::runtime_error("rank " + gone + " exited");
+        if (std::chrono::duration<double>(now - start).count() > timeout_s_)
+          throw std::runtime_error("no answer within " + std::to_string(static_cast<int>(timeout_s_)) + " s");
+      }
+      if (spins < 20000)
+        sched_yield();
+      else
+        std::this_thread::sleep_for(std::chrono::microseconds(spins < 200000 ? 50 : 1000));
+    }
+  }
+  void Sum(torch::Tensor& t) {
+    const uint64_t call = ++calls_;
+    WaitAll(header()->read, call - 1);  // every rank has summed the parts of the previous call: slots free
+    std::memcpy(slot(rank_), t.data_ptr(), t.nbytes());
+    header()->posted[rank_].value.store(call, std::memory_order_release);
+    WaitAll(header()->posted, call);
+    const auto part = [&](int r) { return torch::from_blob(slot(r), t.sizes(), t.options()); };
+    torch::NoGradGuard no_grad;
+    torch::Tensor sum = part(0).clone();
+    for (int r = 1; r < world_; ++r) sum.add_(part(r));
+    t.copy_(sum);
+    header()->read[rank_].value.store(call, std::memory_order_release);
+  }
+
+ private:
+  void* base_;
+  size_t bytes_;
+  int rank_, world_;
+  double timeout_s_;
+  uint64_t calls_ = 0;
+};
+
+std::string HostName() {
+  char buf[256] = {};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "";
+  return buf;
+}
+
+std::vector<uint8_t> Bytes(const std::string& s) { return {s.begin(), s.end()}; }
+std::string Text(const std::vector<uint8_t>& b) { return {b.begin(), b.end()}; }
+
+// The segment when every rank is on this machine (their host names, through the store, all equal): rank 0 creates
+// it and names it in the store, the others open it; each writes its pid. Null when they are not (or the system has
+// no shared memory for it: Gloo alone then).
+std::unique_ptr<SharedSum> JoinSharedSum(c10d::Store& store, int rank, int world, double timeout_s) {
+  store.set("grasp/host/" + std::to_string(rank), Bytes(HostName()));
+  const std::string mine = HostName();
+  bool local = !mine.empty() && world <= kMaxLocalRanks;
+  for (int r = 0; r < world; ++r) local = local && Text(store.get("grasp/host/" + std::to_string(r))) == mine;
+  if (!local) return nullptr;
+  const size_t bytes = sizeof(SharedHeader) + static_cast<size_t>(world) * kSlotBytes;
+  std::string name;
+  if (rank == 0) {
+    name = "/grasp-collective-" + std::to_string(getpid()) + "-" +
+           std::to_string(std::chrono::steady_clock::now().time_since_epoch().count());
+    const int fd = shm_open(name.c_str(), O_CREAT | O_EXCL | O_RDWR, 0600);
+    const bool ok = fd >= 0 && ftruncate(fd, static_cast<off_t>(bytes)) == 0;
+    if (fd >= 0) close(fd);
+    store.set("grasp/shm", Bytes(ok ? name : std::string()));
+    if (!ok) {
+      if (fd >= 0) shm_unlink(name.c_str());
+      return nullptr;
+    }
+  } else {
+    name = Text(store.get("grasp/shm"));
+    if (name.empty()) return nullptr;
+  }
+  const int fd = shm_open(name.c_str(), O_RDWR, 0600);
+  void* base = fd >= 0 ? mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0) : MAP_FAILED;
+  if (fd >= 0) close(fd);
+  store.set("grasp/shm_open/" + std::to_string(rank), Bytes(base == MAP_FAILED ? "no" : "yes"));
+  bool all = true;
+  for (int r = 0; r < world; ++r) all = all && Text(store.get("grasp/shm_open/" + std::to_string(r))) == "yes";
+  // Every rank has mapped it (or said it could not): the name is no longer needed, and nothing is left behind in
+  // /dev/shm whatever happens to the processes later.
+  if (rank == 0) shm_unlink(name.c_str());
+  if (base == MAP_FAILED) return nullptr;
+  auto s = std::make_unique<SharedSum>(base, bytes, rank, world, timeout_s);
+  if (!all) return nullptr;  // the same answer on every rank: each has read every rank's "yes"/"no"
+  s->header()->pids[rank] = getpid();
+  return s;
+}
+
+}  // namespace
+
 struct Collective::Impl {
   c10::intrusive_ptr<c10d::Store> store;
   c10::intrusive_ptr<c10d::ProcessGroupGloo> group;
+  std::unique_ptr<SharedSum> shared;  // the small sums, when every rank is on this machine
 };
 
 Collective::Collective(const ParallelOptions& p)
@@ -45,6 +191,7 @@ Collective::Collective(const ParallelOptions& p)
       opts->devices.push_back(c10d::ProcessGroupGloo::createDeviceForHostname("127.0.0.1"));
     }
     impl_->group = c10::make_intrusive<c10d::ProcessGroupGloo>(impl_->store, p.rank, p.world_size, opts);
+    impl_->shared = JoinSharedSum(*impl_->store, p.rank, p.world_size, p.timeout_s);
   } catch (const std::exception& e) {
     throw std::runtime_error("rank " + std::to_string(p.rank) + " of " + std::to_string(p.world_size) +
                              ": cannot join the run at --rendezvous " + p.rendezvous + ": " + e.what());
@@ -60,15 +207,22 @@ std::string Collective::Lost(const std::exception& e) const {
   std::string what = e.what();
   if (const size_t nl = what.find('\n'); nl != std::string::npos) what.resize(nl);
   return "rank " + std::to_string(rank_) + " of " + std::to_string(world_) + ": lost contact with rank" +
-         (world_ > 2 ? "s " : " ") + others + " (stopped, killed or unreachable; Gloo: " + what + ")";
+         (world_ > 2 ? "s " : " ") + others + " (stopped, killed or unreachable; " + what + ")";
 }
 
 void Collective::SumInPlace(torch::Tensor& t) {
   std::vector<torch::Tensor> v{t};
+  if (impl_->shared && impl_->shared->Fits(t)) {
+    try {
+      return impl_->shared->Sum(t);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(Lost(std::runtime_error(std::string("shared memory: ") + e.what())));
+    }
+  }
   try {
     impl_->group->allreduce(v)->wait();
   } catch (const std::exception& e) {
-    throw std::runtime_error(Lost(e));
+    throw std::runtime_error(Lost(std::runtime_error(std::string("Gloo: ") + e.what())));
   }
 }
 
@@ -79,7 +233,7 @@ void Collective::BroadcastFromLead(torch::Tensor& t) {
   try {
     impl_->group->broadcast(v, o)->wait();
   } catch (const std::exception& e) {
-    throw std::runtime_error(Lost(e));
+    throw std::runtime_error(Lost(std::runtime_error(std::string("Gloo: ") + e.what())));
   }
 }
 
