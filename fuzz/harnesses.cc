@@ -62,6 +62,14 @@ const fs::path& ScratchDir() {
     const fs::path base = fs::is_directory("/dev/shm") ? fs::path("/dev/shm") : fs::temp_directory_path();
     fs::path d = base / ("grasp-fuzz-" + std::to_string(::getpid()));
     fs::create_directories(d);
+    // Removed when the run ends (libFuzzer exits through exit(): -runs, -max_total_time, a finding's abort aside),
+    // so that runs do not pile folders up in /dev/shm, which is memory.
+    std::atexit([] {
+      std::error_code ec;
+      fs::remove_all(fs::path(fs::is_directory("/dev/shm") ? "/dev/shm" : fs::temp_directory_path()) /
+                         ("grasp-fuzz-" + std::to_string(::getpid())),
+                     ec);
+    });
     return d;
   }();
   return dir;
