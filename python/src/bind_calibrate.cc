@@ -6,7 +6,9 @@
 
 #include "python/src/bindings.h"
 #include "python/src/convert.h"
+#include <grasp/calibrate/calibrate_recording_io.h>
 #include <grasp/calibrate/calibrate_request.h>
+#include <grasp/calibrate/calibration_plan_io.h>
 #include <grasp/calibrate/calibration_io.h>
 #include <grasp/calibrate/hand_eye_problem.h>
 #include <grasp/core/gripper_io.h>
@@ -122,6 +124,42 @@ void BindCalibrate(py::module_& m) {
       "`grasp calibrate --recording` as a call: the hand-eye transform solved from a recording, with each "
       "parameter's standard deviation; written atomically to `out` when given. A recording that leaves a "
       "direction unobservable raises grasp.NotObservableError naming it.");
+
+  m.def(
+      "verify_calibration",
+      [](py::object recording, py::object calibration) {
+        const std::string r = PathArg(recording), c = PathArg(calibration);
+        std::vector<std::string> notes;
+        const nlohmann::json j = WithoutGil([&] {
+          return calibrate::ToJson(
+              calibrate::VerifyCalibrationFiles(r, c, [&notes](const std::string& s) { notes.push_back(s); }));
+        });
+        LogNotes(notes);
+        return ToPython(j);
+      },
+      py::arg("recording"), py::arg("calibration"),
+      "`grasp calibrate verify` as a call: where the calibration says the marker is, projected onto each view of "
+      "the recording, and the error per view (a dict, grasp-verification/1, as --json writes it).");
+  m.def(
+      "plan_calibration_poses",
+      [](py::object recording, py::object calibration, int count) {
+        CheckNumber(count, NumberRange::Closed(1, 100), "count");
+        calibrate::PlanPosesRequest r;
+        r.recording = PathArg(recording);
+        r.calibration = PathArg(calibration);
+        r.plan.count = count;
+        std::vector<std::string> notes;
+        const nlohmann::json j = WithoutGil([&] {
+          return calibrate::ToJson(
+              calibrate::PlanPosesForRecording(r, [&notes](const std::string& s) { notes.push_back(s); }));
+        });
+        LogNotes(notes);
+        return ToPython(j);
+      },
+      py::arg("recording"), py::arg("calibration") = py::none(),
+      py::arg("count") = calibrate::PlanCalibrationOptions{}.count,
+      "`grasp calibrate plan` as a call: the next Dobot poses that add the most information to a recording "
+      "(a dict, grasp-calibration-plan/1); from the calibration's estimate, else from a solve of the recording.");
 
   py::class_<pipeline::Targets>(m, "Targets",
                                 "Joint targets (grasp-targets/1): per image, each grasp's plan (pre-grasp, grasp, "

@@ -114,6 +114,21 @@ def test_calibrate_equals_command(run, src, tmp_path):
     assert "stddev" in res.summary
 
 
+def test_verify_and_plan_poses_equal_commands(run, tmp_path):
+    run("synth-recording", "--seed", "21", "--poses", "12", "--out", tmp_path / "h.json")
+    run("calibrate", "--recording", tmp_path / "h.json", "--out", tmp_path / "c.json")
+    run("calibrate", "verify", "--recording", tmp_path / "h.json", "--calibration", tmp_path / "c.json", "--json",
+        tmp_path / "v.json")
+    v = grasp.verify_calibration(tmp_path / "h.json", tmp_path / "c.json")
+    assert_close(v, load_json(tmp_path / "v.json"))
+    assert 0 < v["rms_px"] < 1.5
+    run("calibrate", "plan", "--recording", tmp_path / "h.json", "--calibration", tmp_path / "c.json", "--count", "2",
+        "--out", tmp_path / "p.json")
+    p = grasp.plan_calibration_poses(tmp_path / "h.json", tmp_path / "c.json", count=2)
+    assert_close(p, load_json(tmp_path / "p.json"))
+    assert len(p["poses"]) == 2
+
+
 def test_unobservable_recording_raises(run, tmp_path):
     run("synth-recording", "--seed", "21", "--poses", "12", "--no-height", "--out", tmp_path / "noh.json")
     with pytest.raises(grasp.NotObservableError, match="not separately observable"):
