@@ -40,3 +40,13 @@ if(GRASP_WITH_TORCH)
 else()
   add_library(grasp_app ALIAS grasp_app_off)
 endif()
+
+# cmake --install: the command in PREFIX/bin (the three executables: grasp hands over to the others from its own
+# folder) and the shipped data it and the Python module find in PREFIX/share/grasp/data (ShippedDataDir).
+install(TARGETS grasp grasp-img RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(GRASP_WITH_TORCH)
+  install(TARGETS grasp-net RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/models/rem DESTINATION ${CMAKE_INSTALL_DATADIR}/grasp/data/models)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/calibration ${PROJECT_SOURCE_DIR}/data/grippers
+        ${PROJECT_SOURCE_DIR}/data/scenes DESTINATION ${CMAKE_INSTALL_DATADIR}/grasp/data)

@@ -42,6 +42,13 @@ CLI::Option* SeedOption(CLI::Option* o) {
 
 std::filesystem::path ShippedDataDir() {
   if (const char* env = std::getenv("GRASP_DATA_DIR")) return env;
+  // Installed (cmake --install): PREFIX/bin/grasp finds PREFIX/share/grasp/data; in the build tree, the sources'.
+  const std::filesystem::path exe = ThisExecutable();
+  if (!exe.empty()) {
+    const std::filesystem::path installed = exe.parent_path().parent_path() / "share" / "grasp" / "data";
+    std::error_code ec;
+    if (std::filesystem::is_directory(installed, ec)) return installed;
+  }
   return GRASP_SOURCE_DATA_DIR;
 }
 

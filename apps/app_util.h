@@ -53,7 +53,8 @@ CLI::Option* IntOption(CLI::Option* o, const NumberRange& r = NumberRange::Any()
 // A seed: any integer in [0, 2^64) (0 included, a seed like any other).
 CLI::Option* SeedOption(CLI::Option* o);
 
-// Where the project's shipped data lives (data/ in the source tree, or GRASP_DATA_DIR).
+// Where the project's shipped data lives: GRASP_DATA_DIR, else PREFIX/share/grasp/data beside an installed
+// PREFIX/bin/grasp, else data/ in the source tree.
 std::filesystem::path ShippedDataDir();
 
 }  // namespace grasp::app

@@ -53,10 +53,8 @@ set(GRASP_PYTHON_INSTALL_DIR lib/python3/dist-packages/grasp CACHE STRING
     "Where cmake --install puts the package, under the prefix")
 install(TARGETS grasp_python LIBRARY DESTINATION ${GRASP_PYTHON_INSTALL_DIR})
 install(FILES ${grasp_python_files} DESTINATION ${GRASP_PYTHON_INSTALL_DIR})
-# What the module finds where it is installed (grasp.data_dir()): the shipped model, calibration and grippers.
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/models/rem DESTINATION share/grasp/data/models)
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/calibration ${PROJECT_SOURCE_DIR}/data/grippers
-        ${PROJECT_SOURCE_DIR}/data/scenes DESTINATION share/grasp/data)
+# What the module finds where it is installed (grasp.data_dir()), PREFIX/share/grasp/data, is installed with the
+# command (apps/CMakeLists.txt).
 
 # The module's tests (python/tests, Debian's python3-pytest): each binding against its command's output on the same
 # input, the errors, the no-copy paths, two threads. The build tree's package first on the path; the command to

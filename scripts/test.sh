@@ -2,7 +2,8 @@
 # Set-up command 2 of 2: builds (what setup.sh has not built yet) and runs the whole test suite:
 #   1. the Release build and its tests (build/, configured exactly as setup.sh configures it, so nothing rebuilds);
 #   2. the installed package: `cmake --install` into build/install, then examples/ built against it with
-#      find_package(grasp), as a user's own project would, and run on a shipped frame; the installed Python module
+#      find_package(grasp), as a user's own project would, and run on a shipped frame; the installed command run
+#      on a shipped frame with the installed model; the installed Python module
 #      imported from there (its data found beside it) and examples/python/detect_refine_plan.py run on a real frame;
 #   3. the build without the network (-DGRASP_WITH_TORCH=OFF, in build-notorch/) and the tests whose code or
 #      binaries differ there (-DGRASP_LIBRARY_TESTS=OFF: the library suites are the same sources and flags as in 1);
@@ -68,6 +69,12 @@ cmake --install build --prefix build/install > /dev/null
 cmake -S examples -B build/examples -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$ROOT/build/install" > /dev/null
 cmake --build build/examples -j"$jobs"
 build/examples/refine_and_plan data/scenes/pcd5000 data/scenes/intrinsics.json data/calibration/dobot_eye_to_hand.json
+# The installed command: PREFIX/bin/grasp hands over to its partners beside it and finds the installed data.
+build/install/bin/grasp detect --rgb data/scenes/pcd5000r.png --depth data/scenes/pcd5000d.png \
+  --out build/install/detect_check.json 2> build/install/detect_check.err > /dev/null
+grep -q "$ROOT/build/install/share/grasp/data/models/rem/model.pt" build/install/detect_check.err \
+  || { echo "the installed grasp does not run the installed model:"; cat build/install/detect_check.err; exit 1; }
+echo "installed command: $(head -1 build/install/detect_check.err)"
 # The installed Python module: importable from the prefix with the one PYTHONPATH line of docs/python.md, finding
 # the data installed beside it (not the source tree's), and its example run on a real frame.
 if [ -d build/install/lib/python3/dist-packages/grasp ]; then
