@@ -62,7 +62,7 @@ def main():
                      "cpp_median_s": median(cpp), "ratio": median(py) / median(cpp)}
 
     cornell = os.path.join(a.shared, "cornell", "01")
-    loop_s, cmd_s, n = [], [], 0
+    loop_s, cmd_s, n, same = [], [], 0, True
     with tempfile.TemporaryDirectory() as tmp:
         for _ in range(a.loops):
             t = time.perf_counter()
@@ -81,7 +81,7 @@ def main():
                            capture_output=True)
             cmd_s.append(time.perf_counter() - t)
             with open(out) as fh:
-                same = json.load(fh) == preds.to_dict()
+                same = same and json.load(fh) == preds.to_dict()  # every loop's
     dataset_loop = {"dataset": "cornell/01", "frames": n, "loops": a.loops, "python_median_s": median(loop_s),
                     "command_median_s": median(cmd_s), "ratio": median(loop_s) / median(cmd_s),
                     "same_predictions": same}

@@ -38,7 +38,6 @@ struct alignas(64) Counter {
 };
 
 struct SharedHeader {
-  int32_t world = 0;
   int32_t pids[kMaxLocalRanks];
   Counter posted[kMaxLocalRanks];  // the last call whose part this rank has written
   Counter read[kMaxLocalRanks];    // the last call whose parts this rank has summed (its slot free again)
@@ -55,7 +54,7 @@ class SharedSum {
     return t.is_contiguous() && t.device().is_cpu() && t.nbytes() <= kSlotBytes &&
            (t.scalar_type() == torch::kFloat64 || t.scalar_type() == torch::kFloat32);
   }
-  // Empty when every rank has reached `call` on `counters`, else the ranks that are gone (throws on timeout).
+  // Returns once every rank has reached `call` on `counters`; throws naming the ranks that exited, or on timeout.
   void WaitAll(Counter* counters, uint64_t call) const {
     const auto start = std::chrono::steady_clock::now();
     auto next_check = start;
@@ -148,9 +147,11 @@ std::unique_ptr<SharedSum> JoinSharedSum(c10d::Store& store, int rank, int world
   // Every rank has mapped it (or said it could not): the name is no longer needed, and nothing is left behind in
   // /dev/shm whatever happens to the processes later.
   if (rank == 0) shm_unlink(name.c_str());
-  if (base == MAP_FAILED) return nullptr;
+  if (!all) {  // the same answer on every rank: each has read every rank's "yes"/"no"
+    if (base != MAP_FAILED) munmap(base, bytes);
+    return nullptr;
+  }
   auto s = std::make_unique<SharedSum>(base, bytes, rank, world, timeout_s);
-  if (!all) return nullptr;  // the same answer on every rank: each has read every rank's "yes"/"no"
   s->header()->pids[rank] = getpid();
   return s;
 }

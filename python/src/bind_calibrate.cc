@@ -107,9 +107,10 @@ void BindCalibrate(py::module_& m) {
         r.out = PathArg(out);
         PyCalibrateResult res;
         WithoutGil([&] {
+          const calibrate::WarnHook warn = [&res](const std::string& s) { res.notes.push_back(s); };
+          // With `out`, what the command runs (the solve, then the file written); without, the solve alone.
           const calibrate::CalibrateResult c =
-              calibrate::CalibrateRecordingFile(r, [&res](const std::string& s) { res.notes.push_back(s); });
-          if (!r.out.empty()) calibrate::SaveCalibration(c.calibration, r.out);
+              r.out.empty() ? calibrate::CalibrateRecordingFile(r, warn) : calibrate::CalibrateFiles(r, warn);
           res.calibration = {c.calibration, r.out};
           res.dropped = c.dropped;
           res.summary = calibrate::FormatCalibrationSummary(c.calibration);
@@ -129,13 +130,8 @@ void BindCalibrate(py::module_& m) {
       "verify_calibration",
       [](py::object recording, py::object calibration) {
         const std::string r = PathArg(recording), c = PathArg(calibration);
-        std::vector<std::string> notes;
-        const nlohmann::json j = WithoutGil([&] {
-          return calibrate::ToJson(
-              calibrate::VerifyCalibrationFiles(r, c, [&notes](const std::string& s) { notes.push_back(s); }));
-        });
-        LogNotes(notes);
-        return ToPython(j);
+        return ToPython(WithoutGilLogging(
+            [&](const Note& note) { return calibrate::ToJson(calibrate::VerifyCalibrationFiles(r, c, note)); }));
       },
       py::arg("recording"), py::arg("calibration"),
       "`grasp calibrate verify` as a call: where the calibration says the marker is, projected onto each view of "
@@ -148,13 +144,8 @@ void BindCalibrate(py::module_& m) {
         r.recording = PathArg(recording);
         r.calibration = PathArg(calibration);
         r.plan.count = count;
-        std::vector<std::string> notes;
-        const nlohmann::json j = WithoutGil([&] {
-          return calibrate::ToJson(
-              calibrate::PlanPosesForRecording(r, [&notes](const std::string& s) { notes.push_back(s); }));
-        });
-        LogNotes(notes);
-        return ToPython(j);
+        return ToPython(WithoutGilLogging(
+            [&](const Note& note) { return calibrate::ToJson(calibrate::PlanPosesForRecording(r, note)); }));
       },
       py::arg("recording"), py::arg("calibration") = py::none(),
       py::arg("count") = calibrate::PlanCalibrationOptions{}.count,

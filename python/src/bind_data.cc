@@ -115,13 +115,7 @@ void BindData(py::module_& m) {
           },
           py::arg("id"))
       .def("__len__", [](const Dataset& d) { return d.samples.size(); })
-      .def("__getitem__",
-           [](const Dataset& d, py::ssize_t i) {
-             const py::ssize_t n = static_cast<py::ssize_t>(d.samples.size());
-             if (i < 0) i += n;
-             if (i < 0 || i >= n) throw py::index_error("sample index out of range");
-             return d.samples[static_cast<size_t>(i)];
-           })
+      .def("__getitem__", [](const Dataset& d, py::ssize_t i) { return Item(d.samples, i, "sample"); })
       .def(
           "report",
           [](const Dataset& d, bool check_images) {

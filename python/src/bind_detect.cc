@@ -145,15 +145,6 @@ void CheckDetectKeywords(const std::string& method, double threshold, int candid
   CheckNumber(opening_mm, NumberRange::NonNegative(500), "gripper_opening_mm");
 }
 
-// A dataset read as the command reads it, its warnings (skipped label rows, ...) said as the command prints them.
-std::function<Dataset(const std::filesystem::path&)> DatasetLoader(std::vector<std::string>* notes) {
-  return [notes](const std::filesystem::path& d) {
-    Dataset ds = LoadDataset(d);
-    for (const auto& w : ds.warnings) notes->push_back("warning: " + w.ToString());
-    return ds;
-  };
-}
-
 std::optional<pipeline::FrameCamera> FrameCam(const CameraFile* c) {
   if (!c) return std::nullopt;
   return pipeline::FrameCamera{c->intrinsics, c->depth_kind};
@@ -277,13 +268,7 @@ void BindDetect(py::module_& m) {
       .def_readonly("id", &ImagePredictions::id)
       .def_readonly("grasps", &ImagePredictions::grasps)
       .def("__len__", [](const ImagePredictions& im) { return im.grasps.size(); })
-      .def("__getitem__",
-           [](const ImagePredictions& im, py::ssize_t i) {
-             const py::ssize_t n = static_cast<py::ssize_t>(im.grasps.size());
-             if (i < 0) i += n;
-             if (i < 0 || i >= n) throw py::index_error("grasp index out of range");
-             return im.grasps[static_cast<size_t>(i)];
-           })
+      .def("__getitem__", [](const ImagePredictions& im, py::ssize_t i) { return Item(im.grasps, i, "grasp"); })
       .def("to_dict", [](const ImagePredictions& im) { return ToPython(ImageJson(im)); })
       .def("__repr__", [](const ImagePredictions& im) {
         return "ImagePredictions(id='" + im.id + "', " + std::to_string(im.grasps.size()) + " grasps)";
@@ -363,19 +348,11 @@ void BindDetect(py::module_& m) {
           [](const PyDetector& d, py::handle bgr, py::handle depth, const CameraFile* camera, const std::string& id) {
             py::object keep_bgr, keep_depth;
             const cv::Mat b = ColourView(bgr, "bgr", &keep_bgr), z = DepthView(depth, "depth", &keep_depth);
-            if (b.size() != z.size()) throw InputError("depth: its size differs from bgr's");
-            if (camera && (camera->intrinsics.width != b.cols || camera->intrinsics.height != b.rows))
-              throw InputError("camera: " + std::to_string(camera->intrinsics.width) + "x" +
-                               std::to_string(camera->intrinsics.height) + " but the frame is " +
-                               std::to_string(b.cols) + "x" + std::to_string(b.rows));
+            CheckFrameSizes(&b, z, camera);
             const std::optional<pipeline::FrameCamera> cam = FrameCam(camera);
-            std::vector<std::string> notes;
-            ImagePredictions out = WithoutGil([&] {
-              return pipeline::DetectOneFrame(d.prepared, id, b, z, cam ? &*cam : nullptr,
-                                              [&notes](const std::string& s) { notes.push_back(s); });
+            return WithoutGilLogging([&](const Note& note) {
+              return pipeline::DetectOneFrame(d.prepared, id, b, z, cam ? &*cam : nullptr, note);
             });
-            LogNotes(notes);
-            return out;
           },
           py::arg("bgr"), py::arg("depth"), py::arg("camera") = py::none(), py::arg("id") = "frame",
           "Detects on one frame: bgr HxWx3 uint8, depth HxW float32 metres (as grasp.load_frame reads them), the "
@@ -384,26 +361,22 @@ void BindDetect(py::module_& m) {
           "detect_frame",
           [](const PyDetector& d, const pipeline::DetectionFrame& f, const std::string& id) {
             const std::optional<pipeline::FrameCamera> cam = f.Camera();
-            std::vector<std::string> notes;
-            ImagePredictions out = WithoutGil([&] {
-              return pipeline::DetectOneFrame(d.prepared, id, f.bgr, f.depth_m, cam ? &*cam : nullptr,
-                                              [&notes](const std::string& s) { notes.push_back(s); });
+            return WithoutGilLogging([&](const Note& note) {
+              return pipeline::DetectOneFrame(d.prepared, id, f.bgr, f.depth_m, cam ? &*cam : nullptr, note);
             });
-            LogNotes(notes);
-            return out;
           },
           py::arg("frame"), py::arg("id") = "frame", "Detects on a grasp.Frame (with its camera, when it has one).")
       .def(
           "detect_dataset",
           [](const PyDetector& d, const Dataset& ds) {
-            std::vector<Warning> warnings;
-            std::string note;
-            Predictions p =
-                WithoutGil([&] { return pipeline::DetectDatasetPrepared(d.prepared, ds, &warnings, &note); });
-            std::vector<std::string> notes = {note};
-            for (const auto& w : warnings) notes.push_back("warning: " + w.ToString());
-            LogNotes(notes);
-            return p;
+            return WithoutGilLogging([&](const Note& note) {
+              std::vector<Warning> warnings;
+              std::string how;
+              Predictions p = pipeline::DetectDatasetPrepared(d.prepared, ds, &warnings, &how);
+              note(how);
+              for (const auto& w : warnings) note("warning: " + w.ToString());
+              return p;
+            });
           },
           py::arg("dataset"), "Every sample of a dataset, as `grasp detect --dataset`.")
       .def(
@@ -433,16 +406,12 @@ void BindDetect(py::module_& m) {
         r.id = id, r.overlay = PathArg(overlay), r.overlay_dir = PathArg(overlay_dir);
         const std::string out_path = PathArg(out);
         const pipeline::ModelDetectors net = NetworkDetectors();
-        std::vector<std::string> notes;
-        pipeline::DetectResult res = WithoutGil([&] {
-          pipeline::DetectResult d = pipeline::RunDetect(
-              r, net, {[&notes](const std::string& s) { notes.push_back(s); }, DatasetLoader(&notes)});
+        return WithoutGilLogging([&](const Note& note) {
+          pipeline::DetectResult d = pipeline::RunDetect(r, net, {note, DatasetLoader(note)});
           if (!out_path.empty()) SavePredictions(out_path, d.predictions);
-          return d;
+          for (const auto& w : d.warnings) note("warning: " + w.ToString());
+          return d.predictions;
         });
-        for (const auto& w : res.warnings) notes.push_back("warning: " + w.ToString());
-        LogNotes(notes);
-        return res.predictions;
       },
       py::arg("rgb") = py::none(), py::arg("depth") = py::none(), py::arg("camera") = py::none(),
       py::arg("dataset") = py::none(), py::arg("model") = py::none(), py::arg("method") = "",

@@ -59,10 +59,7 @@ void BindRefine(py::module_& m) {
              std::optional<bool> approximate) {
             py::object keep;
             const cv::Mat z = DepthView(depth, "depth", &keep);
-            if (z.cols != camera.intrinsics.width || z.rows != camera.intrinsics.height)
-              throw InputError("depth: " + std::to_string(z.cols) + "x" + std::to_string(z.rows) +
-                               " but the camera is " + std::to_string(camera.intrinsics.width) + "x" +
-                               std::to_string(camera.intrinsics.height));
+            CheckFrameSizes(nullptr, z, &camera);
             const bool approx = approximate.value_or(camera.source == IntrinsicsSource::kNominal);
             Predictions p;
             p.images.push_back(image);
@@ -89,8 +86,7 @@ void BindRefine(py::module_& m) {
          int runs) {
         py::object kb, kd;
         const cv::Mat b = ColourView(bgr, "bgr", &kb), z = DepthView(depth, "depth", &kd);
-        if (b.size() != z.size() || z.cols != camera.intrinsics.width || z.rows != camera.intrinsics.height)
-          throw InputError("bgr, depth and camera: sizes differ");
+        CheckFrameSizes(&b, z, &camera);
         const pipeline::FrameCamera cam{camera.intrinsics, camera.depth_kind};
         const bool approx = camera.source == IntrinsicsSource::kNominal;
         return WithoutGil([&] {
@@ -122,27 +118,19 @@ void BindRefine(py::module_& m) {
         r.overlay = PathArg(overlay), r.overlay_dir = PathArg(overlay_dir), r.gripper = PathArg(gripper);
         r.mu = mu, r.no_grasp_set = no_grasp_set;
         std::optional<Predictions> given;
-        if (py::isinstance<Predictions>(predictions))
+        if (py::isinstance<Predictions>(predictions)) {
           given = predictions.cast<Predictions>();
-        else
+          r.in = "predictions";
+        } else {
           r.in = PathArg(predictions);
-        if (given) r.in = "predictions";
+        }
         const std::string out_path = PathArg(out);
-        std::vector<std::string> notes;
-        pipeline::RefineResult res = WithoutGil([&] {
-          const pipeline::RequestHooks hooks{[&notes](const std::string& s) { notes.push_back(s); },
-                                             [&notes](const std::filesystem::path& d) {
-                                               Dataset ds = LoadDataset(d);
-                                               for (const auto& w : ds.warnings)
-                                                 notes.push_back("warning: " + w.ToString());
-                                               return ds;
-                                             }};
+        return WithoutGilLogging([&](const Note& note) {
+          const pipeline::RequestHooks hooks{note, DatasetLoader(note)};
           pipeline::RefineResult x = given ? pipeline::RunRefineOn(*given, r, hooks) : pipeline::RunRefine(r, hooks);
           if (!out_path.empty()) SavePredictions(out_path, x.refined);
-          return x;
+          return x.refined;
         });
-        LogNotes(notes);
-        return res.refined;
       },
       py::arg("predictions"), py::arg("depth") = py::none(), py::arg("camera") = py::none(),
       py::arg("intrinsics") = py::none(), py::arg("depth_kind") = "z", py::arg("dataset") = py::none(),

@@ -201,6 +201,21 @@ void RegisterErrors(py::module_& m) {
   });
 }
 
+std::function<Dataset(const std::filesystem::path&)> DatasetLoader(const Note& note) {
+  return [note](const std::filesystem::path& d) {
+    Dataset ds = LoadDataset(d);
+    for (const auto& w : ds.warnings) note("warning: " + w.ToString());
+    return ds;
+  };
+}
+
+void CheckFrameSizes(const cv::Mat* bgr, const cv::Mat& depth, const CameraFile* camera) {
+  if (bgr && bgr->size() != depth.size()) throw InputError("depth: its size differs from bgr's");
+  if (camera && (depth.cols != camera->intrinsics.width || depth.rows != camera->intrinsics.height))
+    throw InputError("depth: " + std::to_string(depth.cols) + "x" + std::to_string(depth.rows) + " but the camera is " +
+                     std::to_string(camera->intrinsics.width) + "x" + std::to_string(camera->intrinsics.height));
+}
+
 void LogNotes(const std::vector<std::string>& notes) {
   if (notes.empty()) return;
   py::object log = py::module_::import("logging").attr("getLogger")("grasp");

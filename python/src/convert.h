@@ -3,16 +3,21 @@
 // allows, paths from str or os.PathLike, and the module's exception classes.
 #pragma once
 
+#include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <grasp/core/camera_file.h>
 #include <grasp/core/io_util.h>
 #include <grasp/core/json_io.h>
+#include <grasp/detect/dataset.h>
 
 namespace grasp::python {
 
@@ -60,5 +65,35 @@ auto WithoutGil(F&& f) {
 
 // Forwards lines said during a call to Python's logging ("grasp" logger, INFO), after the call (with the GIL).
 void LogNotes(const std::vector<std::string>& notes);
+
+// What a call says on the way (a line of the command's stderr).
+using Note = std::function<void(const std::string&)>;
+
+// Runs f(note) with the GIL released, `note` collecting the lines said on the way, and logs them after (LogNotes).
+template <typename F>
+auto WithoutGilLogging(F&& f) {
+  std::vector<std::string> notes;
+  const Note note = [&notes](const std::string& s) { notes.push_back(s); };
+  auto out = WithoutGil([&] { return f(note); });
+  LogNotes(notes);
+  return out;
+}
+
+// A dataset read as the command reads it, each of its warnings (skipped label rows, ...) said through `note` as the
+// command prints them ("warning: FILE:LINE: ...").
+std::function<Dataset(const std::filesystem::path&)> DatasetLoader(const Note& note);
+
+// Entry i of a list the Python way (negative: from the end); IndexError "`what` index out of range" outside.
+template <typename T>
+const T& Item(const std::vector<T>& v, py::ssize_t i, const char* what) {
+  const py::ssize_t n = static_cast<py::ssize_t>(v.size());
+  if (i < 0) i += n;
+  if (i < 0 || i >= n) throw py::index_error(std::string(what) + " index out of range");
+  return v[static_cast<size_t>(i)];
+}
+
+// A frame's arrays against each other and its camera: InputError "depth: its size differs from bgr's" (bgr given)
+// or "depth: WxH but the camera is WxH" (camera given).
+void CheckFrameSizes(const cv::Mat* bgr, const cv::Mat& depth, const CameraFile* camera);
 
 }  // namespace grasp::python
